@@ -1,0 +1,504 @@
+//! Transitions and the columnar [`Dataset`] that every learner reads.
+
+use ndarray::{Array1, Array2, ArrayView1, ArrayView2, Axis};
+use serde::{Deserialize, Serialize};
+
+use crate::{Error, Result, Skill, SkillId, StateSpace};
+
+/// One execution of a skill: (episode, step, o, θ, s, s′, r, executed).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Transition {
+    /// The episode it belongs to.
+    pub episode: u64,
+    /// Its position within the episode, from 0.
+    pub step: u32,
+    /// The skill o.
+    pub skill: SkillId,
+    /// θ ∈ Θ_o (empty for an unparameterized skill).
+    pub theta: Vec<f64>,
+    /// The state s before.
+    pub before: Vec<f64>,
+    /// The state s′ after.
+    pub after: Vec<f64>,
+    /// The reward received.
+    pub reward: f64,
+    /// Whether s ∈ I_o held, so the skill ran.
+    pub executed: bool,
+}
+
+/// A columnar table of transitions over one state space and skill list.
+///
+/// Row `i` is one [`Transition`]. θ is stored in a matrix as wide as the widest Θ_o; a skill with
+/// m dimensions uses the first m columns and the rest hold 0.0 and are never read.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Dataset {
+    state_space: StateSpace,
+    skills: Vec<Skill>,
+    episode: Vec<u64>,
+    step: Vec<u32>,
+    skill: Vec<SkillId>,
+    theta: Array2<f64>,
+    before: Array2<f64>,
+    after: Array2<f64>,
+    reward: Vec<f64>,
+    executed: Vec<bool>,
+}
+
+/// The rows of one skill, copied out of a [`Dataset`] with the skill's own θ width.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SkillData {
+    /// The skill.
+    pub skill: SkillId,
+    /// Row indices in the dataset these rows came from.
+    pub rows: Vec<usize>,
+    /// Episode of each row.
+    pub episode: Vec<u64>,
+    /// θ, one row per sample, m columns.
+    pub theta: Array2<f64>,
+    /// s, one row per sample.
+    pub before: Array2<f64>,
+    /// s′, one row per sample.
+    pub after: Array2<f64>,
+    /// Rewards.
+    pub reward: Array1<f64>,
+    /// Whether the skill ran.
+    pub executed: Vec<bool>,
+}
+
+impl SkillData {
+    /// The number of samples.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// The rows where the skill ran, as a new `SkillData`.
+    pub fn executed_only(&self) -> SkillData {
+        let keep: Vec<usize> = (0..self.len()).filter(|&i| self.executed[i]).collect();
+        self.select(&keep)
+    }
+
+    /// The given rows (indices into this `SkillData`), as a new `SkillData`.
+    pub fn select(&self, idx: &[usize]) -> SkillData {
+        SkillData {
+            skill: self.skill,
+            rows: idx.iter().map(|&i| self.rows[i]).collect(),
+            episode: idx.iter().map(|&i| self.episode[i]).collect(),
+            theta: self.theta.select(Axis(0), idx),
+            before: self.before.select(Axis(0), idx),
+            after: self.after.select(Axis(0), idx),
+            reward: self.reward.select(Axis(0), idx),
+            executed: idx.iter().map(|&i| self.executed[i]).collect(),
+        }
+    }
+
+    /// The effect mask of each sample: which variables changed by more than `tolerance`.
+    pub fn effect_masks(&self, tolerance: f64) -> Vec<Vec<bool>> {
+        self.before
+            .outer_iter()
+            .zip(self.after.outer_iter())
+            .map(|(s, sp)| effect_mask(s, sp, tolerance))
+            .collect()
+    }
+}
+
+/// Which variables differ between `before` and `after` by more than `tolerance`.
+pub fn effect_mask(
+    before: ArrayView1<'_, f64>,
+    after: ArrayView1<'_, f64>,
+    tolerance: f64,
+) -> Vec<bool> {
+    before
+        .iter()
+        .zip(after.iter())
+        .map(|(a, b)| (a - b).abs() > tolerance)
+        .collect()
+}
+
+impl Dataset {
+    /// An empty dataset over `state_space` and `skills`.
+    pub fn new(state_space: StateSpace, skills: Vec<Skill>) -> Self {
+        let n = state_space.dim();
+        let m = max_theta_dim(&skills);
+        Self {
+            state_space,
+            skills,
+            episode: Vec::new(),
+            step: Vec::new(),
+            skill: Vec::new(),
+            theta: Array2::zeros((0, m)),
+            before: Array2::zeros((0, n)),
+            after: Array2::zeros((0, n)),
+            reward: Vec::new(),
+            executed: Vec::new(),
+        }
+    }
+
+    /// Builds a dataset from transitions, checking each.
+    ///
+    /// # Errors
+    /// As [`Dataset::check_transition`], naming the transition's index.
+    pub fn from_transitions(
+        state_space: StateSpace,
+        skills: Vec<Skill>,
+        transitions: &[Transition],
+    ) -> Result<Self> {
+        let mut builder = DatasetBuilder::new(state_space, skills, transitions.len());
+        for t in transitions {
+            builder.push(t)?;
+        }
+        Ok(builder.finish())
+    }
+
+    /// The state space.
+    pub fn state_space(&self) -> &StateSpace {
+        &self.state_space
+    }
+
+    /// The skills.
+    pub fn skills(&self) -> &[Skill] {
+        &self.skills
+    }
+
+    /// The skill with id `id`.
+    ///
+    /// # Errors
+    /// [`Error::UnknownSkill`] for an id past the list.
+    pub fn skill_info(&self, id: SkillId) -> Result<&Skill> {
+        self.skills
+            .get(id.index())
+            .ok_or_else(|| Error::UnknownSkill(id.to_string()))
+    }
+
+    /// The number of transitions.
+    pub fn len(&self) -> usize {
+        self.episode.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.episode.is_empty()
+    }
+
+    /// Episode column.
+    pub fn episodes(&self) -> &[u64] {
+        &self.episode
+    }
+
+    /// Step column.
+    pub fn steps(&self) -> &[u32] {
+        &self.step
+    }
+
+    /// Skill column.
+    pub fn skill_ids(&self) -> &[SkillId] {
+        &self.skill
+    }
+
+    /// θ matrix (width = the widest Θ_o).
+    pub fn theta(&self) -> ArrayView2<'_, f64> {
+        self.theta.view()
+    }
+
+    /// s matrix.
+    pub fn before(&self) -> ArrayView2<'_, f64> {
+        self.before.view()
+    }
+
+    /// s′ matrix.
+    pub fn after(&self) -> ArrayView2<'_, f64> {
+        self.after.view()
+    }
+
+    /// Reward column.
+    pub fn rewards(&self) -> &[f64] {
+        &self.reward
+    }
+
+    /// Executed column.
+    pub fn executed(&self) -> &[bool] {
+        &self.executed
+    }
+
+    /// Row `i` as a [`Transition`] (θ cut to the skill's width).
+    ///
+    /// # Panics
+    /// If `i >= self.len()`.
+    pub fn transition(&self, i: usize) -> Transition {
+        let skill = self.skill[i];
+        let m = self.skills[skill.index()].parameters.dim();
+        Transition {
+            episode: self.episode[i],
+            step: self.step[i],
+            skill,
+            theta: self.theta.row(i).iter().take(m).copied().collect(),
+            before: self.before.row(i).to_vec(),
+            after: self.after.row(i).to_vec(),
+            reward: self.reward[i],
+            executed: self.executed[i],
+        }
+    }
+
+    /// The rows of one skill, with θ cut to its own width.
+    ///
+    /// # Errors
+    /// [`Error::UnknownSkill`] for an id past the skill list.
+    pub fn skill_data(&self, id: SkillId) -> Result<SkillData> {
+        let m = self.skill_info(id)?.parameters.dim();
+        let rows: Vec<usize> = (0..self.len()).filter(|&i| self.skill[i] == id).collect();
+        let theta = self
+            .theta
+            .select(Axis(0), &rows)
+            .slice(ndarray::s![.., ..m])
+            .to_owned();
+        Ok(SkillData {
+            skill: id,
+            episode: rows.iter().map(|&i| self.episode[i]).collect(),
+            theta,
+            before: self.before.select(Axis(0), &rows),
+            after: self.after.select(Axis(0), &rows),
+            reward: rows.iter().map(|&i| self.reward[i]).collect(),
+            executed: rows.iter().map(|&i| self.executed[i]).collect(),
+            rows,
+        })
+    }
+
+    /// The effect masks of all rows: entry (i, j) says whether variable j changed by more than
+    /// `tolerance` in transition i.
+    pub fn effect_masks(&self, tolerance: f64) -> Array2<bool> {
+        let mut out = Array2::from_elem(self.before.raw_dim(), false);
+        for ((mut o, s), sp) in out
+            .outer_iter_mut()
+            .zip(self.before.outer_iter())
+            .zip(self.after.outer_iter())
+        {
+            for ((o, a), b) in o.iter_mut().zip(s.iter()).zip(sp.iter()) {
+                *o = (a - b).abs() > tolerance;
+            }
+        }
+        out
+    }
+
+    /// Checks a transition against the state space and skills.
+    ///
+    /// # Errors
+    /// [`Error::UnknownSkill`], [`Error::ThetaOutOfBounds`], [`Error::DimensionMismatch`] or
+    /// [`Error::NonFinite`].
+    pub fn check_transition(&self, t: &Transition) -> Result<()> {
+        check_transition(&self.state_space, &self.skills, t)
+    }
+
+    /// Appends the rows of `other`, which must share the state space and skills.
+    ///
+    /// # Errors
+    /// [`Error::Format`] when the spaces or skills differ.
+    pub fn append(&mut self, other: &Dataset) -> Result<()> {
+        if other.state_space != self.state_space || other.skills != self.skills {
+            return Err(Error::Format {
+                file: "dataset".into(),
+                message: "cannot append a dataset over another state space or skill list".into(),
+            });
+        }
+        self.episode.extend_from_slice(&other.episode);
+        self.step.extend_from_slice(&other.step);
+        self.skill.extend_from_slice(&other.skill);
+        self.reward.extend_from_slice(&other.reward);
+        self.executed.extend_from_slice(&other.executed);
+        self.theta = ndarray::concatenate(Axis(0), &[self.theta.view(), other.theta.view()])
+            .map_err(|e| Error::stage("dataset", e))?;
+        self.before = ndarray::concatenate(Axis(0), &[self.before.view(), other.before.view()])
+            .map_err(|e| Error::stage("dataset", e))?;
+        self.after = ndarray::concatenate(Axis(0), &[self.after.view(), other.after.view()])
+            .map_err(|e| Error::stage("dataset", e))?;
+        Ok(())
+    }
+
+    /// Keeps the first `n` rows.
+    pub fn truncate(&mut self, n: usize) {
+        if n >= self.len() {
+            return;
+        }
+        self.episode.truncate(n);
+        self.step.truncate(n);
+        self.skill.truncate(n);
+        self.reward.truncate(n);
+        self.executed.truncate(n);
+        self.theta = self.theta.slice(ndarray::s![..n, ..]).to_owned();
+        self.before = self.before.slice(ndarray::s![..n, ..]).to_owned();
+        self.after = self.after.slice(ndarray::s![..n, ..]).to_owned();
+    }
+
+    /// Checks the internal consistency of a dataset read from an untrusted file.
+    pub(crate) fn validate(&self, file: &str) -> Result<()> {
+        let n = self.len();
+        let m = max_theta_dim(&self.skills);
+        let d = self.state_space.dim();
+        let bad = |message: String| Error::Format {
+            file: file.into(),
+            message,
+        };
+        if self.step.len() != n
+            || self.skill.len() != n
+            || self.reward.len() != n
+            || self.executed.len() != n
+            || self.theta.dim() != (n, m)
+            || self.before.dim() != (n, d)
+            || self.after.dim() != (n, d)
+        {
+            return Err(bad("columns have different lengths or widths".into()));
+        }
+        for i in 0..n {
+            check_transition(
+                &self.state_space,
+                &self.skills,
+                &self.transition_checked(i)?,
+            )
+            .map_err(|e| bad(format!("row {}: {e}", i + 1)))?;
+        }
+        Ok(())
+    }
+
+    fn transition_checked(&self, i: usize) -> Result<Transition> {
+        if self.skill[i].index() >= self.skills.len() {
+            return Err(Error::UnknownSkill(self.skill[i].to_string()));
+        }
+        Ok(self.transition(i))
+    }
+}
+
+fn max_theta_dim(skills: &[Skill]) -> usize {
+    skills.iter().map(|s| s.parameters.dim()).max().unwrap_or(0)
+}
+
+fn check_transition(space: &StateSpace, skills: &[Skill], t: &Transition) -> Result<()> {
+    let skill = skills
+        .get(t.skill.index())
+        .ok_or_else(|| Error::UnknownSkill(t.skill.to_string()))?;
+    skill.check_theta(&t.theta)?;
+    space.check(&t.before)?;
+    space.check(&t.after)?;
+    if !t.reward.is_finite() {
+        return Err(Error::NonFinite {
+            what: "reward".into(),
+            value: t.reward,
+        });
+    }
+    Ok(())
+}
+
+/// Builds a [`Dataset`] row by row into preallocated columns.
+#[derive(Debug)]
+pub struct DatasetBuilder {
+    state_space: StateSpace,
+    skills: Vec<Skill>,
+    episode: Vec<u64>,
+    step: Vec<u32>,
+    skill: Vec<SkillId>,
+    theta: Vec<f64>,
+    before: Vec<f64>,
+    after: Vec<f64>,
+    reward: Vec<f64>,
+    executed: Vec<bool>,
+}
+
+impl DatasetBuilder {
+    /// A builder with room for `capacity` rows.
+    pub fn new(state_space: StateSpace, skills: Vec<Skill>, capacity: usize) -> Self {
+        let (n, m) = (state_space.dim(), max_theta_dim(&skills));
+        Self {
+            episode: Vec::with_capacity(capacity),
+            step: Vec::with_capacity(capacity),
+            skill: Vec::with_capacity(capacity),
+            theta: Vec::with_capacity(capacity * m),
+            before: Vec::with_capacity(capacity * n),
+            after: Vec::with_capacity(capacity * n),
+            reward: Vec::with_capacity(capacity),
+            executed: Vec::with_capacity(capacity),
+            state_space,
+            skills,
+        }
+    }
+
+    /// The state space rows are checked against.
+    pub fn state_space(&self) -> &StateSpace {
+        &self.state_space
+    }
+
+    /// The skills rows are checked against.
+    pub fn skills(&self) -> &[Skill] {
+        &self.skills
+    }
+
+    /// Rows so far.
+    pub fn len(&self) -> usize {
+        self.episode.len()
+    }
+
+    /// Whether no rows were pushed.
+    pub fn is_empty(&self) -> bool {
+        self.episode.is_empty()
+    }
+
+    /// Checks and appends a transition.
+    ///
+    /// # Errors
+    /// As [`Dataset::check_transition`].
+    pub fn push(&mut self, t: &Transition) -> Result<()> {
+        check_transition(&self.state_space, &self.skills, t)?;
+        self.push_unchecked(
+            t.episode, t.step, t.skill, &t.theta, &t.before, &t.after, t.reward, t.executed,
+        );
+        Ok(())
+    }
+
+    /// Appends a row already checked by the caller; θ may be narrower than the widest Θ_o.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn push_unchecked(
+        &mut self,
+        episode: u64,
+        step: u32,
+        skill: SkillId,
+        theta: &[f64],
+        before: &[f64],
+        after: &[f64],
+        reward: f64,
+        executed: bool,
+    ) {
+        let m = max_theta_dim(&self.skills);
+        self.episode.push(episode);
+        self.step.push(step);
+        self.skill.push(skill);
+        self.theta.extend_from_slice(theta);
+        self.theta.extend(std::iter::repeat_n(0.0, m - theta.len()));
+        self.before.extend_from_slice(before);
+        self.after.extend_from_slice(after);
+        self.reward.push(reward);
+        self.executed.push(executed);
+    }
+
+    /// The finished dataset.
+    pub fn finish(self) -> Dataset {
+        let rows = self.episode.len();
+        let (n, m) = (self.state_space.dim(), max_theta_dim(&self.skills));
+        let shape = |w: usize, v: Vec<f64>| {
+            // Lengths are kept in step by `push_unchecked`, so the shape always fits.
+            Array2::from_shape_vec((rows, w), v).unwrap_or_else(|_| Array2::zeros((rows, w)))
+        };
+        Dataset {
+            theta: shape(m, self.theta),
+            before: shape(n, self.before),
+            after: shape(n, self.after),
+            state_space: self.state_space,
+            skills: self.skills,
+            episode: self.episode,
+            step: self.step,
+            skill: self.skill,
+            reward: self.reward,
+            executed: self.executed,
+        }
+    }
+}

@@ -1,0 +1,153 @@
+//! The one error type of `pamdp-core`.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in `pamdp-core`: each variant names the input at fault.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A row of a dataset file is malformed. `line` and `column` are 1-based; the column is the
+    /// field's position in the row and `field` its header name.
+    #[error("{file}:{line}:{column}: {field}: {message}")]
+    Row {
+        /// The file being read.
+        file: String,
+        /// 1-based line number in the file.
+        line: u64,
+        /// 1-based column (field) number in the row.
+        column: usize,
+        /// The column's header name.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A dataset file had bad rows; every one is listed, in file order.
+    #[error("{} bad row(s) in {file}; first: {}", errors.len(), errors.first().map(|e| e.to_string()).unwrap_or_default())]
+    BadRows {
+        /// The file being read.
+        file: String,
+        /// One [`Error::Row`] per problem found.
+        errors: Vec<Error>,
+    },
+    /// A file's header (or a manifest) does not describe the dataset it should.
+    #[error("{file}: {message}")]
+    Format {
+        /// The file being read.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A hyperparameter or argument is out of its domain.
+    #[error("invalid parameter `{name}` = {value}: {reason}")]
+    InvalidParameter {
+        /// The parameter's name.
+        name: String,
+        /// The value given, as text.
+        value: String,
+        /// Why it is refused.
+        reason: String,
+    },
+    /// A skill name that the model or dataset does not know.
+    #[error("unknown skill `{0}`")]
+    UnknownSkill(String),
+    /// A state-variable name that the state space does not know.
+    #[error("unknown state variable `{0}`")]
+    UnknownVariable(String),
+    /// θ lies outside the skill's parameter space Θ_o.
+    #[error("skill `{skill}`: θ[{dim}] = {value} lies outside [{lower}, {upper}]")]
+    ThetaOutOfBounds {
+        /// The skill.
+        skill: String,
+        /// The θ dimension.
+        dim: usize,
+        /// The value given.
+        value: f64,
+        /// The lower bound of Θ_o in that dimension.
+        lower: f64,
+        /// The upper bound of Θ_o in that dimension.
+        upper: f64,
+    },
+    /// A vector or matrix has the wrong length or width.
+    #[error("{what}: expected {expected} value(s), got {got}")]
+    DimensionMismatch {
+        /// What was being built or checked.
+        what: String,
+        /// The length expected.
+        expected: usize,
+        /// The length found.
+        got: usize,
+    },
+    /// A value that must be a probability is not in [0, 1].
+    #[error("{what}: {value} is not a probability in [0, 1]")]
+    InvalidProbability {
+        /// What the value is.
+        what: String,
+        /// The value given.
+        value: f64,
+    },
+    /// A value that must be finite is NaN or infinite.
+    #[error("{what}: non-finite value {value}")]
+    NonFinite {
+        /// What the value is.
+        what: String,
+        /// The value given.
+        value: f64,
+    },
+    /// There is nothing to work on.
+    #[error("{0} is empty")]
+    Empty(String),
+    /// The operation is not supported by this implementation.
+    #[error("unsupported: {0}")]
+    Unsupported(String),
+    /// A stage of the pipeline failed; the message comes from the implementation.
+    #[error("{stage}: {message}")]
+    Stage {
+        /// The stage (partition, precondition, effect, plan, …).
+        stage: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Encoding or decoding a binary or JSON file failed.
+    #[error("{}: {message}", path.display())]
+    Encoding {
+        /// The file.
+        path: PathBuf,
+        /// The codec's message.
+        message: String,
+    },
+}
+
+/// `Result` with [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    /// An [`Error::InvalidParameter`] from its parts.
+    pub fn invalid_parameter(
+        name: impl Into<String>,
+        value: impl ToString,
+        reason: impl Into<String>,
+    ) -> Self {
+        Self::InvalidParameter {
+            name: name.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+
+    /// An [`Error::Stage`] from its parts.
+    pub fn stage(stage: impl Into<String>, message: impl ToString) -> Self {
+        Self::Stage {
+            stage: stage.into(),
+            message: message.to_string(),
+        }
+    }
+}

@@ -1,0 +1,15 @@
+//! Dataset files: CSV for people, MessagePack for speed, and a JSON manifest naming the state
+//! variables and skills. Every writer goes through [`write_atomic`], so a failed write leaves no
+//! partial file behind. The layout is documented in `docs/dataset-format.md`.
+
+mod atomic;
+mod csv;
+mod manifest;
+mod msgpack;
+
+pub use self::atomic::write_atomic;
+pub use self::csv::{CsvLayout, read_csv, read_csv_from, write_csv, write_csv_to};
+pub use self::manifest::{Manifest, ManifestParameter, ManifestSkill};
+pub use self::msgpack::{
+    DATASET_FORMAT_VERSION, read_msgpack, read_msgpack_from, write_msgpack, write_msgpack_to,
+};

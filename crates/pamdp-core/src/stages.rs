@@ -1,0 +1,138 @@
+//! The stage traits of the learning pipeline. The concept crates implement them; a user can put
+//! their own type in any stage.
+//!
+//! ```text
+//! Dataset ──Partitioner──▶ Partition ──PreconditionLearner──▶ PreconditionModel (conditional symbols)
+//!                                    ──EffectLearner────────▶ EffectModel       (distributional symbols)
+//! ImageModel + PreconditionModel ──intersect──▶ Inter(o_i, θ, o_j, Z)
+//! SymbolicModel + Problem ──Planner──▶ Plan
+//! ```
+
+use ndarray::{Array1, ArrayView1, ArrayView2};
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    Plan, Probability, Problem, Result, SkillData, SkillId, State, SymbolicModel, ThetaRange,
+};
+
+/// One effect cluster of a partition: the samples with one outcome.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PartitionOutcome {
+    /// Indices (into the [`SkillData`] that was partitioned) of the samples with this outcome.
+    pub samples: Vec<usize>,
+    /// The state variables this outcome changes (its effect mask).
+    pub mask: Vec<usize>,
+    /// The outcome's probability within the partition (its share of the samples).
+    pub probability: Probability,
+}
+
+/// A partition of a skill: a θ range and a region of start states within which the (weak)
+/// parameterized subgoal property (Definitions 5–6) holds, so its effect does not depend on the
+/// start state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Partition {
+    /// The skill partitioned.
+    pub skill: SkillId,
+    /// The θ range of this partition (the whole Θ_o for an unparameterized skill).
+    pub theta_range: ThetaRange,
+    /// Indices (into the partitioned [`SkillData`]) of all samples of this partition.
+    pub samples: Vec<usize>,
+    /// The effect clusters, with their probabilities.
+    pub outcomes: Vec<PartitionOutcome>,
+}
+
+/// Cuts one skill's executed samples into partitions.
+pub trait Partitioner: Send + Sync {
+    /// Partitions `data`, whose rows are all executions of one skill that ran.
+    ///
+    /// # Errors
+    /// Implementation-specific, as [`crate::Error::Stage`] or a more precise variant.
+    fn partition(&self, data: &SkillData) -> Result<Vec<Partition>>;
+}
+
+/// A learned precondition: Pre(o, s) = P(s ∈ I_o), a conditional symbol.
+pub trait PreconditionModel: Send + Sync + std::fmt::Debug {
+    /// The state variables the model reads (after feature selection).
+    fn variables(&self) -> &[usize];
+
+    /// P(s ∈ I_o) for one full state s.
+    fn probability(&self, state: ArrayView1<'_, f64>) -> f64;
+
+    /// P(s ∈ I_o) for each row of `states`.
+    fn probabilities(&self, states: ArrayView2<'_, f64>) -> Array1<f64> {
+        states.outer_iter().map(|s| self.probability(s)).collect()
+    }
+}
+
+/// Learns a precondition classifier from states where a partition ran and states where it did
+/// not.
+pub trait PreconditionLearner: Send + Sync {
+    /// Fits a model; rows are full states.
+    ///
+    /// # Errors
+    /// Implementation-specific.
+    fn learn(
+        &self,
+        positives: ArrayView2<'_, f64>,
+        negatives: ArrayView2<'_, f64>,
+        seed: u64,
+    ) -> Result<Box<dyn PreconditionModel>>;
+}
+
+/// A learned effect distribution over some state variables, possibly conditioned on θ: the
+/// effect Eff(o) of §II-B, or P(s′ | o, θ) of Definition 2.
+pub trait EffectModel: Send + Sync + std::fmt::Debug {
+    /// The state variables the distribution is over, in column order.
+    fn variables(&self) -> &[usize];
+
+    /// The dimension of θ it is conditioned on (0 for a plain distribution).
+    fn theta_dim(&self) -> usize;
+
+    /// log p(x | θ) for `x` over [`EffectModel::variables`]; `theta` is empty when
+    /// `theta_dim() == 0`.
+    fn log_density(&self, x: ArrayView1<'_, f64>, theta: &[f64]) -> f64;
+
+    /// Draws x ~ p(· | θ) over [`EffectModel::variables`].
+    fn sample(&self, theta: &[f64], rng: &mut dyn Rng) -> Vec<f64>;
+}
+
+/// Learns an effect distribution from next-state values.
+pub trait EffectLearner: Send + Sync {
+    /// Fits p(x | θ) to `next` (one row per sample, columns = `variables`) and, when given, the
+    /// θ of each sample.
+    ///
+    /// # Errors
+    /// Implementation-specific.
+    fn learn(
+        &self,
+        next: ArrayView2<'_, f64>,
+        theta: Option<ArrayView2<'_, f64>>,
+        variables: &[usize],
+        seed: u64,
+    ) -> Result<Box<dyn EffectModel>>;
+}
+
+/// A start distribution Z over full states.
+pub trait StateDistribution: Send + Sync {
+    /// Draws s ~ Z.
+    fn sample(&self, rng: &mut dyn Rng) -> State;
+}
+
+/// Image(Z, o, θ) of Definition 2 as a sampler: given a start state s and θ, draws s′.
+pub trait ImageModel: Send + Sync {
+    /// The dimension of θ.
+    fn theta_dim(&self) -> usize;
+
+    /// Draws s′ ~ P(s′ | s, o, θ) for a full start state s.
+    fn sample_next(&self, state: &[f64], theta: &[f64], rng: &mut dyn Rng) -> State;
+}
+
+/// Plans in a symbolic model.
+pub trait Planner: Send + Sync {
+    /// Finds a plan for `problem` that maximizes the probability of reaching its goal.
+    ///
+    /// # Errors
+    /// Implementation-specific; a goal that cannot be reached is an error, not an empty plan.
+    fn plan(&self, model: &SymbolicModel, problem: &Problem) -> Result<Plan>;
+}

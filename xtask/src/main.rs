@@ -1,0 +1,15 @@
+//! `cargo xtask`: the project's task runner.
+
+use anyhow::{Result, bail};
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("reproduce") => bail!("`reproduce` lands with the pipeline; see the README"),
+        _ => {
+            eprintln!("usage: cargo xtask reproduce <catapult|coffee> [--seed N] [--quick]");
+            eprintln!("       cargo xtask bench [NAME]");
+            Ok(())
+        }
+    }
+}
