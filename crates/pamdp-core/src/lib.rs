@@ -40,7 +40,7 @@
 //!     }
 //! }
 //!
-//! # fn main() -> Result<()> {
+//! # fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
 //! let env = Slider {
 //!     space: StateSpace::new(["x"])?,
 //!     skills: vec![Skill::new("slideTo", ParameterSpace::new([("target", -1.0, 1.0)])?)?],

@@ -435,3 +435,67 @@ impl std::fmt::Display for Probability {
         self.0.fmt(f)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn bad_spaces_are_refused() {
+        assert!(StateSpace::new(["a", "a"]).is_err());
+        assert!(StateSpace::new([""]).is_err());
+        assert!(matches!(
+            ParameterSpace::new([("t", 1.0, 0.0)]),
+            Err(Error::InvalidParameter { .. })
+        ));
+        assert!(ParameterSpace::new([("t", 0.0, f64::INFINITY)]).is_err());
+        assert!(ParameterSpace::new([("t", 0.0, 1.0), ("t", 0.0, 1.0)]).is_err());
+        assert!(ThetaRange::new(vec![0.0], vec![]).is_err());
+        assert!(Probability::new(1.5).is_err());
+        assert!(Probability::new(f64::NAN).is_err());
+        assert_eq!(Probability::clamped(1.2).get(), 1.0);
+        let g = ThetaRange::interval(0.0, 1.0).unwrap();
+        assert!(g.grid(0.0).is_err());
+        assert!(g.grid(f64::NAN).is_err());
+    }
+
+    #[test]
+    fn grid_of_the_unit_interval() {
+        let g = ThetaRange::interval(0.0, 1.0).unwrap().grid(0.25).unwrap();
+        assert_eq!(g.len(), 4);
+        let pts: Vec<f64> = g.points().map(|p| p[0]).collect();
+        assert_eq!(pts, vec![0.125, 0.375, 0.625, 0.875]);
+        assert_eq!(g.spacing(), vec![0.25]);
+        // An unparameterized skill's grid is the one empty θ.
+        let none = ParameterSpace::none().grid(0.1).unwrap();
+        assert_eq!(none.len(), 1);
+        assert_eq!(none.point(0), Vec::<f64>::new());
+    }
+
+    proptest! {
+        /// Every θ of the box lies within √d·Δ/2 of some grid point: the covering radius Lemma 1
+        /// assumes.
+        #[test]
+        fn grid_covers_the_box_within_half_a_diagonal(
+            dims in prop::collection::vec((-5.0f64..5.0, 0.0f64..3.0), 1..4),
+            delta in 0.05f64..1.0,
+            u in prop::collection::vec(0.0f64..=1.0, 3),
+        ) {
+            let lower: Vec<f64> = dims.iter().map(|d| d.0).collect();
+            let upper: Vec<f64> = dims.iter().map(|d| d.0 + d.1).collect();
+            let range = ThetaRange::new(lower.clone(), upper.clone()).unwrap();
+            let grid = range.grid(delta).unwrap();
+            prop_assert!(grid.spacing().iter().all(|&s| s <= delta + 1e-12));
+            let theta: Vec<f64> = (0..dims.len()).map(|d| lower[d] + u[d] * (upper[d] - lower[d])).collect();
+            let nearest = grid
+                .points()
+                .map(|p| p.iter().zip(&theta).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt())
+                .fold(f64::INFINITY, f64::min);
+            let d = dims.len() as f64;
+            prop_assert!(nearest <= d.sqrt() * delta / 2.0 + 1e-9, "nearest {nearest}");
+            prop_assert!(grid.points().all(|p| range.contains(&p)));
+        }
+    }
+}
