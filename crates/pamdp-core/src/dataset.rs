@@ -332,14 +332,55 @@ impl Dataset {
         self.after = self.after.slice(ndarray::s![..n, ..]).to_owned();
     }
 
-    /// Checks the internal consistency of a dataset read from an untrusted file.
+    /// A dataset from its columns, as read from a file; checked by [`Dataset::validate`].
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn from_columns(
+        file: &str,
+        state_space: StateSpace,
+        skills: Vec<Skill>,
+        episode: Vec<u64>,
+        step: Vec<u32>,
+        skill: Vec<SkillId>,
+        theta: Vec<f64>,
+        before: Vec<f64>,
+        after: Vec<f64>,
+        reward: Vec<f64>,
+        executed: Vec<bool>,
+    ) -> Result<Self> {
+        let rows = episode.len();
+        let (n, m) = (state_space.dim(), max_theta_dim(&skills));
+        let bad = |what: &str| Error::Format {
+            file: file.into(),
+            message: format!("the {what} column has the wrong length"),
+        };
+        let theta = Array2::from_shape_vec((rows, m), theta).map_err(|_| bad("θ"))?;
+        let before = Array2::from_shape_vec((rows, n), before).map_err(|_| bad("s"))?;
+        let after = Array2::from_shape_vec((rows, n), after).map_err(|_| bad("s′"))?;
+        let d = Dataset {
+            state_space,
+            skills,
+            episode,
+            step,
+            skill,
+            theta,
+            before,
+            after,
+            reward,
+            executed,
+        };
+        d.validate(file)?;
+        Ok(d)
+    }
+
+    /// Checks the internal consistency of a dataset read from an untrusted file, without
+    /// allocating per row.
     pub(crate) fn validate(&self, file: &str) -> Result<()> {
         let n = self.len();
         let m = max_theta_dim(&self.skills);
         let d = self.state_space.dim();
-        let bad = |message: String| Error::Format {
+        let bad = |row: usize, message: String| Error::Format {
             file: file.into(),
-            message,
+            message: format!("row {}: {message}", row + 1),
         };
         if self.step.len() != n
             || self.skill.len() != n
@@ -349,24 +390,36 @@ impl Dataset {
             || self.before.dim() != (n, d)
             || self.after.dim() != (n, d)
         {
-            return Err(bad("columns have different lengths or widths".into()));
+            return Err(Error::Format {
+                file: file.into(),
+                message: "columns have different lengths or widths".into(),
+            });
         }
         for i in 0..n {
-            check_transition(
-                &self.state_space,
-                &self.skills,
-                &self.transition_checked(i)?,
-            )
-            .map_err(|e| bad(format!("row {}: {e}", i + 1)))?;
+            let skill = self
+                .skills
+                .get(self.skill[i].index())
+                .ok_or_else(|| bad(i, format!("unknown {}", self.skill[i])))?;
+            let theta = self.theta.row(i);
+            let k = skill.parameters.dim();
+            let b = skill.parameters.bounds();
+            if !(0..k).all(|j| b.lower()[j] <= theta[j] && theta[j] <= b.upper()[j]) {
+                return Err(bad(
+                    i,
+                    format!("θ of skill `{}` lies outside its bounds", skill.name),
+                ));
+            }
+            let values = self
+                .before
+                .row(i)
+                .into_iter()
+                .chain(self.after.row(i))
+                .chain(std::iter::once(&self.reward[i]));
+            if let Some(v) = values.into_iter().find(|v| !v.is_finite()) {
+                return Err(bad(i, format!("non-finite value {v}")));
+            }
         }
         Ok(())
-    }
-
-    fn transition_checked(&self, i: usize) -> Result<Transition> {
-        if self.skill[i].index() >= self.skills.len() {
-            return Err(Error::UnknownSkill(self.skill[i].to_string()));
-        }
-        Ok(self.transition(i))
     }
 }
 

@@ -23,7 +23,7 @@ pub struct Step {
 /// catapult's fallen obstacles carry over from shot to shot but are not state variables. `reset`
 /// starts an episode; `execute` runs one skill from the current situation.
 ///
-/// `Clone` lets the [collector](crate::collect) run episodes in parallel, one clone per episode.
+/// `Clone` lets the [collector](crate::collect()) run episodes in parallel, one clone per episode.
 pub trait Environment: Clone + Send + Sync {
     /// The state space S.
     fn state_space(&self) -> &StateSpace;

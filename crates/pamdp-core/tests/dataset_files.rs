@@ -297,6 +297,123 @@ fn unwritable_path_is_an_io_error_naming_it() {
     assert!(err.to_string().contains("/nonexistent-dir/x.csv"), "{err}");
 }
 
+#[test]
+fn quoted_fields_crlf_and_blank_lines_are_read() {
+    let (space, skills) = spaces();
+    let text = "\"episode\",step,skill,theta0,theta1,s.x,s.y,s.door,s'.x,s'.y,s'.door,reward,executed\r\n\
+                \r\n0,0,\"reach\",0.5,\"1\",0,0,0,1,1,0,-1,true\r\n\n0,1,openDoor,,,1,1,0,1,1,1,0,false\r\n";
+    let d = read_csv_from(text.as_bytes(), "q.csv", &space, &skills).unwrap();
+    assert_eq!(d.len(), 2);
+    assert_eq!(d.transition(0).theta, vec![0.5, 1.0]);
+    assert_eq!(d.transition(1).after, vec![1.0, 1.0, 1.0]);
+    assert!(!d.executed()[1]);
+    // Line numbers count the blank lines too: the bad row is on line 7.
+    let bad = format!("{text}\n1,0,reach,0.5,1,0,0,0,1,1,0,-1,2\n");
+    let Err(Error::BadRows { errors, .. }) =
+        read_csv_from(bad.as_bytes(), "q.csv", &space, &skills)
+    else {
+        panic!("expected a bad row");
+    };
+    assert!(
+        matches!(
+            errors[0],
+            Error::Row {
+                line: 7,
+                column: 13,
+                ..
+            }
+        ),
+        "{}",
+        errors[0]
+    );
+}
+
+#[test]
+fn files_larger_than_a_block_read_back_exactly_with_correct_line_numbers() {
+    let (space, skills) = spaces();
+    let mut ts = Vec::new();
+    for i in 0..90_000u64 {
+        ts.push(Transition {
+            episode: i / 10,
+            step: (i % 10) as u32,
+            skill: SkillId(0),
+            theta: vec![
+                (i as f64 * 0.618).fract() * 2.0 - 1.0,
+                (i as f64 * 0.414).fract() * 2.0,
+            ],
+            before: vec![awkward(i as usize), i as f64 / 3.0, 0.5],
+            after: vec![awkward(i as usize + 1), i as f64 / 7.0, 0.25],
+            reward: -1.0,
+            executed: true,
+        });
+    }
+    let data = Dataset::from_transitions(space.clone(), skills.clone(), &ts).unwrap();
+    let mut text = Vec::new();
+    write_csv_to(&data, &mut text).unwrap();
+    assert!(
+        text.len() > 5 << 20,
+        "the file spans more than one 4 MiB block"
+    );
+    same_bits(
+        &data,
+        &read_csv_from(&text[..], "big.csv", &space, &skills).unwrap(),
+    );
+    // Break row 80,000 (line 80,001) far past the first block.
+    let s = String::from_utf8(text).unwrap();
+    let mut lines: Vec<&str> = s.lines().collect();
+    lines[80_000] = "1,1,reach,0,0,0,0,0,0,0,0,0,oops";
+    let broken = lines.join("\n");
+    let Err(Error::BadRows { errors, .. }) =
+        read_csv_from(broken.as_bytes(), "big.csv", &space, &skills)
+    else {
+        panic!("expected a bad row");
+    };
+    assert_eq!(errors.len(), 1);
+    assert!(
+        matches!(
+            errors[0],
+            Error::Row {
+                line: 80_001,
+                column: 13,
+                ..
+            }
+        ),
+        "{}",
+        errors[0]
+    );
+}
+
+#[test]
+fn msgpack_with_bad_values_is_refused() {
+    let dir = tempdir();
+    let (space, skills) = spaces();
+    let t = Transition {
+        episode: 0,
+        step: 0,
+        skill: SkillId(0),
+        theta: vec![0.0, 1.0],
+        before: vec![0.0; 3],
+        after: vec![1.0; 3],
+        reward: 0.0,
+        executed: true,
+    };
+    let data = Dataset::from_transitions(space, skills, &[t]).unwrap();
+    let path = dir.join("d.msgpack");
+    write_msgpack(&data, &path).unwrap();
+    let mut bytes = std::fs::read(&path).unwrap();
+    // Overwrite s′.x (1.0 = 0x3ff0… little-endian) with NaN.
+    let one = 1.0f64.to_le_bytes();
+    let at = bytes.windows(8).position(|w| w == one).unwrap();
+    bytes[at..at + 8].copy_from_slice(&f64::NAN.to_le_bytes());
+    std::fs::write(&path, &bytes).unwrap();
+    let err = read_msgpack(&path).unwrap_err();
+    assert!(matches!(err, Error::Format { .. }), "{err}");
+    assert!(err.to_string().contains("row 1"), "{err}");
+    // A truncated file is an encoding error, not a panic.
+    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+    assert!(matches!(read_msgpack(&path), Err(Error::Encoding { .. })));
+}
+
 fn tempdir() -> std::path::PathBuf {
     use std::sync::atomic::{AtomicU32, Ordering};
     static N: AtomicU32 = AtomicU32::new(0);

@@ -1,11 +1,15 @@
-use std::io::{Read, Write};
+use std::io::{BufRead, BufReader, Read, Write};
 use std::path::Path;
+
+use rayon::prelude::*;
 
 use crate::dataset::DatasetBuilder;
 use crate::{Dataset, Error, Result, Skill, SkillId, StateSpace};
 
 /// At most this many bad rows are listed in one [`Error::BadRows`]; reading stops there.
 const MAX_REPORTED: usize = 100;
+/// Bytes read per block; each block's lines are parsed in parallel.
+const BLOCK: usize = 1 << 22;
 
 /// The columns of a dataset CSV file for a state space and skill list:
 /// `episode, step, skill, theta0 … theta{M-1}, s.<var> …, s'.<var> …, reward, executed`,
@@ -100,6 +104,10 @@ pub fn write_csv_to(dataset: &Dataset, w: &mut dyn Write) -> std::io::Result<()>
 /// Reads a dataset CSV file against the state space and skills of its manifest, streaming, and
 /// checks every row.
 ///
+/// The dialect is RFC 4180 with a comma separator: fields may be quoted (`"…"`, with `""` for a
+/// quote), but a quoted field may not hold a line break. Blank lines and a `\r` before each line
+/// break are ignored.
+///
 /// # Errors
 /// [`Error::Io`] for the file; [`Error::Format`] for a header that lacks a column or has an
 /// unknown or repeated one; [`Error::BadRows`] listing each bad row (up to 100) with its line
@@ -109,12 +117,160 @@ pub fn read_csv(path: &Path, space: &StateSpace, skills: &[Skill]) -> Result<Dat
         path: path.into(),
         source,
     })?;
-    read_csv_from(
-        std::io::BufReader::with_capacity(1 << 20, file),
-        &path.display().to_string(),
-        space,
+    read_csv_from(file, &path.display().to_string(), space, skills)
+}
+
+/// Reads a dataset CSV from any reader; `file` names it in errors.
+///
+/// The input is read in blocks of a few megabytes; the lines of each block are parsed in parallel
+/// and appended in order, so memory stays bounded and the result does not depend on the thread
+/// count.
+///
+/// # Errors
+/// As [`read_csv`].
+pub fn read_csv_from<R: Read>(
+    reader: R,
+    file: &str,
+    space: &StateSpace,
+    skills: &[Skill],
+) -> Result<Dataset> {
+    let layout = CsvLayout::new(space, skills);
+    let io = |source: std::io::Error| Error::Io {
+        path: file.into(),
+        source,
+    };
+    let mut reader = BufReader::with_capacity(BLOCK, reader);
+    let mut header_line = Vec::new();
+    reader.read_until(b'\n', &mut header_line).map_err(io)?;
+    let header: Vec<String> = split_fields(trim_line(&header_line))
+        .map(|f| String::from_utf8_lossy(&f).trim().to_string())
+        .collect();
+    if header.iter().all(String::is_empty) {
+        return Err(Error::Format {
+            file: file.into(),
+            message: "line 1: no header".into(),
+        });
+    }
+    let map = map_header(&header, &layout, file)?;
+    let ctx = Ctx {
+        map: &map,
+        header: &header,
         skills,
-    )
+        file,
+        m: layout.theta_width,
+        n: layout.state_dim,
+    };
+
+    let mut builder = DatasetBuilder::new(space.clone(), skills.to_vec(), 0);
+    let mut errors = Vec::new();
+    let mut next_line = 2u64;
+    let mut buf: Vec<u8> = Vec::with_capacity(BLOCK + 4096);
+    let mut eof = false;
+    while !eof && errors.len() < MAX_REPORTED {
+        // Fill the block, then cut it after its last complete line.
+        let target = buf.len() + BLOCK;
+        while buf.len() < target {
+            let chunk = reader.fill_buf().map_err(io)?;
+            if chunk.is_empty() {
+                eof = true;
+                break;
+            }
+            let take = chunk.len().min(target - buf.len());
+            buf.extend_from_slice(&chunk[..take]);
+            reader.consume(take);
+        }
+        let cut = if eof {
+            buf.len()
+        } else {
+            memchr::memrchr(b'\n', &buf).map_or(0, |i| i + 1)
+        };
+        if cut == 0 {
+            continue;
+        }
+        let block: Vec<u8> = buf.drain(..cut).collect();
+        let pieces = split_block(&block, next_line, 4 * rayon::current_num_threads().max(1));
+        next_line += memchr::memchr_iter(b'\n', &block).count() as u64;
+        let parsed: Vec<Piece> = pieces
+            .into_par_iter()
+            .map(|(bytes, line)| ctx.parse_piece(bytes, line))
+            .collect();
+        for piece in parsed {
+            piece.append_to(&mut builder, skills);
+            errors.extend(piece.errors);
+        }
+    }
+    if errors.is_empty() {
+        Ok(builder.finish())
+    } else {
+        errors.truncate(MAX_REPORTED);
+        Err(Error::BadRows {
+            file: file.into(),
+            errors,
+        })
+    }
+}
+
+/// Cuts a block of whole lines into about `parts` pieces at line breaks, each with the number of
+/// its first line.
+fn split_block(block: &[u8], first_line: u64, parts: usize) -> Vec<(&[u8], u64)> {
+    let mut out = Vec::with_capacity(parts);
+    let step = block.len().div_ceil(parts).max(1);
+    let (mut start, mut line) = (0, first_line);
+    while start < block.len() {
+        let end = match memchr::memchr(b'\n', &block[(start + step).min(block.len())..]) {
+            Some(i) if start + step < block.len() => start + step + i + 1,
+            _ => block.len(),
+        };
+        let piece = &block[start..end];
+        out.push((piece, line));
+        line += memchr::memchr_iter(b'\n', piece).count() as u64;
+        start = end;
+    }
+    out
+}
+
+fn trim_line(line: &[u8]) -> &[u8] {
+    let line = line.strip_suffix(b"\n").unwrap_or(line);
+    line.strip_suffix(b"\r").unwrap_or(line)
+}
+
+/// The fields of one line, unquoted.
+fn split_fields(line: &[u8]) -> impl Iterator<Item = std::borrow::Cow<'_, [u8]>> {
+    let mut rest = Some(line);
+    std::iter::from_fn(move || {
+        let s = rest?;
+        if s.first() == Some(&b'"') {
+            // A quoted field: up to the closing quote not followed by another.
+            let mut value = Vec::new();
+            let mut i = 1;
+            while i < s.len() {
+                if s[i] == b'"' {
+                    if s.get(i + 1) == Some(&b'"') {
+                        value.push(b'"');
+                        i += 2;
+                        continue;
+                    }
+                    break;
+                }
+                value.push(s[i]);
+                i += 1;
+            }
+            let after = &s[(i + 1).min(s.len())..];
+            rest = memchr::memchr(b',', after).map(|j| &after[j + 1..]);
+            Some(std::borrow::Cow::Owned(value))
+        } else {
+            match memchr::memchr(b',', s) {
+                Some(j) => {
+                    rest = Some(&s[j + 1..]);
+                    Some(std::borrow::Cow::Borrowed(&s[..j]))
+                }
+                None => {
+                    rest = None;
+                    Some(std::borrow::Cow::Borrowed(s))
+                }
+            }
+        }
+    })
 }
 
 /// Where each expected column sits in the file's header.
@@ -129,14 +285,13 @@ struct ColumnMap {
     executed: usize,
 }
 
-fn map_header(header: &csv::StringRecord, layout: &CsvLayout, file: &str) -> Result<ColumnMap> {
+fn map_header(header: &[String], layout: &CsvLayout, file: &str) -> Result<ColumnMap> {
     let format = |message: String| Error::Format {
         file: file.into(),
         message,
     };
     let mut pos = vec![usize::MAX; layout.columns.len()];
     for (j, name) in header.iter().enumerate() {
-        let name = name.trim();
         let k = layout
             .columns
             .iter()
@@ -170,83 +325,96 @@ fn map_header(header: &csv::StringRecord, layout: &CsvLayout, file: &str) -> Res
     })
 }
 
-/// Reads a dataset CSV from any reader; `file` names it in errors.
-///
-/// # Errors
-/// As [`read_csv`].
-pub fn read_csv_from<R: Read>(
-    reader: R,
-    file: &str,
-    space: &StateSpace,
-    skills: &[Skill],
-) -> Result<Dataset> {
-    let layout = CsvLayout::new(space, skills);
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        .from_reader(reader);
-    let header = rdr
-        .headers()
-        .map_err(|e| Error::Format {
-            file: file.into(),
-            message: e.to_string(),
-        })?
-        .clone();
-    let map = map_header(&header, &layout, file)?;
-    let mut builder = DatasetBuilder::new(space.clone(), skills.to_vec(), 0);
-    let mut errors = Vec::new();
-    let mut record = csv::ByteRecord::new();
-    let mut row = RowBuf::new(layout.theta_width, layout.state_dim);
-    loop {
-        match rdr.read_byte_record(&mut record) {
-            Ok(false) => break,
-            Ok(true) => {}
-            Err(e) => {
-                let line = e.position().map(|p| p.line()).unwrap_or(0);
-                errors.push(Error::Row {
-                    file: file.into(),
-                    line,
-                    column: 0,
-                    field: String::new(),
-                    message: e.to_string(),
-                });
-                break;
-            }
+/// What the parallel row parsers share.
+struct Ctx<'a> {
+    map: &'a ColumnMap,
+    header: &'a [String],
+    skills: &'a [Skill],
+    file: &'a str,
+    m: usize,
+    n: usize,
+}
+
+/// The rows of one piece of a block, in columns, and its bad rows.
+#[derive(Default)]
+struct Piece {
+    episode: Vec<u64>,
+    step: Vec<u32>,
+    skill: Vec<SkillId>,
+    theta: Vec<f64>,
+    before: Vec<f64>,
+    after: Vec<f64>,
+    reward: Vec<f64>,
+    executed: Vec<bool>,
+    errors: Vec<Error>,
+}
+
+impl Piece {
+    fn append_to(&self, builder: &mut DatasetBuilder, skills: &[Skill]) {
+        let (m, n) = (
+            self.theta.len() / self.episode.len().max(1),
+            self.before.len() / self.episode.len().max(1),
+        );
+        for i in 0..self.episode.len() {
+            let k = self.skill[i];
+            let mk = skills[k.index()].parameters.dim();
+            builder.push_unchecked(
+                self.episode[i],
+                self.step[i],
+                k,
+                &self.theta[i * m..i * m + mk],
+                &self.before[i * n..(i + 1) * n],
+                &self.after[i * n..(i + 1) * n],
+                self.reward[i],
+                self.executed[i],
+            );
         }
-        let line = record.position().map(|p| p.line()).unwrap_or(0);
-        let err = |column: usize, message: String| Error::Row {
-            file: file.into(),
-            line,
-            column: column + 1,
-            field: header.get(column).unwrap_or("").to_string(),
-            message,
-        };
-        match row.parse(&record, &map, header.len(), skills, &err) {
-            Ok(()) => builder.push_unchecked(
-                row.episode,
-                row.step,
-                row.skill,
-                &row.theta[..skills[row.skill.index()].parameters.dim()],
-                &row.before,
-                &row.after,
-                row.reward,
-                row.executed,
-            ),
-            Err(e) => {
-                errors.push(e);
-                if errors.len() >= MAX_REPORTED {
-                    break;
+    }
+}
+
+impl Ctx<'_> {
+    fn parse_piece(&self, bytes: &[u8], first_line: u64) -> Piece {
+        let mut piece = Piece::default();
+        let mut fields: Vec<std::borrow::Cow<'_, [u8]>> = Vec::with_capacity(self.header.len());
+        let mut row = RowBuf::new(self.m, self.n);
+        for (k, raw) in bytes.split_inclusive(|&b| b == b'\n').enumerate() {
+            let line = trim_line(raw);
+            if line.iter().all(u8::is_ascii_whitespace) {
+                continue;
+            }
+            fields.clear();
+            fields.extend(split_fields(line));
+            let line_no = first_line + k as u64;
+            match row.parse(&fields, self, line_no) {
+                Ok(()) => {
+                    piece.episode.push(row.episode);
+                    piece.step.push(row.step);
+                    piece.skill.push(row.skill);
+                    piece.theta.extend_from_slice(&row.theta);
+                    piece.before.extend_from_slice(&row.before);
+                    piece.after.extend_from_slice(&row.after);
+                    piece.reward.push(row.reward);
+                    piece.executed.push(row.executed);
+                }
+                Err(e) => {
+                    piece.errors.push(e);
+                    if piece.errors.len() >= MAX_REPORTED {
+                        break;
+                    }
                 }
             }
         }
+        piece
     }
-    if errors.is_empty() {
-        Ok(builder.finish())
-    } else {
-        Err(Error::BadRows {
-            file: file.into(),
-            errors,
-        })
+
+    fn err(&self, line: u64, column: usize, message: String) -> Error {
+        Error::Row {
+            file: self.file.into(),
+            line,
+            column: column + 1,
+            field: self.header.get(column).cloned().unwrap_or_default(),
+            message,
+        }
     }
 }
 
@@ -278,28 +446,28 @@ impl RowBuf {
 
     fn parse(
         &mut self,
-        record: &csv::ByteRecord,
-        map: &ColumnMap,
-        width: usize,
-        skills: &[Skill],
-        err: &dyn Fn(usize, String) -> Error,
+        fields: &[std::borrow::Cow<'_, [u8]>],
+        ctx: &Ctx<'_>,
+        line: u64,
     ) -> Result<()> {
-        if record.len() != width {
-            let what = if record.len() < width {
+        let width = ctx.header.len();
+        let err = |column: usize, message: String| ctx.err(line, column, message);
+        if fields.len() != width {
+            let what = if fields.len() < width {
                 "missing"
             } else {
                 "extra"
             };
             return Err(err(
-                record.len().min(width),
+                fields.len().min(width),
                 format!(
                     "{what} column(s): {} field(s), the header has {width}",
-                    record.len()
+                    fields.len()
                 ),
             ));
         }
         let text = |j: usize| {
-            std::str::from_utf8(&record[j])
+            std::str::from_utf8(&fields[j])
                 .map(str::trim)
                 .map_err(|_| err(j, "not UTF-8".into()))
         };
@@ -319,16 +487,18 @@ impl RowBuf {
                 Err(err(j, format!("`{t}` is not finite")))
             }
         };
+        let map = ctx.map;
         self.episode = int(map.episode)?;
         self.step =
             u32::try_from(int(map.step)?).map_err(|_| err(map.step, "step is too large".into()))?;
         let name = text(map.skill)?;
-        let k = skills
+        let k = ctx
+            .skills
             .iter()
             .position(|s| s.name == name)
             .ok_or_else(|| err(map.skill, format!("unknown skill `{name}`")))?;
         self.skill = SkillId(k as u32);
-        let params = &skills[k].parameters;
+        let params = &ctx.skills[k].parameters;
         for (d, &j) in map.theta.iter().enumerate() {
             let t = text(j)?;
             if d < params.dim() {
@@ -354,6 +524,8 @@ impl RowBuf {
                     format!("has only {} θ dimension(s)", params.dim())
                 };
                 return Err(err(j, format!("a θ is given but skill `{name}` {has}")));
+            } else {
+                self.theta[d] = 0.0;
             }
         }
         for (v, &j) in self.before.iter_mut().zip(&map.before) {
