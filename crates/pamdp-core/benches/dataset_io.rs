@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use pamdp_core::io::{read_csv_from, read_msgpack_from, write_csv_to, write_msgpack_to};
+use pamdp_core::io::{read_csv, read_msgpack, write_csv, write_msgpack};
 use pamdp_core::{DatasetBuilder, ParameterSpace, Skill, SkillId, StateSpace, Transition, rng};
 use rand::RngExt;
 
@@ -47,22 +47,23 @@ fn dataset() -> pamdp_core::Dataset {
 
 fn bench(c: &mut Criterion) {
     let data = dataset();
-    let mut csv = Vec::new();
-    write_csv_to(&data, &mut csv).unwrap();
-    let mut mp = Vec::new();
-    write_msgpack_to(&data, &mut mp, std::path::Path::new("bench.msgpack")).unwrap();
+    let dir = std::env::temp_dir().join(format!("parasym-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (csv_path, mp_path) = (dir.join("bench.csv"), dir.join("bench.msgpack"));
+    write_csv(&data, &csv_path).unwrap();
+    write_msgpack(&data, &mp_path).unwrap();
     let (space, skills) = (data.state_space().clone(), data.skills().to_vec());
 
+    // Files are read from the page cache: this measures parsing and checking, not the disk.
     let mut g = c.benchmark_group("dataset_read_1M_rows_20_vars");
     g.sample_size(10)
         .throughput(Throughput::Elements(ROWS as u64));
     g.bench_function("csv", |b| {
-        b.iter(|| read_csv_from(&csv[..], "bench.csv", &space, &skills).unwrap())
+        b.iter(|| read_csv(&csv_path, &space, &skills).unwrap())
     });
-    g.bench_function("msgpack", |b| {
-        b.iter(|| read_msgpack_from(&mp[..], std::path::Path::new("bench.msgpack")).unwrap())
-    });
+    g.bench_function("msgpack", |b| b.iter(|| read_msgpack(&mp_path).unwrap()));
     g.finish();
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 criterion_group!(benches, bench);

@@ -131,11 +131,15 @@ pub fn write_msgpack_to(dataset: &Dataset, w: &mut dyn Write, path: &Path) -> Re
 /// [`Error::Io`]; [`Error::Encoding`] for a file that is not a parasym dataset or has another
 /// version; [`Error::Format`] for inconsistent columns or a bad row.
 pub fn read_msgpack(path: &Path) -> Result<Dataset> {
-    let file = std::fs::File::open(path).map_err(|source| Error::Io {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.into(),
         source,
     })?;
-    read_msgpack_from(std::io::BufReader::with_capacity(1 << 20, file), path)
+    let w: Wire = rmp_serde::from_slice(&bytes).map_err(|e| Error::Encoding {
+        path: path.into(),
+        message: e.to_string(),
+    })?;
+    from_wire(w, path)
 }
 
 /// Reads a MessagePack dataset from any reader; `path` names it in errors.
@@ -143,11 +147,18 @@ pub fn read_msgpack(path: &Path) -> Result<Dataset> {
 /// # Errors
 /// As [`read_msgpack`].
 pub fn read_msgpack_from<R: Read>(reader: R, path: &Path) -> Result<Dataset> {
+    let w: Wire = rmp_serde::decode::from_read(reader).map_err(|e| Error::Encoding {
+        path: path.into(),
+        message: e.to_string(),
+    })?;
+    from_wire(w, path)
+}
+
+fn from_wire(w: Wire, path: &Path) -> Result<Dataset> {
     let enc = |message: String| Error::Encoding {
         path: path.into(),
         message,
     };
-    let w: Wire = rmp_serde::decode::from_read(reader).map_err(|e| enc(e.to_string()))?;
     if w.format != MAGIC {
         return Err(enc(format!(
             "not a parasym dataset (format `{}`)",
