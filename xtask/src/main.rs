@@ -1,15 +1,51 @@
 //! `cargo xtask`: the project's task runner.
+//!
+//! - `cargo xtask reproduce <experiment> [--seed N] [--quick]`: the paper's experiments.
+//! - `cargo xtask bench [NAME]`: list the benchmarks, or run one.
 
-use anyhow::{Result, bail};
+use std::process::Command;
+
+use anyhow::{Context, Result, bail};
+
+/// Criterion benchmarks: (name, package, bench target, what it measures).
+const BENCHES: &[(&str, &str, &str, &str)] = &[(
+    "dataset",
+    "pamdp-core",
+    "dataset_io",
+    "CSV and MessagePack read speed, 1,000,000 rows × 20 state variables",
+)];
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("reproduce") => bail!("`reproduce` lands with the pipeline; see the README"),
+        Some("bench") => bench(args.get(1).map(String::as_str)),
         _ => {
             eprintln!("usage: cargo xtask reproduce <catapult|coffee> [--seed N] [--quick]");
             eprintln!("       cargo xtask bench [NAME]");
             Ok(())
         }
     }
+}
+
+fn bench(name: Option<&str>) -> Result<()> {
+    let Some(name) = name else {
+        println!("benchmarks (run one with `cargo xtask bench NAME`):");
+        for (name, _, _, what) in BENCHES {
+            println!("  {name:<12} {what}");
+        }
+        return Ok(());
+    };
+    let Some((_, package, target, _)) = BENCHES.iter().find(|b| b.0 == name) else {
+        bail!("no benchmark `{name}`; `cargo xtask bench` lists them");
+    };
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = Command::new(cargo)
+        .args(["bench", "--package", package, "--bench", target])
+        .status()
+        .context("running cargo bench")?;
+    if !status.success() {
+        bail!("cargo bench failed: {status}");
+    }
+    Ok(())
 }
