@@ -70,6 +70,7 @@ pub mod skill;
 pub mod space;
 pub mod stages;
 pub mod symbolic;
+pub mod task;
 
 pub use collect::{CollectParams, Progress, collect, run_episode};
 pub use dataset::{Dataset, DatasetBuilder, SkillData, Transition, effect_mask};
@@ -85,3 +86,4 @@ pub use symbolic::{
     Literal, Operator, Outcome, Plan, PlanStep, Problem, Symbol, SymbolId, SymbolKind,
     SymbolicModel,
 };
+pub use task::Task;

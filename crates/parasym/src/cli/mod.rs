@@ -1,0 +1,3 @@
+//! Subcommands of the `parasym` binary, one module each.
+
+pub mod solve;

@@ -1,0 +1,118 @@
+//! `parasym solve DOMAIN [PROBLEM]`: ground a PPDDL problem and plan for it.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Args;
+use planner::{Algorithm, Heuristic, Objective, Params};
+
+/// Arguments of `parasym solve`.
+#[derive(Debug, Args)]
+pub struct SolveArgs {
+    /// The domain file, or one file holding domain and problem (a lone problem file reads
+    /// `domain.pddl` beside it).
+    pub domain: PathBuf,
+    /// The problem file.
+    pub problem: Option<PathBuf>,
+    /// zero or min-min.
+    #[arg(long, default_value = "zero")]
+    pub heuristic: Heuristic,
+    /// maxprob or cost (unit cost, dead end 500).
+    #[arg(long, default_value = "cost")]
+    pub objective: Objective,
+    /// lrtdp, rtdp or vi.
+    #[arg(long, default_value = "lrtdp")]
+    pub algorithm: Algorithm,
+    /// Convergence residual ε.
+    #[arg(long, default_value_t = 1e-3)]
+    pub epsilon: f64,
+    /// Seed of the trials and the simulation.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Monte-Carlo runs of the policy (0: none).
+    #[arg(long, default_value_t = 0)]
+    pub simulate: usize,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `parasym solve`.
+///
+/// # Errors
+/// When a file cannot be read or parsed, or planning fails.
+pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
+    let t0 = Instant::now();
+    let (domain, problem) = ppddl::load(&args.domain, args.problem.as_deref())
+        .with_context(|| format!("reading {}", args.domain.display()))?;
+    let task = ppddl::ground(&domain, &problem)?;
+    let ground_seconds = t0.elapsed().as_secs_f64();
+    let params = Params {
+        algorithm: args.algorithm,
+        heuristic: args.heuristic,
+        objective: args.objective,
+        epsilon: args.epsilon,
+        seed: args.seed,
+        ..Params::default()
+    };
+    let t1 = Instant::now();
+    let mut sol = planner::solve(&task, &params)?;
+    let solve_seconds = t1.elapsed().as_secs_f64();
+    let stats = sol.stats();
+    let eval = sol.evaluate();
+    let plan: Vec<String> = sol
+        .most_likely_plan(1000)
+        .into_iter()
+        .map(|a| task.actions[a as usize].name.clone())
+        .collect();
+    let sim = (args.simulate > 0).then(|| sol.simulate(args.simulate, 1000, args.seed));
+    if args.json {
+        let out = serde_json::json!({
+            "domain": task.domain,
+            "problem": task.name,
+            "atoms": task.atoms.len(),
+            "actions": task.actions.len(),
+            "value_s0": sol.value_s0(),
+            "goal_probability": eval.goal_probability,
+            "expected_cost": eval.expected_cost,
+            "states_seen": stats.states_seen,
+            "states_stored": stats.states_stored,
+            "bytes_per_state": stats.bytes_per_state,
+            "iterations": stats.iterations,
+            "ground_seconds": ground_seconds,
+            "solve_seconds": solve_seconds,
+            "plan": plan,
+            "simulation": sim,
+        });
+        println!("{out}");
+    } else {
+        println!("problem {} (domain {})", task.name, task.domain);
+        println!(
+            "grounded: {} atoms, {} actions in {ground_seconds:.3} s",
+            task.atoms.len(),
+            task.actions.len()
+        );
+        println!(
+            "V(s0) = {:.6}; policy: goal probability {:.6}, expected cost {:.6}",
+            sol.value_s0(),
+            eval.goal_probability,
+            eval.expected_cost
+        );
+        println!(
+            "states seen {}, stored {} ({:.1} bytes each), {} iterations, {solve_seconds:.3} s",
+            stats.states_seen, stats.states_stored, stats.bytes_per_state, stats.iterations
+        );
+        if let Some(s) = sim {
+            println!(
+                "simulation: {} of {} runs reached the goal, mean cost {:.3}",
+                s.successes, s.runs, s.mean_cost
+            );
+        }
+        println!("most likely plan ({} steps):", plan.len());
+        for a in &plan {
+            println!("  {a}");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,509 @@
+//! LRTDP, RTDP and value iteration over a [`Graph`], all minimizing
+//! V(s) = min(D, minₐ c + Σ P(s′|s,a) V(s′)) with V(goal) = 0 and V(s) = D when no action applies
+//! (c = 1, D = dead-end value for the cost objective; c = step cost, D = 1 for maxprob).
+
+use pamdp_core::task::Task;
+use rand::RngExt;
+
+use crate::graph::Graph;
+use crate::heuristic::{DEAD, Heuristic, MinMin};
+use crate::params::{Algorithm, Objective, Params};
+use crate::{Error, Result};
+
+/// The most expected steps the maxprob tie-breaking of value iteration considers.
+const PHASE2_CAP: f64 = 1e6;
+
+/// Counters of one solve.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Stats {
+    /// States given a value by the planner (mini-gpt's "states seen").
+    pub states_seen: usize,
+    /// States stored, including those only the min-min searches generated.
+    pub states_stored: usize,
+    /// Words (u64) per stored state.
+    pub words_per_state: usize,
+    /// Bytes of the state store (arena and hash table) per stored state.
+    pub bytes_per_state: f64,
+    /// Bytes of the transition cache.
+    pub transition_bytes: usize,
+    /// Trials run (LRTDP and RTDP) or sweeps (value iteration).
+    pub iterations: u64,
+    /// States expanded by min-min searches.
+    pub heuristic_expansions: u64,
+}
+
+/// A solved task: values of the states explored, with the greedy policy they define.
+#[derive(Debug)]
+pub struct Solution<'t> {
+    pub(crate) graph: Graph<'t>,
+    pub(crate) value: Vec<f64>,
+    pub(crate) solved: Vec<bool>,
+    /// For value iteration under maxprob: the exact goal probability of each state.
+    pub(crate) goal_prob: Option<Vec<f64>>,
+    /// For value iteration under maxprob: the entries that keep the goal probability.
+    pub(crate) allowed: Option<Vec<Vec<bool>>>,
+    pub(crate) params: Params,
+    pub(crate) heuristic: MinMin,
+    pub(crate) seen: usize,
+    pub(crate) iterations: u64,
+}
+
+/// Solves `task` with `params`.
+///
+/// # Errors
+/// [`Error::Params`] for bad settings, [`Error::TooManyStates`] beyond `max_states`,
+/// [`Error::NotConverged`] when `max_trials` run out.
+pub fn solve<'t>(task: &'t Task, params: &Params) -> Result<Solution<'t>> {
+    params.check()?;
+    let _span =
+        tracing::info_span!("solve", task = %task.name, algorithm = ?params.algorithm).entered();
+    let mut sol = Solution {
+        graph: Graph::new(task),
+        value: Vec::new(),
+        solved: Vec::new(),
+        goal_prob: None,
+        allowed: None,
+        params: params.clone(),
+        heuristic: MinMin::default(),
+        seen: 0,
+        iterations: 0,
+    };
+    match params.algorithm {
+        Algorithm::Lrtdp => sol.lrtdp()?,
+        Algorithm::Rtdp => sol.rtdp()?,
+        Algorithm::ValueIteration => sol.value_iteration()?,
+    }
+    Ok(sol)
+}
+
+impl<'t> Solution<'t> {
+    /// The task solved.
+    pub fn task(&self) -> &'t Task {
+        self.graph.task
+    }
+
+    /// The settings used.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The value of the start state: expected cost under the cost objective; under maxprob, the
+    /// goal probability.
+    pub fn value_s0(&self) -> f64 {
+        match (&self.goal_prob, self.params.objective) {
+            (Some(p), _) => p[0],
+            (None, Objective::MaxProb) => 1.0 - self.value[0],
+            (None, Objective::Cost) => self.value[0],
+        }
+    }
+
+    /// Counters.
+    pub fn stats(&self) -> Stats {
+        let n = self.graph.len();
+        Stats {
+            states_seen: self.seen,
+            states_stored: n,
+            words_per_state: self.graph.store.words(),
+            bytes_per_state: self.graph.state_bytes() as f64 / n.max(1) as f64,
+            transition_bytes: self.graph.transition_bytes(),
+            iterations: self.iterations,
+            heuristic_expansions: self.heuristic.expansions,
+        }
+    }
+
+    fn check_size(&self) -> Result<()> {
+        if self.graph.len() > self.params.max_states {
+            Err(Error::TooManyStates {
+                task: self.graph.task.name.clone(),
+                limit: self.params.max_states,
+            })
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Gives every stored state without a value its initial value.
+    fn init_values(&mut self) {
+        let (_, cap) = self.params.costs();
+        while self.value.len() < self.graph.len() {
+            let s = self.value.len() as u32;
+            let (v, solved) = if self.graph.is_goal(s) {
+                (0.0, true)
+            } else {
+                match self.params.heuristic {
+                    Heuristic::Zero => (0.0, false),
+                    Heuristic::MinMin => {
+                        let d = self.heuristic.distance(&mut self.graph, s);
+                        if d == DEAD {
+                            (cap, true)
+                        } else {
+                            let (c, _) = self.params.costs();
+                            ((d as f64 * c).min(cap), false)
+                        }
+                    }
+                }
+            };
+            self.value.push(v);
+            self.solved.push(solved);
+            self.seen += 1;
+        }
+    }
+
+    /// Expands `s` and values its new successors.
+    fn ensure(&mut self, s: u32) {
+        if !self.graph.is_expanded(s) {
+            self.graph.expand(s);
+            if self.graph.entries(s).is_empty() && !self.graph.is_goal(s) {
+                // A dead end: no action applies.
+                let (_, cap) = self.params.costs();
+                self.value[s as usize] = cap;
+                self.solved[s as usize] = true;
+            }
+        }
+        self.init_values();
+    }
+
+    /// The best entry of expanded `s` and its Q-value (`None` and the cap when none applies or
+    /// giving up is at least as good).
+    fn best(&self, s: u32) -> (Option<usize>, f64) {
+        let (mut c, mut cap) = self.params.costs();
+        if self.allowed.is_some() {
+            (c, cap) = (1.0, PHASE2_CAP);
+        }
+        let mut best = (None, cap);
+        for (i, k) in self.graph.entries(s).enumerate() {
+            if self.allowed.as_ref().is_some_and(|a| !a[s as usize][i]) {
+                continue;
+            }
+            let (ps, ss) = self.graph.outcomes(k);
+            let q = c + ps
+                .iter()
+                .zip(ss)
+                .map(|(p, &t)| p * self.value[t as usize])
+                .sum::<f64>();
+            if q < best.1 {
+                best = (Some(k), q);
+            }
+        }
+        best
+    }
+
+    /// Bellman update of `s`; returns the residual.
+    fn update(&mut self, s: u32) -> f64 {
+        if self.graph.is_goal(s) {
+            return 0.0;
+        }
+        self.ensure(s);
+        let (_, q) = self.best(s);
+        let r = (q - self.value[s as usize]).abs();
+        self.value[s as usize] = q;
+        r
+    }
+
+    /// The greedy task action in `s` (expanding it if needed); `None` at goals, dead ends and
+    /// states where giving up is best.
+    pub fn greedy_action(&mut self, s: u32) -> Option<u32> {
+        if self.graph.is_goal(s) {
+            return None;
+        }
+        self.ensure(s);
+        self.greedy_entry(s).map(|k| self.graph.action(k))
+    }
+
+    pub(crate) fn greedy_entry(&self, s: u32) -> Option<usize> {
+        if let Some(p) = &self.goal_prob
+            && p[s as usize] <= 0.0
+        {
+            return None;
+        }
+        self.best(s).0
+    }
+
+    fn sample(&self, k: usize, rng: &mut impl rand::Rng) -> u32 {
+        let (ps, ss) = self.graph.outcomes(k);
+        let mut x: f64 = rng.random::<f64>() * ps.iter().sum::<f64>();
+        for (p, &t) in ps.iter().zip(ss) {
+            x -= p;
+            if x <= 0.0 {
+                return t;
+            }
+        }
+        ss[ss.len() - 1]
+    }
+
+    fn lrtdp(&mut self) -> Result<()> {
+        let mut rng = pamdp_core::rng::rng(self.params.seed);
+        self.init_values();
+        let mut mark: Vec<u32> = Vec::new();
+        let mut stamp = 0u32;
+        while !self.solved[0] {
+            if self.iterations >= self.params.max_trials {
+                return Err(Error::NotConverged {
+                    task: self.graph.task.name.clone(),
+                    trials: self.iterations,
+                });
+            }
+            self.iterations += 1;
+            // Trial.
+            let mut visited = Vec::new();
+            let mut s = 0u32;
+            while !self.solved[s as usize] {
+                visited.push(s);
+                self.update(s);
+                match self.best(s).0 {
+                    Some(k) => s = self.sample(k, &mut rng),
+                    None => break,
+                }
+            }
+            self.check_size()?;
+            while let Some(s) = visited.pop() {
+                if !self.check_solved(s, &mut mark, &mut stamp) {
+                    break;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// checkSolved of Bonet & Geffner (2003): labels the greedy graph of `s` solved when every
+    /// residual in it is at most ε, else updates its states (in reverse order).
+    fn check_solved(&mut self, s: u32, mark: &mut Vec<u32>, stamp: &mut u32) -> bool {
+        let eps = self.params.epsilon;
+        *stamp += 1;
+        let mut rv = true;
+        let mut open = Vec::new();
+        let mut closed = Vec::new();
+        if !self.solved[s as usize] {
+            open.push(s);
+        }
+        let touch = |mark: &mut Vec<u32>, t: u32, stamp: u32| -> bool {
+            if mark.len() <= t as usize {
+                mark.resize(t as usize + 1, 0);
+            }
+            let fresh = mark[t as usize] != stamp;
+            mark[t as usize] = stamp;
+            fresh
+        };
+        touch(mark, s, *stamp);
+        while let Some(n) = open.pop() {
+            closed.push(n);
+            self.ensure(n);
+            if self.solved[n as usize] {
+                continue;
+            }
+            let (k, q) = self.best(n);
+            if (q - self.value[n as usize]).abs() > eps {
+                rv = false;
+                continue;
+            }
+            if let Some(k) = k {
+                let (_, ss) = self.graph.outcomes(k);
+                for &t in ss {
+                    if !self.solved[t as usize] && touch(mark, t, *stamp) {
+                        open.push(t);
+                    }
+                }
+            }
+        }
+        if rv {
+            for n in closed {
+                self.solved[n as usize] = true;
+            }
+        } else {
+            while let Some(n) = closed.pop() {
+                self.update(n);
+            }
+        }
+        rv
+    }
+
+    fn rtdp(&mut self) -> Result<()> {
+        let mut rng = pamdp_core::rng::rng(self.params.seed);
+        self.init_values();
+        let eps = self.params.epsilon;
+        loop {
+            for _ in 0..100 {
+                self.iterations += 1;
+                let mut s = 0u32;
+                // Trials end at goals and dead ends, or after a generous depth.
+                for _ in 0..100_000 {
+                    if self.solved[s as usize] {
+                        break;
+                    }
+                    self.update(s);
+                    match self.best(s).0 {
+                        Some(k) => s = self.sample(k, &mut rng),
+                        None => break,
+                    }
+                }
+                self.check_size()?;
+            }
+            if self.greedy_residual() <= eps {
+                return Ok(());
+            }
+            if self.iterations >= self.params.max_trials {
+                return Err(Error::NotConverged {
+                    task: self.graph.task.name.clone(),
+                    trials: self.iterations,
+                });
+            }
+        }
+    }
+
+    /// The largest residual over the states the greedy policy reaches from s₀.
+    fn greedy_residual(&mut self) -> f64 {
+        let mut seen = vec![false; self.graph.len()];
+        let mut stack = vec![0u32];
+        seen[0] = true;
+        let mut worst: f64 = 0.0;
+        while let Some(n) = stack.pop() {
+            if self.solved[n as usize] {
+                continue;
+            }
+            self.ensure(n);
+            seen.resize(self.graph.len(), false);
+            let (k, q) = self.best(n);
+            worst = worst.max((q - self.value[n as usize]).abs());
+            if let Some(k) = k {
+                let (_, ss) = self.graph.outcomes(k);
+                for &t in ss {
+                    if !seen[t as usize] {
+                        seen[t as usize] = true;
+                        stack.push(t);
+                    }
+                }
+            }
+        }
+        worst
+    }
+
+    /// Expands every state reachable from s₀.
+    fn explore_all(&mut self) -> Result<()> {
+        let mut next = 0u32;
+        while (next as usize) < self.graph.len() {
+            if !self.graph.is_goal(next) {
+                self.graph.expand(next);
+            }
+            next += 1;
+            if next.is_multiple_of(65_536) {
+                self.check_size()?;
+            }
+        }
+        self.check_size()
+    }
+
+    fn value_iteration(&mut self) -> Result<()> {
+        self.explore_all()?;
+        let n = self.graph.len();
+        self.seen = n;
+        match self.params.objective {
+            Objective::Cost => {
+                let cap = self.params.dead_end;
+                self.value = (0..n as u32)
+                    .map(|s| {
+                        if self.graph.is_goal(s) {
+                            0.0
+                        } else if self.graph.entries(s).is_empty() {
+                            cap
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect();
+                self.solved = vec![true; n];
+                self.sweeps(1.0, cap, None);
+            }
+            Objective::MaxProb => {
+                // Phase 1: the exact goal probability, from below (the least fixed point).
+                let mut p: Vec<f64> = (0..n as u32)
+                    .map(|s| if self.graph.is_goal(s) { 1.0 } else { 0.0 })
+                    .collect();
+                loop {
+                    self.iterations += 1;
+                    let mut worst: f64 = 0.0;
+                    for s in 0..n as u32 {
+                        if self.graph.is_goal(s) {
+                            continue;
+                        }
+                        let mut best: f64 = 0.0;
+                        for k in self.graph.entries(s) {
+                            let (ps, ss) = self.graph.outcomes(k);
+                            let q: f64 = ps.iter().zip(ss).map(|(a, &t)| a * p[t as usize]).sum();
+                            best = best.max(q);
+                        }
+                        worst = worst.max(best - p[s as usize]);
+                        p[s as usize] = best;
+                    }
+                    if worst <= self.params.vi_epsilon {
+                        break;
+                    }
+                }
+                // Phase 2: among the actions that keep the goal probability, fewest expected
+                // steps (states that cannot reach the goal are terminal).
+                let tol = self.params.vi_epsilon * 10.0;
+                let allowed: Vec<Vec<bool>> = (0..n as u32)
+                    .map(|s| {
+                        self.graph
+                            .entries(s)
+                            .map(|k| {
+                                let (ps, ss) = self.graph.outcomes(k);
+                                let q: f64 =
+                                    ps.iter().zip(ss).map(|(a, &t)| a * p[t as usize]).sum();
+                                q >= p[s as usize] - tol
+                            })
+                            .collect()
+                    })
+                    .collect();
+                self.value = vec![0.0; n];
+                self.solved = vec![true; n];
+                self.goal_prob = Some(p);
+                self.sweeps(1.0, PHASE2_CAP, Some(&allowed));
+                self.allowed = Some(allowed);
+            }
+        }
+        Ok(())
+    }
+
+    /// Gauss–Seidel sweeps of V(s) = min(cap, minₐ c + Σ P V) until the residual is below
+    /// `vi_epsilon`; with `allowed`, only those entries count and states with zero goal
+    /// probability stay at 0.
+    fn sweeps(&mut self, c: f64, cap: f64, allowed: Option<&Vec<Vec<bool>>>) {
+        let n = self.graph.len() as u32;
+        loop {
+            self.iterations += 1;
+            let mut worst: f64 = 0.0;
+            for s in 0..n {
+                if self.graph.is_goal(s) {
+                    continue;
+                }
+                let entries = self.graph.entries(s);
+                if entries.is_empty() {
+                    continue;
+                }
+                if let (Some(_), Some(p)) = (allowed, &self.goal_prob)
+                    && p[s as usize] <= 0.0
+                {
+                    continue;
+                }
+                let mut best = cap;
+                for (i, k) in entries.enumerate() {
+                    if allowed.is_some_and(|a| !a[s as usize][i]) {
+                        continue;
+                    }
+                    let (ps, ss) = self.graph.outcomes(k);
+                    let q = c + ps
+                        .iter()
+                        .zip(ss)
+                        .map(|(a, &t)| a * self.value[t as usize])
+                        .sum::<f64>();
+                    best = best.min(q);
+                }
+                worst = worst.max((best - self.value[s as usize]).abs());
+                self.value[s as usize] = best;
+            }
+            if worst <= self.params.vi_epsilon || self.iterations > 1_000_000 {
+                break;
+            }
+        }
+    }
+}

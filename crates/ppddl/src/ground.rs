@@ -1,0 +1,669 @@
+//! Grounding: a [`Domain`] and [`ProblemDef`] to the propositional [`Task`] of `pamdp-core`.
+//!
+//! Grounding is reachability-based, so IPPC problems stay small: predicates no action changes
+//! are *static* and are evaluated away; an action is kept only when its precondition holds in
+//! the relaxed reachability fixpoint (negative fluent literals assumed satisfiable, every
+//! `when` and every probabilistic branch may fire); atoms that are never reached are false.
+
+use std::collections::{HashMap, HashSet};
+
+use pamdp_core::task::{Action, Condition, Effect, Lit, Metric, MetricSense, Task};
+
+use crate::ast::{AtomicFormula, Domain, Eff, Gd, ProblemDef, Term, Typed};
+use crate::sexp::Pos;
+use crate::{Error, Result};
+
+/// The most disjuncts a precondition's disjunctive normal form may have.
+pub const MAX_DISJUNCTS: usize = 4096;
+/// The most parameter bindings one action schema may have before static pruning.
+pub const MAX_BINDINGS: u64 = 50_000_000;
+
+/// Grounds `problem` over `domain`.
+///
+/// # Errors
+/// [`Error::Unknown`] for an undeclared predicate, type, object or variable (or a wrong number
+/// of arguments), [`Error::Unsupported`] for numeric fluents other than `reward`,
+/// [`Error::TooLarge`] when an action has too many bindings or precondition disjuncts.
+pub fn ground(domain: &Domain, problem: &ProblemDef) -> Result<Task> {
+    let _span = tracing::info_span!("ground", problem = %problem.name).entered();
+    let g = Grounder::new(domain, problem)?;
+    g.run()
+}
+
+/// A ground atom: predicate index followed by object indices.
+type Key = Vec<u32>;
+
+#[derive(Clone, Debug)]
+enum GC {
+    True,
+    False,
+    Atom(Key, bool),
+    And(Vec<GC>),
+    Or(Vec<GC>),
+}
+
+#[derive(Clone, Debug)]
+enum GE {
+    And(Vec<GE>),
+    Add(Key),
+    Del(Key),
+    Reward(f64),
+    When(GC, Box<GE>),
+    Prob(Vec<(f64, GE)>),
+}
+
+fn and(parts: Vec<GC>) -> GC {
+    let mut out = Vec::new();
+    for p in parts {
+        match p {
+            GC::True => {}
+            GC::False => return GC::False,
+            GC::And(inner) => out.extend(inner),
+            other => out.push(other),
+        }
+    }
+    match out.len() {
+        0 => GC::True,
+        1 => out.pop().unwrap_or(GC::True),
+        _ => GC::And(out),
+    }
+}
+
+fn or(parts: Vec<GC>) -> GC {
+    let mut out = Vec::new();
+    for p in parts {
+        match p {
+            GC::False => {}
+            GC::True => return GC::True,
+            GC::Or(inner) => out.extend(inner),
+            other => out.push(other),
+        }
+    }
+    match out.len() {
+        0 => GC::False,
+        1 => out.pop().unwrap_or(GC::False),
+        _ => GC::Or(out),
+    }
+}
+
+struct Grounder<'a> {
+    domain: &'a Domain,
+    problem: &'a ProblemDef,
+    file: String,
+    parents: HashMap<&'a str, &'a str>,
+    objects: Vec<(String, String)>,
+    object_index: HashMap<String, u32>,
+    predicates: HashMap<&'a str, (u32, usize)>,
+    fluent: Vec<bool>,
+    static_true: HashSet<Key>,
+    fluent_init: Vec<Key>,
+}
+
+struct Candidate {
+    schema: usize,
+    args: Vec<u32>,
+    pre: GC,
+    eff: GE,
+}
+
+impl<'a> Grounder<'a> {
+    fn new(domain: &'a Domain, problem: &'a ProblemDef) -> Result<Self> {
+        let file = format!("domain {} / problem {}", domain.name, problem.name);
+        let mut g = Grounder {
+            domain,
+            problem,
+            file,
+            parents: HashMap::new(),
+            objects: Vec::new(),
+            object_index: HashMap::new(),
+            predicates: HashMap::new(),
+            fluent: Vec::new(),
+            static_true: HashSet::new(),
+            fluent_init: Vec::new(),
+        };
+        for t in &domain.types {
+            g.parents.insert(&t.name, &t.ty);
+        }
+        for o in domain.constants.iter().chain(&problem.objects) {
+            g.check_type(&o.ty, Pos::default())?;
+            if !g.object_index.contains_key(&o.name) {
+                g.object_index
+                    .insert(o.name.clone(), g.objects.len() as u32);
+                g.objects.push((o.name.clone(), o.ty.clone()));
+            }
+        }
+        for (i, p) in domain.predicates.iter().enumerate() {
+            for t in &p.parameters {
+                g.check_type(&t.ty, Pos::default())?;
+            }
+            g.predicates.insert(&p.name, (i as u32, p.parameters.len()));
+        }
+        g.fluent = vec![false; domain.predicates.len()];
+        for a in &domain.actions {
+            g.mark_fluents(&a.effect)?;
+        }
+        for atom in &problem.init {
+            let key = g.ground_atom(atom, &[])?;
+            if g.fluent[key[0] as usize] {
+                if !g.fluent_init.contains(&key) {
+                    g.fluent_init.push(key);
+                }
+            } else {
+                g.static_true.insert(key);
+            }
+        }
+        Ok(g)
+    }
+
+    fn unknown(&self, what: &'static str, name: &str, pos: Pos) -> Error {
+        Error::Unknown {
+            file: self.file.clone(),
+            line: pos.line,
+            column: pos.column,
+            what,
+            name: name.into(),
+        }
+    }
+
+    fn check_type(&self, ty: &str, pos: Pos) -> Result<()> {
+        if ty == "object" || self.parents.contains_key(ty) {
+            Ok(())
+        } else {
+            Err(self.unknown("type", ty, pos))
+        }
+    }
+
+    fn is_subtype(&self, ty: &str, of: &str) -> bool {
+        let mut ty = ty.to_string();
+        for _ in 0..=self.parents.len() {
+            if ty == of {
+                return true;
+            }
+            match self.parents.get(ty.as_str()) {
+                Some(p) => ty = (*p).to_string(),
+                None => return of == "object",
+            }
+        }
+        false
+    }
+
+    fn objects_of(&self, ty: &str) -> Vec<u32> {
+        (0..self.objects.len() as u32)
+            .filter(|&i| self.is_subtype(&self.objects[i as usize].1, ty))
+            .collect()
+    }
+
+    fn mark_fluents(&mut self, e: &Eff) -> Result<()> {
+        match e {
+            Eff::And(es) => es.iter().try_for_each(|e| self.mark_fluents(e)),
+            Eff::Add(a) | Eff::Del(a) => {
+                let (i, _) = *self
+                    .predicates
+                    .get(a.predicate.as_str())
+                    .ok_or_else(|| self.unknown("predicate", &a.predicate, a.pos))?;
+                self.fluent[i as usize] = true;
+                Ok(())
+            }
+            Eff::Forall(_, e) | Eff::When(_, e) => self.mark_fluents(e),
+            Eff::Probabilistic(bs) => bs.iter().try_for_each(|(_, e)| self.mark_fluents(e)),
+            Eff::Increase(..) => Ok(()),
+        }
+    }
+
+    fn term(&self, t: &Term, env: &[(String, u32)], pos: Pos) -> Result<u32> {
+        match t {
+            Term::Var(v) => env
+                .iter()
+                .rev()
+                .find(|(n, _)| n == v)
+                .map(|(_, o)| *o)
+                .ok_or_else(|| self.unknown("variable", v, pos)),
+            Term::Name(n) => self
+                .object_index
+                .get(n)
+                .copied()
+                .ok_or_else(|| self.unknown("object", n, pos)),
+        }
+    }
+
+    fn ground_atom(&self, a: &AtomicFormula, env: &[(String, u32)]) -> Result<Key> {
+        let (i, arity) = *self
+            .predicates
+            .get(a.predicate.as_str())
+            .ok_or_else(|| self.unknown("predicate", &a.predicate, a.pos))?;
+        if a.args.len() != arity {
+            return Err(self.unknown(
+                "arity of predicate",
+                &format!("{} with {} arguments", a.predicate, a.args.len()),
+                a.pos,
+            ));
+        }
+        let mut key = Vec::with_capacity(arity + 1);
+        key.push(i);
+        for t in &a.args {
+            key.push(self.term(t, env, a.pos)?);
+        }
+        Ok(key)
+    }
+
+    /// Every binding of `vars`, in lexicographic object order.
+    fn bindings(&self, vars: &[Typed], pos: Pos) -> Result<Vec<Vec<u32>>> {
+        let mut domains = Vec::with_capacity(vars.len());
+        let mut count: u64 = 1;
+        for v in vars {
+            self.check_type(&v.ty, pos)?;
+            let objs = self.objects_of(&v.ty);
+            count = count.saturating_mul(objs.len() as u64);
+            domains.push(objs);
+        }
+        if count > MAX_BINDINGS {
+            return Err(Error::TooLarge {
+                action: format!("{} variables at {}:{}", vars.len(), pos.line, pos.column),
+                message: format!("{count} bindings"),
+            });
+        }
+        let mut out = vec![Vec::new()];
+        for d in &domains {
+            let mut next = Vec::with_capacity(out.len() * d.len());
+            for prefix in &out {
+                for &o in d {
+                    let mut b = prefix.clone();
+                    b.push(o);
+                    next.push(b);
+                }
+            }
+            out = next;
+        }
+        Ok(out)
+    }
+
+    fn gd(&self, g: &Gd, env: &mut Vec<(String, u32)>, positive: bool) -> Result<GC> {
+        Ok(match g {
+            Gd::And(gs) | Gd::Or(gs) => {
+                let parts = gs
+                    .iter()
+                    .map(|x| self.gd(x, env, positive))
+                    .collect::<Result<Vec<_>>>()?;
+                if matches!(g, Gd::And(_)) == positive {
+                    and(parts)
+                } else {
+                    or(parts)
+                }
+            }
+            Gd::Not(x) => self.gd(x, env, !positive)?,
+            Gd::Imply(a, b) => {
+                let na = self.gd(a, env, !positive)?;
+                let b = self.gd(b, env, positive)?;
+                if positive {
+                    or(vec![na, b])
+                } else {
+                    and(vec![na, b])
+                }
+            }
+            Gd::Exists(vars, body) | Gd::Forall(vars, body) => {
+                let mut parts = Vec::new();
+                for b in self.bindings(vars, Pos::default())? {
+                    let depth = env.len();
+                    env.extend(vars.iter().map(|v| v.name.clone()).zip(b));
+                    let part = self.gd(body, env, positive);
+                    env.truncate(depth);
+                    parts.push(part?);
+                }
+                if matches!(g, Gd::Forall(..)) == positive {
+                    and(parts)
+                } else {
+                    or(parts)
+                }
+            }
+            Gd::Equal(a, b, pos) => {
+                let same = self.term(a, env, *pos)? == self.term(b, env, *pos)?;
+                if same == positive {
+                    GC::True
+                } else {
+                    GC::False
+                }
+            }
+            Gd::Atom(a) => {
+                let key = self.ground_atom(a, env)?;
+                if self.fluent[key[0] as usize] {
+                    GC::Atom(key, positive)
+                } else if self.static_true.contains(&key) == positive {
+                    GC::True
+                } else {
+                    GC::False
+                }
+            }
+        })
+    }
+
+    fn eff(&self, e: &Eff, env: &mut Vec<(String, u32)>) -> Result<GE> {
+        Ok(match e {
+            Eff::And(es) => GE::And(es.iter().map(|x| self.eff(x, env)).collect::<Result<_>>()?),
+            Eff::Add(a) => GE::Add(self.ground_atom(a, env)?),
+            Eff::Del(a) => GE::Del(self.ground_atom(a, env)?),
+            Eff::Forall(vars, body) => {
+                let mut parts = Vec::new();
+                for b in self.bindings(vars, Pos::default())? {
+                    let depth = env.len();
+                    env.extend(vars.iter().map(|v| v.name.clone()).zip(b));
+                    let part = self.eff(body, env);
+                    env.truncate(depth);
+                    parts.push(part?);
+                }
+                GE::And(parts)
+            }
+            Eff::When(c, body) => match self.gd(c, env, true)? {
+                GC::False => GE::And(Vec::new()),
+                GC::True => self.eff(body, env)?,
+                c => GE::When(c, Box::new(self.eff(body, env)?)),
+            },
+            Eff::Probabilistic(bs) => GE::Prob(
+                bs.iter()
+                    .map(|(p, x)| Ok((*p, self.eff(x, env)?)))
+                    .collect::<Result<_>>()?,
+            ),
+            Eff::Increase(f, v, pos) => {
+                if f != "reward" {
+                    return Err(Error::Unsupported {
+                        file: self.file.clone(),
+                        line: pos.line,
+                        column: pos.column,
+                        message: format!("numeric fluent `{f}` (only `reward` is supported)"),
+                    });
+                }
+                GE::Reward(*v)
+            }
+        })
+    }
+
+    fn run(&self) -> Result<Task> {
+        let mut candidates = Vec::new();
+        for (si, schema) in self.domain.actions.iter().enumerate() {
+            for b in self.bindings(&schema.parameters, schema.pos)? {
+                let mut env: Vec<(String, u32)> = schema
+                    .parameters
+                    .iter()
+                    .map(|v| v.name.clone())
+                    .zip(b.iter().copied())
+                    .collect();
+                let pre = self.gd(&schema.precondition, &mut env, true)?;
+                if matches!(pre, GC::False) {
+                    continue;
+                }
+                let eff = self.eff(&schema.effect, &mut env)?;
+                candidates.push(Candidate {
+                    schema: si,
+                    args: b,
+                    pre,
+                    eff,
+                });
+            }
+        }
+        // Relaxed reachability fixpoint.
+        let mut reached: HashSet<Key> = self.fluent_init.iter().cloned().collect();
+        let mut enabled = vec![false; candidates.len()];
+        loop {
+            let mut changed = false;
+            for (c, on) in candidates.iter().zip(enabled.iter_mut()) {
+                if !*on && relaxed(&c.pre, &reached) {
+                    *on = true;
+                    changed = true;
+                }
+                if *on {
+                    let mut adds = Vec::new();
+                    relaxed_adds(&c.eff, &reached, &mut adds);
+                    for k in adds {
+                        if !reached.contains(&k) {
+                            reached.insert(k);
+                            changed = true;
+                        }
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let mut keys: Vec<Key> = reached.into_iter().collect();
+        keys.sort();
+        let ids: HashMap<Key, u32> = keys
+            .iter()
+            .enumerate()
+            .map(|(i, k)| (k.clone(), i as u32))
+            .collect();
+        let atoms: Vec<String> = keys.iter().map(|k| self.atom_name(k)).collect();
+        let mut actions = Vec::new();
+        for (c, _) in candidates.iter().zip(&enabled).filter(|(_, on)| **on) {
+            let schema = &self.domain.actions[c.schema];
+            let mut name = format!("({}", schema.name);
+            for &o in &c.args {
+                name.push(' ');
+                name.push_str(&self.objects[o as usize].0);
+            }
+            name.push(')');
+            let pre = to_condition(&c.pre, &ids);
+            let disjuncts = dnf(&pre).ok_or_else(|| Error::TooLarge {
+                action: name.clone(),
+                message: format!("precondition has over {MAX_DISJUNCTS} disjuncts"),
+            })?;
+            if disjuncts.is_empty() {
+                continue;
+            }
+            let effect = to_effect(&c.eff, &ids);
+            for precondition in disjuncts {
+                actions.push(Action {
+                    name: name.clone(),
+                    precondition,
+                    effect: effect.clone(),
+                });
+            }
+        }
+        let mut init: Vec<u32> = self.fluent_init.iter().map(|k| ids[k]).collect();
+        init.sort_unstable();
+        let goal = to_condition(&self.gd(&self.problem.goal, &mut Vec::new(), true)?, &ids);
+        tracing::debug!(atoms = atoms.len(), actions = actions.len(), "grounded");
+        Ok(Task {
+            name: self.problem.name.clone(),
+            domain: self.domain.name.clone(),
+            atoms,
+            actions,
+            init,
+            goal,
+            goal_reward: self.problem.goal_reward,
+            metric: self.problem.metric.as_ref().map(|m| Metric {
+                sense: if m.maximize {
+                    MetricSense::Maximize
+                } else {
+                    MetricSense::Minimize
+                },
+                expression: m.expression.clone(),
+            }),
+        })
+    }
+
+    fn atom_name(&self, k: &Key) -> String {
+        let mut s = format!("({}", self.domain.predicates[k[0] as usize].name);
+        for &o in &k[1..] {
+            s.push(' ');
+            s.push_str(&self.objects[o as usize].0);
+        }
+        s.push(')');
+        s
+    }
+}
+
+fn relaxed(c: &GC, reached: &HashSet<Key>) -> bool {
+    match c {
+        GC::True => true,
+        GC::False => false,
+        GC::Atom(k, true) => reached.contains(k),
+        GC::Atom(_, false) => true,
+        GC::And(cs) => cs.iter().all(|c| relaxed(c, reached)),
+        GC::Or(cs) => cs.iter().any(|c| relaxed(c, reached)),
+    }
+}
+
+fn relaxed_adds(e: &GE, reached: &HashSet<Key>, out: &mut Vec<Key>) {
+    match e {
+        GE::And(es) => es.iter().for_each(|e| relaxed_adds(e, reached, out)),
+        GE::Add(k) => out.push(k.clone()),
+        GE::Del(_) | GE::Reward(_) => {}
+        GE::When(c, e) => {
+            if relaxed(c, reached) {
+                relaxed_adds(e, reached, out);
+            }
+        }
+        GE::Prob(bs) => bs.iter().for_each(|(_, e)| relaxed_adds(e, reached, out)),
+    }
+}
+
+fn simplify_and(parts: Vec<Condition>) -> Condition {
+    let mut out = Vec::new();
+    for p in parts {
+        match p {
+            Condition::And(inner) => out.extend(inner),
+            Condition::Or(ref inner) if inner.is_empty() => return Condition::falsity(),
+            other => out.push(other),
+        }
+    }
+    if out.len() == 1 {
+        out.pop().unwrap_or_else(Condition::truth)
+    } else {
+        Condition::And(out)
+    }
+}
+
+fn simplify_or(parts: Vec<Condition>) -> Condition {
+    let mut out = Vec::new();
+    for p in parts {
+        match p {
+            Condition::Or(inner) => out.extend(inner),
+            Condition::And(ref inner) if inner.is_empty() => return Condition::truth(),
+            other => out.push(other),
+        }
+    }
+    if out.len() == 1 {
+        out.pop().unwrap_or_else(Condition::falsity)
+    } else {
+        Condition::Or(out)
+    }
+}
+
+/// A grounded condition with atoms as ids; unreached atoms are false.
+fn to_condition(c: &GC, ids: &HashMap<Key, u32>) -> Condition {
+    match c {
+        GC::True => Condition::truth(),
+        GC::False => Condition::falsity(),
+        GC::Atom(k, positive) => match ids.get(k) {
+            Some(&a) => Condition::Lit(Lit {
+                atom: a,
+                positive: *positive,
+            }),
+            None if *positive => Condition::falsity(),
+            None => Condition::truth(),
+        },
+        GC::And(cs) => simplify_and(cs.iter().map(|c| to_condition(c, ids)).collect()),
+        GC::Or(cs) => simplify_or(cs.iter().map(|c| to_condition(c, ids)).collect()),
+    }
+}
+
+/// The condition's disjunctive normal form: consistent, sorted, deduplicated conjunctions of
+/// literals (none when the condition is unsatisfiable); `None` when it grows too large.
+fn dnf(c: &Condition) -> Option<Vec<Vec<Lit>>> {
+    let raw = match c {
+        Condition::Lit(l) => vec![vec![*l]],
+        Condition::Or(cs) => {
+            let mut out = Vec::new();
+            for c in cs {
+                out.extend(dnf(c)?);
+                if out.len() > MAX_DISJUNCTS {
+                    return None;
+                }
+            }
+            out
+        }
+        Condition::And(cs) => {
+            let mut acc = vec![Vec::new()];
+            for c in cs {
+                let part = dnf(c)?;
+                let mut next = Vec::with_capacity(acc.len() * part.len());
+                for a in &acc {
+                    for b in &part {
+                        let mut x: Vec<Lit> = a.clone();
+                        x.extend_from_slice(b);
+                        next.push(x);
+                    }
+                }
+                if next.len() > MAX_DISJUNCTS {
+                    return None;
+                }
+                acc = next;
+            }
+            acc
+        }
+    };
+    let mut out: Vec<Vec<Lit>> = Vec::new();
+    for mut conj in raw {
+        conj.sort();
+        conj.dedup();
+        let contradictory = conj
+            .windows(2)
+            .any(|w| w[0].atom == w[1].atom && w[0].positive != w[1].positive);
+        if !contradictory && !out.contains(&conj) {
+            out.push(conj);
+        }
+    }
+    Some(out)
+}
+
+fn is_none(e: &Effect) -> bool {
+    matches!(e, Effect::And(es) if es.is_empty())
+}
+
+fn to_effect(e: &GE, ids: &HashMap<Key, u32>) -> Effect {
+    match e {
+        GE::And(es) => {
+            let mut out = Vec::new();
+            for x in es {
+                match to_effect(x, ids) {
+                    Effect::And(inner) => out.extend(inner),
+                    other => out.push(other),
+                }
+            }
+            if out.len() == 1 {
+                out.pop().unwrap_or_else(Effect::none)
+            } else {
+                Effect::And(out)
+            }
+        }
+        // Every add of an enabled action was reached; deleting a never-reached atom is a no-op.
+        GE::Add(k) => ids.get(k).map_or_else(Effect::none, |&a| Effect::Add(a)),
+        GE::Del(k) => ids.get(k).map_or_else(Effect::none, |&a| Effect::Del(a)),
+        GE::Reward(r) => Effect::Reward(*r),
+        GE::When(c, body) => {
+            let c = to_condition(c, ids);
+            let body = to_effect(body, ids);
+            match c {
+                _ if is_none(&body) => Effect::none(),
+                Condition::Or(ref cs) if cs.is_empty() => Effect::none(),
+                Condition::And(ref cs) if cs.is_empty() => body,
+                c => Effect::When(c, Box::new(body)),
+            }
+        }
+        GE::Prob(bs) => {
+            let branches: Vec<(f64, Effect)> = bs
+                .iter()
+                .map(|(p, x)| (*p, to_effect(x, ids)))
+                .filter(|(p, x)| *p > 0.0 && !is_none(x))
+                .collect();
+            match branches.as_slice() {
+                [] => Effect::none(),
+                [(p, _)] if *p >= 1.0 => branches
+                    .into_iter()
+                    .next()
+                    .map_or_else(Effect::none, |b| b.1),
+                _ => Effect::Probabilistic(branches),
+            }
+        }
+    }
+}
