@@ -26,6 +26,8 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod pipeline;
+
 pub use pamdp_core;
 pub use planner;
 pub use ppddl;

@@ -1,0 +1,227 @@
+//! Goals as predicates over named state variables (`wall1.phi > 1.2`), mapped to the symbols
+//! whose distributions satisfy them with high probability.
+
+use pamdp_core::{Literal, StateSpace, SymbolId};
+use serde::{Deserialize, Serialize};
+
+use crate::pipeline::Error;
+use crate::pipeline::factors::{Factor, factor_of};
+use crate::pipeline::symbols::SymbolGrounding;
+
+/// A comparison operator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Comparison {
+    /// `<`
+    Less,
+    /// `<=`
+    LessEq,
+    /// `>`
+    Greater,
+    /// `>=`
+    GreaterEq,
+}
+
+/// `variable op value`, over one named state variable.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Predicate {
+    /// The variable's name, as in the state space.
+    pub variable: String,
+    /// The comparison.
+    pub op: Comparison,
+    /// The value compared with.
+    pub value: f64,
+}
+
+impl Predicate {
+    /// Parses `name op value` with op one of `<`, `<=`, `>`, `>=`, e.g. `wall1.phi > 1.2`.
+    ///
+    /// # Errors
+    /// [`Error::Goal`] naming the text.
+    pub fn parse(text: &str) -> Result<Self, Error> {
+        let bad = |why: &str| Error::Goal(format!("`{text}`: {why}"));
+        let ops = [
+            ("<=", Comparison::LessEq),
+            (">=", Comparison::GreaterEq),
+            ("<", Comparison::Less),
+            (">", Comparison::Greater),
+        ];
+        let (at, sym, op) = ops
+            .iter()
+            .filter_map(|&(s, op)| text.find(s).map(|i| (i, s, op)))
+            .min_by_key(|&(i, s, _)| (i, std::cmp::Reverse(s.len())))
+            .ok_or_else(|| bad("expected `variable < value` (or <=, >, >=)"))?;
+        let variable = text[..at].trim();
+        let value = text[at + sym.len()..].trim();
+        if variable.is_empty() {
+            return Err(bad("no variable before the comparison"));
+        }
+        let value: f64 = value
+            .parse()
+            .map_err(|_| bad(&format!("`{value}` is not a number")))?;
+        if !value.is_finite() {
+            return Err(bad("the value is not finite"));
+        }
+        Ok(Self {
+            variable: variable.to_string(),
+            op,
+            value,
+        })
+    }
+
+    /// Whether `x` satisfies the comparison.
+    pub fn holds(&self, x: f64) -> bool {
+        match self.op {
+            Comparison::Less => x < self.value,
+            Comparison::LessEq => x <= self.value,
+            Comparison::Greater => x > self.value,
+            Comparison::GreaterEq => x >= self.value,
+        }
+    }
+
+    /// Whether a full state satisfies the predicate.
+    ///
+    /// # Errors
+    /// [`Error::Goal`] for a variable the state space does not name.
+    pub fn holds_in(&self, space: &StateSpace, state: &[f64]) -> Result<bool, Error> {
+        let v = space
+            .index(&self.variable)
+            .map_err(|_| Error::Goal(format!("unknown goal variable `{}`", self.variable)))?;
+        Ok(state.get(v).is_some_and(|&x| self.holds(x)))
+    }
+}
+
+/// The goal literals for a conjunction of predicates.
+///
+/// Per factor that a predicate speaks of, a symbol satisfies the goal when at least
+/// `min_fraction` of its grounding samples satisfy every predicate on that factor. Exactly one
+/// symbol per factor holds in any state the model describes, so "one of the satisfying symbols
+/// holds" is written as the negation of every symbol of the factor that does not satisfy.
+///
+/// # Errors
+/// [`Error::Goal`] for an unknown variable, a variable no symbol speaks of, or a factor on which
+/// no symbol satisfies the goal.
+pub fn goal_literals(
+    predicates: &[Predicate],
+    space: &StateSpace,
+    factors: &[Factor],
+    symbols: &[SymbolGrounding],
+    min_fraction: f64,
+) -> Result<Vec<Literal>, Error> {
+    if predicates.is_empty() {
+        return Err(Error::Goal("the goal has no predicate".into()));
+    }
+    let mut by_factor: Vec<(usize, Vec<(usize, &Predicate)>)> = Vec::new();
+    for p in predicates {
+        let v = space
+            .index(&p.variable)
+            .map_err(|_| Error::Goal(format!("unknown goal variable `{}`", p.variable)))?;
+        let f = factor_of(factors, v).ok_or_else(|| {
+            Error::Goal(format!(
+                "no learned symbol speaks of `{}`: no skill in the data changes it",
+                p.variable
+            ))
+        })?;
+        let col = factors[f]
+            .variables
+            .iter()
+            .position(|&x| x == v)
+            .unwrap_or(0);
+        match by_factor.iter_mut().find(|(g, _)| *g == f) {
+            Some((_, ps)) => ps.push((col, p)),
+            None => by_factor.push((f, vec![(col, p)])),
+        }
+    }
+    by_factor.sort_by_key(|(f, _)| *f);
+    let mut literals = Vec::new();
+    for (f, preds) in by_factor {
+        let ids: Vec<usize> = (0..symbols.len())
+            .filter(|&s| symbols[s].factor == f)
+            .collect();
+        let satisfies = |s: usize| {
+            let g = &symbols[s].samples;
+            let ok = g
+                .outer_iter()
+                .filter(|row| preds.iter().all(|(c, p)| p.holds(row[*c])))
+                .count();
+            g.nrows() > 0 && ok as f64 >= min_fraction * g.nrows() as f64
+        };
+        let (good, bad): (Vec<usize>, Vec<usize>) = ids.iter().partition(|&&s| satisfies(s));
+        if good.is_empty() {
+            let names: Vec<String> = preds
+                .iter()
+                .map(|(_, p)| format!("{} {:?} {}", p.variable, p.op, p.value))
+                .collect();
+            return Err(Error::Goal(format!(
+                "no learned symbol satisfies {}",
+                names.join(" and ")
+            )));
+        }
+        if good.len() == 1 {
+            literals.push(Literal::pos(SymbolId(good[0] as u32)));
+        } else {
+            literals.extend(bad.into_iter().map(|s| Literal::neg(SymbolId(s as u32))));
+        }
+    }
+    Ok(literals)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use ndarray::array;
+
+    #[test]
+    fn predicates_parse_and_bad_text_is_refused() {
+        let p = Predicate::parse(" wall1.phi >= 1.2 ").unwrap();
+        assert_eq!(
+            (p.variable.as_str(), p.op, p.value),
+            ("wall1.phi", Comparison::GreaterEq, 1.2)
+        );
+        assert_eq!(Predicate::parse("x<-3").unwrap().value, -3.0);
+        for bad in ["wall1.phi", "> 2", "x > y", "x < inf"] {
+            assert!(
+                matches!(Predicate::parse(bad), Err(Error::Goal(_))),
+                "{bad}"
+            );
+        }
+    }
+
+    #[test]
+    fn goals_map_to_satisfying_symbols() {
+        let space = StateSpace::new(["x", "phi"]).unwrap();
+        let factors = vec![Factor {
+            variables: vec![0, 1],
+        }];
+        let g = |rows: ndarray::Array2<f64>| SymbolGrounding {
+            factor: 0,
+            samples: rows,
+            sources: vec![],
+        };
+        // Symbol 0 stands (φ ≈ 0); symbols 1 and 2 lie (φ ≈ π/2) at two x.
+        let symbols = vec![
+            g(array![[5.0, 0.0], [5.1, 0.02]]),
+            g(array![[6.0, 1.5], [6.2, 1.6]]),
+            g(array![[9.0, 1.55], [9.1, 1.57]]),
+        ];
+        let down = [Predicate::parse("phi > 1.2").unwrap()];
+        let lits = goal_literals(&down, &space, &factors, &symbols, 0.9).unwrap();
+        assert_eq!(lits, vec![Literal::neg(SymbolId(0))]);
+        let near = [
+            Predicate::parse("phi > 1.2").unwrap(),
+            Predicate::parse("x < 7").unwrap(),
+        ];
+        assert_eq!(
+            goal_literals(&near, &space, &factors, &symbols, 0.9).unwrap(),
+            vec![Literal::pos(SymbolId(1))]
+        );
+        let none = [Predicate::parse("phi < -1").unwrap()];
+        assert!(
+            matches!(goal_literals(&none, &space, &factors, &symbols, 0.9), Err(Error::Goal(m)) if m.contains("no learned symbol satisfies"))
+        );
+        let unknown = [Predicate::parse("height > 1").unwrap()];
+        assert!(
+            matches!(goal_literals(&unknown, &space, &factors, &symbols, 0.9), Err(Error::Goal(m)) if m.contains("unknown goal variable `height`"))
+        );
+    }
+}

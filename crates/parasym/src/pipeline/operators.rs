@@ -1,0 +1,328 @@
+//! Operators (§IV-A3): "Clusters which occurred before an action require a conditional symbol.
+//! Clusters which occurred after an action require a distributional symbol." A partition's
+//! precondition classifier is expressed over the symbols of the factors it reads: every
+//! combination of one symbol per such factor is tried, and its probability
+//! p = ∫ Pre(o, s) Z(s) ds (§II-B) is estimated with s drawn from the combination's symbols.
+//! Combinations under `min_probability` (the paper's 0.25) are dropped; each kept one becomes an
+//! operator whose outcomes, with probability p·P(outcome), add the outcome's symbols and delete
+//! every other symbol of the factors it changes ("the rest of the symbols become false because
+//! they conflict with one of the positive symbols").
+
+use pamdp_core::{
+    Literal, Operator, Outcome, PreconditionModel, Probability, SkillId, SymbolId, ThetaRange, rng,
+};
+use rand::RngExt;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::pipeline::Error;
+use crate::pipeline::factors::{Factor, factor_of};
+use crate::pipeline::symbols::SymbolGrounding;
+
+/// Settings of operator building.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OperatorParams {
+    /// Operators whose precondition probability is below this are dropped (paper: 0.25).
+    pub min_probability: f64,
+    /// States drawn per symbol combination to estimate its precondition probability.
+    pub samples: usize,
+    /// At most this many symbol combinations are tried per partition.
+    pub max_combinations: usize,
+}
+
+impl Default for OperatorParams {
+    fn default() -> Self {
+        Self {
+            min_probability: 0.25,
+            samples: 64,
+            max_combinations: 4096,
+        }
+    }
+}
+
+impl OperatorParams {
+    /// Checks the settings.
+    ///
+    /// # Errors
+    /// [`Error::Params`] for a threshold outside [0, 1] or zero samples or combinations.
+    pub fn check(&self) -> Result<(), Error> {
+        if !(0.0..=1.0).contains(&self.min_probability) {
+            return Err(Error::Params(format!(
+                "min_probability = {} is not in [0, 1]",
+                self.min_probability
+            )));
+        }
+        if self.samples == 0 || self.max_combinations == 0 {
+            return Err(Error::Params(
+                "samples and max_combinations must be at least 1".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One outcome of a partition, in symbols.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OutcomeSymbols {
+    /// The outcome's share of the partition's samples.
+    pub probability: f64,
+    /// The symbol the outcome leaves true on each factor it changes.
+    pub symbols: Vec<SymbolId>,
+    /// The mean reward of its samples.
+    pub reward: f64,
+}
+
+/// What operator building needs of one partition.
+#[derive(Debug)]
+pub struct PartitionInput<'a> {
+    /// The partition's index (names the operators and seeds their estimates).
+    pub index: usize,
+    /// The skill.
+    pub skill: SkillId,
+    /// The θ range the operator will carry.
+    pub theta_range: ThetaRange,
+    /// Pre(o, s), the partition's precondition classifier.
+    pub precondition: &'a dyn PreconditionModel,
+    /// A full state whose values stand in for the variables no relevant factor covers (the mean
+    /// start state of the partition).
+    pub reference_state: Vec<f64>,
+    /// The outcomes.
+    pub outcomes: Vec<OutcomeSymbols>,
+}
+
+/// Builds the operators of every partition, in partition order, then combination order.
+///
+/// # Errors
+/// [`Error::Params`] for bad `params`; [`Error::Model`] when a partition's relevant factors have
+/// more than `max_combinations` symbol combinations.
+pub fn build_operators(
+    partitions: &[PartitionInput<'_>],
+    factors: &[Factor],
+    symbols: &[SymbolGrounding],
+    params: &OperatorParams,
+    seed: u64,
+) -> Result<Vec<Operator>, Error> {
+    params.check()?;
+    let per: Vec<Result<Vec<Operator>, Error>> = partitions
+        .par_iter()
+        .map(|p| partition_operators(p, factors, symbols, params, seed))
+        .collect();
+    let mut out = Vec::new();
+    for ops in per {
+        out.extend(ops?);
+    }
+    Ok(out)
+}
+
+fn partition_operators(
+    p: &PartitionInput<'_>,
+    factors: &[Factor],
+    symbols: &[SymbolGrounding],
+    params: &OperatorParams,
+    seed: u64,
+) -> Result<Vec<Operator>, Error> {
+    let mut relevant: Vec<usize> = p
+        .precondition
+        .variables()
+        .iter()
+        .filter_map(|&v| factor_of(factors, v))
+        .collect();
+    relevant.sort_unstable();
+    relevant.dedup();
+    let choices: Vec<Vec<usize>> = relevant
+        .iter()
+        .map(|&f| {
+            (0..symbols.len())
+                .filter(|&s| symbols[s].factor == f)
+                .collect()
+        })
+        .collect();
+    let combos: usize = choices.iter().map(Vec::len).product();
+    if combos > params.max_combinations {
+        return Err(Error::Model(format!(
+            "partition {} reads {} factors with {combos} symbol combinations (more than {})",
+            p.index,
+            relevant.len(),
+            params.max_combinations
+        )));
+    }
+    let changed: Vec<Vec<usize>> = p
+        .outcomes
+        .iter()
+        .map(|o| {
+            o.symbols
+                .iter()
+                .map(|s| symbols[s.index()].factor)
+                .collect()
+        })
+        .collect();
+    let mut ops = Vec::new();
+    let mut pick = vec![0usize; choices.len()];
+    for c in 0..combos {
+        let mut k = c;
+        for (d, ch) in choices.iter().enumerate().rev() {
+            pick[d] = ch[k % ch.len()];
+            k /= ch.len();
+        }
+        let q = precondition_probability(
+            p,
+            factors,
+            symbols,
+            &relevant,
+            &pick,
+            params.samples,
+            rng::task_seed(seed, (p.index as u64) << 32 | c as u64),
+        );
+        if q < params.min_probability {
+            continue;
+        }
+        let outcomes = p
+            .outcomes
+            .iter()
+            .zip(&changed)
+            .filter(|(o, _)| !o.symbols.is_empty() && o.probability > 0.0)
+            .map(|(o, fs)| Outcome {
+                probability: Probability::clamped(q * o.probability),
+                add: o.symbols.clone(),
+                delete: (0..symbols.len())
+                    .filter(|&s| {
+                        fs.contains(&symbols[s].factor) && !o.symbols.contains(&SymbolId(s as u32))
+                    })
+                    .map(|s| SymbolId(s as u32))
+                    .collect(),
+                reward: o.reward,
+            })
+            .collect::<Vec<_>>();
+        if outcomes.is_empty() {
+            continue;
+        }
+        ops.push(Operator {
+            name: format!("p{}-c{}", p.index, c),
+            skill: p.skill,
+            theta_range: p.theta_range.clone(),
+            precondition: pick
+                .iter()
+                .map(|&s| Literal::pos(SymbolId(s as u32)))
+                .collect(),
+            outcomes,
+            partitions: vec![p.index as u32],
+        });
+    }
+    Ok(ops)
+}
+
+/// Mean Pre(o, s) over `n` states: the reference state with each relevant factor's variables
+/// replaced by a sample drawn from the chosen symbol's grounding set.
+fn precondition_probability(
+    p: &PartitionInput<'_>,
+    factors: &[Factor],
+    symbols: &[SymbolGrounding],
+    relevant: &[usize],
+    pick: &[usize],
+    n: usize,
+    seed: u64,
+) -> f64 {
+    let mut r = rng::rng(seed);
+    let mut states = ndarray::Array2::zeros((n, p.reference_state.len()));
+    for mut s in states.outer_iter_mut() {
+        s.assign(&ndarray::ArrayView1::from(&p.reference_state));
+        for (&f, &sym) in relevant.iter().zip(pick) {
+            let g = &symbols[sym];
+            if g.samples.nrows() == 0 {
+                continue;
+            }
+            let row = g.samples.row(r.random_range(0..g.samples.nrows()));
+            for (&v, &x) in factors[f].variables.iter().zip(row.iter()) {
+                s[v] = x;
+            }
+        }
+    }
+    p.precondition
+        .probabilities(states.view())
+        .mean()
+        .unwrap_or(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use ndarray::{ArrayView1, array};
+
+    /// Pre(s) = 1 when variable 0 is below 1, else 0.
+    #[derive(Debug)]
+    struct Below1;
+    impl PreconditionModel for Below1 {
+        fn variables(&self) -> &[usize] {
+            &[0]
+        }
+        fn probability(&self, s: ArrayView1<'_, f64>) -> f64 {
+            f64::from(u8::from(s[0] < 1.0))
+        }
+    }
+
+    #[test]
+    fn operators_follow_the_classifier_and_delete_conflicting_symbols() {
+        // Factor 0 = {x}, factor 1 = {y}. Symbols: 0 "x≈0", 1 "x≈2", 2 "y≈0", 3 "y≈5".
+        let factors = vec![Factor { variables: vec![0] }, Factor { variables: vec![1] }];
+        let g = |f, v: f64| SymbolGrounding {
+            factor: f,
+            samples: array![[v], [v + 0.1]],
+            sources: vec![],
+        };
+        let symbols = vec![g(0, 0.0), g(0, 2.0), g(1, 0.0), g(1, 5.0)];
+        let pre = Below1;
+        let input = PartitionInput {
+            index: 3,
+            skill: SkillId(0),
+            theta_range: ThetaRange::interval(0.2, 0.4).unwrap(),
+            precondition: &pre,
+            reference_state: vec![0.0, 0.0],
+            // With probability 0.75 x becomes ≈2 and y ≈5; otherwise nothing changes.
+            outcomes: vec![
+                OutcomeSymbols {
+                    probability: 0.75,
+                    symbols: vec![SymbolId(1), SymbolId(3)],
+                    reward: -1.0,
+                },
+                OutcomeSymbols {
+                    probability: 0.25,
+                    symbols: vec![],
+                    reward: -1.0,
+                },
+            ],
+        };
+        let ops =
+            build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 9).unwrap();
+        // Only the combination with x≈0 passes the classifier.
+        assert_eq!(ops.len(), 1);
+        let op = &ops[0];
+        assert_eq!(op.name, "p3-c0");
+        assert_eq!(op.precondition, vec![Literal::pos(SymbolId(0))]);
+        assert_eq!(op.outcomes.len(), 1);
+        assert_eq!(op.outcomes[0].probability.get(), 0.75);
+        assert_eq!(op.outcomes[0].add, vec![SymbolId(1), SymbolId(3)]);
+        assert_eq!(op.outcomes[0].delete, vec![SymbolId(0), SymbolId(2)]);
+        assert_eq!(op.partitions, vec![3]);
+    }
+
+    #[test]
+    fn bad_params_are_refused() {
+        for p in [
+            OperatorParams {
+                min_probability: 1.5,
+                ..Default::default()
+            },
+            OperatorParams {
+                samples: 0,
+                ..Default::default()
+            },
+            OperatorParams {
+                max_combinations: 0,
+                ..Default::default()
+            },
+        ] {
+            assert!(matches!(p.check(), Err(Error::Params(_))));
+        }
+    }
+}
