@@ -1,0 +1,58 @@
+//! Subgoal partitions of parameterized skills: DBSCAN, option partitioning and regression
+//! clustering over θ.
+//!
+//! The symbols of Ames, Thackston & Konidaris (IROS 2018) come from partitions of each skill
+//! within which the subgoal property holds (§II-B): the effect does not depend on the start
+//! state. For a parameterized skill the property is asked of θ ranges: the strong
+//! parameterized subgoal property (Definition 5, Image(Z, o, θ) = Effect_{θl,θu}(o)) and the
+//! weak one (Definition 6, equal intersection with every next skill's initiation set). This
+//! crate finds those partitions from execution data:
+//!
+//! - [`Dbscan`] — DBSCAN on a kd-tree whose labels equal scikit-learn's exactly (tested against
+//!   scikit-learn 1.9.1 fixtures), with core flags and the cluster count.
+//! - [`OptionPartitioner`] — the JAIR option partitioning (Konidaris, Kaelbling &
+//!   Lozano-Pérez 2018): group by effect mask, cluster effects, split clusters whose start
+//!   states overlap in part, merge those whose start states are one cluster.
+//! - [`RegressionClustering`] — cut Θ into ranges of piecewise-linear effect by exact
+//!   BIC-penalized segmentation, and test each range's start-state dependence with a partial
+//!   F-test ([`subgoal_test`]).
+//! - [`ThetaPartitioner`] — pamdp-core's [`Partitioner`](pamdp_core::Partitioner): θ ranges ×
+//!   effect clusters, each [`Partition`](pamdp_core::Partition) with its θ range, sample
+//!   indices and outcome probabilities.
+//!
+//! Every algorithm takes a `Params` struct with the paper's defaults, validated by `check()`.
+//!
+//! # Example
+//!
+//! DBSCAN on two groups of points and a stray one:
+//!
+//! ```
+//! use ndarray::array;
+//! use partition::DbscanParams;
+//!
+//! # fn main() -> partition::Result<()> {
+//! let points = array![[0.0, 0.0], [0.1, 0.0], [0.0, 0.1], [3.0, 3.0], [3.1, 3.0], [3.0, 3.1], [9.0, 0.0]];
+//! let dbscan = DbscanParams { eps: 0.2, min_samples: 3 }.check()?;
+//! let clustering = dbscan.fit(points.view())?;
+//! assert_eq!(clustering.n_clusters(), 2);
+//! assert_eq!(clustering.sklearn_labels(), vec![0, 0, 0, 1, 1, 1, -1]);
+//! assert!(DbscanParams { eps: -1.0, min_samples: 3 }.check().is_err());
+//! # Ok(()) }
+//! ```
+#![deny(missing_docs)]
+
+pub mod data;
+pub mod dbscan;
+pub mod error;
+pub mod option;
+pub mod params;
+pub mod partitioner;
+pub mod regression;
+
+pub use data::check_skill_data;
+pub use dbscan::{Clustering, Dbscan};
+pub use error::{CoreError, PartitionError, Result};
+pub use option::{EffectCluster, OptionPartitioner, SubgoalPartition};
+pub use params::{CutMethod, DbscanParams, OptionParams, PartitionParams, RegressionParams};
+pub use partitioner::{ThetaPartition, ThetaPartitioner};
+pub use regression::{RegressionClustering, SubgoalTest, ThetaSegment, subgoal_test};

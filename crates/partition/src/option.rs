@@ -1,0 +1,325 @@
+//! Option partitioning as in the JAIR pipeline (Konidaris, Kaelbling & Lozano-Pérez 2018, §4;
+//! the authors' `partition.py`): cut a skill's samples into partitions within which the
+//! subgoal property Im(o, Z) = Eff(o) (paper §II-B) approximately holds.
+//!
+//! 1. Group the samples by effect mask (the variables that changed).
+//! 2. Within each group, cluster the next states on the mask with DBSCAN; noise is dropped.
+//! 3. Compare each new cluster with every cluster kept so far by clustering their start states
+//!    together: the start states that fall in a DBSCAN cluster shared by both are split out of
+//!    either cluster into a cluster of their own, when only part of that cluster is shared.
+//! 4. Merge clusters whose start states form one cluster: when DBSCAN finds no more clusters in
+//!    the union of two clusters' start states than in the larger count of either alone. Each
+//!    merged group is a partition whose outcomes are its effect clusters, with probabilities
+//!    from their sample counts.
+
+use ndarray::{Array2, Axis};
+use pamdp_core::{PartitionOutcome, Probability, SkillData};
+
+use crate::{Clustering, Dbscan, PartitionError, Result};
+
+/// One effect cluster: samples (indices into the [`SkillData`]) with one mask and one cluster of
+/// masked next states.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct EffectCluster {
+    /// Sample indices, ascending.
+    pub samples: Vec<usize>,
+    /// The variables the effect changes, ascending.
+    pub mask: Vec<usize>,
+}
+
+/// A partition found by option partitioning, before it is given a θ range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SubgoalPartition {
+    /// All its samples (indices into the [`SkillData`]), ascending.
+    pub samples: Vec<usize>,
+    /// Its effect clusters with their shares of the samples; the probabilities sum to 1.
+    pub outcomes: Vec<PartitionOutcome>,
+}
+
+/// Option partitioning with validated parameters; build it with
+/// [`OptionParams::check`](crate::OptionParams::check).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OptionPartitioner {
+    effect: Dbscan,
+    start: Dbscan,
+    mask_tolerance: f64,
+}
+
+impl OptionPartitioner {
+    pub(crate) fn from_checked(effect: Dbscan, start: Dbscan, mask_tolerance: f64) -> Self {
+        Self {
+            effect,
+            start,
+            mask_tolerance,
+        }
+    }
+
+    /// The DBSCAN used on effects.
+    pub fn effect_dbscan(&self) -> Dbscan {
+        self.effect
+    }
+
+    /// The DBSCAN used on start states.
+    pub fn start_dbscan(&self) -> Dbscan {
+        self.start
+    }
+
+    /// Partitions the samples `subset` (indices into `data`) of one skill: steps 1–4 of the
+    /// module docs.
+    ///
+    /// # Errors
+    /// [`PartitionError::Empty`] for an empty subset, [`PartitionError::NonFinite`] for a NaN
+    /// in a start or next state, [`PartitionError::AllNoise`] when every sample is effect noise.
+    pub fn partition(&self, data: &SkillData, subset: &[usize]) -> Result<Vec<SubgoalPartition>> {
+        let clusters = self.effect_clusters(data, subset)?;
+        if clusters.is_empty() {
+            let p = self.effect.params();
+            return Err(PartitionError::AllNoise {
+                what: format!("effects of {}", data.skill),
+                samples: subset.len(),
+                eps: p.eps,
+                min_samples: p.min_samples,
+            });
+        }
+        self.split_and_merge(data, clusters)
+    }
+
+    /// Steps 1–2: the effect clusters of `subset`, grouped by mask in order of first appearance
+    /// and numbered within a mask as DBSCAN numbers them. A mask with no variables (nothing
+    /// changed) is one cluster when it has at least `min_samples` samples.
+    ///
+    /// # Errors
+    /// As [`OptionPartitioner::partition`], except that all noise gives an empty list.
+    pub fn effect_clusters(
+        &self,
+        data: &SkillData,
+        subset: &[usize],
+    ) -> Result<Vec<EffectCluster>> {
+        let _span = tracing::debug_span!("effect_clusters", samples = subset.len()).entered();
+        if subset.is_empty() {
+            return Err(PartitionError::Empty {
+                what: format!("samples of {}", data.skill),
+            });
+        }
+        crate::check_skill_data(data)?;
+        let mut groups: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+        for &i in subset {
+            let mask = self.mask(data, i);
+            match groups.iter_mut().find(|(m, _)| *m == mask) {
+                Some((_, members)) => members.push(i),
+                None => groups.push((mask, vec![i])),
+            }
+        }
+        let mut out = Vec::new();
+        for (mask, members) in groups {
+            if mask.is_empty() {
+                if members.len() >= self.effect.params().min_samples {
+                    out.push(EffectCluster {
+                        samples: members,
+                        mask,
+                    });
+                }
+                continue;
+            }
+            let next = data.after.select(Axis(0), &members).select(Axis(1), &mask);
+            let clustering = self.effect.fit(next.view())?;
+            for cluster in clustering.clusters() {
+                let mut samples: Vec<usize> = cluster.iter().map(|&k| members[k]).collect();
+                samples.sort_unstable();
+                out.push(EffectCluster {
+                    samples,
+                    mask: mask.clone(),
+                });
+            }
+        }
+        Ok(out)
+    }
+
+    /// The effect mask of sample `i`: the variables whose change exceeds the tolerance.
+    pub fn mask(&self, data: &SkillData, i: usize) -> Vec<usize> {
+        pamdp_core::effect_mask(data.before.row(i), data.after.row(i), self.mask_tolerance)
+            .iter()
+            .enumerate()
+            .filter_map(|(j, &changed)| changed.then_some(j))
+            .collect()
+    }
+
+    /// Steps 3–4 on given effect clusters (sample indices into `data`): split clusters whose
+    /// start states overlap in part, then merge clusters whose start states form one cluster.
+    ///
+    /// # Errors
+    /// [`PartitionError::Empty`] when `clusters` is empty or holds an empty cluster.
+    pub fn split_and_merge(
+        &self,
+        data: &SkillData,
+        clusters: Vec<EffectCluster>,
+    ) -> Result<Vec<SubgoalPartition>> {
+        let _span = tracing::debug_span!("split_and_merge", clusters = clusters.len()).entered();
+        if clusters.is_empty() || clusters.iter().any(|c| c.samples.is_empty()) {
+            return Err(PartitionError::Empty {
+                what: format!("effect clusters of {}", data.skill),
+            });
+        }
+        let split = self.split(data, clusters)?;
+        self.merge(data, split)
+    }
+
+    /// Step 3, in the order of `partition.py`: each new cluster is compared with every cluster
+    /// kept so far, and the shared part of either is split off when only part of it is shared.
+    fn split(&self, data: &SkillData, clusters: Vec<EffectCluster>) -> Result<Vec<EffectCluster>> {
+        let mut kept: Vec<EffectCluster> = Vec::new();
+        for mut cluster in clusters {
+            let mut new_clusters = Vec::new();
+            for existing in kept.iter_mut() {
+                let (existing_shared, new_shared) =
+                    self.shared_starts(data, &existing.samples, &cluster.samples)?;
+                if is_mixed(&existing_shared) {
+                    let (shared, rest) = divide(existing, &existing_shared);
+                    *existing = rest;
+                    new_clusters.push(shared);
+                }
+                if is_mixed(&new_shared) {
+                    let (shared, rest) = divide(&cluster, &new_shared);
+                    new_clusters.push(shared);
+                    cluster = rest;
+                }
+            }
+            new_clusters.push(cluster);
+            kept.extend(new_clusters);
+        }
+        Ok(kept)
+    }
+
+    /// Which start states of `a` and of `b` fall in a DBSCAN cluster of their union that both
+    /// share. As in `partition.py`, one side's noise counts as shared when all of that side's
+    /// labels (noise included) also occur on the other side.
+    fn shared_starts(
+        &self,
+        data: &SkillData,
+        a: &[usize],
+        b: &[usize],
+    ) -> Result<(Vec<bool>, Vec<bool>)> {
+        let labels = self
+            .start
+            .fit(stack_starts(data, a, b).view())?
+            .sklearn_labels();
+        let (la, lb) = labels.split_at(a.len());
+        let set_a: std::collections::BTreeSet<i64> = la.iter().copied().collect();
+        let set_b: std::collections::BTreeSet<i64> = lb.iter().copied().collect();
+        let shared: std::collections::BTreeSet<i64> = set_a
+            .intersection(&set_b)
+            .copied()
+            .filter(|&l| l != -1)
+            .collect();
+        let mut sa: Vec<bool> = la.iter().map(|l| shared.contains(l)).collect();
+        let mut sb: Vec<bool> = lb.iter().map(|l| shared.contains(l)).collect();
+        if set_a.contains(&-1) && set_a.is_subset(&set_b) {
+            sa.iter_mut()
+                .zip(la)
+                .filter(|(_, l)| **l == -1)
+                .for_each(|(s, _)| *s = true);
+        }
+        if set_b.contains(&-1) && set_b.is_subset(&set_a) {
+            sb.iter_mut()
+                .zip(lb)
+                .filter(|(_, l)| **l == -1)
+                .for_each(|(s, _)| *s = true);
+        }
+        Ok((sa, sb))
+    }
+
+    /// Step 4: union-find over pairs whose start states overlap; groups come out in the order of
+    /// their first cluster.
+    fn merge(
+        &self,
+        data: &SkillData,
+        clusters: Vec<EffectCluster>,
+    ) -> Result<Vec<SubgoalPartition>> {
+        let alone: Vec<usize> = clusters
+            .iter()
+            .map(|c| Ok(self.start_clusters(data, &c.samples, &[])?.n_clusters()))
+            .collect::<Result<_>>()?;
+        let mut parent: Vec<usize> = (0..clusters.len()).collect();
+        for i in 0..clusters.len() {
+            for j in i + 1..clusters.len() {
+                let together = self
+                    .start_clusters(data, &clusters[i].samples, &clusters[j].samples)?
+                    .n_clusters();
+                if together <= alone[i].max(alone[j]) {
+                    let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
+                    parent[ri.max(rj)] = ri.min(rj);
+                }
+            }
+        }
+        let mut groups: Vec<(usize, Vec<EffectCluster>)> = Vec::new();
+        for (i, cluster) in clusters.into_iter().enumerate() {
+            let root = find(&mut parent, i);
+            match groups.iter_mut().find(|(r, _)| *r == root) {
+                Some((_, members)) => members.push(cluster),
+                None => groups.push((root, vec![cluster])),
+            }
+        }
+        groups
+            .into_iter()
+            .map(|(_, members)| subgoal_partition(members))
+            .collect()
+    }
+
+    fn start_clusters(&self, data: &SkillData, a: &[usize], b: &[usize]) -> Result<Clustering> {
+        self.start.fit(stack_starts(data, a, b).view())
+    }
+}
+
+/// The start states of `a` then `b`, one row each.
+fn stack_starts(data: &SkillData, a: &[usize], b: &[usize]) -> Array2<f64> {
+    let rows: Vec<usize> = a.iter().chain(b).copied().collect();
+    data.before.select(Axis(0), &rows)
+}
+
+fn is_mixed(flags: &[bool]) -> bool {
+    flags.iter().any(|&f| f) && flags.iter().any(|&f| !f)
+}
+
+/// (the flagged samples, the others) of a cluster, both keeping its mask.
+fn divide(cluster: &EffectCluster, flags: &[bool]) -> (EffectCluster, EffectCluster) {
+    let pick = |want: bool| EffectCluster {
+        samples: cluster
+            .samples
+            .iter()
+            .zip(flags)
+            .filter(|(_, f)| **f == want)
+            .map(|(&s, _)| s)
+            .collect(),
+        mask: cluster.mask.clone(),
+    };
+    (pick(true), pick(false))
+}
+
+fn find(parent: &mut [usize], mut i: usize) -> usize {
+    while parent[i] != i {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+    }
+    i
+}
+
+/// A partition from its effect clusters: each is an outcome with its share of the samples.
+fn subgoal_partition(members: Vec<EffectCluster>) -> Result<SubgoalPartition> {
+    let total: usize = members.iter().map(|c| c.samples.len()).sum();
+    let mut samples: Vec<usize> = members
+        .iter()
+        .flat_map(|c| c.samples.iter().copied())
+        .collect();
+    samples.sort_unstable();
+    let outcomes = members
+        .into_iter()
+        .map(|c| {
+            Ok(PartitionOutcome {
+                probability: Probability::new(c.samples.len() as f64 / total as f64)?,
+                samples: c.samples,
+                mask: c.mask,
+            })
+        })
+        .collect::<Result<_>>()?;
+    Ok(SubgoalPartition { samples, outcomes })
+}

@@ -1,0 +1,430 @@
+//! The θ-range partitioner: pamdp-core's [`Partitioner`] for parameterized skills.
+//!
+//! For a skill with one parameter θ:
+//! 1. cluster the effects of all executed samples ([`OptionPartitioner::effect_clusters`]);
+//! 2. cut Θ into ranges: with [`CutMethod::EffectClusters`], cluster the start states, and
+//!    within each start cluster sort the samples by θ, smooth their effect labels by majority
+//!    in a window, absorb short runs, and cut between runs of different effects; with
+//!    [`CutMethod::Regression`], cut where [`RegressionClustering`] does. Cuts from all start
+//!    clusters are pooled, cuts closer than `min_width` merged, and ranges with too few samples
+//!    joined to a neighbour;
+//! 3. in each range, split and merge the effect clusters restricted to the range
+//!    ([`OptionPartitioner::split_and_merge`]), so that each partition's outcomes share one
+//!    region of start states;
+//! 4. test the strong parameterized subgoal property (Definition 5) of every outcome with the
+//!    partial F-test of [`subgoal_test`](crate::subgoal_test).
+//!
+//! An unparameterized skill is option-partitioned directly, with the empty θ range.
+//! Everything is deterministic; ranges are processed in parallel and collected in order, so the
+//! result does not depend on the thread count.
+
+use ndarray::Axis;
+use pamdp_core::{Partition, Partitioner, SkillData, ThetaRange};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    CutMethod, EffectCluster, OptionPartitioner, PartitionError, PartitionParams,
+    RegressionClustering, Result, SubgoalTest, check_skill_data, regression::subgoal_test_rows,
+};
+
+/// A partition with the test of the subgoal property for each of its outcomes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ThetaPartition {
+    /// The partition: θ range, samples, outcomes (indices into the partitioned [`SkillData`]).
+    pub partition: Partition,
+    /// For each outcome, in order, the partial F-test of start-state dependence of its effect
+    /// given θ; `None` for an outcome that changes nothing or an unparameterized skill.
+    pub tests: Vec<Option<SubgoalTest>>,
+}
+
+/// The θ-range partitioner with validated parameters; build it with
+/// [`PartitionParams::check`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThetaPartitioner {
+    params: PartitionParams,
+    option: OptionPartitioner,
+    regression: RegressionClustering,
+    bounds: Option<ThetaRange>,
+}
+
+impl ThetaPartitioner {
+    pub(crate) fn from_checked(
+        params: PartitionParams,
+        option: OptionPartitioner,
+        regression: RegressionClustering,
+    ) -> Self {
+        Self {
+            params,
+            option,
+            regression,
+            bounds: None,
+        }
+    }
+
+    /// Makes the outer ranges reach the skill's Θ_o (without it they end at the smallest and
+    /// largest θ sampled).
+    pub fn with_theta_bounds(mut self, bounds: ThetaRange) -> Self {
+        self.bounds = Some(bounds);
+        self
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &PartitionParams {
+        &self.params
+    }
+
+    /// Partitions the executed rows of `data` (rows with `executed == false` are ignored), with
+    /// the subgoal test of each outcome. Steps 1–4 of the module docs.
+    ///
+    /// # Errors
+    /// [`PartitionError::DimensionMismatch`] / [`PartitionError::NonFinite`] for malformed data,
+    /// [`PartitionError::Empty`] when no row was executed, [`PartitionError::TooFewSamples`]
+    /// for fewer executed rows than the effect DBSCAN's `min_samples`,
+    /// [`PartitionError::AllNoise`] when every effect is noise, [`PartitionError::Unsupported`]
+    /// for a skill with more than one θ dimension.
+    pub fn partition_detailed(&self, data: &SkillData) -> Result<Vec<ThetaPartition>> {
+        let _span =
+            tracing::info_span!("partition", skill = %data.skill, rows = data.len()).entered();
+        check_skill_data(data)?;
+        let executed: Vec<usize> = (0..data.len()).filter(|&i| data.executed[i]).collect();
+        if executed.is_empty() {
+            return Err(PartitionError::Empty {
+                what: format!("executed samples of {}", data.skill),
+            });
+        }
+        let effect = self.option.effect_dbscan().params();
+        if executed.len() < effect.min_samples {
+            return Err(PartitionError::TooFewSamples {
+                what: format!("executed samples of {}", data.skill),
+                got: executed.len(),
+                need: effect.min_samples,
+            });
+        }
+        let clusters = self.option.effect_clusters(data, &executed)?;
+        if clusters.is_empty() {
+            return Err(PartitionError::AllNoise {
+                what: format!("effects of {}", data.skill),
+                samples: executed.len(),
+                eps: effect.eps,
+                min_samples: effect.min_samples,
+            });
+        }
+        match data.theta.ncols() {
+            0 => self.unparameterized(data, clusters),
+            1 => self.parameterized(data, &executed, clusters),
+            m => Err(PartitionError::Unsupported(format!(
+                "{} has {m} θ dimensions; the θ-range partitioner cuts one",
+                data.skill
+            ))),
+        }
+    }
+
+    fn unparameterized(
+        &self,
+        data: &SkillData,
+        clusters: Vec<EffectCluster>,
+    ) -> Result<Vec<ThetaPartition>> {
+        let parts = self.option.split_and_merge(data, clusters)?;
+        Ok(parts
+            .into_iter()
+            .map(|p| ThetaPartition {
+                tests: vec![None; p.outcomes.len()],
+                partition: Partition {
+                    skill: data.skill,
+                    theta_range: ThetaRange::empty(),
+                    samples: p.samples,
+                    outcomes: p.outcomes,
+                },
+            })
+            .collect())
+    }
+
+    fn parameterized(
+        &self,
+        data: &SkillData,
+        executed: &[usize],
+        clusters: Vec<EffectCluster>,
+    ) -> Result<Vec<ThetaPartition>> {
+        let theta = data.theta.column(0);
+        let cuts = match self.params.cut {
+            CutMethod::EffectClusters => self.effect_cuts(data, executed, &clusters)?,
+            CutMethod::Regression => self.regression_cuts(data, executed, &clusters)?,
+        };
+        let (lo, hi) = self.outer_bounds(executed.iter().map(|&i| theta[i]));
+        let cuts = merge_close(cuts, self.params.min_width, lo, hi);
+        let cuts = self.drop_small_ranges(cuts, executed.iter().map(|&i| theta[i]).collect());
+        let mut edges = vec![lo];
+        edges.extend(&cuts);
+        edges.push(hi);
+        let ranges: Vec<(f64, f64)> = edges.windows(2).map(|w| (w[0], w[1])).collect();
+        let per_range: Vec<Vec<ThetaPartition>> = ranges
+            .par_iter()
+            .enumerate()
+            .map(|(k, &(a, b))| {
+                let inside = |i: usize| range_index(&cuts, theta[i]) == k;
+                let pieces: Vec<EffectCluster> = clusters
+                    .iter()
+                    .map(|c| EffectCluster {
+                        samples: c.samples.iter().copied().filter(|&i| inside(i)).collect(),
+                        mask: c.mask.clone(),
+                    })
+                    .filter(|c| !c.samples.is_empty())
+                    .collect();
+                if pieces.is_empty() {
+                    return Ok(Vec::new());
+                }
+                let range = ThetaRange::interval(a, b)?;
+                self.option
+                    .split_and_merge(data, pieces)?
+                    .into_iter()
+                    .map(|p| {
+                        let tests = p
+                            .outcomes
+                            .iter()
+                            .map(|o| self.outcome_test(data, &o.samples, &o.mask))
+                            .collect();
+                        Ok(ThetaPartition {
+                            tests,
+                            partition: Partition {
+                                skill: data.skill,
+                                theta_range: range.clone(),
+                                samples: p.samples,
+                                outcomes: p.outcomes,
+                            },
+                        })
+                    })
+                    .collect::<Result<Vec<_>>>()
+            })
+            .collect::<Result<_>>()?;
+        Ok(per_range.into_iter().flatten().collect())
+    }
+
+    /// The partial F-test of one outcome's effect on its mask (None for an empty mask).
+    fn outcome_test(
+        &self,
+        data: &SkillData,
+        samples: &[usize],
+        mask: &[usize],
+    ) -> Option<SubgoalTest> {
+        if mask.is_empty() {
+            return None;
+        }
+        let effect = data.after.select(Axis(1), mask);
+        Some(subgoal_test_rows(
+            data.theta.column(0),
+            data.before.view(),
+            effect.view(),
+            samples,
+            self.params.regression.alpha,
+        ))
+    }
+
+    fn outer_bounds(&self, theta: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
+        let min = theta.clone().fold(f64::INFINITY, f64::min);
+        let max = theta.fold(f64::NEG_INFINITY, f64::max);
+        match &self.bounds {
+            Some(b) if b.dim() == 1 => (b.lower()[0].min(min), b.upper()[0].max(max)),
+            _ => (min, max),
+        }
+    }
+
+    /// Cuts where the dominant effect changes along θ, pooled over start-state clusters.
+    fn effect_cuts(
+        &self,
+        data: &SkillData,
+        executed: &[usize],
+        clusters: &[EffectCluster],
+    ) -> Result<Vec<f64>> {
+        let mut label: Vec<Option<usize>> = vec![None; data.len()];
+        for (c, cluster) in clusters.iter().enumerate() {
+            for &i in &cluster.samples {
+                label[i] = Some(c);
+            }
+        }
+        let starts = data.before.select(Axis(0), executed);
+        let start_clusters = self.option.start_dbscan().fit(starts.view())?;
+        let mut groups: Vec<Vec<usize>> = start_clusters
+            .clusters()
+            .into_iter()
+            .map(|g| g.into_iter().map(|k| executed[k]).collect())
+            .collect();
+        if groups.is_empty() {
+            groups.push(executed.to_vec());
+        }
+        let theta = data.theta.column(0);
+        let mut cuts = Vec::new();
+        for mut group in groups {
+            group.sort_by(|&a, &b| theta[a].total_cmp(&theta[b]).then(a.cmp(&b)));
+            let labels: Vec<Option<usize>> = group.iter().map(|&i| label[i]).collect();
+            let smoothed = smooth(&labels, self.params.smoothing);
+            for boundary in run_boundaries(&smoothed, self.params.min_run) {
+                cuts.push(0.5 * (theta[group[boundary - 1]] + theta[group[boundary]]));
+            }
+        }
+        cuts.sort_by(f64::total_cmp);
+        Ok(cuts)
+    }
+
+    /// Cuts at the range boundaries of regression clustering of the changed variables on θ.
+    fn regression_cuts(
+        &self,
+        data: &SkillData,
+        executed: &[usize],
+        clusters: &[EffectCluster],
+    ) -> Result<Vec<f64>> {
+        let mut changed: Vec<usize> = clusters
+            .iter()
+            .flat_map(|c| c.mask.iter().copied())
+            .collect();
+        changed.sort_unstable();
+        changed.dedup();
+        if changed.is_empty() || executed.len() < self.params.regression.min_segment {
+            return Ok(Vec::new());
+        }
+        let theta = data.theta.column(0).select(Axis(0), executed);
+        let start = data.before.select(Axis(0), executed);
+        let effect = data
+            .after
+            .select(Axis(0), executed)
+            .select(Axis(1), &changed);
+        let segments = self
+            .regression
+            .fit(theta.view(), start.view(), effect.view())?;
+        Ok(segments.iter().skip(1).map(|s| s.lower).collect())
+    }
+
+    /// Removes cuts until every range holds at least `min_range_samples` samples, joining the
+    /// smallest range to its smaller neighbour each time.
+    fn drop_small_ranges(&self, mut cuts: Vec<f64>, theta: Vec<f64>) -> Vec<f64> {
+        loop {
+            let mut counts = vec![0usize; cuts.len() + 1];
+            for &t in &theta {
+                counts[range_index(&cuts, t)] += 1;
+            }
+            let Some((k, &c)) = counts.iter().enumerate().min_by_key(|&(k, &c)| (c, k)) else {
+                return cuts;
+            };
+            if cuts.is_empty() || c >= self.params.min_range_samples {
+                return cuts;
+            }
+            let left = (k > 0).then(|| counts[k - 1]);
+            let right = counts.get(k + 1).copied();
+            let remove = match (left, right) {
+                (Some(l), Some(r)) if r < l => k,
+                (Some(_), _) => k - 1,
+                (None, _) => k,
+            };
+            cuts.remove(remove);
+        }
+    }
+}
+
+impl Partitioner for ThetaPartitioner {
+    fn partition(&self, data: &SkillData) -> pamdp_core::Result<Vec<Partition>> {
+        Ok(self
+            .partition_detailed(data)?
+            .into_iter()
+            .map(|p| p.partition)
+            .collect())
+    }
+}
+
+/// The range holding θ: ranges are [c_{k−1}, c_k), the last one closed.
+fn range_index(cuts: &[f64], theta: f64) -> usize {
+    cuts.partition_point(|&c| c <= theta)
+}
+
+/// Majority label in the window [i − h, i + h]; ties keep the sample's own label when it is
+/// among the tied, else the smallest label.
+fn smooth(labels: &[Option<usize>], h: usize) -> Vec<Option<usize>> {
+    let n = labels.len();
+    (0..n)
+        .map(|i| {
+            let window = &labels[i.saturating_sub(h)..(i + h + 1).min(n)];
+            let mut counts: std::collections::BTreeMap<Option<usize>, usize> = Default::default();
+            for &l in window {
+                *counts.entry(l).or_default() += 1;
+            }
+            let top = counts.values().copied().max().unwrap_or(0);
+            if counts.get(&labels[i]) == Some(&top) {
+                labels[i]
+            } else {
+                counts
+                    .into_iter()
+                    .find(|&(_, c)| c == top)
+                    .map_or(labels[i], |(l, _)| l)
+            }
+        })
+        .collect()
+}
+
+/// Positions where one run of equal labels ends and another begins, after runs shorter than
+/// `min_run` have been absorbed (the shortest first, into its longer neighbour).
+fn run_boundaries(labels: &[Option<usize>], min_run: usize) -> Vec<usize> {
+    let mut runs: Vec<(Option<usize>, usize)> = Vec::new();
+    for &l in labels {
+        match runs.last_mut() {
+            Some((last, len)) if *last == l => *len += 1,
+            _ => runs.push((l, 1)),
+        }
+    }
+    while runs.len() > 1 {
+        let Some((k, _)) = runs
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.1 < min_run)
+            .min_by_key(|&(k, r)| (r.1, k))
+        else {
+            break;
+        };
+        let left = (k > 0).then(|| runs[k - 1].1);
+        let right = runs.get(k + 1).map(|r| r.1);
+        let into = match (left, right) {
+            (Some(l), Some(r)) if r > l => k + 1,
+            (Some(_), _) => k - 1,
+            (None, _) => k + 1,
+        };
+        runs[into].1 += runs[k].1;
+        runs.remove(k);
+        // Neighbours with the same label are one run.
+        let mut merged: Vec<(Option<usize>, usize)> = Vec::with_capacity(runs.len());
+        for r in runs {
+            match merged.last_mut() {
+                Some(last) if last.0 == r.0 => last.1 += r.1,
+                _ => merged.push(r),
+            }
+        }
+        runs = merged;
+    }
+    let mut boundaries = Vec::new();
+    let mut pos = 0;
+    for r in &runs[..runs.len().saturating_sub(1)] {
+        pos += r.1;
+        boundaries.push(pos);
+    }
+    boundaries
+}
+
+/// Sorted cuts strictly inside (lo, hi), with cuts closer than `min_width` to the first of
+/// their group replaced by the group's mean.
+fn merge_close(mut cuts: Vec<f64>, min_width: f64, lo: f64, hi: f64) -> Vec<f64> {
+    cuts.retain(|&c| c > lo && c < hi);
+    cuts.sort_by(f64::total_cmp);
+    cuts.dedup();
+    let mut out: Vec<f64> = Vec::new();
+    let mut group: Vec<f64> = Vec::new();
+    for c in cuts {
+        if let Some(&first) = group.first()
+            && c - first >= min_width
+        {
+            out.push(group.iter().sum::<f64>() / group.len() as f64);
+            group.clear();
+        }
+        group.push(c);
+    }
+    if !group.is_empty() {
+        out.push(group.iter().sum::<f64>() / group.len() as f64);
+    }
+    out
+}
