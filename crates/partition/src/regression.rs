@@ -15,7 +15,9 @@
 //! (each range spends an intercept, a slope and a variance per variable, plus its cut). The
 //! optimum over cuts at block boundaries (at most `max_blocks` blocks of equal count; equal θ
 //! values are never separated) is found exactly by dynamic programming ("optimal
-//! partitioning", Jackson et al. 2005), with each range's fit read from prefix sums in O(k).
+//! partitioning", Jackson et al. 2005), with each range's fit read from prefix sums in O(k);
+//! the search is then repeated with every sample position within a block of each chosen cut
+//! added as a candidate, until the cuts stay put.
 //! This replaces DESIGN.md's EM mixture of regressions: it is deterministic, needs no
 //! smoothing of labels, and a range whose effect depends on the start state is not cut further,
 //! since its scatter does not shrink when cut by θ.
@@ -115,8 +117,25 @@ impl RegressionClustering {
         order.sort_by(|&a, &b| theta[a].total_cmp(&theta[b]).then(a.cmp(&b)));
         let sorted_theta: Vec<f64> = order.iter().map(|&i| theta[i]).collect();
         let sums = PrefixSums::new(&order, theta, effect, self.params.variance_floor);
-        let cuts = self.candidate_cuts(&sorted_theta);
-        let chosen = self.optimal_cuts(&cuts, &sums);
+        let blocks = self.candidate_cuts(&sorted_theta);
+        let mut chosen = self.optimal_cuts(&blocks, &sums);
+        // Refine: allow every position within a block of each chosen cut, and solve again until
+        // the cuts stay put, so a cut is not held one block away from the true break.
+        let block = n.div_ceil(self.params.max_blocks).max(1);
+        for _ in 0..8 {
+            let mut cuts = blocks.clone();
+            for &c in &chosen[1..chosen.len() - 1] {
+                let (lo, hi) = (c.saturating_sub(block).max(1), (c + block).min(n - 1));
+                cuts.extend((lo..=hi).filter(|&p| sorted_theta[p] != sorted_theta[p - 1]));
+            }
+            cuts.sort_unstable();
+            cuts.dedup();
+            let next = self.optimal_cuts(&cuts, &sums);
+            if next == chosen {
+                break;
+            }
+            chosen = next;
+        }
         let mut segments = Vec::with_capacity(chosen.len() - 1);
         for w in chosen.windows(2) {
             let (a, b) = (w[0], w[1]);

@@ -1,0 +1,214 @@
+//! Option partitioning (JAIR): hand-built skills whose partitions are known.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use ndarray::Array2;
+use pamdp_core::rng::rng;
+use partition::{DbscanParams, OptionParams, PartitionError};
+use rand::RngExt;
+
+fn params() -> OptionParams {
+    OptionParams {
+        effect: DbscanParams {
+            eps: 0.3,
+            min_samples: 5,
+        },
+        start: DbscanParams {
+            eps: 0.3,
+            min_samples: 5,
+        },
+        mask_tolerance: 1e-6,
+    }
+}
+
+/// State (s, e): s is where the skill starts (kept), e the effect variable (0 before).
+/// Region R1 (s ≈ 0): e → 10 always. Region R2 (s ≈ 5): e → 10 or e → 20, alternately.
+fn split_case() -> pamdp_core::SkillData {
+    let mut r = rng(3);
+    let (mut before, mut after) = (Vec::new(), Vec::new());
+    for i in 0..120 {
+        let in_r2 = i % 3 != 0;
+        let s = if in_r2 { 5.0 } else { 0.0 } + r.random_range(-0.1..0.1);
+        let e = if in_r2 && i % 2 == 0 { 20.0 } else { 10.0 } + r.random_range(-0.1..0.1);
+        before.push(vec![s, 0.0]);
+        after.push(vec![s, e]);
+    }
+    common::skill_data(
+        Array2::zeros((120, 0)),
+        common::matrix(&before, 2),
+        common::matrix(&after, 2),
+    )
+}
+
+#[test]
+fn a_cluster_whose_starts_overlap_in_part_is_split_and_merged() {
+    let data = split_case();
+    let op = params().check().unwrap();
+    let all: Vec<usize> = (0..data.len()).collect();
+    let clusters = op.effect_clusters(&data, &all).unwrap();
+    // One mask ({e}), two effect clusters: e ≈ 10 and e ≈ 20.
+    assert_eq!(clusters.len(), 2);
+    assert!(clusters.iter().all(|c| c.mask == vec![1]));
+
+    let parts = op.partition(&data, &all).unwrap();
+    // e ≈ 10 from R1, and {e ≈ 10, e ≈ 20} from R2.
+    assert_eq!(parts.len(), 2);
+    let r1: Vec<usize> = (0..120).filter(|i| i % 3 == 0).collect();
+    let r2: Vec<usize> = (0..120).filter(|i| i % 3 != 0).collect();
+    let p1 = parts
+        .iter()
+        .find(|p| p.samples == r1)
+        .expect("R1 partition");
+    let p2 = parts
+        .iter()
+        .find(|p| p.samples == r2)
+        .expect("R2 partition");
+    assert_eq!(p1.outcomes.len(), 1);
+    assert_eq!(p1.outcomes[0].probability.get(), 1.0);
+    assert_eq!(p2.outcomes.len(), 2);
+    // In R2, i even ↔ e ≈ 20: 40 of the 80 samples.
+    let twenty: Vec<usize> = r2.iter().copied().filter(|i| i % 2 == 0).collect();
+    let o20 = p2.outcomes.iter().find(|o| o.samples == twenty).unwrap();
+    assert_eq!(o20.probability.get(), 0.5);
+    let total: f64 = p2.outcomes.iter().map(|o| o.probability.get()).sum();
+    assert!((total - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn distinct_starts_with_distinct_effects_stay_apart() {
+    // Start at s ≈ 0 → e ≈ 1; start at s ≈ 3 → e ≈ 2: two partitions with one outcome each.
+    let mut r = rng(9);
+    let (mut before, mut after) = (Vec::new(), Vec::new());
+    for i in 0..60 {
+        let far = i % 2 == 1;
+        let s = if far { 3.0 } else { 0.0 } + r.random_range(-0.1..0.1);
+        let e = if far { 2.0 } else { 1.0 } + r.random_range(-0.1..0.1);
+        before.push(vec![s, 0.0]);
+        after.push(vec![s, e]);
+    }
+    let data = common::skill_data(
+        Array2::zeros((60, 0)),
+        common::matrix(&before, 2),
+        common::matrix(&after, 2),
+    );
+    let all: Vec<usize> = (0..60).collect();
+    let parts = params().check().unwrap().partition(&data, &all).unwrap();
+    assert_eq!(parts.len(), 2);
+    assert_eq!(parts[0].samples, (0..60).step_by(2).collect::<Vec<_>>());
+    assert_eq!(parts[1].samples, (1..60).step_by(2).collect::<Vec<_>>());
+}
+
+#[test]
+fn effects_with_different_masks_from_one_start_are_one_probabilistic_partition() {
+    // From one start region: 3 in 4 executions change e, 1 in 4 change f instead.
+    let mut r = rng(11);
+    let (mut before, mut after) = (Vec::new(), Vec::new());
+    for i in 0..80 {
+        let s = r.random_range(-0.1..0.1);
+        before.push(vec![s, 0.0, 0.0]);
+        if i % 4 == 0 {
+            after.push(vec![s, 0.0, 4.0 + r.random_range(-0.1..0.1)]);
+        } else {
+            after.push(vec![s, 2.0 + r.random_range(-0.1..0.1), 0.0]);
+        }
+    }
+    let data = common::skill_data(
+        Array2::zeros((80, 0)),
+        common::matrix(&before, 3),
+        common::matrix(&after, 3),
+    );
+    let all: Vec<usize> = (0..80).collect();
+    let parts = params().check().unwrap().partition(&data, &all).unwrap();
+    assert_eq!(parts.len(), 1);
+    let p = &parts[0];
+    assert_eq!(p.samples, all);
+    let mut masks: Vec<(Vec<usize>, f64)> = p
+        .outcomes
+        .iter()
+        .map(|o| (o.mask.clone(), o.probability.get()))
+        .collect();
+    masks.sort_by(|a, b| a.0.cmp(&b.0));
+    assert_eq!(masks, vec![(vec![1], 0.75), (vec![2], 0.25)]);
+}
+
+#[test]
+fn noise_effects_are_dropped_and_all_noise_is_an_error() {
+    let data = split_case();
+    let all: Vec<usize> = (0..data.len()).collect();
+    let strict = OptionParams {
+        effect: DbscanParams {
+            eps: 0.01,
+            min_samples: 50,
+        },
+        ..params()
+    };
+    let err = strict.check().unwrap().partition(&data, &all).unwrap_err();
+    assert!(matches!(
+        err,
+        PartitionError::AllNoise {
+            samples: 120,
+            min_samples: 50,
+            ..
+        }
+    ));
+    assert!(err.to_string().contains("skill#0"));
+}
+
+#[test]
+fn bad_input_is_refused() {
+    let data = split_case();
+    let op = params().check().unwrap();
+    assert!(matches!(
+        op.partition(&data, &[]),
+        Err(PartitionError::Empty { .. })
+    ));
+    let mut nan = data.clone();
+    nan.after[[7, 1]] = f64::NAN;
+    let all: Vec<usize> = (0..nan.len()).collect();
+    assert!(matches!(
+        op.partition(&nan, &all),
+        Err(PartitionError::NonFinite {
+            row: 7,
+            column: 1,
+            ..
+        })
+    ));
+    let mut short = data.clone();
+    short.executed.pop();
+    assert!(matches!(
+        op.partition(&short, &all),
+        Err(PartitionError::DimensionMismatch {
+            expected: 120,
+            got: 119,
+            ..
+        })
+    ));
+}
+
+#[test]
+fn bad_params_are_refused() {
+    for tol in [-1.0, f64::NAN, f64::INFINITY] {
+        let p = OptionParams {
+            mask_tolerance: tol,
+            ..params()
+        };
+        assert!(matches!(
+            p.check(),
+            Err(PartitionError::InvalidParameter { ref name, .. }) if name == "mask_tolerance"
+        ));
+    }
+    let p = OptionParams {
+        start: DbscanParams {
+            eps: 0.0,
+            min_samples: 5,
+        },
+        ..params()
+    };
+    assert!(matches!(
+        p.check(),
+        Err(PartitionError::InvalidParameter { ref name, .. }) if name == "eps"
+    ));
+    assert_eq!(OptionParams::default().effect, DbscanParams::catapult());
+    assert_eq!(OptionParams::coffee().start, DbscanParams::coffee());
+}
