@@ -11,6 +11,11 @@
 //!    the union of two clusters' start states than in the larger count of either alone. Each
 //!    merged group is a partition whose outcomes are its effect clusters, with probabilities
 //!    from their sample counts.
+//!
+//! One departure from `partition.py`: a cluster whose start states are too few to form a
+//! DBSCAN cluster of their own (zero clusters alone) passes the merge test against every other
+//! cluster there, and so chains unrelated partitions together. Here such a cluster joins only
+//! the first cluster whose start states take in all of its own (it stays alone if none does).
 
 use ndarray::{Array2, Axis};
 use pamdp_core::{PartitionOutcome, Probability, SkillData};
@@ -240,14 +245,36 @@ impl OptionPartitioner {
             .map(|c| Ok(self.start_clusters(data, &c.samples, &[])?.n_clusters()))
             .collect::<Result<_>>()?;
         let mut parent: Vec<usize> = (0..clusters.len()).collect();
+        let union = |parent: &mut Vec<usize>, i: usize, j: usize| {
+            let (ri, rj) = (find(parent, i), find(parent, j));
+            parent[ri.max(rj)] = ri.min(rj);
+        };
         for i in 0..clusters.len() {
             for j in i + 1..clusters.len() {
+                if alone[i] == 0 || alone[j] == 0 {
+                    continue;
+                }
                 let together = self
                     .start_clusters(data, &clusters[i].samples, &clusters[j].samples)?
                     .n_clusters();
                 if together <= alone[i].max(alone[j]) {
-                    let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
-                    parent[ri.max(rj)] = ri.min(rj);
+                    union(&mut parent, i, j);
+                }
+            }
+        }
+        // A cluster too small for its start states to form a DBSCAN cluster would pass the test
+        // above with every other cluster and chain unrelated partitions together; it joins only
+        // the first cluster whose start states take in all of its own.
+        for i in 0..clusters.len() {
+            if alone[i] != 0 {
+                continue;
+            }
+            for j in (0..clusters.len()).filter(|&j| j != i && alone[j] > 0) {
+                let (shared, _) =
+                    self.shared_starts(data, &clusters[i].samples, &clusters[j].samples)?;
+                if shared.iter().all(|&s| s) {
+                    union(&mut parent, i, j);
+                    break;
                 }
             }
         }
