@@ -212,3 +212,48 @@ fn bad_params_are_refused() {
     assert_eq!(OptionParams::default().effect, DbscanParams::catapult());
     assert_eq!(OptionParams::coffee().start, DbscanParams::coffee());
 }
+
+#[test]
+fn a_tiny_cluster_does_not_chain_unrelated_partitions() {
+    // Two start regions with their own effects, and three stray samples from region A with a
+    // third effect: too few for their start states to form a cluster. They join region A's
+    // partition and leave region B's apart.
+    let mut r = rng(21);
+    let (mut before, mut after) = (Vec::new(), Vec::new());
+    for i in 0..63 {
+        let (s, e) = match i {
+            0..30 => (0.0, 1.0),
+            30..60 => (3.0, 2.0),
+            _ => (0.0, 5.0),
+        };
+        let s = s + r.random_range(-0.1..0.1);
+        before.push(vec![s, 0.0]);
+        after.push(vec![s, e + r.random_range(-0.1..0.1)]);
+    }
+    let data = common::skill_data(
+        Array2::zeros((63, 0)),
+        common::matrix(&before, 2),
+        common::matrix(&after, 2),
+    );
+    let op = OptionParams {
+        effect: DbscanParams {
+            eps: 0.3,
+            min_samples: 3,
+        },
+        ..params()
+    }
+    .check()
+    .unwrap();
+    let all: Vec<usize> = (0..63).collect();
+    let parts = op.partition(&data, &all).unwrap();
+    assert_eq!(parts.len(), 2, "{parts:#?}");
+    let a: Vec<usize> = (0..30).chain(60..63).collect();
+    assert_eq!(parts[0].samples, a);
+    assert_eq!(parts[1].samples, (30..60).collect::<Vec<_>>());
+    let stray = parts[0]
+        .outcomes
+        .iter()
+        .find(|o| o.samples == vec![60, 61, 62])
+        .unwrap();
+    assert_eq!(stray.probability.get(), 3.0 / 33.0);
+}

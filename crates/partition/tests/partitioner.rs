@@ -387,3 +387,33 @@ fn bad_params_are_refused() {
         }
     );
 }
+
+#[test]
+fn a_zero_variance_variable_changes_nothing() {
+    let (data, _) = catapult_like(8);
+    let mut wide = data.clone();
+    let add = |m: &Array2<f64>| {
+        let mut w = Array2::from_elem((N, 3), 2.5);
+        w.slice_mut(ndarray::s![.., ..2]).assign(m);
+        w
+    };
+    wide.before = add(&data.before);
+    wide.after = add(&data.after);
+    let p = partitioner();
+    let narrow = p.partition_detailed(&data).unwrap();
+    let wide = p.partition_detailed(&wide).unwrap();
+    let strip = |v: Vec<partition::ThetaPartition>| -> Vec<_> {
+        v.into_iter().map(|t| t.partition).collect()
+    };
+    // The partitions are the same; the constant variable never enters a mask or a test.
+    let (a, b) = (strip(narrow.clone()), strip(wide.clone()));
+    assert_eq!(a, b);
+    for (x, y) in narrow.iter().zip(&wide) {
+        for (s, t) in x.tests.iter().zip(&y.tests) {
+            assert_eq!(
+                s.map(|s| (s.df_num, s.depends_on_start)),
+                t.map(|t| (t.df_num, t.depends_on_start))
+            );
+        }
+    }
+}

@@ -1,0 +1,69 @@
+//! DBSCAN against a brute-force transcription of scikit-learn's algorithm on random data.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use ndarray::Array2;
+use partition::DbscanParams;
+use proptest::prelude::*;
+
+/// scikit-learn's DBSCAN with O(n²) neighbourhoods: core iff |N_ε(i)| ≥ min (i included), then
+/// the depth-first search of `dbscan_inner`.
+fn brute_force(data: &Array2<f64>, eps: f64, min: usize) -> (Vec<i64>, Vec<bool>) {
+    let n = data.nrows();
+    let nb: Vec<Vec<usize>> = (0..n)
+        .map(|i| {
+            (0..n)
+                .filter(|&j| {
+                    let d: f64 = data
+                        .row(i)
+                        .iter()
+                        .zip(data.row(j))
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum();
+                    d <= eps * eps
+                })
+                .collect()
+        })
+        .collect();
+    let core: Vec<bool> = nb.iter().map(|v| v.len() >= min).collect();
+    let mut labels = vec![-1i64; n];
+    let mut label = 0;
+    for s in 0..n {
+        if labels[s] != -1 || !core[s] {
+            continue;
+        }
+        let mut stack = vec![s];
+        while let Some(i) = stack.pop() {
+            if labels[i] != -1 {
+                continue;
+            }
+            labels[i] = label;
+            if core[i] {
+                stack.extend(nb[i].iter().copied().filter(|&v| labels[v] == -1));
+            }
+        }
+        label += 1;
+    }
+    (labels, core)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn equals_the_brute_force_reference(
+        n in 1usize..120,
+        d in 1usize..5,
+        eps in 0.05f64..0.6,
+        min in 1usize..8,
+        seed in any::<u64>(),
+    ) {
+        use rand::RngExt;
+        let mut r = pamdp_core::rng::rng(seed);
+        // Points on a coarse grid, so that ties at distance exactly ε and duplicates occur.
+        let data = Array2::from_shape_fn((n, d), |_| (r.random_range(0..12) as f64) * 0.1);
+        let c = DbscanParams { eps, min_samples: min }.check().unwrap().fit(data.view()).unwrap();
+        let (labels, core) = brute_force(&data, eps, min);
+        prop_assert_eq!(c.sklearn_labels(), labels);
+        prop_assert_eq!(c.core(), core.as_slice());
+    }
+}
