@@ -1,5 +1,8 @@
 //! DBSCAN (Ester, Kriegel, Sander & Xu 1996) with radius queries on a kd-tree.
 //!
+//! Neighbourhoods come from box queries on a kd-tree of the `kdtree` crate (run-time
+//! dimensions), filtered by the exact distance, in parallel with rayon.
+//!
 //! The labels equal scikit-learn's `DBSCAN(eps, min_samples).fit(X).labels_` exactly, cluster
 //! numbers included: neighbourhoods are the points at squared Euclidean distance ≤ ε² (the point
 //! itself included), a point is core when its neighbourhood holds at least `min_samples` points,
@@ -29,8 +32,9 @@ pub struct Clustering {
     n_clusters: usize,
 }
 
-/// Leaf size of the kd-tree; 16 is the kdtree crate's default, and larger leaves did not pay.
-const LEAF_CAPACITY: usize = 16;
+/// Leaf size of the kd-tree (the crate's default is 16); 64 was fastest on the 10k × 6-D
+/// benchmark.
+const LEAF_CAPACITY: usize = 64;
 
 impl Dbscan {
     pub(crate) fn from_checked(params: DbscanParams) -> Self {
@@ -70,18 +74,29 @@ impl Dbscan {
             tree.add(row.as_slice(), i)
                 .map_err(|e| PartitionError::Unsupported(format!("kd-tree: {e}")))?;
         }
-        let r2 = self.params.eps * self.params.eps;
+        let eps = self.params.eps;
+        let r2 = eps * eps;
         let min = self.params.min_samples;
         // Each query is independent, so the result does not depend on the thread count.
         rows.par_iter()
             .map(|row| {
-                let found = tree
-                    .within(row, r2, &squared_euclidean)
+                // The kd-tree's box query walks the tree with a plain stack; its ball query
+                // keeps two binary heaps and was 2× slower here. The box is widened past any
+                // rounding of q ± ε, and the exact test Σd² ≤ ε² decides.
+                let widen = |x: f64| eps * (1.0 + 1e-9) + 4.0 * f64::EPSILON * x.abs();
+                let lo: Vec<f64> = row.iter().map(|&x| x - widen(x)).collect();
+                let hi: Vec<f64> = row.iter().map(|&x| x + widen(x)).collect();
+                let boxed = tree
+                    .bounding_box(&lo, &hi)
                     .map_err(|e| PartitionError::Unsupported(format!("kd-tree: {e}")))?;
-                if found.len() < min {
+                let mut idx: Vec<usize> = boxed
+                    .into_iter()
+                    .copied()
+                    .filter(|&j| squared_euclidean(row, &rows[j]) <= r2)
+                    .collect();
+                if idx.len() < min {
                     return Ok(Neighbourhood::Small);
                 }
-                let mut idx: Vec<usize> = found.into_iter().map(|(_, &j)| j).collect();
                 idx.sort_unstable();
                 Ok(Neighbourhood::Core(idx))
             })
