@@ -11,6 +11,8 @@
 //! point reached. A border point within ε of core points of two clusters therefore goes to the
 //! cluster found first, the one whose lowest-index core point comes first.
 
+use std::collections::HashMap;
+
 use kdtree::KdTree;
 use ndarray::ArrayView2;
 use rayon::prelude::*;
@@ -59,16 +61,28 @@ impl Dbscan {
         let _span =
             tracing::debug_span!("dbscan", rows = data.nrows(), cols = data.ncols()).entered();
         check_data("data", data)?;
-        let neighbourhoods = self.neighbourhoods(data)?;
-        Ok(grow_clusters(&neighbourhoods))
+        // Equal rows have equal neighbourhoods, so they share core status and label; clustering
+        // each distinct row once, weighted by its count, gives scikit-learn's result exactly
+        // (distinct rows keep the order of their first occurrence) and keeps the kd-tree from
+        // piling equal points, which it cannot split, into one leaf.
+        let (rows, weights, of_row) = distinct_rows(data);
+        let neighbourhoods = self.neighbourhoods(data.ncols(), &rows, &weights)?;
+        let distinct = grow_clusters(&neighbourhoods);
+        Ok(Clustering {
+            labels: of_row.iter().map(|&u| distinct.labels[u]).collect(),
+            core: of_row.iter().map(|&u| distinct.core[u]).collect(),
+            n_clusters: distinct.n_clusters,
+        })
     }
 
-    /// The ε-neighbourhood of every row, as sorted row indices. Rows whose neighbourhood is
-    /// smaller than `min_samples` are not core and are never expanded, so only their size is
-    /// kept.
-    fn neighbourhoods(&self, data: ArrayView2<'_, f64>) -> Result<Vec<Neighbourhood>> {
-        let dim = data.ncols();
-        let rows: Vec<Vec<f64>> = data.outer_iter().map(|r| r.to_vec()).collect();
+    /// The ε-neighbourhood of every distinct row, as sorted indices. A row whose neighbourhood
+    /// weighs less than `min_samples` is not core and is never expanded, so only that is kept.
+    fn neighbourhoods(
+        &self,
+        dim: usize,
+        rows: &[Vec<f64>],
+        weights: &[usize],
+    ) -> Result<Vec<Neighbourhood>> {
         let mut tree: KdTree<f64, usize, &[f64]> = KdTree::with_capacity(dim, LEAF_CAPACITY);
         for (i, row) in rows.iter().enumerate() {
             tree.add(row.as_slice(), i)
@@ -94,7 +108,7 @@ impl Dbscan {
                     .copied()
                     .filter(|&j| squared_euclidean(row, &rows[j]) <= r2)
                     .collect();
-                if idx.len() < min {
+                if idx.iter().map(|&j| weights[j]).sum::<usize>() < min {
                     return Ok(Neighbourhood::Small);
                 }
                 idx.sort_unstable();
@@ -109,6 +123,28 @@ enum Neighbourhood {
     Small,
     /// A core point's neighbours, sorted.
     Core(Vec<usize>),
+}
+
+/// The distinct rows in order of first occurrence, how often each occurs, and the distinct row
+/// of every row. Rows are equal when their values are (−0 equals +0).
+fn distinct_rows(data: ArrayView2<'_, f64>) -> (Vec<Vec<f64>>, Vec<usize>, Vec<usize>) {
+    let mut index: HashMap<Vec<u64>, usize> = HashMap::with_capacity(data.nrows());
+    let (mut rows, mut weights) = (Vec::new(), Vec::new());
+    let of_row = data
+        .outer_iter()
+        .map(|r| {
+            let key: Vec<u64> = r.iter().map(|&x| (x + 0.0).to_bits()).collect();
+            *index.entry(key).or_insert_with(|| {
+                rows.push(r.to_vec());
+                weights.push(0);
+                rows.len() - 1
+            })
+        })
+        .collect::<Vec<usize>>();
+    for &u in &of_row {
+        weights[u] += 1;
+    }
+    (rows, weights, of_row)
 }
 
 /// Σ (aᵢ − bᵢ)², summed in index order as scikit-learn's Euclidean `rdist` does.
@@ -301,6 +337,21 @@ mod tests {
         assert!(c.all_noise());
         assert_eq!(c.sklearn_labels(), vec![-1, -1, -1]);
         assert!(c.core().iter().all(|&b| !b));
+    }
+
+    #[test]
+    fn many_equal_rows_are_one_cluster() {
+        // 3,000 copies of the canonical start and 10 scattered points: duplicates count toward
+        // min_samples one by one, as in scikit-learn.
+        let mut data = Array2::zeros((3010, 2));
+        for i in 0..10 {
+            data[[3000 + i, 0]] = 10.0 + i as f64;
+        }
+        let c = fit(&data, 0.5, 3000).unwrap();
+        assert_eq!(c.n_clusters(), 1);
+        assert!(c.core()[..3000].iter().all(|&b| b));
+        assert_eq!(c.noise(), (3000..3010).collect::<Vec<_>>());
+        assert!(fit(&data, 0.5, 3001).unwrap().all_noise());
     }
 
     #[test]
