@@ -1,0 +1,27 @@
+//! KDE bandwidth selection on 10,000 standard-normal 3-D points: 20 bandwidths × 3 folds, the
+//! job scikit-learn's `GridSearchCV` is timed on in `benches/sklearn_bandwidth.py`.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use density::{Kde, KdeParams};
+use ndarray::Array2;
+use rand_distr::{Distribution, StandardNormal};
+
+fn data(n: usize) -> Array2<f64> {
+    let mut rng = pamdp_core::rng::rng(42);
+    Array2::from_shape_fn((n, 3), |_| StandardNormal.sample(&mut rng))
+}
+
+fn bandwidth(c: &mut Criterion) {
+    let x = data(10_000);
+    let params = KdeParams::default();
+    let mut g = c.benchmark_group("kde");
+    g.sample_size(10);
+    g.bench_function("bandwidth_cv_10k_3d_20x3", |b| {
+        b.iter(|| Kde::select_bandwidth(x.view(), &params, 0).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bandwidth);
+criterion_main!(benches);

@@ -1,0 +1,95 @@
+//! The one error type of `density`.
+
+/// Everything that can go wrong in `density`; each variant names the input at fault.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum DensityError {
+    /// A data set has no rows (or no columns).
+    #[error("{what} is empty")]
+    Empty {
+        /// Which input.
+        what: String,
+    },
+    /// A value in the data is NaN or infinite.
+    #[error("{what}: non-finite value {value} at row {row}, column {column}")]
+    NonFinite {
+        /// Which input.
+        what: String,
+        /// 0-based row of the value.
+        row: usize,
+        /// 0-based column of the value.
+        column: usize,
+        /// The value found.
+        value: f64,
+    },
+    /// Two inputs that must agree in shape do not.
+    #[error("{what}: expected {expected}, got {got}")]
+    DimensionMismatch {
+        /// What was checked.
+        what: String,
+        /// The size expected.
+        expected: usize,
+        /// The size found.
+        got: usize,
+    },
+    /// Too few samples for the operation.
+    #[error("{what}: needs at least {needed} sample(s), got {got}")]
+    TooFewSamples {
+        /// What needs them.
+        what: String,
+        /// The minimum.
+        needed: usize,
+        /// How many there are.
+        got: usize,
+    },
+    /// A hyperparameter or argument is out of its domain.
+    #[error("invalid parameter `{name}` = {value}: {reason}")]
+    InvalidParameter {
+        /// The parameter's name.
+        name: String,
+        /// The value given, as text.
+        value: String,
+        /// Why it is refused.
+        reason: String,
+    },
+}
+
+impl DensityError {
+    pub(crate) fn invalid(name: &str, value: impl ToString, reason: &str) -> Self {
+        Self::InvalidParameter {
+            name: name.to_string(),
+            value: value.to_string(),
+            reason: reason.to_string(),
+        }
+    }
+}
+
+/// `Result` with [`DensityError`].
+pub type Result<T, E = DensityError> = std::result::Result<T, E>;
+
+impl From<DensityError> for pamdp_core::Error {
+    fn from(e: DensityError) -> Self {
+        match e {
+            DensityError::InvalidParameter {
+                name,
+                value,
+                reason,
+            } => pamdp_core::Error::InvalidParameter {
+                name,
+                value,
+                reason,
+            },
+            DensityError::DimensionMismatch {
+                what,
+                expected,
+                got,
+            } => pamdp_core::Error::DimensionMismatch {
+                what,
+                expected,
+                got,
+            },
+            DensityError::Empty { what } => pamdp_core::Error::Empty(what),
+            other => pamdp_core::Error::stage("effect", other),
+        }
+    }
+}

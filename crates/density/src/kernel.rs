@@ -1,0 +1,117 @@
+//! The Gaussian kernel sum at the heart of every density here, in log space.
+//!
+//! For points x_1..x_n (already standardized), a query x and bandwidth h,
+//!
+//! ```text
+//! log Σ_i exp(−½‖x − x_i‖² / h²)  =  −½ d²_min / h²  +  log Σ_i exp(−½ (d²_i − d²_min) / h²)
+//! ```
+//!
+//! (the log-sum-exp trick with the nearest point as the shift, so nothing underflows however far
+//! the query is). A point is skipped when its term is below exp(−c²/2) times the largest one;
+//! with n points the skipped mass is at most n·exp(−c²/2) of the sum, so the log changes by at
+//! most n·exp(−c²/2). The cut-off is c² = 2 ln(n / tol) to keep that below `tol`
+//! (c ≈ 8.6 bandwidths for n = 10⁴, tol = 10⁻¹²): the cut-off changes results by less than the
+//! tolerance, never by more, and a query far from all points still gets its exact value.
+
+/// ln(2π).
+pub(crate) const LN_2PI: f64 = 1.837_877_066_409_345_5;
+
+/// c² such that skipping terms below exp(−c²/2)·max changes the log-sum by at most `tol`.
+pub(crate) fn cutoff_sq(n: usize, tol: f64) -> f64 {
+    if tol <= 0.0 {
+        return f64::INFINITY;
+    }
+    (2.0 * ((n.max(1) as f64) / tol).ln()).max(0.0)
+}
+
+/// ‖a − b‖².
+#[inline]
+pub(crate) fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+/// Squared distances from `x` to every row of `points` (row-major, width `x.len()`) into
+/// `buf`; returns the smallest.
+pub(crate) fn sq_dists_into(points: &[f64], x: &[f64], buf: &mut Vec<f64>) -> f64 {
+    buf.clear();
+    let mut min = f64::INFINITY;
+    for row in points.chunks_exact(x.len().max(1)) {
+        let d2 = sq_dist(row, x);
+        min = min.min(d2);
+        buf.push(d2);
+    }
+    min
+}
+
+/// log Σ_i exp(−½ d²_i / h²) from the squared distances `d2` (smallest `min`), skipping terms
+/// below exp(−c²/2)·max where `cut2` = c². −∞ when `d2` is empty.
+pub(crate) fn log_sum_from_sq(d2: &[f64], min: f64, inv_h2: f64, cut2: f64) -> f64 {
+    if d2.is_empty() {
+        return f64::NEG_INFINITY;
+    }
+    let mut s = 0.0;
+    for &d in d2 {
+        let t = (d - min) * inv_h2;
+        if t <= cut2 {
+            s += (-0.5 * t).exp();
+        }
+    }
+    -0.5 * min * inv_h2 + s.ln()
+}
+
+/// log of the normalizing constant of a d-dimensional Gaussian kernel with bandwidth h:
+/// log((2π)^{d/2} h^d).
+pub(crate) fn log_norm(dim: usize, h: f64) -> f64 {
+    dim as f64 * (0.5 * LN_2PI + h.ln())
+}
+
+/// log Σ_i exp(a_i), exactly, −∞ for no terms.
+#[allow(dead_code)]
+pub(crate) fn log_sum_exp(a: &[f64]) -> f64 {
+    let max = a.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !max.is_finite() {
+        return max;
+    }
+    max + a.iter().map(|v| (v - max).exp()).sum::<f64>().ln()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_sum_matches_direct_sum_for_moderate_distances() {
+        let d2 = [0.5, 1.0, 2.0, 4.0];
+        let h: f64 = 0.7;
+        let direct: f64 = d2
+            .iter()
+            .map(|d| (-0.5 * d / (h * h)).exp())
+            .sum::<f64>()
+            .ln();
+        let got = log_sum_from_sq(&d2, 0.5, 1.0 / (h * h), f64::INFINITY);
+        assert!((got - direct).abs() < 1e-14);
+    }
+
+    #[test]
+    fn far_query_keeps_its_exact_value() {
+        // exp(−½·10⁶) underflows, the log-sum-exp does not.
+        let d2 = [1e6, 1e6 + 2.0];
+        let got = log_sum_from_sq(&d2, 1e6, 1.0, cutoff_sq(2, 1e-12));
+        let want = -0.5e6 + (1.0 + (-1.0f64).exp()).ln();
+        assert!((got - want).abs() < 1e-9);
+    }
+
+    #[test]
+    fn cutoff_bounds_the_error() {
+        let c2 = cutoff_sq(1000, 1e-12);
+        // The largest term skipped is below exp(−c²/2) ≤ tol / n.
+        assert!((-0.5 * c2).exp() * 1000.0 <= 1e-12 * (1.0 + 1e-9));
+        assert_eq!(cutoff_sq(10, 0.0), f64::INFINITY);
+    }
+
+    #[test]
+    fn log_sum_exp_of_nothing_is_minus_infinity() {
+        assert_eq!(log_sum_exp(&[]), f64::NEG_INFINITY);
+        assert!((log_sum_exp(&[0.0, 0.0]) - 2f64.ln()).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,56 @@
+//! Effect distributions for parasym: the distributional symbols of Ames, Thackston & Konidaris
+//! (IROS 2018, §II-B and §IV-A2).
+//!
+//! A skill's effect is a distribution over the state variables it changes. For an ordinary
+//! skill (or a partition obeying the subgoal property) it is Eff(o), fitted here by a Gaussian
+//! kernel density estimate, [`Kde`]. For a parameterized skill the image of Definition 2,
+//! Image(Z, o, θ) = P(s′ | o, θ), depends on θ, and `ConditionalKde` fits it with a product
+//! kernel over θ and s′. Both standardize every variable, pick their bandwidths by k-fold
+//! held-out log-likelihood, evaluate log-densities with an exact log-sum-exp, and sample.
+//!
+//! Symbols are merged as in §IV-A2: two effect distributions over the same variables are one
+//! symbol when a two-sample Kolmogorov–Smirnov test (`ks_2samp`) finds no dimension
+//! significantly different (Bonferroni-corrected); `merge_groups` returns the groups.
+//!
+//! `KdeEffectLearner` implements pamdp-core's [`EffectLearner`](pamdp_core::EffectLearner);
+//! its models (`EffectDensity`) are serde types.
+//!
+//! # Example
+//!
+//! ```
+//! use density::{Kde, KdeParams};
+//! use ndarray::Array2;
+//!
+//! # fn main() -> Result<(), density::DensityError> {
+//! // A wall's resting x (metres) and angle (radians) after a shot: two clumps.
+//! let data = Array2::from_shape_fn((200, 2), |(i, j)| {
+//!     let clump = if i % 2 == 0 { 0.0 } else { 1.0 };
+//!     let jitter = ((i * 7919 % 101) as f64 / 101.0 - 0.5) * 0.1;
+//!     if j == 0 { 5.0 + 2.0 * clump + jitter } else { 1.57 * clump + jitter }
+//! });
+//! let kde = Kde::fit(data.view(), &KdeParams::default(), 7)?;
+//!
+//! // Far more density on a clump than between the clumps.
+//! assert!(kde.log_density(&[5.0, 0.0])? > kde.log_density(&[6.0, 0.8])? + 5.0);
+//!
+//! // Seeded sampling: the same seed gives the same draws.
+//! let draws = kde.sample_n(100, 1);
+//! assert_eq!(draws, kde.sample_n(100, 1));
+//! # Ok(()) }
+//! ```
+#![deny(missing_docs)]
+
+mod cv;
+mod data;
+mod error;
+mod kde;
+pub mod kernel;
+mod ks;
+mod params;
+
+pub use cv::kfold;
+pub use data::Scaler;
+pub use error::{DensityError, Result};
+pub use kde::{BandwidthSelection, Kde};
+pub use ks::KsMethod;
+pub use params::{ConditionalKdeParams, KdeParams, MergeParams, logspace};
