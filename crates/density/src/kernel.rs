@@ -66,7 +66,6 @@ pub(crate) fn log_norm(dim: usize, h: f64) -> f64 {
 }
 
 /// log Σ_i exp(a_i), exactly, −∞ for no terms.
-#[allow(dead_code)]
 pub(crate) fn log_sum_exp(a: &[f64]) -> f64 {
     let max = a.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     if !max.is_finite() {

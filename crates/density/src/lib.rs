@@ -9,8 +9,8 @@
 //! held-out log-likelihood, evaluate log-densities with an exact log-sum-exp, and sample.
 //!
 //! Symbols are merged as in §IV-A2: two effect distributions over the same variables are one
-//! symbol when a two-sample Kolmogorov–Smirnov test (`ks_2samp`) finds no dimension
-//! significantly different (Bonferroni-corrected); `merge_groups` returns the groups.
+//! symbol when a two-sample Kolmogorov–Smirnov test ([`ks_2samp`]) finds no dimension
+//! significantly different (Bonferroni-corrected); [`merge_groups`] returns the groups.
 //!
 //! `KdeEffectLearner` implements pamdp-core's [`EffectLearner`](pamdp_core::EffectLearner);
 //! its models (`EffectDensity`) are serde types.
@@ -46,11 +46,13 @@ mod error;
 mod kde;
 pub mod kernel;
 mod ks;
+mod merge;
 mod params;
 
 pub use cv::kfold;
 pub use data::Scaler;
 pub use error::{DensityError, Result};
 pub use kde::{BandwidthSelection, Kde};
-pub use ks::KsMethod;
+pub use ks::{KsMethod, KsResult, ks_2samp};
+pub use merge::{Comparison, compare, merge_groups};
 pub use params::{ConditionalKdeParams, KdeParams, MergeParams, logspace};

@@ -147,7 +147,7 @@ impl ConditionalKdeParams {
     }
 }
 
-/// Hyperparameters of KS-test symbol merging (`merge_groups`).
+/// Hyperparameters of KS-test symbol merging ([`crate::merge_groups`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MergeParams {
     /// Family-wise significance level α; each of the d per-dimension tests of a pair is run at
