@@ -4,7 +4,7 @@
 //! A skill's effect is a distribution over the state variables it changes. For an ordinary
 //! skill (or a partition obeying the subgoal property) it is Eff(o), fitted here by a Gaussian
 //! kernel density estimate, [`Kde`]. For a parameterized skill the image of Definition 2,
-//! Image(Z, o, θ) = P(s′ | o, θ), depends on θ, and `ConditionalKde` fits it with a product
+//! Image(Z, o, θ) = P(s′ | o, θ), depends on θ, and [`ConditionalKde`] fits it with a product
 //! kernel over θ and s′. Both standardize every variable, pick their bandwidths by k-fold
 //! held-out log-likelihood, evaluate log-densities with an exact log-sum-exp, and sample.
 //!
@@ -40,6 +40,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod conditional;
 mod cv;
 mod data;
 mod error;
@@ -49,6 +50,7 @@ mod ks;
 mod merge;
 mod params;
 
+pub use conditional::{ConditionalKde, ConditionalSelection};
 pub use cv::kfold;
 pub use data::Scaler;
 pub use error::{DensityError, Result};

@@ -105,7 +105,7 @@ impl KdeParams {
     }
 }
 
-/// Hyperparameters of a conditional KDE p(s′ | θ) (`ConditionalKde`).
+/// Hyperparameters of a conditional KDE p(s′ | θ) ([`crate::ConditionalKde`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ConditionalKdeParams {
     /// Grid for the θ bandwidth h_θ, standardized units. Default: 10 values log-spaced over
@@ -121,6 +121,10 @@ pub struct ConditionalKdeParams {
     pub shuffle: bool,
     /// Smallest standard deviation of a variable (θ or s′), original units. Default 10⁻³.
     pub min_scale: f64,
+    /// Upper bound on the absolute error in a cross-validated log-density from skipping far
+    /// kernel terms (see [`crate::kernel`]); 0 sums every term. Default 10⁻¹². Evaluating a
+    /// fitted model always sums every term.
+    pub tolerance: f64,
 }
 
 impl Default for ConditionalKdeParams {
@@ -131,6 +135,7 @@ impl Default for ConditionalKdeParams {
             folds: 3,
             shuffle: true,
             min_scale: 1e-3,
+            tolerance: 1e-12,
         }
     }
 }
@@ -143,7 +148,7 @@ impl ConditionalKdeParams {
     pub fn check(&self) -> Result<()> {
         check_bandwidths("theta_bandwidths", &self.theta_bandwidths)?;
         check_bandwidths("effect_bandwidths", &self.effect_bandwidths)?;
-        check_common(self.folds, self.min_scale, 0.0)
+        check_common(self.folds, self.min_scale, self.tolerance)
     }
 }
 

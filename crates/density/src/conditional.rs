@@ -1,0 +1,396 @@
+//! The conditional KDE p(s′ | θ): the parameterized image Image(Z, o, θ) = P(s′ | o, θ) of
+//! Definition 2 for a partition where the parameterized subgoal property holds.
+
+use ndarray::{Array2, ArrayView2};
+use rand::{Rng, RngExt};
+use rand_distr::StandardNormal;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::cv::{complement_rows, kfold};
+use crate::data::{check_point, checked_rows};
+use crate::kernel::{cutoff_sq, log_norm, sq_dist};
+use crate::{ConditionalKdeParams, DensityError, Result, Scaler};
+
+/// The outcome of the (h_θ, h_s) grid search.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ConditionalSelection {
+    /// The θ bandwidth chosen (standardized units).
+    pub theta_bandwidth: f64,
+    /// The s′ bandwidth chosen (standardized units).
+    pub effect_bandwidth: f64,
+    /// Mean over folds of the total held-out log p(s′ | θ): `scores[i][j]` for
+    /// `theta_bandwidths[i]` and `effect_bandwidths[j]` (standardized s′ units).
+    pub scores: Vec<Vec<f64>>,
+    /// The number of folds used.
+    pub folds: usize,
+}
+
+/// A product-kernel conditional density estimate over standardized θ and s′:
+///
+/// ```text
+///            Σ_i K_{h_θ}(t − t_i) · K_{h_s}(z − z_i)
+/// p(s′|θ) = ─────────────────────────────────────────  · ∏_j 1/σ_j
+///                 Σ_i K_{h_θ}(t − t_i)
+/// ```
+///
+/// with t = standardized θ, z = standardized s′, Gaussian kernels, and σ_j the scales of the s′
+/// variables (the Jacobian; θ's scales cancel). Both sums are exact log-sum-exps, so a θ far
+/// from every training θ_i still gives the density of its nearest neighbours in θ.
+///
+/// Sampling s′ given θ draws a training index i with probability w_i ∝ K_{h_θ}(t − t_i),
+/// adds N(0, h_s² I) to z_i, and maps back to original units.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ConditionalKde {
+    theta_scaler: Scaler,
+    effect_scaler: Scaler,
+    /// Standardized θ, row-major.
+    theta: Vec<f64>,
+    /// Standardized s′, row-major.
+    effect: Vec<f64>,
+    theta_dim: usize,
+    effect_dim: usize,
+    theta_bandwidth: f64,
+    effect_bandwidth: f64,
+}
+
+fn check_pair(
+    effect: ArrayView2<'_, f64>,
+    theta: ArrayView2<'_, f64>,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let s = checked_rows(effect, "conditional KDE effect data")?;
+    let t = checked_rows(theta, "conditional KDE θ data")?;
+    if theta.nrows() != effect.nrows() {
+        return Err(DensityError::DimensionMismatch {
+            what: "rows of θ (one per effect sample)".into(),
+            expected: effect.nrows(),
+            got: theta.nrows(),
+        });
+    }
+    Ok((s, t))
+}
+
+impl ConditionalKde {
+    /// Fits p(s′ | θ) to rows of `effect` (s′) and `theta` (same row count), both bandwidths by
+    /// k-fold cross-validated conditional log-likelihood ([`ConditionalKde::select_bandwidths`]).
+    ///
+    /// # Errors
+    /// Bad parameters; empty data; NaN or infinite values; row counts that differ
+    /// ([`DensityError::DimensionMismatch`]); fewer than 2 samples.
+    pub fn fit(
+        effect: ArrayView2<'_, f64>,
+        theta: ArrayView2<'_, f64>,
+        params: &ConditionalKdeParams,
+        seed: u64,
+    ) -> Result<Self> {
+        let sel = Self::select_bandwidths(effect, theta, params, seed)?;
+        Self::with_bandwidths(
+            effect,
+            theta,
+            sel.theta_bandwidth,
+            sel.effect_bandwidth,
+            params,
+        )
+    }
+
+    /// Scores every (h_θ, h_s) pair of the grids by the mean over folds of the total held-out
+    /// log p(s′ | θ) and picks the best (ties to the larger bandwidths). Degenerate s′ variables
+    /// (constant ones, see [`Scaler`]) are left out of the score, as in
+    /// [`crate::Kde::select_bandwidth`]; a constant θ makes every h_θ score the same, and the
+    /// largest wins. With n < k samples (n ≥ 2), leave-one-out is used.
+    ///
+    /// # Errors
+    /// As [`ConditionalKde::fit`].
+    pub fn select_bandwidths(
+        effect: ArrayView2<'_, f64>,
+        theta: ArrayView2<'_, f64>,
+        params: &ConditionalKdeParams,
+        seed: u64,
+    ) -> Result<ConditionalSelection> {
+        params.check()?;
+        let (mut s, mut t) = check_pair(effect, theta)?;
+        let n = effect.nrows();
+        if n < 2 {
+            return Err(DensityError::TooFewSamples {
+                what: "conditional KDE cross-validation".into(),
+                needed: 2,
+                got: n,
+            });
+        }
+        let _span = tracing::debug_span!("conditional_kde_bandwidths", n).entered();
+        let (sd, td) = (effect.ncols(), theta.ncols());
+        let ss = Scaler::fit(&s, sd, params.min_scale);
+        let ts = Scaler::fit(&t, td, params.min_scale);
+        ss.forward_rows(&mut s);
+        ts.forward_rows(&mut t);
+        let active: Vec<usize> = (0..sd).filter(|&j| !ss.degenerate[j]).collect();
+        let s_active: Vec<f64> = s
+            .chunks_exact(sd)
+            .flat_map(|r| active.iter().map(move |&j| r[j]))
+            .collect();
+        let folds = kfold(n, params.folds.min(n), params.shuffle, seed);
+        let (ht, hs) = (&params.theta_bandwidths, &params.effect_bandwidths);
+        let mut scores = vec![vec![0.0; hs.len()]; ht.len()];
+        if !active.is_empty() {
+            let cv = CvData {
+                theta: &t,
+                td,
+                effect: &s_active,
+                sd: active.len(),
+            };
+            for test in &folds {
+                cv.add_fold(test, ht, hs, params.tolerance, &mut scores);
+            }
+            let k = folds.len() as f64;
+            scores.iter_mut().flatten().for_each(|v| *v /= k);
+        }
+        // The best pair; ties to the larger h_θ, then the larger h_s.
+        let (mut bi, mut bj) = (0, 0);
+        for (i, row) in scores.iter().enumerate() {
+            for (j, &v) in row.iter().enumerate() {
+                let b = scores[bi][bj];
+                let key = (ht[i], hs[j]);
+                if v > b
+                    || (v == b
+                        && key
+                            .partial_cmp(&(ht[bi], hs[bj]))
+                            .is_some_and(|o| o.is_gt()))
+                {
+                    (bi, bj) = (i, j);
+                }
+            }
+        }
+        Ok(ConditionalSelection {
+            theta_bandwidth: ht[bi],
+            effect_bandwidth: hs[bj],
+            scores,
+            folds: folds.len(),
+        })
+    }
+
+    /// A conditional KDE with given bandwidths (standardized units); the grids of `params` are
+    /// not used.
+    ///
+    /// # Errors
+    /// A bandwidth that is not finite and positive; bad `min_scale`; bad data as in
+    /// [`ConditionalKde::fit`].
+    pub fn with_bandwidths(
+        effect: ArrayView2<'_, f64>,
+        theta: ArrayView2<'_, f64>,
+        theta_bandwidth: f64,
+        effect_bandwidth: f64,
+        params: &ConditionalKdeParams,
+    ) -> Result<Self> {
+        crate::params::check_bandwidths("theta_bandwidth", &[theta_bandwidth])?;
+        crate::params::check_bandwidths("effect_bandwidth", &[effect_bandwidth])?;
+        crate::params::check_common(2, params.min_scale, params.tolerance)?;
+        let (mut s, mut t) = check_pair(effect, theta)?;
+        let (sd, td) = (effect.ncols(), theta.ncols());
+        let effect_scaler = Scaler::fit(&s, sd, params.min_scale);
+        let theta_scaler = Scaler::fit(&t, td, params.min_scale);
+        effect_scaler.forward_rows(&mut s);
+        theta_scaler.forward_rows(&mut t);
+        Ok(Self {
+            theta_scaler,
+            effect_scaler,
+            theta: t,
+            effect: s,
+            theta_dim: td,
+            effect_dim: sd,
+            theta_bandwidth,
+            effect_bandwidth,
+        })
+    }
+
+    /// The number of s′ variables.
+    pub fn effect_dim(&self) -> usize {
+        self.effect_dim
+    }
+
+    /// The dimension of θ.
+    pub fn theta_dim(&self) -> usize {
+        self.theta_dim
+    }
+
+    /// The number of training samples.
+    pub fn len(&self) -> usize {
+        self.effect.len() / self.effect_dim
+    }
+
+    /// Always false: a model has at least one sample.
+    pub fn is_empty(&self) -> bool {
+        self.effect.is_empty()
+    }
+
+    /// (h_θ, h_s), standardized units.
+    pub fn bandwidths(&self) -> (f64, f64) {
+        (self.theta_bandwidth, self.effect_bandwidth)
+    }
+
+    /// The standardization of θ and of s′.
+    pub fn scalers(&self) -> (&Scaler, &Scaler) {
+        (&self.theta_scaler, &self.effect_scaler)
+    }
+
+    /// log p(s′ | θ), s′ in original units.
+    ///
+    /// # Errors
+    /// Wrong lengths ([`DensityError::DimensionMismatch`]) or non-finite values.
+    pub fn log_density(&self, effect: &[f64], theta: &[f64]) -> Result<f64> {
+        check_point(effect, self.effect_dim, "conditional KDE query s′")?;
+        check_point(theta, self.theta_dim, "conditional KDE query θ")?;
+        Ok(self.log_density_unchecked(effect, theta))
+    }
+
+    /// log K_θ(t − t_i) up to a constant, for every i.
+    fn log_theta_weights(&self, theta: &[f64]) -> Vec<f64> {
+        let mut t = theta.to_vec();
+        self.theta_scaler.forward_into(theta, &mut t);
+        let inv = 1.0 / (self.theta_bandwidth * self.theta_bandwidth);
+        self.theta
+            .chunks_exact(self.theta_dim)
+            .map(|ti| -0.5 * sq_dist(ti, &t) * inv)
+            .collect()
+    }
+
+    pub(crate) fn log_density_unchecked(&self, effect: &[f64], theta: &[f64]) -> f64 {
+        let lw = self.log_theta_weights(theta);
+        let mut z = effect.to_vec();
+        self.effect_scaler.forward_into(effect, &mut z);
+        let inv = 1.0 / (self.effect_bandwidth * self.effect_bandwidth);
+        let joint: Vec<f64> = self
+            .effect
+            .chunks_exact(self.effect_dim)
+            .zip(&lw)
+            .map(|(zi, w)| w - 0.5 * sq_dist(zi, &z) * inv)
+            .collect();
+        crate::kernel::log_sum_exp(&joint)
+            - crate::kernel::log_sum_exp(&lw)
+            - log_norm(self.effect_dim, self.effect_bandwidth)
+            - self.effect_scaler.log_jacobian()
+    }
+
+    /// p(s′ | θ), s′ in original units.
+    ///
+    /// # Errors
+    /// As [`ConditionalKde::log_density`].
+    pub fn density(&self, effect: &[f64], theta: &[f64]) -> Result<f64> {
+        self.log_density(effect, theta).map(f64::exp)
+    }
+
+    /// Draws s′ ~ p(· | θ) (original units).
+    ///
+    /// # Errors
+    /// θ of the wrong length or not finite.
+    pub fn sample<R: Rng + ?Sized>(&self, theta: &[f64], rng: &mut R) -> Result<Vec<f64>> {
+        check_point(theta, self.theta_dim, "conditional KDE θ")?;
+        Ok(self.sample_unchecked(theta, rng))
+    }
+
+    pub(crate) fn sample_unchecked<R: Rng + ?Sized>(&self, theta: &[f64], rng: &mut R) -> Vec<f64> {
+        let lw = self.log_theta_weights(theta);
+        let max = lw.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let w: Vec<f64> = lw.iter().map(|v| (v - max).exp()).collect();
+        let total: f64 = w.iter().sum();
+        let u = rng.random::<f64>() * total;
+        let mut acc = 0.0;
+        let mut i = w.len() - 1;
+        for (k, wk) in w.iter().enumerate() {
+            acc += wk;
+            if u < acc {
+                i = k;
+                break;
+            }
+        }
+        let d = self.effect_dim;
+        let mut z: Vec<f64> = self.effect[i * d..(i + 1) * d]
+            .iter()
+            .map(|&v| v + self.effect_bandwidth * rng.sample::<f64, _>(StandardNormal))
+            .collect();
+        self.effect_scaler.inverse_in_place(&mut z);
+        z
+    }
+
+    /// `count` draws of s′ given θ (one per row), deterministic given `seed`.
+    ///
+    /// # Errors
+    /// As [`ConditionalKde::sample`].
+    pub fn sample_n(&self, theta: &[f64], count: usize, seed: u64) -> Result<Array2<f64>> {
+        check_point(theta, self.theta_dim, "conditional KDE θ")?;
+        let mut rng = pamdp_core::rng::rng(seed);
+        let mut out = Array2::zeros((count, self.effect_dim));
+        for mut row in out.outer_iter_mut() {
+            let s = self.sample_unchecked(theta, &mut rng);
+            row.iter_mut().zip(s).for_each(|(o, v)| *o = v);
+        }
+        Ok(out)
+    }
+}
+
+/// Standardized data for the cross-validation (s′ restricted to its non-degenerate variables).
+struct CvData<'a> {
+    theta: &'a [f64],
+    td: usize,
+    effect: &'a [f64],
+    sd: usize,
+}
+
+impl CvData<'_> {
+    /// Adds the total held-out log-likelihood of fold `test` to `scores[i][j]`.
+    fn add_fold(&self, test: &[usize], ht: &[f64], hs: &[f64], tol: f64, scores: &mut [Vec<f64>]) {
+        let train_t = complement_rows(self.theta, self.td, test);
+        let train_s = complement_rows(self.effect, self.sd, test);
+        let n_train = train_s.len() / self.sd;
+        let cut2 = cutoff_sq(n_train, tol);
+        let per_point: Vec<Vec<f64>> = test
+            .par_iter()
+            .map(|&p| {
+                let t = &self.theta[p * self.td..(p + 1) * self.td];
+                let s = &self.effect[p * self.sd..(p + 1) * self.sd];
+                let a: Vec<f64> = train_t
+                    .chunks_exact(self.td)
+                    .map(|r| sq_dist(r, t))
+                    .collect();
+                let b: Vec<f64> = train_s
+                    .chunks_exact(self.sd)
+                    .map(|r| sq_dist(r, s))
+                    .collect();
+                held_out(&a, &b, ht, hs, self.sd, cut2)
+            })
+            .collect();
+        for v in per_point {
+            for (k, ll) in v.into_iter().enumerate() {
+                scores[k / hs.len()][k % hs.len()] += ll;
+            }
+        }
+    }
+}
+
+/// log p(s′|θ) of one held-out point for every (h_θ, h_s), from its squared distances `a` (θ)
+/// and `b` (s′) to the training points; terms below exp(−c²/2) of the largest are skipped.
+fn held_out(a: &[f64], b: &[f64], ht: &[f64], hs: &[f64], sd: usize, cut2: f64) -> Vec<f64> {
+    let mut out = Vec::with_capacity(ht.len() * hs.len());
+    for &h_t in ht {
+        let it = 0.5 / (h_t * h_t);
+        let lw: Vec<f64> = a.iter().map(|v| -v * it).collect();
+        let den = cut_lse(&lw, cut2);
+        for &h_s in hs {
+            let is = 0.5 / (h_s * h_s);
+            let e: Vec<f64> = lw.iter().zip(b).map(|(w, v)| w - v * is).collect();
+            out.push(cut_lse(&e, cut2) - den - log_norm(sd, h_s));
+        }
+    }
+    out
+}
+
+/// log Σ exp(e_i), skipping terms more than c²/2 below the largest.
+fn cut_lse(e: &[f64], cut2: f64) -> f64 {
+    let max = e.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let floor = max - 0.5 * cut2;
+    max + e
+        .iter()
+        .filter(|v| **v >= floor)
+        .map(|v| (v - max).exp())
+        .sum::<f64>()
+        .ln()
+}
