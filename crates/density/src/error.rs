@@ -89,6 +89,15 @@ impl From<DensityError> for pamdp_core::Error {
                 got,
             },
             DensityError::Empty { what } => pamdp_core::Error::Empty(what),
+            DensityError::NonFinite {
+                what,
+                row,
+                column,
+                value,
+            } => pamdp_core::Error::NonFinite {
+                what: format!("{what} (row {row}, column {column})"),
+                value,
+            },
             other => pamdp_core::Error::stage("effect", other),
         }
     }

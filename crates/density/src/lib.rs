@@ -12,8 +12,8 @@
 //! symbol when a two-sample Kolmogorov–Smirnov test ([`ks_2samp`]) finds no dimension
 //! significantly different (Bonferroni-corrected); [`merge_groups`] returns the groups.
 //!
-//! `KdeEffectLearner` implements pamdp-core's [`EffectLearner`](pamdp_core::EffectLearner);
-//! its models (`EffectDensity`) are serde types.
+//! [`KdeEffectLearner`] implements pamdp-core's [`EffectLearner`](pamdp_core::EffectLearner);
+//! its models ([`EffectDensity`]) are serde types.
 //!
 //! # Example
 //!
@@ -47,6 +47,7 @@ mod error;
 mod kde;
 pub mod kernel;
 mod ks;
+mod learner;
 mod merge;
 mod params;
 
@@ -56,5 +57,6 @@ pub use data::Scaler;
 pub use error::{DensityError, Result};
 pub use kde::{BandwidthSelection, Kde};
 pub use ks::{KsMethod, KsResult, ks_2samp};
+pub use learner::{DensityModel, EffectDensity, KdeEffectLearner};
 pub use merge::{Comparison, compare, merge_groups};
 pub use params::{ConditionalKdeParams, KdeParams, MergeParams, logspace};
