@@ -3,7 +3,7 @@
 use rand::seq::SliceRandom;
 use rayon::prelude::*;
 
-use crate::kernel::{cutoff_sq, log_norm, sq_dists_into};
+use crate::kernel::{cutoff_sq, log_norm, sq_dists_into, sum_exp_neg};
 
 /// The test indices of each fold, as scikit-learn's `KFold`: `k` contiguous blocks of the
 /// (optionally seeded-shuffled) order, the first `n % k` of size ⌊n/k⌋ + 1.
@@ -41,8 +41,7 @@ pub(crate) fn complement_rows(points: &[f64], dim: usize, test: &[usize]) -> Vec
 /// row-major `points` of width `dim` > 0.
 ///
 /// Every held-out point's squared distances to the training fold are computed once and shared
-/// by all bandwidths: each training point is put in the bucket of the smallest bandwidth whose
-/// cut-off admits it, so bandwidth h_k sums exactly the terms within its cut-off (see
+/// by all bandwidths; bandwidth h_k sums exactly the terms within its cut-off (see
 /// [`crate::kernel`]). Held-out points run in parallel; their values are added in index order,
 /// so the result does not depend on the thread count.
 pub(crate) fn kde_cv_scores(
@@ -85,12 +84,14 @@ pub(crate) fn kde_cv_scores(
 #[derive(Default)]
 struct Buffers {
     d2: Vec<f64>,
-    bucket: Vec<usize>,
-    counts: Vec<usize>,
-    grouped: Vec<f64>,
+    cand: Vec<f64>,
 }
 
 /// log p_h(x) for every (ascending) bandwidth, against `train`.
+///
+/// Going from the largest bandwidth down, the candidate terms t = d² − d²_min are filtered in
+/// place to those within the current cut-off (a stable compaction, so the summation order is
+/// fixed), and each bandwidth sums exactly its own terms.
 fn held_out_log_densities(
     train: &[f64],
     x: &[f64],
@@ -100,40 +101,24 @@ fn held_out_log_densities(
     b: &mut Buffers,
 ) -> Vec<f64> {
     let min = sq_dists_into(train, x, &mut b.d2);
-    let k = hs.len();
-    b.bucket.clear();
-    b.counts.clear();
-    b.counts.resize(k + 1, 0);
-    for &d in &b.d2 {
-        let slot = thresholds.partition_point(|&t| t < d - min);
-        b.bucket.push(slot);
-        b.counts[slot] += 1;
+    b.cand.clear();
+    b.cand.extend(b.d2.iter().map(|d| d - min));
+    let mut len = b.cand.len();
+    let mut out = vec![0.0; hs.len()];
+    for j in (0..hs.len()).rev() {
+        let th = thresholds[j];
+        let mut w = 0;
+        for r in 0..len {
+            let t = b.cand[r];
+            b.cand[w] = t;
+            w += usize::from(t <= th);
+        }
+        len = w;
+        let inv_h2 = 1.0 / (hs[j] * hs[j]);
+        let s = sum_exp_neg(&b.cand[..len], 0.5 * inv_h2);
+        out[j] = -0.5 * min * inv_h2 + s.ln() - offsets[j];
     }
-    // Counting sort by bucket; `starts[j]` is where bucket j begins.
-    let mut starts = Vec::with_capacity(k + 1);
-    let mut acc = 0;
-    for &c in &b.counts {
-        starts.push(acc);
-        acc += c;
-    }
-    let ends: Vec<usize> = starts.iter().zip(&b.counts).map(|(s, c)| s + c).collect();
-    b.grouped.clear();
-    b.grouped.resize(b.d2.len(), 0.0);
-    let mut next = starts;
-    for (&d, &slot) in b.d2.iter().zip(&b.bucket) {
-        b.grouped[next[slot]] = d - min;
-        next[slot] += 1;
-    }
-    (0..k)
-        .map(|j| {
-            let inv_h2 = 1.0 / (hs[j] * hs[j]);
-            let s: f64 = b.grouped[..ends[j]]
-                .iter()
-                .map(|&t| (-0.5 * t * inv_h2).exp())
-                .sum();
-            -0.5 * min * inv_h2 + s.ln() - offsets[j]
-        })
-        .collect()
+    out
 }
 
 /// The index of the best score; ties go to the larger bandwidth (the smoother density).

@@ -59,6 +59,60 @@ pub(crate) fn log_sum_from_sq(d2: &[f64], min: f64, inv_h2: f64, cut2: f64) -> f
     -0.5 * min * inv_h2 + s.ln()
 }
 
+/// e^u for u in [−708, 0], to within about one ulp (the tests bound it by 4·10⁻¹⁶ relative).
+///
+/// Written without branches or table look-ups, so a loop of them vectorizes: u = k·ln 2 + r with
+/// k = round(u / ln 2) (by the 1.5·2⁵² shift), |r| ≤ ln 2 / 2, e^r by its Taylor polynomial of
+/// degree 13 (remainder below 10⁻¹⁷), and 2^k put straight into the exponent bits.
+#[inline(always)]
+pub(crate) fn exp_nonpos(u: f64) -> f64 {
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    const LN2_HI: f64 = 6.931_471_803_691_238e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    const C: [f64; 14] = [
+        1.0,
+        1.0,
+        1.0 / 2.0,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5_040.0,
+        1.0 / 40_320.0,
+        1.0 / 362_880.0,
+        1.0 / 3_628_800.0,
+        1.0 / 39_916_800.0,
+        1.0 / 479_001_600.0,
+        1.0 / 6_227_020_800.0,
+    ];
+    let kf = u * std::f64::consts::LOG2_E + SHIFT;
+    let k = kf - SHIFT;
+    let r = (u - k * LN2_HI) - k * LN2_LO;
+    let mut p = C[13];
+    for c in C[..13].iter().rev() {
+        p = p * r + c;
+    }
+    p * f64::from_bits(kf.to_bits().wrapping_add(1023) << 52)
+}
+
+/// Σ_i exp(−t_i · a) for t_i·a ≥ 0, in a fixed order (four interleaved partial sums, then the
+/// tail), so the result depends only on the input. Terms below e^−708 count as e^−708: the
+/// callers shift so the largest term is 1, where that changes the sum by under 10⁻³⁰⁰ per term.
+pub(crate) fn sum_exp_neg(t: &[f64], a: f64) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let mut chunks = t.chunks_exact(4);
+    for c in &mut chunks {
+        for (s, v) in acc.iter_mut().zip(c) {
+            *s += exp_nonpos((-v * a).max(-708.0));
+        }
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for v in chunks.remainder() {
+        s += exp_nonpos((-v * a).max(-708.0));
+    }
+    s
+}
+
 /// log of the normalizing constant of a d-dimensional Gaussian kernel with bandwidth h:
 /// log((2π)^{d/2} h^d).
 pub(crate) fn log_norm(dim: usize, h: f64) -> f64 {
@@ -106,6 +160,21 @@ mod tests {
         // The largest term skipped is below exp(−c²/2) ≤ tol / n.
         assert!((-0.5 * c2).exp() * 1000.0 <= 1e-12 * (1.0 + 1e-9));
         assert_eq!(cutoff_sq(10, 0.0), f64::INFINITY);
+    }
+
+    #[test]
+    fn fast_exp_is_within_an_ulp_or_two() {
+        let mut worst = 0.0f64;
+        for i in 0..200_000 {
+            let u = -(i as f64) * 3.54e-3; // down to −708
+            let (got, want) = (exp_nonpos(u), u.exp());
+            worst = worst.max(((got - want) / want).abs());
+        }
+        assert!(worst < 4e-16, "{worst:e}");
+        assert_eq!(exp_nonpos(0.0), 1.0);
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0, 5.5];
+        let direct: f64 = t.iter().map(|v: &f64| (-v * 0.3).exp()).sum();
+        assert!((sum_exp_neg(&t, 0.3) - direct).abs() < 1e-15 * direct);
     }
 
     #[test]
