@@ -1,0 +1,148 @@
+//! Cross-validated decision values: the shared core of the grid search and of Platt scaling.
+
+use ndarray::{Array2, ArrayView2};
+use rayon::prelude::*;
+
+use crate::folds::split;
+use crate::kernel::{GatherRows, GramMatrix, RbfRows, rbf};
+use crate::svm::{SvmParams, solve_rows};
+
+/// Up to this many rows the kernel matrix of a γ is computed once (f32, n² entries) and shared by
+/// every C and fold; above it each fit computes its rows through the LRU cache.
+pub(crate) const GRAM_LIMIT: usize = 4000;
+
+/// Row-major copy of `x`.
+pub(crate) fn flat(x: ArrayView2<'_, f64>) -> Vec<f64> {
+    x.as_standard_layout().iter().copied().collect()
+}
+
+/// The kernel matrix of `x` for γ when it is small enough to precompute.
+pub(crate) fn gram_for(x: &[f64], dim: usize, gamma: f64) -> Option<GramMatrix> {
+    let n = x.len() / dim.max(1);
+    (n <= GRAM_LIMIT).then(|| GramMatrix::new(x, dim, gamma))
+}
+
+/// Fits on the rows `train` and returns f at the rows `test`.
+pub(crate) fn fit_predict(
+    x: &[f64],
+    dim: usize,
+    y: &[bool],
+    train: &[usize],
+    test: &[usize],
+    params: &SvmParams,
+    gram: Option<&GramMatrix>,
+) -> Vec<f64> {
+    let yb: Vec<bool> = train.iter().map(|&i| y[i]).collect();
+    let ys: Vec<f64> = yb.iter().map(|&b| if b { 1.0 } else { -1.0 }).collect();
+    match gram {
+        Some(g) => {
+            let rows = GatherRows {
+                gram: g,
+                idx: train,
+                y: &ys,
+            };
+            let sol = solve_rows(&rows, &ys, &yb, params);
+            let sv: Vec<(usize, f64)> = (0..train.len())
+                .filter(|&s| sol.alpha[s] > 0.0)
+                .map(|s| (train[s], sol.alpha[s] * ys[s]))
+                .collect();
+            test.iter()
+                .map(|&t| sv.iter().map(|&(s, c)| c * g.get(s, t)).sum::<f64>() - sol.rho)
+                .collect()
+        }
+        None => {
+            let xt: Vec<f64> = train
+                .iter()
+                .flat_map(|&i| x[i * dim..(i + 1) * dim].iter().copied())
+                .collect();
+            let rows = RbfRows {
+                x: &xt,
+                dim,
+                y: &ys,
+                gamma: params.gamma,
+            };
+            let sol = solve_rows(&rows, &ys, &yb, params);
+            let sv: Vec<(&[f64], f64)> = (0..train.len())
+                .filter(|&s| sol.alpha[s] > 0.0)
+                .map(|s| (&xt[s * dim..(s + 1) * dim], sol.alpha[s] * ys[s]))
+                .collect();
+            test.iter()
+                .map(|&t| {
+                    let xt = &x[t * dim..(t + 1) * dim];
+                    sv.iter()
+                        .map(|&(s, c)| c * rbf(s, xt, params.gamma))
+                        .sum::<f64>()
+                        - sol.rho
+                })
+                .collect()
+        }
+    }
+}
+
+/// Cross-validated decision values for each of `cs` at one γ: entry c holds, for every sample,
+/// f of the model trained without its fold. Fits run in parallel; results do not depend on the
+/// thread count.
+#[allow(clippy::too_many_arguments)] // the data, the split and the fit, all borrowed
+pub(crate) fn cv_decisions(
+    x: &[f64],
+    dim: usize,
+    y: &[bool],
+    fold: &[usize],
+    k: usize,
+    base: &SvmParams,
+    cs: &[f64],
+    gram: Option<&GramMatrix>,
+) -> Vec<Vec<f64>> {
+    let splits: Vec<(Vec<usize>, Vec<usize>)> = (0..k).map(|f| split(fold, f)).collect();
+    let jobs: Vec<(usize, usize)> = (0..cs.len())
+        .flat_map(|ci| (0..k).map(move |f| (ci, f)))
+        .collect();
+    let results: Vec<Vec<f64>> = jobs
+        .par_iter()
+        .map(|&(ci, f)| {
+            let p = SvmParams {
+                c: cs[ci],
+                ..base.clone()
+            };
+            let (train, test) = &splits[f];
+            fit_predict(x, dim, y, train, test, &p, gram)
+        })
+        .collect();
+    let mut out = vec![vec![0.0; y.len()]; cs.len()];
+    for (&(ci, f), dec) in jobs.iter().zip(results) {
+        for (&t, v) in splits[f].1.iter().zip(dec) {
+            out[ci][t] = v;
+        }
+    }
+    out
+}
+
+/// Accuracy of sign(f) against `y` (f > 0 predicts positive, as LIBSVM).
+pub(crate) fn accuracy(dec: &[f64], y: &[bool]) -> f64 {
+    let hits = dec.iter().zip(y).filter(|&(&f, &b)| (f > 0.0) == b).count();
+    hits as f64 / y.len().max(1) as f64
+}
+
+/// Balanced accuracy: the mean of the per-class recalls.
+pub(crate) fn balanced_accuracy(dec: &[f64], y: &[bool]) -> f64 {
+    let mut hit = [0usize; 2];
+    let mut tot = [0usize; 2];
+    for (&f, &b) in dec.iter().zip(y) {
+        let c = usize::from(b);
+        tot[c] += 1;
+        if (f > 0.0) == b {
+            hit[c] += 1;
+        }
+    }
+    (0..2)
+        .filter(|&c| tot[c] > 0)
+        .map(|c| hit[c] as f64 / tot[c] as f64)
+        .sum::<f64>()
+        / (0..2).filter(|&c| tot[c] > 0).count().max(1) as f64
+}
+
+/// Copies the rows `idx` of `x` and the columns `cols`.
+#[allow(dead_code)]
+pub(crate) fn select(x: ArrayView2<'_, f64>, idx: &[usize], cols: &[usize]) -> Array2<f64> {
+    Array2::from_shape_fn((idx.len(), cols.len()), |(r, c)| x[[idx[r], cols[c]]])
+}
