@@ -142,7 +142,6 @@ pub(crate) fn balanced_accuracy(dec: &[f64], y: &[bool]) -> f64 {
 }
 
 /// Copies the rows `idx` of `x` and the columns `cols`.
-#[allow(dead_code)]
 pub(crate) fn select(x: ArrayView2<'_, f64>, idx: &[usize], cols: &[usize]) -> Array2<f64> {
     Array2::from_shape_fn((idx.len(), cols.len()), |(r, c)| x[[idx[r], cols[c]]])
 }

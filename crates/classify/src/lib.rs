@@ -22,24 +22,34 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod anova;
 pub mod error;
 pub mod folds;
 pub mod grid;
+pub mod learner;
+pub mod logistic;
 pub mod platt;
 pub mod prob;
 pub mod scale;
+pub mod stability;
 pub mod svm;
+pub mod wrapper;
 
 mod cv;
 mod data;
 mod kernel;
 mod smo;
 
+pub use anova::{anova_top_k, f_classif};
 pub use error::{ClassifyError, Result};
 pub use folds::stratified_folds;
 pub use grid::{GridParams, GridPoint, GridSearch, Scoring, grid_search};
 pub use kernel::rbf;
+pub use learner::{Params, PreconditionClassifier, Selection, SvmPreconditionLearner};
+pub use logistic::L1Logistic;
 pub use platt::Sigmoid;
 pub use prob::ProbabilisticSvm;
 pub use scale::Scaler;
+pub use stability::{Stability, StabilityParams, stability_selection};
 pub use svm::{ClassWeight, Svm, SvmParams};
+pub use wrapper::{WrapperParams, wrapper_selection};

@@ -86,3 +86,26 @@ fn sigmoid_matches_libsvm_sigmoid_train() {
         );
     }
 }
+
+/// F statistics equal scikit-learn's f_classif to 1e-9 relative.
+#[test]
+fn anova_matches_f_classif() {
+    let fx: Value =
+        serde_json::from_str(include_str!("../../../fixtures/classify/anova.json")).unwrap();
+    let x = matrix(&fx["x"]);
+    let f = classify::f_classif(x.view(), &bools(&fx["y"])).unwrap();
+    for (j, (a, b)) in f.iter().zip(floats(&fx["f"])).enumerate() {
+        assert!(
+            (a - b).abs() <= 1e-9 * b.abs().max(1.0),
+            "F[{j}]: ours {a}, sklearn {b}"
+        );
+    }
+    // The strongest two features by the fixture's F values.
+    let top = classify::anova_top_k(x.view(), &bools(&fx["y"]), 2).unwrap();
+    let mut order: Vec<usize> = (0..f.len()).collect();
+    let fs = floats(&fx["f"]);
+    order.sort_by(|&a, &b| fs[b].total_cmp(&fs[a]));
+    let mut expect = order[..2].to_vec();
+    expect.sort_unstable();
+    assert_eq!(top, expect);
+}

@@ -1,0 +1,395 @@
+//! The precondition learner of the pipeline: feature selection, scaling, grid search over
+//! (C, γ), the final fit and Platt scaling, behind pamdp-core's [`PreconditionLearner`].
+
+use ndarray::{Array2, ArrayView1, ArrayView2, Axis, concatenate};
+use rand::seq::SliceRandom;
+use serde::{Deserialize, Serialize};
+
+use pamdp_core::{PreconditionLearner, PreconditionModel};
+
+use crate::anova::anova_top_k;
+use crate::cv::select;
+use crate::data::check_finite;
+use crate::error::{ClassifyError, Result};
+use crate::folds::stratified_folds;
+use crate::grid::{GridParams, grid_with_folds};
+use crate::platt::Sigmoid;
+use crate::scale::Scaler;
+use crate::stability::{StabilityParams, stability_selection};
+use crate::svm::{Svm, SvmParams};
+use crate::wrapper::{WrapperParams, wrapper_selection};
+
+/// Which feature selection runs before the classifier.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Selection {
+    /// Keep every state variable.
+    All,
+    /// Stability selection with randomised L1 logistic regression (catapult, §IV-A2).
+    Stability(StabilityParams),
+    /// The k variables with the largest ANOVA F (coffee, §IV-B: k = 4).
+    AnovaTopK {
+        /// How many to keep (fewer when the state has fewer variables).
+        k: usize,
+    },
+    /// The JAIR authors' drop-one/add-one wrapper.
+    Wrapper(WrapperParams),
+}
+
+/// Hyperparameters of [`SvmPreconditionLearner`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Params {
+    /// Feature selection. Default stability selection with the paper's 500 resamples and 55 %.
+    pub selection: Selection,
+    /// The (C, γ) grid and the fits. Default 8 C × 8 γ × 3 folds, class-balanced.
+    pub grid: GridParams,
+    /// Each class is subsampled (seeded, without replacement) to at most this many rows before
+    /// any work, which bounds the cost of the learner. Default 1000.
+    pub max_per_class: usize,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            selection: Selection::Stability(StabilityParams::default()),
+            grid: GridParams::default(),
+            max_per_class: 1000,
+        }
+    }
+}
+
+impl Params {
+    /// A preset for CI-sized runs: 100 stability resamples, a 4 × 4 grid, at most 500 rows
+    /// per class.
+    pub fn fast() -> Self {
+        Self {
+            selection: Selection::Stability(StabilityParams {
+                resamples: 100,
+                ..StabilityParams::default()
+            }),
+            grid: GridParams {
+                cs: vec![0.5, 2.0, 8.0, 32.0],
+                gammas: vec![0.125, 0.5, 2.0, 8.0],
+                ..GridParams::default()
+            },
+            max_per_class: 500,
+        }
+    }
+
+    /// Validates every field.
+    ///
+    /// # Errors
+    /// [`ClassifyError::InvalidParameter`] naming the first bad field.
+    pub fn check(&self) -> Result<()> {
+        match &self.selection {
+            Selection::All => {}
+            Selection::Stability(p) => p.check()?,
+            Selection::AnovaTopK { k } => {
+                if *k == 0 {
+                    return Err(ClassifyError::invalid(
+                        "selection.k",
+                        k,
+                        "must be at least 1",
+                    ));
+                }
+            }
+            Selection::Wrapper(p) => p.check()?,
+        }
+        if self.max_per_class < 2 {
+            return Err(ClassifyError::invalid(
+                "max_per_class",
+                self.max_per_class,
+                "must be at least 2",
+            ));
+        }
+        self.grid.check()
+    }
+}
+
+/// A learned precondition Pre(o, s) = P(s ∈ I_o) (paper §II-B: a conditional symbol).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum PreconditionClassifier {
+    /// An RBF SVM on the selected, standardised variables with a Platt sigmoid.
+    Svm {
+        /// The state variables read, ascending.
+        variables: Vec<usize>,
+        /// Standardisation of those variables.
+        scaler: Scaler,
+        /// The SVM (boxed: it is much larger than the constant variant).
+        svm: Box<Svm>,
+        /// The Platt sigmoid, fitted on cross-validated decision values.
+        sigmoid: Sigmoid,
+        /// The chosen C.
+        c: f64,
+        /// The chosen γ.
+        gamma: f64,
+        /// The cross-validated score of the chosen (C, γ).
+        cv_score: f64,
+    },
+    /// The fallback when the data cannot support a classifier — one class only, a class with a
+    /// single sample, or no variable selected: a constant probability, Laplace's rule
+    /// (N₊ + 1)/(N + 2) (the Platt targets of LIBSVM for the one-class cases).
+    Constant {
+        /// The probability returned for every state.
+        probability: f64,
+        /// Why the fallback was taken.
+        reason: String,
+    },
+}
+
+impl PreconditionClassifier {
+    /// P(s ∈ I_o) for a full state, or an error when it is too short or not finite.
+    ///
+    /// # Errors
+    /// [`ClassifyError::DimensionMismatch`] when `state` lacks a selected variable;
+    /// [`ClassifyError::NonFinite`] for a NaN or infinite selected value.
+    pub fn try_probability(&self, state: ArrayView1<'_, f64>) -> Result<f64> {
+        match self {
+            Self::Constant { probability, .. } => Ok(*probability),
+            Self::Svm {
+                variables,
+                scaler,
+                svm,
+                sigmoid,
+                ..
+            } => {
+                let mut row = Vec::with_capacity(variables.len());
+                for &v in variables {
+                    let value = *state
+                        .get(v)
+                        .ok_or_else(|| ClassifyError::DimensionMismatch {
+                            what: "state length (must include every selected variable)".into(),
+                            expected: v + 1,
+                            got: state.len(),
+                        })?;
+                    if !value.is_finite() {
+                        return Err(ClassifyError::NonFinite {
+                            what: "state".into(),
+                            row: 0,
+                            column: v,
+                            value,
+                        });
+                    }
+                    row.push(value);
+                }
+                scaler.transform_row(&mut row);
+                Ok(sigmoid.probability(svm.decision_value(&row)))
+            }
+        }
+    }
+}
+
+impl PreconditionModel for PreconditionClassifier {
+    fn variables(&self) -> &[usize] {
+        match self {
+            Self::Svm { variables, .. } => variables,
+            Self::Constant { .. } => &[],
+        }
+    }
+
+    /// P(s ∈ I_o); NaN when the state is too short or holds a non-finite selected value (use
+    /// [`PreconditionClassifier::try_probability`] for the error).
+    fn probability(&self, state: ArrayView1<'_, f64>) -> f64 {
+        self.try_probability(state).unwrap_or(f64::NAN)
+    }
+
+    fn probabilities(&self, states: ArrayView2<'_, f64>) -> ndarray::Array1<f64> {
+        use rayon::prelude::*;
+        let rows: Vec<ArrayView1<'_, f64>> = states.outer_iter().collect();
+        rows.par_iter()
+            .map(|s| self.probability(s.view()))
+            .collect::<Vec<_>>()
+            .into()
+    }
+}
+
+/// The precondition learner: an RBF SVM with Platt probabilities after feature selection.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SvmPreconditionLearner {
+    params: Params,
+}
+
+impl SvmPreconditionLearner {
+    /// A learner with checked parameters.
+    ///
+    /// # Errors
+    /// [`ClassifyError::InvalidParameter`] from [`Params::check`].
+    pub fn new(params: Params) -> Result<Self> {
+        params.check()?;
+        Ok(Self { params })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// Learns Pre(o, ·) from start states where the partition ran (`positives`) and where it
+    /// did not (`negatives`), in the paper's order: subsample, select features, standardise,
+    /// grid-search (C, γ) by stratified k-fold CV, fit the SVM on all rows, fit Platt's sigmoid
+    /// on the chosen point's cross-validated decision values.
+    ///
+    /// Fallbacks (documented, not errors): one class only, or a class with one sample, gives a
+    /// [`PreconditionClassifier::Constant`]; a class with fewer samples than folds lowers the
+    /// folds to its count; no variable above the stability threshold keeps the most frequently
+    /// selected one (a constant model if none was ever selected).
+    ///
+    /// # Errors
+    /// [`ClassifyError::DimensionMismatch`] when the two sets differ in width,
+    /// [`ClassifyError::NonFinite`] for NaN or infinite values, [`ClassifyError::Empty`] when
+    /// both sets are empty or have no columns.
+    pub fn fit(
+        &self,
+        positives: ArrayView2<'_, f64>,
+        negatives: ArrayView2<'_, f64>,
+        seed: u64,
+    ) -> Result<PreconditionClassifier> {
+        let p = &self.params;
+        let d = positives.ncols();
+        if negatives.ncols() != d && negatives.nrows() > 0 && positives.nrows() > 0 {
+            return Err(ClassifyError::DimensionMismatch {
+                what: "negatives columns (must equal the positives')".into(),
+                expected: d,
+                got: negatives.ncols(),
+            });
+        }
+        check_finite(positives, "positives")?;
+        check_finite(negatives, "negatives")?;
+        let (np, nn) = (positives.nrows(), negatives.nrows());
+        if np + nn == 0 {
+            return Err(ClassifyError::Empty("precondition training data".into()));
+        }
+        if np < 2 || nn < 2 {
+            let reason = format!("{np} positive and {nn} negative sample(s)");
+            return Ok(constant(np, nn, reason));
+        }
+        if d == 0 {
+            return Err(ClassifyError::Empty(
+                "precondition training data (no columns)".into(),
+            ));
+        }
+        let _span = tracing::info_span!("precondition", np, nn, d).entered();
+        let pos = subsample(
+            positives,
+            p.max_per_class,
+            pamdp_core::rng::task_seed(seed, 0),
+        );
+        let neg = subsample(
+            negatives,
+            p.max_per_class,
+            pamdp_core::rng::task_seed(seed, 1),
+        );
+        let x = concatenate(Axis(0), &[pos.view(), neg.view()])
+            .map_err(|e| ClassifyError::Empty(format!("precondition data: {e}")))?;
+        let y: Vec<bool> = (0..x.nrows()).map(|i| i < pos.nrows()).collect();
+        let folds = p.grid.folds.min(pos.nrows()).min(neg.nrows());
+
+        let variables = match self.select_features(x.view(), &y, folds, seed)? {
+            Some(v) => v,
+            None => {
+                return Ok(constant(
+                    np,
+                    nn,
+                    "no state variable was ever selected".into(),
+                ));
+            }
+        };
+        let all: Vec<usize> = (0..x.nrows()).collect();
+        let xs = select(x.view(), &all, &variables);
+        let scaler = Scaler::fit(xs.view())?;
+        let z = scaler.transform(xs.view())?;
+        let grid = GridParams {
+            folds,
+            ..p.grid.clone()
+        };
+        let fold = stratified_folds(&y, folds, pamdp_core::rng::task_seed(seed, 3))?;
+        let search = grid_with_folds(z.view(), &y, &grid, fold);
+        let best = search.best_point();
+        let svm = Box::new(Svm::fit(
+            z.view(),
+            &y,
+            &SvmParams {
+                c: best.c,
+                gamma: best.gamma,
+                ..p.grid.svm.clone()
+            },
+        )?);
+        let sigmoid = Sigmoid::fit(&search.best_decisions, &y)?;
+        Ok(PreconditionClassifier::Svm {
+            variables,
+            scaler,
+            svm,
+            sigmoid,
+            c: best.c,
+            gamma: best.gamma,
+            cv_score: best.score,
+        })
+    }
+
+    /// The selected variables, or `None` when nothing can be selected.
+    fn select_features(
+        &self,
+        x: ArrayView2<'_, f64>,
+        y: &[bool],
+        folds: usize,
+        seed: u64,
+    ) -> Result<Option<Vec<usize>>> {
+        let d = x.ncols();
+        let seed = pamdp_core::rng::task_seed(seed, 2);
+        Ok(match &self.params.selection {
+            Selection::All => Some((0..d).collect()),
+            Selection::AnovaTopK { k } => Some(anova_top_k(x, y, (*k).min(d))?),
+            Selection::Wrapper(w) => {
+                let w = WrapperParams {
+                    folds: w.folds.min(folds),
+                    ..w.clone()
+                };
+                Some(wrapper_selection(x, y, None, &w, seed)?)
+            }
+            Selection::Stability(sp) => {
+                let st = stability_selection(x, y, sp, seed)?;
+                if !st.selected.is_empty() {
+                    Some(st.selected)
+                } else {
+                    let (best, &freq) = st
+                        .frequencies
+                        .iter()
+                        .enumerate()
+                        .fold((0, &0.0), |a, b| if b.1 > a.1 { b } else { a });
+                    (freq > 0.0).then(|| vec![best])
+                }
+            }
+        })
+    }
+}
+
+impl PreconditionLearner for SvmPreconditionLearner {
+    fn learn(
+        &self,
+        positives: ArrayView2<'_, f64>,
+        negatives: ArrayView2<'_, f64>,
+        seed: u64,
+    ) -> pamdp_core::Result<Box<dyn PreconditionModel>> {
+        Ok(Box::new(self.fit(positives, negatives, seed)?))
+    }
+}
+
+fn constant(np: usize, nn: usize, reason: String) -> PreconditionClassifier {
+    PreconditionClassifier::Constant {
+        probability: (np as f64 + 1.0) / ((np + nn) as f64 + 2.0),
+        reason,
+    }
+}
+
+/// At most `max` rows of `x`, chosen without replacement by a generator seeded with `seed`,
+/// kept in their original order; all rows when there are at most `max`.
+fn subsample(x: ArrayView2<'_, f64>, max: usize, seed: u64) -> Array2<f64> {
+    if x.nrows() <= max {
+        return x.to_owned();
+    }
+    let mut idx: Vec<usize> = (0..x.nrows()).collect();
+    idx.shuffle(&mut pamdp_core::rng::rng(seed));
+    idx.truncate(max);
+    idx.sort_unstable();
+    let cols: Vec<usize> = (0..x.ncols()).collect();
+    select(x, &idx, &cols)
+}

@@ -1,0 +1,78 @@
+//! Feature selection finds the informative features of problems where they are known.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use classify::{StabilityParams, WrapperParams, stability_selection, wrapper_selection};
+
+/// y depends on x₀ and x₁ only; x₂…x₅ are noise. Stability selection keeps exactly {0, 1}:
+/// the informative features are selected in (nearly) every resample and the noise ones in few.
+#[test]
+fn stability_selection_keeps_informative_and_drops_noise() {
+    let (x, y) = common::sparse_problem(600, 6, 3);
+    let params = StabilityParams {
+        resamples: 200,
+        ..StabilityParams::default()
+    };
+    let st = stability_selection(x.view(), &y, &params, 11).unwrap();
+    assert_eq!(st.selected, vec![0, 1], "frequencies {:?}", st.frequencies);
+    assert!(st.frequencies[0] > 0.95 && st.frequencies[1] > 0.95);
+    for j in 2..6 {
+        assert!(
+            st.frequencies[j] < 0.55,
+            "noise feature {j}: {}",
+            st.frequencies[j]
+        );
+    }
+}
+
+/// The same seed gives the same frequencies with 1 and 2 threads.
+#[test]
+fn stability_selection_is_thread_count_independent() {
+    let (x, y) = common::sparse_problem(300, 4, 5);
+    let params = StabilityParams {
+        resamples: 40,
+        ..StabilityParams::default()
+    };
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| stability_selection(x.view(), &y, &params, 9).unwrap())
+    };
+    assert_eq!(run(1), run(2));
+}
+
+/// A constant feature never gets a non-zero coefficient.
+#[test]
+fn stability_selection_never_selects_a_constant_feature() {
+    let (mut x, y) = common::sparse_problem(300, 3, 8);
+    x.column_mut(2).fill(4.2);
+    let params = StabilityParams {
+        resamples: 30,
+        threshold: 0.0,
+        ..StabilityParams::default()
+    };
+    let st = stability_selection(x.view(), &y, &params, 1).unwrap();
+    assert_eq!(st.frequencies[2], 0.0);
+}
+
+/// The wrapper drops the noise features and keeps the informative ones.
+#[test]
+fn wrapper_keeps_informative_features() {
+    let (x, y) = common::sparse_problem(300, 4, 21);
+    let kept = wrapper_selection(x.view(), &y, None, &WrapperParams::default(), 4).unwrap();
+    assert!(kept.contains(&0) && kept.contains(&1), "kept {kept:?}");
+    assert!(kept.len() <= 3, "kept {kept:?}");
+}
+
+/// A constant feature has F = 0 (the documented fallback for scikit-learn's NaN).
+#[test]
+fn anova_constant_feature_is_zero() {
+    let (mut x, y) = common::sparse_problem(100, 3, 2);
+    x.column_mut(1).fill(-3.0);
+    let f = classify::f_classif(x.view(), &y).unwrap();
+    assert_eq!(f[1], 0.0);
+    assert!(f[0] > 10.0);
+}
