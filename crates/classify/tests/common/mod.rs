@@ -9,9 +9,12 @@ pub fn sigmoid(z: f64) -> f64 {
     1.0 / (1.0 + (-z).exp())
 }
 
-/// The known P(y = 1 | x) of the calibration problem: σ(4(1 − ‖x‖²)) on x ∈ [−2, 2]².
+/// r₀² = 8/π: the disc of radius r₀ covers half of [−2, 2]², so the classes are balanced.
+pub const R0_SQ: f64 = 8.0 / std::f64::consts::PI;
+
+/// The known P(y = 1 | x) of the calibration problem: σ(3(r₀² − ‖x‖²)) on x ∈ [−2, 2]².
 pub fn p_true(x: &[f64]) -> f64 {
-    sigmoid(4.0 * (1.0 - x[0] * x[0] - x[1] * x[1]))
+    sigmoid(3.0 * (R0_SQ - x[0] * x[0] - x[1] * x[1]))
 }
 
 /// n points of the calibration problem with labels drawn from [`p_true`].
