@@ -109,3 +109,32 @@ fn anova_matches_f_classif() {
     expect.sort_unstable();
     assert_eq!(top, expect);
 }
+
+/// L1 logistic regression equals scikit-learn's (saga, tol 1e-12) at three penalties: the same
+/// zero pattern, and coefficients within 1e-5.
+#[test]
+fn l1_logistic_matches_sklearn() {
+    let fx: Value =
+        serde_json::from_str(include_str!("../../../fixtures/classify/l1_logistic.json")).unwrap();
+    let x = matrix(&fx["x"]);
+    let y = bools(&fx["y"]);
+    for fit in fx["fits"].as_array().unwrap() {
+        let lambda = fit["lambda"].as_f64().unwrap();
+        let m = classify::L1Logistic::fit(x.view(), &y, lambda).unwrap();
+        let coef = floats(&fit["coef"]);
+        for (j, (a, b)) in m.coef.iter().zip(&coef).enumerate() {
+            assert_eq!(
+                *a == 0.0,
+                *b == 0.0,
+                "λ {lambda}: zero pattern at {j}: {a} vs {b}"
+            );
+            assert!((a - b).abs() < 1e-5, "λ {lambda}: β[{j}] {a} vs {b}");
+        }
+        let b0 = fit["intercept"].as_f64().unwrap();
+        assert!(
+            (m.intercept - b0).abs() < 1e-5,
+            "λ {lambda}: b {} vs {b0}",
+            m.intercept
+        );
+    }
+}
