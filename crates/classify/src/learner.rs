@@ -42,8 +42,10 @@ pub struct Params {
     pub selection: Selection,
     /// The (C, γ) grid and the fits. Default 8 C × 8 γ × 3 folds, class-balanced.
     pub grid: GridParams,
-    /// Each class is subsampled (seeded, without replacement) to at most this many rows before
-    /// any work, which bounds the cost of the learner. Default 1000.
+    /// Each class is subsampled (seeded, without replacement, order kept) to at most this many
+    /// rows before any work, which bounds the cost of the learner: the grid search costs about
+    /// n² per fit. Default 500 (so at most 1,000 rows; the default learner then takes well
+    /// under a second on two cores for 5,000 × 9 input).
     pub max_per_class: usize,
 }
 
@@ -52,13 +54,13 @@ impl Default for Params {
         Self {
             selection: Selection::Stability(StabilityParams::default()),
             grid: GridParams::default(),
-            max_per_class: 1000,
+            max_per_class: 500,
         }
     }
 }
 
 impl Params {
-    /// A preset for CI-sized runs: 100 stability resamples, a 4 × 4 grid, at most 500 rows
+    /// A preset for CI-sized runs: 100 stability resamples, a 4 × 4 grid, at most 300 rows
     /// per class.
     pub fn fast() -> Self {
         Self {
@@ -71,7 +73,7 @@ impl Params {
                 gammas: vec![0.125, 0.5, 2.0, 8.0],
                 ..GridParams::default()
             },
-            max_per_class: 500,
+            max_per_class: 300,
         }
     }
 

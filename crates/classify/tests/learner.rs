@@ -17,15 +17,19 @@ fn fast_all() -> Params {
 }
 
 /// Calibration on a problem with known P(y | x) = σ(3(r₀² − ‖x‖²)), x uniform on [−2, 2]²,
-/// classes balanced (r₀² = 8/π), 2,000 training points, default class weights and the fast
-/// grid: the expected Brier score of the predicted probabilities,
+/// classes balanced (r₀² = 8/π), 2,000 training points (all used), default class weights and
+/// the fast grid: the expected Brier score of the predicted probabilities,
 /// E[(p̂ − y)²] = E[(p̂ − p)²] + E[p(1 − p)] over 4,000 test points, is within 10 % of the
 /// Bayes-optimal E[p(1 − p)].
 #[test]
 fn brier_score_within_ten_percent_of_bayes() {
     let (x, y) = common::calibration_data(2000, 1);
     let (pos, neg) = common::split(&x, &y);
-    let learner = SvmPreconditionLearner::new(fast_all()).unwrap();
+    let params = Params {
+        max_per_class: 2000,
+        ..fast_all()
+    };
+    let learner = SvmPreconditionLearner::new(params).unwrap();
     let model = learner.learn(pos.view(), neg.view(), 5).unwrap();
     let (test, _) = common::calibration_data(4000, 2);
     let p_hat = model.probabilities(test.view());
