@@ -127,8 +127,8 @@ pub enum PreconditionClassifier {
         /// The cross-validated score of the chosen (C, γ).
         cv_score: f64,
     },
-    /// The fallback when the data cannot support a classifier — one class only, a class with a
-    /// single sample, or no variable selected: a constant probability, Laplace's rule
+    /// The fallback when the data cannot support a classifier — one class only or a class with
+    /// a single sample: a constant probability, Laplace's rule
     /// (N₊ + 1)/(N + 2) (the Platt targets of LIBSVM for the one-class cases).
     Constant {
         /// The probability returned for every state.
@@ -232,8 +232,9 @@ impl SvmPreconditionLearner {
     ///
     /// Fallbacks (documented, not errors): one class only, or a class with one sample, gives a
     /// [`PreconditionClassifier::Constant`]; a class with fewer samples than folds lowers the
-    /// folds to its count; no variable above the stability threshold keeps the most frequently
-    /// selected one (a constant model if none was ever selected).
+    /// folds to its count; no variable above the stability threshold keeps every variable (the
+    /// linear selector found no signal, which a non-linear region such as a disc can cause; the
+    /// SVM then decides).
     ///
     /// # Errors
     /// [`ClassifyError::DimensionMismatch`] when the two sets differ in width,
@@ -285,16 +286,7 @@ impl SvmPreconditionLearner {
         let y: Vec<bool> = (0..x.nrows()).map(|i| i < pos.nrows()).collect();
         let folds = p.grid.folds.min(pos.nrows()).min(neg.nrows());
 
-        let variables = match self.select_features(x.view(), &y, folds, seed)? {
-            Some(v) => v,
-            None => {
-                return Ok(constant(
-                    np,
-                    nn,
-                    "no state variable was ever selected".into(),
-                ));
-            }
-        };
+        let variables = self.select_features(x.view(), &y, folds, seed)?;
         let all: Vec<usize> = (0..x.nrows()).collect();
         let xs = select(x.view(), &all, &variables);
         let scaler = Scaler::fit(xs.view())?;
@@ -327,37 +319,33 @@ impl SvmPreconditionLearner {
         })
     }
 
-    /// The selected variables, or `None` when nothing can be selected.
+    /// The selected variables (never empty).
     fn select_features(
         &self,
         x: ArrayView2<'_, f64>,
         y: &[bool],
         folds: usize,
         seed: u64,
-    ) -> Result<Option<Vec<usize>>> {
+    ) -> Result<Vec<usize>> {
         let d = x.ncols();
         let seed = pamdp_core::rng::task_seed(seed, 2);
         Ok(match &self.params.selection {
-            Selection::All => Some((0..d).collect()),
-            Selection::AnovaTopK { k } => Some(anova_top_k(x, y, (*k).min(d))?),
+            Selection::All => (0..d).collect(),
+            Selection::AnovaTopK { k } => anova_top_k(x, y, (*k).min(d))?,
             Selection::Wrapper(w) => {
                 let w = WrapperParams {
                     folds: w.folds.min(folds),
                     ..w.clone()
                 };
-                Some(wrapper_selection(x, y, None, &w, seed)?)
+                wrapper_selection(x, y, None, &w, seed)?
             }
             Selection::Stability(sp) => {
                 let st = stability_selection(x, y, sp, seed)?;
-                if !st.selected.is_empty() {
-                    Some(st.selected)
+                if st.selected.is_empty() {
+                    tracing::debug!(?st.frequencies, "no variable selected; keeping all");
+                    (0..d).collect()
                 } else {
-                    let (best, &freq) = st
-                        .frequencies
-                        .iter()
-                        .enumerate()
-                        .fold((0, &0.0), |a, b| if b.1 > a.1 { b } else { a });
-                    (freq > 0.0).then(|| vec![best])
+                    st.selected
                 }
             }
         })

@@ -289,3 +289,18 @@ fn bad_params_are_refused() {
     }
     assert!(Params::default().check().is_ok() && Params::fast().check().is_ok());
 }
+
+/// A disc-shaped precondition has no linear signal, so stability selection keeps nothing; the
+/// learner then keeps every variable and the SVM still finds the disc.
+#[test]
+fn no_linear_signal_keeps_every_variable() {
+    let (x, y) = common::calibration_data(800, 13);
+    let (pos, neg) = common::split(&x, &y);
+    let m = SvmPreconditionLearner::new(Params::fast())
+        .unwrap()
+        .fit(pos.view(), neg.view(), 3)
+        .unwrap();
+    assert_eq!(PreconditionModel::variables(&m), &[0, 1]);
+    assert!(m.probability(ndarray::array![0.0, 0.0].view()) > 0.9);
+    assert!(m.probability(ndarray::array![1.9, 1.9].view()) < 0.1);
+}
