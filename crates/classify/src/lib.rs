@@ -2,7 +2,7 @@
 //! (IROS 2018, §II-B), Pre(o, s) = P(s ∈ I_o) — the probability that skill o can run from state
 //! s — as probabilistic classifiers, one per partition.
 //!
-//! The paper fits RBF-kernel SVMs with Platt probabilities (LIBSVM, its reference [5]) chosen by
+//! The paper fits RBF-kernel SVMs with Platt probabilities (LIBSVM, its reference \[5\]) chosen by
 //! grid search, after feature selection by randomised logistic regression (catapult, §IV-A2) or
 //! the ANOVA F-test (coffee, §IV-B). No Rust crate offered that (smartcore's SVC has no
 //! probabilities and cannot be reloaded), so this crate owns the whole chain:
