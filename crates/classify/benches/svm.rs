@@ -161,16 +161,16 @@ fn compare() {
         "test accuracy, C=1 γ=1: ours {:.4} ({} SVs), LIBSVM {:.4} ({} SVs)",
         accuracy(&model, &xt, &yt),
         model.support().len(),
-        sk["fit_test_accuracy"],
+        sk["fit_test_accuracy"].as_f64().unwrap_or(f64::NAN),
         sk["support_vectors"]
     );
     println!(
-        "grid best: ours (C {}, γ {}) test accuracy {:.4}; LIBSVM {:?} test accuracy {:.4}",
+        "grid best: ours (C {}, γ {}) test accuracy {:.4}; LIBSVM (C, γ) = {} test accuracy {:.4}",
         best.c,
         best.gamma,
         accuracy(&best_model, &xt, &yt),
         sk["grid_best"],
-        sk["grid_test_accuracy"]
+        sk["grid_test_accuracy"].as_f64().unwrap_or(f64::NAN)
     );
 }
 
