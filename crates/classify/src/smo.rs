@@ -1,7 +1,9 @@
 //! Sequential minimal optimisation for the C-SVC dual, as LIBSVM solves it.
 //!
 //! min_α ½ αᵀQα − eᵀα subject to yᵀα = 0 and 0 ≤ α_i ≤ C_i, with Q_ij = y_i y_j K(x_i, x_j)
-//! and C_i = C·w₊ or C·w₋ by class. Working pairs are chosen by the second-order rule of Fan,
+//! and C_i = C·w₊ or C·w₋ by class, with LIBSVM's shrinking heuristic (bounded variables that
+//! cannot join a violating pair soon leave the active set every min(l, 1000) iterations; their
+//! gradients are rebuilt from Ḡ before the final check). Working pairs are chosen by the second-order rule of Fan,
 //! Chen & Lin (2005, "Working set selection using second order information for training support
 //! vector machines", JMLR 6): i maximises −y_i∇_i f over the upper set, j minimises the guaranteed
 //! decrease −(G_max − y_j∇_j f)²/a_ij over the lower set. The pair update, the clipping to the box
@@ -38,6 +40,12 @@ struct State<'y> {
     grad: Vec<f64>,
     bound: Vec<Bound>,
     c: Vec<f64>,
+    /// The variables not shrunk away (LIBSVM's active set), ascending.
+    active: Vec<usize>,
+    /// Ḡ_i = Σ_{j at upper bound} C_j Q_ij, for reconstructing shrunk gradients.
+    g_bar: Vec<f64>,
+    /// Whether the active set was already restored once near convergence.
+    unshrunk: bool,
 }
 
 // The loops index several parallel arrays (α, ∇f, bounds, y) at once.
@@ -59,7 +67,7 @@ impl State<'_> {
         let y = self.y;
         let mut gmax = f64::NEG_INFINITY;
         let mut gmax_idx = usize::MAX;
-        for t in 0..y.len() {
+        for &t in &self.active {
             if y[t] > 0.0 {
                 if self.bound[t] != Bound::Upper && -self.grad[t] >= gmax {
                     gmax = -self.grad[t];
@@ -80,7 +88,7 @@ impl State<'_> {
         let mut gmax2 = f64::NEG_INFINITY;
         let mut gmin_idx = usize::MAX;
         let mut obj_diff_min = f64::INFINITY;
-        for j in 0..y.len() {
+        for &j in &self.active {
             let gj = self.grad[j];
             let (grad_diff, quad) = if y[j] > 0.0 {
                 if self.bound[j] == Bound::Lower {
@@ -118,13 +126,91 @@ impl State<'_> {
         Some((i, gmin_idx))
     }
 
+    /// Recomputes the gradient of the shrunk variables from Ḡ and the free variables, and makes
+    /// every variable active again (LIBSVM's `reconstruct_gradient`).
+    fn unshrink<S: QRows>(&mut self, cache: &mut RowCache<'_, S>) {
+        let l = self.y.len();
+        if self.active.len() == l {
+            return;
+        }
+        let mut is_active = vec![false; l];
+        for &i in &self.active {
+            is_active[i] = true;
+        }
+        let inactive: Vec<usize> = (0..l).filter(|&j| !is_active[j]).collect();
+        for &j in &inactive {
+            self.grad[j] = self.g_bar[j] - 1.0;
+        }
+        for i in 0..l {
+            if self.bound[i] == Bound::Free {
+                let qi = cache.row(i);
+                let a = self.alpha[i];
+                for &j in &inactive {
+                    self.grad[j] += a * qi[j];
+                }
+            }
+        }
+        self.active = (0..l).collect();
+    }
+
+    /// Removes from the active set the bounded variables that cannot enter a violating pair
+    /// soon (LIBSVM's `do_shrinking` and `be_shrunk`).
+    fn shrink<S: QRows>(&mut self, cache: &mut RowCache<'_, S>, eps: f64) {
+        let (mut gmax1, mut gmax2) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for &i in &self.active {
+            let g = self.grad[i];
+            let (up, low) = (self.bound[i] != Bound::Upper, self.bound[i] != Bound::Lower);
+            if self.y[i] > 0.0 {
+                if up {
+                    gmax1 = gmax1.max(-g);
+                }
+                if low {
+                    gmax2 = gmax2.max(g);
+                }
+            } else {
+                if up {
+                    gmax2 = gmax2.max(-g);
+                }
+                if low {
+                    gmax1 = gmax1.max(g);
+                }
+            }
+        }
+        if !self.unshrunk && gmax1 + gmax2 <= eps * 10.0 {
+            self.unshrunk = true;
+            self.unshrink(cache);
+        }
+        let (y, grad, bound) = (self.y, &self.grad, &self.bound);
+        self.active.retain(|&i| {
+            let g = grad[i];
+            let shrunk = match bound[i] {
+                Bound::Upper => {
+                    if y[i] > 0.0 {
+                        -g > gmax1
+                    } else {
+                        -g > gmax2
+                    }
+                }
+                Bound::Lower => {
+                    if y[i] > 0.0 {
+                        g > gmax2
+                    } else {
+                        g > gmax1
+                    }
+                }
+                Bound::Free => false,
+            };
+            !shrunk
+        });
+    }
+
     /// The bias ρ (LIBSVM's `calculate_rho`).
     fn rho(&self) -> f64 {
         let mut ub = f64::INFINITY;
         let mut lb = f64::NEG_INFINITY;
         let mut sum_free = 0.0;
         let mut nr_free = 0usize;
-        for i in 0..self.y.len() {
+        for &i in &self.active {
             let yg = self.y[i] * self.grad[i];
             match self.bound[i] {
                 Bound::Upper => {
@@ -163,6 +249,7 @@ pub(crate) fn solve<S: QRows>(
     c: Vec<f64>,
     eps: f64,
     max_iter: usize,
+    shrinking: bool,
 ) -> SmoSolution {
     let l = y.len();
     let mut st = State {
@@ -171,11 +258,32 @@ pub(crate) fn solve<S: QRows>(
         grad: vec![-1.0; l],
         bound: vec![Bound::Lower; l],
         c,
+        active: (0..l).collect(),
+        g_bar: vec![0.0; l],
+        unshrunk: false,
     };
     let mut iterations = 0;
     let mut converged = false;
+    let mut counter = l.min(1000) + 1;
     while iterations < max_iter {
-        let Some((i, j)) = st.select(cache, eps) else {
+        counter -= 1;
+        if counter == 0 {
+            counter = l.min(1000);
+            if shrinking {
+                st.shrink(cache, eps);
+            }
+        }
+        let pair = match st.select(cache, eps) {
+            Some(p) => Some(p),
+            None if st.active.len() < l => {
+                // Converged on the active set: restore every variable and check again.
+                st.unshrink(cache);
+                counter = 1;
+                st.select(cache, eps)
+            }
+            None => None,
+        };
+        let Some((i, j)) = pair else {
             converged = true;
             break;
         };
@@ -242,11 +350,32 @@ pub(crate) fn solve<S: QRows>(
         st.alpha[i] = ai;
         st.alpha[j] = aj;
         let (dai, daj) = (ai - old_ai, aj - old_aj);
-        for ((g, &a), &b) in st.grad.iter_mut().zip(qi).zip(qj) {
-            *g += a * dai + b * daj;
+        if st.active.len() == l {
+            for ((g, &a), &b) in st.grad.iter_mut().zip(qi).zip(qj) {
+                *g += a * dai + b * daj;
+            }
+        } else {
+            for &k in &st.active {
+                st.grad[k] += qi[k] * dai + qj[k] * daj;
+            }
         }
+        let (ui, uj) = (st.bound[i] == Bound::Upper, st.bound[j] == Bound::Upper);
         st.update_bound(i);
         st.update_bound(j);
+        if shrinking {
+            for (t, q, was_upper) in [(i, qi, ui), (j, qj, uj)] {
+                let is_upper = st.bound[t] == Bound::Upper;
+                if was_upper != is_upper {
+                    let ct = if is_upper { st.c[t] } else { -st.c[t] };
+                    for (gb, &qk) in st.g_bar.iter_mut().zip(q) {
+                        *gb += ct * qk;
+                    }
+                }
+            }
+        }
+    }
+    if shrinking && st.active.len() < l {
+        st.unshrink(cache);
     }
     if !converged {
         tracing::warn!(

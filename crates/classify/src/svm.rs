@@ -71,6 +71,9 @@ pub struct SvmParams {
     pub tol: f64,
     /// Kernel cache budget in MiB (LIBSVM's `cache_size`). Default 200.
     pub cache_mb: f64,
+    /// LIBSVM's shrinking heuristic: bounded variables unlikely to move leave the working set
+    /// for a while (speed only; the solution is the same to the tolerance). Default true.
+    pub shrinking: bool,
 }
 
 impl Default for SvmParams {
@@ -81,6 +84,7 @@ impl Default for SvmParams {
             class_weight: ClassWeight::Balanced,
             tol: 1e-3,
             cache_mb: 200.0,
+            shrinking: true,
         }
     }
 }
@@ -291,5 +295,6 @@ pub(crate) fn solve_rows<S: QRows>(
         params.bounds(y),
         params.tol,
         max_iter(ys.len()),
+        params.shrinking,
     )
 }

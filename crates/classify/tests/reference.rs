@@ -22,13 +22,14 @@ fn bools(v: &Value) -> Vec<bool> {
 
 /// Same data, C, γ and tolerance as scikit-learn's SVC: every decision value within 1e-3
 /// relative (relative to max(|f|, 1), so values near the boundary are compared absolutely) and
-/// the same support vectors.
+/// the same support vectors, with and without shrinking.
 #[test]
 fn svm_matches_libsvm() {
     let fx: Value =
         serde_json::from_str(include_str!("../../../fixtures/classify/svm.json")).unwrap();
     assert_eq!(fx["versions"]["scikit-learn"], "1.9.1");
-    for case in fx["cases"].as_array().unwrap() {
+    let cases = fx["cases"].as_array().unwrap();
+    for (case, shrinking) in cases.iter().flat_map(|c| [(c, true), (c, false)]) {
         let name = case["name"].as_str().unwrap();
         let x = matrix(&case["x"]);
         let y = bools(&case["y"]);
@@ -40,6 +41,7 @@ fn svm_matches_libsvm() {
                 "balanced" => ClassWeight::Balanced,
                 _ => ClassWeight::Uniform,
             },
+            shrinking,
             ..SvmParams::default()
         };
         let svm = Svm::fit(x.view(), &y, &params).unwrap();

@@ -1,0 +1,69 @@
+//! Invariants of the SMO solver.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use classify::{Svm, SvmParams};
+
+/// Shrinking changes only the path: at a tight tolerance the support set and the decision
+/// values are those of the unshrunk solver, for a hard (large C, large γ) problem.
+#[test]
+fn shrinking_gives_the_same_solution() {
+    let (x, y) = common::calibration_data(600, 21);
+    let base = SvmParams {
+        c: 32.0,
+        gamma: 4.0,
+        tol: 1e-6,
+        ..SvmParams::default()
+    };
+    let a = Svm::fit(x.view(), &y, &base).unwrap();
+    let b = Svm::fit(
+        x.view(),
+        &y,
+        &SvmParams {
+            shrinking: false,
+            ..base
+        },
+    )
+    .unwrap();
+    assert!(a.converged() && b.converged());
+    assert_eq!(a.support(), b.support());
+    let (fa, fb) = (
+        a.decision_function(x.view()).unwrap(),
+        b.decision_function(x.view()).unwrap(),
+    );
+    for (u, v) in fa.iter().zip(fb.iter()) {
+        assert!((u - v).abs() < 1e-4 * v.abs().max(1.0), "{u} vs {v}");
+    }
+}
+
+/// The KKT conditions hold at the solution: with f the decision value, y f ≥ 1 − tol for
+/// α = 0, y f ≤ 1 + tol at the upper bound, and |y f − 1| ≤ tol for free α (up to the
+/// tolerance of the stopping rule, here 1e-6, with room for rounding).
+#[test]
+fn solution_satisfies_kkt() {
+    let (x, y) = common::calibration_data(400, 22);
+    let p = SvmParams {
+        c: 2.0,
+        gamma: 1.0,
+        tol: 1e-6,
+        class_weight: classify::ClassWeight::Uniform,
+        ..SvmParams::default()
+    };
+    let m = Svm::fit(x.view(), &y, &p).unwrap();
+    let f = m.decision_function(x.view()).unwrap();
+    let mut alpha = vec![0.0; y.len()];
+    for (&i, &c) in m.support().iter().zip(m.dual_coef()) {
+        alpha[i] = c.abs();
+    }
+    for i in 0..y.len() {
+        let yf = if y[i] { f[i] } else { -f[i] };
+        if alpha[i] == 0.0 {
+            assert!(yf >= 1.0 - 1e-5, "α = 0 at {i}: y f = {yf}");
+        } else if alpha[i] >= p.c {
+            assert!(yf <= 1.0 + 1e-5, "α = C at {i}: y f = {yf}");
+        } else {
+            assert!((yf - 1.0).abs() <= 1e-5, "free α at {i}: y f = {yf}");
+        }
+    }
+}
