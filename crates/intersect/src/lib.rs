@@ -100,6 +100,7 @@
 //! - [`search`]: [`grid_search`] and [`SearchResult`].
 //! - [`lipschitz`]: [`estimate_lipschitz`] and [`LipschitzEstimate`].
 //! - [`bounds`]: Lemma 1, Theorem 3 and their inverse.
+//! - [`ranges`]: [`tolerance_ranges`], [`ranges_above`] and [`ScoredRange`].
 //! - [`params`]: [`Params`] with [`Params::check`].
 #![deny(missing_docs)]
 
@@ -109,6 +110,7 @@ pub mod error;
 pub mod estimate;
 pub mod lipschitz;
 pub mod params;
+pub mod ranges;
 pub mod search;
 
 pub use bounds::{covering_radius, delta_for_error, lemma1_bound, theorem3_bound};
@@ -117,4 +119,5 @@ pub use error::{Error, Result};
 pub use estimate::{Estimate, Intersection, Objective};
 pub use lipschitz::{LipschitzEstimate, estimate_lipschitz};
 pub use params::{BoostParams, Params};
+pub use ranges::{ScoredRange, ranges_above, tolerance_ranges};
 pub use search::{SearchResult, grid_search};
