@@ -101,9 +101,12 @@
 //! - [`lipschitz`]: [`estimate_lipschitz`] and [`LipschitzEstimate`].
 //! - [`bounds`]: Lemma 1, Theorem 3 and their inverse.
 //! - [`ranges`]: [`tolerance_ranges`], [`ranges_above`] and [`ScoredRange`].
-//! - [`params`]: [`Params`] with [`Params::check`].
+//! - [`boosted`]: [`BoostedClassifier`] and [`boosted_ranges`], the paper's gradient-boosted
+//!   θ probability clustering.
+//! - [`params`]: [`Params`] and [`BoostParams`], each with `check()`.
 #![deny(missing_docs)]
 
+pub mod boosted;
 pub mod bounds;
 pub mod curve;
 pub mod error;
@@ -113,6 +116,7 @@ pub mod params;
 pub mod ranges;
 pub mod search;
 
+pub use boosted::{BoostedClassifier, boosted_ranges};
 pub use bounds::{covering_radius, delta_for_error, lemma1_bound, theorem3_bound};
 pub use curve::SampledCurve;
 pub use error::{Error, Result};

@@ -84,7 +84,7 @@ impl Params {
 }
 
 /// Hyperparameters of the gradient-boosted θ → "next skill can run" classifier
-/// (`BoostedClassifier`), the paper's "θ probability clustering"
+/// ([`BoostedClassifier`](crate::BoostedClassifier)), the paper's "θ probability clustering"
 /// (§IV-B: xgboost with 100 trees and α = 1).
 ///
 /// Defaults: the paper's 100 trees and L1 weight α = 1; the rest are xgboost's defaults
