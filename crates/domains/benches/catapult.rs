@@ -5,8 +5,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::hint::black_box;
+use std::time::Instant;
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group};
 use domains::catapult::{Catapult, CatapultParams};
 use pamdp_core::collect;
 use rayon::prelude::*;
@@ -42,20 +43,47 @@ fn bench_shots(c: &mut Criterion) {
     g.finish();
 }
 
+/// Criterion's samples of the 1,000-shot collection (10 samples per thread count).
 fn bench_collect(c: &mut Criterion) {
     let env = Catapult::new(CatapultParams::default()).unwrap();
-    let params = env.paper_collect_params(0);
+    let mut params = env.paper_collect_params(0);
+    params.transitions = 1_000;
     let mut g = c.benchmark_group("catapult_collect");
     g.sample_size(10);
     g.throughput(Throughput::Elements(params.transitions as u64));
     for threads in [1, 2] {
         let p = pool(threads);
-        g.bench_function(format!("10000_shots_{threads}_threads"), |b| {
+        g.bench_function(format!("1000_shots_{threads}_threads"), |b| {
             b.iter(|| p.install(|| black_box(collect(&env, &params, &|_| {}).unwrap())));
         });
     }
     g.finish();
 }
 
+/// The paper's full 10,000-shot collection, timed once per thread count (ten criterion samples
+/// of it would take minutes).
+fn time_paper_collection() {
+    let env = Catapult::new(CatapultParams::default()).unwrap();
+    let params = env.paper_collect_params(0);
+    for threads in [1, 2] {
+        let start = Instant::now();
+        let data = pool(threads).install(|| collect(&env, &params, &|_| {}).unwrap());
+        let secs = start.elapsed().as_secs_f64();
+        println!(
+            "catapult_collect/10000_shots_{threads}_threads: {secs:.2} s ({:.0} shots/s, {} shots)",
+            data.len() as f64 / secs,
+            data.len()
+        );
+    }
+}
+
 criterion_group!(benches, bench_shots, bench_collect);
-criterion_main!(benches);
+
+fn main() {
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+    // `cargo test --benches` runs this binary in test mode; skip the long timing there.
+    if !std::env::args().any(|a| a == "--test" || a == "--list") {
+        time_paper_collection();
+    }
+}
