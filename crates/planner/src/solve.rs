@@ -38,6 +38,8 @@ pub struct Solution<'t> {
     pub(crate) graph: Graph<'t>,
     pub(crate) value: Vec<f64>,
     pub(crate) solved: Vec<bool>,
+    /// States the solver expanded and whose successors it valued.
+    pub(crate) ready: Vec<bool>,
     /// For value iteration under maxprob: the exact goal probability of each state.
     pub(crate) goal_prob: Option<Vec<f64>>,
     /// For value iteration under maxprob: the entries that keep the goal probability.
@@ -61,6 +63,7 @@ pub fn solve<'t>(task: &'t Task, params: &Params) -> Result<Solution<'t>> {
         graph: Graph::new(task),
         value: Vec::new(),
         solved: Vec::new(),
+        ready: Vec::new(),
         goal_prob: None,
         allowed: None,
         params: params.clone(),
@@ -122,45 +125,67 @@ impl<'t> Solution<'t> {
         }
     }
 
-    /// Gives every stored state without a value its initial value.
-    fn init_values(&mut self) {
-        let (_, cap) = self.params.costs();
-        while self.value.len() < self.graph.len() {
-            let s = self.value.len() as u32;
-            let (v, solved) = if self.graph.is_goal(s) {
-                (0.0, true)
-            } else {
-                match self.params.heuristic {
-                    Heuristic::Zero => (0.0, false),
-                    Heuristic::MinMin => {
-                        let d = self.heuristic.distance(&mut self.graph, s);
-                        if d == DEAD {
-                            (cap, true)
-                        } else {
-                            let (c, _) = self.params.costs();
-                            ((d as f64 * c).min(cap), false)
-                        }
+    /// Gives state `s` its initial value if it has none.
+    fn value_state(&mut self, s: u32) {
+        if self.value.len() < self.graph.len() {
+            self.value.resize(self.graph.len(), f64::NAN);
+            self.solved.resize(self.graph.len(), false);
+        }
+        if !self.value[s as usize].is_nan() {
+            return;
+        }
+        let (c, cap) = self.params.costs();
+        let (v, solved) = if self.graph.is_goal(s) {
+            (0.0, true)
+        } else {
+            match self.params.heuristic {
+                Heuristic::Zero => (0.0, false),
+                Heuristic::MinMin => {
+                    let d = self.heuristic.distance(&mut self.graph, s);
+                    if d == DEAD {
+                        (cap, true)
+                    } else {
+                        ((d as f64 * c).min(cap), false)
                     }
                 }
-            };
-            self.value.push(v);
-            self.solved.push(solved);
-            self.seen += 1;
+            }
+        };
+        if self.value.len() < self.graph.len() {
+            self.value.resize(self.graph.len(), f64::NAN);
+            self.solved.resize(self.graph.len(), false);
         }
+        self.value[s as usize] = v;
+        self.solved[s as usize] = solved;
+        self.seen += 1;
     }
 
-    /// Expands `s` and values its new successors.
-    fn ensure(&mut self, s: u32) {
-        if !self.graph.is_expanded(s) {
-            self.graph.expand(s);
-            if self.graph.entries(s).is_empty() && !self.graph.is_goal(s) {
-                // A dead end: no action applies.
-                let (_, cap) = self.params.costs();
-                self.value[s as usize] = cap;
-                self.solved[s as usize] = true;
+    /// Expands `s` and values its successors. Returns whether this found `s` a dead end.
+    fn ensure(&mut self, s: u32) -> bool {
+        self.value_state(s);
+        if self.ready.len() < self.graph.len() {
+            self.ready.resize(self.graph.len(), false);
+        }
+        if self.ready[s as usize] {
+            return false;
+        }
+        self.ready[s as usize] = true;
+        self.graph.expand(s);
+        let mut dead = false;
+        if self.graph.entries(s).is_empty() && !self.graph.is_goal(s) {
+            // A dead end: no action applies.
+            let (_, cap) = self.params.costs();
+            dead = self.value[s as usize] != cap || !self.solved[s as usize];
+            self.value[s as usize] = cap;
+            self.solved[s as usize] = true;
+        }
+        for k in self.graph.entries(s) {
+            let n = self.graph.outcomes(k).1.len();
+            for i in 0..n {
+                let t = self.graph.outcomes(k).1[i];
+                self.value_state(t);
             }
         }
-        self.init_values();
+        dead
     }
 
     /// The best entry of expanded `s` and its Q-value (`None` and the cap when none applies or
@@ -233,7 +258,7 @@ impl<'t> Solution<'t> {
 
     fn lrtdp(&mut self) -> Result<()> {
         let mut rng = pamdp_core::rng::rng(self.params.seed);
-        self.init_values();
+        self.value_state(0);
         let mut mark: Vec<u32> = Vec::new();
         let mut stamp = 0u32;
         while !self.solved[0] {
@@ -287,7 +312,11 @@ impl<'t> Solution<'t> {
         touch(mark, s, *stamp);
         while let Some(n) = open.pop() {
             closed.push(n);
-            self.ensure(n);
+            if self.ensure(n) {
+                // A dead end found here raises a value the labelling relied on.
+                rv = false;
+                continue;
+            }
             if self.solved[n as usize] {
                 continue;
             }
@@ -319,7 +348,7 @@ impl<'t> Solution<'t> {
 
     fn rtdp(&mut self) -> Result<()> {
         let mut rng = pamdp_core::rng::rng(self.params.seed);
-        self.init_values();
+        self.value_state(0);
         let eps = self.params.epsilon;
         loop {
             for _ in 0..100 {
