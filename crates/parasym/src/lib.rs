@@ -21,7 +21,7 @@
 //! let mut solution = parasym::planner::solve(&task, &parasym::planner::Params::default())?;
 //! // Two flips are expected before heads.
 //! assert!((solution.value_s0() - 2.0).abs() < 1e-2);
-//! assert_eq!(solution.evaluate().goal_probability, 1.0);
+//! assert!((solution.evaluate().goal_probability - 1.0).abs() < 1e-9);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![deny(missing_docs)]

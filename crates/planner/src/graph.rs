@@ -158,11 +158,15 @@ impl<'t> Graph<'t> {
         self.scratch = state;
     }
 
-    /// The applicable-action entries of expanded state `s`: indices for [`Graph::action`] and
-    /// [`Graph::outcomes`].
+    /// The applicable-action entries of state `s` (none until it is expanded): indices for
+    /// [`Graph::action`] and [`Graph::outcomes`].
     #[inline]
     pub fn entries(&self, s: u32) -> std::ops::Range<usize> {
-        let e = self.expansion[s as usize] as usize;
+        let e = self.expansion[s as usize];
+        if e == NONE {
+            return 0..0;
+        }
+        let e = e as usize;
         self.act_start[e] as usize..self.act_start[e + 1] as usize
     }
 

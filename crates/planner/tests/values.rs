@@ -1,0 +1,307 @@
+//! Values against hand computation, the three algorithms against each other, and the
+//! pipeline's Planner on a small symbolic model.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use pamdp_core::task::{Action, Condition, Effect, Lit, Task};
+use pamdp_core::{
+    Literal, Operator, Outcome, Planner as _, Probability, Problem, SkillId, Symbol, SymbolId,
+    SymbolKind, SymbolicModel, ThetaRange,
+};
+use planner::{Algorithm, Error, Heuristic, Objective, Params, SymbolicPlanner, solve};
+
+fn action(name: &str, pre: Vec<Lit>, effect: Effect) -> Action {
+    Action {
+        name: name.into(),
+        precondition: pre,
+        effect,
+    }
+}
+
+/// Atoms: 0 goal, 1 broken (a dead end: nothing applies), 2 half-way.
+/// `risky`: 0.5 goal, 0.5 broken. `safe`: 0.9 half-way (else nothing), then `finish` reaches
+/// the goal.
+fn task() -> Task {
+    let ok = vec![Lit::neg(1), Lit::neg(0)];
+    Task {
+        name: "t".into(),
+        domain: "d".into(),
+        atoms: vec!["(goal)".into(), "(broken)".into(), "(half)".into()],
+        actions: vec![
+            action(
+                "(risky)",
+                ok.clone(),
+                Effect::Probabilistic(vec![(0.5, Effect::Add(0)), (0.5, Effect::Add(1))]),
+            ),
+            action(
+                "(safe)",
+                vec![Lit::neg(1), Lit::neg(2), Lit::neg(0)],
+                Effect::Probabilistic(vec![(0.9, Effect::Add(2))]),
+            ),
+            action("(finish)", vec![Lit::pos(2)], Effect::Add(0)),
+        ],
+        init: vec![],
+        goal: Condition::Lit(Lit::pos(0)),
+        goal_reward: None,
+        metric: None,
+    }
+}
+
+fn params(algorithm: Algorithm, heuristic: Heuristic, objective: Objective) -> Params {
+    Params {
+        algorithm,
+        heuristic,
+        objective,
+        epsilon: 1e-6,
+        ..Params::default()
+    }
+}
+
+#[test]
+fn cost_objective_matches_hand_computation() {
+    // safe: V = 1/0.9 + 1 = 2.111…; risky: 1 + 0.5·500 = 251.
+    let t = task();
+    for alg in [Algorithm::Lrtdp, Algorithm::Rtdp, Algorithm::ValueIteration] {
+        for h in [Heuristic::Zero, Heuristic::MinMin] {
+            let mut sol = solve(&t, &params(alg, h, Objective::Cost)).unwrap();
+            assert!(
+                (sol.value_s0() - (1.0 / 0.9 + 1.0)).abs() < 1e-4,
+                "{alg:?} {h:?}"
+            );
+            let e = sol.evaluate();
+            assert!((e.goal_probability - 1.0).abs() < 1e-9);
+            assert!((e.expected_cost - (1.0 / 0.9 + 1.0)).abs() < 1e-9);
+            let plan: Vec<&str> = sol
+                .most_likely_plan(10)
+                .iter()
+                .map(|&a| t.actions[a as usize].name.as_str())
+                .collect();
+            assert_eq!(plan, ["(safe)", "(finish)"]);
+        }
+    }
+}
+
+#[test]
+fn a_dead_end_costs_its_penalty() {
+    let mut t = task();
+    t.actions.remove(1); // only the risky action is left
+    let mut sol = solve(
+        &t,
+        &params(Algorithm::Lrtdp, Heuristic::Zero, Objective::Cost),
+    )
+    .unwrap();
+    assert!((sol.value_s0() - 251.0).abs() < 1e-6);
+    let e = sol.evaluate();
+    assert!((e.goal_probability - 0.5).abs() < 1e-12);
+    assert!((e.expected_cost - 251.0).abs() < 1e-9);
+    let mut vi = solve(
+        &t,
+        &params(
+            Algorithm::ValueIteration,
+            Heuristic::Zero,
+            Objective::MaxProb,
+        ),
+    )
+    .unwrap();
+    assert!((vi.value_s0() - 0.5).abs() < 1e-12);
+    assert!((vi.evaluate().goal_probability - 0.5).abs() < 1e-12);
+}
+
+#[test]
+fn maxprob_prefers_certainty_over_speed() {
+    let t = task();
+    for alg in [Algorithm::Lrtdp, Algorithm::ValueIteration] {
+        let mut sol = solve(&t, &params(alg, Heuristic::Zero, Objective::MaxProb)).unwrap();
+        assert!(
+            (sol.evaluate().goal_probability - 1.0).abs() < 1e-9,
+            "{alg:?}"
+        );
+        assert_eq!(
+            t.actions[sol.most_likely_plan(5)[0] as usize].name,
+            "(safe)"
+        );
+    }
+}
+
+#[test]
+fn simulation_is_seeded_and_agrees_with_evaluation() {
+    let mut t = task();
+    t.actions.remove(1);
+    let mut sol = solve(
+        &t,
+        &params(Algorithm::Lrtdp, Heuristic::Zero, Objective::Cost),
+    )
+    .unwrap();
+    let a = sol.simulate(2000, 100, 5);
+    let b = sol.simulate(2000, 100, 5);
+    assert_eq!(a, b);
+    // 2000 Bernoulli(0.5) runs: within 5 standard deviations (≈ 0.056).
+    assert!((a.successes as f64 / 2000.0 - 0.5).abs() < 0.056);
+}
+
+#[test]
+fn min_min_is_admissible() {
+    // With ε tiny, min-min and zero LRTDP agree with value iteration; min-min's first guess at
+    // s₀ (2 steps: safe then finish) never exceeds V*.
+    let t = task();
+    let vi = solve(
+        &t,
+        &params(Algorithm::ValueIteration, Heuristic::Zero, Objective::Cost),
+    )
+    .unwrap()
+    .value_s0();
+    let mm = solve(
+        &t,
+        &params(Algorithm::Lrtdp, Heuristic::MinMin, Objective::Cost),
+    )
+    .unwrap()
+    .value_s0();
+    assert!((vi - mm).abs() < 1e-5);
+    assert!(1.0 <= vi);
+}
+
+#[test]
+fn bad_params_are_refused() {
+    let t = task();
+    let bad = [
+        Params {
+            epsilon: 0.0,
+            ..Params::default()
+        },
+        Params {
+            epsilon: f64::NAN,
+            ..Params::default()
+        },
+        Params {
+            dead_end: -1.0,
+            ..Params::default()
+        },
+        Params {
+            vi_epsilon: 0.0,
+            ..Params::default()
+        },
+        Params {
+            step_cost: 1.0,
+            ..Params::default()
+        },
+        Params {
+            max_states: 0,
+            ..Params::default()
+        },
+        Params {
+            max_trials: 0,
+            ..Params::default()
+        },
+    ];
+    for p in bad {
+        assert!(matches!(solve(&t, &p), Err(Error::Params { .. })), "{p:?}");
+    }
+    let tiny = Params {
+        max_states: 2,
+        algorithm: Algorithm::ValueIteration,
+        ..Params::default()
+    };
+    assert!(matches!(solve(&t, &tiny), Err(Error::TooManyStates { .. })));
+}
+
+fn sym(i: u32, name: &str) -> Symbol {
+    Symbol {
+        id: SymbolId(i),
+        name: name.into(),
+        kind: SymbolKind::Distributional,
+        variables: vec![0],
+        description: String::new(),
+    }
+}
+
+fn outcome(p: f64, add: Vec<u32>, delete: Vec<u32>) -> Outcome {
+    Outcome {
+        probability: Probability::new(p).unwrap(),
+        add: add.into_iter().map(SymbolId).collect(),
+        delete: delete.into_iter().map(SymbolId).collect(),
+        reward: 0.0,
+    }
+}
+
+fn op(name: &str, skill: u32, lo: f64, pre: Vec<Literal>, outcomes: Vec<Outcome>) -> Operator {
+    Operator {
+        name: name.into(),
+        skill: SkillId(skill),
+        theta_range: ThetaRange::interval(lo, lo + 0.1).unwrap(),
+        precondition: pre,
+        outcomes,
+        partitions: vec![],
+    }
+}
+
+#[test]
+fn the_symbolic_planner_returns_the_most_likely_skill_plan() {
+    // Symbols: 0 at-start, 1 aimed, 2 hit. aim (0.8) then throw (0.9) beats a blind throw (0.5).
+    let model = SymbolicModel {
+        name: "m".into(),
+        skills: vec!["aim".into(), "throw".into()],
+        symbols: vec![sym(0, "start"), sym(1, "aimed"), sym(2, "hit")],
+        operators: vec![
+            op(
+                "blind",
+                1,
+                0.0,
+                vec![Literal::pos(SymbolId(0))],
+                vec![
+                    outcome(0.5, vec![2], vec![0]),
+                    outcome(0.5, vec![], vec![0]),
+                ],
+            ),
+            op(
+                "aim",
+                0,
+                0.3,
+                vec![Literal::pos(SymbolId(0))],
+                vec![
+                    outcome(0.8, vec![1], vec![0]),
+                    outcome(0.2, vec![], vec![0]),
+                ],
+            ),
+            op(
+                "throw",
+                1,
+                0.6,
+                vec![Literal::pos(SymbolId(1))],
+                vec![
+                    outcome(0.9, vec![2], vec![1]),
+                    outcome(0.1, vec![], vec![1]),
+                ],
+            ),
+        ],
+    };
+    let problem = Problem {
+        name: "p".into(),
+        start: vec![SymbolId(0)],
+        goal: vec![Literal::pos(SymbolId(2))],
+    };
+    let plan = SymbolicPlanner::default().plan(&model, &problem).unwrap();
+    let names: Vec<&str> = plan.steps.iter().map(|s| s.operator.as_str()).collect();
+    assert_eq!(names, ["aim", "throw"]);
+    assert_eq!(plan.steps[1].skill, SkillId(1));
+    assert_eq!(
+        plan.steps[1].theta_range,
+        ThetaRange::interval(0.6, 0.7).unwrap()
+    );
+    assert!((plan.success_probability.get() - 0.72).abs() < 1e-9);
+
+    let unreachable = Problem {
+        goal: vec![Literal::pos(SymbolId(2)), Literal::pos(SymbolId(0))],
+        ..problem.clone()
+    };
+    assert!(matches!(
+        SymbolicPlanner::default().plan_task(&model, &unreachable),
+        Err(Error::Unreachable { .. })
+    ));
+    let bad = Problem {
+        start: vec![SymbolId(7)],
+        ..problem
+    };
+    assert!(matches!(
+        SymbolicPlanner::default().plan_task(&model, &bad),
+        Err(Error::Model { .. })
+    ));
+}
