@@ -4,17 +4,17 @@
 
 use std::path::PathBuf;
 
-use parasym::planner::{Algorithm, Heuristic, Objective, Params, solve};
+use planner::{Algorithm, Heuristic, Objective, Params, solve};
 
-fn task(file: &str) -> parasym::pamdp_core::Task {
+fn task(file: &str) -> pamdp_core::Task {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../fixtures/ppddl")
         .join(file);
-    let (d, p) = parasym::ppddl::load(&path, None).unwrap();
-    parasym::ppddl::ground(&d, &p).unwrap()
+    let (d, p) = ppddl::load(&path, None).unwrap();
+    ppddl::ground(&d, &p).unwrap()
 }
 
-fn value(t: &parasym::pamdp_core::Task, algorithm: Algorithm, heuristic: Heuristic) -> f64 {
+fn value(t: &pamdp_core::Task, algorithm: Algorithm, heuristic: Heuristic) -> f64 {
     let params = Params {
         algorithm,
         heuristic,

@@ -107,7 +107,7 @@ impl SymbolicPlanner {
     ///
     /// # Errors
     /// [`Error::Model`] for a malformed model, [`Error::Unreachable`] when no plan reaches the
-    /// goal, and the errors of [`solve`].
+    /// goal, and the errors of [`solve()`].
     pub fn plan_task(&self, model: &SymbolicModel, problem: &Problem) -> Result<Plan> {
         let task = model_task(model, problem)?;
         let params = Params {

@@ -11,7 +11,7 @@
 //!   constants, objects; `probabilistic` (nested), `when`, `forall`, `exists`, `or`, `imply`,
 //!   negative preconditions and goals, equality; `:rewards` (`increase`/`decrease` of `reward`),
 //!   `:goal-reward`, `:metric` are read and kept.
-//! - [`ground`]: reachability-based grounding with the semantics of PPDDL and mdpsim (see
+//! - [`ground()`]: reachability-based grounding with the semantics of PPDDL and mdpsim (see
 //!   [`pamdp_core::task`]).
 //! - [`domain_text`] / [`problem_text`]: parsed definitions back to text.
 //!
