@@ -1,0 +1,176 @@
+//! `cargo xtask bench planner [--vi] [--roundtrip]`: solves every problem of the IPPC reference
+//! table with our LRTDP (cost objective, ε = 0.001, unit cost, dead end 500, as the reference
+//! runs) and prints our time and states beside mini-gpt's. With `--vi`, also value iteration
+//! (exact) where it fits in memory; with `--roundtrip`, checks parse → write → parse gives the
+//! same grounded task for every IPPC file.
+//!
+//! The IPPC folder is `$IPPC_DIR`, else `../shared/ippc` beside the repository; when absent the
+//! bench says so and stops.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use planner::{Algorithm, Heuristic, Objective, Params};
+
+struct Row {
+    instance: String,
+    heuristic: String,
+    value: Option<f64>,
+    seconds: Option<f64>,
+    states: Option<u64>,
+}
+
+fn ippc_dir() -> PathBuf {
+    if let Some(d) = std::env::var_os("IPPC_DIR") {
+        return PathBuf::from(d);
+    }
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/ippc")
+}
+
+fn reference(dir: &Path) -> Result<Vec<Row>> {
+    let text = std::fs::read_to_string(dir.join("reference.tsv")).context("reference.tsv")?;
+    let mut rows = Vec::new();
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split('\t').collect();
+        if f.len() < 6 {
+            continue;
+        }
+        rows.push(Row {
+            instance: f[0].into(),
+            heuristic: f[2].into(),
+            value: f[3].parse().ok(),
+            seconds: f[4].parse().ok(),
+            states: f[5].parse().ok(),
+        });
+    }
+    Ok(rows)
+}
+
+fn fmt(v: Option<f64>, digits: usize) -> String {
+    v.map_or_else(|| "-".into(), |v| format!("{v:.digits$}"))
+}
+
+/// Runs the bench.
+pub fn run(args: &[String]) -> Result<()> {
+    let dir = ippc_dir();
+    if !dir.join("reference.tsv").exists() {
+        println!(
+            "bench planner: no IPPC folder at {} (set IPPC_DIR); skipping",
+            dir.display()
+        );
+        return Ok(());
+    }
+    let with_vi = args.iter().any(|a| a == "--vi");
+    if args.iter().any(|a| a == "--roundtrip") {
+        roundtrip(&dir)?;
+    }
+    println!(
+        "{:<40} {:<7} {:>10} {:>10} {:>10} {:>9} {:>9} {:>7} {:>8} {:>8} {:>6}",
+        "instance",
+        "h",
+        "V ours",
+        "V ref",
+        "V VI",
+        "s ours",
+        "s ref",
+        "speedup",
+        "states",
+        "ref",
+        "B/st"
+    );
+    let mut misses = Vec::new();
+    for r in reference(&dir)? {
+        let path = dir.join(&r.instance);
+        let (d, p) = ppddl::load(&path, None)?;
+        let task = ppddl::ground(&d, &p)?;
+        let heuristic: Heuristic = r.heuristic.parse().map_err(anyhow::Error::msg)?;
+        let params = Params {
+            heuristic,
+            ..Params::default()
+        };
+        let t = Instant::now();
+        let sol = planner::solve(&task, &params)?;
+        let secs = t.elapsed().as_secs_f64();
+        let stats = sol.stats();
+        let vi = if with_vi && r.heuristic == "zero" {
+            let params = Params {
+                algorithm: Algorithm::ValueIteration,
+                objective: Objective::Cost,
+                max_states: 3_000_000,
+                ..Params::default()
+            };
+            planner::solve(&task, &params).ok().map(|s| s.value_s0())
+        } else {
+            None
+        };
+        let speedup = r.seconds.map(|s| s / secs);
+        println!(
+            "{:<40} {:<7} {:>10.4} {:>10} {:>10} {:>9.4} {:>9} {:>7} {:>8} {:>8} {:>6.1}",
+            r.instance,
+            r.heuristic,
+            sol.value_s0(),
+            fmt(r.value, 4),
+            fmt(vi, 4),
+            secs,
+            fmt(r.seconds, 4),
+            fmt(speedup, 1),
+            stats.states_seen,
+            r.states.map_or_else(|| "-".into(), |s| s.to_string()),
+            stats.bytes_per_state,
+        );
+        if r.seconds.is_some_and(|s| s > 0.1) && speedup.is_some_and(|x| x < 2.0) {
+            misses.push(format!("{} ({})", r.instance, r.heuristic));
+        }
+    }
+    if misses.is_empty() {
+        println!("every problem the reference took over 0.1 s on: at least 2x faster");
+    } else {
+        println!(
+            "under 2x faster than the reference (which took over 0.1 s): {}",
+            misses.join(", ")
+        );
+    }
+    Ok(())
+}
+
+fn roundtrip(dir: &Path) -> Result<()> {
+    let mut files = Vec::new();
+    for year in ["ippc2006", "ippc2008"] {
+        let Ok(domains) = std::fs::read_dir(dir.join(year)) else {
+            continue;
+        };
+        for d in domains.flatten() {
+            for f in std::fs::read_dir(d.path())?.flatten() {
+                let name = f.file_name().to_string_lossy().to_string();
+                if name.starts_with('p') && name.ends_with(".pddl") {
+                    files.push(f.path());
+                }
+            }
+        }
+    }
+    files.sort();
+    let (mut same, mut failed) = (0, Vec::new());
+    for f in &files {
+        let result = (|| -> Result<bool> {
+            let (d, p) = ppddl::load(f, None)?;
+            let task = ppddl::ground(&d, &p)?;
+            let text = format!("{}{}", ppddl::domain_text(&d), ppddl::problem_text(&p));
+            let (d2, p2) = ppddl::select(ppddl::parse_str(&text, "rewritten")?, None)?;
+            Ok(ppddl::ground(&d2, &p2)? == task)
+        })();
+        match result {
+            Ok(true) => same += 1,
+            Ok(false) => failed.push(format!("{}: different task", f.display())),
+            Err(e) => failed.push(format!("{}: {e}", f.display())),
+        }
+    }
+    println!(
+        "roundtrip: {same} of {} IPPC files give the same grounded task",
+        files.len()
+    );
+    for f in failed {
+        println!("  {f}");
+    }
+    Ok(())
+}
