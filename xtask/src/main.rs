@@ -15,9 +15,14 @@ const BENCHES: &[(&str, &str, &str, &str)] = &[(
     "CSV and MessagePack read speed, 1,000,000 rows × 20 state variables",
 )];
 
+mod bench_planner;
+
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
+        Some("bench") if args.get(1).map(String::as_str) == Some("planner") => {
+            bench_planner::run(&args[2..])
+        }
         Some("reproduce") => bail!("`reproduce` lands with the pipeline; see the README"),
         Some("bench") => bench(args.get(1).map(String::as_str)),
         _ => {
