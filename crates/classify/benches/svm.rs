@@ -124,7 +124,25 @@ fn compare() {
     let (prob_t, pmodel) = median(5, || {
         ProbabilisticSvm::fit(x.view(), &y, &fit_params(), 5, 0).unwrap()
     });
-    let (pred_t, _) = median(5, || pmodel.predict_proba(xt.view()).unwrap());
+    let (pred_t, _) = median(7, || pmodel.predict_proba(xt.view()).unwrap());
+    // How much of a batch prediction a matrix-product (GEMM) formulation could save: the same
+    // number of exponentials alone, single-threaded, against the whole decision function on one
+    // thread. What a GEMM computes is the difference.
+    let nsv = pmodel.svm.support().len();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let (direct_t, _) = median(7, || {
+        one.install(|| pmodel.svm.decision_function(xt.view()).unwrap())
+    });
+    let (exp_t, _) = median(7, || {
+        let mut s = 0.0;
+        for i in 0..xt.nrows() * nsv {
+            s += black_box(-(i as f64) * 1e-7).exp();
+        }
+        black_box(s)
+    });
     let (grid_t, gs) = median(2, || grid_search(x.view(), &y, &grid_params(), 0).unwrap());
     let best = gs.best_point();
     let best_model = Svm::fit(
@@ -139,7 +157,7 @@ fn compare() {
     .unwrap();
     println!(
         "\nclassify vs scikit-learn {} (LIBSVM), 2,000 points, same data, same run",
-        sk["versions"]["scikit-learn"]
+        sk["versions"]["scikit-learn"].as_str().unwrap_or("?")
     );
     println!(
         "{:<28} {:>10} {:>10} {:>8}",
@@ -163,6 +181,11 @@ fn compare() {
         model.support().len(),
         sk["fit_test_accuracy"].as_f64().unwrap_or(f64::NAN),
         sk["support_vectors"]
+    );
+    println!(
+        "kernel cost, one thread, 10,000 × {nsv} kernel values: direct {direct_t:.4} s, of which \
+         the exponentials alone take {exp_t:.4} s ({:.0} %)",
+        100.0 * exp_t / direct_t
     );
     println!(
         "grid best: ours (C {}, γ {}) test accuracy {:.4}; LIBSVM (C, γ) = {} test accuracy {:.4}",
