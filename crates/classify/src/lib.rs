@@ -35,10 +35,10 @@
 //! leaves the choice to the SVM. The raw APIs return typed errors ([`ClassifyError`]).
 //!
 //! Batch prediction evaluates kernels directly (one exp per support vector and point, rows in
-//! parallel); faer is not used: with the at most nine selected state variables of these
-//! problems, the kernel cost is the exponential, not the distance that a matrix product would
-//! compute, and the direct evaluation already beats LIBSVM in the benchmark
-//! (`benches/svm.rs`).
+//! parallel); faer is not used: with the few selected state variables of these problems half of
+//! the kernel cost is the exponential, which a matrix product cannot remove, and the direct
+//! evaluation is already faster than LIBSVM's in the benchmark (`benches/svm.rs`;
+//! docs/classify.md). A faer variant was not benchmarked.
 //!
 //! # Example
 //!
