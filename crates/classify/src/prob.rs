@@ -7,8 +7,9 @@ use crate::cv::{cv_decisions, flat, gram_for};
 use crate::data::check_training;
 use crate::error::Result;
 use crate::folds::stratified_folds;
+use crate::kernel::GatherRows;
 use crate::platt::Sigmoid;
-use crate::svm::{Svm, SvmParams};
+use crate::svm::{Svm, SvmParams, solve_rows};
 
 /// An RBF SVM whose decision values f are mapped to P(y = +1 | x) by a Platt [`Sigmoid`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -22,7 +23,8 @@ pub struct ProbabilisticSvm {
 impl ProbabilisticSvm {
     /// Fits the SVM on all rows and the sigmoid on `folds`-fold stratified cross-validated
     /// decision values (LIBSVM's `svm_binary_svc_probability` uses 5 folds, with random folds;
-    /// here they are stratified and seeded by `seed`).
+    /// here they are stratified and seeded by `seed`). Up to 4,000 rows, one kernel matrix
+    /// (f32, as LIBSVM stores Q) serves the final fit and every fold.
     ///
     /// # Errors
     /// As [`Svm::fit`], plus [`crate::ClassifyError::TooFewSamples`] when a class has fewer samples than
@@ -38,22 +40,33 @@ impl ProbabilisticSvm {
         check_training(x, y, "SVM training data")?;
         let fold = stratified_folds(y, folds, seed)?;
         let xf = flat(x);
-        let (svm, dec) = rayon::join(
-            || Svm::fit(x, y, params),
-            || {
-                let gram = gram_for(&xf, x.ncols(), params.gamma);
-                cv_decisions(
-                    &xf,
+        // One kernel matrix serves the final fit and every fold (when n ≤ 4000).
+        let gram = gram_for(&xf, x.ncols(), params.gamma);
+        let full_fit = || match &gram {
+            Some(g) => {
+                let all: Vec<usize> = (0..y.len()).collect();
+                let ys: Vec<f64> = y.iter().map(|&b| if b { 1.0 } else { -1.0 }).collect();
+                let rows = GatherRows {
+                    gram: g,
+                    idx: &all,
+                    y: &ys,
+                };
+                let sol = solve_rows(&rows, &ys, y, params);
+                Ok(Svm::from_solution(
+                    &sol,
+                    &ys,
+                    |i| x.row(i),
                     x.ncols(),
-                    y,
-                    &fold,
-                    folds,
-                    params,
-                    &[params.c],
-                    gram.as_ref(),
-                )
-            },
-        );
+                    params.gamma,
+                ))
+            }
+            None => Svm::fit(x, y, params),
+        };
+        let cv = || {
+            let (d, c) = (x.ncols(), [params.c]);
+            cv_decisions(&xf, d, y, &fold, folds, params, &c, gram.as_ref())
+        };
+        let (svm, dec) = rayon::join(full_fit, cv);
         let dec = dec.into_iter().next().unwrap_or_default();
         Ok(Self {
             svm: svm?,

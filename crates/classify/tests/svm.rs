@@ -67,3 +67,32 @@ fn solution_satisfies_kkt() {
         }
     }
 }
+
+/// The probabilistic SVM's model (trained on the shared f32 kernel matrix) is the plain SVM (f64
+/// kernel) to the stopping tolerance, and its sigmoid gives P > ½ where f is well above 0.
+#[test]
+fn probabilistic_svm_uses_the_same_svm() {
+    let (x, y) = common::calibration_data(500, 23);
+    let p = SvmParams {
+        tol: 1e-6,
+        ..SvmParams::default()
+    };
+    let plain = Svm::fit(x.view(), &y, &p).unwrap();
+    let prob = classify::ProbabilisticSvm::fit(x.view(), &y, &p, 5, 1).unwrap();
+    assert_eq!(plain.support(), prob.svm.support());
+    let (fa, fb) = (
+        plain.decision_function(x.view()).unwrap(),
+        prob.svm.decision_function(x.view()).unwrap(),
+    );
+    for (u, v) in fa.iter().zip(fb.iter()) {
+        assert!((u - v).abs() < 1e-4 * v.abs().max(1.0), "{u} vs {v}");
+    }
+    let pr = prob.predict_proba(x.view()).unwrap();
+    for (f, q) in fa.iter().zip(pr.iter()) {
+        if *f > 1.0 {
+            assert!(*q > 0.5);
+        } else if *f < -1.0 {
+            assert!(*q < 0.5);
+        }
+    }
+}
