@@ -304,3 +304,19 @@ fn no_linear_signal_keeps_every_variable() {
     assert!(m.probability(ndarray::array![0.0, 0.0].view()) > 0.9);
     assert!(m.probability(ndarray::array![1.9, 1.9].view()) < 0.1);
 }
+
+/// No rows at all, or rows without columns, are refused as empty.
+#[test]
+fn empty_input_is_refused() {
+    let learner = SvmPreconditionLearner::new(fast_all()).unwrap();
+    let none = Array2::<f64>::zeros((0, 3));
+    assert!(matches!(
+        learner.fit(none.view(), none.view(), 0),
+        Err(classify::ClassifyError::Empty(_))
+    ));
+    let no_cols = Array2::<f64>::zeros((4, 0));
+    assert!(matches!(
+        learner.fit(no_cols.view(), no_cols.view(), 0),
+        Err(classify::ClassifyError::Empty(_))
+    ));
+}
