@@ -9,8 +9,9 @@
 //!
 //! - [`Svm`]: C-SVC with the RBF kernel, trained by SMO with the second-order working-set
 //!   selection of Fan, Chen & Lin (2005), shrinking and an LRU kernel cache, as LIBSVM;
-//!   per-class weights of C ([`ClassWeight`], class-balanced by default). Decision values agree with LIBSVM's
-//!   (scikit-learn 1.9.1) to 1e-3 with the same support vectors (`tests/reference.rs`).
+//!   per-class weights of C ([`ClassWeight`], class-balanced by default). Decision values
+//!   agree with LIBSVM's (scikit-learn 1.9.1) to 1e-3 with the same support vectors
+//!   (`tests/reference.rs`).
 //! - [`Sigmoid`]: Platt's P(y = 1 | f) = 1/(1 + exp(A f + B)) by the Newton method with
 //!   backtracking of Lin, Lin & Weng (2007) — LIBSVM's `sigmoid_train`, equal to 1e-9.
 //! - [`ProbabilisticSvm`]: an SVM plus a sigmoid fitted on cross-validated decision values.

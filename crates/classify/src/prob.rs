@@ -27,8 +27,8 @@ impl ProbabilisticSvm {
     /// (f32, as LIBSVM stores Q) serves the final fit and every fold.
     ///
     /// # Errors
-    /// As [`Svm::fit`], plus [`crate::ClassifyError::TooFewSamples`] when a class has fewer samples than
-    /// `folds`, and [`crate::ClassifyError::InvalidParameter`] for `folds` < 2.
+    /// As [`Svm::fit`], plus [`crate::ClassifyError::TooFewSamples`] when a class has fewer
+    /// samples than `folds`, and [`crate::ClassifyError::InvalidParameter`] for `folds` < 2.
     pub fn fit(
         x: ArrayView2<'_, f64>,
         y: &[bool],

@@ -1,13 +1,13 @@
 //! Sequential minimal optimisation for the C-SVC dual, as LIBSVM solves it.
 //!
 //! min_α ½ αᵀQα − eᵀα subject to yᵀα = 0 and 0 ≤ α_i ≤ C_i, with Q_ij = y_i y_j K(x_i, x_j)
-//! and C_i = C·w₊ or C·w₋ by class, with LIBSVM's shrinking heuristic (bounded variables that
-//! cannot join a violating pair soon leave the active set every min(l, 1000) iterations; their
-//! gradients are rebuilt from Ḡ before the final check). Working pairs are chosen by the second-order rule of Fan,
-//! Chen & Lin (2005, "Working set selection using second order information for training support
-//! vector machines", JMLR 6): i maximises −y_i∇_i f over the upper set, j minimises the guaranteed
-//! decrease −(G_max − y_j∇_j f)²/a_ij over the lower set. The pair update, the clipping to the box
-//! and the bias ρ follow LIBSVM's `Solver::Solve` and `calculate_rho`.
+//! and C_i = C·w₊ or C·w₋ by class, with LIBSVM's shrinking heuristic (bounded variables that cannot join a
+//! violating pair soon leave the active set every min(l, 1000) iterations; their gradients are
+//! rebuilt from Ḡ before the final check). Working pairs are chosen by the second-order rule of
+//! Fan, Chen & Lin (2005, "Working set selection using second order information for training
+//! support vector machines", JMLR 6): i maximises −y_i∇_i f over the upper set, j minimises the
+//! guaranteed decrease −(G_max − y_j∇_j f)²/a_ij over the lower set. The pair update, the clipping
+//! to the box and the bias ρ follow LIBSVM's `Solver::Solve` and `calculate_rho`.
 
 use crate::kernel::{QRows, RowCache};
 
