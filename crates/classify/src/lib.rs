@@ -8,9 +8,10 @@
 //! probabilities and cannot be reloaded), so this crate owns the whole chain:
 //!
 //! - [`Svm`]: C-SVC with the RBF kernel, trained by SMO with the second-order working-set
-//!   selection of Fan, Chen & Lin (2005), shrinking and an LRU kernel cache, as LIBSVM; per-class weights
-//!   of C ([`ClassWeight`], class-balanced by default). Decision values agree with LIBSVM's
-//!   (scikit-learn 1.9.1) to 1e-3 with the same support vectors (`tests/reference.rs`).
+//!   selection of Fan, Chen & Lin (2005), shrinking and an LRU kernel cache, as LIBSVM;
+//!   per-class weights of C ([`ClassWeight`], class-balanced by default). Decision values
+//!   agree with LIBSVM's (scikit-learn 1.9.1) to 1e-3 with the same support vectors
+//!   (`tests/reference.rs`).
 //! - [`Sigmoid`]: Platt's P(y = 1 | f) = 1/(1 + exp(A f + B)) by the Newton method with
 //!   backtracking of Lin, Lin & Weng (2007) — LIBSVM's `sigmoid_train`, equal to 1e-9.
 //! - [`ProbabilisticSvm`]: an SVM plus a sigmoid fitted on cross-validated decision values.
@@ -35,10 +36,10 @@
 //! leaves the choice to the SVM. The raw APIs return typed errors ([`ClassifyError`]).
 //!
 //! Batch prediction evaluates kernels directly (one exp per support vector and point, rows in
-//! parallel); faer is not used: with the at most nine selected state variables of these
-//! problems, the kernel cost is the exponential, not the distance that a matrix product would
-//! compute, and the direct evaluation already beats LIBSVM in the benchmark
-//! (`benches/svm.rs`).
+//! parallel); faer is not used: with the few selected state variables of these problems half of
+//! the kernel cost is the exponential, which a matrix product cannot remove, and the direct
+//! evaluation is already faster than LIBSVM's in the benchmark (`benches/svm.rs`;
+//! docs/classify.md). A faer variant was not benchmarked.
 //!
 //! # Example
 //!
