@@ -159,9 +159,9 @@ fn main() -> Result<()> {
     }
     if let (Some(bound), Some(plan)) = (found.bound, found.plan_bound(4)) {
         println!("Lemma 1 bound √d·K̂·Δ/2 = {bound:.4}; Theorem 3 for a 4-skill plan = {plan:.4}");
-        let k = found.lipschitz_constant.unwrap_or_default();
-        let delta = intersect::delta_for_error(0.01, 4, 1, k)?;
-        println!("Δ for a 4-skill plan error of 0.01: {delta:.5}");
+        if let Some(delta) = found.delta_for(0.01, 4)? {
+            println!("Δ for a 4-skill plan error of 0.01: {delta:.5}");
+        }
     }
 
     println!("\n    θ     Monte Carlo (independent)     closed form");

@@ -155,17 +155,17 @@ impl<'a> Intersection<'a> {
         }
         let mut rng = pamdp_core::rng::rng(seed);
         let (starts, nexts) = self.draw(theta, samples, &mut rng)?;
-        let y = self.next.probabilities(nexts.view());
-        check_probabilities(y.view(), "Pre(o_j, s′)", theta)?;
-        let w = match self.source {
-            Some(source) => {
-                let w = source.probabilities(starts.view());
-                check_probabilities(w.view(), "Pre(o_i, s)", theta)?;
-                w.to_vec()
+        let y = self.next.probabilities(nexts.view()).to_vec();
+        check_probabilities(&y, "Pre(o_j, s′)", theta)?;
+        let w = match (self.source, starts) {
+            (Some(source), Some(starts)) => {
+                let w = source.probabilities(starts.view()).to_vec();
+                check_probabilities(&w, "Pre(o_i, s)", theta)?;
+                w
             }
-            None => vec![1.0; samples],
+            _ => vec![1.0; samples],
         };
-        weighted_mean(&w, &y.to_vec(), theta)
+        weighted_mean(&w, &y, theta)
     }
 
     /// Draws labelled θ samples for a θ → "next skill can run" classifier (the paper's θ
@@ -239,27 +239,31 @@ impl<'a> Intersection<'a> {
         })
     }
 
-    /// `samples` start states and one next state for each, as rows.
+    /// `samples` next states as rows, and the start states too when a source precondition
+    /// will weigh them.
     fn draw(
         &self,
         theta: &[f64],
         samples: usize,
         rng: &mut dyn Rng,
-    ) -> Result<(Array2<f64>, Array2<f64>)> {
-        let mut starts: Option<Array2<f64>> = None;
-        let mut nexts: Option<Array2<f64>> = None;
-        for k in 0..samples {
+    ) -> Result<(Option<Array2<f64>>, Array2<f64>)> {
+        let keep_starts = self.source.is_some();
+        let mut starts = Rows::new(samples, "start state s");
+        let mut nexts = Rows::new(samples, "next state s′");
+        for _ in 0..samples {
             let s = self.start.sample(rng);
             check_finite(&s, "start state s", theta)?;
             let s2 = self.image.sample_next(&s, theta, rng);
             check_finite(&s2, "next state s′", theta)?;
-            put_row(&mut starts, k, samples, &s, "start state s")?;
-            put_row(&mut nexts, k, samples, &s2, "next state s′")?;
+            if keep_starts {
+                starts.push(&s)?;
+            }
+            nexts.push(&s2)?;
         }
-        match (starts, nexts) {
-            (Some(a), Some(b)) => Ok((a, b)),
-            _ => Err(Error::Empty("Monte-Carlo sample".into())),
-        }
+        Ok((
+            keep_starts.then(|| starts.finish()).transpose()?,
+            nexts.finish()?,
+        ))
     }
 }
 
@@ -273,24 +277,53 @@ impl Objective for Intersection<'_> {
     }
 }
 
-/// Writes `row` as row `k` of a `rows`-row matrix created on the first row.
-fn put_row(
-    matrix: &mut Option<Array2<f64>>,
-    k: usize,
+/// Rows of equal length gathered into one flat buffer.
+struct Rows {
+    data: Vec<f64>,
+    width: Option<usize>,
     rows: usize,
-    row: &[f64],
-    what: &str,
-) -> Result<()> {
-    let m = matrix.get_or_insert_with(|| Array2::zeros((rows, row.len())));
-    if m.ncols() != row.len() {
-        return Err(Error::DimensionMismatch {
-            what: format!("{what} of sample {k}"),
-            expected: m.ncols(),
-            got: row.len(),
-        });
+    capacity: usize,
+    what: &'static str,
+}
+
+impl Rows {
+    fn new(capacity: usize, what: &'static str) -> Self {
+        Self {
+            data: Vec::new(),
+            width: None,
+            rows: 0,
+            capacity,
+            what,
+        }
     }
-    m.row_mut(k).assign(&ArrayView1::from(row));
-    Ok(())
+
+    fn push(&mut self, row: &[f64]) -> Result<()> {
+        let width = *self.width.get_or_insert(row.len());
+        if width != row.len() {
+            return Err(Error::DimensionMismatch {
+                what: format!("{} of sample {}", self.what, self.rows),
+                expected: width,
+                got: row.len(),
+            });
+        }
+        if self.rows == 0 {
+            self.data.reserve_exact(self.capacity * width);
+        }
+        self.data.extend_from_slice(row);
+        self.rows += 1;
+        Ok(())
+    }
+
+    fn finish(self) -> Result<Array2<f64>> {
+        let width = self.width.unwrap_or(0);
+        Array2::from_shape_vec((self.rows, width), self.data).map_err(|e| {
+            Error::DimensionMismatch {
+                what: format!("{}: {e}", self.what),
+                expected: width,
+                got: 0,
+            }
+        })
+    }
 }
 
 fn check_finite(values: &[f64], what: &str, theta: &[f64]) -> Result<()> {
@@ -314,7 +347,7 @@ fn check_probability(p: f64, what: &str, theta: &[f64]) -> Result<()> {
     }
 }
 
-fn check_probabilities(p: ArrayView1<'_, f64>, what: &str, theta: &[f64]) -> Result<()> {
+fn check_probabilities(p: &[f64], what: &str, theta: &[f64]) -> Result<()> {
     p.iter()
         .try_for_each(|&v| check_probability(v, what, theta))
 }

@@ -36,6 +36,13 @@
 //! whatever the thread count, and returns a [`SearchResult`] with the curve, the best θ, m̃,
 //! K̂ and the bound.
 //!
+//! A plan hands the robot a θ *range* rather than a point (the paper's plans draw θ uniformly
+//! from ranges such as `UnlockCabinet(66–72)`). [`SearchResult::ranges`] gives the maximal ranges
+//! whose Inter stays within a tolerance of m̃; the paper's own route, a gradient-boosted
+//! classifier of θ → "the next skill can run" (§IV-B: xgboost, 100 trees, α = 1), is
+//! [`BoostedClassifier`], whose predicted probability is thresholded into ranges. Every range is
+//! a [`ScoredRange`] carrying its probability for the operator built from it.
+//!
 //! The bounds hold for the true curve at the grid points. Monte Carlo adds a statistical error
 //! (the standard errors), and an estimated K only sees what the grid sees: a feature narrower
 //! than Δ can hide between grid points (the worst case of Lemma 1's proof does exactly that).

@@ -45,6 +45,17 @@ impl SearchResult {
         let k = self.lipschitz_constant?;
         theorem3_bound(n, self.curve.dim(), k, self.delta).ok()
     }
+
+    /// The Δ that would bound a plan of `n` skills by `epsilon` at this K (`Δ = 2ε/(n√d·K)`,
+    /// see [`delta_for_error`](crate::delta_for_error)); `None` without a K.
+    ///
+    /// # Errors
+    /// As [`delta_for_error`](crate::delta_for_error).
+    pub fn delta_for(&self, epsilon: f64, n: usize) -> Result<Option<f64>> {
+        self.lipschitz_constant
+            .map(|k| crate::delta_for_error(epsilon, n, self.curve.dim(), k))
+            .transpose()
+    }
 }
 
 /// Searches the grid of spacing [`Params::delta`] over `range` for the θ maximizing

@@ -84,6 +84,10 @@ fn check_lemma1(
     let m = cones.true_max();
     let bound = lemma1_bound(range.dim(), k, delta).unwrap();
     prop_assert_eq!(found.bound, Some(bound));
+    // The grid's own covering radius gives a bound at most Lemma 1's, and it holds too.
+    let grid_bound = found.grid_bound.unwrap();
+    prop_assert!(grid_bound <= bound * (1.0 + 1e-12));
+    prop_assert!((m - found.m_tilde).abs() <= grid_bound + 1e-12);
     prop_assert!(
         found.m_tilde <= m + 1e-12,
         "grid max {} above true max {}",

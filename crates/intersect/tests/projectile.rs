@@ -46,6 +46,9 @@ fn the_best_grid_theta_lies_within_delta_of_the_analytic_optimum() {
     let k = analytic_lipschitz();
     let khat = found.lipschitz.as_ref().unwrap().k;
     assert!((khat - k).abs() < 0.1 * k, "K̂ = {khat}, K = {k}");
+    // Δ = 2ε/(n√d·K̂) for ε = 0.01, n = 4 inverts Theorem 3.
+    let delta = found.delta_for(0.01, 4).unwrap().unwrap();
+    assert!((delta - 2.0 * 0.01 / (4.0 * khat)).abs() < 1e-15);
     // The tolerance range holds θ* and every grid point in it is within tolerance.
     let ranges = found.ranges(0.05).unwrap();
     assert!(ranges[0].range.contains(&[star]));
