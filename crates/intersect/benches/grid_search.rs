@@ -170,6 +170,22 @@ fn search(c: &mut Criterion) {
             black_box(found.m_tilde)
         })
     });
+    // The same search in two stages: a 100-sample pilot everywhere, the full 1000 samples only
+    // where the maximum may lie (upper 3σ bound above the best lower 3σ bound).
+    let two_stage = Params {
+        pilot_samples: Some(100),
+        ..params.clone()
+    };
+    group.bench_function(
+        "grid_search 1-D, 1000 points x (100 pilot, 1000 refined)",
+        |b| {
+            b.iter(|| {
+                let found =
+                    grid_search(&inter, &range, &two_stage).unwrap_or_else(|e| panic!("{e}"));
+                black_box(found.m_tilde)
+            })
+        },
+    );
     group.bench_function("one estimate, 1000 samples", |b| {
         b.iter(|| {
             black_box(

@@ -87,18 +87,15 @@ impl SampledCurve {
         }
         let grid = range.grid(delta)?;
         let _span = tracing::info_span!("sample_curve", points = grid.len(), samples).entered();
-        let estimates: Vec<Result<Estimate>> = (0..grid.len())
-            .into_par_iter()
-            .map(|i| {
-                let task = if common_random_numbers { 0 } else { i as u64 };
-                objective.estimate(
-                    &grid.point(i),
-                    samples,
-                    pamdp_core::rng::task_seed(seed, task),
-                )
-            })
-            .collect();
-        let estimates = estimates.into_iter().collect::<Result<Vec<_>>>()?;
+        let indices: Vec<usize> = (0..grid.len()).collect();
+        let estimates = estimate_at(
+            objective,
+            &grid,
+            &indices,
+            samples,
+            seed,
+            common_random_numbers,
+        )?;
         Self::from_estimates(range.clone(), grid, estimates)
     }
 
@@ -110,18 +107,7 @@ impl SampledCurve {
             }
         }
         for (i, e) in estimates.iter().enumerate() {
-            if !e.value.is_finite() {
-                return Err(Error::NonFinite {
-                    what: format!("curve value at θ = {:?}", grid.point(i)),
-                    value: e.value,
-                });
-            }
-            if !(e.std_error.is_finite() && e.std_error >= 0.0) {
-                return Err(Error::NonFinite {
-                    what: format!("standard error at θ = {:?}", grid.point(i)),
-                    value: e.std_error,
-                });
-            }
+            check_estimate(&grid, i, e)?;
         }
         Ok(Self {
             range,
@@ -131,6 +117,33 @@ impl SampledCurve {
             std_errors: estimates.iter().map(|e| e.std_error).collect(),
             samples: estimates.iter().map(|e| e.samples).collect(),
         })
+    }
+
+    /// Re-estimates the points `indices` with `samples` samples each (same seeds as
+    /// [`SampledCurve::sample`], so each new estimate extends the old one's random stream).
+    pub(crate) fn refine(
+        &mut self,
+        objective: &dyn Objective,
+        indices: &[usize],
+        samples: usize,
+        seed: u64,
+        common_random_numbers: bool,
+    ) -> Result<()> {
+        let estimates = estimate_at(
+            objective,
+            &self.grid,
+            indices,
+            samples,
+            seed,
+            common_random_numbers,
+        )?;
+        for (&i, e) in indices.iter().zip(estimates) {
+            check_estimate(&self.grid, i, &e)?;
+            self.values[i] = e.value;
+            self.std_errors[i] = e.std_error;
+            self.samples[i] = e.samples;
+        }
+        Ok(())
     }
 
     /// The θ range sampled.
@@ -188,6 +201,47 @@ impl SampledCurve {
     pub fn dim(&self) -> usize {
         self.range.dim()
     }
+}
+
+/// Estimates `objective` at the grid points `indices`, in parallel; grid point `i` is seeded
+/// with `task_seed(seed, i)` (or `task_seed(seed, 0)` with common random numbers). Returns the
+/// first error in `indices` order.
+fn estimate_at(
+    objective: &dyn Objective,
+    grid: &Grid,
+    indices: &[usize],
+    samples: usize,
+    seed: u64,
+    common_random_numbers: bool,
+) -> Result<Vec<Estimate>> {
+    let estimates: Vec<Result<Estimate>> = indices
+        .par_iter()
+        .map(|&i| {
+            let task = if common_random_numbers { 0 } else { i as u64 };
+            objective.estimate(
+                &grid.point(i),
+                samples,
+                pamdp_core::rng::task_seed(seed, task),
+            )
+        })
+        .collect();
+    estimates.into_iter().collect()
+}
+
+fn check_estimate(grid: &Grid, i: usize, e: &Estimate) -> Result<()> {
+    if !e.value.is_finite() {
+        return Err(Error::NonFinite {
+            what: format!("curve value at θ = {:?}", grid.point(i)),
+            value: e.value,
+        });
+    }
+    if !(e.std_error.is_finite() && e.std_error >= 0.0) {
+        return Err(Error::NonFinite {
+            what: format!("standard error at θ = {:?}", grid.point(i)),
+            value: e.std_error,
+        });
+    }
+    Ok(())
 }
 
 /// Row-major multi-index arithmetic over a grid's point counts (last dimension fastest).

@@ -29,6 +29,15 @@ pub struct Params {
     /// Parametric-bootstrap replicates for the standard error of the estimated K (0 = none).
     /// Default 200.
     pub bootstrap: usize,
+    /// Two-stage sampling: when set, every grid point first gets this many samples (a pilot),
+    /// and only the points that could still be the maximum — those whose upper confidence
+    /// bound `v + z·σ` reaches the best lower bound `max(v − z·σ)`, z = [`Params::pilot_z`] —
+    /// are re-estimated with the full [`Params::samples`]. The others keep their pilot
+    /// estimates (their sample counts in the curve say so). Must be at least 2 and below
+    /// `samples`. Default `None` (every point gets `samples`).
+    pub pilot_samples: Option<usize>,
+    /// The z of the confidence bounds that pick the points to refine after the pilot. Default 3.
+    pub pilot_z: f64,
     /// A known Lipschitz constant K of the intersection. When set, the bounds use it instead of
     /// the estimate from the sampled curve. Default `None`.
     pub lipschitz_constant: Option<f64>,
@@ -43,6 +52,8 @@ impl Default for Params {
             common_random_numbers: false,
             slope_span: 1,
             bootstrap: 200,
+            pilot_samples: None,
+            pilot_z: 3.0,
             lipschitz_constant: None,
         }
     }
@@ -53,7 +64,8 @@ impl Params {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming the first bad field: `delta` not finite and positive,
-    /// `samples < 2`, `slope_span == 0`, or a `lipschitz_constant` that is not finite and ≥ 0.
+    /// `samples < 2`, `slope_span == 0`, `pilot_samples` outside `2..samples`, `pilot_z` not
+    /// finite and positive, or a `lipschitz_constant` that is not finite and ≥ 0.
     pub fn check(&self) -> Result<()> {
         check_positive("delta", self.delta)?;
         if self.samples < 2 {
@@ -70,6 +82,16 @@ impl Params {
                 "a finite difference spans at least one grid step",
             ));
         }
+        if let Some(pilot) = self.pilot_samples
+            && !(2..self.samples).contains(&pilot)
+        {
+            return Err(Error::invalid_parameter(
+                "pilot_samples",
+                pilot,
+                format!("must be at least 2 and below samples = {}", self.samples),
+            ));
+        }
+        check_positive("pilot_z", self.pilot_z)?;
         if let Some(k) = self.lipschitz_constant
             && !(k.is_finite() && k >= 0.0)
         {

@@ -62,6 +62,9 @@ impl SearchResult {
 /// `objective` (Lemma 1): evaluates it at every grid point in parallel, takes the maximum m̃,
 /// estimates K from the curve and bounds `|m̃ − m|`.
 ///
+/// With [`Params::pilot_samples`] the search samples in two stages and spends the full
+/// [`Params::samples`] only where the maximum may lie.
+///
 /// Deterministic for [`Params::seed`] whatever the number of threads.
 ///
 /// # Errors
@@ -89,14 +92,26 @@ pub fn grid_search(
 ) -> Result<SearchResult> {
     params.check()?;
     let _span = tracing::info_span!("grid_search", d = range.dim(), delta = params.delta).entered();
-    let curve = SampledCurve::sample(
+    let first = params.pilot_samples.unwrap_or(params.samples);
+    let mut curve = SampledCurve::sample(
         objective,
         range,
         params.delta,
-        params.samples,
+        first,
         params.seed,
         params.common_random_numbers,
     )?;
+    if params.pilot_samples.is_some() {
+        let candidates = could_be_maximum(&curve, params.pilot_z);
+        tracing::debug!(refined = candidates.len(), "pilot done");
+        curve.refine(
+            objective,
+            &candidates,
+            params.samples,
+            params.seed,
+            params.common_random_numbers,
+        )?;
+    }
     let best = curve.argmax();
     let lipschitz = if supports_slopes(curve.grid().counts(), params.slope_span) {
         let seed = pamdp_core::rng::task_seed(params.seed, u64::MAX);
@@ -134,4 +149,17 @@ pub fn grid_search(
         grid_bound,
         curve,
     })
+}
+
+/// The grid points whose upper bound `v + z·σ` reaches the best lower bound `max(v − z·σ)`.
+fn could_be_maximum(curve: &SampledCurve, z: f64) -> Vec<usize> {
+    let (v, s) = (curve.values(), curve.std_errors());
+    let best_lower = v
+        .iter()
+        .zip(s)
+        .map(|(v, s)| v - z * s)
+        .fold(f64::NEG_INFINITY, f64::max);
+    (0..v.len())
+        .filter(|&i| v[i] + z * s[i] >= best_lower)
+        .collect()
 }

@@ -40,6 +40,10 @@ impl StateDistribution for Start {
 }
 
 fn search_in_pool(threads: usize, crn: bool) -> SearchResult {
+    search_with(threads, crn, None)
+}
+
+fn search_with(threads: usize, crn: bool, pilot: Option<usize>) -> SearchResult {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -51,6 +55,7 @@ fn search_in_pool(threads: usize, crn: bool) -> SearchResult {
         seed: 42,
         common_random_numbers: crn,
         bootstrap: 50,
+        pilot_samples: pilot,
         ..Params::default()
     };
     let range = ThetaRange::new(vec![-1.0, -1.0], vec![1.0, 1.0]).unwrap();
@@ -86,4 +91,13 @@ fn different_seeds_give_different_estimates_and_the_same_seed_the_same() {
     assert_eq!(a, b);
     assert_ne!(a.value, c.value);
     assert_eq!(a.samples, 500);
+}
+
+#[test]
+fn two_stage_searches_are_identical_with_one_and_two_threads() {
+    let a = search_with(1, false, Some(20));
+    let b = search_with(2, false, Some(20));
+    assert_eq!(bits(a.curve.values()), bits(b.curve.values()));
+    assert_eq!(a, b);
+    assert!(a.curve.samples().contains(&20) && a.curve.samples().contains(&200));
 }

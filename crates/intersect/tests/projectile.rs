@@ -101,3 +101,40 @@ fn boosted_ranges_cover_the_optimum() {
         ranges[0].range
     );
 }
+
+#[test]
+fn two_stage_sampling_refines_only_near_the_maximum_and_finds_the_same_optimum() {
+    let inter = Intersection::new(&Throw, &Basket, &LaunchSite);
+    let p = intersect::Params {
+        pilot_samples: Some(200),
+        common_random_numbers: false,
+        ..params()
+    };
+    let found = grid_search(&inter, &theta_range().unwrap(), &p).unwrap();
+    let refined: Vec<usize> = (0..found.curve.len())
+        .filter(|&i| found.curve.samples()[i] == 4000)
+        .collect();
+    // Every point has either the pilot's or the full count, and few have the full one.
+    assert!(found.curve.samples().iter().all(|&n| n == 200 || n == 4000));
+    assert!(
+        !refined.is_empty() && refined.len() * 4 < found.curve.len(),
+        "{}",
+        refined.len()
+    );
+    assert!(refined.contains(&found.best));
+    let star = analytic_optimum();
+    assert!(
+        (found.best_theta[0] - star).abs() <= 2.0 * p.delta,
+        "θ̃ = {}",
+        found.best_theta[0]
+    );
+    // The refined points are within 3 standard errors of the closed form.
+    for &i in &refined {
+        let t = found.curve.grid().point(i)[0];
+        let (v, se) = (found.curve.values()[i], found.curve.std_errors()[i]);
+        assert!(
+            (v - closed_form_intersection(t)).abs() <= 3.0 * se + 1e-9,
+            "θ = {t}"
+        );
+    }
+}
