@@ -34,7 +34,8 @@
 //! plain closure `Fn(&[f64]) -> f64` — on the grid over a θ range in parallel (rayon), seeded per
 //! grid point with [`pamdp_core::rng::task_seed`] so that the result is the same for a seed
 //! whatever the thread count, and returns a [`SearchResult`] with the curve, the best θ, m̃,
-//! K̂ and the bound.
+//! K̂ and the bound. With [`Params::pilot_samples`] it samples in two stages and spends the full
+//! Monte-Carlo budget only where the maximum may lie.
 //!
 //! A plan hands the robot a θ *range* rather than a point (the paper's plans draw θ uniformly
 //! from ranges such as `UnlockCabinet(66–72)`). [`SearchResult::ranges`] gives the maximal ranges
