@@ -9,7 +9,11 @@ use crate::{Error, Estimate, Objective, Result};
 
 /// A curve sampled at the points of a cell-centred [`Grid`] (index order of [`Grid::point`]:
 /// the last θ dimension varies fastest).
+///
+/// Deserializing checks that the parts agree (one value, standard error, sample count and point
+/// row per grid point, finite values), so a curve read from a file cannot make later calls fail.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "RawCurve")]
 pub struct SampledCurve {
     range: ThetaRange,
     grid: Grid,
@@ -203,6 +207,70 @@ impl SampledCurve {
     }
 }
 
+/// The serialized form of a [`SampledCurve`], checked on the way in.
+#[derive(Deserialize)]
+struct RawCurve {
+    range: ThetaRange,
+    grid: Grid,
+    points: Array2<f64>,
+    values: Vec<f64>,
+    std_errors: Vec<f64>,
+    samples: Vec<usize>,
+}
+
+impl TryFrom<RawCurve> for SampledCurve {
+    type Error = Error;
+
+    fn try_from(raw: RawCurve) -> Result<Self> {
+        let counts = raw.grid.counts();
+        if counts.len() != raw.range.dim() {
+            return Err(Error::DimensionMismatch {
+                what: "grid dimensions of the curve".into(),
+                expected: raw.range.dim(),
+                got: counts.len(),
+            });
+        }
+        if counts.contains(&0) {
+            return Err(Error::Empty("a grid dimension of the curve".into()));
+        }
+        let n = raw.grid.len();
+        for (what, len) in [
+            ("curve values", raw.values.len()),
+            ("standard errors", raw.std_errors.len()),
+            ("sample counts", raw.samples.len()),
+            ("grid point rows", raw.points.nrows()),
+        ] {
+            if len != n {
+                return Err(Error::DimensionMismatch {
+                    what: what.into(),
+                    expected: n,
+                    got: len,
+                });
+            }
+        }
+        if raw.points.ncols() != raw.range.dim() {
+            return Err(Error::DimensionMismatch {
+                what: "grid point columns".into(),
+                expected: raw.range.dim(),
+                got: raw.points.ncols(),
+            });
+        }
+        let estimates: Vec<Estimate> = raw
+            .values
+            .iter()
+            .zip(&raw.std_errors)
+            .zip(&raw.samples)
+            .map(|((&value, &std_error), &samples)| Estimate {
+                value,
+                std_error,
+                samples,
+                effective_samples: samples as f64,
+            })
+            .collect();
+        Self::from_estimates(raw.range, raw.grid, estimates)
+    }
+}
+
 /// Estimates `objective` at the grid points `indices`, in parallel; grid point `i` is seeded
 /// with `task_seed(seed, i)` (or `task_seed(seed, 0)` with common random numbers). Returns the
 /// first error in `indices` order.
@@ -295,6 +363,20 @@ mod tests {
                 assert_eq!(p[d], k[d] as f64 + 0.5);
             }
         }
+    }
+
+    #[test]
+    fn deserializing_checks_the_parts_agree() {
+        let range = ThetaRange::interval(0.0, 1.0).unwrap();
+        let curve =
+            SampledCurve::new(&range, 0.25, vec![0.1, 0.2, 0.3, 0.4], vec![0.0; 4]).unwrap();
+        let json = serde_json::to_string(&curve).unwrap();
+        let back: SampledCurve = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, curve);
+        let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
+        value["values"] = serde_json::json!([0.1, 0.2]);
+        let err = serde_json::from_value::<SampledCurve>(value).unwrap_err();
+        assert!(err.to_string().contains("curve values"), "{err}");
     }
 
     #[test]
