@@ -222,3 +222,29 @@ fn malformed_images_are_refused() {
         Err(Error::NonFinite { .. })
     ));
 }
+
+/// A start distribution that returns NaN.
+struct BrokenStart;
+impl StateDistribution for BrokenStart {
+    fn sample(&self, _: &mut dyn Rng) -> State {
+        vec![f64::NAN]
+    }
+}
+
+#[test]
+fn malformed_start_states_are_refused() {
+    let range = ThetaRange::interval(0.0, 1.0).unwrap();
+    let inter = Intersection::new(&Add, &Below1, &BrokenStart);
+    assert!(matches!(
+        inter.estimate(&[0.0], 50, 0),
+        Err(Error::NonFinite { what, .. }) if what.contains("start state")
+    ));
+    assert!(matches!(
+        inter.labelled_samples(&range, 5, 0),
+        Err(Error::NonFinite { what, .. }) if what.contains("start state")
+    ));
+    assert!(matches!(
+        Intersection::new(&Broken, &Below1, &Unit).labelled_samples(&range, 5, 0),
+        Err(Error::NonFinite { what, .. }) if what.contains("next state")
+    ));
+}
