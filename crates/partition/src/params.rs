@@ -263,9 +263,15 @@ impl Default for PartitionParams {
 }
 
 impl PartitionParams {
-    /// The catapult setting: [`OptionParams::catapult`], cuts by effect clusters.
+    /// The catapult setting: [`OptionParams::catapult`], cuts by effect clusters; ranges hold
+    /// at least 100 samples (the paper's `min_samples`) and cuts within 0.02 rad of each other
+    /// (from different start clusters) are one cut.
     pub fn catapult() -> Self {
-        Self::with_option(OptionParams::catapult())
+        Self {
+            min_range_samples: 100,
+            min_width: 0.02,
+            ..Self::with_option(OptionParams::catapult())
+        }
     }
 
     /// The make-coffee setting: [`OptionParams::coffee`], cuts by effect clusters, and
