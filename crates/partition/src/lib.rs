@@ -39,6 +39,38 @@
 //! assert!(DbscanParams { eps: -1.0, min_samples: 3 }.check().is_err());
 //! # Ok(()) }
 //! ```
+//!
+//! A skill `slide(θ)` that lands at x′ = 1 for θ < 0.5 and at x′ = 2 above, cut into two θ
+//! ranges by the [`ThetaPartitioner`]:
+//!
+//! ```
+//! use ndarray::{Array1, Array2};
+//! use pamdp_core::{Partitioner, SkillData, SkillId};
+//! use partition::{DbscanParams, OptionParams, PartitionParams};
+//!
+//! # fn main() -> pamdp_core::Result<()> {
+//! let n = 200;
+//! let theta = Array2::from_shape_fn((n, 1), |(i, _)| i as f64 / n as f64);
+//! let after = Array2::from_shape_fn((n, 1), |(i, _)| if theta[[i, 0]] < 0.5 { 1.0 } else { 2.0 });
+//! let data = SkillData {
+//!     skill: SkillId(0),
+//!     rows: (0..n).collect(),
+//!     episode: vec![0; n],
+//!     theta,
+//!     before: Array2::zeros((n, 1)),
+//!     after,
+//!     reward: Array1::zeros(n),
+//!     executed: vec![true; n],
+//! };
+//! let dbscan = DbscanParams { eps: 0.1, min_samples: 5 };
+//! let params = PartitionParams::with_option(OptionParams { effect: dbscan, start: dbscan, mask_tolerance: 1e-6 });
+//! let partitions = params.check()?.partition(&data)?;
+//! assert_eq!(partitions.len(), 2);
+//! assert_eq!(partitions[0].theta_range.upper(), &[0.4975]); // midway between θ = 0.495 and 0.5
+//! assert_eq!(partitions[0].samples, (0..100).collect::<Vec<_>>());
+//! assert_eq!(partitions[1].outcomes[0].probability.get(), 1.0);
+//! # Ok(()) }
+//! ```
 #![deny(missing_docs)]
 
 pub mod data;
