@@ -75,8 +75,9 @@ impl Dbscan {
         })
     }
 
-    /// The ε-neighbourhood of every distinct row, as sorted indices. A row whose neighbourhood
-    /// weighs less than `min_samples` is not core and is never expanded, so only that is kept.
+    /// The ε-neighbourhood of every distinct row, as indices in the kd-tree's (deterministic)
+    /// order. A row whose neighbourhood weighs less than `min_samples` is not core and is never
+    /// expanded, so only that is kept.
     fn neighbourhoods(
         &self,
         dim: usize,
@@ -111,7 +112,6 @@ impl Dbscan {
                 if idx.iter().map(|&j| weights[j]).sum::<usize>() < min {
                     return Ok(Neighbourhood::Small);
                 }
-                idx.sort_unstable();
                 Ok(Neighbourhood::Core(idx))
             })
             .collect()
@@ -121,7 +121,8 @@ impl Dbscan {
 enum Neighbourhood {
     /// Fewer than `min_samples` points: not a core point.
     Small,
-    /// A core point's neighbours, sorted.
+    /// A core point's neighbours. Their order does not change the labels: each search labels
+    /// every point density-reachable from its seed that no earlier search labelled.
     Core(Vec<usize>),
 }
 
