@@ -104,7 +104,7 @@ impl Dbscan {
                 let boxed = tree
                     .bounding_box(&lo, &hi)
                     .map_err(|e| PartitionError::Unsupported(format!("kd-tree: {e}")))?;
-                let mut idx: Vec<usize> = boxed
+                let idx: Vec<usize> = boxed
                     .into_iter()
                     .copied()
                     .filter(|&j| squared_euclidean(row, &rows[j]) <= r2)
