@@ -14,6 +14,10 @@
 //! 4. test the strong parameterized subgoal property (Definition 5) of every outcome with the
 //!    partial F-test of [`subgoal_test`](crate::subgoal_test).
 //!
+//! Samples whose effect is DBSCAN noise belong to no partition, so a partition's `samples` are
+//! the union of its outcomes' samples; the pipeline takes a partition's start states as the
+//! positive examples of its precondition and its outcomes' next states as its effects.
+//!
 //! An unparameterized skill is option-partitioned directly, with the empty θ range.
 //! Everything is deterministic; ranges are processed in parallel and collected in order, so the
 //! result does not depend on the thread count.
