@@ -104,3 +104,27 @@ fn every_point_noise_is_a_result_not_an_error() {
     assert!(c.all_noise());
     assert_eq!(c.noise().len(), case.data.len());
 }
+
+#[test]
+fn result_does_not_depend_on_the_thread_count() {
+    let case = fixtures()
+        .cases
+        .into_iter()
+        .find(|c| c.name == "touching_dense_2d")
+        .unwrap();
+    let data = matrix(&case.data);
+    let dbscan = DbscanParams {
+        eps: case.eps,
+        min_samples: case.min_samples,
+    }
+    .check()
+    .unwrap();
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| dbscan.fit(data.view()).unwrap())
+    };
+    assert_eq!(run(1), run(2));
+}
