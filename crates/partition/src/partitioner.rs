@@ -165,43 +165,56 @@ impl ThetaPartitioner {
         let per_range: Vec<Vec<ThetaPartition>> = ranges
             .par_iter()
             .enumerate()
-            .map(|(k, &(a, b))| {
-                let inside = |i: usize| range_index(&cuts, theta[i]) == k;
-                let pieces: Vec<EffectCluster> = clusters
-                    .iter()
-                    .map(|c| EffectCluster {
-                        samples: c.samples.iter().copied().filter(|&i| inside(i)).collect(),
-                        mask: c.mask.clone(),
-                    })
-                    .filter(|c| !c.samples.is_empty())
-                    .collect();
-                if pieces.is_empty() {
-                    return Ok(Vec::new());
-                }
-                let range = ThetaRange::interval(a, b)?;
-                self.option
-                    .split_and_merge(data, pieces)?
-                    .into_iter()
-                    .map(|p| {
-                        let tests = p
-                            .outcomes
-                            .iter()
-                            .map(|o| self.outcome_test(data, &o.samples, &o.mask))
-                            .collect();
-                        Ok(ThetaPartition {
-                            tests,
-                            partition: Partition {
-                                skill: data.skill,
-                                theta_range: range.clone(),
-                                samples: p.samples,
-                                outcomes: p.outcomes,
-                            },
-                        })
-                    })
-                    .collect::<Result<Vec<_>>>()
-            })
+            .map(|(k, &range)| self.partition_range(data, &clusters, &cuts, k, range))
             .collect::<Result<_>>()?;
         Ok(per_range.into_iter().flatten().collect())
+    }
+
+    /// Step 3–4 in the `k`-th range [a, b]: the effect clusters restricted to it, split and
+    /// merged, each outcome tested.
+    fn partition_range(
+        &self,
+        data: &SkillData,
+        clusters: &[EffectCluster],
+        cuts: &[f64],
+        k: usize,
+        (a, b): (f64, f64),
+    ) -> Result<Vec<ThetaPartition>> {
+        let theta = data.theta.column(0);
+        let pieces: Vec<EffectCluster> = clusters
+            .iter()
+            .map(|c| EffectCluster {
+                samples: c
+                    .samples
+                    .iter()
+                    .copied()
+                    .filter(|&i| range_index(cuts, theta[i]) == k)
+                    .collect(),
+                mask: c.mask.clone(),
+            })
+            .filter(|c| !c.samples.is_empty())
+            .collect();
+        if pieces.is_empty() {
+            return Ok(Vec::new());
+        }
+        let range = ThetaRange::interval(a, b)?;
+        let parts = self.option.split_and_merge(data, pieces)?;
+        Ok(parts
+            .into_iter()
+            .map(|p| ThetaPartition {
+                tests: p
+                    .outcomes
+                    .iter()
+                    .map(|o| self.outcome_test(data, &o.samples, &o.mask))
+                    .collect(),
+                partition: Partition {
+                    skill: data.skill,
+                    theta_range: range.clone(),
+                    samples: p.samples,
+                    outcomes: p.outcomes,
+                },
+            })
+            .collect())
     }
 
     /// The partial F-test of one outcome's effect on its mask (None for an empty mask).
