@@ -142,3 +142,37 @@ impl PartitionError {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn converts_into_the_pamdp_core_kind() {
+        let e: pamdp_core::Error = PartitionError::invalid("eps", -1.0, "must be positive").into();
+        assert!(matches!(e, pamdp_core::Error::InvalidParameter { ref name, .. } if name == "eps"));
+        let e: pamdp_core::Error = PartitionError::AllNoise {
+            what: "effects of skill#2".into(),
+            samples: 7,
+            eps: 0.32,
+            min_samples: 100,
+        }
+        .into();
+        assert!(
+            matches!(e, pamdp_core::Error::Stage { ref stage, ref message }
+                if stage == "partition" && message.contains("skill#2") && message.contains("0.32"))
+        );
+        let e: pamdp_core::Error = PartitionError::NonFinite {
+            what: "data".into(),
+            row: 3,
+            column: 1,
+            value: f64::INFINITY,
+        }
+        .into();
+        assert!(
+            matches!(e, pamdp_core::Error::NonFinite { ref what, .. } if what == "data row 3 column 1")
+        );
+        let back: PartitionError = pamdp_core::Error::Empty("x".into()).into();
+        assert_eq!(back, PartitionError::Core(CoreError("x is empty".into())));
+    }
+}
