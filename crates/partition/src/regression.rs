@@ -163,6 +163,47 @@ impl RegressionClustering {
         Ok(segments)
     }
 
+    /// [`RegressionClustering::fit`] on the executed rows of one skill's data, with the effect
+    /// on `mask` (state-variable indices); segment samples are indices into `data`.
+    ///
+    /// # Errors
+    /// As [`crate::check_skill_data`] and [`RegressionClustering::fit`];
+    /// [`PartitionError::Unsupported`] unless θ has one dimension;
+    /// [`PartitionError::DimensionMismatch`] for a mask index past the state.
+    pub fn fit_skill(
+        &self,
+        data: &pamdp_core::SkillData,
+        mask: &[usize],
+    ) -> Result<Vec<ThetaSegment>> {
+        crate::check_skill_data(data)?;
+        if data.theta.ncols() != 1 {
+            return Err(PartitionError::Unsupported(format!(
+                "{} has {} θ dimensions; regression clustering cuts one",
+                data.skill,
+                data.theta.ncols()
+            )));
+        }
+        if let Some(&bad) = mask.iter().find(|&&j| j >= data.after.ncols()) {
+            return Err(PartitionError::DimensionMismatch {
+                what: format!("{} effect mask index {bad}: state variables", data.skill),
+                expected: data.after.ncols(),
+                got: bad + 1,
+            });
+        }
+        let rows: Vec<usize> = (0..data.len()).filter(|&i| data.executed[i]).collect();
+        let theta = data.theta.column(0).select(ndarray::Axis(0), &rows);
+        let start = data.before.select(ndarray::Axis(0), &rows);
+        let effect = data
+            .after
+            .select(ndarray::Axis(0), &rows)
+            .select(ndarray::Axis(1), mask);
+        let mut segments = self.fit(theta.view(), start.view(), effect.view())?;
+        for s in &mut segments {
+            s.samples.iter_mut().for_each(|i| *i = rows[*i]);
+        }
+        Ok(segments)
+    }
+
     /// Positions (into the θ-sorted order) where a range may start: block boundaries moved
     /// forward past equal θ values, with 0 and n.
     fn candidate_cuts(&self, sorted_theta: &[f64]) -> Vec<usize> {

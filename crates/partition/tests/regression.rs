@@ -220,3 +220,45 @@ fn bad_input_and_params_are_refused() {
         Err(PartitionError::InvalidParameter { .. })
     ));
 }
+
+#[test]
+fn fit_skill_reads_a_skill_s_executed_rows() {
+    let (theta, start, effect) = piecewise(1500, 1);
+    let n = theta.len();
+    // State = (s₀, s₁, s₂, y₀, y₁): the effect lives on variables 3 and 4.
+    let mut before = Array2::zeros((n, 5));
+    before.slice_mut(ndarray::s![.., ..3]).assign(&start);
+    let mut after = before.clone();
+    after.slice_mut(ndarray::s![.., 3..]).assign(&effect);
+    let mut data = pamdp_core::SkillData {
+        skill: pamdp_core::SkillId(0),
+        rows: (0..n).collect(),
+        episode: vec![0; n],
+        theta: theta.clone().insert_axis(ndarray::Axis(1)),
+        before,
+        after,
+        reward: Array1::zeros(n),
+        executed: vec![true; n],
+    };
+    data.executed[10] = false;
+    let rc = RegressionParams::default().check().unwrap();
+    let segments = rc.fit_skill(&data, &[3, 4]).unwrap();
+    assert_eq!(segments.len(), 3);
+    assert!(segments.iter().all(|s| !s.samples.contains(&10)));
+    assert!(segments[1].test.depends_on_start);
+    assert!(
+        segments[1]
+            .samples
+            .iter()
+            .all(|&i| (0.45..1.05).contains(&theta[i]))
+    );
+    assert!(matches!(
+        rc.fit_skill(&data, &[5]),
+        Err(PartitionError::DimensionMismatch { .. })
+    ));
+    data.theta = Array2::zeros((n, 2));
+    assert!(matches!(
+        rc.fit_skill(&data, &[3]),
+        Err(PartitionError::Unsupported(_))
+    ));
+}
