@@ -10,7 +10,7 @@
 //! 4. Merge clusters whose start states form one cluster: when DBSCAN finds no more clusters in
 //!    the union of two clusters' start states than in the larger count of either alone. Each
 //!    merged group is a partition whose outcomes are its effect clusters, with probabilities
-//!    from their sample counts.
+//!    from their sample counts; pieces of one effect cluster in one partition are one outcome.
 //!
 //! One departure from `partition.py`: a cluster whose start states are too few to form a
 //! DBSCAN cluster of their own (zero clusters alone) passes the merge test against every other
@@ -30,6 +30,9 @@ pub struct EffectCluster {
     pub samples: Vec<usize>,
     /// The variables the effect changes, ascending.
     pub mask: Vec<usize>,
+    /// The effect cluster it is (part of): pieces split off one cluster share it, and pieces
+    /// that end in one partition are one outcome again.
+    pub origin: usize,
 }
 
 /// A partition found by option partitioning, before it is given a θ range.
@@ -122,6 +125,7 @@ impl OptionPartitioner {
                     out.push(EffectCluster {
                         samples: members,
                         mask,
+                        origin: out.len(),
                     });
                 }
                 continue;
@@ -134,6 +138,7 @@ impl OptionPartitioner {
                 out.push(EffectCluster {
                     samples,
                     mask: mask.clone(),
+                    origin: out.len(),
                 });
             }
         }
@@ -318,6 +323,7 @@ fn divide(cluster: &EffectCluster, flags: &[bool]) -> (EffectCluster, EffectClus
             .map(|(&s, _)| s)
             .collect(),
         mask: cluster.mask.clone(),
+        origin: cluster.origin,
     };
     (pick(true), pick(false))
 }
@@ -330,7 +336,8 @@ fn find(parent: &mut [usize], mut i: usize) -> usize {
     i
 }
 
-/// A partition from its effect clusters: each is an outcome with its share of the samples.
+/// A partition from its effect clusters: each is an outcome with its share of the samples;
+/// pieces of one effect cluster (one `origin`) are one outcome.
 fn subgoal_partition(members: Vec<EffectCluster>) -> Result<SubgoalPartition> {
     let total: usize = members.iter().map(|c| c.samples.len()).sum();
     let mut samples: Vec<usize> = members
@@ -338,7 +345,17 @@ fn subgoal_partition(members: Vec<EffectCluster>) -> Result<SubgoalPartition> {
         .flat_map(|c| c.samples.iter().copied())
         .collect();
     samples.sort_unstable();
-    let outcomes = members
+    let mut joined: Vec<EffectCluster> = Vec::new();
+    for c in members {
+        match joined.iter_mut().find(|j| j.origin == c.origin) {
+            Some(j) => {
+                j.samples.extend(c.samples);
+                j.samples.sort_unstable();
+            }
+            None => joined.push(c),
+        }
+    }
+    let outcomes = joined
         .into_iter()
         .map(|c| {
             Ok(PartitionOutcome {
@@ -349,4 +366,30 @@ fn subgoal_partition(members: Vec<EffectCluster>) -> Result<SubgoalPartition> {
         })
         .collect::<Result<_>>()?;
     Ok(SubgoalPartition { samples, outcomes })
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    #[test]
+    fn pieces_of_one_effect_cluster_are_one_outcome() {
+        let piece = |samples: Vec<usize>, origin| EffectCluster {
+            samples,
+            mask: vec![0],
+            origin,
+        };
+        let p = subgoal_partition(vec![
+            piece(vec![4, 1], 0),
+            piece(vec![2], 1),
+            piece(vec![0, 3], 0),
+        ])
+        .unwrap();
+        assert_eq!(p.samples, vec![0, 1, 2, 3, 4]);
+        assert_eq!(p.outcomes.len(), 2);
+        assert_eq!(p.outcomes[0].samples, vec![0, 1, 3, 4]);
+        assert_eq!(p.outcomes[0].probability.get(), 0.8);
+        assert_eq!(p.outcomes[1].probability.get(), 0.2);
+    }
 }

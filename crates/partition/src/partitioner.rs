@@ -191,6 +191,7 @@ impl ThetaPartitioner {
                     .filter(|&i| range_index(cuts, theta[i]) == k)
                     .collect(),
                 mask: c.mask.clone(),
+                origin: c.origin,
             })
             .filter(|c| !c.samples.is_empty())
             .collect();
