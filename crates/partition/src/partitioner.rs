@@ -14,6 +14,10 @@
 //! 4. test the strong parameterized subgoal property (Definition 5) of every outcome with the
 //!    partial F-test of [`subgoal_test`](crate::subgoal_test).
 //!
+//! Samples whose effect is DBSCAN noise belong to no partition, so a partition's `samples` are
+//! the union of its outcomes' samples; the pipeline takes a partition's start states as the
+//! positive examples of its precondition and its outcomes' next states as its effects.
+//!
 //! An unparameterized skill is option-partitioned directly, with the empty θ range.
 //! Everything is deterministic; ranges are processed in parallel and collected in order, so the
 //! result does not depend on the thread count.
@@ -161,43 +165,57 @@ impl ThetaPartitioner {
         let per_range: Vec<Vec<ThetaPartition>> = ranges
             .par_iter()
             .enumerate()
-            .map(|(k, &(a, b))| {
-                let inside = |i: usize| range_index(&cuts, theta[i]) == k;
-                let pieces: Vec<EffectCluster> = clusters
-                    .iter()
-                    .map(|c| EffectCluster {
-                        samples: c.samples.iter().copied().filter(|&i| inside(i)).collect(),
-                        mask: c.mask.clone(),
-                    })
-                    .filter(|c| !c.samples.is_empty())
-                    .collect();
-                if pieces.is_empty() {
-                    return Ok(Vec::new());
-                }
-                let range = ThetaRange::interval(a, b)?;
-                self.option
-                    .split_and_merge(data, pieces)?
-                    .into_iter()
-                    .map(|p| {
-                        let tests = p
-                            .outcomes
-                            .iter()
-                            .map(|o| self.outcome_test(data, &o.samples, &o.mask))
-                            .collect();
-                        Ok(ThetaPartition {
-                            tests,
-                            partition: Partition {
-                                skill: data.skill,
-                                theta_range: range.clone(),
-                                samples: p.samples,
-                                outcomes: p.outcomes,
-                            },
-                        })
-                    })
-                    .collect::<Result<Vec<_>>>()
-            })
+            .map(|(k, &range)| self.partition_range(data, &clusters, &cuts, k, range))
             .collect::<Result<_>>()?;
         Ok(per_range.into_iter().flatten().collect())
+    }
+
+    /// Step 3–4 in the `k`-th range [a, b]: the effect clusters restricted to it, split and
+    /// merged, each outcome tested.
+    fn partition_range(
+        &self,
+        data: &SkillData,
+        clusters: &[EffectCluster],
+        cuts: &[f64],
+        k: usize,
+        (a, b): (f64, f64),
+    ) -> Result<Vec<ThetaPartition>> {
+        let theta = data.theta.column(0);
+        let pieces: Vec<EffectCluster> = clusters
+            .iter()
+            .map(|c| EffectCluster {
+                samples: c
+                    .samples
+                    .iter()
+                    .copied()
+                    .filter(|&i| range_index(cuts, theta[i]) == k)
+                    .collect(),
+                mask: c.mask.clone(),
+                origin: c.origin,
+            })
+            .filter(|c| !c.samples.is_empty())
+            .collect();
+        if pieces.is_empty() {
+            return Ok(Vec::new());
+        }
+        let range = ThetaRange::interval(a, b)?;
+        let parts = self.option.split_and_merge(data, pieces)?;
+        Ok(parts
+            .into_iter()
+            .map(|p| ThetaPartition {
+                tests: p
+                    .outcomes
+                    .iter()
+                    .map(|o| self.outcome_test(data, &o.samples, &o.mask))
+                    .collect(),
+                partition: Partition {
+                    skill: data.skill,
+                    theta_range: range.clone(),
+                    samples: p.samples,
+                    outcomes: p.outcomes,
+                },
+            })
+            .collect())
     }
 
     /// The partial F-test of one outcome's effect on its mask (None for an empty mask).
