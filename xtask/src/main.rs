@@ -16,6 +16,7 @@ const BENCHES: &[(&str, &str, &str, &str)] = &[(
 )];
 
 mod bench_planner;
+mod reproduce;
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -23,7 +24,7 @@ fn main() -> Result<()> {
         Some("bench") if args.get(1).map(String::as_str) == Some("planner") => {
             bench_planner::run(&args[2..])
         }
-        Some("reproduce") => bail!("`reproduce` lands with the pipeline; see the README"),
+        Some("reproduce") => reproduce::run(&args[1..]),
         Some("bench") => bench(args.get(1).map(String::as_str)),
         _ => {
             eprintln!("usage: cargo xtask reproduce <catapult|coffee> [--seed N] [--quick]");

@@ -26,6 +26,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod model;
 pub mod pipeline;
 
 pub use pamdp_core;

@@ -21,11 +21,13 @@ pub enum Comparison {
     GreaterEq,
 }
 
-/// `variable op value`, over one named state variable.
+/// `variable op value` (or `|variable| op value`), over one named state variable.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Predicate {
     /// The variable's name, as in the state space.
     pub variable: String,
+    /// Whether the variable's absolute value is compared (`|wall1.phi| > 1.2`).
+    pub abs: bool,
     /// The comparison.
     pub op: Comparison,
     /// The value compared with.
@@ -33,7 +35,8 @@ pub struct Predicate {
 }
 
 impl Predicate {
-    /// Parses `name op value` with op one of `<`, `<=`, `>`, `>=`, e.g. `wall1.phi > 1.2`.
+    /// Parses `name op value` with op one of `<`, `<=`, `>`, `>=`, e.g. `wall1.phi > 1.2`; the
+    /// name may stand between bars to compare its absolute value: `|wall1.phi| > 1.2`.
     ///
     /// # Errors
     /// [`Error::Goal`] naming the text.
@@ -52,7 +55,11 @@ impl Predicate {
             .ok_or_else(|| bad("expected `variable < value` (or <=, >, >=)"))?;
         let variable = text[..at].trim();
         let value = text[at + sym.len()..].trim();
-        if variable.is_empty() {
+        let (variable, abs) = match variable.strip_prefix('|').and_then(|v| v.strip_suffix('|')) {
+            Some(inner) => (inner.trim(), true),
+            None => (variable, false),
+        };
+        if variable.is_empty() || variable.contains('|') {
             return Err(bad("no variable before the comparison"));
         }
         let value: f64 = value
@@ -63,6 +70,7 @@ impl Predicate {
         }
         Ok(Self {
             variable: variable.to_string(),
+            abs,
             op,
             value,
         })
@@ -70,6 +78,7 @@ impl Predicate {
 
     /// Whether `x` satisfies the comparison.
     pub fn holds(&self, x: f64) -> bool {
+        let x = if self.abs { x.abs() } else { x };
         match self.op {
             Comparison::Less => x < self.value,
             Comparison::LessEq => x <= self.value,
@@ -87,6 +96,22 @@ impl Predicate {
             .index(&self.variable)
             .map_err(|_| Error::Goal(format!("unknown goal variable `{}`", self.variable)))?;
         Ok(state.get(v).is_some_and(|&x| self.holds(x)))
+    }
+}
+
+impl std::fmt::Display for Predicate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let op = match self.op {
+            Comparison::Less => "<",
+            Comparison::LessEq => "<=",
+            Comparison::Greater => ">",
+            Comparison::GreaterEq => ">=",
+        };
+        if self.abs {
+            write!(f, "|{}| {op} {}", self.variable, self.value)
+        } else {
+            write!(f, "{} {op} {}", self.variable, self.value)
+        }
     }
 }
 
@@ -147,10 +172,7 @@ pub fn goal_literals(
         };
         let (good, bad): (Vec<usize>, Vec<usize>) = ids.iter().partition(|&&s| satisfies(s));
         if good.is_empty() {
-            let names: Vec<String> = preds
-                .iter()
-                .map(|(_, p)| format!("{} {:?} {}", p.variable, p.op, p.value))
-                .collect();
+            let names: Vec<String> = preds.iter().map(|(_, p)| p.to_string()).collect();
             return Err(Error::Goal(format!(
                 "no learned symbol satisfies {}",
                 names.join(" and ")
@@ -179,7 +201,9 @@ mod tests {
             ("wall1.phi", Comparison::GreaterEq, 1.2)
         );
         assert_eq!(Predicate::parse("x<-3").unwrap().value, -3.0);
-        for bad in ["wall1.phi", "> 2", "x > y", "x < inf"] {
+        let p = Predicate::parse("|phi| > 1.2").unwrap();
+        assert!(p.abs && p.holds(-1.5) && !p.holds(1.0));
+        for bad in ["wall1.phi", "> 2", "x > y", "x < inf", "|| > 1", "|x > 1"] {
             assert!(
                 matches!(Predicate::parse(bad), Err(Error::Goal(_))),
                 "{bad}"

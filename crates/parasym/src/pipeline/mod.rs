@@ -1,11 +1,30 @@
 //! The learning pipeline of the paper, stage by stage: partition the skills, learn
 //! preconditions (conditional symbols) and effects (distributional symbols), merge symbols,
-//! search θ, and build probabilistic operators.
+//! search θ, and build probabilistic operators; then plan for a goal and run the plan back as
+//! skills with θ ranges.
+//!
+//! Each stage is a trait object that a user can replace: [`Partitioner`],
+//! [`PreconditionLearner`], [`SymbolMerger`], [`ThetaSearch`] and [`Planner`]. The defaults are
+//! the paper's: θ-range partitioning with DBSCAN (`partition`), RBF SVMs with Platt
+//! probabilities (`classify`), KS-test merging (`density`), the gradient-boosted θ probability
+//! clustering (`intersect`) and exact maximum-probability planning (`planner`).
 
+pub mod execute;
 pub mod factors;
 pub mod goal;
+mod learn;
 pub mod operators;
 pub mod symbols;
+pub mod theta;
+
+use pamdp_core::{Dataset, Partitioner, Plan, Planner, PreconditionLearner, Problem, SymbolId};
+use serde::{Deserialize, Serialize};
+
+pub use self::goal::{Comparison, Predicate};
+pub use self::learn::{Learned, LearnedPartition};
+pub use self::operators::OperatorParams;
+pub use self::symbols::{SymbolGrounding, SymbolMerger};
+pub use self::theta::{BoostedThetaSearch, ThetaSearch};
 
 /// What can go wrong while learning or using a symbolic model.
 #[derive(Debug, thiserror::Error)]
@@ -23,4 +42,206 @@ pub enum Error {
     /// A stage failed.
     #[error(transparent)]
     Core(#[from] pamdp_core::Error),
+}
+
+/// Wall-clock seconds per stage, in the order the stages ran.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StageTimes(pub Vec<(String, f64)>);
+
+impl StageTimes {
+    /// The seconds of all stages.
+    pub fn total(&self) -> f64 {
+        self.0.iter().map(|(_, s)| s).sum()
+    }
+}
+
+/// The symbol merger of the paper: two-sample Kolmogorov–Smirnov tests per dimension,
+/// Bonferroni-corrected (`density::merge_groups`).
+#[derive(Clone, Debug, Default)]
+pub struct KsMerger {
+    /// The test's settings.
+    pub params: density::MergeParams,
+}
+
+impl SymbolMerger for KsMerger {
+    fn groups(&self, sets: &[ndarray::ArrayView2<'_, f64>]) -> Result<Vec<Vec<usize>>, Error> {
+        density::merge_groups(sets, &self.params)
+            .map_err(|e| Error::Model(format!("symbol merging: {e}")))
+    }
+}
+
+/// The typed pipeline: one value per stage, run in the paper's order by [`Pipeline::learn`].
+pub struct Pipeline {
+    /// The domain's name in PPDDL.
+    pub name: String,
+    /// Cuts each skill's data into subgoal partitions.
+    pub partitioner: Box<dyn Partitioner>,
+    /// Learns a precondition classifier per partition.
+    pub precondition: Box<dyn PreconditionLearner>,
+    /// Merges grounding sets into symbols.
+    pub merger: Box<dyn SymbolMerger>,
+    /// Chooses each partition's θ range.
+    pub theta_search: Box<dyn ThetaSearch>,
+    /// Builds operators.
+    pub operators: OperatorParams,
+    /// Plans.
+    pub planner: Box<dyn Planner>,
+    /// A symbol satisfies a goal predicate when this share of its samples does.
+    pub goal_fraction: f64,
+    /// Base seed of every stochastic stage.
+    pub seed: u64,
+}
+
+impl std::fmt::Debug for Pipeline {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Pipeline")
+            .field("name", &self.name)
+            .field("operators", &self.operators)
+            .field("goal_fraction", &self.goal_fraction)
+            .field("seed", &self.seed)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Builds a [`Pipeline`], starting from the paper's settings.
+pub struct PipelineBuilder {
+    pipe: Pipeline,
+}
+
+impl std::fmt::Debug for PipelineBuilder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.pipe.fmt(f)
+    }
+}
+
+impl Pipeline {
+    /// A builder with the paper's catapult settings (DBSCAN ε = 0.32, min 100; SVMs chosen by
+    /// grid search after stability selection; KS merging; 100-tree θ probability clustering;
+    /// operators under 0.25 dropped).
+    ///
+    /// # Errors
+    /// [`Error::Params`] if a default fails its own check (it does not).
+    pub fn builder() -> Result<PipelineBuilder, Error> {
+        let partitioner = partition::PartitionParams::catapult()
+            .check()
+            .map_err(|e| Error::Params(format!("partition: {e}")))?;
+        let precondition = classify::SvmPreconditionLearner::new(classify::Params::default())
+            .map_err(|e| Error::Params(format!("classify: {e}")))?;
+        Ok(PipelineBuilder {
+            pipe: Pipeline {
+                name: "parasym".into(),
+                partitioner: Box::new(partitioner),
+                precondition: Box::new(precondition),
+                merger: Box::new(KsMerger::default()),
+                theta_search: Box::new(BoostedThetaSearch::default()),
+                operators: OperatorParams::default(),
+                planner: Box::new(planner::SymbolicPlanner::default()),
+                goal_fraction: 0.9,
+                seed: 0,
+            },
+        })
+    }
+
+    /// Learns a symbolic model from a dataset: the paper's stages in order.
+    ///
+    /// # Errors
+    /// The first stage that fails, naming the skill or partition.
+    pub fn learn(&self, data: &Dataset) -> Result<Learned, Error> {
+        self.operators.check()?;
+        let _span = tracing::info_span!("learn", transitions = data.len()).entered();
+        Ok(learn::learn(self, data)?.0)
+    }
+
+    /// Plans for a conjunction of goal predicates from the given start symbols (the data's
+    /// start symbols when `start` is `None`).
+    ///
+    /// # Errors
+    /// [`Error::Goal`] for a goal no symbol satisfies or an unknown variable; the planner's
+    /// errors (a goal that cannot be reached).
+    pub fn plan(
+        &self,
+        learned: &Learned,
+        goal: &[Predicate],
+        start: Option<&[SymbolId]>,
+    ) -> Result<(Problem, Plan), Error> {
+        let literals = goal::goal_literals(
+            goal,
+            &learned.state_space,
+            &learned.factors,
+            &learned.groundings,
+            self.goal_fraction,
+        )?;
+        let problem = Problem {
+            name: format!("{}-problem", self.name),
+            start: start.map_or_else(|| learned.start_symbols.clone(), <[SymbolId]>::to_vec),
+            goal: literals,
+        };
+        let plan = self.planner.plan(&learned.model, &problem)?;
+        Ok((problem, plan))
+    }
+}
+
+impl PipelineBuilder {
+    /// The domain's name in PPDDL.
+    pub fn name(mut self, name: impl Into<String>) -> Self {
+        self.pipe.name = name.into();
+        self
+    }
+
+    /// Replaces the partitioner.
+    pub fn partitioner(mut self, p: impl Partitioner + 'static) -> Self {
+        self.pipe.partitioner = Box::new(p);
+        self
+    }
+
+    /// Replaces the precondition learner.
+    pub fn precondition(mut self, p: impl PreconditionLearner + 'static) -> Self {
+        self.pipe.precondition = Box::new(p);
+        self
+    }
+
+    /// Replaces the symbol merger.
+    pub fn merger(mut self, m: impl SymbolMerger + 'static) -> Self {
+        self.pipe.merger = Box::new(m);
+        self
+    }
+
+    /// Replaces the θ search.
+    pub fn theta_search(mut self, t: impl ThetaSearch + 'static) -> Self {
+        self.pipe.theta_search = Box::new(t);
+        self
+    }
+
+    /// Replaces the planner.
+    pub fn planner(mut self, p: impl Planner + 'static) -> Self {
+        self.pipe.planner = Box::new(p);
+        self
+    }
+
+    /// Sets the operator settings.
+    pub fn operators(mut self, o: OperatorParams) -> Self {
+        self.pipe.operators = o;
+        self
+    }
+
+    /// Sets the base seed.
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.pipe.seed = seed;
+        self
+    }
+
+    /// The pipeline, with its settings checked.
+    ///
+    /// # Errors
+    /// [`Error::Params`] for bad operator settings or goal fraction.
+    pub fn build(self) -> Result<Pipeline, Error> {
+        self.pipe.operators.check()?;
+        if !(self.pipe.goal_fraction > 0.0 && self.pipe.goal_fraction <= 1.0) {
+            return Err(Error::Params(format!(
+                "goal_fraction = {} is not in (0, 1]",
+                self.pipe.goal_fraction
+            )));
+        }
+        Ok(self.pipe)
+    }
 }

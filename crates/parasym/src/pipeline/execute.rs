@@ -1,0 +1,185 @@
+//! Plans back to skills: each step's θ is drawn uniformly from its range, as the paper does
+//! ("with their parameters uniformly at random selected from the provided ranges", §IV-B3), and
+//! the skills run in an [`Environment`]. Open loop runs the fixed plan; closed loop re-reads the
+//! state's symbols after each step and follows the planner's choice from there.
+
+use pamdp_core::{Environment, Plan, State, SymbolId, rng};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::pipeline::{Error, Learned, Pipeline, Predicate};
+
+/// The symbols that describe a state: per factor, the symbol with a grounding sample nearest
+/// to the state's values on the factor, distances measured in units of the factor's pooled
+/// standard deviation (so metres and radians weigh alike).
+pub fn state_symbols(learned: &Learned, state: &[f64]) -> Vec<SymbolId> {
+    let mut out = Vec::new();
+    for (f, factor) in learned.factors.iter().enumerate() {
+        let ids: Vec<usize> = (0..learned.groundings.len())
+            .filter(|&s| learned.groundings[s].factor == f)
+            .collect();
+        let scale: Vec<f64> = (0..factor.variables.len())
+            .map(|c| {
+                let (mut n, mut s, mut s2) = (0.0, 0.0, 0.0);
+                for &i in &ids {
+                    for &x in learned.groundings[i].samples.column(c) {
+                        n += 1.0;
+                        s += x;
+                        s2 += x * x;
+                    }
+                }
+                let var = if n > 0.0 {
+                    (s2 / n - (s / n).powi(2)).max(0.0)
+                } else {
+                    0.0
+                };
+                var.sqrt().max(1e-6)
+            })
+            .collect();
+        let best = ids
+            .iter()
+            .map(|&i| {
+                let d = learned.groundings[i]
+                    .samples
+                    .outer_iter()
+                    .map(|row| {
+                        row.iter()
+                            .zip(&factor.variables)
+                            .zip(&scale)
+                            .map(|((x, &v), sc)| ((x - state[v]) / sc).powi(2))
+                            .sum::<f64>()
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                (i, d)
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        if let Some((i, _)) = best {
+            out.push(SymbolId(i as u32));
+        }
+    }
+    out
+}
+
+/// How one run of a plan went.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Run {
+    /// Whether the goal held at the end.
+    pub success: bool,
+    /// The θ drawn for each step run.
+    pub thetas: Vec<Vec<f64>>,
+    /// The final state.
+    pub final_state: State,
+}
+
+/// Where runs start.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Start {
+    /// `Environment::reset` draws the start state.
+    Reset,
+    /// `Environment::reset_to` this state.
+    State(State),
+}
+
+fn begin<E: Environment>(
+    env: &mut E,
+    start: &Start,
+    r: &mut dyn rand::Rng,
+) -> Result<State, Error> {
+    Ok(match start {
+        Start::Reset => env.reset(r),
+        Start::State(s) => env.reset_to(s)?,
+    })
+}
+
+/// Runs a fixed plan once.
+///
+/// # Errors
+/// The environment's errors.
+pub fn run_open_loop<E: Environment>(
+    env: &mut E,
+    start: &Start,
+    plan: &Plan,
+    goal: &(dyn Fn(&State) -> bool + Sync),
+    seed: u64,
+) -> Result<Run, Error> {
+    let mut r = rng::rng(seed);
+    let mut state = begin(env, start, &mut r)?;
+    let mut thetas = Vec::new();
+    for step in &plan.steps {
+        let theta = step.theta_range.sample(&mut r);
+        state = env.execute(step.skill, &theta, &mut r)?.next;
+        thetas.push(theta);
+    }
+    Ok(Run {
+        success: goal(&state),
+        thetas,
+        final_state: state,
+    })
+}
+
+/// Runs the policy once: after each step, the state's symbols are read again and the planner
+/// chooses the next step from them, until the goal holds, no plan is found, or `max_steps`.
+///
+/// # Errors
+/// The environment's errors.
+#[allow(clippy::too_many_arguments)]
+pub fn run_closed_loop<E: Environment>(
+    env: &mut E,
+    start: &Start,
+    pipeline: &Pipeline,
+    learned: &Learned,
+    goal_predicates: &[Predicate],
+    goal: &(dyn Fn(&State) -> bool + Sync),
+    max_steps: usize,
+    seed: u64,
+) -> Result<Run, Error> {
+    let mut r = rng::rng(seed);
+    let mut state = begin(env, start, &mut r)?;
+    let mut thetas = Vec::new();
+    for _ in 0..max_steps {
+        if goal(&state) {
+            break;
+        }
+        let symbols = state_symbols(learned, &state);
+        let Ok((_, plan)) = pipeline.plan(learned, goal_predicates, Some(&symbols)) else {
+            break;
+        };
+        let Some(step) = plan.steps.first() else {
+            break;
+        };
+        let theta = step.theta_range.sample(&mut r);
+        state = env.execute(step.skill, &theta, &mut r)?.next;
+        thetas.push(theta);
+    }
+    Ok(Run {
+        success: goal(&state),
+        thetas,
+        final_state: state,
+    })
+}
+
+/// The share of `runs` successful runs, each on its own clone of `env` and its own seed (run `i`
+/// uses `task_seed(seed, i)`), in parallel; the result does not depend on the thread count.
+///
+/// # Errors
+/// The first run's error.
+pub fn success_rate<E: Environment>(
+    env: &E,
+    runs: usize,
+    seed: u64,
+    run: &(dyn Fn(&mut E, u64) -> Result<Run, Error> + Sync),
+) -> Result<(f64, Vec<Run>), Error> {
+    let results: Vec<Run> = (0..runs)
+        .into_par_iter()
+        .map(|i| run(&mut env.clone(), rng::task_seed(seed, i as u64)))
+        .collect::<Result<_, _>>()?;
+    let ok = results.iter().filter(|r| r.success).count();
+    Ok((
+        if runs == 0 {
+            0.0
+        } else {
+            ok as f64 / runs as f64
+        },
+        results,
+    ))
+}

@@ -1,0 +1,254 @@
+//! The catapult experiment of §IV-A: collect 10,000 shots, learn the symbols, plan for the
+//! paper's two goals from the canonical start and from start states drawn from the start
+//! distribution, and run each plan in the simulator.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use domains::catapult::{self, Catapult, CatapultParams};
+use pamdp_core::{State, collect};
+use parasym::pipeline::execute::{Start, run_closed_loop, run_open_loop, success_rate};
+use parasym::pipeline::{Pipeline, Predicate};
+use serde_json::json;
+
+use super::Options;
+
+struct Goal {
+    name: &'static str,
+    predicates: Vec<Predicate>,
+    test: Box<dyn Fn(&State) -> bool + Sync>,
+}
+
+fn goals(p: &CatapultParams) -> Result<Vec<Goal>> {
+    let down = catapult::goals::DOWN_PHI;
+    let all_down = (1..=3)
+        .map(|i| Predicate::parse(&format!("|wall{i}.phi| > {down}")))
+        .collect::<Result<Vec<_>, _>>()?;
+    // Wall 1's centre when its far face touches obstacle 1's near face, less the tolerance.
+    let against_x = p.obstacle_x(0)
+        - p.obstacle_width / 2.0
+        - p.wall_width / 2.0
+        - catapult::goals::AGAINST_TOLERANCE;
+    let against = vec![
+        Predicate::parse(&format!("|wall1.phi| < {down}"))?,
+        Predicate::parse(&format!("wall1.x > {against_x:.4}"))?,
+    ];
+    let params = p.clone();
+    Ok(vec![
+        Goal {
+            name: "all walls down",
+            predicates: all_down,
+            test: Box::new(|s| catapult::all_walls_down(s).unwrap_or(false)),
+        },
+        Goal {
+            name: "wall 1 against obstacle 1, standing",
+            predicates: against,
+            test: Box::new(move |s| catapult::wall1_against_obstacle1(s, &params).unwrap_or(false)),
+        },
+    ])
+}
+
+pub fn run(opts: &Options) -> Result<()> {
+    let out = PathBuf::from("target/reproduce/catapult");
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let params = CatapultParams::default();
+    let env = Catapult::new(params.clone())?;
+    let mut stage_seconds = serde_json::Map::new();
+
+    // 1. Collect (§IV-A1): θ uniform on [0, 1.57] until 10,000 shots.
+    let t = Instant::now();
+    let mut collect_params = env.paper_collect_params(opts.seed);
+    if opts.quick {
+        collect_params.transitions = 3_000;
+    }
+    eprintln!("collecting {} shots …", collect_params.transitions);
+    let data = collect(&env, &collect_params, &|_| {})?;
+    stage_seconds.insert("collect".into(), json!(t.elapsed().as_secs_f64()));
+    pamdp_core::io::write_msgpack(&data, &out.join("dataset.msgpack"))?;
+
+    // 2. Learn (§IV-A2–3).
+    eprintln!("learning …");
+    let t = Instant::now();
+    let pipeline = Pipeline::builder()?
+        .name("catapult")
+        .seed(opts.seed)
+        .build()?;
+    let learned = pipeline.learn(&data)?;
+    let learn_seconds = t.elapsed().as_secs_f64();
+    for (stage, s) in &learned.stage_seconds.0 {
+        stage_seconds.insert(stage.clone(), json!(s));
+    }
+    parasym::model::save(&learned, &out.join("model.msgpack"))?;
+    let domain = ppddl::write_domain(&learned.model)?;
+    write(&out.join("domain.pddl"), &domain)?;
+
+    // 3. Plan and run (§IV-A4–5).
+    let trials = if opts.quick { 20 } else { 100 };
+    let mut goal_rows = Vec::new();
+    let mut table = String::new();
+    for (g, goal) in goals(&params)?.iter().enumerate() {
+        let t = Instant::now();
+        let planned = pipeline.plan(&learned, &goal.predicates, None);
+        let plan_seconds = t.elapsed().as_secs_f64();
+        let (problem, plan) = match planned {
+            Ok(x) => x,
+            Err(e) => {
+                eprintln!("goal `{}`: no plan: {e}", goal.name);
+                goal_rows.push(json!({"name": goal.name, "error": e.to_string()}));
+                continue;
+            }
+        };
+        let file = format!("problem-{}.pddl", g + 1);
+        write(
+            &out.join(&file),
+            &ppddl::write_problem(&learned.model, &problem)?,
+        )?;
+        let steps: Vec<_> = plan
+            .steps
+            .iter()
+            .map(|s| json!({"skill": learned.skills[s.skill.index()].name, "theta_range": [s.theta_range.lower(), s.theta_range.upper()], "operator": s.operator}))
+            .collect();
+        for (start_name, start) in [
+            (
+                "canonical",
+                Start::State(env.clone().reset_canonical(params.wall_x[0])),
+            ),
+            ("sampled", Start::Reset),
+        ] {
+            let open = success_rate(
+                &env,
+                trials,
+                opts.seed ^ 0x0be1,
+                &|e: &mut Catapult, seed| run_open_loop(e, &start, &plan, goal.test.as_ref(), seed),
+            )?
+            .0;
+            let closed = success_rate(
+                &env,
+                trials,
+                opts.seed ^ 0xc105,
+                &|e: &mut Catapult, seed| {
+                    run_closed_loop(
+                        e,
+                        &start,
+                        &pipeline,
+                        &learned,
+                        &goal.predicates,
+                        goal.test.as_ref(),
+                        2 * plan.steps.len() + 3,
+                        seed,
+                    )
+                },
+            )?
+            .0;
+            let _ = writeln!(
+                table,
+                "| {} | {start_name} | {} | {:.3} | {:.3} | {:.3} | {:.2} ms |",
+                goal.name,
+                plan.steps.len(),
+                plan.success_probability.get(),
+                open,
+                closed,
+                plan_seconds * 1e3
+            );
+            goal_rows.push(json!({
+                "name": goal.name,
+                "start": start_name,
+                "plan": steps,
+                "plan_seconds": plan_seconds,
+                "predicted_success": plan.success_probability.get(),
+                "measured_success": {"open_loop": open, "closed_loop": closed},
+                "trials": trials,
+            }));
+        }
+    }
+
+    let wall1_probability = wall1_operator_probability(&learned, &params);
+    let report = json!({
+        "experiment": "catapult",
+        "seed": opts.seed,
+        "quick": opts.quick,
+        "transitions": data.len(),
+        "partitions": learned.partitions.len(),
+        "symbols": learned.model.symbols.len(),
+        "operators": learned.model.operators.len(),
+        "wall1_operator_probability": wall1_probability,
+        "stage_seconds": stage_seconds,
+        "learn_seconds": learn_seconds,
+        "goals": goal_rows,
+    });
+    write(
+        &out.join("report.json"),
+        &(serde_json::to_string_pretty(&report)? + "\n"),
+    )?;
+    let md = format!(
+        "# Catapult (paper §IV-A)\n\nseed {seed}, {n} shots{quick}\n\n| quantity | paper | ours |\n|---|---|---|\n\
+         | symbols | 16 | {sym} |\n| operators | – | {ops} |\n| wall-1 operator probability | 0.96 | {w1} |\n\
+         | learning time | – | {learn:.1} s |\n\n| goal | start | plan length | predicted | open loop | closed loop | plan time (paper 4.5 ms) |\n|---|---|---|---|---|---|---|\n{table}\n\
+         Stage timings (s): {stages}\n",
+        seed = opts.seed,
+        n = data.len(),
+        quick = if opts.quick { " (quick)" } else { "" },
+        sym = learned.model.symbols.len(),
+        ops = learned.model.operators.len(),
+        w1 = wall1_probability.map_or("–".to_string(), |p| format!("{p:.3}")),
+        learn = learn_seconds,
+        stages = serde_json::to_string(&stage_seconds)?,
+    );
+    write(&out.join("report.md"), &md)?;
+    println!("{md}");
+    println!("wrote {}", out.display());
+    Ok(())
+}
+
+/// The highest probability of an outcome that knocks wall 1 down from the canonical start.
+fn wall1_operator_probability(
+    learned: &parasym::pipeline::Learned,
+    p: &CatapultParams,
+) -> Option<f64> {
+    let start = {
+        let mut env = Catapult::new(p.clone()).ok()?;
+        env.reset_canonical(p.wall_x[0])
+    };
+    let start_symbols = parasym::pipeline::execute::state_symbols(learned, &start);
+    let phi = learned.state_space.index("wall1.phi").ok()?;
+    learned
+        .model
+        .operators
+        .iter()
+        .filter(|op| {
+            op.precondition
+                .iter()
+                .all(|l| start_symbols.contains(&l.symbol) == l.positive)
+        })
+        .flat_map(|op| op.outcomes.iter())
+        .filter(|o| {
+            o.add.iter().any(|s| {
+                let g = &learned.groundings[s.index()];
+                let f = &learned.factors[g.factor];
+                f.variables.iter().position(|&v| v == phi).is_some_and(|c| {
+                    g.samples
+                        .column(c)
+                        .iter()
+                        .filter(|x| x.abs() > catapult::goals::DOWN_PHI)
+                        .count()
+                        * 10
+                        >= 9 * g.samples.nrows()
+                })
+            })
+        })
+        .map(|o| o.probability.get())
+        .reduce(f64::max)
+}
+
+fn write(path: &Path, text: &str) -> Result<()> {
+    pamdp_core::io::write_atomic(path, |w| {
+        w.write_all(text.as_bytes())
+            .map_err(|source| pamdp_core::Error::Io {
+                path: path.into(),
+                source,
+            })
+    })?;
+    Ok(())
+}
