@@ -10,6 +10,7 @@ fn main() -> anyhow::Result<()> {
     for a in std::env::args().skip(2) {
         env.shoot(a.parse()?)?;
     }
+    let mut runs: Vec<(f64, f64, String)> = Vec::new();
     println!(
         "theta   outcome  w1(x,y,phi)          w2(x,y,phi)          w3(x,y,phi)         o1phi o2phi steps"
     );
@@ -19,10 +20,18 @@ fn main() -> anyhow::Result<()> {
         let before = e.state();
         let t = e.shoot_traced(theta)?;
         let s = t.after.state();
+        let mut label = goals_label(&before, &s);
+        if goals::wall1_against_obstacle1(&s, e.params())? {
+            label.push_str(" against");
+        }
+        match runs.last_mut() {
+            Some(r) if r.2 == label => r.1 = theta,
+            _ => runs.push((theta, theta, label.clone())),
+        }
         let o = t.after.obstacles.map(|o| o.phi());
         println!(
             "{theta:.3}  {:<14} ({:6.2},{:5.2},{:5.2}) ({:6.2},{:5.2},{:5.2}) ({:6.2},{:5.2},{:5.2}) {:5.2} {:5.2} {} {}",
-            goals_label(&before, &s),
+            label,
             s[0],
             s[1],
             s[2],
@@ -37,6 +46,10 @@ fn main() -> anyhow::Result<()> {
             t.steps,
             if t.settled { "" } else { "CAP" }
         );
+    }
+    println!("\nwindows (wall 1, 2, 3: D down, m moved, . untouched; `against`: goal 2 holds)");
+    for (a, b, label) in runs {
+        println!("{a:.3}–{b:.3}  {label}");
     }
     Ok(())
 }
