@@ -324,3 +324,18 @@ fn bad_parameters_are_refused() {
         }
     }
 }
+
+#[test]
+fn plans_continue_from_a_state_given_to_reset_to() {
+    // The state after wall 1 fell, handed to a fresh environment: the next shots of the plan
+    // still knock down walls 2 and 3.
+    let mut e = env();
+    let after_wall1 = e.shoot(0.3).unwrap();
+    let mut f = env();
+    f.reset_to(&after_wall1).unwrap();
+    assert_eq!(f.state(), after_wall1);
+    let s2 = f.shoot(0.4).unwrap();
+    assert!(wall_down(&s2, 1).unwrap(), "{s2:?}");
+    let s3 = f.shoot(0.6).unwrap();
+    assert!(all_walls_down(&s3).unwrap(), "{s3:?}");
+}

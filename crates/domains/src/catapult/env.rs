@@ -92,6 +92,7 @@ impl Catapult {
     /// As [`Catapult::shoot_traced`].
     pub fn shoot(&mut self, theta: f64) -> pamdp_core::Result<State> {
         self.skills[0].check_theta(&[theta])?;
+        let _span = tracing::trace_span!("shoot", theta).entered();
         let trace = scene::shoot(&self.params, &self.scene, theta, false);
         self.scene = trace.after;
         Ok(self.scene.state())
@@ -138,8 +139,8 @@ impl Environment for Catapult {
     }
 
     /// Places the walls at the given poses, at rest. An obstacle stands in its canonical pose
-    /// while its wall is not down; under a downed wall it lies flat on the ground just beyond the
-    /// wall's far end. The caller supplies a physically sensible state (walls on the ground, not
+    /// while its wall is not down; for a downed wall it lies flat under the wall's centre when
+    /// the wall is raised off the ground (lying on it), else just beyond the wall's far end. The caller supplies a physically sensible state (walls on the ground, not
     /// inside the obstacles); a state from the start distribution or from collected data is.
     fn reset_to(&mut self, state: &State) -> pamdp_core::Result<State> {
         self.space.check(state)?;
@@ -153,8 +154,16 @@ impl Environment for Catapult {
         for i in 0..2 {
             if goals::wall_down(state, i)? {
                 let w = &scene.walls[i];
+                // A downed wall raised off the ground lies on its fallen obstacle; one flat on
+                // the ground has the obstacle lying beyond its far end.
+                let raised = w.y > p.wall_width / 2.0 + p.obstacle_width / 2.0;
+                let x = if raised {
+                    w.x
+                } else {
+                    w.x + p.wall_height / 2.0 + p.obstacle_height / 2.0 + 0.05
+                };
                 let o = &mut scene.obstacles[i];
-                o.x = widen(w.x + p.wall_height / 2.0 + p.obstacle_height / 2.0 + 0.05);
+                o.x = widen(x);
                 o.y = widen(p.obstacle_width / 2.0);
                 o.angle = widen(-std::f64::consts::FRAC_PI_2);
             }
