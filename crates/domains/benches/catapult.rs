@@ -82,8 +82,8 @@ criterion_group!(benches, bench_shots, bench_collect);
 fn main() {
     benches();
     Criterion::default().configure_from_args().final_summary();
-    // `cargo test --benches` runs this binary in test mode; skip the long timing there.
-    if !std::env::args().any(|a| a == "--test" || a == "--list") {
+    // `cargo bench` passes `--bench`; `cargo test --benches` does not, and skips the long timing.
+    if std::env::args().any(|a| a == "--bench") {
         time_paper_collection();
     }
 }
