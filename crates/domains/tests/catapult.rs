@@ -283,6 +283,10 @@ fn bad_calls_are_refused_with_the_right_error() {
         Err(pamdp_core::Error::NonFinite { .. })
     ));
     assert!(matches!(
+        wall_down(&e.state(), 3),
+        Err(domains::Error::InvalidParameter { .. })
+    ));
+    assert!(matches!(
         all_walls_down(&[0.0; 3]),
         Err(domains::Error::State(_))
     ));

@@ -27,9 +27,13 @@ fn wall(state: &[f64], i: usize) -> Result<(f64, f64, f64)> {
 /// Whether wall `i` (0, 1 or 2) is down: |φ| > [`DOWN_PHI`].
 ///
 /// # Errors
-/// [`Error::State`] unless the state has nine variables.
+/// [`Error::InvalidParameter`] for a wall index past 2; [`Error::State`] unless the state has
+/// nine variables.
 pub fn wall_down(state: &[f64], i: usize) -> Result<bool> {
-    Ok(wall(state, i.min(2))?.2.abs() > DOWN_PHI)
+    if i > 2 {
+        return Err(Error::invalid("wall", i, "must be 0, 1 or 2"));
+    }
+    Ok(wall(state, i)?.2.abs() > DOWN_PHI)
 }
 
 /// The paper's first goal: all three walls down.
