@@ -343,3 +343,22 @@ fn plans_continue_from_a_state_given_to_reset_to() {
     let s3 = f.shoot(0.6).unwrap();
     assert!(all_walls_down(&s3).unwrap(), "{s3:?}");
 }
+
+#[test]
+fn the_default_geometry_is_the_documented_one() {
+    let p = CatapultParams::default();
+    assert_eq!(p.wall_x, [4.0, 8.0, 12.0]);
+    // Obstacle centres: wall x + half wall (0.1) + gap (0.3) + half obstacle (0.2).
+    assert!((p.obstacle_x(0) - 4.6).abs() < 1e-12);
+    assert!((p.obstacle_x(1) - 8.6).abs() < 1e-12);
+    // Masses in kg from density × area: ball 1.0, wall 4, obstacle 6.
+    let ball = p.ball_density * std::f64::consts::PI * p.ball_radius.powi(2);
+    assert!((ball - 1.005).abs() < 1e-3);
+    assert!((p.wall_density * p.wall_width * p.wall_height - 4.0).abs() < 1e-12);
+    assert!((p.obstacle_density * p.obstacle_width * p.obstacle_height - 6.0).abs() < 1e-12);
+    // The canonical state: walls upright, centres at half height.
+    assert_eq!(
+        env().state(),
+        vec![4.0, 1.0, 0.0, 8.0, 1.0, 0.0, 12.0, 1.0, 0.0]
+    );
+}

@@ -18,7 +18,7 @@ pub struct CatapultParams {
     pub launch_height: f64,
     /// Ball radius. Default 0.2 m.
     pub ball_radius: f64,
-    /// Ball density. Default 20.0 kg/m² (a 2.5 kg ball).
+    /// Ball density. Default 8.0 kg/m² (a 1.0 kg ball).
     pub ball_density: f64,
     /// Angular damping of the ball: its rolling resistance on the ground (it spins only when it
     /// rolls, so the flight is unaffected). Default 3.0 1/s.
@@ -29,22 +29,22 @@ pub struct CatapultParams {
     pub wall_width: f64,
     /// Wall height. Default 2.0 m.
     pub wall_height: f64,
-    /// Wall density. Default 5.0 kg/m² (a 2 kg wall).
+    /// Wall density. Default 10.0 kg/m² (a 4 kg wall).
     pub wall_density: f64,
-    /// Gap between a wall's far face and its obstacle's near face, walls 1 and 2. Default 0.5 m.
+    /// Gap between a wall's far face and its obstacle's near face, walls 1 and 2. Default 0.3 m.
     pub obstacle_gap: f64,
-    /// Obstacle thickness (along x). Default 0.3 m.
+    /// Obstacle thickness (along x). Default 0.4 m.
     pub obstacle_width: f64,
-    /// Obstacle height. Default 1.2 m.
+    /// Obstacle height. Default 1.0 m.
     pub obstacle_height: f64,
-    /// Obstacle density. Default 5.0 kg/m².
+    /// Obstacle density. Default 15.0 kg/m² (a 6 kg obstacle).
     pub obstacle_density: f64,
     /// Friction coefficient of every collider (rapier averages the two). Default 0.6.
     pub friction: f64,
     /// Restitution of every collider. Default 0.1.
     pub restitution: f64,
     /// Half-width of the uniform start distribution of wall 1's x around `wall_x[0]`
-    /// (the paper's Figure 4a samples wall 1's position). Default 0.1 m.
+    /// (the paper's Figure 4a samples wall 1's position). Default 0.05 m.
     pub start_spread: f64,
     /// Physics time step. Default 1/60 s.
     pub dt: f64,
@@ -55,7 +55,8 @@ pub struct CatapultParams {
     pub time_cap: f64,
     /// Time a body must stay still before it sleeps. Default 0.3 s.
     pub time_until_sleep: f64,
-    /// The ball is removed once it leaves [-1, `arena_end`] in x. Default 20.0 m.
+    /// The ball is removed once it leaves [-1, `arena_end`] in x; the ground spans
+    /// [-`arena_end`/2, 3·`arena_end`/2]. Default 20.0 m.
     pub arena_end: f64,
     /// The ball is removed once slower than this: it can no longer move a wall. Default 0.5 m/s.
     pub ball_spent_speed: f64,
