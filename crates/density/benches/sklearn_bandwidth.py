@@ -7,12 +7,13 @@ The job: 10,000 standard-normal 3-D points, 20 bandwidths log-spaced over [0.01,
 
 Usage (from the workspace root):
     python crates/density/benches/sklearn_bandwidth.py
-It builds and runs `cargo bench -p density --bench bandwidth -- --quick`-style timing through the
-crate's `bandwidth_time` example-free path: the Rust side is timed by the criterion bench
-`crates/density/benches/bandwidth.rs`, run by this script with `cargo bench`.
+The Rust side is the bench `crates/density/benches/bandwidth.rs`, built in the bench profile and
+run once (`DENSITY_BENCH_ONCE=1 cargo bench -p density --bench bandwidth`), so both sides are one
+timed run each, back to back, on the same machine.
 
 Exits 0 with a message, without timing anything, when scikit-learn is not installed.
 """
+import os
 import re
 import subprocess
 import sys
@@ -39,21 +40,20 @@ def sklearn_seconds(n=10_000, d=3, jobs=2):
 
 
 def rust_seconds():
+    env = dict(os.environ, DENSITY_BENCH_ONCE="1")
     out = subprocess.run(
-        ["cargo", "bench", "-q", "-p", "density", "--bench", "bandwidth", "--",
-         "--warm-up-time", "1", "--measurement-time", "5", "--noplot"],
-        check=True, capture_output=True, text=True,
+        ["cargo", "bench", "-q", "-p", "density", "--bench", "bandwidth"],
+        check=True, capture_output=True, text=True, env=env,
     ).stdout
-    m = re.search(r"time:\s+\[\S+ \S+ (\S+) (\S+)", out)
+    m = re.search(r"bandwidth_cv_10k_3d_20x3 (\S+) s (\S+)", out)
     if not m:
-        raise SystemExit(f"could not read the criterion output:\n{out}")
-    value, unit = float(m.group(1)), m.group(2)
-    return value * {"s": 1.0, "ms": 1e-3, "µs": 1e-6, "us": 1e-6}[unit]
+        raise SystemExit(f"could not read the bench output:\n{out}")
+    return float(m.group(1)), float(m.group(2))
 
 
 if __name__ == "__main__":
-    rust = rust_seconds()
+    rust, rust_best = rust_seconds()
     sk, best = sklearn_seconds()
     print(f"scikit-learn {sklearn.__version__}: {sk:.2f} s (best bandwidth {best:.4f})")
-    print(f"density (median of criterion samples): {rust:.3f} s")
+    print(f"density: {rust:.3f} s (best bandwidth {rust_best:.4f}; different random data)")
     print(f"ratio scikit-learn / density: {sk / rust:.1f}x")
