@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cv::{complement_rows, kfold};
 use crate::data::{check_point, checked_rows};
-use crate::kernel::{cutoff_sq, log_norm, sq_dist};
+use crate::kernel::{cutoff_sq, log_norm, sq_dist, sum_exp_neg};
 use crate::{ConditionalKdeParams, DensityError, Result, Scaler};
 
 /// The outcome of the (h_θ, h_s) grid search.
@@ -340,22 +340,22 @@ impl CvData<'_> {
     fn add_fold(&self, test: &[usize], ht: &[f64], hs: &[f64], tol: f64, scores: &mut [Vec<f64>]) {
         let train_t = complement_rows(self.theta, self.td, test);
         let train_s = complement_rows(self.effect, self.sd, test);
-        let n_train = train_s.len() / self.sd;
-        let cut2 = cutoff_sq(n_train, tol);
+        let cut = 0.5 * cutoff_sq(train_s.len() / self.sd, tol);
         let per_point: Vec<Vec<f64>> = test
             .par_iter()
-            .map(|&p| {
+            .map_init(Vec::new, |buf, &p| {
                 let t = &self.theta[p * self.td..(p + 1) * self.td];
                 let s = &self.effect[p * self.sd..(p + 1) * self.sd];
-                let a: Vec<f64> = train_t
+                // Training points in order of θ-distance (a stable sort, so ties keep index
+                // order): a bandwidth pair only needs a prefix of them (see `held_out`).
+                let mut ab: Vec<(f64, f64)> = train_t
                     .chunks_exact(self.td)
-                    .map(|r| sq_dist(r, t))
+                    .zip(train_s.chunks_exact(self.sd))
+                    .map(|(rt, rs)| (sq_dist(rt, t), sq_dist(rs, s)))
                     .collect();
-                let b: Vec<f64> = train_s
-                    .chunks_exact(self.sd)
-                    .map(|r| sq_dist(r, s))
-                    .collect();
-                held_out(&a, &b, ht, hs, self.sd, cut2)
+                ab.sort_by(|x, y| x.0.total_cmp(&y.0));
+                let (a, b): (Vec<f64>, Vec<f64>) = ab.into_iter().unzip();
+                held_out(&a, &b, ht, hs, self.sd, cut, buf)
             })
             .collect();
         for v in per_point {
@@ -366,31 +366,50 @@ impl CvData<'_> {
     }
 }
 
-/// log p(s′|θ) of one held-out point for every (h_θ, h_s), from its squared distances `a` (θ)
-/// and `b` (s′) to the training points; terms below exp(−c²/2) of the largest are skipped.
-fn held_out(a: &[f64], b: &[f64], ht: &[f64], hs: &[f64], sd: usize, cut2: f64) -> Vec<f64> {
+/// log p(s′|θ) of one held-out point for every (h_θ, h_s), from its squared distances `a` (θ,
+/// ascending) and `b` (s′) to the training points; terms more than `cut` below the largest (in
+/// log) are skipped, which changes a log-sum by at most the tolerance (see [`crate::kernel`]).
+///
+/// With c_i = a_i/2h_θ² + b_i/2h_s², the smallest c is at most c_0, so a term with
+/// (a_i − a_0)/2h_θ² > cut + b_0/2h_s² is negligible; as `a` is sorted, the terms that can count
+/// are a prefix.
+fn held_out(
+    a: &[f64],
+    b: &[f64],
+    ht: &[f64],
+    hs: &[f64],
+    sd: usize,
+    cut: f64,
+    buf: &mut Vec<f64>,
+) -> Vec<f64> {
     let mut out = Vec::with_capacity(ht.len() * hs.len());
+    let prefix = |limit: f64| a.partition_point(|&v| v - a[0] <= limit);
     for &h_t in ht {
         let it = 0.5 / (h_t * h_t);
-        let lw: Vec<f64> = a.iter().map(|v| -v * it).collect();
-        let den = cut_lse(&lw, cut2);
+        let n_den = prefix(cut / it);
+        let den = neg_lse(buf, a[..n_den].iter().map(|v| v * it), cut);
         for &h_s in hs {
             let is = 0.5 / (h_s * h_s);
-            let e: Vec<f64> = lw.iter().zip(b).map(|(w, v)| w - v * is).collect();
-            out.push(cut_lse(&e, cut2) - den - log_norm(sd, h_s));
+            let n_num = prefix((cut + b[0] * is) / it);
+            let terms = a[..n_num].iter().zip(b).map(|(u, v)| u * it + v * is);
+            let num = neg_lse(buf, terms, cut);
+            out.push(num - den - log_norm(sd, h_s));
         }
     }
     out
 }
 
-/// log Σ exp(e_i), skipping terms more than c²/2 below the largest.
-fn cut_lse(e: &[f64], cut2: f64) -> f64 {
-    let max = e.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let floor = max - 0.5 * cut2;
-    max + e
-        .iter()
-        .filter(|v| **v >= floor)
-        .map(|v| (v - max).exp())
-        .sum::<f64>()
-        .ln()
+/// log Σ_i exp(−c_i) for c_i ≥ 0, shifted by the smallest c; terms with c_i − c_min > `cut`
+/// are dropped (a stable compaction, then one vectorized sum).
+fn neg_lse(buf: &mut Vec<f64>, c: impl Iterator<Item = f64>, cut: f64) -> f64 {
+    buf.clear();
+    buf.extend(c);
+    let min = buf.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut w = 0;
+    for r in 0..buf.len() {
+        let t = buf[r] - min;
+        buf[w] = t;
+        w += usize::from(t <= cut);
+    }
+    -min + sum_exp_neg(&buf[..w], 1.0).ln()
 }
