@@ -40,7 +40,11 @@ pub struct ConditionalSelection {
 ///
 /// Sampling s′ given θ draws a training index i with probability w_i ∝ K_{h_θ}(t − t_i),
 /// adds N(0, h_s² I) to z_i, and maps back to original units.
+///
+/// Deserializing checks the model (consistent dimensions and row counts, finite values, positive
+/// bandwidths), so a damaged model file is an error, not a panic later.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ConditionalKdeFile")]
 pub struct ConditionalKde {
     theta_scaler: Scaler,
     effect_scaler: Scaler,
@@ -52,6 +56,51 @@ pub struct ConditionalKde {
     effect_dim: usize,
     theta_bandwidth: f64,
     effect_bandwidth: f64,
+}
+
+/// The serialized form of [`ConditionalKde`], checked before it becomes one.
+#[derive(Deserialize)]
+struct ConditionalKdeFile {
+    theta_scaler: Scaler,
+    effect_scaler: Scaler,
+    theta: Vec<f64>,
+    effect: Vec<f64>,
+    theta_dim: usize,
+    effect_dim: usize,
+    theta_bandwidth: f64,
+    effect_bandwidth: f64,
+}
+
+impl TryFrom<ConditionalKdeFile> for ConditionalKde {
+    type Error = DensityError;
+
+    fn try_from(f: ConditionalKdeFile) -> Result<Self> {
+        let n = crate::data::validate_rows(&f.effect, f.effect_dim, "conditional KDE model s′")?;
+        let m = crate::data::validate_rows(&f.theta, f.theta_dim, "conditional KDE model θ")?;
+        if m != n {
+            return Err(DensityError::DimensionMismatch {
+                what: "conditional KDE model: rows of θ".into(),
+                expected: n,
+                got: m,
+            });
+        }
+        f.effect_scaler
+            .validate(f.effect_dim, "conditional KDE model s′")?;
+        f.theta_scaler
+            .validate(f.theta_dim, "conditional KDE model θ")?;
+        crate::params::check_bandwidths("theta_bandwidth", &[f.theta_bandwidth])?;
+        crate::params::check_bandwidths("effect_bandwidth", &[f.effect_bandwidth])?;
+        Ok(Self {
+            theta_scaler: f.theta_scaler,
+            effect_scaler: f.effect_scaler,
+            theta: f.theta,
+            effect: f.effect,
+            theta_dim: f.theta_dim,
+            effect_dim: f.effect_dim,
+            theta_bandwidth: f.theta_bandwidth,
+            effect_bandwidth: f.effect_bandwidth,
+        })
+    }
 }
 
 fn check_pair(

@@ -30,6 +30,31 @@ pub(crate) fn checked_rows(data: ArrayView2<'_, f64>, what: &str) -> Result<Vec<
     Ok(out)
 }
 
+/// Checks a row-major block read from a file: `dim` ≥ 1 columns, at least one row, all finite.
+pub(crate) fn validate_rows(rows: &[f64], dim: usize, what: &str) -> Result<usize> {
+    if dim == 0 || rows.is_empty() {
+        return Err(DensityError::Empty {
+            what: what.to_string(),
+        });
+    }
+    if !rows.len().is_multiple_of(dim) {
+        return Err(DensityError::DimensionMismatch {
+            what: format!("{what}: values (a multiple of the dimension)"),
+            expected: rows.len() / dim * dim + dim,
+            got: rows.len(),
+        });
+    }
+    if let Some((i, &value)) = rows.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(DensityError::NonFinite {
+            what: what.to_string(),
+            row: i / dim,
+            column: i % dim,
+            value,
+        });
+    }
+    Ok(rows.len() / dim)
+}
+
 /// Checks that a query point is finite and has `dim` values.
 pub(crate) fn check_point(x: &[f64], dim: usize, what: &str) -> Result<()> {
     if x.len() != dim {
@@ -71,6 +96,46 @@ pub struct Scaler {
 }
 
 impl Scaler {
+    /// Checks a scaler read from a file: `dim` variables, finite means, finite positive scales.
+    pub(crate) fn validate(&self, dim: usize, what: &str) -> Result<()> {
+        for (name, len) in [
+            ("mean", self.mean.len()),
+            ("scale", self.scale.len()),
+            ("degenerate", self.degenerate.len()),
+        ] {
+            if len != dim {
+                return Err(DensityError::DimensionMismatch {
+                    what: format!("{what}: scaler {name}"),
+                    expected: dim,
+                    got: len,
+                });
+            }
+        }
+        let bad = |v: &f64| !v.is_finite();
+        if let Some((column, &value)) = self.mean.iter().enumerate().find(|(_, v)| bad(v)) {
+            return Err(DensityError::NonFinite {
+                what: format!("{what}: scaler mean"),
+                row: 0,
+                column,
+                value,
+            });
+        }
+        if let Some((column, &value)) = self
+            .scale
+            .iter()
+            .enumerate()
+            .find(|(_, v)| bad(v) || **v <= 0.0)
+        {
+            return Err(DensityError::NonFinite {
+                what: format!("{what}: scaler scale"),
+                row: 0,
+                column,
+                value,
+            });
+        }
+        Ok(())
+    }
+
     /// The identity map over `dim` variables (standardization off).
     pub fn identity(dim: usize) -> Self {
         Self {

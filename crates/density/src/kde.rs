@@ -35,7 +35,11 @@ pub struct BandwidthSelection {
 /// with the bandwidth h in standardized units and σ from [`Scaler`]. With standardization off
 /// (μ = 0, σ = 1) this is exactly scikit-learn's `KernelDensity(kernel="gaussian",
 /// bandwidth=h)`.
+///
+/// Deserializing checks the model (consistent dimensions, finite values, positive bandwidth),
+/// so a damaged model file is an error, not a panic later.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "KdeFile")]
 pub struct Kde {
     scaler: Scaler,
     /// Standardized samples, row-major.
@@ -244,6 +248,42 @@ impl Kde {
             row.iter_mut().zip(s).for_each(|(o, v)| *o = v);
         }
         out
+    }
+}
+
+/// The serialized form of [`Kde`], checked before it becomes one.
+#[derive(Deserialize)]
+struct KdeFile {
+    scaler: Scaler,
+    points: Vec<f64>,
+    dim: usize,
+    bandwidth: f64,
+    cut2: f64,
+    log_offset: f64,
+}
+
+impl TryFrom<KdeFile> for Kde {
+    type Error = DensityError;
+
+    fn try_from(f: KdeFile) -> Result<Self> {
+        crate::data::validate_rows(&f.points, f.dim, "KDE model samples")?;
+        f.scaler.validate(f.dim, "KDE model")?;
+        crate::params::check_bandwidths("bandwidth", &[f.bandwidth])?;
+        if f.cut2.is_nan() || f.cut2 < 0.0 || !f.log_offset.is_finite() {
+            return Err(DensityError::invalid(
+                "cut2/log_offset",
+                format!("{}/{}", f.cut2, f.log_offset),
+                "a KDE model needs a non-negative cut-off and a finite offset",
+            ));
+        }
+        Ok(Self {
+            scaler: f.scaler,
+            points: f.points,
+            dim: f.dim,
+            bandwidth: f.bandwidth,
+            cut2: f.cut2,
+            log_offset: f.log_offset,
+        })
     }
 }
 

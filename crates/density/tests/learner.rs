@@ -139,3 +139,34 @@ fn models_round_trip_through_messagepack_unchanged() {
         params
     );
 }
+
+#[test]
+fn damaged_model_files_are_refused_on_reading() {
+    let (theta, next) = data(40);
+    let l = KdeEffectLearner::default();
+    for t in [None, Some(theta.view())] {
+        let model = l.fit(next.view(), t, &[0, 1], 1).unwrap();
+        let base: serde_json::Value = serde_json::to_value(&model).unwrap();
+        assert_eq!(
+            serde_json::from_value::<EffectDensity>(base.clone()).unwrap(),
+            model
+        );
+        let with = |key: &str, value: serde_json::Value| {
+            let mut v = base.clone();
+            match &mut v["model"] {
+                serde_json::Value::Object(m) => m.values_mut().next().unwrap()[key] = value,
+                other => panic!("{other}"),
+            }
+            serde_json::from_value::<EffectDensity>(v)
+        };
+        let (dim, bw) = if t.is_some() {
+            ("effect_dim", "effect_bandwidth")
+        } else {
+            ("dim", "bandwidth")
+        };
+        // A dimension that does not divide the samples, no dimension, a negative bandwidth.
+        assert!(with(dim, serde_json::json!(3)).is_err());
+        assert!(with(dim, serde_json::json!(0)).is_err());
+        assert!(with(bw, serde_json::json!(-1.0)).is_err());
+    }
+}
