@@ -1,9 +1,9 @@
 """Times KDE bandwidth selection in scikit-learn and in this crate in the same run, and prints
 the ratio.
 
-The job: 10,000 standard-normal 3-D points, 20 bandwidths log-spaced over [0.01, 1]
-(the crate's default grid), 3-fold cross-validation by held-out log-likelihood
-(scikit-learn: GridSearchCV(KernelDensity(), cv=3, n_jobs=2)).
+The job: 10,000 standard-normal 3-D points, the crate's default grid of 20 bandwidths
+(ratio sqrt 2, from 2^-9.5 to 1), 3-fold cross-validation by held-out log-likelihood
+(scikit-learn: GridSearchCV(KernelDensity(), cv=KFold(3), n_jobs=2)).
 
 Usage (from the workspace root):
     python crates/density/benches/sklearn_bandwidth.py
@@ -32,7 +32,7 @@ except ImportError as e:  # pragma: no cover
 def sklearn_seconds(n=10_000, d=3, jobs=2):
     rng = np.random.default_rng(42)
     x = rng.standard_normal((n, d))
-    grid = {"bandwidth": np.logspace(-2, 0, 20)}
+    grid = {"bandwidth": [2.0 ** (-(19 - k) / 2) for k in range(20)]}
     gs = GridSearchCV(KernelDensity(kernel="gaussian"), grid, cv=KFold(3), n_jobs=jobs)
     t = time.perf_counter()
     gs.fit(x)

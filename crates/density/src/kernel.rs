@@ -113,6 +113,29 @@ pub(crate) fn sum_exp_neg(t: &[f64], a: f64) -> f64 {
     s
 }
 
+/// out_i = exp(−t_i · a) for t_i·a ≥ 0 (terms below e^−708 as e^−708).
+pub(crate) fn exp_neg_into(t: &[f64], a: f64, out: &mut [f64]) {
+    for (o, v) in out.iter_mut().zip(t) {
+        *o = exp_nonpos((-v * a).max(-708.0));
+    }
+}
+
+/// Σ_i v_i in a fixed order (four interleaved partial sums, then the tail).
+pub(crate) fn sum_fixed(v: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let mut chunks = v.chunks_exact(4);
+    for c in &mut chunks {
+        for (s, x) in acc.iter_mut().zip(c) {
+            *s += x;
+        }
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for x in chunks.remainder() {
+        s += x;
+    }
+    s
+}
+
 /// log of the normalizing constant of a d-dimensional Gaussian kernel with bandwidth h:
 /// log((2π)^{d/2} h^d).
 pub(crate) fn log_norm(dim: usize, h: f64) -> f64 {

@@ -59,4 +59,4 @@ pub use kde::{BandwidthSelection, Kde};
 pub use ks::{KsMethod, KsResult, ks_2samp};
 pub use learner::{DensityModel, EffectDensity, KdeEffectLearner};
 pub use merge::{Comparison, compare, merge_groups};
-pub use params::{ConditionalKdeParams, KdeParams, MergeParams, logspace};
+pub use params::{ConditionalKdeParams, KdeParams, MergeParams, logspace, root_two_grid};

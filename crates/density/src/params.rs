@@ -15,6 +15,13 @@ pub fn logspace(lo: f64, hi: f64, count: usize) -> Vec<f64> {
     }
 }
 
+/// `count` bandwidths h_k = 2^{−k/2}, k = count−1, …, 0, ascending and ending at 1.
+pub fn root_two_grid(count: usize) -> Vec<f64> {
+    (0..count)
+        .map(|k| 2f64.powf(-((count - 1 - k) as f64) / 2.0))
+        .collect()
+}
+
 /// Hyperparameters of a plain Gaussian KDE ([`crate::Kde`]).
 ///
 /// The paper (§IV-A2) models effects with kernel density estimators and gives no bandwidth; the
@@ -23,7 +30,10 @@ pub fn logspace(lo: f64, hi: f64, count: usize) -> Vec<f64> {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct KdeParams {
     /// The bandwidth grid searched by cross-validation, in standardized units (so 1.0 is one
-    /// standard deviation of each variable). Default: 20 values log-spaced over [0.01, 1].
+    /// standard deviation of each variable). Default: 20 values with ratio √2, from
+    /// 2^−9.5 ≈ 0.0014 to 1 ([`root_two_grid`]). Any grid works; where two bandwidths differ
+    /// by √2 the search computes the smaller one's kernel terms by squaring the larger one's,
+    /// which is why the default has that ratio.
     pub bandwidths: Vec<f64>,
     /// Folds of the k-fold cross-validation. Default 3. With fewer samples than folds (but at
     /// least 2), leave-one-out is used instead.
@@ -45,7 +55,7 @@ pub struct KdeParams {
 impl Default for KdeParams {
     fn default() -> Self {
         Self {
-            bandwidths: logspace(-2.0, 0.0, 20),
+            bandwidths: root_two_grid(20),
             folds: 3,
             shuffle: true,
             standardize: true,
@@ -198,6 +208,8 @@ mod tests {
         let v = logspace(-2.0, 0.0, 3);
         assert!((v[0] - 0.01).abs() < 1e-15 && (v[1] - 0.1).abs() < 1e-15 && v[2] == 1.0);
         assert!(logspace(0.0, 1.0, 0).is_empty());
+        let g = root_two_grid(3);
+        assert!((g[0] - 0.5).abs() < 1e-15 && (g[1] - 0.5f64.sqrt()).abs() < 1e-15 && g[2] == 1.0);
         assert_eq!(logspace(0.0, 1.0, 1), vec![1.0]);
     }
 
