@@ -26,6 +26,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod inspect;
 pub mod model;
 pub mod pipeline;
 

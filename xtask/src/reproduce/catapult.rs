@@ -81,6 +81,10 @@ pub fn run(opts: &Options) -> Result<()> {
         stage_seconds.insert(stage.clone(), json!(s));
     }
     parasym::model::save(&learned, &out.join("model.msgpack"))?;
+    write(
+        &out.join("model.txt"),
+        &parasym::inspect::describe(&learned),
+    )?;
     let domain = ppddl::write_domain(&learned.model)?;
     write(&out.join("domain.pddl"), &domain)?;
 

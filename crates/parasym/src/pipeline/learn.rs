@@ -234,10 +234,14 @@ fn partition_skills(pipe: &Pipeline, data: &Dataset) -> Result<Vec<SkillPartitio
                     "skill `{name}` never ran in the data, so nothing can be learned of it"
                 )));
             }
-            let partitions = pipe
+            let mut partitions = pipe
                 .partitioner
                 .partition(&sd)
                 .map_err(|e| Error::Model(format!("partitioning skill `{name}`: {e}")))?;
+            partitions.retain(|p| {
+                p.samples.len() >= pipe.min_partition_samples
+                    && p.outcomes.iter().any(|o| !o.mask.is_empty())
+            });
             Ok(SkillPartitions {
                 data: sd,
                 partitions,

@@ -88,6 +88,10 @@ pub struct Pipeline {
     pub planner: Box<dyn Planner>,
     /// A symbol satisfies a goal predicate when this share of its samples does.
     pub goal_fraction: f64,
+    /// Partitions with fewer samples are left out of the model (their samples still count as
+    /// negatives of the other partitions' preconditions): a handful of samples can neither be
+    /// told apart from other effects by the KS test nor ground a classifier.
+    pub min_partition_samples: usize,
     /// Base seed of every stochastic stage.
     pub seed: u64,
 }
@@ -98,6 +102,7 @@ impl std::fmt::Debug for Pipeline {
             .field("name", &self.name)
             .field("operators", &self.operators)
             .field("goal_fraction", &self.goal_fraction)
+            .field("min_partition_samples", &self.min_partition_samples)
             .field("seed", &self.seed)
             .finish_non_exhaustive()
     }
@@ -137,6 +142,7 @@ impl Pipeline {
                 operators: OperatorParams::default(),
                 planner: Box::new(planner::SymbolicPlanner::default()),
                 goal_fraction: 0.9,
+                min_partition_samples: 20,
                 seed: 0,
             },
         })
@@ -221,6 +227,12 @@ impl PipelineBuilder {
     /// Sets the operator settings.
     pub fn operators(mut self, o: OperatorParams) -> Self {
         self.pipe.operators = o;
+        self
+    }
+
+    /// Sets the smallest partition kept in the model.
+    pub fn min_partition_samples(mut self, n: usize) -> Self {
+        self.pipe.min_partition_samples = n;
         self
     }
 

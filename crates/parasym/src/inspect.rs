@@ -1,0 +1,90 @@
+//! A learned model in words: partitions, symbols and operators (`parasym inspect`).
+
+use std::fmt::Write as _;
+
+use crate::pipeline::Learned;
+
+/// Describes a learned model for people, one line per partition, symbol and operator.
+pub fn describe(learned: &Learned) -> String {
+    let mut out = String::new();
+    let space = &learned.state_space;
+    let name = |v: usize| space.names()[v].clone();
+    let _ = writeln!(
+        out,
+        "{} partitions, {} symbols, {} operators",
+        learned.partitions.len(),
+        learned.model.symbols.len(),
+        learned.model.operators.len()
+    );
+    let _ = writeln!(out, "\nPartitions:");
+    for (i, p) in learned.partitions.iter().enumerate() {
+        let skill = &learned.skills[p.partition.skill.index()].name;
+        let _ = writeln!(
+            out,
+            "  {i}: {skill} θ ∈ {} (operators use {}), {} samples",
+            p.partition.theta_range,
+            p.theta_range,
+            p.partition.samples.len()
+        );
+        for o in &p.partition.outcomes {
+            let vars: Vec<String> = o.mask.iter().map(|&v| name(v)).collect();
+            let _ = writeln!(
+                out,
+                "     p = {:.3}: changes {}",
+                o.probability.get(),
+                if vars.is_empty() {
+                    "nothing".into()
+                } else {
+                    vars.join(", ")
+                }
+            );
+        }
+    }
+    let _ = writeln!(out, "\nSymbols:");
+    for s in &learned.model.symbols {
+        let _ = writeln!(out, "  {}: {}", s.name, s.description);
+    }
+    let start: Vec<&str> = learned
+        .start_symbols
+        .iter()
+        .map(|s| learned.model.symbols[s.index()].name.as_str())
+        .collect();
+    let _ = writeln!(out, "  start: {}", start.join(", "));
+    let _ = writeln!(out, "\nOperators:");
+    let sym = |s: pamdp_core::SymbolId| learned.model.symbols[s.index()].name.clone();
+    for op in &learned.model.operators {
+        let pre: Vec<String> = op
+            .precondition
+            .iter()
+            .map(|l| {
+                if l.positive {
+                    sym(l.symbol)
+                } else {
+                    format!("not {}", sym(l.symbol))
+                }
+            })
+            .collect();
+        let _ = writeln!(
+            out,
+            "  {}: {}({}) if {}",
+            op.name,
+            learned.skills[op.skill.index()].name,
+            op.theta_range,
+            if pre.is_empty() {
+                "always".into()
+            } else {
+                pre.join(" and ")
+            }
+        );
+        for o in &op.outcomes {
+            let add: Vec<String> = o.add.iter().map(|&s| sym(s)).collect();
+            let _ = writeln!(
+                out,
+                "     p = {:.3}: {}",
+                o.probability.get(),
+                add.join(", ")
+            );
+        }
+    }
+    out
+}
