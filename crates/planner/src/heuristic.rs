@@ -7,9 +7,6 @@
 //! the bound d − g(n) (the RTAA* update of Koenig & Likhachev, which keeps the bounds
 //! consistent), and a search that exhausts its space marks every state it closed as a dead end.
 
-use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
-
 use crate::graph::Graph;
 
 /// Which heuristic initializes the values of new states.
@@ -40,6 +37,13 @@ pub const DEAD: u32 = u32::MAX;
 pub struct MinMin {
     bound: Vec<u32>,
     exact: Vec<bool>,
+    /// Per-search scratch, valid where `stamp == search`: g, parent, closed.
+    g: Vec<u32>,
+    parent: Vec<u32>,
+    stamp: Vec<u32>,
+    closed_stamp: Vec<u32>,
+    search: u32,
+    buckets: Vec<Vec<(u32, u32)>>,
     /// States expanded by all searches.
     pub expansions: u64,
 }
@@ -49,6 +53,10 @@ impl MinMin {
         if self.bound.len() < n {
             self.bound.resize(n, 0);
             self.exact.resize(n, false);
+            self.g.resize(n, 0);
+            self.parent.resize(n, 0);
+            self.stamp.resize(n, 0);
+            self.closed_stamp.resize(n, 0);
         }
     }
 
@@ -61,28 +69,50 @@ impl MinMin {
         if self.exact[s as usize] || self.bound[s as usize] == DEAD {
             return self.bound[s as usize];
         }
-        // g and parent of every generated state; closed states in order.
-        let mut info: HashMap<u32, (u32, u32)> = HashMap::new();
+        self.search = self.search.wrapping_add(1);
+        if self.search == 0 {
+            self.stamp.iter_mut().for_each(|x| *x = 0);
+            self.closed_stamp.iter_mut().for_each(|x| *x = 0);
+            self.search = 1;
+        }
+        let id = self.search;
         let mut closed: Vec<u32> = Vec::new();
-        let mut is_closed: HashMap<u32, ()> = HashMap::new();
-        let mut open = BinaryHeap::new();
-        info.insert(s, (0, s));
-        open.push(Reverse((self.bound[s as usize], Reverse(0u32), s)));
+        // Unit costs: a bucket queue on f, last in first out within a bucket (deeper first).
+        let mut open = std::mem::take(&mut self.buckets);
+        open.iter_mut().for_each(Vec::clear);
+        let mut fmin = self.bound[s as usize] as usize;
+        let push = |open: &mut Vec<Vec<(u32, u32)>>, f: usize, g: u32, n: u32| {
+            if open.len() <= f {
+                open.resize_with(f + 1, Vec::new);
+            }
+            open[f].push((g, n));
+        };
+        self.stamp[s as usize] = id;
+        self.g[s as usize] = 0;
+        self.parent[s as usize] = s;
+        push(&mut open, fmin, 0, s);
         let mut found = None;
-        while let Some(Reverse((_, Reverse(g), n))) = open.pop() {
-            if is_closed.contains_key(&n) || info.get(&n).is_some_and(|&(gn, _)| gn < g) {
+        loop {
+            while fmin < open.len() && open[fmin].is_empty() {
+                fmin += 1;
+            }
+            let Some((g, n)) = open.get_mut(fmin).and_then(Vec::pop) else {
+                break;
+            };
+            let ni = n as usize;
+            if self.closed_stamp[ni] == id || self.g[ni] < g {
                 continue;
             }
             if graph.is_goal(n) {
                 found = Some((n, g));
                 break;
             }
-            if self.exact[n as usize] && n != s {
+            if self.exact[ni] && n != s {
                 // Popped with the least f = g + h*(n): the path through n is optimal.
                 found = Some((n, g));
                 break;
             }
-            is_closed.insert(n, ());
+            self.closed_stamp[ni] = id;
             closed.push(n);
             graph.expand(n);
             self.expansions += 1;
@@ -90,19 +120,25 @@ impl MinMin {
             for k in graph.entries(n) {
                 let (_, succs) = graph.outcomes(k);
                 for &t in succs {
-                    let h = self.bound[t as usize];
-                    if h == DEAD || is_closed.contains_key(&t) {
+                    let ti = t as usize;
+                    let h = self.bound[ti];
+                    if h == DEAD || self.closed_stamp[ti] == id {
                         continue;
                     }
                     let gt = g + 1;
-                    if info.get(&t).is_none_or(|&(old, _)| gt < old) {
-                        info.insert(t, (gt, n));
+                    if self.stamp[ti] != id || gt < self.g[ti] {
+                        self.stamp[ti] = id;
+                        self.g[ti] = gt;
+                        self.parent[ti] = n;
                         let h = if graph.is_goal(t) { 0 } else { h };
-                        open.push(Reverse((gt.saturating_add(h), Reverse(gt), t)));
+                        let f = gt.saturating_add(h) as usize;
+                        push(&mut open, f, gt, t);
+                        fmin = fmin.min(f);
                     }
                 }
             }
         }
+        self.buckets = open;
         match found {
             None => {
                 for n in closed {
@@ -117,14 +153,14 @@ impl MinMin {
                     self.bound[end as usize]
                 });
                 for &n in &closed {
-                    let g = info[&n].0;
+                    let g = self.g[n as usize];
                     let b = &mut self.bound[n as usize];
                     *b = (*b).max(d - g);
                 }
                 // States on the path found are exact.
                 let mut n = end;
                 while n != s {
-                    let (g, parent) = info[&n];
+                    let (g, parent) = (self.g[n as usize], self.parent[n as usize]);
                     if !graph.is_goal(n) {
                         self.bound[n as usize] = d - g;
                         self.exact[n as usize] = true;

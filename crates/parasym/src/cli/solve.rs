@@ -80,6 +80,7 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
             "states_stored": stats.states_stored,
             "bytes_per_state": stats.bytes_per_state,
             "iterations": stats.iterations,
+            "heuristic_expansions": stats.heuristic_expansions,
             "ground_seconds": ground_seconds,
             "solve_seconds": solve_seconds,
             "plan": plan,
