@@ -4,6 +4,8 @@
 //! (exact) where it fits in memory; with `--roundtrip`, checks parse → write → parse gives the
 //! same grounded task for every IPPC file.
 //!
+//! Times are CPU seconds of the solve alone (grounding excluded, as the reference's are).
+//!
 //! The IPPC folder is `$IPPC_DIR`, else `../shared/ippc` beside the repository; when absent the
 //! bench says so and stops.
 
@@ -45,6 +47,15 @@ fn reference(dir: &Path) -> Result<Vec<Row>> {
         });
     }
     Ok(rows)
+}
+
+/// CPU seconds this thread has run (Linux `/proc/thread-self/schedstat`, in nanoseconds), so the
+/// figures compare with the reference's CPU seconds on a shared machine; wall time elsewhere.
+fn cpu_seconds(wall: Instant) -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or_else(|| wall.elapsed().as_secs_f64(), |ns| ns * 1e-9)
 }
 
 fn fmt(v: Option<f64>, digits: usize) -> String {
@@ -89,9 +100,10 @@ pub fn run(args: &[String]) -> Result<()> {
             heuristic,
             ..Params::default()
         };
-        let t = Instant::now();
+        let origin = Instant::now();
+        let t = cpu_seconds(origin);
         let sol = planner::solve(&task, &params)?;
-        let secs = t.elapsed().as_secs_f64();
+        let secs = cpu_seconds(origin) - t;
         let stats = sol.stats();
         let vi = if with_vi && r.heuristic == "zero" {
             let params = Params {

@@ -1,7 +1,7 @@
 //! The explored part of a task's state space: stored states and, for expanded states, the
 //! applicable actions with their successor distributions (computed once, then reused).
 
-use pamdp_core::task::Task;
+use pamdp_core::task::{Effect, Task};
 
 use crate::store::StateStore;
 
@@ -32,6 +32,64 @@ pub struct Graph<'t> {
     by_trigger: Vec<Vec<u32>>,
     untriggered: Vec<u32>,
     scratch: Vec<u64>,
+    /// Per action, when its effect has no `when`: its outcomes as (probability, add and delete
+    /// masks), the same in every state.
+    flat: Vec<Option<Vec<(f64, Vec<u64>)>>>,
+}
+
+/// The outcomes of an effect without `when`, as (probability, adds then deletes); `None` when
+/// it has a `when` or more than 256 outcomes.
+fn flatten(e: &Effect, words: usize) -> Option<Vec<(f64, Vec<u64>)>> {
+    let unit = || vec![(1.0, vec![0u64; 2 * words])];
+    Some(match e {
+        Effect::And(es) => {
+            let mut acc = unit();
+            for x in es {
+                let part = flatten(x, words)?;
+                let mut next = Vec::with_capacity(acc.len() * part.len());
+                for (pa, ma) in &acc {
+                    for (pb, mb) in &part {
+                        next.push((pa * pb, ma.iter().zip(mb).map(|(a, b)| a | b).collect()));
+                    }
+                }
+                if next.len() > 256 {
+                    return None;
+                }
+                acc = next;
+            }
+            acc
+        }
+        Effect::Add(a) | Effect::Del(a) => {
+            let mut u = unit();
+            let offset = if matches!(e, Effect::Add(_)) {
+                0
+            } else {
+                words
+            };
+            pamdp_core::task::set(&mut u[0].1[offset..], *a, true);
+            u
+        }
+        Effect::Reward(_) => unit(),
+        Effect::When(..) => return None,
+        Effect::Probabilistic(bs) => {
+            let mut out = Vec::new();
+            let mut rest = 1.0;
+            for (p, x) in bs {
+                rest -= p;
+                for (q, m) in flatten(x, words)? {
+                    out.push((p * q, m));
+                }
+            }
+            if rest > 1e-12 {
+                out.push((rest, vec![0u64; 2 * words]));
+            }
+            if out.len() > 256 {
+                return None;
+            }
+            out.retain(|(p, _)| *p > 0.0);
+            out
+        }
+    })
 }
 
 impl<'t> Graph<'t> {
@@ -56,6 +114,11 @@ impl<'t> Graph<'t> {
             }
             masks.push(m);
         }
+        let flat = task
+            .actions
+            .iter()
+            .map(|a| flatten(&a.effect, words))
+            .collect();
         let mut g = Graph {
             task,
             store: StateStore::new(words),
@@ -70,6 +133,7 @@ impl<'t> Graph<'t> {
             by_trigger,
             untriggered,
             scratch: Vec::new(),
+            flat,
         };
         let s0 = task.initial_state();
         g.intern(&s0);
@@ -140,16 +204,41 @@ impl<'t> Graph<'t> {
             if !self.applicable(a, &state) {
                 continue;
             }
-            let task = self.task;
-            let succ = task.successors(&task.actions[a as usize], &state);
-            if succ.len() == 1 && succ[0].state == state {
-                continue;
-            }
-            self.acts.push(a);
-            for o in succ {
-                let id = self.intern(&o.state);
-                self.probs.push(o.probability);
-                self.succs.push(id);
+            if let Some(flat) = &self.flat[a as usize] {
+                // State-independent outcomes: apply the masks (deletes, then adds).
+                let words = state.len();
+                let mut nexts: Vec<(f64, u32)> = Vec::with_capacity(flat.len());
+                let mut next = vec![0u64; words];
+                for (p, masks) in flat.clone() {
+                    for w in 0..words {
+                        next[w] = (state[w] & !masks[words + w]) | masks[w];
+                    }
+                    let id = self.intern(&next);
+                    match nexts.iter_mut().find(|(_, t)| *t == id) {
+                        Some(e) => e.0 += p,
+                        None => nexts.push((p, id)),
+                    }
+                }
+                if nexts.len() == 1 && nexts[0].1 == s {
+                    continue;
+                }
+                self.acts.push(a);
+                for (p, id) in nexts {
+                    self.probs.push(p);
+                    self.succs.push(id);
+                }
+            } else {
+                let task = self.task;
+                let succ = task.successors(&task.actions[a as usize], &state);
+                if succ.len() == 1 && succ[0].state == state {
+                    continue;
+                }
+                self.acts.push(a);
+                for o in succ {
+                    let id = self.intern(&o.state);
+                    self.probs.push(o.probability);
+                    self.succs.push(id);
+                }
             }
             self.out_start.push(self.probs.len() as u32);
         }
