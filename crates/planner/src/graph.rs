@@ -34,12 +34,15 @@ pub struct Graph<'t> {
     scratch: Vec<u64>,
     /// Per action, when its effect has no `when`: its outcomes as (probability, add and delete
     /// masks), the same in every state.
-    flat: Vec<Option<Vec<(f64, Vec<u64>)>>>,
+    flat: Vec<Option<Vec<Flat>>>,
 }
+
+/// One state-independent outcome: its probability and its add masks followed by its delete masks.
+type Flat = (f64, Vec<u64>);
 
 /// The outcomes of an effect without `when`, as (probability, adds then deletes); `None` when
 /// it has a `when` or more than 256 outcomes.
-fn flatten(e: &Effect, words: usize) -> Option<Vec<(f64, Vec<u64>)>> {
+fn flatten(e: &Effect, words: usize) -> Option<Vec<Flat>> {
     let unit = || vec![(1.0, vec![0u64; 2 * words])];
     Some(match e {
         Effect::And(es) => {
