@@ -203,16 +203,18 @@ impl<'t> Graph<'t> {
             }
         }
         candidates.sort_unstable();
+        let flat_all = std::mem::take(&mut self.flat);
         for a in candidates {
             if !self.applicable(a, &state) {
                 continue;
             }
-            if let Some(flat) = &self.flat[a as usize] {
+            if let Some(flat) = &flat_all[a as usize] {
                 // State-independent outcomes: apply the masks (deletes, then adds).
                 let words = state.len();
                 let mut nexts: Vec<(f64, u32)> = Vec::with_capacity(flat.len());
                 let mut next = vec![0u64; words];
-                for (p, masks) in flat.clone() {
+                for (p, masks) in flat {
+                    let p = *p;
                     for w in 0..words {
                         next[w] = (state[w] & !masks[words + w]) | masks[w];
                     }
@@ -245,6 +247,7 @@ impl<'t> Graph<'t> {
             }
             self.out_start.push(self.probs.len() as u32);
         }
+        self.flat = flat_all;
         self.expansion[s as usize] = (self.act_start.len() - 1) as u32;
         self.act_start.push(self.acts.len() as u32);
         self.scratch = state;
