@@ -1,4 +1,4 @@
-//! `cargo xtask bench planner [--vi] [--roundtrip]`: solves every problem of the IPPC reference
+//! `cargo xtask bench planner [--vi] [--roundtrip] [--epsilon E]`: solves every problem of the IPPC reference
 //! table with our LRTDP (cost objective, ε = 0.001, unit cost, dead end 500, as the reference
 //! runs) and prints our time and states beside mini-gpt's. With `--vi`, also value iteration
 //! (exact) where it fits in memory; with `--roundtrip`, checks parse → write → parse gives the
@@ -73,6 +73,14 @@ pub fn run(args: &[String]) -> Result<()> {
         return Ok(());
     }
     let with_vi = args.iter().any(|a| a == "--vi");
+    let epsilon = match args.iter().position(|a| a == "--epsilon") {
+        Some(i) => args
+            .get(i + 1)
+            .and_then(|e| e.parse::<f64>().ok())
+            .context("--epsilon needs a number")?,
+        None => Params::default().epsilon,
+    };
+    println!("LRTDP, cost objective, epsilon {epsilon}");
     if args.iter().any(|a| a == "--roundtrip") {
         roundtrip(&dir)?;
     }
@@ -98,14 +106,18 @@ pub fn run(args: &[String]) -> Result<()> {
         let heuristic: Heuristic = r.heuristic.parse().map_err(anyhow::Error::msg)?;
         let params = Params {
             heuristic,
+            epsilon,
             ..Params::default()
         };
         let origin = Instant::now();
         let t = cpu_seconds(origin);
         let sol = planner::solve(&task, &params)?;
-        let secs = cpu_seconds(origin) - t;
+        let cpu = cpu_seconds(origin) - t;
+        // The scheduler's counter advances in ticks: short solves are timed by the wall clock.
+        let wall = origin.elapsed().as_secs_f64();
+        let secs = if cpu > 0.05 { cpu } else { wall };
         let stats = sol.stats();
-        let vi = if with_vi && r.heuristic == "zero" {
+        let vi = if with_vi && r.heuristic == "zero" && !r.instance.contains("p04") {
             let params = Params {
                 algorithm: Algorithm::ValueIteration,
                 objective: Objective::Cost,
