@@ -7,10 +7,11 @@ use crate::{Error, Heuristic, Result};
 /// What the planner optimizes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Objective {
-    /// Maximize the probability of reaching the goal (the paper's skill-optimal plan). LRTDP and
-    /// RTDP minimize `failure probability + step_cost × steps` with giving up valued 1, which for
-    /// a tiny `step_cost` is the goal probability with ties broken towards shorter plans; value
-    /// iteration computes the exact goal probability first and breaks ties by expected steps.
+    /// Maximize the probability of reaching the goal (the paper's skill-optimal plan), ties
+    /// broken by fewest expected steps. Always solved by value iteration over the reachable
+    /// states, whatever [`Params::algorithm`] says: trial-based search with an optimistic
+    /// heuristic labels zero-cost loops solved (a step cost small enough not to change the
+    /// probabilities is below any useful ε), so it would be unsound here.
     MaxProb,
     /// Minimize the expected number of actions (unit cost) with a dead-end penalty: a state
     /// from which no action applies, or whose value reaches the penalty, is worth the penalty
@@ -57,7 +58,8 @@ impl std::str::FromStr for Algorithm {
 /// cost, dead end 500.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Params {
-    /// The algorithm (default LRTDP).
+    /// The algorithm for the cost objective (default LRTDP); maxprob always uses value
+    /// iteration.
     pub algorithm: Algorithm,
     /// The heuristic (default zero).
     pub heuristic: Heuristic,
@@ -69,8 +71,6 @@ pub struct Params {
     pub vi_epsilon: f64,
     /// Value of a dead end under the cost objective (default 500).
     pub dead_end: f64,
-    /// Step cost of the maxprob objective under LRTDP and RTDP (default 1e-6).
-    pub step_cost: f64,
     /// The most states to store before giving up (default 30 million).
     pub max_states: usize,
     /// The most trials (default 10 million).
@@ -88,7 +88,6 @@ impl Default for Params {
             epsilon: 1e-3,
             vi_epsilon: 1e-9,
             dead_end: 500.0,
-            step_cost: 1e-6,
             max_states: 30_000_000,
             max_trials: 10_000_000,
             seed: 0,
@@ -112,9 +111,6 @@ impl Params {
         if !(self.dead_end.is_finite() && self.dead_end > 0.0) {
             return bad("dead_end", self.dead_end);
         }
-        if !(self.step_cost.is_finite() && self.step_cost > 0.0 && self.step_cost < 1.0) {
-            return bad("step_cost", self.step_cost);
-        }
         if self.max_states == 0 {
             return bad("max_states", 0.0);
         }
@@ -128,7 +124,7 @@ impl Params {
     pub(crate) fn costs(&self) -> (f64, f64) {
         match self.objective {
             Objective::Cost => (1.0, self.dead_end),
-            Objective::MaxProb => (self.step_cost, 1.0),
+            Objective::MaxProb => (0.0, 1.0),
         }
     }
 }

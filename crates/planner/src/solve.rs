@@ -72,6 +72,7 @@ pub fn solve<'t>(task: &'t Task, params: &Params) -> Result<Solution<'t>> {
         iterations: 0,
     };
     match params.algorithm {
+        _ if params.objective == Objective::MaxProb => sol.value_iteration()?,
         Algorithm::Lrtdp => sol.lrtdp()?,
         Algorithm::Rtdp => sol.rtdp()?,
         Algorithm::ValueIteration => sol.value_iteration()?,

@@ -180,10 +180,6 @@ fn bad_params_are_refused() {
             ..Params::default()
         },
         Params {
-            step_cost: 1.0,
-            ..Params::default()
-        },
-        Params {
             max_states: 0,
             ..Params::default()
         },
