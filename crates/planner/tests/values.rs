@@ -301,3 +301,17 @@ fn the_symbolic_planner_returns_the_most_likely_skill_plan() {
         Err(Error::Model { .. })
     ));
 }
+
+#[test]
+fn running_out_of_trials_is_an_error() {
+    let t = task();
+    let p = Params {
+        max_trials: 1,
+        epsilon: 1e-9,
+        ..Params::default()
+    };
+    assert!(matches!(
+        solve(&t, &p),
+        Err(Error::NotConverged { trials: 1, .. })
+    ));
+}

@@ -95,3 +95,15 @@ fn missing_domain_problem_and_file() {
     let missing = std::path::Path::new("no/such/file.pddl");
     assert!(matches!(ppddl::load(missing, None), Err(Error::Io { .. })));
 }
+
+#[test]
+fn too_many_bindings_are_refused() {
+    let objects: Vec<String> = (0..90).map(|i| format!("o{i}")).collect();
+    let text = format!(
+        "(define (domain d) (:predicates (p ?a ?b ?c ?d))
+           (:action a :parameters (?a ?b ?c ?d) :effect (p ?a ?b ?c ?d)))
+         (define (problem q) (:domain d) (:objects {}) (:init) (:goal (p o1 o1 o1 o1)))",
+        objects.join(" ")
+    );
+    assert!(matches!(ground(&text), Err(Error::TooLarge { .. })));
+}
