@@ -4,6 +4,9 @@
 //! (exact) where it fits in memory; with `--roundtrip`, checks parse → write → parse gives the
 //! same grounded task for every IPPC file.
 //!
+//! `B/st` is the bytes of the state store per stored state; `B/all` adds values, flags and the
+//! cached successor distributions (mini-gpt recomputes successors instead of caching them).
+//!
 //! Times are CPU seconds of the solve alone (grounding excluded, as the reference's are).
 //!
 //! The IPPC folder is `$IPPC_DIR`, else `../shared/ippc` beside the repository; when absent the
@@ -85,7 +88,7 @@ pub fn run(args: &[String]) -> Result<()> {
         roundtrip(&dir)?;
     }
     println!(
-        "{:<40} {:<7} {:>10} {:>10} {:>10} {:>9} {:>9} {:>7} {:>8} {:>8} {:>6}",
+        "{:<40} {:<7} {:>10} {:>10} {:>10} {:>9} {:>9} {:>7} {:>8} {:>8} {:>6} {:>6}",
         "instance",
         "h",
         "V ours",
@@ -96,7 +99,8 @@ pub fn run(args: &[String]) -> Result<()> {
         "speedup",
         "states",
         "ref",
-        "B/st"
+        "B/st",
+        "B/all"
     );
     let mut misses = Vec::new();
     for r in reference(&dir)? {
@@ -130,7 +134,7 @@ pub fn run(args: &[String]) -> Result<()> {
         };
         let speedup = r.seconds.map(|s| s / secs);
         println!(
-            "{:<40} {:<7} {:>10.4} {:>10} {:>10} {:>9.4} {:>9} {:>7} {:>8} {:>8} {:>6.1}",
+            "{:<40} {:<7} {:>10.4} {:>10} {:>10} {:>9.4} {:>9} {:>7} {:>8} {:>8} {:>6.1} {:>6.0}",
             r.instance,
             r.heuristic,
             sol.value_s0(),
@@ -142,6 +146,7 @@ pub fn run(args: &[String]) -> Result<()> {
             stats.states_seen,
             r.states.map_or_else(|| "-".into(), |s| s.to_string()),
             stats.bytes_per_state,
+            stats.total_bytes_per_state,
         );
         if r.seconds.is_some_and(|s| s > 0.1) && speedup.is_some_and(|x| x < 2.0) {
             misses.push(format!("{} ({})", r.instance, r.heuristic));

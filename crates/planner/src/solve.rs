@@ -26,6 +26,8 @@ pub struct Stats {
     pub bytes_per_state: f64,
     /// Bytes of the transition cache.
     pub transition_bytes: usize,
+    /// All bytes per stored state: the store, values and flags, and the transition cache.
+    pub total_bytes_per_state: f64,
     /// Trials run (LRTDP and RTDP) or sweeps (value iteration).
     pub iterations: u64,
     /// States expanded by min-min searches.
@@ -110,6 +112,12 @@ impl<'t> Solution<'t> {
             words_per_state: self.graph.store.words(),
             bytes_per_state: self.graph.state_bytes() as f64 / n.max(1) as f64,
             transition_bytes: self.graph.transition_bytes(),
+            total_bytes_per_state: (self.graph.state_bytes()
+                + self.graph.transition_bytes()
+                + self.value.capacity() * 8
+                + self.solved.capacity()
+                + self.ready.capacity()) as f64
+                / n.max(1) as f64,
             iterations: self.iterations,
             heuristic_expansions: self.heuristic.expansions,
         }
