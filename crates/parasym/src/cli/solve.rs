@@ -21,7 +21,7 @@ pub struct SolveArgs {
     /// maxprob or cost (unit cost, dead end 500).
     #[arg(long, default_value = "cost")]
     pub objective: Objective,
-    /// lrtdp, rtdp or vi.
+    /// lrtdp, rtdp or vi (for the cost objective; maxprob always uses value iteration).
     #[arg(long, default_value = "lrtdp")]
     pub algorithm: Algorithm,
     /// Convergence residual ε.
