@@ -1,5 +1,7 @@
 //! `parasym solve DOMAIN [PROBLEM]`: ground a PPDDL problem and plan for it.
 
+use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -67,6 +69,7 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
         .map(|a| task.actions[a as usize].name.clone())
         .collect();
     let sim = (args.simulate > 0).then(|| sol.simulate(args.simulate, 1000, args.seed));
+    let mut text = String::new();
     if args.json {
         let out = serde_json::json!({
             "domain": task.domain,
@@ -86,34 +89,43 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
             "plan": plan,
             "simulation": sim,
         });
-        println!("{out}");
+        let _ = writeln!(text, "{out}");
     } else {
-        println!("problem {} (domain {})", task.name, task.domain);
-        println!(
+        let _ = writeln!(text, "problem {} (domain {})", task.name, task.domain);
+        let _ = writeln!(
+            text,
             "grounded: {} atoms, {} actions in {ground_seconds:.3} s",
             task.atoms.len(),
             task.actions.len()
         );
-        println!(
+        let _ = writeln!(
+            text,
             "V(s0) = {:.6}; policy: goal probability {:.6}, expected cost {:.6}",
             sol.value_s0(),
             eval.goal_probability,
             eval.expected_cost
         );
-        println!(
+        let _ = writeln!(
+            text,
             "states seen {}, stored {} ({:.1} bytes each), {} iterations, {solve_seconds:.3} s",
             stats.states_seen, stats.states_stored, stats.bytes_per_state, stats.iterations
         );
         if let Some(s) = sim {
-            println!(
+            let _ = writeln!(
+                text,
                 "simulation: {} of {} runs reached the goal, mean cost {:.3}",
                 s.successes, s.runs, s.mean_cost
             );
         }
-        println!("most likely plan ({} steps):", plan.len());
+        let _ = writeln!(text, "most likely plan ({} steps):", plan.len());
         for a in &plan {
-            println!("  {a}");
+            let _ = writeln!(text, "  {a}");
         }
+    }
+    // A closed pipe (`parasym solve ... | head`) is not an error.
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => return Err(e.into()),
+        _ => {}
     }
     Ok(())
 }
