@@ -1,8 +1,13 @@
-//! `cargo xtask bench planner [--vi] [--roundtrip]`: solves every problem of the IPPC reference
+//! `cargo xtask bench planner [--vi] [--roundtrip] [--epsilon E]`: solves every problem of the IPPC reference
 //! table with our LRTDP (cost objective, ε = 0.001, unit cost, dead end 500, as the reference
 //! runs) and prints our time and states beside mini-gpt's. With `--vi`, also value iteration
 //! (exact) where it fits in memory; with `--roundtrip`, checks parse → write → parse gives the
 //! same grounded task for every IPPC file.
+//!
+//! `B/st` is the bytes of the state store per stored state; `B/all` adds values, flags and the
+//! cached successor distributions (mini-gpt recomputes successors instead of caching them).
+//!
+//! Times are CPU seconds of the solve alone (grounding excluded, as the reference's are).
 //!
 //! The IPPC folder is `$IPPC_DIR`, else `../shared/ippc` beside the repository; when absent the
 //! bench says so and stops.
@@ -47,6 +52,15 @@ fn reference(dir: &Path) -> Result<Vec<Row>> {
     Ok(rows)
 }
 
+/// CPU seconds this thread has run (Linux `/proc/thread-self/schedstat`, in nanoseconds), so the
+/// figures compare with the reference's CPU seconds on a shared machine; wall time elsewhere.
+fn cpu_seconds(wall: Instant) -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or_else(|| wall.elapsed().as_secs_f64(), |ns| ns * 1e-9)
+}
+
 fn fmt(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "-".into(), |v| format!("{v:.digits$}"))
 }
@@ -62,11 +76,19 @@ pub fn run(args: &[String]) -> Result<()> {
         return Ok(());
     }
     let with_vi = args.iter().any(|a| a == "--vi");
+    let epsilon = match args.iter().position(|a| a == "--epsilon") {
+        Some(i) => args
+            .get(i + 1)
+            .and_then(|e| e.parse::<f64>().ok())
+            .context("--epsilon needs a number")?,
+        None => Params::default().epsilon,
+    };
+    println!("LRTDP, cost objective, epsilon {epsilon}");
     if args.iter().any(|a| a == "--roundtrip") {
         roundtrip(&dir)?;
     }
     println!(
-        "{:<40} {:<7} {:>10} {:>10} {:>10} {:>9} {:>9} {:>7} {:>8} {:>8} {:>6}",
+        "{:<40} {:<7} {:>10} {:>10} {:>10} {:>9} {:>9} {:>7} {:>8} {:>8} {:>6} {:>6}",
         "instance",
         "h",
         "V ours",
@@ -77,7 +99,8 @@ pub fn run(args: &[String]) -> Result<()> {
         "speedup",
         "states",
         "ref",
-        "B/st"
+        "B/st",
+        "B/all"
     );
     let mut misses = Vec::new();
     for r in reference(&dir)? {
@@ -87,13 +110,18 @@ pub fn run(args: &[String]) -> Result<()> {
         let heuristic: Heuristic = r.heuristic.parse().map_err(anyhow::Error::msg)?;
         let params = Params {
             heuristic,
+            epsilon,
             ..Params::default()
         };
-        let t = Instant::now();
+        let origin = Instant::now();
+        let t = cpu_seconds(origin);
         let sol = planner::solve(&task, &params)?;
-        let secs = t.elapsed().as_secs_f64();
+        let cpu = cpu_seconds(origin) - t;
+        // The scheduler's counter advances in ticks: short solves are timed by the wall clock.
+        let wall = origin.elapsed().as_secs_f64();
+        let secs = if cpu > 0.05 { cpu } else { wall };
         let stats = sol.stats();
-        let vi = if with_vi && r.heuristic == "zero" {
+        let vi = if with_vi && r.heuristic == "zero" && !r.instance.contains("p04") {
             let params = Params {
                 algorithm: Algorithm::ValueIteration,
                 objective: Objective::Cost,
@@ -106,7 +134,7 @@ pub fn run(args: &[String]) -> Result<()> {
         };
         let speedup = r.seconds.map(|s| s / secs);
         println!(
-            "{:<40} {:<7} {:>10.4} {:>10} {:>10} {:>9.4} {:>9} {:>7} {:>8} {:>8} {:>6.1}",
+            "{:<40} {:<7} {:>10.4} {:>10} {:>10} {:>9.4} {:>9} {:>7} {:>8} {:>8} {:>6.1} {:>6.0}",
             r.instance,
             r.heuristic,
             sol.value_s0(),
@@ -118,6 +146,7 @@ pub fn run(args: &[String]) -> Result<()> {
             stats.states_seen,
             r.states.map_or_else(|| "-".into(), |s| s.to_string()),
             stats.bytes_per_state,
+            stats.total_bytes_per_state,
         );
         if r.seconds.is_some_and(|s| s > 0.1) && speedup.is_some_and(|x| x < 2.0) {
             misses.push(format!("{} ({})", r.instance, r.heuristic));

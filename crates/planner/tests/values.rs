@@ -180,10 +180,6 @@ fn bad_params_are_refused() {
             ..Params::default()
         },
         Params {
-            step_cost: 1.0,
-            ..Params::default()
-        },
-        Params {
             max_states: 0,
             ..Params::default()
         },
@@ -303,5 +299,19 @@ fn the_symbolic_planner_returns_the_most_likely_skill_plan() {
     assert!(matches!(
         SymbolicPlanner::default().plan_task(&model, &bad),
         Err(Error::Model { .. })
+    ));
+}
+
+#[test]
+fn running_out_of_trials_is_an_error() {
+    let t = task();
+    let p = Params {
+        max_trials: 1,
+        epsilon: 1e-9,
+        ..Params::default()
+    };
+    assert!(matches!(
+        solve(&t, &p),
+        Err(Error::NotConverged { trials: 1, .. })
     ));
 }
