@@ -14,12 +14,21 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Learn a symbolic model from a dataset file and its manifest.
+    Learn(cli::learn::LearnArgs),
+    /// Plan for a goal with a learned model.
+    Plan(cli::plan::PlanArgs),
+    /// Describe a learned model's partitions, symbols and operators.
+    Inspect(cli::inspect::InspectArgs),
     /// Solve a PPDDL problem with LRTDP, RTDP or value iteration.
     Solve(cli::solve::SolveArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
+        Command::Learn(args) => cli::learn::run(&args),
+        Command::Plan(args) => cli::plan::run(&args),
+        Command::Inspect(args) => cli::inspect::run(&args),
         Command::Solve(args) => cli::solve::run(&args),
     }
 }

@@ -1,0 +1,22 @@
+//! `parasym inspect MODEL`: partitions, symbols and operators in words.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+/// Arguments of `parasym inspect`.
+#[derive(Debug, Args)]
+pub struct InspectArgs {
+    /// A model written by `parasym learn`.
+    pub model: PathBuf,
+}
+
+/// Runs `parasym inspect`.
+///
+/// # Errors
+/// For a bad model file.
+pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
+    let learned = parasym::model::load(&args.model)?;
+    print!("{}", parasym::inspect::describe(&learned));
+    Ok(())
+}

@@ -1,0 +1,174 @@
+//! The `parasym` command: learn from a dataset file of another domain, plan, inspect, and the
+//! errors a user sees for bad files and goals.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn parasym(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_parasym"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn workdir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("parasym-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn write_inputs(dir: &Path) -> (PathBuf, PathBuf) {
+    let data = common::dataset(1_500, 3);
+    let csv = dir.join("cannon.csv");
+    let manifest = dir.join("cannon.json");
+    pamdp_core::io::write_csv(&data, &csv).unwrap();
+    pamdp_core::io::Manifest::new(data.state_space(), data.skills())
+        .write(&manifest)
+        .unwrap();
+    (csv, manifest)
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn learn_then_plan_then_inspect() {
+    let dir = workdir("ok");
+    let (csv, manifest) = write_inputs(&dir);
+    let out = dir.join("model");
+    let (ok, stdout, stderr) = parasym(&[
+        "learn",
+        s(&csv),
+        "--manifest",
+        s(&manifest),
+        "--out",
+        s(&out),
+        "--eps",
+        "0.3",
+        "--min-samples",
+        "10",
+        "--fast",
+        "--json",
+    ]);
+    assert!(ok, "{stderr}");
+    let summary: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert!(summary["symbols"].as_u64().unwrap() >= 2);
+    for f in ["model.msgpack", "domain.pddl", "model.txt"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let model = out.join("model.msgpack");
+    let problem = dir.join("problem.pddl");
+    let (ok, stdout, stderr) = parasym(&[
+        "plan",
+        s(&model),
+        "--goal",
+        "target.down > 0.5",
+        "--problem",
+        s(&problem),
+        "--json",
+    ]);
+    assert!(ok, "{stderr}");
+    let plan: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert_eq!(plan["plan"][0]["skill"], "fire");
+    let range = plan["plan"][0]["theta_range"].as_array().unwrap();
+    let (lo, hi) = (range[0][0].as_f64().unwrap(), range[1][0].as_f64().unwrap());
+    assert!(lo >= 0.38 && hi <= 0.62, "[{lo}, {hi}]");
+    // The written PPDDL solves to the same first action with the PPDDL planner.
+    let (ok, stdout, stderr) = parasym(&[
+        "solve",
+        s(&out.join("domain.pddl")),
+        s(&problem),
+        "--objective",
+        "maxprob",
+        "--json",
+    ]);
+    assert!(ok, "{stderr}");
+    let solved: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let op = plan["plan"][0]["operator"].as_str().unwrap();
+    assert!(solved.to_string().contains(op), "{solved} should plan {op}");
+    let (ok, stdout, _) = parasym(&["inspect", s(&model)]);
+    assert!(ok);
+    assert!(
+        stdout.contains("symbols") && stdout.contains("fire("),
+        "{stdout}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_files_and_goals_give_clear_errors() {
+    let dir = workdir("bad");
+    let (csv, manifest) = write_inputs(&dir);
+    // A bad row: the error names the file, line and column.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines[5] = "0,1,fire,0.5,five,0,6,1,-1,1";
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, lines.join("\n")).unwrap();
+    let (ok, _, stderr) = parasym(&[
+        "learn",
+        s(&bad),
+        "--manifest",
+        s(&manifest),
+        "--out",
+        s(&dir.join("m")),
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("bad.csv:6:5") && stderr.contains("`five` is not a number"),
+        "{stderr}"
+    );
+    // A manifest that does not parse.
+    let broken = dir.join("broken.json");
+    std::fs::write(&broken, "{ \"state_variables\": [").unwrap();
+    let (ok, _, stderr) = parasym(&["learn", s(&csv), "--manifest", s(&broken)]);
+    assert!(!ok && stderr.contains("broken.json"), "{stderr}");
+    // Goals: an unknown variable, and one no symbol satisfies.
+    let out = dir.join("model");
+    assert!(
+        parasym(&[
+            "learn",
+            s(&csv),
+            "--manifest",
+            s(&manifest),
+            "--out",
+            s(&out),
+            "--eps",
+            "0.3",
+            "--min-samples",
+            "10",
+            "--fast"
+        ])
+        .0
+    );
+    let model = out.join("model.msgpack");
+    let (ok, _, stderr) = parasym(&["plan", s(&model), "--goal", "target.height > 1"]);
+    assert!(
+        !ok && stderr.contains("unknown goal variable `target.height`"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = parasym(&["plan", s(&model), "--goal", "target.down > 5"]);
+    assert!(
+        !ok && stderr.contains("no learned symbol satisfies"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = parasym(&["plan", s(&model), "--goal", "target.down"]);
+    assert!(
+        !ok && stderr.contains("expected `variable < value`"),
+        "{stderr}"
+    );
+    // A file that is not a model.
+    let (ok, _, stderr) = parasym(&["plan", s(&csv), "--goal", "target.down > 0.5"]);
+    assert!(!ok && stderr.contains("cannon.csv"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
