@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::pipeline::factors::{Factor, factor_of, factors};
 use crate::pipeline::operators::{OutcomeSymbols, PartitionInput, build_operators};
 use crate::pipeline::symbols::{GroundingSet, Source, SymbolGrounding, build_symbols};
+use crate::pipeline::theta::ThetaChoice;
 use crate::pipeline::{Error, Pipeline, StageTimes};
 
 /// A partition with where it came from.
@@ -112,7 +113,7 @@ pub(crate) fn learn(
 
     // 4. The θ search: per partition, the θ range where its effect is most likely (§III).
     let t = std::time::Instant::now();
-    let searched: Vec<(ThetaRange, Vec<(Vec<f64>, f64)>, f64)> = {
+    let searched: Vec<ThetaChoice> = {
         let _s = tracing::info_span!("theta_search").entered();
         flat.par_iter()
             .map(|&(k, p)| {
@@ -144,7 +145,7 @@ pub(crate) fn learn(
             PartitionInput {
                 index: i,
                 skill: sp.data.skill,
-                theta_range: searched[i].0.clone(),
+                theta_range: searched[i].range.clone(),
                 precondition: preconditions[i].as_ref(),
                 reference_state: starts
                     .mean_axis(Axis(0))
@@ -199,9 +200,9 @@ pub(crate) fn learn(
         .enumerate()
         .map(|(i, &(k, p))| LearnedPartition {
             partition: per_skill[k].partitions[p].clone(),
-            theta_range: searched[i].0.clone(),
-            theta_curve: searched[i].1.clone(),
-            range_probability: searched[i].2,
+            theta_range: searched[i].range.clone(),
+            theta_curve: searched[i].curve.clone(),
+            range_probability: searched[i].probability,
         })
         .collect();
     let learned = Learned {

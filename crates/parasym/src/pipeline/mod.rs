@@ -24,7 +24,7 @@ pub use self::goal::{Comparison, Predicate};
 pub use self::learn::{Learned, LearnedPartition};
 pub use self::operators::OperatorParams;
 pub use self::symbols::{SymbolGrounding, SymbolMerger};
-pub use self::theta::{BoostedThetaSearch, ThetaSearch};
+pub use self::theta::{BoostedThetaSearch, ThetaChoice, ThetaSearch};
 
 /// What can go wrong while learning or using a symbolic model.
 #[derive(Debug, thiserror::Error)]

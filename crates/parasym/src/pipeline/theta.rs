@@ -5,22 +5,29 @@
 
 use ndarray::Axis;
 use pamdp_core::{Partition, SkillData, ThetaRange};
+use serde::{Deserialize, Serialize};
 
 use crate::pipeline::Error;
 
+/// The θ range chosen for a partition's operators.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ThetaChoice {
+    /// The range, inside the partition's.
+    pub range: ThetaRange,
+    /// The sampled curve it was chosen from: (θ, probability) per grid point; empty when there
+    /// was nothing to search (an unparameterized skill, or one outcome only).
+    pub curve: Vec<(Vec<f64>, f64)>,
+    /// The probability of the partition's main effect when θ is drawn uniformly from the range.
+    pub probability: f64,
+}
+
 /// Chooses the θ range an operator carries, inside its partition's range.
 pub trait ThetaSearch: Send + Sync {
-    /// Returns the range, the sampled curve (θ, probability) it was chosen from, and the
-    /// probability of the partition's main effect when θ is drawn uniformly from the range.
+    /// Chooses the range for `partition`, whose sample indices point into `data`.
     ///
     /// # Errors
     /// Implementation-specific.
-    #[allow(clippy::type_complexity)]
-    fn search(
-        &self,
-        data: &SkillData,
-        partition: &Partition,
-    ) -> Result<(ThetaRange, Vec<(Vec<f64>, f64)>, f64), Error>;
+    fn search(&self, data: &SkillData, partition: &Partition) -> Result<ThetaChoice, Error>;
 }
 
 /// The paper's θ probability clustering: a gradient-boosted classifier of θ ↦ "the partition's
@@ -47,11 +54,7 @@ impl Default for BoostedThetaSearch {
 }
 
 impl ThetaSearch for BoostedThetaSearch {
-    fn search(
-        &self,
-        data: &SkillData,
-        partition: &Partition,
-    ) -> Result<(ThetaRange, Vec<(Vec<f64>, f64)>, f64), Error> {
+    fn search(&self, data: &SkillData, partition: &Partition) -> Result<ThetaChoice, Error> {
         let range = partition.theta_range.clone();
         let main = partition
             .outcomes
@@ -65,11 +68,19 @@ impl ThetaSearch for BoostedThetaSearch {
             })
             .map(|(i, _)| i);
         let Some(main) = main else {
-            return Ok((range, Vec::new(), 0.0));
+            return Ok(ThetaChoice {
+                range,
+                curve: Vec::new(),
+                probability: 0.0,
+            });
         };
         let p_main = partition.outcomes[main].probability.get();
         if range.dim() == 0 || range.volume() <= 0.0 {
-            return Ok((range, Vec::new(), p_main));
+            return Ok(ThetaChoice {
+                range,
+                curve: Vec::new(),
+                probability: p_main,
+            });
         }
         let mut label = vec![false; data.len()];
         for &i in &partition.outcomes[main].samples {
@@ -78,7 +89,11 @@ impl ThetaSearch for BoostedThetaSearch {
         let labels: Vec<bool> = partition.samples.iter().map(|&i| label[i]).collect();
         if labels.iter().all(|&l| l) || !labels.iter().any(|&l| l) {
             // One class only: the whole range behaves alike.
-            return Ok((range, Vec::new(), p_main));
+            return Ok(ThetaChoice {
+                range,
+                curve: Vec::new(),
+                probability: p_main,
+            });
         }
         let theta = data.theta.select(Axis(0), &partition.samples);
         let delta = self
@@ -101,8 +116,16 @@ impl ThetaSearch for BoostedThetaSearch {
             .into_iter()
             .max_by(|a, b| (a.mean * a.points as f64).total_cmp(&(b.mean * b.points as f64)))
         {
-            Some(best) => Ok((best.range, points, best.mean)),
-            None => Ok((range, points, p_main)),
+            Some(best) => Ok(ThetaChoice {
+                range: best.range,
+                curve: points,
+                probability: best.mean,
+            }),
+            None => Ok(ThetaChoice {
+                range,
+                curve: points,
+                probability: p_main,
+            }),
         }
     }
 }
