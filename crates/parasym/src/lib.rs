@@ -1,28 +1,81 @@
 //! parasym: learning symbolic representations for planning with parameterized skills (Ames,
 //! Thackston & Konidaris, IROS 2018), as a library and the `parasym` command.
 //!
-//! This crate composes the stage crates. Today it offers the `parasym solve` command, which
-//! reads any PPDDL file (the IPPC benchmarks included), grounds it with [`ppddl`] and plans with
-//! [`planner`]; the learning pipeline's commands join it later.
+//! This crate composes the stage crates into the paper's method ([`pipeline::Pipeline`]):
+//!
+//! 1. **partition** each skill into θ ranges × effect clusters so the parameterized subgoal
+//!    property holds (§II-B, Definitions 5–6; `partition`);
+//! 2. learn a **precondition** classifier per partition — the conditional symbols (`classify`);
+//! 3. turn each partition's **effects** and the start states into grounding sets over factors,
+//!    and **merge** alike sets into distributional symbols with KS tests (§IV-A2; `density`);
+//! 4. **search θ**: the range where a partition's effect is most likely (§III; `intersect`);
+//! 5. build probabilistic **operators** (§IV-A3), drop those under 0.25, write PPDDL (`ppddl`);
+//! 6. **plan** for a goal over named state variables (`planner`) and run the plan back as skills
+//!    with θ drawn from their ranges ([`pipeline::execute`]).
+//!
+//! Models are saved and loaded with [`model`]; [`inspect`] describes one in words. The
+//! `parasym` command offers `learn`, `plan`, `inspect` and `solve` (any PPDDL file, the IPPC
+//! benchmarks included).
 //!
 //! # Example
 //!
-//! Solving a tiny PPDDL problem, as `parasym solve` does:
+//! A target stands at x ≈ 5; `fire(θ)` knocks it down when θ ∈ [0.4, 0.6]. From 1,200 random
+//! executions the pipeline learns symbols for "standing" and "down", and plans the one shot with
+//! a θ range inside the true window:
 //!
 //! ```
-//! let text = "
-//! (define (domain coin)
-//!   (:requirements :probabilistic-effects)
-//!   (:predicates (heads))
-//!   (:action flip :effect (probabilistic 1/2 (heads))))
-//! (define (problem toss) (:domain coin) (:init) (:goal (heads)))";
-//! let (domain, problem) = parasym::ppddl::select(parasym::ppddl::parse_str(text, "coin.pddl")?, None)?;
-//! let task = parasym::ppddl::ground(&domain, &problem)?;
-//! let mut solution = parasym::planner::solve(&task, &parasym::planner::Params::default())?;
-//! // Two flips are expected before heads.
-//! assert!((solution.value_s0() - 2.0).abs() < 1e-2);
-//! assert!((solution.evaluate().goal_probability - 1.0).abs() < 1e-9);
-//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! use pamdp_core::{collect, CollectParams, Environment, ParameterSpace, Result, Skill, SkillId,
+//!                  State, StateSpace, Step};
+//! use parasym::pipeline::{Pipeline, Predicate};
+//! use rand::{Rng, RngExt};
+//!
+//! #[derive(Clone)]
+//! struct Target { space: StateSpace, skills: Vec<Skill>, s: [f64; 2] }
+//!
+//! impl Environment for Target {
+//!     fn state_space(&self) -> &StateSpace { &self.space }
+//!     fn skills(&self) -> &[Skill] { &self.skills }
+//!     fn reset(&mut self, rng: &mut dyn Rng) -> State {
+//!         self.s = [5.0 + rng.random_range(-0.05..0.05), 0.0];
+//!         self.s.to_vec()
+//!     }
+//!     fn execute(&mut self, skill: SkillId, theta: &[f64], rng: &mut dyn Rng) -> Result<Step> {
+//!         self.skills[skill.index()].check_theta(theta)?;
+//!         if self.s[1] < 0.5 && (0.4..=0.6).contains(&theta[0]) {
+//!             self.s = [self.s[0] + 1.0 + rng.random_range(-0.05..0.05), 1.0];
+//!         }
+//!         Ok(Step { next: self.s.to_vec(), reward: -1.0, executed: true })
+//!     }
+//!     fn is_terminal(&self, s: &State) -> bool { s[1] > 0.5 }
+//! }
+//!
+//! # fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
+//! let env = Target {
+//!     space: StateSpace::new(["target.x", "target.down"])?,
+//!     skills: vec![Skill::new("fire", ParameterSpace::new([("angle", 0.0, 1.0)])?)?],
+//!     s: [5.0, 0.0],
+//! };
+//! let data = collect(&env, &CollectParams { transitions: 1_200, max_steps_per_episode: 4, seed: 1, batch: 16 }, &|_| {})?;
+//!
+//! // DBSCAN ε = 0.3 with at least 10 samples suits this small problem.
+//! let dbscan = partition::DbscanParams { eps: 0.3, min_samples: 10 };
+//! let option = partition::OptionParams { effect: dbscan, start: dbscan, ..Default::default() };
+//! let partitioner = partition::PartitionParams { min_range_samples: 10, ..partition::PartitionParams::with_option(option) }.check()?;
+//! let pipeline = Pipeline::builder()?
+//!     .name("target")
+//!     .partitioner(partitioner)
+//!     .precondition(classify::SvmPreconditionLearner::new(classify::Params::fast())?)
+//!     .build()?;
+//! let learned = pipeline.learn(&data)?;
+//!
+//! let goal = [Predicate::parse("target.down > 0.5")?];
+//! let (_problem, plan) = pipeline.plan(&learned, &goal, None)?;
+//! assert_eq!(plan.steps.len(), 1);
+//! let range = &plan.steps[0].theta_range;
+//! assert!(range.lower()[0] >= 0.38 && range.upper()[0] <= 0.62);
+//! let domain = ppddl::write_domain(&learned.model)?; // PPDDL for any planner
+//! assert!(domain.contains("(:action"));
+//! # Ok(()) }
 //! ```
 #![deny(missing_docs)]
 

@@ -85,6 +85,7 @@ pub fn run(opts: &Options) -> Result<()> {
         &out.join("model.txt"),
         &parasym::inspect::describe(&learned),
     )?;
+    let figures = super::figures::write(&learned, &out)?;
     let domain = ppddl::write_domain(&learned.model)?;
     write(&out.join("domain.pddl"), &domain)?;
 
@@ -181,6 +182,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "stage_seconds": stage_seconds,
         "learn_seconds": learn_seconds,
         "goals": goal_rows,
+        "figures": figures,
     });
     write(
         &out.join("report.json"),

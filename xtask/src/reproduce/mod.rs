@@ -1,6 +1,7 @@
 //! `cargo xtask reproduce <experiment> [--seed N] [--quick]`.
 
 mod catapult;
+mod figures;
 
 use anyhow::{Result, bail};
 

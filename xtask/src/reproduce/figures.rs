@@ -1,0 +1,128 @@
+//! Figures of a learned model, like the paper's: each symbol's distribution over its variables
+//! (Figure 2) and, per partition, the θ search's curve with the chosen range (Figure 1).
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use parasym::pipeline::Learned;
+use plotters::prelude::*;
+
+/// Writes `symbols.png` (one histogram panel per symbol and variable) and `theta.png` (the θ
+/// curves). Returns the files written.
+pub fn write(learned: &Learned, out: &Path) -> Result<Vec<String>> {
+    let mut files = Vec::new();
+    symbols(learned, &out.join("symbols.png"))?;
+    files.push("symbols.png".to_string());
+    if theta_curves(learned, &out.join("theta.png"))? {
+        files.push("theta.png".to_string());
+    }
+    Ok(files)
+}
+
+fn symbols(learned: &Learned, path: &Path) -> Result<()> {
+    let panels: Vec<(usize, usize)> = learned
+        .groundings
+        .iter()
+        .enumerate()
+        .flat_map(|(s, g)| (0..learned.factors[g.factor].variables.len()).map(move |c| (s, c)))
+        .collect();
+    let cols = 4usize;
+    let rows = panels.len().div_ceil(cols).max(1);
+    let root = BitMapBackend::new(path, (1200, 220 * rows as u32)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let areas = root.split_evenly((rows, cols));
+    for (area, &(s, c)) in areas.iter().zip(&panels) {
+        let g = &learned.groundings[s];
+        let var = learned.factors[g.factor].variables[c];
+        let values: Vec<f64> = g.samples.column(c).to_vec();
+        let (lo, hi) = values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        let (lo, hi) = if hi - lo < 1e-6 {
+            (lo - 0.05, hi + 0.05)
+        } else {
+            (lo, hi)
+        };
+        let bins = 30usize;
+        let mut counts = vec![0u32; bins];
+        for v in &values {
+            let k = (((v - lo) / (hi - lo)) * bins as f64).floor() as isize;
+            counts[k.clamp(0, bins as isize - 1) as usize] += 1;
+        }
+        let top = counts.iter().copied().max().unwrap_or(1).max(1);
+        let caption = format!(
+            "{}: {}",
+            learned.model.symbols[s].name,
+            learned.state_space.names()[var]
+        );
+        let mut chart = ChartBuilder::on(area)
+            .caption(caption, ("sans-serif", 14))
+            .margin(6)
+            .x_label_area_size(22)
+            .y_label_area_size(30)
+            .build_cartesian_2d(lo..hi, 0u32..top + top / 10 + 1)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_labels(4)
+            .y_labels(3)
+            .label_style(("sans-serif", 10))
+            .draw()?;
+        let w = (hi - lo) / bins as f64;
+        chart.draw_series(counts.iter().enumerate().map(|(k, &n)| {
+            let x0 = lo + k as f64 * w;
+            Rectangle::new([(x0, 0), (x0 + w, n)], BLUE.mix(0.6).filled())
+        }))?;
+    }
+    root.present()
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+fn theta_curves(learned: &Learned, path: &Path) -> Result<bool> {
+    let curves: Vec<(usize, &parasym::pipeline::LearnedPartition)> = learned
+        .partitions
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| !p.theta_curve.is_empty())
+        .collect();
+    if curves.is_empty() {
+        return Ok(false);
+    }
+    let cols = 4usize;
+    let rows = curves.len().div_ceil(cols);
+    let root = BitMapBackend::new(path, (1200, 200 * rows as u32)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let areas = root.split_evenly((rows, cols));
+    for (area, (i, p)) in areas.iter().zip(&curves) {
+        let r = &p.partition.theta_range;
+        let (lo, hi) = (r.lower()[0], r.upper()[0].max(r.lower()[0] + 1e-6));
+        let mut chart = ChartBuilder::on(area)
+            .caption(format!("partition {i}: P(effect | θ)"), ("sans-serif", 13))
+            .margin(6)
+            .x_label_area_size(22)
+            .y_label_area_size(30)
+            .build_cartesian_2d(lo..hi, 0.0..1.05)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_labels(4)
+            .y_labels(3)
+            .label_style(("sans-serif", 10))
+            .draw()?;
+        let chosen = &p.theta_range;
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(chosen.lower()[0], 0.0), (chosen.upper()[0], 1.05)],
+            GREEN.mix(0.2).filled(),
+        )))?;
+        chart.draw_series(LineSeries::new(
+            p.theta_curve.iter().map(|(t, v)| (t[0], *v)),
+            RED.stroke_width(2),
+        ))?;
+    }
+    root.present()
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(true)
+}
