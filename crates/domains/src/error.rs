@@ -17,6 +17,9 @@ pub enum Error {
     /// A state handed to a domain function has the wrong length or a non-finite value.
     #[error("bad state: {0}")]
     State(#[source] pamdp_core::Error),
+    /// Building a data set from a domain's transitions failed.
+    #[error("building the data set failed: {0}")]
+    Dataset(#[source] pamdp_core::Error),
 }
 
 impl Error {
@@ -41,7 +44,7 @@ impl From<Error> for pamdp_core::Error {
                 value,
                 reason,
             },
-            Error::State(inner) => inner,
+            Error::State(inner) | Error::Dataset(inner) => inner,
         }
     }
 }

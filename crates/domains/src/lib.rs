@@ -5,6 +5,9 @@
 //! - [`catapult`] — the virtual experiment of Ames, Thackston & Konidaris (IROS 2018, §IV-A):
 //!   a ball fired at angle θ at three walls, in real 2-D rigid-body physics (rapier2d,
 //!   deterministic), one skill `shootAtAngle(θ)`, θ ∈ [0, 1.57].
+//! - [`coffee`] — the robot experiment (§IV-B), simulated: unlock a cabinet, open it, place the
+//!   cup in the coffee machine and press the button, seen through noisy image-space features;
+//!   the paper's 202 trials from [`coffee::paper_dataset`].
 //!
 //! # Example
 //!
@@ -34,6 +37,7 @@
 #![deny(missing_docs)]
 
 pub mod catapult;
+pub mod coffee;
 mod error;
 
 pub use error::{Error, Result};
