@@ -49,7 +49,7 @@ pub const BUTTON_PRESSED: usize = 14;
 /// the episode's [`Situation::cup_offset`].
 pub const CUP_IN_CABINET: [f64; 3] = [1.6, 2.9, 0.9];
 /// Noise-free blob of the cup standing in the coffee machine: (x, y, area).
-pub const CUP_IN_MACHINE: [f64; 3] = [4.6, 2.4, 1.4];
+pub const CUP_IN_MACHINE: [f64; 3] = [4.6, 2.0, 1.4];
 /// Noise-free blob of the uncovered button: (x, y, visible area).
 pub const BUTTON: [f64; 3] = [4.7, 1.5, 0.25];
 /// What the blob detector reports for a blob it cannot see: position (0, 0), area 0, exactly.
