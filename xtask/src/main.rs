@@ -8,12 +8,62 @@ use std::process::Command;
 use anyhow::{Context, Result, bail};
 
 /// Criterion benchmarks: (name, package, bench target, what it measures).
-const BENCHES: &[(&str, &str, &str, &str)] = &[(
-    "dataset",
-    "pamdp-core",
-    "dataset_io",
-    "CSV and MessagePack read speed, 1,000,000 rows × 20 state variables",
-)];
+const BENCHES: &[(&str, &str, &str, &str)] = &[
+    (
+        "dataset",
+        "pamdp-core",
+        "dataset_io",
+        "CSV and MessagePack read speed, 1,000,000 rows × 20 state variables",
+    ),
+    (
+        "catapult",
+        "domains",
+        "catapult",
+        "catapult shots per second and the 10,000-shot collection",
+    ),
+    (
+        "dbscan",
+        "partition",
+        "dbscan",
+        "DBSCAN on 10,000 points in 6-D (beside scikit-learn when available)",
+    ),
+    (
+        "partitioner",
+        "partition",
+        "partitioner",
+        "θ-range partitioning of a catapult-sized skill",
+    ),
+    (
+        "kde",
+        "density",
+        "bandwidth",
+        "KDE bandwidth selection on 10,000 3-D points",
+    ),
+    (
+        "svm",
+        "classify",
+        "svm",
+        "SVM fit, Platt fit, predictions and grid search beside LIBSVM",
+    ),
+    (
+        "grid",
+        "intersect",
+        "grid_search",
+        "θ grid search with stand-in models",
+    ),
+    (
+        "solve",
+        "planner",
+        "solve",
+        "planner solve times on small PPDDL problems",
+    ),
+    (
+        "theta",
+        "parasym",
+        "theta_search",
+        "θ grid search, 1,000 × 1,000, with the real SVM and conditional KDE",
+    ),
+];
 
 mod bench_planner;
 mod reproduce;
