@@ -2,7 +2,12 @@
 //! docs/catapult.md): for each wall, among shots that change it, a histogram of φ after the
 //! shot, and the nearest distance in (x, y, φ) between "standing" (|φ| ≤ 1.2) and "down".
 //!
-//! `cargo run -p domains --example catapult_separation -- [shots] [seed]`
+//! `cargo run -p domains --example catapult_separation -- [shots] [seed] [name=value ...]`:
+//! `name=value` overrides a geometry or material default (e.g. `obstacle_height=1.2`), for
+//! trying other scenes; with `SWEEP=1` in the environment it first prints the θ windows from the
+//! canonical scene and, per θ in [0, 0.59], how many of five start positions of wall 1 end
+//! against obstacle 1 / with wall 1 down. It also prints the episode count and the success of
+//! the two one-shot operators from wall 1 at its start.
 use domains::catapult::{Catapult, CatapultParams, goals::DOWN_PHI};
 use pamdp_core::collect;
 
@@ -34,6 +39,7 @@ fn main() -> anyhow::Result<()> {
             _ => anyhow::bail!("unknown parameter {k}"),
         }
     }
+    let p_x0 = p.wall_x[0];
     let env = Catapult::new(p)?;
     if std::env::var("SWEEP").is_ok() {
         let mut runs: Vec<(f64, f64, String)> = Vec::new();
@@ -83,6 +89,39 @@ fn main() -> anyhow::Result<()> {
     cp.transitions = shots;
     let d = collect(&env, &cp, &|_| {})?;
     let (before, after) = (d.before(), d.after());
+    let episodes = d.episodes();
+    let ends: Vec<usize> = (0..d.len())
+        .filter(|&i| i + 1 == d.len() || episodes[i + 1] != episodes[i])
+        .collect();
+    let all_down = ends
+        .iter()
+        .filter(|&&i| domains::catapult::all_walls_down(&after.row(i).to_vec()).unwrap_or(false))
+        .count();
+    println!(
+        "{} shots in {} episodes, {all_down} end with all walls down",
+        d.len(),
+        ends.len()
+    );
+    // The two one-shot operators, from wall 1 upright at its start.
+    for (lo, hi, what) in [(0.23, 0.51, "down"), (0.07, 0.14, "against")] {
+        let (mut n, mut ok) = (0, 0);
+        for i in 0..d.len() {
+            let th = d.theta()[[i, 0]];
+            let b = before.row(i).to_vec();
+            let fresh = (b[0] - p_x0).abs() <= 0.05 + 1e-6 && b[1] == 1.0 && b[2] == 0.0;
+            if th < lo || th > hi || !fresh {
+                continue;
+            }
+            let a = after.row(i).to_vec();
+            n += 1;
+            ok += usize::from(if what == "down" {
+                domains::catapult::wall_down(&a, 0)?
+            } else {
+                domains::catapult::wall1_against_obstacle1(&a, env.params())?
+            });
+        }
+        println!("θ ∈ [{lo}, {hi}] from wall 1 at its start: {ok} of {n} {what}");
+    }
     for w in 0..3 {
         let mut hist = [0usize; 20];
         let (mut standing, mut down) = (Vec::new(), Vec::new());
@@ -126,6 +165,30 @@ fn main() -> anyhow::Result<()> {
             w + 1,
             standing.len(),
             down.len()
+        );
+        // DBSCAN at the paper's ε = 0.32, min_samples scaled from 100 per 10,000 shots.
+        let rows: Vec<[f64; 3]> = standing.iter().chain(&down).copied().collect();
+        let x = ndarray::Array2::from_shape_fn((rows.len(), 3), |(i, j)| rows[i][j]);
+        let min_samples = (shots / 100).max(2);
+        let c = partition::DbscanParams {
+            eps: 0.32,
+            min_samples,
+        }
+        .check()?
+        .fit(x.view())?;
+        let mut members = vec![(0usize, 0usize); c.n_clusters()];
+        for (r, l) in rows.iter().zip(c.labels()) {
+            if let Some(l) = *l {
+                if r[2].abs() > DOWN_PHI {
+                    members[l].1 += 1;
+                } else {
+                    members[l].0 += 1;
+                }
+            }
+        }
+        let noise = c.labels().iter().filter(|l| l.is_none()).count();
+        println!(
+            "  DBSCAN(0.32, {min_samples}): (standing, down) per cluster {members:?}, noise {noise}"
         );
         let line: Vec<String> = hist
             .iter()
