@@ -7,57 +7,17 @@ use pamdp_core::{Environment, Plan, State, SymbolId, rng};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::pipeline::symbols::SymbolIndex;
 use crate::pipeline::{Error, Learned, Pipeline, Predicate};
 
 /// The symbols that describe a state: per factor, the symbol with a grounding sample nearest
-/// to the state's values on the factor, distances measured in units of the factor's pooled
-/// standard deviation (so metres and radians weigh alike).
+/// to the state's values on the factor (see [`SymbolIndex`]).
 pub fn state_symbols(learned: &Learned, state: &[f64]) -> Vec<SymbolId> {
-    let mut out = Vec::new();
-    for (f, factor) in learned.factors.iter().enumerate() {
-        let ids: Vec<usize> = (0..learned.groundings.len())
-            .filter(|&s| learned.groundings[s].factor == f)
-            .collect();
-        let scale: Vec<f64> = (0..factor.variables.len())
-            .map(|c| {
-                let (mut n, mut s, mut s2) = (0.0, 0.0, 0.0);
-                for &i in &ids {
-                    for &x in learned.groundings[i].samples.column(c) {
-                        n += 1.0;
-                        s += x;
-                        s2 += x * x;
-                    }
-                }
-                let var = if n > 0.0 {
-                    (s2 / n - (s / n).powi(2)).max(0.0)
-                } else {
-                    0.0
-                };
-                var.sqrt().max(1e-6)
-            })
-            .collect();
-        let best = ids
-            .iter()
-            .map(|&i| {
-                let d = learned.groundings[i]
-                    .samples
-                    .outer_iter()
-                    .map(|row| {
-                        row.iter()
-                            .zip(&factor.variables)
-                            .zip(&scale)
-                            .map(|((x, &v), sc)| ((x - state[v]) / sc).powi(2))
-                            .sum::<f64>()
-                    })
-                    .fold(f64::INFINITY, f64::min);
-                (i, d)
-            })
-            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-        if let Some((i, _)) = best {
-            out.push(SymbolId(i as u32));
-        }
-    }
-    out
+    SymbolIndex::new(&learned.factors, &learned.groundings)
+        .describe(&learned.groundings, state)
+        .into_iter()
+        .map(|s| SymbolId(s as u32))
+        .collect()
 }
 
 /// How one run of a plan went.

@@ -107,7 +107,12 @@ pub(crate) fn learn(
     let sets = grounding_sets(data, &per_skill, &flat, &factors);
     let (groundings, of_set) = {
         let _s = tracing::info_span!("effects", sets = sets.len()).entered();
-        build_symbols(&sets, factors.len(), pipe.merger.as_ref())?
+        build_symbols(
+            &sets,
+            factors.len(),
+            pipe.merger.as_ref(),
+            pipe.min_partition_samples,
+        )?
     };
     timed("effects", &mut times, t);
 
@@ -151,6 +156,9 @@ pub(crate) fn learn(
                     .mean_axis(Axis(0))
                     .map(|m| m.to_vec())
                     .unwrap_or_default(),
+                start_states: starts
+                    .slice(ndarray::s![..starts.nrows().min(64), ..])
+                    .to_owned(),
                 outcomes: part
                     .outcomes
                     .iter()

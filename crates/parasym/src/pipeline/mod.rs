@@ -56,7 +56,7 @@ impl StageTimes {
 }
 
 /// The symbol merger of the paper: two-sample Kolmogorov–Smirnov tests per dimension,
-/// Bonferroni-corrected (`density::merge_groups`).
+/// Bonferroni-corrected (`density::compare`), grouped by complete linkage.
 #[derive(Clone, Debug, Default)]
 pub struct KsMerger {
     /// The test's settings.
@@ -64,9 +64,34 @@ pub struct KsMerger {
 }
 
 impl SymbolMerger for KsMerger {
+    /// Complete linkage: each set, in order, joins the first group with every member of which
+    /// the KS tests find no significant difference, else starts a group. Unlike connected
+    /// components, A ~ B and B ~ C do not put A with C when A and C differ.
     fn groups(&self, sets: &[ndarray::ArrayView2<'_, f64>]) -> Result<Vec<Vec<usize>>, Error> {
-        density::merge_groups(sets, &self.params)
-            .map_err(|e| Error::Model(format!("symbol merging: {e}")))
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        for (i, set) in sets.iter().enumerate() {
+            let mut home = None;
+            for (g, members) in groups.iter().enumerate() {
+                let mut all = true;
+                for &j in members {
+                    let c = density::compare(*set, sets[j], &self.params)
+                        .map_err(|e| Error::Model(format!("symbol merging: {e}")))?;
+                    if !c.same {
+                        all = false;
+                        break;
+                    }
+                }
+                if all {
+                    home = Some(g);
+                    break;
+                }
+            }
+            match home {
+                Some(g) => groups[g].push(i),
+                None => groups.push(vec![i]),
+            }
+        }
+        Ok(groups)
     }
 }
 

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::pipeline::Error;
 use crate::pipeline::factors::{Factor, factor_of};
-use crate::pipeline::symbols::SymbolGrounding;
+use crate::pipeline::symbols::{SymbolGrounding, SymbolIndex};
 
 /// Settings of operator building.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -26,7 +26,8 @@ pub struct OperatorParams {
     pub min_probability: f64,
     /// States drawn per symbol combination to estimate its precondition probability.
     pub samples: usize,
-    /// At most this many symbol combinations are tried per partition.
+    /// At most this many symbol combinations are tried exhaustively per partition; beyond it,
+    /// only the combinations the partition's start states show.
     pub max_combinations: usize,
 }
 
@@ -88,13 +89,16 @@ pub struct PartitionInput<'a> {
     pub reference_state: Vec<f64>,
     /// The outcomes.
     pub outcomes: Vec<OutcomeSymbols>,
+    /// Start states of the partition (full states; a few dozen suffice): when the relevant
+    /// factors have more than `max_combinations` symbol combinations, only the combinations
+    /// these states show are tried.
+    pub start_states: ndarray::Array2<f64>,
 }
 
 /// Builds the operators of every partition, in partition order, then combination order.
 ///
 /// # Errors
-/// [`Error::Params`] for bad `params`; [`Error::Model`] when a partition's relevant factors have
-/// more than `max_combinations` symbol combinations.
+/// [`Error::Params`] for bad `params`.
 pub fn build_operators(
     partitions: &[PartitionInput<'_>],
     factors: &[Factor],
@@ -137,15 +141,38 @@ fn partition_operators(
                 .collect()
         })
         .collect();
-    let combos: usize = choices.iter().map(Vec::len).product();
-    if combos > params.max_combinations {
-        return Err(Error::Model(format!(
-            "partition {} reads {} factors with {combos} symbol combinations (more than {})",
-            p.index,
-            relevant.len(),
-            params.max_combinations
-        )));
-    }
+    let exhaustive: usize = choices.iter().map(Vec::len).product();
+    let combos: Vec<Vec<usize>> = if exhaustive <= params.max_combinations {
+        (0..exhaustive)
+            .map(|c| {
+                let mut k = c;
+                let mut pick = vec![0usize; choices.len()];
+                for (d, ch) in choices.iter().enumerate().rev() {
+                    pick[d] = ch[k % ch.len()];
+                    k /= ch.len();
+                }
+                pick
+            })
+            .collect()
+    } else {
+        // Too many to try them all: the combinations that occurred before the action.
+        let index = SymbolIndex::new(factors, symbols);
+        let mut seen: Vec<Vec<usize>> = p
+            .start_states
+            .outer_iter()
+            .map(|s| {
+                let s = s.to_vec();
+                relevant
+                    .iter()
+                    .filter_map(|&f| index.nearest(symbols, f, &s))
+                    .collect::<Vec<usize>>()
+            })
+            .filter(|pick| pick.len() == relevant.len())
+            .collect();
+        seen.sort();
+        seen.dedup();
+        seen
+    };
     let changed: Vec<Vec<usize>> = p
         .outcomes
         .iter()
@@ -157,19 +184,13 @@ fn partition_operators(
         })
         .collect();
     let mut ops = Vec::new();
-    let mut pick = vec![0usize; choices.len()];
-    for c in 0..combos {
-        let mut k = c;
-        for (d, ch) in choices.iter().enumerate().rev() {
-            pick[d] = ch[k % ch.len()];
-            k /= ch.len();
-        }
+    for (c, pick) in combos.iter().enumerate() {
         let q = precondition_probability(
             p,
             factors,
             symbols,
             &relevant,
-            &pick,
+            pick,
             params.samples,
             rng::task_seed(seed, (p.index as u64) << 32 | c as u64),
         );
@@ -278,6 +299,7 @@ mod tests {
             theta_range: ThetaRange::interval(0.2, 0.4).unwrap(),
             precondition: &pre,
             reference_state: vec![0.0, 0.0],
+            start_states: array![[0.05, 0.0], [0.1, 0.0]],
             // With probability 0.75 x becomes ≈2 and y ≈5; otherwise nothing changes.
             outcomes: vec![
                 OutcomeSymbols {
@@ -304,6 +326,60 @@ mod tests {
         assert_eq!(op.outcomes[0].add, vec![SymbolId(1), SymbolId(3)]);
         assert_eq!(op.outcomes[0].delete, vec![SymbolId(0), SymbolId(2)]);
         assert_eq!(op.partitions, vec![3]);
+    }
+
+    #[test]
+    fn beyond_max_combinations_only_the_observed_ones_are_tried() {
+        let factors = vec![Factor { variables: vec![0] }, Factor { variables: vec![1] }];
+        let g = |f, v: f64| SymbolGrounding {
+            factor: f,
+            samples: array![[v], [v + 0.1]],
+            sources: vec![],
+        };
+        let symbols = vec![g(0, 0.0), g(0, 2.0), g(1, 0.0), g(1, 5.0)];
+        #[derive(Debug)]
+        struct Always;
+        impl PreconditionModel for Always {
+            fn variables(&self) -> &[usize] {
+                &[0, 1]
+            }
+            fn probability(&self, _: ArrayView1<'_, f64>) -> f64 {
+                1.0
+            }
+        }
+        let input = PartitionInput {
+            index: 0,
+            skill: SkillId(0),
+            theta_range: ThetaRange::empty(),
+            precondition: &Always,
+            reference_state: vec![0.0, 0.0],
+            outcomes: vec![OutcomeSymbols {
+                probability: 1.0,
+                symbols: vec![SymbolId(1)],
+                reward: 0.0,
+            }],
+            // Every start had x ≈ 0 and y ≈ 5: one combination of the four.
+            start_states: array![[0.02, 5.01], [0.07, 4.98]],
+        };
+        let all = build_operators(
+            std::slice::from_ref(&input),
+            &factors,
+            &symbols,
+            &OperatorParams::default(),
+            1,
+        )
+        .unwrap();
+        assert_eq!(all.len(), 4);
+        let params = OperatorParams {
+            max_combinations: 2,
+            ..Default::default()
+        };
+        let seen = build_operators(&[input], &factors, &symbols, &params, 1).unwrap();
+        assert_eq!(seen.len(), 1);
+        assert_eq!(
+            seen[0].precondition,
+            vec![Literal::pos(SymbolId(0)), Literal::pos(SymbolId(3))]
+        );
     }
 
     #[test]

@@ -58,12 +58,19 @@ pub trait SymbolMerger: Send + Sync {
 /// per group, groups ordered by their first set. Returns the symbols and, for each input set, the
 /// symbol it went into.
 ///
+/// Sets with fewer than `min_samples` samples take no part in the tests: a test on a handful of
+/// samples finds no difference from anything, so such a set would join every group and chain
+/// distinct distributions into one. Each joins instead the group of its factor whose mean is
+/// nearest (in units of the factor's pooled standard deviation); only when a factor has no
+/// larger set are its small sets merged among themselves.
+///
 /// # Errors
 /// The merger's errors; [`Error::Model`] if it loses or repeats a set.
 pub fn build_symbols(
     sets: &[GroundingSet],
     n_factors: usize,
     merger: &dyn SymbolMerger,
+    min_samples: usize,
 ) -> Result<(Vec<SymbolGrounding>, Vec<usize>), Error> {
     let mut symbols = Vec::new();
     let mut of_set = vec![usize::MAX; sets.len()];
@@ -72,42 +79,184 @@ pub fn build_symbols(
         if members.is_empty() {
             continue;
         }
+        let (large, small): (Vec<usize>, Vec<usize>) = members
+            .iter()
+            .partition(|&&i| sets[i].samples.nrows() >= min_samples);
+        let tested = if large.is_empty() {
+            members.clone()
+        } else {
+            large
+        };
         let views: Vec<ArrayView2<'_, f64>> =
-            members.iter().map(|&i| sets[i].samples.view()).collect();
+            tested.iter().map(|&i| sets[i].samples.view()).collect();
         let mut groups = merger.groups(&views)?;
         for g in &mut groups {
             g.sort_unstable();
         }
         groups.sort();
-        let mut seen = vec![false; members.len()];
+        let mut seen = vec![false; tested.len()];
+        let mut group_sets: Vec<Vec<usize>> = Vec::new();
         for g in groups {
-            let mut parts = Vec::new();
-            let mut sources = Vec::new();
-            for &j in &g {
-                if j >= members.len() || std::mem::replace(&mut seen[j], true) {
+            let mut ids = Vec::new();
+            for j in g {
+                if j >= tested.len() || std::mem::replace(&mut seen[j], true) {
                     return Err(Error::Model(format!(
                         "the symbol merger returned set {j} twice or out of range"
                     )));
                 }
-                of_set[members[j]] = symbols.len();
-                parts.push(sets[members[j]].samples.view());
-                sources.push(sets[members[j]].source);
+                ids.push(tested[j]);
             }
-            let samples =
-                ndarray::concatenate(Axis(0), &parts).map_err(|e| Error::Model(e.to_string()))?;
-            symbols.push(SymbolGrounding {
-                factor: f,
-                samples,
-                sources,
-            });
+            group_sets.push(ids);
         }
         if seen.iter().any(|s| !s) {
             return Err(Error::Model(
                 "the symbol merger left a grounding set out".into(),
             ));
         }
+        if tested.len() < members.len() {
+            let scale = pooled_scale(sets, &members);
+            let means: Vec<Vec<f64>> = group_sets.iter().map(|g| mean_of(sets, g)).collect();
+            for &i in &small {
+                let m = mean_of(sets, &[i]);
+                let nearest = (0..group_sets.len())
+                    .map(|k| {
+                        let d: f64 = m
+                            .iter()
+                            .zip(&means[k])
+                            .zip(&scale)
+                            .map(|((a, b), s)| ((a - b) / s).powi(2))
+                            .sum();
+                        (k, d)
+                    })
+                    .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+                    .map(|(k, _)| k);
+                if let Some(k) = nearest {
+                    group_sets[k].push(i);
+                }
+            }
+        }
+        for mut g in group_sets {
+            g.sort_unstable();
+            let parts: Vec<ArrayView2<'_, f64>> =
+                g.iter().map(|&i| sets[i].samples.view()).collect();
+            let samples =
+                ndarray::concatenate(Axis(0), &parts).map_err(|e| Error::Model(e.to_string()))?;
+            for &i in &g {
+                of_set[i] = symbols.len();
+            }
+            symbols.push(SymbolGrounding {
+                factor: f,
+                samples,
+                sources: g.iter().map(|&i| sets[i].source).collect(),
+            });
+        }
     }
     Ok((symbols, of_set))
+}
+
+fn mean_of(sets: &[GroundingSet], ids: &[usize]) -> Vec<f64> {
+    let cols = sets[ids[0]].samples.ncols();
+    let mut sum = vec![0.0; cols];
+    let mut n: f64 = 0.0;
+    for &i in ids {
+        for row in sets[i].samples.outer_iter() {
+            for (s, x) in sum.iter_mut().zip(row.iter()) {
+                *s += x;
+            }
+            n += 1.0;
+        }
+    }
+    sum.into_iter().map(|s| s / n.max(1.0)).collect()
+}
+
+fn pooled_scale(sets: &[GroundingSet], ids: &[usize]) -> Vec<f64> {
+    let mean = mean_of(sets, ids);
+    let mut ss = vec![0.0; mean.len()];
+    let mut n: f64 = 0.0;
+    for &i in ids {
+        for row in sets[i].samples.outer_iter() {
+            for ((s, x), m) in ss.iter_mut().zip(row.iter()).zip(&mean) {
+                *s += (x - m).powi(2);
+            }
+            n += 1.0;
+        }
+    }
+    ss.into_iter()
+        .map(|s| (s / n.max(1.0)).sqrt().max(1e-6))
+        .collect()
+}
+
+/// Finds, for a state, the symbol of each factor that describes it: the one with a grounding
+/// sample nearest to the state's values on the factor, distances in units of the factor's pooled
+/// standard deviation (so metres and radians weigh alike).
+#[derive(Clone, Debug)]
+pub struct SymbolIndex {
+    /// Per factor: its variables, its symbols, and the scale of each variable.
+    factors: Vec<(Vec<usize>, Vec<usize>, Vec<f64>)>,
+}
+
+impl SymbolIndex {
+    /// The index of `symbols` over `factors`.
+    pub fn new(factors: &[crate::pipeline::factors::Factor], symbols: &[SymbolGrounding]) -> Self {
+        let factors = factors
+            .iter()
+            .enumerate()
+            .map(|(f, factor)| {
+                let ids: Vec<usize> = (0..symbols.len())
+                    .filter(|&s| symbols[s].factor == f)
+                    .collect();
+                let scale = (0..factor.variables.len())
+                    .map(|c| {
+                        let (mut n, mut sum, mut sum2) = (0.0f64, 0.0, 0.0);
+                        for &i in &ids {
+                            for &x in symbols[i].samples.column(c) {
+                                n += 1.0;
+                                sum += x;
+                                sum2 += x * x;
+                            }
+                        }
+                        let var = if n > 0.0 {
+                            (sum2 / n - (sum / n).powi(2)).max(0.0)
+                        } else {
+                            0.0
+                        };
+                        var.sqrt().max(1e-6)
+                    })
+                    .collect();
+                (factor.variables.clone(), ids, scale)
+            })
+            .collect();
+        Self { factors }
+    }
+
+    /// The symbol of factor `f` that describes `state` (a full state), if the factor has any.
+    pub fn nearest(&self, symbols: &[SymbolGrounding], f: usize, state: &[f64]) -> Option<usize> {
+        let (vars, ids, scale) = self.factors.get(f)?;
+        ids.iter()
+            .map(|&i| {
+                let d = symbols[i]
+                    .samples
+                    .outer_iter()
+                    .map(|row| {
+                        row.iter()
+                            .zip(vars)
+                            .zip(scale)
+                            .map(|((x, &v), sc)| ((x - state[v]) / sc).powi(2))
+                            .sum::<f64>()
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                (i, d)
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+            .map(|(i, _)| i)
+    }
+
+    /// The symbols describing `state`, one per factor, in factor order.
+    pub fn describe(&self, symbols: &[SymbolGrounding], state: &[f64]) -> Vec<usize> {
+        (0..self.factors.len())
+            .filter_map(|f| self.nearest(symbols, f, state))
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -151,7 +300,7 @@ mod tests {
             set(0, 1.2, 4, e(0)),
             set(0, 5.0, 2, e(1)),
         ];
-        let (symbols, of_set) = build_symbols(&sets, 2, &ByMean).unwrap();
+        let (symbols, of_set) = build_symbols(&sets, 2, &ByMean, 1).unwrap();
         assert_eq!(symbols.len(), 3);
         assert_eq!(of_set, vec![0, 2, 0, 1]);
         assert_eq!(symbols[0].samples.nrows(), 7);
@@ -167,10 +316,43 @@ mod tests {
     }
 
     #[test]
+    fn small_sets_join_the_nearest_symbol_instead_of_chaining() {
+        let e = |p| Source::Effect {
+            partition: p,
+            outcome: 0,
+        };
+        // Two distinct large sets (means 0 and 10) and a two-sample set at 9: the merger would
+        // match the small set with anything, but it joins the nearest symbol only.
+        let sets = vec![
+            set(0, 0.0, 30, Source::Start),
+            set(0, 10.0, 30, e(0)),
+            set(0, 9.0, 2, e(1)),
+        ];
+        let (symbols, of_set) = build_symbols(&sets, 1, &Everything, 20).unwrap();
+        assert_eq!(
+            symbols.len(),
+            1,
+            "the merger given merges the large sets too"
+        );
+        let (symbols, of_set2) = build_symbols(&sets, 1, &ByMean, 20).unwrap();
+        assert_eq!(symbols.len(), 2);
+        assert_eq!(of_set2, vec![0, 1, 1]);
+        assert_eq!(of_set, vec![0, 0, 0]);
+    }
+
+    /// Merges every set into one group.
+    struct Everything;
+    impl SymbolMerger for Everything {
+        fn groups(&self, sets: &[ArrayView2<'_, f64>]) -> Result<Vec<Vec<usize>>, Error> {
+            Ok(vec![(0..sets.len()).collect()])
+        }
+    }
+
+    #[test]
     fn a_merger_that_loses_a_set_is_an_error() {
         let sets = vec![set(0, 1.0, 3, Source::Start), set(0, 2.0, 3, Source::Start)];
         assert!(matches!(
-            build_symbols(&sets, 1, &Lossy),
+            build_symbols(&sets, 1, &Lossy, 1),
             Err(Error::Model(_))
         ));
     }
