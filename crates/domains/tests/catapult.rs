@@ -140,10 +140,10 @@ fn wall1_against_obstacle1_is_reached_in_one_shot_from_a_window() {
     let canonical = env().state();
     assert!(!wall1_against_obstacle1(&canonical, &p).unwrap());
     let (mut ok, mut n) = (0, 0);
-    // θ ∈ [0.07, 0.14]: the ball lands short of wall 1, rolls into its foot and slides it
+    // θ ∈ [0.08, 0.13]: the ball lands short of wall 1, rolls into its foot and slides it
     // upright against obstacle 1.
-    for k in 0..8 {
-        let theta = 0.07 + 0.01 * f64::from(k);
+    for k in 0..6 {
+        let theta = 0.08 + 0.01 * f64::from(k);
         for dx in [-0.05, -0.025, 0.0, 0.025, 0.05] {
             let mut e = env();
             e.reset_canonical(p.wall_x[0] + dx);
@@ -350,14 +350,14 @@ fn plans_continue_from_a_state_given_to_reset_to() {
 fn the_default_geometry_is_the_documented_one() {
     let p = CatapultParams::default();
     assert_eq!(p.wall_x, [4.0, 8.0, 12.0]);
-    // Obstacle centres: wall x + half wall (0.1) + gap (0.3) + half obstacle (0.15).
-    assert!((p.obstacle_x(0) - 4.55).abs() < 1e-12);
-    assert!((p.obstacle_x(1) - 8.55).abs() < 1e-12);
-    // Masses in kg from density × area: ball 1.0, wall 4, obstacle 16.8.
+    // Obstacle centres: wall x + half wall (0.1) + gap (0.3) + half obstacle (0.1).
+    assert!((p.obstacle_x(0) - 4.5).abs() < 1e-12);
+    assert!((p.obstacle_x(1) - 8.5).abs() < 1e-12);
+    // Masses in kg from density × area: ball 1.0, wall 4, obstacle 18.
     let ball = p.ball_density * std::f64::consts::PI * p.ball_radius.powi(2);
     assert!((ball - 1.005).abs() < 1e-3);
     assert!((p.wall_density * p.wall_width * p.wall_height - 4.0).abs() < 1e-12);
-    assert!((p.obstacle_density * p.obstacle_width * p.obstacle_height - 16.8).abs() < 1e-9);
+    assert!((p.obstacle_density * p.obstacle_width * p.obstacle_height - 18.0).abs() < 1e-9);
     // The canonical state: walls upright, centres at half height.
     assert_eq!(
         env().state(),

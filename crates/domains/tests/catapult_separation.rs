@@ -11,7 +11,7 @@ use std::sync::OnceLock;
 
 /// No wall ever comes to rest with φ in this open interval (radians): below it a wall stands
 /// (upright, pushed, or leaning on its obstacle), above it the wall is down.
-const GAP: (f64, f64) = (0.5, 1.2);
+const GAP: (f64, f64) = (0.5, 1.3);
 
 /// 3,000 shots of the paper's collection (θ uniform on [0, 1.57], 10-shot episodes), seed 1,
 /// collected once for both tests.
@@ -66,8 +66,8 @@ fn standing_and_down_walls_are_far_apart_in_the_raw_after_state() {
             .iter()
             .flat_map(|a| down.iter().map(move |b| dist(a, b)))
             .fold(f64::INFINITY, f64::min);
-        // The paper's ε is 0.32; the classes are more than three times that apart.
-        assert!(nearest > 1.0, "wall {}: nearest pair {nearest}", w + 1);
+        // The paper's ε is 0.32; the classes are about four times that apart.
+        assert!(nearest > 1.2, "wall {}: nearest pair {nearest}", w + 1);
     }
 }
 

@@ -6,8 +6,8 @@ use super::{BodyPose, CatapultParams};
 use crate::{Error, Result};
 
 /// A wall is **down** when |φ| exceeds this (1.2 rad ≈ 69°): lying flat (φ ≈ π/2) or on its
-/// fallen obstacle (then |φ| ≥ 1.25 with the default geometry). Standing, pushed or tilted against
-/// a standing obstacle, it is at most about 0.4 rad (docs/catapult.md, "Separation of outcomes").
+/// fallen obstacle (then |φ| ≥ 1.35 with the default geometry). Standing, pushed or tilted against
+/// a standing obstacle, it is at most about 0.35 rad (docs/catapult.md, "Separation of outcomes").
 pub const DOWN_PHI: f64 = 1.2;
 
 /// A wall counts as **against** its obstacle when its far face lies within this distance of the

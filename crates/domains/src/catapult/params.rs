@@ -33,12 +33,12 @@ pub struct CatapultParams {
     pub wall_density: f64,
     /// Gap between a wall's far face and its obstacle's near face, walls 1 and 2. Default 0.3 m.
     pub obstacle_gap: f64,
-    /// Obstacle thickness (along x). Default 0.3 m.
+    /// Obstacle thickness (along x). Default 0.2 m.
     pub obstacle_width: f64,
-    /// Obstacle height. Default 1.4 m: tall, so a wall pushed against it stays near upright
-    /// (φ ≤ 0.4), and thin, so a wall on it once it has fallen lies nearly flat (φ ≥ 1.25).
+    /// Obstacle height. Default 1.5 m: tall, so a wall pushed against it stays near upright
+    /// (φ ≤ 0.35), and thin, so a wall on it once it has fallen lies nearly flat (φ ≥ 1.35).
     pub obstacle_height: f64,
-    /// Obstacle density. Default 40.0 kg/m² (a 16.8 kg obstacle: a wall struck against it
+    /// Obstacle density. Default 60.0 kg/m² (an 18 kg obstacle: a wall struck against it
     /// does not tip it, a wall falling onto it does).
     pub obstacle_density: f64,
     /// Friction coefficient of every collider (rapier averages the two). Default 0.6.
@@ -82,9 +82,9 @@ impl Default for CatapultParams {
             wall_height: 2.0,
             wall_density: 10.0,
             obstacle_gap: 0.3,
-            obstacle_width: 0.3,
-            obstacle_height: 1.4,
-            obstacle_density: 40.0,
+            obstacle_width: 0.2,
+            obstacle_height: 1.5,
+            obstacle_density: 60.0,
             friction: 0.6,
             restitution: 0.1,
             start_spread: 0.05,
