@@ -34,6 +34,7 @@ fn main() -> anyhow::Result<()> {
             "obstacle_density" => p.obstacle_density = v,
             "friction" => p.friction = v,
             "restitution" => p.restitution = v,
+            "rest_tolerance" => p.rest_tolerance = v,
             "wall2" => p.wall_x[1] = v,
             "wall3" => p.wall_x[2] = v,
             _ => anyhow::bail!("unknown parameter {k}"),
@@ -102,6 +103,18 @@ fn main() -> anyhow::Result<()> {
         d.len(),
         ends.len()
     );
+    // Effect masks (variables changed by more than 1e-3), most frequent first.
+    let mut masks = std::collections::BTreeMap::<Vec<&str>, usize>::new();
+    for i in 0..d.len() {
+        let m: Vec<&str> = (0..9)
+            .filter(|&j| (before[[i, j]] - after[[i, j]]).abs() > 1e-3)
+            .map(|j| domains::catapult::STATE_NAMES[j])
+            .collect();
+        *masks.entry(m).or_default() += 1;
+    }
+    let mut masks: Vec<_> = masks.into_iter().collect();
+    masks.sort_by_key(|(_, n)| std::cmp::Reverse(*n));
+    println!("effect masks: {masks:?}");
     // The two one-shot operators, from wall 1 upright at its start.
     for (lo, hi, what) in [(0.23, 0.51, "down"), (0.07, 0.14, "against")] {
         let (mut n, mut ok) = (0, 0);

@@ -158,7 +158,7 @@ fn wall1_against_obstacle1_is_reached_in_one_shot_from_a_window() {
 #[test]
 fn a_miss_leaves_the_state_unchanged() {
     // θ 0.8 flies over all three walls. Stated tolerance: exact, because contact settling
-    // below `rest_tolerance` (1e-3) is not a change of the scene.
+    // below `rest_tolerance` (0.05) is not a change of the scene.
     let mut e = env();
     let before = e.state();
     let scene = e.scene().clone();

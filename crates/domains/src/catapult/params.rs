@@ -63,7 +63,9 @@ pub struct CatapultParams {
     /// The ball is removed once slower than this: it can no longer move a wall. Default 0.5 m/s.
     pub ball_spent_speed: f64,
     /// A body whose pose changed by less than this in a shot (metres, and radians for the
-    /// angle) keeps its old pose: contact settling of bodies the ball never moved. Default 1e-3.
+    /// angle, every coordinate) keeps its old pose: contact settling of bodies the ball never
+    /// moved, and nudges of a few centimetres, are not changes of the scene (they would make
+    /// effects that change one coordinate of a lying wall). Default 0.05.
     pub rest_tolerance: f64,
     /// Shots per episode before a reset, unless all walls are down earlier. Default 10.
     pub max_shots: u32,
@@ -94,7 +96,7 @@ impl Default for CatapultParams {
             time_until_sleep: 0.3,
             arena_end: 20.0,
             ball_spent_speed: 0.5,
-            rest_tolerance: 1e-3,
+            rest_tolerance: 0.05,
             max_shots: 10,
         }
     }
