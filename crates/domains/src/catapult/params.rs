@@ -33,12 +33,12 @@ pub struct CatapultParams {
     pub wall_density: f64,
     /// Gap between a wall's far face and its obstacle's near face, walls 1 and 2. Default 0.3 m.
     pub obstacle_gap: f64,
-    /// Obstacle thickness (along x). Default 0.3 m.
+    /// Obstacle thickness (along x). Default 0.2 m.
     pub obstacle_width: f64,
-    /// Obstacle height. Default 1.4 m: tall, so a wall pushed against it stays near upright
-    /// (φ ≤ 0.4), and thin, so a wall on it once it has fallen lies nearly flat (φ ≥ 1.25).
+    /// Obstacle height. Default 1.5 m: tall, so a wall pushed against it stays near upright
+    /// (φ ≤ 0.35), and thin, so a wall on it once it has fallen lies nearly flat (φ ≥ 1.35).
     pub obstacle_height: f64,
-    /// Obstacle density. Default 40.0 kg/m² (a 16.8 kg obstacle: a wall struck against it
+    /// Obstacle density. Default 60.0 kg/m² (an 18 kg obstacle: a wall struck against it
     /// does not tip it, a wall falling onto it does).
     pub obstacle_density: f64,
     /// Friction coefficient of every collider (rapier averages the two). Default 0.6.
@@ -63,7 +63,9 @@ pub struct CatapultParams {
     /// The ball is removed once slower than this: it can no longer move a wall. Default 0.5 m/s.
     pub ball_spent_speed: f64,
     /// A body whose pose changed by less than this in a shot (metres, and radians for the
-    /// angle) keeps its old pose: contact settling of bodies the ball never moved. Default 1e-3.
+    /// angle, every coordinate) keeps its old pose: contact settling of bodies the ball never
+    /// moved, and nudges of a few centimetres, are not changes of the scene (they would make
+    /// effects that change one coordinate of a lying wall). Default 0.05.
     pub rest_tolerance: f64,
     /// Shots per episode before a reset, unless all walls are down earlier. Default 10.
     pub max_shots: u32,
@@ -82,9 +84,9 @@ impl Default for CatapultParams {
             wall_height: 2.0,
             wall_density: 10.0,
             obstacle_gap: 0.3,
-            obstacle_width: 0.3,
-            obstacle_height: 1.4,
-            obstacle_density: 40.0,
+            obstacle_width: 0.2,
+            obstacle_height: 1.5,
+            obstacle_density: 60.0,
             friction: 0.6,
             restitution: 0.1,
             start_spread: 0.05,
@@ -94,7 +96,7 @@ impl Default for CatapultParams {
             time_until_sleep: 0.3,
             arena_end: 20.0,
             ball_spent_speed: 0.5,
-            rest_tolerance: 1e-3,
+            rest_tolerance: 0.05,
             max_shots: 10,
         }
     }
