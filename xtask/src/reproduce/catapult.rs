@@ -85,7 +85,7 @@ pub fn run(opts: &Options) -> Result<()> {
         &out.join("model.txt"),
         &parasym::inspect::describe(&learned),
     )?;
-    let figures = super::figures::write(&learned, &out)?;
+    let mut figures = super::figures::write(&learned, &out)?;
     let domain = ppddl::write_domain(&learned.model)?;
     write(&out.join("domain.pddl"), &domain)?;
 
@@ -106,6 +106,9 @@ pub fn run(opts: &Options) -> Result<()> {
             }
         };
         let file = format!("problem-{}.pddl", g + 1);
+        let picture = format!("plan-{}.png", g + 1);
+        super::figures::plan_shots(&params, &plan, opts.seed, &out.join(&picture))?;
+        figures.push(picture);
         write(
             &out.join(&file),
             &ppddl::write_problem(&learned.model, &problem)?,

@@ -126,3 +126,82 @@ fn theta_curves(learned: &Learned, path: &Path) -> Result<bool> {
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(true)
 }
+
+/// Pictures of a plan's shots, like the paper's Figure 4: one panel per step, the scene before
+/// the shot faint and after it solid, the ball's path in red, θ (drawn from the step's range) in
+/// the caption. Returns the θ drawn for each step.
+pub fn plan_shots(
+    params: &domains::catapult::CatapultParams,
+    plan: &pamdp_core::Plan,
+    seed: u64,
+    path: &Path,
+) -> Result<Vec<f64>> {
+    let mut env = domains::catapult::Catapult::new(params.clone())?;
+    env.reset_canonical(params.wall_x[0]);
+    let mut r = pamdp_core::rng::rng(seed);
+    let n = plan.steps.len().max(1);
+    let root = BitMapBackend::new(path, (900, 330 * n as u32)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let panels = root.split_evenly((n, 1));
+    let mut thetas = Vec::new();
+    for (panel, step) in panels.iter().zip(&plan.steps) {
+        let theta = step
+            .theta_range
+            .sample(&mut r)
+            .first()
+            .copied()
+            .unwrap_or(0.0);
+        let trace = env.shoot_traced(theta)?;
+        thetas.push(theta);
+        let mut chart = ChartBuilder::on(panel)
+            .caption(
+                format!(
+                    "{}: shootAtAngle(θ = {theta:.3}), θ range {}",
+                    step.operator, step.theta_range
+                ),
+                ("sans-serif", 16),
+            )
+            .margin(8)
+            .build_cartesian_2d(-1.0f64..17.0, -0.5f64..8.5)?;
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(-1.0, -0.5), (17.0, 0.0)],
+            RGBColor(120, 170, 90).filled(),
+        )))?;
+        for (scene, alpha) in [(&trace.before, 0.2), (&trace.after, 1.0)] {
+            let boxes = scene
+                .walls
+                .iter()
+                .map(|w| {
+                    (
+                        w,
+                        params.wall_width,
+                        params.wall_height,
+                        RGBColor(150, 100, 50),
+                    )
+                })
+                .chain(scene.obstacles.iter().map(|o| {
+                    (
+                        o,
+                        params.obstacle_width,
+                        params.obstacle_height,
+                        RGBColor(90, 90, 110),
+                    )
+                }));
+            for (pose, w, h, colour) in boxes {
+                let pts: Vec<(f64, f64)> =
+                    pose.corners(w, h).iter().map(|c| (c[0], c[1])).collect();
+                chart.draw_series(std::iter::once(Polygon::new(
+                    pts,
+                    colour.mix(alpha).filled(),
+                )))?;
+            }
+        }
+        chart.draw_series(LineSeries::new(
+            trace.ball.iter().map(|c| (c[0], c[1])),
+            RGBColor(200, 30, 30).stroke_width(2),
+        ))?;
+    }
+    root.present()
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(thetas)
+}
