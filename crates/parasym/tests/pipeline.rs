@@ -126,3 +126,39 @@ fn an_empty_dataset_is_refused() {
     );
     assert!(common::pipeline(1).learn(&data).is_err());
 }
+
+#[test]
+fn learning_reports_each_stage_in_order() {
+    let data = common::dataset(1_200, 5);
+    let seen = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let log = seen.clone();
+    let pipe = common::pipeline(5).with_progress(move |stage, p| {
+        log.lock()
+            .unwrap()
+            .push((stage.to_string(), p.done, p.total))
+    });
+    pipe.learn(&data).unwrap();
+    let seen = seen.lock().unwrap();
+    let stages: Vec<(String, usize)> = seen
+        .iter()
+        .filter(|(_, _, t)| *t == 5)
+        .map(|(s, d, _)| (s.clone(), *d))
+        .collect();
+    let expected: Vec<(String, usize)> = [
+        "partition",
+        "preconditions",
+        "effects",
+        "theta_search",
+        "operators",
+    ]
+    .iter()
+    .enumerate()
+    .map(|(i, s)| (s.to_string(), i + 1))
+    .collect();
+    assert_eq!(stages, expected);
+    let per_partition = seen
+        .iter()
+        .filter(|(s, _, _)| s == "preconditions (partitions)")
+        .count();
+    assert!(per_partition >= 1);
+}

@@ -101,6 +101,15 @@ pub fn run(args: &LearnArgs) -> anyhow::Result<()> {
             args.data.display()
         );
     }
+    let bar = ProgressBar::new(5).with_message(format!("learning from {} transitions", data.len()));
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    if args.json {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    let shown = bar.clone();
     let pipe = pipeline(
         args.eps,
         args.min_samples,
@@ -108,16 +117,12 @@ pub fn run(args: &LearnArgs) -> anyhow::Result<()> {
         args.fast,
         &args.name,
         args.seed,
-    )?;
-    let bar = ProgressBar::new_spinner()
-        .with_message(format!("learning from {} transitions", data.len()));
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} {msg} [{elapsed}]")
-            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
-    );
-    if !args.json {
-        bar.enable_steady_tick(std::time::Duration::from_millis(120));
-    }
+    )?
+    .with_progress(move |stage, p| {
+        shown.set_length(p.total as u64);
+        shown.set_position(p.done as u64);
+        shown.set_message(stage.to_string());
+    });
     let learned = pipe.learn(&data);
     bar.finish_and_clear();
     let learned = learned?;

@@ -54,6 +54,9 @@ struct SkillPartitions {
     partitions: Vec<Partition>,
 }
 
+/// The number of stages `learn` reports.
+const STAGES: usize = 5;
+
 pub(crate) fn learn(
     pipe: &Pipeline,
     data: &Dataset,
@@ -63,6 +66,7 @@ pub(crate) fn learn(
         times
             .0
             .push((name.to_string(), start.elapsed().as_secs_f64()));
+        pipe.report(name, times.0.len(), STAGES);
     };
     if data.is_empty() {
         return Err(Error::Core(pamdp_core::Error::Empty("the dataset".into())));
@@ -85,9 +89,15 @@ pub(crate) fn learn(
         .collect();
     let preconditions: Vec<Box<dyn PreconditionModel>> = {
         let _s = tracing::info_span!("preconditions", partitions = flat.len()).entered();
+        let done = std::sync::atomic::AtomicUsize::new(0);
         flat.par_iter()
             .enumerate()
-            .map(|(i, &(k, p))| learn_precondition(pipe, &per_skill[k], p, i))
+            .map(|(i, &(k, p))| {
+                let model = learn_precondition(pipe, &per_skill[k], p, i);
+                let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                pipe.report("preconditions (partitions)", n, flat.len());
+                model
+            })
             .collect::<Result<_, _>>()?
     };
     timed("preconditions", &mut times, t);

@@ -95,6 +95,10 @@ impl SymbolMerger for KsMerger {
     }
 }
 
+/// Called as learning proceeds: the stage (or sub-task) and how far it got. Called from worker
+/// threads; a binary draws it (the `parasym` command with indicatif), a library draws nothing.
+pub type ProgressFn = dyn Fn(&str, pamdp_core::Progress) + Send + Sync;
+
 /// The typed pipeline: one value per stage, run in the paper's order by [`Pipeline::learn`].
 pub struct Pipeline {
     /// The domain's name in PPDDL.
@@ -119,6 +123,8 @@ pub struct Pipeline {
     pub min_partition_samples: usize,
     /// Base seed of every stochastic stage.
     pub seed: u64,
+    /// Progress reports, if wanted.
+    pub progress: Option<Box<ProgressFn>>,
 }
 
 impl std::fmt::Debug for Pipeline {
@@ -169,8 +175,24 @@ impl Pipeline {
                 goal_fraction: 0.9,
                 min_partition_samples: 20,
                 seed: 0,
+                progress: None,
             },
         })
+    }
+
+    /// The same pipeline, reporting progress to `f` (see [`PipelineBuilder::progress`]).
+    pub fn with_progress(
+        mut self,
+        f: impl Fn(&str, pamdp_core::Progress) + Send + Sync + 'static,
+    ) -> Self {
+        self.progress = Some(Box::new(f));
+        self
+    }
+
+    fn report(&self, stage: &str, done: usize, total: usize) {
+        if let Some(f) = &self.progress {
+            f(stage, pamdp_core::Progress { done, total });
+        }
     }
 
     /// Learns a symbolic model from a dataset: the paper's stages in order.
@@ -258,6 +280,17 @@ impl PipelineBuilder {
     /// Sets the smallest partition kept in the model.
     pub fn min_partition_samples(mut self, n: usize) -> Self {
         self.pipe.min_partition_samples = n;
+        self
+    }
+
+    /// Reports progress to `f`: after each of the five stages (`partition`, `preconditions`,
+    /// `effects`, `theta_search`, `operators`, with `done` of 5) and after each partition's
+    /// precondition (`preconditions (partitions)`, with `done` of the partition count).
+    pub fn progress(
+        mut self,
+        f: impl Fn(&str, pamdp_core::Progress) + Send + Sync + 'static,
+    ) -> Self {
+        self.pipe.progress = Some(Box::new(f));
         self
     }
 
