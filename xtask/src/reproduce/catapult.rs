@@ -252,12 +252,5 @@ fn wall1_operator_probability(
 }
 
 fn write(path: &Path, text: &str) -> Result<()> {
-    pamdp_core::io::write_atomic(path, |w| {
-        w.write_all(text.as_bytes())
-            .map_err(|source| pamdp_core::Error::Io {
-                path: path.into(),
-                source,
-            })
-    })?;
-    Ok(())
+    Ok(pamdp_core::io::write_bytes_atomic(path, text.as_bytes())?)
 }

@@ -46,3 +46,11 @@ fn temp_path(path: &Path) -> PathBuf {
         .unwrap_or_default();
     path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
+
+/// Writes `bytes` to `path` all at once or not at all (see [`write_atomic`]).
+///
+/// # Errors
+/// [`Error::Io`] naming `path`.
+pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic(path, |w| w.write_all(bytes).map_err(io_err(path)))
+}

@@ -7,7 +7,7 @@ mod csv;
 mod manifest;
 mod msgpack;
 
-pub use self::atomic::write_atomic;
+pub use self::atomic::{write_atomic, write_bytes_atomic};
 pub use self::csv::{CsvLayout, read_csv, read_csv_from, write_csv, write_csv_to};
 pub use self::manifest::{Manifest, ManifestParameter, ManifestSkill};
 pub use self::msgpack::{

@@ -96,11 +96,16 @@ pub fn run_closed_loop<E: Environment>(
     let mut r = rng::rng(seed);
     let mut state = begin(env, start, &mut r)?;
     let mut thetas = Vec::new();
+    let index = SymbolIndex::new(&learned.factors, &learned.groundings);
     for _ in 0..max_steps {
         if goal(&state) {
             break;
         }
-        let symbols = state_symbols(learned, &state);
+        let symbols: Vec<SymbolId> = index
+            .describe(&learned.groundings, &state)
+            .into_iter()
+            .map(|s| SymbolId(s as u32))
+            .collect();
         let Ok((_, plan)) = pipeline.plan(learned, goal_predicates, Some(&symbols)) else {
             break;
         };

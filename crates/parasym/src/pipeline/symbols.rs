@@ -87,9 +87,7 @@ pub fn build_symbols(
         } else {
             large
         };
-        let views: Vec<ArrayView2<'_, f64>> =
-            tested.iter().map(|&i| sets[i].samples.view()).collect();
-        let mut groups = merger.groups(&views)?;
+        let mut groups = merger.groups(&views(sets, &tested))?;
         for g in &mut groups {
             g.sort_unstable();
         }
@@ -114,10 +112,13 @@ pub fn build_symbols(
             ));
         }
         if tested.len() < members.len() {
-            let scale = pooled_scale(sets, &members);
-            let means: Vec<Vec<f64>> = group_sets.iter().map(|g| mean_of(sets, g)).collect();
+            let scale = pooled_moments(&views(sets, &members)).1;
+            let means: Vec<Vec<f64>> = group_sets
+                .iter()
+                .map(|g| pooled_moments(&views(sets, g)).0)
+                .collect();
             for &i in &small {
-                let m = mean_of(sets, &[i]);
+                let m = pooled_moments(&views(sets, &[i])).0;
                 let nearest = (0..group_sets.len())
                     .map(|k| {
                         let d: f64 = m
@@ -137,8 +138,7 @@ pub fn build_symbols(
         }
         for mut g in group_sets {
             g.sort_unstable();
-            let parts: Vec<ArrayView2<'_, f64>> =
-                g.iter().map(|&i| sets[i].samples.view()).collect();
+            let parts = views(sets, &g);
             let samples =
                 ndarray::concatenate(Axis(0), &parts).map_err(|e| Error::Model(e.to_string()))?;
             for &i in &g {
@@ -154,36 +154,30 @@ pub fn build_symbols(
     Ok((symbols, of_set))
 }
 
-fn mean_of(sets: &[GroundingSet], ids: &[usize]) -> Vec<f64> {
-    let cols = sets[ids[0]].samples.ncols();
-    let mut sum = vec![0.0; cols];
-    let mut n: f64 = 0.0;
-    for &i in ids {
-        for row in sets[i].samples.outer_iter() {
-            for (s, x) in sum.iter_mut().zip(row.iter()) {
-                *s += x;
-            }
-            n += 1.0;
+/// Per-column mean and pooled standard deviation (floored at 10⁻⁶) of the rows of several
+/// matrices with the same columns.
+fn pooled_moments(parts: &[ArrayView2<'_, f64>]) -> (Vec<f64>, Vec<f64>) {
+    let cols = parts.first().map_or(0, |p| p.ncols());
+    let n = parts.iter().map(|p| p.nrows()).sum::<usize>().max(1) as f64;
+    let mut mean = vec![0.0; cols];
+    for row in parts.iter().flat_map(|p| p.outer_iter()) {
+        for (m, x) in mean.iter_mut().zip(row.iter()) {
+            *m += x;
         }
     }
-    sum.into_iter().map(|s| s / n.max(1.0)).collect()
+    mean.iter_mut().for_each(|m| *m /= n);
+    let mut ss = vec![0.0; cols];
+    for row in parts.iter().flat_map(|p| p.outer_iter()) {
+        for ((s, x), m) in ss.iter_mut().zip(row.iter()).zip(&mean) {
+            *s += (x - m).powi(2);
+        }
+    }
+    let scale = ss.into_iter().map(|s| (s / n).sqrt().max(1e-6)).collect();
+    (mean, scale)
 }
 
-fn pooled_scale(sets: &[GroundingSet], ids: &[usize]) -> Vec<f64> {
-    let mean = mean_of(sets, ids);
-    let mut ss = vec![0.0; mean.len()];
-    let mut n: f64 = 0.0;
-    for &i in ids {
-        for row in sets[i].samples.outer_iter() {
-            for ((s, x), m) in ss.iter_mut().zip(row.iter()).zip(&mean) {
-                *s += (x - m).powi(2);
-            }
-            n += 1.0;
-        }
-    }
-    ss.into_iter()
-        .map(|s| (s / n.max(1.0)).sqrt().max(1e-6))
-        .collect()
+fn views<'a>(sets: &'a [GroundingSet], ids: &[usize]) -> Vec<ArrayView2<'a, f64>> {
+    ids.iter().map(|&i| sets[i].samples.view()).collect()
 }
 
 /// Finds, for a state, the symbol of each factor that describes it: the one with a grounding
@@ -205,24 +199,9 @@ impl SymbolIndex {
                 let ids: Vec<usize> = (0..symbols.len())
                     .filter(|&s| symbols[s].factor == f)
                     .collect();
-                let scale = (0..factor.variables.len())
-                    .map(|c| {
-                        let (mut n, mut sum, mut sum2) = (0.0f64, 0.0, 0.0);
-                        for &i in &ids {
-                            for &x in symbols[i].samples.column(c) {
-                                n += 1.0;
-                                sum += x;
-                                sum2 += x * x;
-                            }
-                        }
-                        let var = if n > 0.0 {
-                            (sum2 / n - (sum / n).powi(2)).max(0.0)
-                        } else {
-                            0.0
-                        };
-                        var.sqrt().max(1e-6)
-                    })
-                    .collect();
+                let parts: Vec<ArrayView2<'_, f64>> =
+                    ids.iter().map(|&i| symbols[i].samples.view()).collect();
+                let scale = pooled_moments(&parts).1;
                 (factor.variables.clone(), ids, scale)
             })
             .collect();
