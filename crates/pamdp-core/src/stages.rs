@@ -59,7 +59,8 @@ pub trait PreconditionModel: Send + Sync + std::fmt::Debug {
     /// P(s ∈ I_o) for one full state s.
     fn probability(&self, state: ArrayView1<'_, f64>) -> f64;
 
-    /// P(s ∈ I_o) for each row of `states`.
+    /// P(s ∈ I_o) for each row of `states` (the batch form: an implementation can evaluate
+    /// many states at once; the default calls [`PreconditionModel::probability`] per row).
     fn probabilities(&self, states: ArrayView2<'_, f64>) -> Array1<f64> {
         states.outer_iter().map(|s| self.probability(s)).collect()
     }
@@ -126,6 +127,29 @@ pub trait ImageModel: Send + Sync {
 
     /// Draws s′ ~ P(s′ | s, o, θ) for a full start state s.
     fn sample_next(&self, state: &[f64], theta: &[f64], rng: &mut dyn Rng) -> State;
+
+    /// Draws one s′ for each row of `states` (full start states), all with the same θ, in row
+    /// order. A Monte-Carlo estimate of Inter(o_i, θ, o_j, Z) (Definition 3) draws all its
+    /// samples of one θ at once through this method, so an implementation can compute what
+    /// depends on θ only once (a conditional KDE's θ-kernel weights, for instance).
+    ///
+    /// The default calls [`ImageModel::sample_next`] row by row, so it returns the same draws
+    /// from the same generator state; an override should keep to that where it can. The result
+    /// has one state per row of `states`; callers check the lengths.
+    fn sample_next_batch(
+        &self,
+        states: ArrayView2<'_, f64>,
+        theta: &[f64],
+        rng: &mut dyn Rng,
+    ) -> Vec<State> {
+        states
+            .outer_iter()
+            .map(|s| match s.as_slice() {
+                Some(row) => self.sample_next(row, theta, rng),
+                None => self.sample_next(&s.to_vec(), theta, rng),
+            })
+            .collect()
+    }
 }
 
 /// Plans in a symbolic model.
