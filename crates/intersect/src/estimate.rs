@@ -240,30 +240,35 @@ impl<'a> Intersection<'a> {
     }
 
     /// `samples` next states as rows, and the start states too when a source precondition
-    /// will weigh them.
+    /// will weigh them. All start states are drawn first, then every next state in one call
+    /// to [`ImageModel::sample_next_batch`], so the image can do its per-θ work once.
     fn draw(
         &self,
         theta: &[f64],
         samples: usize,
         rng: &mut dyn Rng,
     ) -> Result<(Option<Array2<f64>>, Array2<f64>)> {
-        let keep_starts = self.source.is_some();
         let mut starts = Rows::new(samples, "start state s");
-        let mut nexts = Rows::new(samples, "next state s′");
         for _ in 0..samples {
             let s = self.start.sample(rng);
             check_finite(&s, "start state s", theta)?;
-            let s2 = self.image.sample_next(&s, theta, rng);
-            check_finite(&s2, "next state s′", theta)?;
-            if keep_starts {
-                starts.push(&s)?;
-            }
-            nexts.push(&s2)?;
+            starts.push(&s)?;
         }
-        Ok((
-            keep_starts.then(|| starts.finish()).transpose()?,
-            nexts.finish()?,
-        ))
+        let starts = starts.finish()?;
+        let drawn = self.image.sample_next_batch(starts.view(), theta, rng);
+        if drawn.len() != samples {
+            return Err(Error::DimensionMismatch {
+                what: format!("next states drawn by the image at θ = {theta:?}"),
+                expected: samples,
+                got: drawn.len(),
+            });
+        }
+        let mut nexts = Rows::new(samples, "next state s′");
+        for s2 in &drawn {
+            check_finite(s2, "next state s′", theta)?;
+            nexts.push(s2)?;
+        }
+        Ok((self.source.is_some().then_some(starts), nexts.finish()?))
     }
 }
 

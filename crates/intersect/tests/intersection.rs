@@ -248,3 +248,41 @@ fn malformed_start_states_are_refused() {
         Err(Error::NonFinite { what, .. }) if what.contains("next state")
     ));
 }
+
+/// An image whose batch method is not its row-by-row one: the batch draws s′ = 0 (inside
+/// `Below1`), single draws s′ = 2 (outside), and a batch of more than 10 loses a state.
+struct BatchOnly;
+impl ImageModel for BatchOnly {
+    fn theta_dim(&self) -> usize {
+        1
+    }
+    fn sample_next(&self, _: &[f64], _: &[f64], _: &mut dyn Rng) -> State {
+        vec![2.0]
+    }
+    fn sample_next_batch(
+        &self,
+        states: ndarray::ArrayView2<'_, f64>,
+        _: &[f64],
+        _: &mut dyn Rng,
+    ) -> Vec<State> {
+        let n = states.nrows();
+        vec![vec![0.0]; if n > 10 { n - 1 } else { n }]
+    }
+}
+
+#[test]
+fn the_estimate_draws_each_theta_in_one_batch_and_checks_its_length() {
+    // All samples come from the batch method: Pre(o_j, 0) = 1 for every one of them.
+    let e = Intersection::new(&BatchOnly, &Below1, &Unit)
+        .estimate(&[0.3], 10, 0)
+        .unwrap();
+    assert_eq!((e.value, e.samples), (1.0, 10));
+    assert!(matches!(
+        Intersection::new(&BatchOnly, &Below1, &Unit).estimate(&[0.3], 11, 0),
+        Err(Error::DimensionMismatch {
+            expected: 11,
+            got: 10,
+            ..
+        })
+    ));
+}
