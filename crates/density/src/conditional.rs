@@ -337,20 +337,30 @@ impl ConditionalKde {
     }
 
     pub(crate) fn sample_unchecked<R: Rng + ?Sized>(&self, theta: &[f64], rng: &mut R) -> Vec<f64> {
-        let lw = self.log_theta_weights(theta);
-        let max = lw.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let w: Vec<f64> = lw.iter().map(|v| (v - max).exp()).collect();
-        let total: f64 = w.iter().sum();
-        let u = rng.random::<f64>() * total;
+        let cdf = self.component_cdf(theta);
+        self.draw_component(&cdf, rng)
+    }
+
+    /// The cumulative sums of the θ-kernel weights w_i ∝ K_{h_θ}(t − t_i), scaled so that the
+    /// largest weight is 1: entry i is w_0 + … + w_i.
+    fn component_cdf(&self, theta: &[f64]) -> Vec<f64> {
+        let mut w = self.log_theta_weights(theta);
+        let max = w.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let mut acc = 0.0;
-        let mut i = w.len() - 1;
-        for (k, wk) in w.iter().enumerate() {
-            acc += wk;
-            if u < acc {
-                i = k;
-                break;
-            }
+        for v in &mut w {
+            acc += (*v - max).exp();
+            *v = acc;
         }
+        w
+    }
+
+    /// One draw given the component CDF of θ: a training index i with probability w_i / Σw
+    /// (the first i whose cumulative sum exceeds u·Σw, by binary search), then z_i plus
+    /// N(0, h_s² I), in original units. One uniform and then `effect_dim` normals per draw.
+    fn draw_component<R: Rng + ?Sized>(&self, cdf: &[f64], rng: &mut R) -> Vec<f64> {
+        let total = cdf.last().copied().unwrap_or(0.0);
+        let u = rng.random::<f64>() * total;
+        let i = cdf.partition_point(|&c| c <= u).min(cdf.len() - 1);
         let d = self.effect_dim;
         let mut z: Vec<f64> = self.effect[i * d..(i + 1) * d]
             .iter()
@@ -360,19 +370,36 @@ impl ConditionalKde {
         z
     }
 
-    /// `count` draws of s′ given θ (one per row), deterministic given `seed`.
+    /// `count` draws of s′ ~ p(· | θ) (one per row, original units) from `rng`: the θ-kernel
+    /// weights and their cumulative sums are computed once, so a draw costs a binary search and
+    /// the kernel noise instead of a pass over the training data. The draws are those of
+    /// `count` calls of [`ConditionalKde::sample`] on the same generator, bit for bit.
+    ///
+    /// # Errors
+    /// As [`ConditionalKde::sample`].
+    pub fn sample_batch<R: Rng + ?Sized>(
+        &self,
+        theta: &[f64],
+        count: usize,
+        rng: &mut R,
+    ) -> Result<Array2<f64>> {
+        check_point(theta, self.theta_dim, "conditional KDE θ")?;
+        let cdf = self.component_cdf(theta);
+        let mut out = Array2::zeros((count, self.effect_dim));
+        for mut row in out.outer_iter_mut() {
+            let s = self.draw_component(&cdf, rng);
+            row.iter_mut().zip(s).for_each(|(o, v)| *o = v);
+        }
+        Ok(out)
+    }
+
+    /// `count` draws of s′ given θ (one per row), deterministic given `seed`: the
+    /// [`ConditionalKde::sample_batch`] of a generator seeded with `seed`.
     ///
     /// # Errors
     /// As [`ConditionalKde::sample`].
     pub fn sample_n(&self, theta: &[f64], count: usize, seed: u64) -> Result<Array2<f64>> {
-        check_point(theta, self.theta_dim, "conditional KDE θ")?;
-        let mut rng = pamdp_core::rng::rng(seed);
-        let mut out = Array2::zeros((count, self.effect_dim));
-        for mut row in out.outer_iter_mut() {
-            let s = self.sample_unchecked(theta, &mut rng);
-            row.iter_mut().zip(s).for_each(|(o, v)| *o = v);
-        }
-        Ok(out)
+        self.sample_batch(theta, count, &mut pamdp_core::rng::rng(seed))
     }
 }
 

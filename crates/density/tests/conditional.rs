@@ -118,6 +118,75 @@ fn samples_given_theta_follow_the_curve_and_are_seeded() {
 }
 
 #[test]
+fn batch_draws_are_the_single_draws_bit_for_bit() {
+    let (theta, effect) = curve(150);
+    let m = ConditionalKde::with_bandwidths(
+        effect.view(),
+        theta.view(),
+        0.2,
+        0.3,
+        &ConditionalKdeParams::default(),
+    )
+    .unwrap();
+    for th in [0.0, 0.7, 5.0] {
+        let batch = m
+            .sample_batch(&[th], 300, &mut pamdp_core::rng::rng(8))
+            .unwrap();
+        let mut r = pamdp_core::rng::rng(8);
+        for row in batch.outer_iter() {
+            let single = m.sample(&[th], &mut r).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(row.as_slice().unwrap()), bits(&single));
+        }
+        assert_eq!(batch, m.sample_n(&[th], 300, 8).unwrap());
+    }
+    assert_eq!(
+        m.sample_batch(&[0.1], 0, &mut pamdp_core::rng::rng(1))
+            .unwrap()
+            .dim(),
+        (0, m.effect_dim())
+    );
+    assert!(matches!(
+        m.sample_batch(&[0.1, 0.2], 5, &mut pamdp_core::rng::rng(1)),
+        Err(DensityError::DimensionMismatch { .. })
+    ));
+    assert!(matches!(
+        m.sample_batch(&[f64::NAN], 5, &mut pamdp_core::rng::rng(1)),
+        Err(DensityError::NonFinite { .. })
+    ));
+}
+
+#[test]
+fn batch_draws_choose_components_by_their_theta_weights() {
+    // θ = 0, 1 standardize to t = −1, 1; θ = 0.25 to −0.5. With h_θ = 1 the weights are
+    // exp(−0.25/2) and exp(−2.25/2), so the first pair is chosen with probability e/(1 + e).
+    let theta = array![[0.0], [1.0]];
+    let effect = array![[0.0], [100.0]];
+    let m = ConditionalKde::with_bandwidths(
+        effect.view(),
+        theta.view(),
+        1.0,
+        0.01,
+        &ConditionalKdeParams::default(),
+    )
+    .unwrap();
+    let n = 20_000;
+    let s = m
+        .sample_batch(&[0.25], n, &mut pamdp_core::rng::rng(5))
+        .unwrap();
+    let first = s.column(0).iter().filter(|&&v| v < 50.0).count() as f64 / n as f64;
+    let p = std::f64::consts::E / (1.0 + std::f64::consts::E);
+    assert!(
+        (first - p).abs() < 3.0 * (p * (1.0 - p) / n as f64).sqrt(),
+        "{first} vs {p}"
+    );
+    // h_s = 0.01 standardized = 0.5 in original units (the effect scale is 50).
+    let near: Vec<f64> = s.column(0).iter().copied().filter(|v| *v < 50.0).collect();
+    let sd = (near.iter().map(|v| v * v).sum::<f64>() / near.len() as f64).sqrt();
+    assert!((sd - 0.5).abs() < 0.02, "{sd}");
+}
+
+#[test]
 fn constant_theta_reduces_to_the_plain_kde_choice_of_h_s() {
     let (_, effect) = curve(60);
     let theta = Array2::from_elem((60, 1), 0.7);
