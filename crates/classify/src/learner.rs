@@ -194,13 +194,21 @@ impl PreconditionModel for PreconditionClassifier {
         self.try_probability(state).unwrap_or(f64::NAN)
     }
 
+    /// P(s ∈ I_o) for each row, evaluated in blocks (`predict.rs`): equal bit for bit to
+    /// [`PreconditionModel::probability`] of each row, NaN for the same bad rows.
     fn probabilities(&self, states: ArrayView2<'_, f64>) -> ndarray::Array1<f64> {
-        use rayon::prelude::*;
-        let rows: Vec<ArrayView1<'_, f64>> = states.outer_iter().collect();
-        rows.par_iter()
-            .map(|s| self.probability(s.view()))
-            .collect::<Vec<_>>()
-            .into()
+        match self {
+            Self::Constant { probability, .. } => {
+                ndarray::Array1::from_elem(states.nrows(), *probability)
+            }
+            Self::Svm {
+                variables,
+                scaler,
+                svm,
+                sigmoid,
+                ..
+            } => crate::predict::svm_probabilities(variables, scaler, svm, sigmoid, states),
+        }
     }
 }
 

@@ -88,6 +88,7 @@ pub mod wrapper;
 mod cv;
 mod data;
 mod kernel;
+mod predict;
 mod smo;
 
 pub use anova::{anova_top_k, f_classif};
