@@ -23,6 +23,16 @@ impl ImageModel for KdeImage {
     fn sample_next(&self, _state: &[f64], theta: &[f64], rng: &mut dyn Rng) -> State {
         self.0.sample(theta, rng).unwrap()
     }
+    /// All draws of one θ at once: the θ-kernel weights are computed once, not per draw.
+    fn sample_next_batch(
+        &self,
+        states: ndarray::ArrayView2<'_, f64>,
+        theta: &[f64],
+        rng: &mut dyn Rng,
+    ) -> Vec<State> {
+        let s = self.0.sample_batch(theta, states.nrows(), rng).unwrap();
+        s.outer_iter().map(|r| r.to_vec()).collect()
+    }
 }
 
 struct Fixed(State);
