@@ -338,7 +338,9 @@ impl ConditionalKde {
 
     pub(crate) fn sample_unchecked<R: Rng + ?Sized>(&self, theta: &[f64], rng: &mut R) -> Vec<f64> {
         let cdf = self.component_cdf(theta);
-        self.draw_component(&cdf, rng)
+        let mut z = vec![0.0; self.effect_dim];
+        self.draw_component(&cdf, rng, &mut z);
+        z
     }
 
     /// The cumulative sums of the θ-kernel weights w_i ∝ K_{h_θ}(t − t_i), scaled so that the
@@ -356,18 +358,17 @@ impl ConditionalKde {
 
     /// One draw given the component CDF of θ: a training index i with probability w_i / Σw
     /// (the first i whose cumulative sum exceeds u·Σw, by binary search), then z_i plus
-    /// N(0, h_s² I), in original units. One uniform and then `effect_dim` normals per draw.
-    fn draw_component<R: Rng + ?Sized>(&self, cdf: &[f64], rng: &mut R) -> Vec<f64> {
+    /// N(0, h_s² I), in original units, written into `out` (`effect_dim` values). One uniform
+    /// and then `effect_dim` normals per draw.
+    fn draw_component<R: Rng + ?Sized>(&self, cdf: &[f64], rng: &mut R, out: &mut [f64]) {
         let total = cdf.last().copied().unwrap_or(0.0);
         let u = rng.random::<f64>() * total;
         let i = cdf.partition_point(|&c| c <= u).min(cdf.len() - 1);
         let d = self.effect_dim;
-        let mut z: Vec<f64> = self.effect[i * d..(i + 1) * d]
-            .iter()
-            .map(|&v| v + self.effect_bandwidth * rng.sample::<f64, _>(StandardNormal))
-            .collect();
-        self.effect_scaler.inverse_in_place(&mut z);
-        z
+        for (o, &v) in out.iter_mut().zip(&self.effect[i * d..(i + 1) * d]) {
+            *o = v + self.effect_bandwidth * rng.sample::<f64, _>(StandardNormal);
+        }
+        self.effect_scaler.inverse_in_place(out);
     }
 
     /// `count` draws of s′ ~ p(· | θ) (one per row, original units) from `rng`: the θ-kernel
@@ -385,12 +386,16 @@ impl ConditionalKde {
     ) -> Result<Array2<f64>> {
         check_point(theta, self.theta_dim, "conditional KDE θ")?;
         let cdf = self.component_cdf(theta);
-        let mut out = Array2::zeros((count, self.effect_dim));
-        for mut row in out.outer_iter_mut() {
-            let s = self.draw_component(&cdf, rng);
-            row.iter_mut().zip(s).for_each(|(o, v)| *o = v);
+        let d = self.effect_dim;
+        let mut out = vec![0.0; count * d];
+        for row in out.chunks_exact_mut(d.max(1)) {
+            self.draw_component(&cdf, rng, row);
         }
-        Ok(out)
+        Array2::from_shape_vec((count, d), out).map_err(|e| DensityError::DimensionMismatch {
+            what: format!("conditional KDE draws: {e}"),
+            expected: count * d,
+            got: count * d,
+        })
     }
 
     /// `count` draws of s′ given θ (one per row), deterministic given `seed`: the
