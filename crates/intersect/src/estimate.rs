@@ -82,8 +82,11 @@ where
 /// image of skill i overlapping with the initiation set of skill j" — and Theorem 1 make clear
 /// the precondition is that of the *next* skill o_j, which is what is computed here).
 ///
-/// The estimator draws `N` start states `s_k ~ Z`, one next state `s′_k ~ P(· | s_k, o_i, θ)`
-/// each, and returns the self-normalised importance-sampling average
+/// The estimator draws `N` start states `s_k ~ Z`, then one next state
+/// `s′_k ~ P(· | s_k, o_i, θ)` each — all `N` in one [`ImageModel::sample_next_batch`] call, and
+/// the preconditions in one [`PreconditionModel::probabilities`] call per skill, so batch
+/// implementations do their per-θ work once — and returns the self-normalised
+/// importance-sampling average
 ///
 /// ```text
 /// Inter ≈ Σ_k w_k Pre(o_j, s′_k) / Σ_k w_k,     w_k = Pre(o_i, s_k)  (or 1 without a source precondition)
