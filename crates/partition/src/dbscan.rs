@@ -1,23 +1,45 @@
-//! DBSCAN (Ester, Kriegel, Sander & Xu 1996) with radius queries on a kd-tree.
-//!
-//! Neighbourhoods come from box queries on a kd-tree of the `kdtree` crate (run-time
-//! dimensions), filtered by the exact distance, in parallel with rayon.
+//! DBSCAN (Ester, Kriegel, Sander & Xu 1996) with radius queries on our own static kd-tree.
 //!
 //! The labels equal scikit-learn's `DBSCAN(eps, min_samples).fit(X).labels_` exactly, cluster
 //! numbers included: neighbourhoods are the points at squared Euclidean distance ≤ ε² (the point
-//! itself included), a point is core when its neighbourhood holds at least `min_samples` points,
-//! and clusters are grown by the same depth-first search as scikit-learn's `dbscan_inner`: scan
-//! the points in index order, start a new cluster at each unlabelled core point, and label every
-//! point reached. A border point within ε of core points of two clusters therefore goes to the
-//! cluster found first, the one whose lowest-index core point comes first.
+//! itself included, `Σ (aᵢ − bᵢ)²` summed in index order as scikit-learn's `rdist`), a point is
+//! core when its neighbourhood holds at least `min_samples` points, and clusters are numbered
+//! and claim border points as scikit-learn's `dbscan_inner` does: scan the points in index
+//! order, start a new cluster at each unlabelled core point, and label every point reached. A
+//! border point within ε of core points of two clusters therefore goes to the cluster found
+//! first, the one whose lowest-index core point comes first.
+//!
+//! Two facts keep the work far below listing every neighbourhood (6.35 M neighbour pairs on
+//! the 10,000-point benchmark):
+//!
+//! - core detection needs only to know whether a neighbourhood reaches `min_samples`, so each
+//!   count stops there, and adds whole kd-tree nodes lying inside the ε-ball by their size
+//!   ([`KdTree`]); the counts run in parallel with rayon, each independent of the others, so
+//!   the result does not depend on the thread count;
+//! - a cluster's search labels a point when it first reaches it and expands only core points,
+//!   and a point once labelled never changes (a core point reached from a cluster is in that
+//!   cluster's connected component; a border point keeps the first cluster that reached it).
+//!   So each expansion asks only for the *unlabelled* points within ε, and the search skips
+//!   every kd-tree node whose points are all labelled. Labelling a point when it is found
+//!   rather than when it is popped (as scikit-learn does) changes the order of the search but
+//!   not its result: each cluster is the set of points density-reachable from its first core
+//!   point that no earlier cluster labelled.
+//!
+//! The search is sequential (cluster numbers depend on the order); on the benchmark it takes
+//! about as long as the core counts on 2 threads.
+//!
+//! Why not the `kdtree` crate, used here before: its queries cannot take a node lying inside
+//! the ε-ball whole, stop a count at `min_samples` or skip labelled points, so they listed
+//! all 6.35 M neighbour pairs of the benchmark, about as slowly as scanning every pair (its box
+//! query 0.82 s, its ball query 1.5 s, brute force 1.2 s, single-threaded). With it the whole
+//! fit took 0.56 s against scikit-learn's 0.50 s in the same run; with [`KdTree`] it takes
+//! 0.043 s against 0.40 s (2 threads; `docs/partition.md` has the table).
 
-use std::collections::HashMap;
-
-use kdtree::KdTree;
 use ndarray::ArrayView2;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::kd_tree::{KdTree, Unlabelled};
 use crate::{DbscanParams, PartitionError, Result};
 
 /// DBSCAN with validated parameters; build it with [`DbscanParams::check`].
@@ -34,9 +56,9 @@ pub struct Clustering {
     n_clusters: usize,
 }
 
-/// Leaf size of the kd-tree (the crate's default is 16); 64 was fastest on the 10k × 6-D
-/// benchmark.
-const LEAF_CAPACITY: usize = 64;
+/// Points per kd-tree leaf: on the 10k × 6-D benchmark 16 and 32 were equally fast, 8 slowed
+/// the core counts and 64 the cluster search.
+const LEAF_SIZE: usize = 16;
 
 impl Dbscan {
     pub(crate) fn from_checked(params: DbscanParams) -> Self {
@@ -61,138 +83,68 @@ impl Dbscan {
         let _span =
             tracing::debug_span!("dbscan", rows = data.nrows(), cols = data.ncols()).entered();
         check_data("data", data)?;
-        // Equal rows have equal neighbourhoods, so they share core status and label; clustering
-        // each distinct row once, weighted by its count, gives scikit-learn's result exactly
-        // (distinct rows keep the order of their first occurrence) and keeps the kd-tree from
-        // piling equal points, which it cannot split, into one leaf.
-        let (rows, weights, of_row) = distinct_rows(data);
-        let neighbourhoods = self.neighbourhoods(data.ncols(), &rows, &weights)?;
-        let distinct = grow_clusters(&neighbourhoods);
-        Ok(Clustering {
-            labels: of_row.iter().map(|&u| distinct.labels[u]).collect(),
-            core: of_row.iter().map(|&u| distinct.core[u]).collect(),
-            n_clusters: distinct.n_clusters,
-        })
-    }
-
-    /// The ε-neighbourhood of every distinct row, as indices in the kd-tree's (deterministic)
-    /// order. A row whose neighbourhood weighs less than `min_samples` is not core and is never
-    /// expanded, so only that is kept.
-    fn neighbourhoods(
-        &self,
-        dim: usize,
-        rows: &[Vec<f64>],
-        weights: &[usize],
-    ) -> Result<Vec<Neighbourhood>> {
-        let mut tree: KdTree<f64, usize, &[f64]> = KdTree::with_capacity(dim, LEAF_CAPACITY);
-        for (i, row) in rows.iter().enumerate() {
-            tree.add(row.as_slice(), i)
-                .map_err(|e| PartitionError::Unsupported(format!("kd-tree: {e}")))?;
-        }
+        let tree = KdTree::build(data, LEAF_SIZE);
         let eps = self.params.eps;
         let r2 = eps * eps;
         let min = self.params.min_samples;
-        // Each query is independent, so the result does not depend on the thread count.
-        rows.par_iter()
-            .map(|row| {
-                // The kd-tree's box query walks the tree with a plain stack; its ball query
-                // keeps two binary heaps and was 2× slower here. The box is widened past any
-                // rounding of q ± ε, and the exact test Σd² ≤ ε² decides.
-                let widen = |x: f64| eps * (1.0 + 1e-9) + 4.0 * f64::EPSILON * x.abs();
-                let lo: Vec<f64> = row.iter().map(|&x| x - widen(x)).collect();
-                let hi: Vec<f64> = row.iter().map(|&x| x + widen(x)).collect();
-                let boxed = tree
-                    .bounding_box(&lo, &hi)
-                    .map_err(|e| PartitionError::Unsupported(format!("kd-tree: {e}")))?;
-                let idx: Vec<usize> = boxed
-                    .into_iter()
-                    .copied()
-                    .filter(|&j| squared_euclidean(row, &rows[j]) <= r2)
-                    .collect();
-                if idx.iter().map(|&j| weights[j]).sum::<usize>() < min {
-                    return Ok(Neighbourhood::Small);
-                }
-                Ok(Neighbourhood::Core(idx))
+        // Core flags by tree position; each count is independent of the others.
+        let core: Vec<bool> = {
+            let _span = tracing::debug_span!("core points").entered();
+            (0..tree.len())
+                .into_par_iter()
+                .with_min_len(64)
+                .map(|t| tree.count(tree.point(t), r2, min) >= min)
+                .collect()
+        };
+        let (label_at, n_clusters) = {
+            let _span = tracing::debug_span!("clusters").entered();
+            grow_clusters(&tree, &core, r2)
+        };
+        let (labels, core) = (0..tree.len())
+            .map(|i| {
+                let t = tree.position_of(i);
+                (label_at[t], core[t])
             })
-            .collect()
-    }
-}
-
-enum Neighbourhood {
-    /// Fewer than `min_samples` points: not a core point.
-    Small,
-    /// A core point's neighbours. Their order does not change the labels: each search labels
-    /// every point density-reachable from its seed that no earlier search labelled.
-    Core(Vec<usize>),
-}
-
-/// The distinct rows in order of first occurrence, how often each occurs, and the distinct row
-/// of every row. Rows are equal when their values are (−0 equals +0).
-fn distinct_rows(data: ArrayView2<'_, f64>) -> (Vec<Vec<f64>>, Vec<usize>, Vec<usize>) {
-    let mut index: HashMap<Vec<u64>, usize> = HashMap::with_capacity(data.nrows());
-    let (mut rows, mut weights) = (Vec::new(), Vec::new());
-    let of_row = data
-        .outer_iter()
-        .map(|r| {
-            let key: Vec<u64> = r.iter().map(|&x| (x + 0.0).to_bits()).collect();
-            *index.entry(key).or_insert_with(|| {
-                rows.push(r.to_vec());
-                weights.push(0);
-                rows.len() - 1
-            })
+            .unzip();
+        Ok(Clustering {
+            labels,
+            core,
+            n_clusters,
         })
-        .collect::<Vec<usize>>();
-    for &u in &of_row {
-        weights[u] += 1;
     }
-    (rows, weights, of_row)
 }
 
-/// Σ (aᵢ − bᵢ)², summed in index order as scikit-learn's Euclidean `rdist` does.
-fn squared_euclidean(a: &[f64], b: &[f64]) -> f64 {
-    let mut s = 0.0;
-    for (x, y) in a.iter().zip(b) {
-        let d = x - y;
-        s += d * d;
-    }
-    s
-}
-
-/// scikit-learn's `dbscan_inner`: depth-first search from each unlabelled core point in index
-/// order; non-core points are labelled when first reached and never expanded.
-fn grow_clusters(neighbourhoods: &[Neighbourhood]) -> Clustering {
-    let n = neighbourhoods.len();
-    let core: Vec<bool> = neighbourhoods
-        .iter()
-        .map(|nb| matches!(nb, Neighbourhood::Core(_)))
-        .collect();
-    let mut labels: Vec<Option<usize>> = vec![None; n];
-    let mut stack: Vec<usize> = Vec::new();
+/// The clusters of scikit-learn's `dbscan_inner`: from each unlabelled core point, in row order,
+/// a search that labels every unlabelled point within ε of a core point it reaches. Labels and
+/// `core` are by tree position; returns the labels and the number of clusters.
+fn grow_clusters(tree: &KdTree, core: &[bool], r2: f64) -> (Vec<Option<usize>>, usize) {
+    let mut labels: Vec<Option<usize>> = vec![None; tree.len()];
+    let mut open = Unlabelled::new(tree);
+    let (mut stack, mut found) = (Vec::new(), Vec::new());
     let mut label = 0;
-    for start in 0..n {
-        if labels[start].is_some() || !core[start] {
+    for row in 0..tree.len() {
+        let start = tree.position_of(row);
+        if !core[start] || !open.is_open(start) {
             continue;
         }
-        let mut i = start;
-        loop {
-            if labels[i].is_none() {
-                labels[i] = Some(label);
-                if let Neighbourhood::Core(nb) = &neighbourhoods[i] {
-                    stack.extend(nb.iter().copied().filter(|&v| labels[v].is_none()));
+        labels[start] = Some(label);
+        open.close(start);
+        stack.push(start);
+        while let Some(t) = stack.pop() {
+            found.clear();
+            open.open_within(t, r2, &mut found);
+            for &u in &found {
+                labels[u] = Some(label);
+                open.close(u);
+                if core[u] {
+                    stack.push(u);
                 }
-            }
-            match stack.pop() {
-                Some(next) => i = next,
-                None => break,
             }
         }
         label += 1;
     }
-    Clustering {
-        labels,
-        core,
-        n_clusters: label,
-    }
+    debug_assert!((0..tree.len()).all(|t| labels[t].is_some() != open.is_open(t)));
+    (labels, label)
 }
 
 /// Refuses an empty, zero-width or non-finite matrix.

@@ -8,7 +8,7 @@
 //! weak one (Definition 6, equal intersection with every next skill's initiation set). This
 //! crate finds those partitions from execution data:
 //!
-//! - [`Dbscan`] — DBSCAN on a kd-tree whose labels equal scikit-learn's exactly (tested against
+//! - [`Dbscan`] — DBSCAN on a static kd-tree ([`kd_tree`]) whose labels equal scikit-learn's exactly (tested against
 //!   scikit-learn 1.9.1 fixtures), with core flags and the cluster count.
 //! - [`OptionPartitioner`] — the JAIR option partitioning (Konidaris, Kaelbling &
 //!   Lozano-Pérez 2018): group by effect mask, cluster effects, split clusters whose start
@@ -76,6 +76,7 @@
 pub mod data;
 pub mod dbscan;
 pub mod error;
+pub mod kd_tree;
 pub mod option;
 pub mod params;
 pub mod partitioner;

@@ -67,3 +67,40 @@ proptest! {
         prop_assert_eq!(c.core(), core.as_slice());
     }
 }
+
+/// 3,000 points in three Gaussian blobs in 3-D and uniform noise: equal to the brute force, and
+/// the same with 1 and 2 threads.
+#[test]
+fn blobs_equal_brute_force_on_1_and_2_threads() {
+    use rand::RngExt;
+    use rand_distr::{Distribution, Normal};
+    let mut r = pamdp_core::rng::rng(11);
+    let normal = Normal::new(0.0, 0.15).unwrap();
+    let mut rows = Vec::new();
+    for c in [0.0, 1.0, 2.0] {
+        for _ in 0..900 {
+            rows.extend((0..3).map(|_| c + normal.sample(&mut r)));
+        }
+    }
+    rows.extend((0..300 * 3).map(|_| r.random_range(-0.5..2.5)));
+    let data = Array2::from_shape_vec((3000, 3), rows).unwrap();
+    let dbscan = DbscanParams {
+        eps: 0.2,
+        min_samples: 40,
+    }
+    .check()
+    .unwrap();
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| dbscan.fit(data.view()).unwrap())
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one, two);
+    let (labels, core) = brute_force(&data, 0.2, 40);
+    assert_eq!(one.sklearn_labels(), labels);
+    assert_eq!(one.core(), core.as_slice());
+    assert!(one.n_clusters() >= 2, "{} clusters", one.n_clusters());
+}
