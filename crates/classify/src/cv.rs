@@ -7,8 +7,9 @@ use crate::folds::split;
 use crate::kernel::{GatherRows, GramMatrix, RbfRows, rbf};
 use crate::svm::{SvmParams, solve_rows};
 
-/// Up to this many rows the kernel matrix of a γ is computed once (f32, n² entries) and shared by
-/// every C and fold; above it each fit computes its rows through the LRU cache.
+/// Up to this many rows the kernel matrix of a γ (f32, n² entries at most, each row computed
+/// when first needed) is shared by every C and fold; above it each fit computes its rows
+/// through its own LRU cache.
 pub(crate) const GRAM_LIMIT: usize = 4000;
 
 /// Row-major copy of `x`.
@@ -16,8 +17,8 @@ pub(crate) fn flat(x: ArrayView2<'_, f64>) -> Vec<f64> {
     x.as_standard_layout().iter().copied().collect()
 }
 
-/// The kernel matrix of `x` for γ when it is small enough to precompute.
-pub(crate) fn gram_for(x: &[f64], dim: usize, gamma: f64) -> Option<GramMatrix> {
+/// The shared kernel matrix of `x` for γ when it is small enough to keep.
+pub(crate) fn gram_for(x: &[f64], dim: usize, gamma: f64) -> Option<GramMatrix<'_>> {
     let n = x.len() / dim.max(1);
     (n <= GRAM_LIMIT).then(|| GramMatrix::new(x, dim, gamma))
 }
@@ -30,7 +31,7 @@ pub(crate) fn fit_predict(
     train: &[usize],
     test: &[usize],
     params: &SvmParams,
-    gram: Option<&GramMatrix>,
+    gram: Option<&GramMatrix<'_>>,
 ) -> Vec<f64> {
     let yb: Vec<bool> = train.iter().map(|&i| y[i]).collect();
     let ys: Vec<f64> = yb.iter().map(|&b| if b { 1.0 } else { -1.0 }).collect();
@@ -46,8 +47,14 @@ pub(crate) fn fit_predict(
                 .filter(|&s| sol.alpha[s] > 0.0)
                 .map(|s| (train[s], sol.alpha[s] * ys[s]))
                 .collect();
+            let sv: Vec<(&[f32], f64)> = sv.iter().map(|&(s, c)| (g.row(s), c)).collect();
             test.iter()
-                .map(|&t| sv.iter().map(|&(s, c)| c * g.get(s, t)).sum::<f64>() - sol.rho)
+                .map(|&t| {
+                    sv.iter()
+                        .map(|&(row, c)| c * f64::from(row[t]))
+                        .sum::<f64>()
+                        - sol.rho
+                })
                 .collect()
         }
         None => {
@@ -91,7 +98,7 @@ pub(crate) fn cv_decisions(
     k: usize,
     base: &SvmParams,
     cs: &[f64],
-    gram: Option<&GramMatrix>,
+    gram: Option<&GramMatrix<'_>>,
 ) -> Vec<Vec<f64>> {
     let splits: Vec<(Vec<usize>, Vec<usize>)> = (0..k).map(|f| split(fold, f)).collect();
     let jobs: Vec<(usize, usize)> = (0..cs.len())

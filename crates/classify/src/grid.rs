@@ -124,8 +124,8 @@ impl GridSearch {
     }
 }
 
-/// Evaluates every (C, γ) by stratified k-fold CV. For each γ the kernel matrix is computed once
-/// and shared by every C and fold (when n ≤ 4000). All fits run in parallel on the rayon pool;
+/// Evaluates every (C, γ) by stratified k-fold CV. For each γ one kernel matrix, each row
+/// computed the first time a fit reads it, is shared by every C and fold (when n ≤ 4000). All fits run in parallel on the rayon pool;
 /// the result depends on `seed` (through the folds) and not on the thread count.
 ///
 /// # Errors

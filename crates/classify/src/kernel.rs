@@ -1,6 +1,8 @@
 //! The RBF kernel K(x, z) = exp(−γ‖x − z‖²), sources of rows of the SMO matrix
 //! Q_ij = y_i y_j K(x_i, x_j), and the least-recently-used row cache the solver reads them from.
 
+use std::sync::OnceLock;
+
 /// K(a, b) = exp(−γ‖a − b‖²).
 #[inline]
 pub fn rbf(a: &[f64], b: &[f64], gamma: f64) -> f64 {
@@ -43,38 +45,51 @@ impl QRows for RbfRows<'_> {
     }
 }
 
-/// A precomputed kernel matrix over a superset of points (stored in f32, as LIBSVM stores Q),
-/// read through an index map: row i of the subproblem is K[idx[i], idx[·]].
+/// The kernel matrix over a superset of points (stored in f32, as LIBSVM stores Q), read
+/// through an index map: row i of a subproblem is K[idx[i], idx[·]].
+///
+/// Rows are computed when first asked for, once, and then shared by every fit that reads the
+/// matrix, on any thread. SMO touches few rows — the working pairs, nearly all of them support
+/// vectors: the 5-fold Platt fit of the 2,000-point benchmark reads 646 of the 2,000 rows across
+/// its six fits — so most of the n² exponentials are never needed. A row's values do not depend
+/// on which fit or thread computes it.
 #[derive(Debug)]
-pub(crate) struct GramMatrix {
-    pub(crate) n: usize,
-    pub(crate) k: Vec<f32>,
+pub(crate) struct GramMatrix<'a> {
+    x: &'a [f64],
+    dim: usize,
+    gamma: f64,
+    rows: Vec<OnceLock<Box<[f32]>>>,
 }
 
-impl GramMatrix {
-    /// K over all rows of `x` (row-major, `dim` columns); computed in parallel.
-    pub(crate) fn new(x: &[f64], dim: usize, gamma: f64) -> Self {
-        use rayon::prelude::*;
+impl<'a> GramMatrix<'a> {
+    /// K over all rows of `x` (row-major, `dim` columns), no row computed yet.
+    pub(crate) fn new(x: &'a [f64], dim: usize, gamma: f64) -> Self {
         let n = x.len() / dim.max(1);
-        let mut k = vec![0f32; n * n];
-        k.par_chunks_mut(n.max(1)).enumerate().for_each(|(i, row)| {
-            let xi = &x[i * dim..(i + 1) * dim];
-            for (j, o) in row.iter_mut().enumerate() {
-                *o = rbf(xi, &x[j * dim..(j + 1) * dim], gamma) as f32;
-            }
-        });
-        Self { n, k }
+        Self {
+            x,
+            dim,
+            gamma,
+            rows: (0..n).map(|_| OnceLock::new()).collect(),
+        }
     }
 
+    /// Row i: K(x_i, x_j) for every j.
     #[inline]
-    pub(crate) fn get(&self, i: usize, j: usize) -> f64 {
-        f64::from(self.k[i * self.n + j])
+    pub(crate) fn row(&self, i: usize) -> &[f32] {
+        self.rows[i].get_or_init(|| {
+            let d = self.dim;
+            let xi = &self.x[i * d..(i + 1) * d];
+            self.x
+                .chunks_exact(d.max(1))
+                .map(|xj| rbf(xi, xj, self.gamma) as f32)
+                .collect()
+        })
     }
 }
 
 /// Q rows gathered from a [`GramMatrix`].
 pub(crate) struct GatherRows<'a> {
-    pub(crate) gram: &'a GramMatrix,
+    pub(crate) gram: &'a GramMatrix<'a>,
     pub(crate) idx: &'a [usize],
     pub(crate) y: &'a [f64],
 }
@@ -85,9 +100,7 @@ impl QRows for GatherRows<'_> {
     }
 
     fn fill_row(&self, i: usize, out: &mut [f64]) {
-        let n = self.gram.n;
-        let base = self.idx[i] * n;
-        let row = &self.gram.k[base..base + n];
+        let row = self.gram.row(self.idx[i]);
         let yi = self.y[i];
         for ((o, &j), &yj) in out.iter_mut().zip(self.idx).zip(self.y) {
             *o = yi * yj * f64::from(row[j]);
@@ -158,5 +171,44 @@ impl<'a, S: QRows> RowCache<'a, S> {
             self.rows[i].as_deref().unwrap_or(&[]),
             self.rows[j].as_deref().unwrap_or(&[]),
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rayon::prelude::*;
+
+    /// Each row, computed on first use by whichever thread asks, holds K(x_i, x_j) in f32.
+    #[test]
+    fn lazy_gram_rows_are_the_kernel() {
+        let x: Vec<f64> = (0..90).map(|k| ((k * 37) % 17) as f64 * 0.1).collect();
+        let (dim, gamma) = (3, 0.7);
+        let gram = GramMatrix::new(&x, dim, gamma);
+        let order: Vec<usize> = (0..30).rev().chain(0..30).collect();
+        let rows: Vec<Vec<f32>> = order.par_iter().map(|&i| gram.row(i).to_vec()).collect();
+        for (&i, row) in order.iter().zip(&rows) {
+            assert_eq!(row.len(), 30);
+            for (j, &v) in row.iter().enumerate() {
+                let want = rbf(
+                    &x[i * dim..(i + 1) * dim],
+                    &x[j * dim..(j + 1) * dim],
+                    gamma,
+                );
+                assert_eq!(v, want as f32);
+            }
+            assert_eq!(row[i], 1.0);
+        }
+        let (ys, idx) = ([1.0, -1.0, 1.0], [4, 9, 20]);
+        let q = GatherRows {
+            gram: &gram,
+            idx: &idx,
+            y: &ys,
+        };
+        let mut out = [0.0; 3];
+        q.fill_row(1, &mut out);
+        assert_eq!(out[0], -f64::from(gram.row(9)[4]));
+        assert_eq!(out[1], 1.0);
+        assert_eq!(out[2], -f64::from(gram.row(9)[20]));
     }
 }

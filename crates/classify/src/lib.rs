@@ -17,7 +17,7 @@
 //! - [`ProbabilisticSvm`]: an SVM plus a sigmoid fitted on cross-validated decision values.
 //! - [`grid_search`]: (C, γ) by stratified k-fold CV ([`stratified_folds`]), in parallel with
 //!   rayon, seeded, independent of the thread count; one kernel matrix per γ is shared by every
-//!   C and fold.
+//!   C and fold, its rows computed when first read.
 //! - [`Scaler`]: standardisation fitted on the training data and stored in the model.
 //! - Feature selection: [`stability_selection`] with randomised L1 logistic regression
 //!   ([`L1Logistic`], proximal Newton with coordinate descent; the paper's 500 resamples and

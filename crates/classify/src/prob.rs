@@ -23,8 +23,10 @@ pub struct ProbabilisticSvm {
 impl ProbabilisticSvm {
     /// Fits the SVM on all rows and the sigmoid on `folds`-fold stratified cross-validated
     /// decision values (LIBSVM's `svm_binary_svc_probability` uses 5 folds, with random folds;
-    /// here they are stratified and seeded by `seed`). Up to 4,000 rows, one kernel matrix
-    /// (f32, as LIBSVM stores Q) serves the final fit and every fold.
+    /// here they are stratified and seeded by `seed`). The final fit and the fold fits run in
+    /// parallel; up to 4,000 rows, one kernel matrix (f32, as LIBSVM stores Q), each row
+    /// computed the first time any of them reads it, serves them all. The result does not
+    /// depend on the thread count.
     ///
     /// # Errors
     /// As [`Svm::fit`], plus [`crate::ClassifyError::TooFewSamples`] when a class has fewer

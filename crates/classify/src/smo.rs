@@ -27,6 +27,60 @@ pub(crate) struct SmoSolution {
     pub(crate) converged: bool,
 }
 
+/// Independent running maxima in the working-set scans.
+const LANES: usize = 4;
+
+/// A running maximum under LIBSVM's `if v >= best` rule: the last of equal values wins, and
+/// NaN never does.
+#[derive(Clone, Copy)]
+struct Best {
+    value: f64,
+    index: usize,
+}
+
+impl Best {
+    fn new() -> Self {
+        Self {
+            value: f64::NEG_INFINITY,
+            index: usize::MAX,
+        }
+    }
+
+    #[inline]
+    fn offer(&mut self, v: f64, t: usize) {
+        let better = v >= self.value;
+        self.value = if better { v } else { self.value };
+        self.index = if better { t } else { self.index };
+    }
+
+    /// The best over lanes that each saw an ascending subsequence of the variables: the
+    /// largest value, and among equal values the highest index — the one a single scan in
+    /// index order would have kept.
+    fn merge(lanes: &[Self]) -> Self {
+        let mut best = Self::new();
+        for l in lanes.iter().filter(|l| l.index != usize::MAX) {
+            if best.index == usize::MAX
+                || l.value > best.value
+                || (l.value == best.value && l.index > best.index)
+            {
+                best = *l;
+            }
+        }
+        best
+    }
+}
+
+/// What the second scan of the working-set selection needs of the chosen i.
+struct Pair<'q> {
+    gmax: f64,
+    /// Q_ii + 1.
+    diag: f64,
+    /// 2 y_i.
+    twice_yi: f64,
+    /// Row i of Q.
+    qi: &'q [f64],
+}
+
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Bound {
     Lower,
@@ -39,6 +93,11 @@ struct State<'y> {
     alpha: Vec<f64>,
     grad: Vec<f64>,
     bound: Vec<Bound>,
+    /// Membership of LIBSVM's I_up: y_t = +1 below C_t, or y_t = −1 above 0 (α_t can move
+    /// so that y_tα_t grows).
+    up: Vec<bool>,
+    /// Membership of I_low: y_t = +1 above 0, or y_t = −1 below C_t.
+    low: Vec<bool>,
     c: Vec<f64>,
     /// The variables not shrunk away (LIBSVM's active set), ascending.
     active: Vec<usize>,
@@ -52,78 +111,117 @@ struct State<'y> {
 #[allow(clippy::needless_range_loop)]
 impl State<'_> {
     fn update_bound(&mut self, i: usize) {
-        self.bound[i] = if self.alpha[i] >= self.c[i] {
+        let b = if self.alpha[i] >= self.c[i] {
             Bound::Upper
         } else if self.alpha[i] <= 0.0 {
             Bound::Lower
         } else {
             Bound::Free
         };
+        self.bound[i] = b;
+        let positive = self.y[i] > 0.0;
+        self.up[i] = if positive {
+            b != Bound::Upper
+        } else {
+            b != Bound::Lower
+        };
+        self.low[i] = if positive {
+            b != Bound::Lower
+        } else {
+            b != Bound::Upper
+        };
     }
 
     /// Second-order working-set selection (WSS 2 of Fan, Chen & Lin; LIBSVM's
     /// `select_working_set`). `None` when the maximal violation is below `eps`.
+    ///
+    /// LIBSVM's two loops branch on y_t and on the bound of each variable; here the branches
+    /// are folded into arithmetic with the same values and the same ties. With y_t = ±1,
+    /// −y_t∇_t is exactly −∇_t or ∇_t, and for j in the lower set y_j∇_j is ∇_j or −∇_j, so
+    /// G_max + y_j∇_j is LIBSVM's G_max + ∇_j or G_max − ∇_j, and
+    /// (Q_ii + 1) − y_j·(2y_i·Q_ij) is its Q_ii + 1 ∓ 2y_iQ_ij, to the bit. A variable outside
+    /// a set gets NaN, which loses every comparison, as the skipped variable does in LIBSVM.
+    /// Each scan keeps [`LANES`] running best values over interleaved variables (a single one
+    /// makes every step wait for the previous comparison) and then takes the best lane;
+    /// LIBSVM's `>=` and `<=` let the last of equal values win, and so does [`Best`].
     fn select<S: QRows>(&self, cache: &mut RowCache<'_, S>, eps: f64) -> Option<(usize, usize)> {
-        let y = self.y;
-        let mut gmax = f64::NEG_INFINITY;
-        let mut gmax_idx = usize::MAX;
-        for &t in &self.active {
-            if y[t] > 0.0 {
-                if self.bound[t] != Bound::Upper && -self.grad[t] >= gmax {
-                    gmax = -self.grad[t];
-                    gmax_idx = t;
-                }
-            } else if self.bound[t] != Bound::Lower && self.grad[t] >= gmax {
-                gmax = self.grad[t];
-                gmax_idx = t;
+        let active = &self.active[..];
+        let chunks = active.chunks_exact(LANES);
+        let rest = chunks.remainder();
+        let mut up = [Best::new(); LANES];
+        for c in chunks {
+            for lane in 0..LANES {
+                up[lane].offer(self.up_value(c[lane]), c[lane]);
             }
         }
-        if gmax_idx == usize::MAX {
+        for (lane, &t) in rest.iter().enumerate() {
+            up[lane].offer(self.up_value(t), t);
+        }
+        let Best {
+            value: gmax,
+            index: i,
+        } = Best::merge(&up);
+        if i == usize::MAX {
             return None;
         }
-        let i = gmax_idx;
-        let yi = y[i];
         let qi = cache.row(i);
-        let qd_i = qi[i];
-        let mut gmax2 = f64::NEG_INFINITY;
-        let mut gmin_idx = usize::MAX;
-        let mut obj_diff_min = f64::INFINITY;
-        for &j in &self.active {
-            let gj = self.grad[j];
-            let (grad_diff, quad) = if y[j] > 0.0 {
-                if self.bound[j] == Bound::Lower {
-                    continue;
-                }
-                if gj >= gmax2 {
-                    gmax2 = gj;
-                }
-                // a_ij = Q_ii + Q_jj − 2 y_i Q_ij, with Q_jj = K(x_j, x_j) = 1 for the RBF kernel.
-                (gmax + gj, qd_i + 1.0 - 2.0 * yi * qi[j])
-            } else {
-                if self.bound[j] == Bound::Upper {
-                    continue;
-                }
-                if -gj >= gmax2 {
-                    gmax2 = -gj;
-                }
-                (gmax - gj, qd_i + 1.0 + 2.0 * yi * qi[j])
-            };
-            if grad_diff > 0.0 {
-                let obj_diff = if quad > 0.0 {
-                    -(grad_diff * grad_diff) / quad
-                } else {
-                    -(grad_diff * grad_diff) / TAU
-                };
-                if obj_diff <= obj_diff_min {
-                    gmin_idx = j;
-                    obj_diff_min = obj_diff;
-                }
+        // a_ij = Q_ii + Q_jj − 2 y_i Q_ij, with Q_jj = K(x_j, x_j) = 1 for the RBF kernel.
+        let pair = Pair {
+            gmax,
+            diag: qi[i] + 1.0,
+            twice_yi: 2.0 * self.y[i],
+            qi,
+        };
+        let mut gmax2 = [f64::NEG_INFINITY; LANES];
+        // The objective −(G_max + y_j∇_j)²/a_ij is negated, so that "least objective, last of
+        // equals" is a `Best`.
+        let mut low = [Best::new(); LANES];
+        let chunks = active.chunks_exact(LANES);
+        for c in chunks {
+            for lane in 0..LANES {
+                let (w, gain) = self.low_terms(c[lane], &pair);
+                gmax2[lane] = if w >= gmax2[lane] { w } else { gmax2[lane] };
+                low[lane].offer(gain, c[lane]);
             }
         }
-        if gmax + gmax2 < eps || gmin_idx == usize::MAX {
+        for (lane, &j) in rest.iter().enumerate() {
+            let (w, gain) = self.low_terms(j, &pair);
+            gmax2[lane] = if w >= gmax2[lane] { w } else { gmax2[lane] };
+            low[lane].offer(gain, j);
+        }
+        let gmax2 = gmax2.into_iter().fold(f64::NEG_INFINITY, f64::max);
+        let j = Best::merge(&low).index;
+        if gmax + gmax2 < eps || j == usize::MAX {
             return None;
         }
-        Some((i, gmin_idx))
+        Some((i, j))
+    }
+
+    /// −y_t∇_t for t in I_up, NaN outside it.
+    #[inline(always)]
+    fn up_value(&self, t: usize) -> f64 {
+        if self.up[t] {
+            -self.y[t] * self.grad[t]
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// For j in I_low, y_j∇_j and the gain (G_max + y_j∇_j)²/a_ij when G_max + y_j∇_j > 0;
+    /// NaN for what does not apply.
+    #[inline(always)]
+    fn low_terms(&self, j: usize, p: &Pair<'_>) -> (f64, f64) {
+        let w = self.y[j] * self.grad[j];
+        let low = self.low[j];
+        let grad_diff = p.gmax + w;
+        let quad = p.diag - self.y[j] * (p.twice_yi * p.qi[j]);
+        let den = if quad > 0.0 { quad } else { TAU };
+        let gain = if low && grad_diff > 0.0 {
+            (grad_diff * grad_diff) / den
+        } else {
+            f64::NAN
+        };
+        (if low { w } else { f64::NAN }, gain)
     }
 
     /// Recomputes the gradient of the shrunk variables from Ḡ and the free variables, and makes
@@ -257,6 +355,9 @@ pub(crate) fn solve<S: QRows>(
         alpha: vec![0.0; l],
         grad: vec![-1.0; l],
         bound: vec![Bound::Lower; l],
+        // Every α_t = 0: the positives are in I_up only, the negatives in I_low only.
+        up: y.iter().map(|&v| v > 0.0).collect(),
+        low: y.iter().map(|&v| v <= 0.0).collect(),
         c,
         active: (0..l).collect(),
         g_bar: vec![0.0; l],
@@ -389,5 +490,149 @@ pub(crate) fn solve<S: QRows>(
         rho,
         iterations,
         converged,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
+    use super::*;
+    use rand::RngExt;
+
+    /// A fixed Q matrix.
+    struct Matrix {
+        l: usize,
+        q: Vec<f64>,
+    }
+
+    impl QRows for Matrix {
+        fn len(&self) -> usize {
+            self.l
+        }
+        fn fill_row(&self, i: usize, out: &mut [f64]) {
+            out.copy_from_slice(&self.q[i * self.l..(i + 1) * self.l]);
+        }
+    }
+
+    /// LIBSVM's `select_working_set` as it reads, branch by branch (the code `select` replaced).
+    fn libsvm_select(st: &State<'_>, q: &Matrix, eps: f64) -> Option<(usize, usize)> {
+        let y = st.y;
+        let (mut gmax, mut gmax_idx) = (f64::NEG_INFINITY, usize::MAX);
+        for &t in &st.active {
+            if y[t] > 0.0 {
+                if st.bound[t] != Bound::Upper && -st.grad[t] >= gmax {
+                    gmax = -st.grad[t];
+                    gmax_idx = t;
+                }
+            } else if st.bound[t] != Bound::Lower && st.grad[t] >= gmax {
+                gmax = st.grad[t];
+                gmax_idx = t;
+            }
+        }
+        if gmax_idx == usize::MAX {
+            return None;
+        }
+        let i = gmax_idx;
+        let yi = y[i];
+        let qi = &q.q[i * q.l..(i + 1) * q.l];
+        let qd_i = qi[i];
+        let (mut gmax2, mut gmin_idx, mut obj_diff_min) =
+            (f64::NEG_INFINITY, usize::MAX, f64::INFINITY);
+        for &j in &st.active {
+            let gj = st.grad[j];
+            let (grad_diff, quad) = if y[j] > 0.0 {
+                if st.bound[j] == Bound::Lower {
+                    continue;
+                }
+                if gj >= gmax2 {
+                    gmax2 = gj;
+                }
+                (gmax + gj, qd_i + 1.0 - 2.0 * yi * qi[j])
+            } else {
+                if st.bound[j] == Bound::Upper {
+                    continue;
+                }
+                if -gj >= gmax2 {
+                    gmax2 = -gj;
+                }
+                (gmax - gj, qd_i + 1.0 + 2.0 * yi * qi[j])
+            };
+            if grad_diff > 0.0 {
+                let obj_diff = if quad > 0.0 {
+                    -(grad_diff * grad_diff) / quad
+                } else {
+                    -(grad_diff * grad_diff) / TAU
+                };
+                if obj_diff <= obj_diff_min {
+                    gmin_idx = j;
+                    obj_diff_min = obj_diff;
+                }
+            }
+        }
+        if gmax + gmax2 < eps || gmin_idx == usize::MAX {
+            return None;
+        }
+        Some((i, gmin_idx))
+    }
+
+    /// On random states — gradients on a coarse grid so that ties are common, α at 0, at C or
+    /// free, active sets of every size including ones not a multiple of the lane count — the
+    /// branch-free selection picks the same pair as LIBSVM's loops, or none when they do.
+    #[test]
+    fn selection_equals_libsvm_loops() {
+        let mut r = pamdp_core::rng::rng(5);
+        let mut pairs = 0;
+        for case in 0..3000 {
+            let l = r.random_range(1..23);
+            let y: Vec<f64> = (0..l)
+                .map(|_| if r.random_bool(0.5) { 1.0 } else { -1.0 })
+                .collect();
+            let c: Vec<f64> = (0..l).map(|_| 1.0).collect();
+            let alpha: Vec<f64> = (0..l)
+                .map(|_| [0.0, 1.0, 0.5][r.random_range(0..3)])
+                .collect();
+            let grad: Vec<f64> = (0..l)
+                .map(|_| (r.random_range(-4..5) as f64) * 0.25)
+                .collect();
+            let mut q = vec![0.0; l * l];
+            for i in 0..l {
+                for j in 0..=i {
+                    let v = if i == j {
+                        1.0
+                    } else {
+                        y[i] * y[j] * (r.random_range(0..5) as f64) * 0.25
+                    };
+                    q[i * l + j] = v;
+                    q[j * l + i] = v;
+                }
+            }
+            let active: Vec<usize> = if case % 2 == 0 {
+                (0..l).collect()
+            } else {
+                (0..l).filter(|_| r.random_bool(0.7)).collect()
+            };
+            let mut st = State {
+                y: &y,
+                alpha,
+                grad,
+                bound: vec![Bound::Lower; l],
+                up: vec![false; l],
+                low: vec![false; l],
+                c,
+                active,
+                g_bar: vec![0.0; l],
+                unshrunk: false,
+            };
+            for t in 0..l {
+                st.update_bound(t);
+            }
+            let m = Matrix { l, q };
+            let mut cache = RowCache::new(&m, 1 << 20);
+            let eps = [1e-3, 0.5][case % 2];
+            let want = libsvm_select(&st, &m, eps);
+            assert_eq!(st.select(&mut cache, eps), want, "case {case}");
+            pairs += usize::from(want.is_some());
+        }
+        assert!(pairs > 1000, "only {pairs} cases chose a pair");
     }
 }

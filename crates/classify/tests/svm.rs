@@ -96,3 +96,22 @@ fn probabilistic_svm_uses_the_same_svm() {
         }
     }
 }
+
+/// The probabilistic fit (six SMO runs in parallel over one lazily filled kernel matrix) gives
+/// bit-identical models with 1 and 2 threads.
+#[test]
+fn probabilistic_svm_is_thread_count_independent() {
+    let (x, y) = common::calibration_data(600, 29);
+    let p = SvmParams::default();
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| classify::ProbabilisticSvm::fit(x.view(), &y, &p, 5, 3).unwrap())
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one, two);
+    assert_eq!(one.sigmoid.a.to_bits(), two.sigmoid.a.to_bits());
+    assert!(one.sigmoid.a < 0.0);
+}
