@@ -143,10 +143,92 @@ impl Solution<'_> {
         }
     }
 
-    /// The most likely path of the greedy policy from s₀: at each step the chosen action and
-    /// its most likely outcome, until a goal, a state where the policy stops, a repeated state
-    /// or `max_steps`. Returns task action indices.
+    /// The plan the greedy policy most likely follows from s₀ to a goal: the path of highest
+    /// probability (the product of its outcomes' probabilities) through the states the policy
+    /// reaches, with outcomes that leave the state unchanged left out, for a failed step is
+    /// retried, not a step of the plan. Found by Dijkstra's algorithm on −ln p, ties to the
+    /// lower state index, within `max_steps` actions.
+    ///
+    /// When no goal is reachable within `max_steps`, the path of the policy's most likely
+    /// outcomes instead: at each step the chosen action and its most likely outcome, until a
+    /// state where the policy stops, a repeated state or `max_steps`. Returns task action
+    /// indices.
     pub fn most_likely_plan(&mut self, max_steps: usize) -> Vec<u32> {
+        if let Some(plan) = self.most_likely_goal_path(max_steps) {
+            return plan;
+        }
+        self.most_likely_walk(max_steps)
+    }
+
+    /// Dijkstra on −ln p over the policy's outcome graph; `None` if no goal is reached.
+    fn most_likely_goal_path(&mut self, max_steps: usize) -> Option<Vec<u32>> {
+        use std::cmp::Reverse;
+        use std::collections::{BinaryHeap, HashMap};
+
+        #[derive(PartialEq)]
+        struct Cost(f64);
+        impl Eq for Cost {}
+        impl PartialOrd for Cost {
+            fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+                Some(self.cmp(other))
+            }
+        }
+        impl Ord for Cost {
+            fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+                self.0.total_cmp(&other.0)
+            }
+        }
+
+        // state -> (cost, depth, parent state, action into it)
+        let mut best: HashMap<u32, (f64, usize, u32, u32)> = HashMap::new();
+        let mut heap = BinaryHeap::new();
+        best.insert(0, (0.0, 0, 0, u32::MAX));
+        heap.push(Reverse((Cost(0.0), 0u32)));
+        while let Some(Reverse((Cost(cost), s))) = heap.pop() {
+            let &(c, depth, _, _) = best.get(&s)?;
+            if cost > c {
+                continue;
+            }
+            if self.graph.is_goal(s) {
+                let mut plan = Vec::with_capacity(depth);
+                let mut t = s;
+                while plan.len() < depth {
+                    let &(_, _, parent, action) = best.get(&t)?;
+                    plan.push(action);
+                    t = parent;
+                }
+                plan.reverse();
+                return Some(plan);
+            }
+            if depth >= max_steps {
+                continue;
+            }
+            let Some(a) = self.greedy_action(s) else {
+                continue;
+            };
+            let Some(k) = self.greedy_entry(s) else {
+                continue;
+            };
+            let (ps, ss) = self.graph.outcomes(k);
+            let moves: Vec<(f64, u32)> = ps
+                .iter()
+                .zip(ss)
+                .filter(|&(&p, &t)| p > 0.0 && t != s)
+                .map(|(&p, &t)| (p, t))
+                .collect();
+            for (p, t) in moves {
+                let nc = cost - p.ln();
+                let better = best.get(&t).is_none_or(|&(old, _, _, _)| nc < old);
+                if better {
+                    best.insert(t, (nc, depth + 1, s, a));
+                    heap.push(Reverse((Cost(nc), t)));
+                }
+            }
+        }
+        None
+    }
+
+    fn most_likely_walk(&mut self, max_steps: usize) -> Vec<u32> {
         let mut plan = Vec::new();
         let mut s = 0u32;
         let mut visited = vec![s];

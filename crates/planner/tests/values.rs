@@ -315,3 +315,47 @@ fn running_out_of_trials_is_an_error() {
         Err(Error::NotConverged { trials: 1, .. })
     ));
 }
+
+/// `open` works with probability 0.3 (else nothing happens), then `press` reaches the goal
+/// with probability 0.4. The policy retries each until it works, so its plan is
+/// open, press — although each action's most likely outcome is to change nothing.
+#[test]
+fn most_likely_plan_skips_retries_of_unlikely_successes() {
+    let t = Task {
+        name: "t".into(),
+        domain: "d".into(),
+        atoms: vec!["(goal)".into(), "(open)".into()],
+        actions: vec![
+            action(
+                "(open)",
+                vec![Lit::neg(1)],
+                Effect::Probabilistic(vec![(0.3, Effect::Add(1))]),
+            ),
+            action(
+                "(press)",
+                vec![Lit::pos(1), Lit::neg(0)],
+                Effect::Probabilistic(vec![(0.4, Effect::Add(0))]),
+            ),
+        ],
+        init: vec![],
+        goal: Condition::Lit(Lit::pos(0)),
+        goal_reward: None,
+        metric: None,
+    };
+    for alg in [Algorithm::Lrtdp, Algorithm::ValueIteration] {
+        let mut sol = solve(&t, &params(alg, Heuristic::Zero, Objective::Cost)).unwrap();
+        // Expected cost: 1/0.3 + 1/0.4.
+        assert!(
+            (sol.value_s0() - (1.0 / 0.3 + 1.0 / 0.4)).abs() < 1e-4,
+            "{alg:?}"
+        );
+        let plan: Vec<&str> = sol
+            .most_likely_plan(10)
+            .iter()
+            .map(|&a| t.actions[a as usize].name.as_str())
+            .collect();
+        assert_eq!(plan, ["(open)", "(press)"], "{alg:?}");
+        // Within one step no goal is reachable: the walk of most likely outcomes instead.
+        assert_eq!(sol.most_likely_plan(1).len(), 1, "{alg:?}");
+    }
+}
