@@ -39,6 +39,14 @@ pub struct BoostedThetaSearch {
     pub boost: intersect::BoostParams,
     /// Grid spacing Δ of the sampled curve.
     pub delta: f64,
+    /// Narrow the chosen range, per θ dimension, to the span of the θ values inside it at
+    /// which the main outcome was observed. Between the last θ where the effect was seen and
+    /// the first where it was not, the data do not say which way the skill goes; a cut placed
+    /// half-way (the partitioner's) or at a tree split claims more than was seen. On dense data
+    /// (the catapult's 10,000 shots) this moves the ends by a fraction of a sample gap; on
+    /// sparse data (the coffee task's 40 trials) it keeps the range inside the true window.
+    /// Default `true`.
+    pub trim_to_samples: bool,
 }
 
 impl Default for BoostedThetaSearch {
@@ -49,24 +57,82 @@ impl Default for BoostedThetaSearch {
                 ..Default::default()
             },
             delta: 0.005,
+            trim_to_samples: true,
         }
     }
 }
 
 impl ThetaSearch for BoostedThetaSearch {
     fn search(&self, data: &SkillData, partition: &Partition) -> Result<ThetaChoice, Error> {
-        let range = partition.theta_range.clone();
-        let main = partition
-            .outcomes
+        let mut choice = self.choose(data, partition)?;
+        if self.trim_to_samples
+            && let Some(trimmed) = trim_to_samples(data, partition, &choice.range)?
+        {
+            choice.range = trimmed;
+        }
+        Ok(choice)
+    }
+}
+
+/// The partition's most likely outcome (ties to the first).
+fn main_outcome(partition: &Partition) -> Option<usize> {
+    partition
+        .outcomes
+        .iter()
+        .enumerate()
+        .max_by(|a, b| {
+            a.1.probability
+                .get()
+                .total_cmp(&b.1.probability.get())
+                .then(b.0.cmp(&a.0))
+        })
+        .map(|(i, _)| i)
+}
+
+/// The bounding box of the θ values inside `range` of the main outcome's samples, or `None`
+/// when there is nothing to narrow (no θ, no main outcome, no such sample).
+fn trim_to_samples(
+    data: &SkillData,
+    partition: &Partition,
+    range: &ThetaRange,
+) -> Result<Option<ThetaRange>, Error> {
+    let d = range.dim();
+    let Some(main) = main_outcome(partition) else {
+        return Ok(None);
+    };
+    if d == 0 {
+        return Ok(None);
+    }
+    let mut lower = vec![f64::INFINITY; d];
+    let mut upper = vec![f64::NEG_INFINITY; d];
+    let mut any = false;
+    for &i in &partition.outcomes[main].samples {
+        let theta = data.theta.row(i);
+        let inside = theta
             .iter()
-            .enumerate()
-            .max_by(|a, b| {
-                a.1.probability
-                    .get()
-                    .total_cmp(&b.1.probability.get())
-                    .then(b.0.cmp(&a.0))
-            })
-            .map(|(i, _)| i);
+            .zip(range.lower().iter().zip(range.upper()))
+            .all(|(&t, (&lo, &hi))| lo <= t && t <= hi);
+        if !inside {
+            continue;
+        }
+        any = true;
+        for (k, &t) in theta.iter().enumerate() {
+            lower[k] = lower[k].min(t);
+            upper[k] = upper[k].max(t);
+        }
+    }
+    if !any {
+        return Ok(None);
+    }
+    ThetaRange::new(lower, upper)
+        .map(Some)
+        .map_err(|e| Error::Model(format!("θ search: {e}")))
+}
+
+impl BoostedThetaSearch {
+    fn choose(&self, data: &SkillData, partition: &Partition) -> Result<ThetaChoice, Error> {
+        let range = partition.theta_range.clone();
+        let main = main_outcome(partition);
         let Some(main) = main else {
             return Ok(ThetaChoice {
                 range,
@@ -127,5 +193,71 @@ impl ThetaSearch for BoostedThetaSearch {
                 probability: p_main,
             }),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use ndarray::{Array1, Array2};
+    use pamdp_core::{PartitionOutcome, Probability, SkillId};
+
+    use super::*;
+
+    /// One skill with θ ∈ [0, 10]: the main outcome at θ = 3.0, 4.0, 5.5, the other at 2.0 and
+    /// 7.0; the partition's range is [2.5, 6.5] (cuts half-way between samples).
+    fn fixture() -> (SkillData, Partition) {
+        let theta = [3.0, 2.0, 4.0, 7.0, 5.5];
+        let n = theta.len();
+        let data = SkillData {
+            skill: SkillId(0),
+            rows: (0..n).collect(),
+            episode: (0..n as u64).collect(),
+            theta: Array2::from_shape_vec((n, 1), theta.to_vec()).unwrap(),
+            before: Array2::zeros((n, 1)),
+            after: Array2::from_shape_vec((n, 1), vec![1.0, 0.0, 1.0, 0.0, 1.0]).unwrap(),
+            reward: Array1::zeros(n),
+            executed: vec![true; n],
+        };
+        let partition = Partition {
+            skill: SkillId(0),
+            theta_range: ThetaRange::interval(2.5, 6.5).unwrap(),
+            samples: vec![0, 2, 4],
+            outcomes: vec![PartitionOutcome {
+                samples: vec![0, 2, 4],
+                mask: vec![0],
+                probability: Probability::new(1.0).unwrap(),
+            }],
+        };
+        (data, partition)
+    }
+
+    #[test]
+    fn trimming_narrows_a_one_outcome_range_to_its_samples() {
+        let (data, partition) = fixture();
+        let search = BoostedThetaSearch::default();
+        let choice = search.search(&data, &partition).unwrap();
+        assert_eq!(choice.range, ThetaRange::interval(3.0, 5.5).unwrap());
+        assert_eq!(choice.probability, 1.0);
+        let untrimmed = BoostedThetaSearch {
+            trim_to_samples: false,
+            ..BoostedThetaSearch::default()
+        };
+        assert_eq!(
+            untrimmed.search(&data, &partition).unwrap().range,
+            partition.theta_range
+        );
+    }
+
+    #[test]
+    fn trimming_ignores_main_outcome_samples_outside_the_range() {
+        let (data, partition) = fixture();
+        let inner = ThetaRange::interval(3.5, 6.0).unwrap();
+        let trimmed = trim_to_samples(&data, &partition, &inner).unwrap();
+        assert_eq!(trimmed, Some(ThetaRange::interval(4.0, 5.5).unwrap()));
+        // No main-outcome sample inside: nothing to narrow.
+        let empty = ThetaRange::interval(6.0, 6.4).unwrap();
+        assert_eq!(trim_to_samples(&data, &partition, &empty).unwrap(), None);
     }
 }
