@@ -114,7 +114,11 @@ pub(crate) fn learn(
         })
         .collect();
     let factors = factors(data.state_space().dim(), &masks);
-    let sets = grounding_sets(data, &per_skill, &flat, &factors);
+    let start_clusters = pipe
+        .start_clusters
+        .check()
+        .map_err(|e| Error::Params(format!("start_clusters: {e}")))?;
+    let sets = grounding_sets(data, &per_skill, &flat, &factors, &start_clusters)?;
     let (groundings, of_set) = {
         let _s = tracing::info_span!("effects", sets = sets.len()).entered();
         build_symbols(
@@ -302,24 +306,45 @@ fn learn_precondition(
         .map_err(|e| Error::Model(format!("precondition of partition {index}: {e}")))
 }
 
+/// The grounding sets: per factor, the start states (the first state of every episode) cut into
+/// DBSCAN clusters (noise left out; all of them when all are noise), then every outcome's next
+/// states on each factor it changes.
 fn grounding_sets(
     data: &Dataset,
     per_skill: &[SkillPartitions],
     flat: &[(usize, usize)],
     factors: &[Factor],
-) -> Vec<GroundingSet> {
+    start_clusters: &partition::Dbscan,
+) -> Result<Vec<GroundingSet>, Error> {
     let mut sets = Vec::new();
-    // Start states: the first state of every episode.
     let starts: Vec<usize> = (0..data.len()).filter(|&i| data.steps()[i] == 0).collect();
     for (f, factor) in factors.iter().enumerate() {
         let rows = data
             .before()
             .select(Axis(0), &starts)
             .select(Axis(1), &factor.variables);
-        if rows.nrows() > 0 {
+        if rows.nrows() == 0 {
+            continue;
+        }
+        let clustering = start_clusters.fit(rows.view()).map_err(|e| {
+            Error::Model(format!(
+                "clustering the start states on factor {f} ({} variables): {e}",
+                factor.variables.len()
+            ))
+        })?;
+        let clusters = clustering.clusters();
+        if clusters.is_empty() {
             sets.push(GroundingSet {
                 factor: f,
                 samples: rows,
+                source: Source::Start,
+            });
+            continue;
+        }
+        for members in clusters {
+            sets.push(GroundingSet {
+                factor: f,
+                samples: rows.select(Axis(0), &members),
                 source: Source::Start,
             });
         }
@@ -353,7 +378,7 @@ fn grounding_sets(
             }
         }
     }
-    sets
+    Ok(sets)
 }
 
 /// Words for a symbol: each variable's mean ± standard deviation.

@@ -121,6 +121,13 @@ pub struct Pipeline {
     /// negatives of the other partitions' preconditions): a handful of samples can neither be
     /// told apart from other effects by the KS test nor ground a classifier.
     pub min_partition_samples: usize,
+    /// Start states are clustered per factor with this DBSCAN before they become grounding
+    /// sets, so that data whose episodes start in different situations (the coffee task's
+    /// trials, each from a situation an operator set up) gets one start symbol per situation
+    /// rather than one mixture of all. Noise points are left out; a factor whose start states
+    /// are all noise keeps them as one set. Default the paper's catapult setting (ε = 0.32,
+    /// min 100), under which the catapult's start states, all walls standing, form one cluster.
+    pub start_clusters: partition::DbscanParams,
     /// Base seed of every stochastic stage.
     pub seed: u64,
     /// Progress reports, if wanted.
@@ -134,6 +141,7 @@ impl std::fmt::Debug for Pipeline {
             .field("operators", &self.operators)
             .field("goal_fraction", &self.goal_fraction)
             .field("min_partition_samples", &self.min_partition_samples)
+            .field("start_clusters", &self.start_clusters)
             .field("seed", &self.seed)
             .finish_non_exhaustive()
     }
@@ -174,6 +182,7 @@ impl Pipeline {
                 planner: Box::new(planner::SymbolicPlanner::default()),
                 goal_fraction: 0.9,
                 min_partition_samples: 20,
+                start_clusters: partition::DbscanParams::catapult(),
                 seed: 0,
                 progress: None,
             },
@@ -235,6 +244,35 @@ impl Pipeline {
 }
 
 impl PipelineBuilder {
+    /// Switches to the paper's make-coffee settings (§IV-B2): DBSCAN ε = 0.9 and min 5 for
+    /// the partitions and the start states; preconditions on the 4 variables with the largest
+    /// ANOVA F; partitions of 5 samples and more kept (the task has a few dozen trials per
+    /// skill); the θ curve sampled every 0.25 (its parameters are angles in degrees). The name
+    /// becomes `coffee`.
+    ///
+    /// # Errors
+    /// [`Error::Params`] if a preset fails its own check (it does not).
+    pub fn coffee(self) -> Result<Self, Error> {
+        let partitioner = partition::PartitionParams::coffee()
+            .check()
+            .map_err(|e| Error::Params(format!("partition: {e}")))?;
+        let precondition = classify::SvmPreconditionLearner::new(classify::Params {
+            selection: classify::Selection::AnovaTopK { k: 4 },
+            ..classify::Params::default()
+        })
+        .map_err(|e| Error::Params(format!("classify: {e}")))?;
+        Ok(self
+            .name("coffee")
+            .partitioner(partitioner)
+            .precondition(precondition)
+            .theta_search(BoostedThetaSearch {
+                delta: 0.25,
+                ..BoostedThetaSearch::default()
+            })
+            .min_partition_samples(5)
+            .start_clusters(partition::DbscanParams::coffee()))
+    }
+
     /// The domain's name in PPDDL.
     pub fn name(mut self, name: impl Into<String>) -> Self {
         self.pipe.name = name.into();
@@ -294,6 +332,12 @@ impl PipelineBuilder {
         self
     }
 
+    /// Sets the DBSCAN that clusters start states (see [`Pipeline::start_clusters`]).
+    pub fn start_clusters(mut self, p: partition::DbscanParams) -> Self {
+        self.pipe.start_clusters = p;
+        self
+    }
+
     /// Sets the base seed.
     pub fn seed(mut self, seed: u64) -> Self {
         self.pipe.seed = seed;
@@ -306,6 +350,10 @@ impl PipelineBuilder {
     /// [`Error::Params`] for bad operator settings or goal fraction.
     pub fn build(self) -> Result<Pipeline, Error> {
         self.pipe.operators.check()?;
+        self.pipe
+            .start_clusters
+            .check()
+            .map_err(|e| Error::Params(format!("start_clusters: {e}")))?;
         if !(self.pipe.goal_fraction > 0.0 && self.pipe.goal_fraction <= 1.0) {
             return Err(Error::Params(format!(
                 "goal_fraction = {} is not in (0, 1]",
