@@ -205,3 +205,78 @@ pub fn plan_shots(
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(thetas)
 }
+
+/// Writes the make-coffee cup-position symbols (the paper's Figure 6): each symbol over the
+/// factor holding `cup.x` and `cup.y`, its grounding samples drawn in image space (pixels / 100),
+/// one colour per symbol. Returns `false`, writing nothing,
+/// when no factor holds both variables.
+pub fn cup_symbols(learned: &Learned, path: &Path) -> Result<bool> {
+    let names = learned.state_space.names();
+    let find = |n: &str| names.iter().position(|v| v == n);
+    let (Some(x), Some(y)) = (find("cup.x"), find("cup.y")) else {
+        return Ok(false);
+    };
+    let Some(factor) = learned
+        .factors
+        .iter()
+        .position(|f| f.variables.contains(&x) && f.variables.contains(&y))
+    else {
+        return Ok(false);
+    };
+    let vars = &learned.factors[factor].variables;
+    let (cx, cy) = (
+        vars.iter().position(|&v| v == x).unwrap_or(0),
+        vars.iter().position(|&v| v == y).unwrap_or(0),
+    );
+    let root = BitMapBackend::new(path, (800, 640)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "cup-position symbols (image space, pixels / 100)",
+            ("sans-serif", 18),
+        )
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(44)
+        .build_cartesian_2d(-0.2f64..6.4, -0.2f64..4.8)?;
+    chart
+        .configure_mesh()
+        .x_desc("cup.x")
+        .y_desc("cup.y")
+        .label_style(("sans-serif", 12))
+        .draw()?;
+    let symbols: Vec<usize> = learned
+        .groundings
+        .iter()
+        .enumerate()
+        .filter(|(_, g)| g.factor == factor)
+        .map(|(s, _)| s)
+        .collect();
+    for (k, &s) in symbols.iter().enumerate() {
+        let g = &learned.groundings[s];
+        let colour = Palette99::pick(k).mix(0.7);
+        let points: Vec<(f64, f64)> = g.samples.outer_iter().map(|r| (r[cx], r[cy])).collect();
+        let mean = |c: usize| g.samples.column(c).mean().unwrap_or(0.0);
+        let label = format!(
+            "{}: ({:.2}, {:.2}), {} samples",
+            learned.model.symbols[s].name,
+            mean(cx),
+            mean(cy),
+            g.samples.nrows()
+        );
+        chart
+            .draw_series(points.iter().map(|&p| Circle::new(p, 3, colour.filled())))?
+            .label(label)
+            .legend(move |(a, b)| Circle::new((a + 8, b), 4, colour.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    root.present()
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(true)
+}

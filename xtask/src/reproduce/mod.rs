@@ -1,6 +1,7 @@
 //! `cargo xtask reproduce <experiment> [--seed N] [--quick]`.
 
 mod catapult;
+mod coffee;
 mod figures;
 
 use anyhow::{Result, bail};
@@ -16,7 +17,7 @@ pub struct Options {
 
 pub fn run(args: &[String]) -> Result<()> {
     let Some(experiment) = args.first() else {
-        bail!("usage: cargo xtask reproduce <catapult> [--seed N] [--quick]");
+        bail!("usage: cargo xtask reproduce <catapult|coffee> [--seed N] [--quick]");
     };
     let mut opts = Options {
         seed: 1,
@@ -41,6 +42,7 @@ pub fn run(args: &[String]) -> Result<()> {
     }
     match experiment.as_str() {
         "catapult" => catapult::run(&opts),
-        other => bail!("unknown experiment `{other}` (known: catapult)"),
+        "coffee" => coffee::run(&opts),
+        other => bail!("unknown experiment `{other}` (known: catapult, coffee)"),
     }
 }

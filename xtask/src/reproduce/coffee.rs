@@ -1,0 +1,400 @@
+//! The make-coffee experiment of §IV-B: 202 trials from documented start situations, the
+//! pipeline with the paper's coffee settings (DBSCAN ε = 0.9, min 5; ANOVA top-4 features), the
+//! plan from the task's start, 100 simulated executions of it, and the same over 20 seeds of
+//! data collection.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use domains::coffee::{self, Coffee, CoffeeParams, CoffeeSkill};
+use pamdp_core::{Dataset, Environment, Plan, Problem, State, rng};
+use parasym::pipeline::execute::{
+    Start, run_closed_loop, run_open_loop, state_symbols, success_rate,
+};
+use parasym::pipeline::{Learned, Pipeline, Predicate};
+use serde_json::{Value, json};
+
+use super::Options;
+
+/// The paper's plan, skill by skill.
+const PAPER_PLAN: [CoffeeSkill; 4] = [
+    CoffeeSkill::UnlockCabinet,
+    CoffeeSkill::OpenCabinet,
+    CoffeeSkill::PickPlaceCup,
+    CoffeeSkill::PressButton,
+];
+
+/// The paper's plan time on its robot's computer (§IV-B3).
+const PAPER_PLAN_SECONDS: f64 = 0.22;
+
+/// Seeds of the robustness table.
+const ROBUSTNESS_SEEDS: u64 = 20;
+
+/// The goal as predicates on the robot's features: the switch pressed and the cup's blob seen
+/// in the machine (the observed goal test of `domains::coffee::observed_goal`).
+fn goal() -> Result<Vec<Predicate>> {
+    Ok(vec![
+        Predicate::parse("button.pressed > 0.5")?,
+        Predicate::parse(&format!("cup.area > {}", coffee::CUP_SEEN_AREA))?,
+        Predicate::parse(&format!("cup.x > {}", coffee::CUP_IN_MACHINE_X))?,
+    ])
+}
+
+fn reached(s: &State) -> bool {
+    coffee::observed_goal(s).unwrap_or(false)
+}
+
+/// One seed of data collection, learned, planned and executed.
+struct Outcome {
+    data: Dataset,
+    learned: Learned,
+    learn_seconds: f64,
+    /// The problem and plan from the task's start, with the plan time; or why there is none.
+    planned: std::result::Result<(Problem, Plan, f64), String>,
+    open_loop: Option<f64>,
+    closed_loop: Option<f64>,
+}
+
+impl Outcome {
+    fn plan(&self) -> Option<&Plan> {
+        self.planned.as_ref().ok().map(|(_, p, _)| p)
+    }
+
+    fn skills(&self) -> Vec<CoffeeSkill> {
+        self.plan().map_or_else(Vec::new, |p| {
+            p.steps
+                .iter()
+                .filter_map(|s| CoffeeSkill::ALL.get(s.skill.index()).copied())
+                .collect()
+        })
+    }
+
+    fn is_paper_plan(&self) -> bool {
+        self.skills() == PAPER_PLAN
+    }
+
+    /// Whether every parameterized step's θ range lies inside its skill's true window.
+    fn ranges_inside(&self, p: &CoffeeParams) -> bool {
+        self.plan().is_some_and(|plan| {
+            plan.steps.iter().all(|s| match window(p, s.skill.index()) {
+                Some([a, b]) => s.theta_range.lower()[0] >= a && s.theta_range.upper()[0] <= b,
+                None => true,
+            })
+        })
+    }
+}
+
+/// One row of the robustness table, for its summary line.
+struct SeedSummary {
+    length: Option<usize>,
+    paper_plan: bool,
+    inside: bool,
+    reaches: bool,
+    predicted: Option<f64>,
+    measured: Option<f64>,
+}
+
+fn window(p: &CoffeeParams, skill: usize) -> Option<[f64; 2]> {
+    match CoffeeSkill::ALL.get(skill) {
+        Some(CoffeeSkill::UnlockCabinet) => Some(p.unlock_window),
+        Some(CoffeeSkill::PickPlaceCup) => Some(p.pick_window),
+        _ => None,
+    }
+}
+
+fn experiment(params: &CoffeeParams, seed: u64, trials: usize) -> Result<Outcome> {
+    let env = Coffee::new(params.clone())?;
+    let data = coffee::paper_dataset_with(params, seed)?;
+    let pipeline = Pipeline::builder()?.coffee()?.seed(seed).build()?;
+    let t = Instant::now();
+    let learned = pipeline.learn(&data)?;
+    let learn_seconds = t.elapsed().as_secs_f64();
+    // The task's start: cabinet closed and locked, the cup inside, as the robot sees it.
+    let start = env.clone().reset(&mut rng::task_rng(seed, 0x57a7));
+    let start_symbols = state_symbols(&learned, &start);
+    let t = Instant::now();
+    let planned = pipeline
+        .plan(&learned, &goal()?, Some(&start_symbols))
+        .map(|(problem, plan)| (problem, plan, t.elapsed().as_secs_f64()))
+        .map_err(|e| e.to_string());
+    let (mut open_loop, mut closed_loop) = (None, None);
+    if let Ok((_, plan, _)) = &planned {
+        open_loop = Some(
+            success_rate(&env, trials, seed ^ 0x0be1, &|e: &mut Coffee, s| {
+                run_open_loop(e, &Start::Reset, plan, &reached, s)
+            })?
+            .0,
+        );
+        closed_loop = Some(
+            success_rate(&env, trials, seed ^ 0xc105, &|e: &mut Coffee, s| {
+                run_closed_loop(
+                    e,
+                    &Start::Reset,
+                    &pipeline,
+                    &learned,
+                    &goal().unwrap_or_default(),
+                    &reached,
+                    2 * plan.steps.len() + 3,
+                    s,
+                )
+            })?
+            .0,
+        );
+    }
+    Ok(Outcome {
+        data,
+        learned,
+        learn_seconds,
+        planned,
+        open_loop,
+        closed_loop,
+    })
+}
+
+fn plan_text(o: &Outcome) -> String {
+    let Some(plan) = o.plan() else {
+        return "–".into();
+    };
+    plan.steps
+        .iter()
+        .map(|s| {
+            let name = &o.learned.skills[s.skill.index()].name;
+            if s.theta_range.dim() == 0 {
+                format!("{name}()")
+            } else {
+                format!(
+                    "{name}({:.1}–{:.1})",
+                    s.theta_range.lower()[0],
+                    s.theta_range.upper()[0]
+                )
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn plan_json(o: &Outcome) -> Value {
+    o.plan().map_or(Value::Null, |plan| {
+        plan.steps
+            .iter()
+            .map(|s| {
+                json!({
+                    "skill": o.learned.skills[s.skill.index()].name,
+                    "theta_range": [s.theta_range.lower(), s.theta_range.upper()],
+                    "operator": s.operator,
+                })
+            })
+            .collect()
+    })
+}
+
+fn fmt_rate(x: Option<f64>) -> String {
+    x.map_or_else(|| "–".into(), |v| format!("{v:.2}"))
+}
+
+pub fn run(opts: &Options) -> Result<()> {
+    let out = PathBuf::from("target/reproduce/coffee");
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let params = CoffeeParams::default();
+    let trials = if opts.quick { 20 } else { 100 };
+
+    // 1. The default seed: data, model, plan, executions, figures.
+    eprintln!(
+        "seed {}: collecting 202 trials, learning, planning …",
+        opts.seed
+    );
+    let main = experiment(&params, opts.seed, trials)?;
+    pamdp_core::io::write_msgpack(&main.data, &out.join("dataset.msgpack"))?;
+    parasym::model::save(&main.learned, &out.join("model.msgpack"))?;
+    write(
+        &out.join("model.txt"),
+        &parasym::inspect::describe(&main.learned),
+    )?;
+    write(
+        &out.join("domain.pddl"),
+        &ppddl::write_domain(&main.learned.model)?,
+    )?;
+    if let Ok((problem, _, _)) = &main.planned {
+        write(
+            &out.join("problem.pddl"),
+            &ppddl::write_problem(&main.learned.model, problem)?,
+        )?;
+    }
+    let mut figures = super::figures::write(&main.learned, &out)?;
+    let cup = super::figures::cup_symbols(&main.learned, &out.join("cup.png"))?;
+    if cup {
+        figures.push("cup.png".into());
+    }
+
+    // 2. Robustness: the same over 20 seeds of data collection.
+    let n_seeds = if opts.quick { 5 } else { ROBUSTNESS_SEEDS };
+    let mut rows = Vec::new();
+    let mut table = String::new();
+    let mut outcomes = Vec::new();
+    for seed in opts.seed..opts.seed + n_seeds {
+        eprintln!("robustness: seed {seed}");
+        let o = if seed == opts.seed {
+            None
+        } else {
+            Some(experiment(&params, seed, trials)?)
+        };
+        let o = o.as_ref().unwrap_or(&main);
+        let reaches = o.open_loop.is_some_and(|s| s >= 0.8);
+        let _ = writeln!(
+            table,
+            "| {seed} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            o.plan().map_or("no".into(), |p| p.steps.len().to_string()),
+            plan_text(o),
+            if o.is_paper_plan() { "yes" } else { "no" },
+            if o.ranges_inside(&params) {
+                "yes"
+            } else {
+                "no"
+            },
+            o.plan().map_or("–".into(), |p| format!(
+                "{:.2}",
+                p.success_probability.get()
+            )),
+            fmt_rate(o.open_loop),
+            fmt_rate(o.closed_loop),
+            if reaches { "yes" } else { "no" },
+        );
+        rows.push(json!({
+            "seed": seed,
+            "plan": plan_json(o),
+            "error": o.planned.as_ref().err(),
+            "paper_plan": o.is_paper_plan(),
+            "ranges_inside_windows": o.ranges_inside(&params),
+            "predicted_success": o.plan().map(|p| p.success_probability.get()),
+            "measured_success": {"open_loop": o.open_loop, "closed_loop": o.closed_loop},
+            "reaches_goal": reaches,
+            "symbols": o.learned.model.symbols.len(),
+            "operators": o.learned.model.operators.len(),
+            "learn_seconds": o.learn_seconds,
+            "plan_seconds": o.planned.as_ref().ok().map(|x| x.2),
+        }));
+        outcomes.push(SeedSummary {
+            length: o.plan().map(|p| p.steps.len()),
+            paper_plan: o.is_paper_plan(),
+            inside: o.ranges_inside(&params),
+            reaches,
+            predicted: o.plan().map(|p| p.success_probability.get()),
+            measured: o.open_loop,
+        });
+    }
+    let n = outcomes.len();
+    let count = |f: fn(&SeedSummary) -> bool| outcomes.iter().filter(|o| f(o)).count();
+    let planned = count(|o| o.length.is_some());
+    let paper = count(|o| o.paper_plan);
+    let inside = count(|o| o.paper_plan && o.inside);
+    let reaching = count(|o| o.reaches);
+    let lengths: Vec<usize> = outcomes.iter().filter_map(|o| o.length).collect();
+    let gaps: Vec<f64> = outcomes
+        .iter()
+        .filter_map(|o| Some((o.predicted? - o.measured?).abs()))
+        .collect();
+    let mean_gap = if gaps.is_empty() {
+        f64::NAN
+    } else {
+        gaps.iter().sum::<f64>() / gaps.len() as f64
+    };
+    let summary = json!({
+        "seeds": n,
+        "plans_found": planned,
+        "paper_plans": paper,
+        "paper_plans_with_ranges_inside_windows": inside,
+        "goal_reaching_plans": reaching,
+        "plan_lengths": lengths,
+        "mean_abs_predicted_minus_measured": mean_gap,
+    });
+
+    // 3. The report.
+    let (plan_seconds, predicted) = main.planned.as_ref().map_or((None, None), |(_, p, t)| {
+        (Some(*t), Some(p.success_probability.get()))
+    });
+    let mut stage_seconds = serde_json::Map::new();
+    for (stage, s) in &main.learned.stage_seconds.0 {
+        stage_seconds.insert(stage.clone(), json!(s));
+    }
+    let report = json!({
+        "experiment": "coffee",
+        "seed": opts.seed,
+        "quick": opts.quick,
+        "transitions": main.data.len(),
+        "partitions": main.learned.partitions.len(),
+        "symbols": main.learned.model.symbols.len(),
+        "operators": main.learned.model.operators.len(),
+        "windows": {"UnlockCabinet": params.unlock_window, "PickPlaceCup": params.pick_window},
+        "plan": plan_json(&main),
+        "error": main.planned.as_ref().err(),
+        "paper_plan": main.is_paper_plan(),
+        "ranges_inside_windows": main.ranges_inside(&params),
+        "predicted_success": predicted,
+        "measured_success": {"open_loop": main.open_loop, "closed_loop": main.closed_loop},
+        "trials": trials,
+        "plan_seconds": plan_seconds,
+        "paper_plan_seconds": PAPER_PLAN_SECONDS,
+        "learn_seconds": main.learn_seconds,
+        "stage_seconds": stage_seconds,
+        "robustness": {"summary": summary, "seeds": rows},
+        "figures": figures,
+    });
+    write(
+        &out.join("report.json"),
+        &(serde_json::to_string_pretty(&report)? + "\n"),
+    )?;
+    let md = format!(
+        "# Make coffee (paper §IV-B)\n\nseed {seed}, {n_data} trials{quick}; true windows: \
+         UnlockCabinet {u:?}, PickPlaceCup {p:?}\n\n\
+         | quantity | paper | ours |\n|---|---|---|\n\
+         | plan | UnlockCabinet(66–72), OpenCabinet(), PickPlaceCup(−15–12), PressButton() | {plan} |\n\
+         | ranges inside the true windows | – | {inside} |\n\
+         | predicted success | – | {pred} |\n\
+         | measured success, {trials} runs, open loop | – | {open} |\n\
+         | measured success, {trials} runs, closed loop | – | {closed} |\n\
+         | plan time | {paper_t} s | {plan_t} |\n\
+         | symbols | – | {sym} |\n| operators | – | {ops} |\n\
+         | learning time | – | {learn:.2} s |\n\n\
+         ## Robustness over {n} seeds of data collection\n\n\
+         A plan reaches the goal when at least 80 % of its {trials} open-loop executions from \
+         sampled starts do.\n\n\
+         | seed | plan length | plan | paper's plan | ranges inside windows | predicted | open loop | closed loop | reaches goal |\n\
+         |---|---|---|---|---|---|---|---|---|\n{table}\n\
+         Plans found for {planned} of {n} seeds; the paper's four-step plan for {paper} \
+         ({inside_n} with both ranges inside the true windows); goal-reaching plans for \
+         {reaching} of {n}; mean |predicted − measured| {gap:.3}.\n\n\
+         Stage timings, seed {seed} (s): {stages}\n",
+        seed = opts.seed,
+        n_data = main.data.len(),
+        quick = if opts.quick { " (quick)" } else { "" },
+        u = params.unlock_window,
+        p = params.pick_window,
+        plan = plan_text(&main),
+        inside = if main.ranges_inside(&params) {
+            "yes"
+        } else {
+            "no"
+        },
+        pred = predicted.map_or("–".into(), |p| format!("{p:.3}")),
+        open = fmt_rate(main.open_loop),
+        closed = fmt_rate(main.closed_loop),
+        paper_t = PAPER_PLAN_SECONDS,
+        plan_t = plan_seconds.map_or("–".into(), |t| format!("{:.2} ms", t * 1e3)),
+        sym = main.learned.model.symbols.len(),
+        ops = main.learned.model.operators.len(),
+        learn = main.learn_seconds,
+        inside_n = inside,
+        gap = mean_gap,
+        stages = serde_json::to_string(&stage_seconds)?,
+    );
+    write(&out.join("report.md"), &md)?;
+    println!("{md}");
+    println!("wrote {}", out.display());
+    Ok(())
+}
+
+fn write(path: &Path, text: &str) -> Result<()> {
+    Ok(pamdp_core::io::write_bytes_atomic(path, text.as_bytes())?)
+}
