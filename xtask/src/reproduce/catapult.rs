@@ -92,11 +92,13 @@ pub fn run(opts: &Options) -> Result<()> {
     // 3. Plan and run (§IV-A4–5).
     let trials = if opts.quick { 20 } else { 100 };
     let mut goal_rows = Vec::new();
+    let mut plan_times = Vec::new();
     let mut table = String::new();
     for (g, goal) in goals(&params)?.iter().enumerate() {
         let t = Instant::now();
         let planned = pipeline.plan(&learned, &goal.predicates, None);
         let plan_seconds = t.elapsed().as_secs_f64();
+        plan_times.push(json!({"name": goal.name, "plan_seconds": plan_seconds}));
         let (problem, plan) = match planned {
             Ok(x) => x,
             Err(e) => {
@@ -152,19 +154,17 @@ pub fn run(opts: &Options) -> Result<()> {
             .0;
             let _ = writeln!(
                 table,
-                "| {} | {start_name} | {} | {:.3} | {:.3} | {:.3} | {:.2} ms |",
+                "| {} | {start_name} | {} | {:.3} | {:.3} | {:.3} |",
                 goal.name,
                 plan.steps.len(),
                 plan.success_probability.get(),
                 open,
                 closed,
-                plan_seconds * 1e3
             );
             goal_rows.push(json!({
                 "name": goal.name,
                 "start": start_name,
                 "plan": steps,
-                "plan_seconds": plan_seconds,
                 "predicted_success": plan.success_probability.get(),
                 "measured_success": {"open_loop": open, "closed_loop": closed},
                 "trials": trials,
@@ -182,8 +182,6 @@ pub fn run(opts: &Options) -> Result<()> {
         "symbols": learned.model.symbols.len(),
         "operators": learned.model.operators.len(),
         "wall1_operator_probability": wall1_probability,
-        "stage_seconds": stage_seconds,
-        "learn_seconds": learn_seconds,
         "goals": goal_rows,
         "figures": figures,
     });
@@ -194,19 +192,48 @@ pub fn run(opts: &Options) -> Result<()> {
     let md = format!(
         "# Catapult (paper §IV-A)\n\nseed {seed}, {n} shots{quick}\n\n| quantity | paper | ours |\n|---|---|---|\n\
          | symbols | 16 | {sym} |\n| operators | – | {ops} |\n| wall-1 operator probability | 0.96 | {w1} |\n\
-         | learning time | – | {learn:.1} s |\n\n| goal | start | plan length | predicted | open loop | closed loop | plan time (paper 4.5 ms) |\n|---|---|---|---|---|---|---|\n{table}\n\
-         Stage timings (s): {stages}\n",
+         \n| goal | start | plan length | predicted | open loop | closed loop |\n|---|---|---|---|---|---|\n{table}\n\
+         Timings, and the plan times beside the paper's 4.5 ms, are in `timings.md`: they vary \
+         from run to run, while this report is the same for a seed whatever the thread count.\n",
         seed = opts.seed,
         n = data.len(),
         quick = if opts.quick { " (quick)" } else { "" },
         sym = learned.model.symbols.len(),
         ops = learned.model.operators.len(),
         w1 = wall1_probability.map_or("–".to_string(), |p| format!("{p:.3}")),
-        learn = learn_seconds,
-        stages = serde_json::to_string(&stage_seconds)?,
     );
     write(&out.join("report.md"), &md)?;
     println!("{md}");
+    let timings = json!({
+        "learn_seconds": learn_seconds,
+        "stage_seconds": stage_seconds,
+        "paper_plan_seconds": 4.5e-3,
+        "plans": plan_times,
+    });
+    write(
+        &out.join("timings.json"),
+        &(serde_json::to_string_pretty(&timings)? + "\n"),
+    )?;
+    let rows: String = plan_times
+        .iter()
+        .map(|p| {
+            format!(
+                "| plan time, {} | 4.5 ms | {:.2} ms |\n",
+                p["name"].as_str().unwrap_or("?"),
+                p["plan_seconds"].as_f64().unwrap_or(f64::NAN) * 1e3
+            )
+        })
+        .collect();
+    let tmd = format!(
+        "# Catapult: timings\n\nseed {seed}{quick}\n\n| quantity | paper | ours |\n|---|---|---|\n\
+         | learning time | – | {learn:.1} s |\n{rows}\nStages (s): {stages}\n",
+        seed = opts.seed,
+        quick = if opts.quick { " (quick)" } else { "" },
+        learn = learn_seconds,
+        stages = serde_json::to_string(&stage_seconds)?,
+    );
+    write(&out.join("timings.md"), &tmd)?;
+    println!("{tmd}");
     println!("wrote {}", out.display());
     Ok(())
 }

@@ -233,6 +233,7 @@ pub fn run(opts: &Options) -> Result<()> {
     let mut rows = Vec::new();
     let mut table = String::new();
     let mut outcomes = Vec::new();
+    let mut seed_times = Vec::new();
     for seed in opts.seed..opts.seed + n_seeds {
         eprintln!("robustness: seed {seed}");
         let o = if seed == opts.seed {
@@ -272,6 +273,9 @@ pub fn run(opts: &Options) -> Result<()> {
             "reaches_goal": reaches,
             "symbols": o.learned.model.symbols.len(),
             "operators": o.learned.model.operators.len(),
+        }));
+        seed_times.push(json!({
+            "seed": seed,
             "learn_seconds": o.learn_seconds,
             "plan_seconds": o.planned.as_ref().ok().map(|x| x.2),
         }));
@@ -334,10 +338,6 @@ pub fn run(opts: &Options) -> Result<()> {
         "predicted_success": predicted,
         "measured_success": {"open_loop": main.open_loop, "closed_loop": main.closed_loop},
         "trials": trials,
-        "plan_seconds": plan_seconds,
-        "paper_plan_seconds": PAPER_PLAN_SECONDS,
-        "learn_seconds": main.learn_seconds,
-        "stage_seconds": stage_seconds,
         "robustness": {"summary": summary, "seeds": rows},
         "figures": figures,
     });
@@ -354,9 +354,7 @@ pub fn run(opts: &Options) -> Result<()> {
          | predicted success | – | {pred} |\n\
          | measured success, {trials} runs, open loop | – | {open} |\n\
          | measured success, {trials} runs, closed loop | – | {closed} |\n\
-         | plan time | {paper_t} s | {plan_t} |\n\
-         | symbols | – | {sym} |\n| operators | – | {ops} |\n\
-         | learning time | – | {learn:.2} s |\n\n\
+         | symbols | – | {sym} |\n| operators | – | {ops} |\n\n\
          ## Robustness over {n} seeds of data collection\n\n\
          A plan reaches the goal when at least 80 % of its {trials} open-loop executions from \
          sampled starts do.\n\n\
@@ -365,7 +363,9 @@ pub fn run(opts: &Options) -> Result<()> {
          Plans found for {planned} of {n} seeds; the paper's four-step plan for {paper} \
          ({inside_n} with both ranges inside the true windows); goal-reaching plans for \
          {reaching} of {n}; mean |predicted − measured| {gap:.3}.\n\n\
-         Stage timings, seed {seed} (s): {stages}\n",
+         Timings, and the plan time beside the paper's {paper_t} s, are in `timings.md`: they \
+         vary from run to run, while this report is the same for a seed whatever the thread \
+         count.\n",
         seed = opts.seed,
         n_data = main.data.len(),
         quick = if opts.quick { " (quick)" } else { "" },
@@ -381,16 +381,44 @@ pub fn run(opts: &Options) -> Result<()> {
         open = fmt_rate(main.open_loop),
         closed = fmt_rate(main.closed_loop),
         paper_t = PAPER_PLAN_SECONDS,
-        plan_t = plan_seconds.map_or("–".into(), |t| format!("{:.2} ms", t * 1e3)),
         sym = main.learned.model.symbols.len(),
         ops = main.learned.model.operators.len(),
-        learn = main.learn_seconds,
         inside_n = inside,
         gap = mean_gap,
-        stages = serde_json::to_string(&stage_seconds)?,
     );
     write(&out.join("report.md"), &md)?;
     println!("{md}");
+    let timings = json!({
+        "plan_seconds": plan_seconds,
+        "paper_plan_seconds": PAPER_PLAN_SECONDS,
+        "learn_seconds": main.learn_seconds,
+        "stage_seconds": stage_seconds,
+        "robustness": seed_times,
+    });
+    write(
+        &out.join("timings.json"),
+        &(serde_json::to_string_pretty(&timings)? + "\n"),
+    )?;
+    let mean = |key: &str| {
+        let v: Vec<f64> = seed_times.iter().filter_map(|t| t[key].as_f64()).collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    let tmd = format!(
+        "# Make coffee: timings\n\nseed {seed}\n\n| quantity | paper | ours |\n|---|---|---|\n\
+         | plan time | {paper_t} s | {plan_t} |\n| learning time | – | {learn:.3} s |\n\
+         | mean plan time over {n} seeds | – | {mean_plan:.2} ms |\n\
+         | mean learning time over {n} seeds | – | {mean_learn:.3} s |\n\n\
+         Stages, seed {seed} (s): {stages}\n",
+        seed = opts.seed,
+        paper_t = PAPER_PLAN_SECONDS,
+        plan_t = plan_seconds.map_or("–".into(), |t| format!("{:.2} ms", t * 1e3)),
+        learn = main.learn_seconds,
+        mean_plan = mean("plan_seconds") * 1e3,
+        mean_learn = mean("learn_seconds"),
+        stages = serde_json::to_string(&stage_seconds)?,
+    );
+    write(&out.join("timings.md"), &tmd)?;
+    println!("{tmd}");
     println!("wrote {}", out.display());
     Ok(())
 }
