@@ -6,8 +6,9 @@
 //! 1. **partition** each skill into θ ranges × effect clusters so the parameterized subgoal
 //!    property holds (§II-B, Definitions 5–6; `partition`);
 //! 2. learn a **precondition** classifier per partition — the conditional symbols (`classify`);
-//! 3. turn each partition's **effects** and the start states into grounding sets over factors,
-//!    and **merge** alike sets into distributional symbols with KS tests (§IV-A2; `density`);
+//! 3. turn each partition's **effects** and the start states (clustered per factor by DBSCAN)
+//!    into grounding sets over factors, and **merge** alike sets into distributional symbols
+//!    with KS tests (§IV-A2; `density`);
 //! 4. **search θ**: the range where a partition's effect is most likely (§III; `intersect`);
 //! 5. build probabilistic **operators** (§IV-A3), drop those under 0.25, write PPDDL (`ppddl`);
 //! 6. **plan** for a goal over named state variables (`planner`) and run the plan back as skills
