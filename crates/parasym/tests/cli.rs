@@ -172,3 +172,85 @@ fn bad_files_and_goals_give_clear_errors() {
     assert!(!ok && stderr.contains("cannon.csv"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_coffee_preset_learns_the_task_and_plans_from_a_given_start() {
+    use pamdp_core::Environment;
+    let dir = workdir("coffee");
+    let data = domains::coffee::paper_dataset(1).unwrap();
+    let csv = dir.join("coffee.csv");
+    let manifest = dir.join("coffee.json");
+    pamdp_core::io::write_csv(&data, &csv).unwrap();
+    pamdp_core::io::Manifest::new(data.state_space(), data.skills())
+        .write(&manifest)
+        .unwrap();
+    let out = dir.join("model");
+    let (ok, _, stderr) = parasym(&[
+        "learn",
+        s(&csv),
+        "--manifest",
+        s(&manifest),
+        "--out",
+        s(&out),
+        "--preset",
+        "coffee",
+        "--seed",
+        "1",
+    ]);
+    assert!(ok, "{stderr}");
+    let model = out.join("model.msgpack");
+    let mut env = domains::coffee::Coffee::new(domains::coffee::CoffeeParams::default()).unwrap();
+    let start = env.reset(&mut pamdp_core::rng::rng(7));
+    let start = start
+        .iter()
+        .map(f64::to_string)
+        .collect::<Vec<_>>()
+        .join(",");
+    let goal = [
+        "--goal",
+        "button.pressed > 0.5",
+        "--goal",
+        "cup.area > 0.5",
+        "--goal",
+        "cup.x > 3.2",
+    ];
+    let mut args = vec!["plan", s(&model), "--json", "--start", &start];
+    args.extend(goal);
+    let (ok, stdout, stderr) = parasym(&args);
+    assert!(ok, "{stderr}");
+    let plan: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let skills: Vec<&str> = plan["plan"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["skill"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        skills,
+        [
+            "UnlockCabinet",
+            "OpenCabinet",
+            "PickPlaceCup",
+            "PressButton"
+        ]
+    );
+    // A start of the wrong length, and one with a value that is no number.
+    let mut args = vec!["plan", s(&model), "--start", "1,2,3"];
+    args.extend(goal);
+    let (ok, _, stderr) = parasym(&args);
+    assert!(
+        !ok && stderr.contains("--start has 3 values") && stderr.contains("15 variables"),
+        "{stderr}"
+    );
+    let mut values: Vec<&str> = start.split(',').collect();
+    values[1] = "x";
+    let bad = values.join(",");
+    let mut args = vec!["plan", s(&model), "--start", &bad];
+    args.extend(goal);
+    let (ok, _, stderr) = parasym(&args);
+    assert!(
+        !ok && stderr.contains("--start value 2 (`cup.y`)"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use clap::Args;
+use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use parasym::pipeline::Pipeline;
@@ -19,15 +19,21 @@ pub struct LearnArgs {
     /// Folder for `model.msgpack`, `domain.pddl` and `model.txt`.
     #[arg(long, default_value = "parasym-model")]
     pub out: PathBuf,
-    /// DBSCAN radius ε of effect and start clustering (paper: 0.32 catapult, 0.9 coffee).
-    #[arg(long, default_value_t = 0.32)]
-    pub eps: f64,
-    /// DBSCAN minimum samples (paper: 100 catapult, 5 coffee).
-    #[arg(long, default_value_t = 100)]
-    pub min_samples: usize,
-    /// Partitions with fewer samples are left out.
-    #[arg(long, default_value_t = 20)]
-    pub min_partition_samples: usize,
+    /// The paper's settings to start from: `catapult` (DBSCAN ε 0.32, min 100; stability
+    /// selection; partitions of 20 samples or more) or `coffee` (ε 0.9, min 5; ANOVA top 4;
+    /// partitions of 5 or more). The options below override them.
+    #[arg(long, value_enum, default_value_t = Preset::Catapult)]
+    pub preset: Preset,
+    /// DBSCAN radius ε of effect, start-state and symbol clustering (paper: 0.32 catapult, 0.9
+    /// coffee). Default: the preset's.
+    #[arg(long)]
+    pub eps: Option<f64>,
+    /// DBSCAN minimum samples (paper: 100 catapult, 5 coffee). Default: the preset's.
+    #[arg(long)]
+    pub min_samples: Option<usize>,
+    /// Partitions with fewer samples are left out. Default: the preset's.
+    #[arg(long)]
+    pub min_partition_samples: Option<usize>,
     /// Fewer stability-selection resamples and a smaller SVM grid.
     #[arg(long)]
     pub fast: bool,
@@ -42,43 +48,70 @@ pub struct LearnArgs {
     pub json: bool,
 }
 
-/// Builds the pipeline the arguments describe.
+/// The paper's settings a `parasym learn` run starts from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Preset {
+    /// §IV-A: [`Pipeline::builder`].
+    Catapult,
+    /// §IV-B: [`parasym::pipeline::PipelineBuilder::coffee`].
+    Coffee,
+}
+
+/// Builds the pipeline the arguments describe: the preset, with the DBSCAN settings (of the
+/// partitioner and of the start states alike), the smallest partition and the smaller
+/// classifier search overridden where given.
 ///
 /// # Errors
 /// For settings a stage refuses.
-pub fn pipeline(
-    eps: f64,
-    min_samples: usize,
-    min_partition_samples: usize,
-    fast: bool,
-    name: &str,
-    seed: u64,
-) -> anyhow::Result<Pipeline> {
-    let dbscan = partition::DbscanParams { eps, min_samples };
-    let option = partition::OptionParams {
-        effect: dbscan,
-        start: dbscan,
-        ..partition::OptionParams::catapult()
+pub fn pipeline(args: &LearnArgs) -> anyhow::Result<Pipeline> {
+    let (mut part, mut classify_params, min_partition) = match args.preset {
+        Preset::Catapult => (
+            partition::PartitionParams::catapult(),
+            classify::Params::default(),
+            20,
+        ),
+        Preset::Coffee => (
+            partition::PartitionParams::coffee(),
+            classify::Params {
+                selection: classify::Selection::AnovaTopK { k: 4 },
+                ..classify::Params::default()
+            },
+            5,
+        ),
     };
-    let partitioner = partition::PartitionParams {
-        min_range_samples: min_samples.min(100),
-        ..partition::PartitionParams::with_option(option)
+    let mut dbscan = part.option.effect;
+    if let Some(eps) = args.eps {
+        dbscan.eps = eps;
     }
-    .check()
-    .context("partition settings")?;
-    let classify_params = if fast {
-        classify::Params::fast()
-    } else {
-        classify::Params::default()
-    };
+    if let Some(min) = args.min_samples {
+        dbscan.min_samples = min;
+        part.min_range_samples = min.min(100);
+    }
+    part.option.effect = dbscan;
+    part.option.start = dbscan;
+    let partitioner = part.check().context("partition settings")?;
+    if args.fast {
+        classify_params = classify::Params {
+            selection: match classify_params.selection {
+                classify::Selection::Stability(_) => classify::Params::fast().selection,
+                other => other,
+            },
+            ..classify::Params::fast()
+        };
+    }
     let precondition =
         classify::SvmPreconditionLearner::new(classify_params).context("classifier settings")?;
-    Ok(Pipeline::builder()?
-        .name(name)
+    let mut builder = Pipeline::builder()?;
+    if args.preset == Preset::Coffee {
+        builder = builder.coffee()?;
+    }
+    Ok(builder
+        .name(&args.name)
         .partitioner(partitioner)
         .precondition(precondition)
-        .min_partition_samples(min_partition_samples)
-        .seed(seed)
+        .min_partition_samples(args.min_partition_samples.unwrap_or(min_partition))
+        .start_clusters(dbscan)
+        .seed(args.seed)
         .build()?)
 }
 
@@ -110,15 +143,7 @@ pub fn run(args: &LearnArgs) -> anyhow::Result<()> {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
     let shown = bar.clone();
-    let pipe = pipeline(
-        args.eps,
-        args.min_samples,
-        args.min_partition_samples,
-        args.fast,
-        &args.name,
-        args.seed,
-    )?
-    .with_progress(move |stage, p| {
+    let pipe = pipeline(args)?.with_progress(move |stage, p| {
         shown.set_length(p.total as u64);
         shown.set_position(p.done as u64);
         shown.set_message(stage.to_string());

@@ -17,6 +17,10 @@ pub struct PlanArgs {
     /// conjunction.
     #[arg(long = "goal", required = true)]
     pub goals: Vec<String>,
+    /// Plan from this state instead of the data's start states: its values in the manifest's
+    /// variable order, comma-separated (`--start=4.0,1.0,0.0,…`).
+    #[arg(long, allow_hyphen_values = true)]
+    pub start: Option<String>,
     /// Write the PPDDL problem here.
     #[arg(long)]
     pub problem: Option<PathBuf>,
@@ -40,8 +44,14 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     let pipe = parasym::pipeline::Pipeline::builder()?
         .name(learned.model.name.clone())
         .build()?;
+    let start = args
+        .start
+        .as_deref()
+        .map(|text| parse_state(text, learned.state_space.names()))
+        .transpose()?
+        .map(|state| parasym::pipeline::execute::state_symbols(&learned, &state));
     let t = Instant::now();
-    let (problem, plan) = pipe.plan(&learned, &goal, None)?;
+    let (problem, plan) = pipe.plan(&learned, &goal, start.as_deref())?;
     let seconds = t.elapsed().as_secs_f64();
     if let Some(path) = &args.problem {
         super::write_text(path, &ppddl::write_problem(&learned.model, &problem)?)
@@ -81,4 +91,29 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// A full state from comma-separated values, one per variable of `names`.
+fn parse_state(text: &str, names: &[String]) -> anyhow::Result<Vec<f64>> {
+    let values: Vec<&str> = text.split(',').map(str::trim).collect();
+    if values.len() != names.len() {
+        anyhow::bail!(
+            "--start has {} values; the model's state has {} variables ({})",
+            values.len(),
+            names.len(),
+            names.join(", ")
+        );
+    }
+    values
+        .iter()
+        .zip(names)
+        .enumerate()
+        .map(|(i, (v, name))| match v.parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            _ => anyhow::bail!(
+                "--start value {} (`{name}`): `{v}` is not a finite number",
+                i + 1
+            ),
+        })
+        .collect()
 }
