@@ -1,6 +1,7 @@
 //! `cargo xtask`: the project's task runner.
 //!
-//! - `cargo xtask reproduce <experiment> [--seed N] [--quick]`: the paper's experiments.
+//! - `cargo xtask reproduce <experiment> [--seed N] [--quick] [--ks-floor D]`: the paper's
+//!   experiments.
 //! - `cargo xtask bench [NAME]`: list the benchmarks, or run one.
 
 use std::process::Command;
@@ -77,7 +78,9 @@ fn main() -> Result<()> {
         Some("reproduce") => reproduce::run(&args[1..]),
         Some("bench") => bench(args.get(1).map(String::as_str)),
         _ => {
-            eprintln!("usage: cargo xtask reproduce <catapult|coffee> [--seed N] [--quick]");
+            eprintln!(
+                "usage: cargo xtask reproduce <catapult|coffee> [--seed N] [--quick] [--ks-floor D]"
+            );
             eprintln!("       cargo xtask bench [NAME]");
             Ok(())
         }

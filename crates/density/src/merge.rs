@@ -15,7 +15,8 @@ pub struct Comparison {
     pub tests: Vec<KsResult>,
     /// The Bonferroni threshold α / d each p-value is compared with.
     pub threshold: f64,
-    /// True when no variable differs significantly: p ≥ α / d for every one.
+    /// True when no variable differs significantly: p ≥ α / d, or D ≤
+    /// [`MergeParams::min_statistic`], for every one.
     pub same: bool,
 }
 
@@ -51,7 +52,9 @@ pub fn compare(
         .zip(b.columns())
         .map(|(x, y)| ks_2samp(&x.to_vec(), &y.to_vec(), params.method))
         .collect::<Result<Vec<_>>>()?;
-    let same = tests.iter().all(|t| t.pvalue >= threshold);
+    let same = tests
+        .iter()
+        .all(|t| t.pvalue >= threshold || t.statistic <= params.min_statistic);
     Ok(Comparison {
         tests,
         threshold,

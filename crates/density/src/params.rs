@@ -170,6 +170,15 @@ pub struct MergeParams {
     pub alpha: f64,
     /// How p-values are computed. Default [`crate::KsMethod::Auto`].
     pub method: crate::KsMethod,
+    /// Largest KS statistic D that does not count as a difference: a variable whose D is at
+    /// most this does not tell two sets apart, however small its p-value. With thousands of
+    /// samples the test finds significant the small shifts of an effect that drifts with θ
+    /// (where a fallen wall lands), and every θ range gets its own symbol; a floor on D, an
+    /// effect size, merges them. On the catapult's 10,000 shots 0.5 gives 38 symbols and 1,069
+    /// operators instead of 52 and 1,958, with the same measured success (`docs/density.md`).
+    /// Default 0: the paper's test, significance alone.
+    #[serde(default)]
+    pub min_statistic: f64,
 }
 
 impl Default for MergeParams {
@@ -177,6 +186,7 @@ impl Default for MergeParams {
         Self {
             alpha: 0.05,
             method: crate::KsMethod::Auto,
+            min_statistic: 0.0,
         }
     }
 }
@@ -185,13 +195,21 @@ impl MergeParams {
     /// Validates every field.
     ///
     /// # Errors
-    /// [`DensityError::InvalidParameter`] when α is not in (0, 1).
+    /// [`DensityError::InvalidParameter`] when α is not in (0, 1) or `min_statistic` not in
+    /// [0, 1].
     pub fn check(&self) -> Result<()> {
         if !(self.alpha > 0.0 && self.alpha < 1.0) {
             return Err(DensityError::invalid(
                 "alpha",
                 self.alpha,
                 "must be in (0, 1)",
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.min_statistic) {
+            return Err(DensityError::invalid(
+                "min_statistic",
+                self.min_statistic,
+                "must be in [0, 1] (a KS statistic)",
             ));
         }
         Ok(())

@@ -111,5 +111,38 @@ fn bad_sets_are_refused() {
         merge_groups(&[a.view()], &bad),
         Err(DensityError::InvalidParameter { .. })
     ));
+    for floor in [-0.1, 1.5, f64::NAN] {
+        let bad = MergeParams {
+            min_statistic: floor,
+            ..Default::default()
+        };
+        assert!(
+            matches!(
+                merge_groups(&[a.view()], &bad),
+                Err(DensityError::InvalidParameter { ref name, .. }) if name == "min_statistic"
+            ),
+            "{floor}"
+        );
+    }
     assert_eq!(merge_groups(&[], &p).unwrap(), Vec::<Vec<usize>>::new());
+}
+
+/// Two large sets, 0, 1, …, 1,999 and the same shifted by 400: D = 400 / 2,000 = 0.2 exactly,
+/// significant at 2,000 samples each, so the paper's test keeps them apart and a floor of
+/// D ≤ 0.25 merges them.
+#[test]
+fn a_floor_on_the_statistic_merges_small_but_significant_shifts() {
+    let n = 2_000;
+    let a = Array2::from_shape_fn((n, 1), |(i, _)| i as f64);
+    let b = Array2::from_shape_fn((n, 1), |(i, _)| (i + 400) as f64);
+    let paper = compare(a.view(), b.view(), &MergeParams::default()).unwrap();
+    assert!((paper.tests[0].statistic - 0.2).abs() < 1e-12);
+    assert!(paper.tests[0].pvalue < 1e-10);
+    assert!(!paper.same);
+    let floor = |min_statistic| MergeParams {
+        min_statistic,
+        ..Default::default()
+    };
+    assert!(compare(a.view(), b.view(), &floor(0.25)).unwrap().same);
+    assert!(!compare(a.view(), b.view(), &floor(0.15)).unwrap().same);
 }

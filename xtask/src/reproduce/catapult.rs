@@ -72,6 +72,7 @@ pub fn run(opts: &Options) -> Result<()> {
     eprintln!("learning …");
     let t = Instant::now();
     let pipeline = Pipeline::builder()?
+        .merger(opts.merger())
         .name("catapult")
         .seed(opts.seed)
         .build()?;
@@ -177,6 +178,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "experiment": "catapult",
         "seed": opts.seed,
         "quick": opts.quick,
+        "ks_floor": opts.ks_floor,
         "transitions": data.len(),
         "partitions": learned.partitions.len(),
         "symbols": learned.model.symbols.len(),
@@ -197,7 +199,7 @@ pub fn run(opts: &Options) -> Result<()> {
          from run to run, while this report is the same for a seed whatever the thread count.\n",
         seed = opts.seed,
         n = data.len(),
-        quick = if opts.quick { " (quick)" } else { "" },
+        quick = if opts.quick { " (quick)" } else { "" }.to_string() + &super::floor_note(opts),
         sym = learned.model.symbols.len(),
         ops = learned.model.operators.len(),
         w1 = wall1_probability.map_or("–".to_string(), |p| format!("{p:.3}")),

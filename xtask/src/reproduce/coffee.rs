@@ -104,10 +104,19 @@ fn window(p: &CoffeeParams, skill: usize) -> Option<[f64; 2]> {
     }
 }
 
-fn experiment(params: &CoffeeParams, seed: u64, trials: usize) -> Result<Outcome> {
+fn experiment(
+    params: &CoffeeParams,
+    seed: u64,
+    trials: usize,
+    merger: parasym::pipeline::KsMerger,
+) -> Result<Outcome> {
     let env = Coffee::new(params.clone())?;
     let data = coffee::paper_dataset_with(params, seed)?;
-    let pipeline = Pipeline::builder()?.coffee()?.seed(seed).build()?;
+    let pipeline = Pipeline::builder()?
+        .coffee()?
+        .merger(merger)
+        .seed(seed)
+        .build()?;
     let t = Instant::now();
     let learned = pipeline.learn(&data)?;
     let learn_seconds = t.elapsed().as_secs_f64();
@@ -205,7 +214,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "seed {}: collecting 202 trials, learning, planning …",
         opts.seed
     );
-    let main = experiment(&params, opts.seed, trials)?;
+    let main = experiment(&params, opts.seed, trials, opts.merger())?;
     pamdp_core::io::write_msgpack(&main.data, &out.join("dataset.msgpack"))?;
     parasym::model::save(&main.learned, &out.join("model.msgpack"))?;
     write(
@@ -239,7 +248,7 @@ pub fn run(opts: &Options) -> Result<()> {
         let o = if seed == opts.seed {
             None
         } else {
-            Some(experiment(&params, seed, trials)?)
+            Some(experiment(&params, seed, trials, opts.merger())?)
         };
         let o = o.as_ref().unwrap_or(&main);
         let reaches = o.open_loop.is_some_and(|s| s >= 0.8);
@@ -326,6 +335,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "experiment": "coffee",
         "seed": opts.seed,
         "quick": opts.quick,
+        "ks_floor": opts.ks_floor,
         "transitions": main.data.len(),
         "partitions": main.learned.partitions.len(),
         "symbols": main.learned.model.symbols.len(),
@@ -368,7 +378,7 @@ pub fn run(opts: &Options) -> Result<()> {
          count.\n",
         seed = opts.seed,
         n_data = main.data.len(),
-        quick = if opts.quick { " (quick)" } else { "" },
+        quick = if opts.quick { " (quick)" } else { "" }.to_string() + &super::floor_note(opts),
         u = params.unlock_window,
         p = params.pick_window,
         plan = plan_text(&main),

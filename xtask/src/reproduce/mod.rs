@@ -13,15 +13,43 @@ pub struct Options {
     pub seed: u64,
     /// A smaller dataset and fewer trials, for CI.
     pub quick: bool,
+    /// The symbol merger's floor on the KS statistic (`density::MergeParams::min_statistic`);
+    /// 0, the paper's test, unless `--ks-floor D` is given.
+    pub ks_floor: f64,
+}
+
+impl Options {
+    /// The symbol merger these options ask for.
+    pub fn merger(&self) -> parasym::pipeline::KsMerger {
+        parasym::pipeline::KsMerger {
+            params: density::MergeParams {
+                min_statistic: self.ks_floor,
+                ..density::MergeParams::default()
+            },
+        }
+    }
+}
+
+/// Words for the report's header when the KS floor is not the paper's.
+pub fn floor_note(opts: &Options) -> String {
+    if opts.ks_floor > 0.0 {
+        format!(
+            ", KS statistics up to {} not counted as differences",
+            opts.ks_floor
+        )
+    } else {
+        String::new()
+    }
 }
 
 pub fn run(args: &[String]) -> Result<()> {
     let Some(experiment) = args.first() else {
-        bail!("usage: cargo xtask reproduce <catapult|coffee> [--seed N] [--quick]");
+        bail!("usage: cargo xtask reproduce <catapult|coffee> [--seed N] [--quick] [--ks-floor D]");
     };
     let mut opts = Options {
         seed: 1,
         quick: false,
+        ks_floor: 0.0,
     };
     let mut i = 1;
     while i < args.len() {
@@ -35,6 +63,17 @@ pub fn run(args: &[String]) -> Result<()> {
                 opts.seed = v
                     .parse()
                     .map_err(|_| anyhow::anyhow!("--seed {v}: not a whole number"))?;
+            }
+            "--ks-floor" => {
+                i += 1;
+                let Some(v) = args.get(i) else {
+                    bail!("--ks-floor needs a number in [0, 1]")
+                };
+                opts.ks_floor = v
+                    .parse()
+                    .ok()
+                    .filter(|d| (0.0..=1.0).contains(d))
+                    .ok_or_else(|| anyhow::anyhow!("--ks-floor {v}: not a number in [0, 1]"))?;
             }
             other => bail!("unknown option `{other}`"),
         }
