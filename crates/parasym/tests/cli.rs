@@ -26,15 +26,19 @@ fn workdir(name: &str) -> PathBuf {
     dir
 }
 
-fn write_inputs(dir: &Path) -> (PathBuf, PathBuf) {
-    let data = common::dataset(1_500, 3);
-    let csv = dir.join("cannon.csv");
-    let manifest = dir.join("cannon.json");
-    pamdp_core::io::write_csv(&data, &csv).unwrap();
+/// Writes `data` as `NAME.csv` with its manifest `NAME.json` in `dir`.
+fn write_dataset(dir: &Path, name: &str, data: &pamdp_core::Dataset) -> (PathBuf, PathBuf) {
+    let csv = dir.join(format!("{name}.csv"));
+    let manifest = dir.join(format!("{name}.json"));
+    pamdp_core::io::write_csv(data, &csv).unwrap();
     pamdp_core::io::Manifest::new(data.state_space(), data.skills())
         .write(&manifest)
         .unwrap();
     (csv, manifest)
+}
+
+fn write_inputs(dir: &Path) -> (PathBuf, PathBuf) {
+    write_dataset(dir, "cannon", &common::dataset(1_500, 3))
 }
 
 fn s(p: &Path) -> &str {
@@ -177,13 +181,8 @@ fn bad_files_and_goals_give_clear_errors() {
 fn the_coffee_preset_learns_the_task_and_plans_from_a_given_start() {
     use pamdp_core::Environment;
     let dir = workdir("coffee");
-    let data = domains::coffee::paper_dataset(1).unwrap();
-    let csv = dir.join("coffee.csv");
-    let manifest = dir.join("coffee.json");
-    pamdp_core::io::write_csv(&data, &csv).unwrap();
-    pamdp_core::io::Manifest::new(data.state_space(), data.skills())
-        .write(&manifest)
-        .unwrap();
+    let (csv, manifest) =
+        write_dataset(&dir, "coffee", &domains::coffee::paper_dataset(1).unwrap());
     let out = dir.join("model");
     let (ok, _, stderr) = parasym(&[
         "learn",

@@ -3,7 +3,7 @@
 //! distribution, and run each plan in the simulator.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -13,7 +13,7 @@ use parasym::pipeline::execute::{Start, run_closed_loop, run_open_loop, success_
 use parasym::pipeline::{Pipeline, Predicate};
 use serde_json::json;
 
-use super::Options;
+use super::{Options, write, write_json};
 
 struct Goal {
     name: &'static str,
@@ -187,10 +187,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "goals": goal_rows,
         "figures": figures,
     });
-    write(
-        &out.join("report.json"),
-        &(serde_json::to_string_pretty(&report)? + "\n"),
-    )?;
+    write_json(&out.join("report.json"), &report)?;
     let md = format!(
         "# Catapult (paper §IV-A)\n\nseed {seed}, {n} shots{quick}\n\n| quantity | paper | ours |\n|---|---|---|\n\
          | symbols | 16 | {sym} |\n| operators | – | {ops} |\n| wall-1 operator probability | 0.96 | {w1} |\n\
@@ -212,10 +209,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "paper_plan_seconds": 4.5e-3,
         "plans": plan_times,
     });
-    write(
-        &out.join("timings.json"),
-        &(serde_json::to_string_pretty(&timings)? + "\n"),
-    )?;
+    write_json(&out.join("timings.json"), &timings)?;
     let rows: String = plan_times
         .iter()
         .map(|p| {
@@ -278,8 +272,4 @@ fn wall1_operator_probability(
         })
         .map(|o| o.probability.get())
         .reduce(f64::max)
-}
-
-fn write(path: &Path, text: &str) -> Result<()> {
-    Ok(pamdp_core::io::write_bytes_atomic(path, text.as_bytes())?)
 }

@@ -4,7 +4,7 @@
 //! data collection.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -16,7 +16,7 @@ use parasym::pipeline::execute::{
 use parasym::pipeline::{Learned, Pipeline, Predicate};
 use serde_json::{Value, json};
 
-use super::Options;
+use super::{Options, write, write_json};
 
 /// The paper's plan, skill by skill.
 const PAPER_PLAN: [CoffeeSkill; 4] = [
@@ -351,10 +351,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "robustness": {"summary": summary, "seeds": rows},
         "figures": figures,
     });
-    write(
-        &out.join("report.json"),
-        &(serde_json::to_string_pretty(&report)? + "\n"),
-    )?;
+    write_json(&out.join("report.json"), &report)?;
     let md = format!(
         "# Make coffee (paper §IV-B)\n\nseed {seed}, {n_data} trials{quick}; true windows: \
          UnlockCabinet {u:?}, PickPlaceCup {p:?}\n\n\
@@ -405,10 +402,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "stage_seconds": stage_seconds,
         "robustness": seed_times,
     });
-    write(
-        &out.join("timings.json"),
-        &(serde_json::to_string_pretty(&timings)? + "\n"),
-    )?;
+    write_json(&out.join("timings.json"), &timings)?;
     let mean = |key: &str| {
         let v: Vec<f64> = seed_times.iter().filter_map(|t| t[key].as_f64()).collect();
         v.iter().sum::<f64>() / v.len().max(1) as f64
@@ -431,8 +425,4 @@ pub fn run(opts: &Options) -> Result<()> {
     println!("{tmd}");
     println!("wrote {}", out.display());
     Ok(())
-}
-
-fn write(path: &Path, text: &str) -> Result<()> {
-    Ok(pamdp_core::io::write_bytes_atomic(path, text.as_bytes())?)
 }

@@ -30,6 +30,24 @@ impl Options {
     }
 }
 
+/// The value after option `flag`, at `args[i]`.
+fn value<'a>(args: &'a [String], i: usize, flag: &str, what: &str) -> Result<&'a str> {
+    match args.get(i) {
+        Some(v) => Ok(v),
+        None => bail!("{flag} needs {what}"),
+    }
+}
+
+/// Writes a text file atomically.
+pub fn write(path: &std::path::Path, text: &str) -> Result<()> {
+    Ok(pamdp_core::io::write_bytes_atomic(path, text.as_bytes())?)
+}
+
+/// Writes a JSON value, pretty-printed with a final newline, atomically.
+pub fn write_json(path: &std::path::Path, value: &serde_json::Value) -> Result<()> {
+    write(path, &(serde_json::to_string_pretty(value)? + "\n"))
+}
+
 /// Words for the report's header when the KS floor is not the paper's.
 pub fn floor_note(opts: &Options) -> String {
     if opts.ks_floor > 0.0 {
@@ -57,18 +75,14 @@ pub fn run(args: &[String]) -> Result<()> {
             "--quick" => opts.quick = true,
             "--seed" => {
                 i += 1;
-                let Some(v) = args.get(i) else {
-                    bail!("--seed needs a number")
-                };
+                let v = value(args, i, "--seed", "a whole number")?;
                 opts.seed = v
                     .parse()
                     .map_err(|_| anyhow::anyhow!("--seed {v}: not a whole number"))?;
             }
             "--ks-floor" => {
                 i += 1;
-                let Some(v) = args.get(i) else {
-                    bail!("--ks-floor needs a number in [0, 1]")
-                };
+                let v = value(args, i, "--ks-floor", "a number in [0, 1]")?;
                 opts.ks_floor = v
                     .parse()
                     .ok()
