@@ -123,9 +123,10 @@ fn experiment(
     // The task's start: cabinet closed and locked, the cup inside, as the robot sees it.
     let start = env.clone().reset(&mut rng::task_rng(seed, 0x57a7));
     let start_symbols = state_symbols(&learned, &start);
+    let goal = goal()?;
     let t = Instant::now();
     let planned = pipeline
-        .plan(&learned, &goal()?, Some(&start_symbols))
+        .plan(&learned, &goal, Some(&start_symbols))
         .map(|(problem, plan)| (problem, plan, t.elapsed().as_secs_f64()))
         .map_err(|e| e.to_string());
     let (mut open_loop, mut closed_loop) = (None, None);
@@ -143,7 +144,7 @@ fn experiment(
                     &Start::Reset,
                     &pipeline,
                     &learned,
-                    &goal().unwrap_or_default(),
+                    &goal,
                     &reached,
                     2 * plan.steps.len() + 3,
                     s,
