@@ -59,12 +59,9 @@
 //! let data = collect(&env, &CollectParams { transitions: 1_200, max_steps_per_episode: 4, seed: 1, batch: 16 }, &|_| {})?;
 //!
 //! // DBSCAN ε = 0.3 with at least 10 samples suits this small problem.
-//! let dbscan = partition::DbscanParams { eps: 0.3, min_samples: 10 };
-//! let option = partition::OptionParams { effect: dbscan, start: dbscan, ..Default::default() };
-//! let partitioner = partition::PartitionParams { min_range_samples: 10, ..partition::PartitionParams::with_option(option) }.check()?;
 //! let pipeline = Pipeline::builder()?
 //!     .name("target")
-//!     .partitioner(partitioner)
+//!     .dbscan(partition::DbscanParams { eps: 0.3, min_samples: 10 })?
 //!     .precondition(classify::SvmPreconditionLearner::new(classify::Params::fast())?)
 //!     .build()?;
 //! let learned = pipeline.learn(&data)?;

@@ -162,3 +162,21 @@ fn learning_reports_each_stage_in_order() {
         .count();
     assert!(per_partition >= 1);
 }
+
+#[test]
+fn a_bad_dbscan_setting_is_refused_by_the_builder() {
+    for (eps, min_samples, field) in [
+        (0.0, 5, "eps"),
+        (f64::NAN, 5, "eps"),
+        (0.3, 0, "min_samples"),
+    ] {
+        let err = parasym::pipeline::Pipeline::builder()
+            .unwrap()
+            .dbscan(partition::DbscanParams { eps, min_samples })
+            .unwrap_err();
+        assert!(
+            matches!(&err, Error::Params(m) if m.contains(field)),
+            "{eps}, {min_samples}: {err}"
+        );
+    }
+}

@@ -273,6 +273,29 @@ impl PipelineBuilder {
             .start_clusters(partition::DbscanParams::coffee()))
     }
 
+    /// Clusters with one DBSCAN setting everywhere: the partitioner's effects and start states
+    /// (a [`partition::PartitionParams::with_option`] partitioner that also needs
+    /// `min_samples`, at most 100, samples per θ range) and the start states' symbols
+    /// ([`Pipeline::start_clusters`]). For a dataset of your own, this and the precondition
+    /// learner are usually the only settings to choose.
+    ///
+    /// # Errors
+    /// [`Error::Params`] for an ε that is not finite and positive or a `min_samples` of 0.
+    pub fn dbscan(self, p: partition::DbscanParams) -> Result<Self, Error> {
+        let option = partition::OptionParams {
+            effect: p,
+            start: p,
+            ..partition::OptionParams::catapult()
+        };
+        let partitioner = partition::PartitionParams {
+            min_range_samples: p.min_samples.min(100),
+            ..partition::PartitionParams::with_option(option)
+        }
+        .check()
+        .map_err(|e| Error::Params(format!("partition: {e}")))?;
+        Ok(self.partitioner(partitioner).start_clusters(p))
+    }
+
     /// The domain's name in PPDDL.
     pub fn name(mut self, name: impl Into<String>) -> Self {
         self.pipe.name = name.into();

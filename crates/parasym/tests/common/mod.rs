@@ -88,25 +88,14 @@ pub fn dataset(transitions: usize, seed: u64) -> pamdp_core::Dataset {
 
 /// The test pipeline: DBSCAN ε = 0.3, min 10, the fast classifier settings.
 pub fn pipeline(seed: u64) -> parasym::pipeline::Pipeline {
-    let dbscan = partition::DbscanParams {
-        eps: 0.3,
-        min_samples: 10,
-    };
-    let option = partition::OptionParams {
-        effect: dbscan,
-        start: dbscan,
-        ..partition::OptionParams::catapult()
-    };
-    let partitioner = partition::PartitionParams {
-        min_range_samples: 10,
-        ..partition::PartitionParams::with_option(option)
-    }
-    .check()
-    .unwrap();
     parasym::pipeline::Pipeline::builder()
         .unwrap()
         .name("cannon")
-        .partitioner(partitioner)
+        .dbscan(partition::DbscanParams {
+            eps: 0.3,
+            min_samples: 10,
+        })
+        .unwrap()
         .precondition(classify::SvmPreconditionLearner::new(classify::Params::fast()).unwrap())
         .seed(seed)
         .build()
