@@ -233,9 +233,20 @@ pub fn run(opts: &Options) -> Result<()> {
         )?;
     }
     let mut figures = super::figures::write(&main.learned, &out)?;
-    let cup = super::figures::cup_symbols(&main.learned, &out.join("cup.png"))?;
-    if cup {
+    if super::figures::cup_symbols(&main.learned, &out.join("cup.png"))? {
         figures.push("cup.png".into());
+    }
+    let windows = [
+        ("UnlockCabinet", params.unlock_window),
+        ("PickPlaceCup", params.pick_window),
+    ];
+    if super::figures::theta_ranges(
+        &main.learned,
+        &main.data,
+        &windows,
+        &out.join("theta-ranges.png"),
+    )? {
+        figures.push("theta-ranges.png".into());
     }
 
     // 2. Robustness: the same over 20 seeds of data collection.

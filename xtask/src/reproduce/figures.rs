@@ -280,3 +280,102 @@ pub fn cup_symbols(learned: &Learned, path: &Path) -> Result<bool> {
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(true)
 }
+
+/// Writes the θ ranges of a task's parameterized skills (`theta-ranges.png` for the make-coffee
+/// task): one panel per skill with a one-dimensional θ and a window in `windows`; in it, one row
+/// per partition of the skill, its samples' θ as points (filled where the partition's main
+/// effect happened) and the range its operators carry as a bar, over the skill's true window
+/// shaded. Returns `false`, writing nothing, when no skill qualifies.
+pub fn theta_ranges(
+    learned: &Learned,
+    data: &pamdp_core::Dataset,
+    windows: &[(&str, [f64; 2])],
+    path: &Path,
+) -> Result<bool> {
+    let skills: Vec<(usize, [f64; 2])> = windows
+        .iter()
+        .filter_map(|(name, w)| {
+            let k = learned.skills.iter().position(|s| s.name == *name)?;
+            (learned.skills[k].parameters.dim() == 1).then_some((k, *w))
+        })
+        .collect();
+    if skills.is_empty() {
+        return Ok(false);
+    }
+    let root = BitMapBackend::new(path, (1000, 300 * skills.len() as u32)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let panels = root.split_evenly((skills.len(), 1));
+    for (panel, &(k, window)) in panels.iter().zip(&skills) {
+        let skill = &learned.skills[k];
+        let sd = data.skill_data(pamdp_core::SkillId(k as u32))?;
+        let (ids, parts): (Vec<usize>, Vec<&parasym::pipeline::LearnedPartition>) = learned
+            .partitions
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.partition.skill.index() == k)
+            .unzip();
+        let label = |y: &f64| {
+            let row = y.round();
+            if row >= 0.0 && (row as usize) < ids.len() {
+                format!("partition {}", ids[row as usize])
+            } else {
+                String::new()
+            }
+        };
+        let bounds = skill.parameters.bounds();
+        let (lo, hi) = (bounds.lower()[0], bounds.upper()[0]);
+        let rows = parts.len().max(1) as f64;
+        let mut chart = ChartBuilder::on(panel)
+            .caption(
+                format!(
+                    "{}: trials' θ per partition, operator ranges (bars), true window [{}, {}] (shaded)",
+                    skill.name, window[0], window[1]
+                ),
+                ("sans-serif", 15),
+            )
+            .margin(8)
+            .x_label_area_size(26)
+            .y_label_area_size(80)
+            .build_cartesian_2d(lo..hi, -0.6..rows - 0.4)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .y_labels(parts.len().max(1))
+            .y_label_formatter(&label)
+            .x_desc("θ")
+            .label_style(("sans-serif", 11))
+            .draw()?;
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(window[0], -0.6), (window[1], rows - 0.4)],
+            GREEN.mix(0.15).filled(),
+        )))?;
+        for (row, p) in parts.iter().enumerate() {
+            let y = row as f64;
+            let main = p
+                .partition
+                .outcomes
+                .iter()
+                .max_by(|a, b| a.probability.get().total_cmp(&b.probability.get()));
+            let hit: std::collections::HashSet<usize> = main
+                .map(|o| o.samples.iter().copied().collect())
+                .unwrap_or_default();
+            let colour = Palette99::pick(row);
+            chart.draw_series(p.partition.samples.iter().map(|&i| {
+                let style = if hit.contains(&i) {
+                    colour.filled()
+                } else {
+                    colour.stroke_width(1)
+                };
+                Circle::new((sd.theta[[i, 0]], y + 0.15), 4, style)
+            }))?;
+            let r = &p.theta_range;
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(r.lower()[0], y - 0.25), (r.upper()[0], y - 0.1)],
+                colour.mix(0.8).filled(),
+            )))?;
+        }
+    }
+    root.present()
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(true)
+}
