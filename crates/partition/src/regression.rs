@@ -105,7 +105,7 @@ impl RegressionClustering {
     ) -> Result<Vec<ThetaSegment>> {
         let _span = tracing::debug_span!("regression_clustering", rows = theta.len()).entered();
         let n = theta.len();
-        check_inputs(theta, start, effect)?;
+        check_inputs(theta.insert_axis(ndarray::Axis(1)), start, effect)?;
         if n < self.params.min_segment {
             return Err(PartitionError::TooFewSamples {
                 what: "regression clustering".into(),
@@ -353,12 +353,14 @@ impl PrefixSums {
     }
 }
 
+/// Rows of θ (one sample per row), start states and effects: non-empty, as many rows each,
+/// some effect variable, all finite.
 fn check_inputs(
-    theta: ArrayView1<'_, f64>,
+    theta: ArrayView2<'_, f64>,
     start: ArrayView2<'_, f64>,
     effect: ArrayView2<'_, f64>,
 ) -> Result<()> {
-    let n = theta.len();
+    let n = theta.nrows();
     if n == 0 {
         return Err(PartitionError::Empty { what: "θ".into() });
     }
@@ -379,7 +381,7 @@ fn check_inputs(
             });
         }
     }
-    check_finite("θ", theta.insert_axis(ndarray::Axis(1)))?;
+    check_finite("θ", theta)?;
     check_finite("start states", start)?;
     check_finite("effect", effect)
 }
@@ -409,30 +411,8 @@ pub fn subgoal_test(
             "a significance level lies in (0, 1)",
         ));
     }
+    check_inputs(theta, start, effect)?;
     let n = theta.nrows();
-    if n == 0 {
-        return Err(PartitionError::Empty { what: "θ".into() });
-    }
-    if effect.ncols() == 0 {
-        return Err(PartitionError::NoVariables {
-            what: "effect".into(),
-        });
-    }
-    for (what, got) in [
-        ("start-state rows", start.nrows()),
-        ("effect rows", effect.nrows()),
-    ] {
-        if got != n {
-            return Err(PartitionError::DimensionMismatch {
-                what: what.into(),
-                expected: n,
-                got,
-            });
-        }
-    }
-    check_finite("θ", theta)?;
-    check_finite("start states", start)?;
-    check_finite("effect", effect)?;
     let rows: Vec<usize> = (0..n).collect();
     Ok(partial_f(
         |r, c| theta[[r, c]],
