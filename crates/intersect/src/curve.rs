@@ -63,6 +63,17 @@ impl SampledCurve {
         Self::from_estimates(range.clone(), grid, estimates)
     }
 
+    /// A curve of exact values: `f` at every point of the grid of spacing `delta` over `range`,
+    /// with standard errors 0 (a closed-form function, or one computed elsewhere).
+    ///
+    /// # Errors
+    /// As [`SampledCurve::new`]: a bad `delta`, a non-finite value of `f`.
+    pub fn exact(range: &ThetaRange, delta: f64, f: impl Fn(&[f64]) -> f64) -> Result<Self> {
+        let grid = range.grid(delta)?;
+        let values = grid.points().map(|t| f(&t)).collect();
+        Self::new(range, delta, values, vec![0.0; grid.len()])
+    }
+
     /// Evaluates `objective` at every grid point of spacing `delta` over `range`, in parallel.
     ///
     /// Grid point `i` draws from a generator seeded with `task_seed(seed, i)` (or

@@ -57,9 +57,7 @@ impl LipschitzEstimate {
 ///
 /// // f(θ) = 3θ on [0, 1]: every slope is 3.
 /// let range = ThetaRange::interval(0.0, 1.0)?;
-/// let grid = range.grid(0.1)?;
-/// let values: Vec<f64> = grid.points().map(|t| 3.0 * t[0]).collect();
-/// let curve = SampledCurve::new(&range, 0.1, values, vec![0.0; grid.len()])?;
+/// let curve = SampledCurve::exact(&range, 0.1, |t| 3.0 * t[0])?;
 /// let k = estimate_lipschitz(&curve, 1, 0, 0)?;
 /// assert!((k.k - 3.0).abs() < 1e-12 && k.std_error == 0.0);
 /// # Ok::<(), intersect::Error>(())
@@ -209,9 +207,7 @@ mod tests {
     use pamdp_core::ThetaRange;
 
     fn curve_of(range: &ThetaRange, delta: f64, f: impl Fn(&[f64]) -> f64) -> SampledCurve {
-        let grid = range.grid(delta).unwrap();
-        let values = grid.points().map(|t| f(&t)).collect();
-        SampledCurve::new(range, delta, values, vec![0.0; grid.len()]).unwrap()
+        SampledCurve::exact(range, delta, f).unwrap()
     }
 
     #[test]

@@ -68,9 +68,7 @@ impl SearchResult {
 /// // Two plateaus, at 0.9 on [0.2, 0.4) and 0.85 on [0.6, 0.7), 0.1 elsewhere.
 /// let f = |t: f64| if (0.2..0.4).contains(&t) { 0.9 } else if (0.6..0.7).contains(&t) { 0.85 } else { 0.1 };
 /// let range = ThetaRange::interval(0.0, 1.0)?;
-/// let grid = range.grid(0.1)?;
-/// let values: Vec<f64> = grid.points().map(|t| f(t[0])).collect();
-/// let curve = SampledCurve::new(&range, 0.1, values, vec![0.0; grid.len()])?;
+/// let curve = SampledCurve::exact(&range, 0.1, |t| f(t[0]))?;
 ///
 /// let ranges = tolerance_ranges(&curve, 0.1)?;
 /// assert_eq!(ranges.len(), 2);
@@ -275,9 +273,7 @@ mod tests {
     use super::*;
 
     fn curve_of(range: &ThetaRange, delta: f64, f: impl Fn(&[f64]) -> f64) -> SampledCurve {
-        let grid = range.grid(delta).unwrap();
-        let values = grid.points().map(|t| f(&t)).collect();
-        SampledCurve::new(range, delta, values, vec![0.0; grid.len()]).unwrap()
+        SampledCurve::exact(range, delta, f).unwrap()
     }
 
     #[test]
