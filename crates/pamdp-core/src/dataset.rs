@@ -533,6 +533,18 @@ impl DatasetBuilder {
         self.executed.push(executed);
     }
 
+    /// Appends the rows of `other`, a builder over the same state space and skills.
+    pub(crate) fn append(&mut self, mut other: DatasetBuilder) {
+        self.episode.append(&mut other.episode);
+        self.step.append(&mut other.step);
+        self.skill.append(&mut other.skill);
+        self.theta.append(&mut other.theta);
+        self.before.append(&mut other.before);
+        self.after.append(&mut other.after);
+        self.reward.append(&mut other.reward);
+        self.executed.append(&mut other.executed);
+    }
+
     /// The finished dataset.
     pub fn finish(self) -> Dataset {
         let rows = self.episode.len();

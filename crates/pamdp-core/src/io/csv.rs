@@ -155,6 +155,7 @@ pub fn read_csv_from<R: Read>(
     let ctx = Ctx {
         map: &map,
         header: &header,
+        space,
         skills,
         file,
         m: layout.theta_width,
@@ -195,7 +196,7 @@ pub fn read_csv_from<R: Read>(
             .map(|(bytes, line)| ctx.parse_piece(bytes, line))
             .collect();
         for piece in parsed {
-            piece.append_to(&mut builder, skills);
+            builder.append(piece.rows);
             errors.extend(piece.errors);
         }
     }
@@ -329,52 +330,25 @@ fn map_header(header: &[String], layout: &CsvLayout, file: &str) -> Result<Colum
 struct Ctx<'a> {
     map: &'a ColumnMap,
     header: &'a [String],
+    space: &'a StateSpace,
     skills: &'a [Skill],
     file: &'a str,
     m: usize,
     n: usize,
 }
 
-/// The rows of one piece of a block, in columns, and its bad rows.
-#[derive(Default)]
+/// The rows of one piece of a block, and its bad rows.
 struct Piece {
-    episode: Vec<u64>,
-    step: Vec<u32>,
-    skill: Vec<SkillId>,
-    theta: Vec<f64>,
-    before: Vec<f64>,
-    after: Vec<f64>,
-    reward: Vec<f64>,
-    executed: Vec<bool>,
+    rows: DatasetBuilder,
     errors: Vec<Error>,
-}
-
-impl Piece {
-    fn append_to(&self, builder: &mut DatasetBuilder, skills: &[Skill]) {
-        let (m, n) = (
-            self.theta.len() / self.episode.len().max(1),
-            self.before.len() / self.episode.len().max(1),
-        );
-        for i in 0..self.episode.len() {
-            let k = self.skill[i];
-            let mk = skills[k.index()].parameters.dim();
-            builder.push_unchecked(
-                self.episode[i],
-                self.step[i],
-                k,
-                &self.theta[i * m..i * m + mk],
-                &self.before[i * n..(i + 1) * n],
-                &self.after[i * n..(i + 1) * n],
-                self.reward[i],
-                self.executed[i],
-            );
-        }
-    }
 }
 
 impl Ctx<'_> {
     fn parse_piece(&self, bytes: &[u8], first_line: u64) -> Piece {
-        let mut piece = Piece::default();
+        let mut piece = Piece {
+            rows: DatasetBuilder::new(self.space.clone(), self.skills.to_vec(), 0),
+            errors: Vec::new(),
+        };
         let mut fields: Vec<std::borrow::Cow<'_, [u8]>> = Vec::with_capacity(self.header.len());
         let mut row = RowBuf::new(self.m, self.n);
         for (k, raw) in bytes.split_inclusive(|&b| b == b'\n').enumerate() {
@@ -386,16 +360,16 @@ impl Ctx<'_> {
             fields.extend(split_fields(line));
             let line_no = first_line + k as u64;
             match row.parse(&fields, self, line_no) {
-                Ok(()) => {
-                    piece.episode.push(row.episode);
-                    piece.step.push(row.step);
-                    piece.skill.push(row.skill);
-                    piece.theta.extend_from_slice(&row.theta);
-                    piece.before.extend_from_slice(&row.before);
-                    piece.after.extend_from_slice(&row.after);
-                    piece.reward.push(row.reward);
-                    piece.executed.push(row.executed);
-                }
+                Ok(()) => piece.rows.push_unchecked(
+                    row.episode,
+                    row.step,
+                    row.skill,
+                    &row.theta,
+                    &row.before,
+                    &row.after,
+                    row.reward,
+                    row.executed,
+                ),
                 Err(e) => {
                     piece.errors.push(e);
                     if piece.errors.len() >= MAX_REPORTED {
