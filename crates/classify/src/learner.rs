@@ -60,6 +60,15 @@ impl Default for Params {
 }
 
 impl Params {
+    /// The paper's make-coffee setting (§IV-B2): the 4 variables of largest ANOVA F, otherwise
+    /// the defaults (8 C × 8 γ × 3-fold grid, at most 500 rows per class).
+    pub fn coffee() -> Self {
+        Self {
+            selection: Selection::AnovaTopK { k: 4 },
+            ..Self::default()
+        }
+    }
+
     /// A preset for CI-sized runs: 100 stability resamples, a 4 × 4 grid, at most 300 rows
     /// per class.
     pub fn fast() -> Self {

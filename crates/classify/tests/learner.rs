@@ -288,6 +288,8 @@ fn bad_params_are_refused() {
         );
     }
     assert!(Params::default().check().is_ok() && Params::fast().check().is_ok());
+    assert!(Params::coffee().check().is_ok());
+    assert_eq!(Params::coffee().selection, Selection::AnovaTopK { k: 4 });
 }
 
 /// A disc-shaped precondition has no linear signal, so stability selection keeps nothing; the

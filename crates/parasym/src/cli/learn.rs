@@ -72,10 +72,7 @@ pub fn pipeline(args: &LearnArgs) -> anyhow::Result<Pipeline> {
         ),
         Preset::Coffee => (
             partition::PartitionParams::coffee(),
-            classify::Params {
-                selection: classify::Selection::AnovaTopK { k: 4 },
-                ..classify::Params::default()
-            },
+            classify::Params::coffee(),
             5,
         ),
     };

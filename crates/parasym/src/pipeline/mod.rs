@@ -256,11 +256,8 @@ impl PipelineBuilder {
         let partitioner = partition::PartitionParams::coffee()
             .check()
             .map_err(|e| Error::Params(format!("partition: {e}")))?;
-        let precondition = classify::SvmPreconditionLearner::new(classify::Params {
-            selection: classify::Selection::AnovaTopK { k: 4 },
-            ..classify::Params::default()
-        })
-        .map_err(|e| Error::Params(format!("classify: {e}")))?;
+        let precondition = classify::SvmPreconditionLearner::new(classify::Params::coffee())
+            .map_err(|e| Error::Params(format!("classify: {e}")))?;
         Ok(self
             .name("coffee")
             .partitioner(partitioner)
