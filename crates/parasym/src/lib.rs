@@ -1,5 +1,5 @@
 //! parasym: learning symbolic representations for planning with parameterized skills (Ames,
-//! Thackston & Konidaris, IROS 2018), as a library and the `parasym` command.
+//! Thackston & Konidaris, IROS 2018), as a library; the `parasym` command is the `parasym-cli` crate.
 //!
 //! This crate composes the stage crates into the paper's method ([`pipeline::Pipeline`]):
 //!
@@ -15,7 +15,7 @@
 //!    with θ drawn from their ranges ([`pipeline::execute`]).
 //!
 //! Models are saved and loaded with [`model`]; [`inspect`] describes one in words. The
-//! `parasym` command offers `learn`, `plan`, `inspect` and `solve` (any PPDDL file, the IPPC
+//! `parasym` command (crate `parasym-cli`) offers `learn`, `plan`, `inspect` and `solve` (any PPDDL file, the IPPC
 //! benchmarks included).
 //!
 //! # Example

@@ -2,6 +2,8 @@
 //! errors a user sees for bad files and goals.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+// The cannon test environment is shared with the library's pipeline tests.
+#[path = "../../parasym/tests/common/mod.rs"]
 mod common;
 
 use std::path::{Path, PathBuf};
