@@ -194,6 +194,59 @@ impl Dataset {
         &self.step
     }
 
+    /// The row of each episode's first step: the row with the smallest step number of each
+    /// episode (the first such row on ties), in order of the episodes' first rows. Steps may
+    /// be numbered from any value; an episode is its rows with one episode number, wherever
+    /// they stand in the file.
+    pub fn episode_starts(&self) -> Vec<usize> {
+        let mut first: std::collections::HashMap<u64, usize> = std::collections::HashMap::new();
+        let mut order = Vec::new();
+        for (i, (&e, &s)) in self.episode.iter().zip(&self.step).enumerate() {
+            match first.entry(e) {
+                std::collections::hash_map::Entry::Vacant(v) => {
+                    v.insert(order.len());
+                    order.push(i);
+                }
+                std::collections::hash_map::Entry::Occupied(o) => {
+                    let k = *o.get();
+                    if s < self.step[order[k]] {
+                        order[k] = i;
+                    }
+                }
+            }
+        }
+        order
+    }
+
+    /// The same dataset with every state variable v (in s and s′) multiplied by `scale[v]`:
+    /// states in units of a per-variable resolution, say.
+    ///
+    /// # Errors
+    /// [`Error::DimensionMismatch`] unless `scale` has one entry per state variable;
+    /// [`Error::NonFinite`] for a scale that is not finite.
+    pub fn with_scaled_states(&self, scale: &[f64]) -> Result<Self> {
+        if scale.len() != self.state_space.dim() {
+            return Err(Error::DimensionMismatch {
+                what: "state scale".into(),
+                expected: self.state_space.dim(),
+                got: scale.len(),
+            });
+        }
+        if let Some(&value) = scale.iter().find(|s| !s.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "state scale".into(),
+                value,
+            });
+        }
+        let mut out = self.clone();
+        for m in [&mut out.before, &mut out.after] {
+            for mut row in m.outer_iter_mut() {
+                row.iter_mut().zip(scale).for_each(|(x, s)| *x *= s);
+            }
+        }
+        Ok(out)
+    }
+
     /// Skill column.
     pub fn skill_ids(&self) -> &[SkillId] {
         &self.skill

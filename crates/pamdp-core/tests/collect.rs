@@ -2,8 +2,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use pamdp_core::{
-    CollectParams, Environment, Error, ParameterSpace, Result, Skill, SkillId, State, StateSpace,
-    Step, collect,
+    CollectParams, Dataset, Environment, Error, ParameterSpace, Result, Skill, SkillId, State,
+    StateSpace, Step, Transition, collect,
 };
 use rand::{Rng, RngExt};
 
@@ -184,4 +184,31 @@ fn effect_masks_mark_changed_variables() {
     for m in step.effect_masks(1e-12) {
         assert_eq!(m, vec![true, true]);
     }
+}
+
+#[test]
+fn episode_starts_are_each_episodes_smallest_step_wherever_it_stands() {
+    let env = Walker::new();
+    let mut data = Dataset::new(env.state_space().clone(), env.skills().to_vec());
+    // Episode 7 numbered from 1 and written out of order; episode 3 from 0; episode 7 again.
+    let row = |episode, step, x: f64| Transition {
+        episode,
+        step,
+        skill: SkillId(1),
+        theta: vec![],
+        before: vec![x, 0.0],
+        after: vec![x, 0.0],
+        reward: 0.0,
+        executed: true,
+    };
+    for t in [
+        row(7, 2, 0.2),
+        row(7, 1, 0.1),
+        row(3, 0, 3.0),
+        row(3, 1, 3.1),
+        row(7, 3, 0.3),
+    ] {
+        data.push(&t).unwrap();
+    }
+    assert_eq!(data.episode_starts(), vec![1, 2]);
 }
