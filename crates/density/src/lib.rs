@@ -50,6 +50,7 @@ mod ks;
 mod learner;
 mod merge;
 mod params;
+mod wasserstein;
 
 pub use conditional::{ConditionalKde, ConditionalSelection};
 pub use cv::kfold;
@@ -60,3 +61,4 @@ pub use ks::{KsMethod, KsResult, ks_2samp};
 pub use learner::{DensityModel, EffectDensity, KdeEffectLearner};
 pub use merge::{Comparison, compare, merge_groups};
 pub use params::{ConditionalKdeParams, KdeParams, MergeParams, logspace, root_two_grid};
+pub use wasserstein::{SortedColumns, wasserstein_1d};
