@@ -81,6 +81,7 @@ pub mod option;
 pub mod params;
 pub mod partitioner;
 pub mod regression;
+pub mod resolution;
 
 pub use data::check_skill_data;
 pub use dbscan::{Clustering, Dbscan};
@@ -89,3 +90,4 @@ pub use option::{EffectCluster, OptionPartitioner, SubgoalPartition};
 pub use params::{CutMethod, DbscanParams, OptionParams, PartitionParams, RegressionParams};
 pub use partitioner::{ThetaPartition, ThetaPartitioner};
 pub use regression::{RegressionClustering, SubgoalTest, ThetaSegment, subgoal_test};
+pub use resolution::{ResolutionParams, resolution};

@@ -110,9 +110,10 @@ impl OptionPartitioner {
             });
         }
         crate::check_skill_data(data)?;
+        let thresholds = self.mask_thresholds(data);
         let mut groups: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
         for &i in subset {
-            let mask = self.mask(data, i);
+            let mask = mask_with(data, i, &thresholds);
             match groups.iter_mut().find(|(m, _)| *m == mask) {
                 Some((_, members)) => members.push(i),
                 None => groups.push((mask, vec![i])),
@@ -145,12 +146,26 @@ impl OptionPartitioner {
         Ok(out)
     }
 
-    /// The effect mask of sample `i`: the variables whose change exceeds the tolerance.
+    /// The effect mask of sample `i`: the variables whose change exceeds the tolerance
+    /// relative to the variable's own spread ([`OptionPartitioner::mask_thresholds`]). This
+    /// computes the spreads anew; to mask many samples, compute the thresholds once.
     pub fn mask(&self, data: &SkillData, i: usize) -> Vec<usize> {
-        pamdp_core::effect_mask(data.before.row(i), data.after.row(i), self.mask_tolerance)
-            .iter()
-            .enumerate()
-            .filter_map(|(j, &changed)| changed.then_some(j))
+        mask_with(data, i, &self.mask_thresholds(data))
+    }
+
+    /// Per state variable, the change a sample must exceed for the variable to be in its effect
+    /// mask: the tolerance times the variable's standard deviation over all start and next
+    /// states of `data`. Relative to each variable's own spread, so the same tolerance serves
+    /// lengths in kilometres and angles in degrees; a variable that never varies never changes.
+    pub fn mask_thresholds(&self, data: &SkillData) -> Vec<f64> {
+        let n = (data.before.nrows() + data.after.nrows()) as f64;
+        (0..data.before.ncols())
+            .map(|v| {
+                let (b, a) = (data.before.column(v), data.after.column(v));
+                let mean = (b.sum() + a.sum()) / n;
+                let ss: f64 = b.iter().chain(a.iter()).map(|x| (x - mean).powi(2)).sum();
+                self.mask_tolerance * (ss / n).sqrt()
+            })
             .collect()
     }
 
@@ -300,6 +315,18 @@ impl OptionPartitioner {
     fn start_clusters(&self, data: &SkillData, a: &[usize], b: &[usize]) -> Result<Clustering> {
         self.start.fit(stack_starts(data, a, b).view())
     }
+}
+
+/// The variables of sample `i` whose change exceeds their threshold.
+fn mask_with(data: &SkillData, i: usize, thresholds: &[f64]) -> Vec<usize> {
+    data.before
+        .row(i)
+        .iter()
+        .zip(data.after.row(i).iter())
+        .zip(thresholds)
+        .enumerate()
+        .filter_map(|(j, ((a, b), t))| ((a - b).abs() > *t).then_some(j))
+        .collect()
 }
 
 /// The start states of `a` then `b`, one row each.

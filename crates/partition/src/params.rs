@@ -84,7 +84,9 @@ pub struct OptionParams {
     pub effect: DbscanParams,
     /// DBSCAN over start states, to decide whether two clusters' start states overlap.
     pub start: DbscanParams,
-    /// A variable is in a sample's effect mask when |s′ᵢ − sᵢ| exceeds this.
+    /// A variable is in a sample's effect mask when |s′ᵢ − sᵢ| exceeds this fraction of the
+    /// variable's standard deviation over the skill's start and next states (so the setting
+    /// does not depend on the variables' units).
     pub mask_tolerance: f64,
 }
 
@@ -96,7 +98,8 @@ impl Default for OptionParams {
 
 impl OptionParams {
     /// The catapult setting: the paper's DBSCAN (ε = 0.32, min 100) for effects and start
-    /// states, mask tolerance 10⁻³ (a millimetre or milliradian).
+    /// states, mask tolerance 10⁻³ of each variable's spread (about a millimetre or
+    /// milliradian there).
     pub fn catapult() -> Self {
         Self {
             effect: DbscanParams::catapult(),
@@ -105,7 +108,8 @@ impl OptionParams {
         }
     }
 
-    /// The make-coffee setting: the paper's DBSCAN (ε = 0.9, min 5), mask tolerance 10⁻³.
+    /// The make-coffee setting: the paper's DBSCAN (ε = 0.9, min 5), mask tolerance 10⁻³ of
+    /// each variable's spread.
     pub fn coffee() -> Self {
         Self {
             effect: DbscanParams::coffee(),
@@ -114,7 +118,8 @@ impl OptionParams {
         }
     }
 
-    /// The JAIR authors' defaults (ε = 0.05, min 5 for both clusterings), mask tolerance 10⁻⁶.
+    /// The JAIR authors' defaults (ε = 0.05, min 5 for both clusterings), mask tolerance 10⁻⁶
+    /// of each variable's spread.
     pub fn jair() -> Self {
         Self {
             effect: DbscanParams::jair(),

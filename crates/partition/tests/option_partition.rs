@@ -257,3 +257,49 @@ fn a_tiny_cluster_does_not_chain_unrelated_partitions() {
         .unwrap();
     assert_eq!(stray.probability.get(), 3.0 / 33.0);
 }
+
+/// Lengths in kilometres: a skill moves an object 0.8 m (0.0008 km) from x ≈ 0.004 km; y only
+/// ever holds 0.002 km. A change must count relative to the variable's own spread, not as an
+/// absolute 10⁻³ (which 0.0008 km is under).
+#[test]
+fn changes_count_relative_to_each_variables_spread() {
+    let mut r = rng(5);
+    let (mut before, mut after) = (Vec::new(), Vec::new());
+    for _ in 0..60 {
+        let x = 0.004 + r.random_range(-1e-5..1e-5);
+        before.push(vec![x, 0.002]);
+        after.push(vec![x + 0.0008 + r.random_range(-1e-5..1e-5), 0.002]);
+    }
+    let data = common::skill_data(
+        Array2::zeros((60, 0)),
+        common::matrix(&before, 2),
+        common::matrix(&after, 2),
+    );
+    let op = OptionParams {
+        mask_tolerance: 1e-3,
+        effect: DbscanParams {
+            eps: 1e-4,
+            min_samples: 5,
+        },
+        start: DbscanParams {
+            eps: 1e-4,
+            min_samples: 5,
+        },
+    }
+    .check()
+    .unwrap();
+    let thresholds = op.mask_thresholds(&data);
+    assert!(
+        thresholds[0] > 0.0 && thresholds[0] < 1e-6,
+        "{thresholds:?}"
+    );
+    assert_eq!(
+        thresholds[1], 0.0,
+        "a variable that never varies never changes"
+    );
+    let all: Vec<usize> = (0..60).collect();
+    let clusters = op.effect_clusters(&data, &all).unwrap();
+    assert_eq!(clusters.len(), 1);
+    assert_eq!(clusters[0].mask, vec![0]);
+    assert_eq!(clusters[0].samples.len(), 60);
+}

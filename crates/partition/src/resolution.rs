@@ -1,0 +1,200 @@
+//! The clustering scale of each state variable, read off the data: the rule `parasym learn`
+//! uses when no ε is given.
+//!
+//! Skills that reach subgoals leave each variable at a few values — a wall standing or lying,
+//! a door open or shut, a cup on the shelf or in the machine — each spread by a little noise.
+//! Sorted, a variable's values then show two kinds of gaps: small ones between neighbours of
+//! one situation, and large ones between situations. The rule finds where the kinds meet:
+//!
+//! 1. take the variable's values (`parasym` gives every next state of an execution and every
+//!    episode's first state) and sort them;
+//! 2. keep the gaps between consecutive values that have at least `min_side` values on each
+//!    side (so a handful of stray values at either end cannot make a situation of their own);
+//! 3. sort those gaps from the largest down, G₁ ≥ G₂ ≥ …, and find the largest jump
+//!    Gₖ / Gₖ₊₁ among the first [`ResolutionParams::max_situations`]; gaps that are exactly
+//!    zero (repeated values, as a deterministic simulator gives) count as the smallest;
+//! 4. when that jump is at least [`ResolutionParams::min_ratio`], the variable has situations,
+//!    and its resolution is Gₖ / 2: half the narrowest gap between two situations, well above
+//!    the widest gap within one. Otherwise the variable varies continuously (or not at all) and
+//!    has no situations of its own: its resolution is `None`.
+//!
+//! Scaling each variable by its resolution and clustering with ε = 1 then separates exactly
+//! the situations the gaps show, whatever the variables' units.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{PartitionError, Result};
+
+/// Settings of the resolution rule.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ResolutionParams {
+    /// A gap counts only with at least this many values on each side (the DBSCAN
+    /// `min_samples` of the clustering the resolution feeds is a good choice).
+    pub min_side: usize,
+    /// The jump Gₖ / Gₖ₊₁ that marks the boundary between gaps between situations and gaps
+    /// within one. For values drawn uniformly at random the jump among the largest spacings
+    /// stays far below 4.
+    pub min_ratio: f64,
+    /// At most this many situations per variable are looked for (the first jumps examined).
+    pub max_situations: usize,
+}
+
+impl Default for ResolutionParams {
+    fn default() -> Self {
+        Self {
+            min_side: 5,
+            min_ratio: 4.0,
+            max_situations: 64,
+        }
+    }
+}
+
+impl ResolutionParams {
+    /// Checks the settings.
+    ///
+    /// # Errors
+    /// [`PartitionError::InvalidParameter`] for `min_side` or `max_situations` of 0, or a
+    /// `min_ratio` that is not finite and above 1.
+    pub fn check(&self) -> Result<()> {
+        if self.min_side == 0 {
+            return Err(PartitionError::invalid("min_side", 0, "must be at least 1"));
+        }
+        if self.max_situations == 0 {
+            return Err(PartitionError::invalid(
+                "max_situations",
+                0,
+                "must be at least 1",
+            ));
+        }
+        if !(self.min_ratio.is_finite() && self.min_ratio > 1.0) {
+            return Err(PartitionError::invalid(
+                "min_ratio",
+                self.min_ratio,
+                "must be finite and above 1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The resolution of one variable from its values (steps 1–4 of the module docs): `Some(r)`
+/// when the values fall into separate situations, `None` when they vary continuously or not
+/// at all.
+///
+/// # Errors
+/// Bad `params`; [`PartitionError::NonFinite`] for a NaN or infinite value (row = its index).
+///
+/// ```
+/// use partition::{resolution, ResolutionParams};
+/// // Three situations (0, 1 and 3), each with a little jitter.
+/// let values: Vec<f64> = (0..300)
+///     .map(|i| [0.0, 1.0, 3.0][i % 3] + 0.01 * ((i as f64 * 0.618).fract() - 0.5))
+///     .collect();
+/// let r = resolution(&values, &ResolutionParams::default())?.unwrap();
+/// assert!(r > 0.3 && r < 0.55, "half the narrowest gap between situations: {r}");
+/// // Values spread evenly have no situations.
+/// let even: Vec<f64> = (0..300).map(|i| (i as f64 * 0.618).fract()).collect();
+/// assert_eq!(resolution(&even, &ResolutionParams::default())?, None);
+/// # Ok::<(), partition::PartitionError>(())
+/// ```
+pub fn resolution(values: &[f64], params: &ResolutionParams) -> Result<Option<f64>> {
+    params.check()?;
+    if let Some(row) = values.iter().position(|v| !v.is_finite()) {
+        return Err(PartitionError::NonFinite {
+            what: "values of a state variable".into(),
+            row,
+            column: 0,
+            value: values[row],
+        });
+    }
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let m = params.min_side;
+    if n < 2 * m {
+        return Ok(None);
+    }
+    // The gap after position i has i + 1 values below and n − i − 1 above.
+    let mut gaps: Vec<f64> = (m - 1..n - m).map(|i| v[i + 1] - v[i]).collect();
+    gaps.sort_by(|a, b| b.total_cmp(a));
+    let k_max = params.max_situations.min(gaps.len().saturating_sub(1));
+    let mut best: Option<(usize, f64)> = None;
+    for k in 0..k_max {
+        let (big, small) = (gaps[k], gaps[k + 1]);
+        if big <= 0.0 {
+            break;
+        }
+        let ratio = if small > 0.0 {
+            big / small
+        } else {
+            f64::INFINITY
+        };
+        if best.is_none_or(|(_, r)| ratio > r) {
+            best = Some((k, ratio));
+        }
+        if small <= 0.0 {
+            break;
+        }
+    }
+    Ok(best
+        .filter(|&(_, ratio)| ratio >= params.min_ratio)
+        .map(|(k, _)| gaps[k] / 2.0))
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    fn jittered(centres: &[f64], per: usize, jitter: f64) -> Vec<f64> {
+        (0..centres.len() * per)
+            .map(|i| centres[i % centres.len()] + jitter * ((i as f64 * 0.618_034).fract() - 0.5))
+            .collect()
+    }
+
+    #[test]
+    fn the_same_situations_in_other_units_give_the_same_resolution_in_those_units() {
+        let p = ResolutionParams::default();
+        let metres = jittered(&[4.0, 4.3, 5.5], 400, 0.02);
+        let km: Vec<f64> = metres.iter().map(|x| x / 1000.0).collect();
+        let r_m = resolution(&metres, &p).unwrap().unwrap();
+        let r_km = resolution(&km, &p).unwrap().unwrap();
+        assert!((r_m / 1000.0 - r_km).abs() < 1e-12, "{r_m} m vs {r_km} km");
+        // Half the narrowest gap between situations (4.3 − 4.0 less the jitter).
+        assert!((0.13..=0.15).contains(&r_m), "{r_m}");
+    }
+
+    #[test]
+    fn exact_repeats_are_situations_and_the_narrowest_gap_sets_the_scale() {
+        // A grid world's cells: exact values 0.1 apart, except two 0.05 apart.
+        let cells = [0.0, 0.1, 0.2, 0.25, 0.5];
+        let v = jittered(&cells, 50, 0.0);
+        let r = resolution(&v, &ResolutionParams::default())
+            .unwrap()
+            .unwrap();
+        assert!((r - 0.025).abs() < 1e-12, "{r}");
+    }
+
+    #[test]
+    fn a_few_stray_values_at_an_end_make_no_situation() {
+        let mut v = jittered(&[0.0], 500, 0.01);
+        v.extend([7.0, 7.0, 7.0]);
+        assert_eq!(resolution(&v, &ResolutionParams::default()).unwrap(), None);
+    }
+
+    #[test]
+    fn bad_input_is_refused() {
+        assert!(matches!(
+            resolution(&[0.0, f64::NAN], &ResolutionParams::default()),
+            Err(PartitionError::NonFinite { row: 1, .. })
+        ));
+        let bad = ResolutionParams {
+            min_ratio: 1.0,
+            ..ResolutionParams::default()
+        };
+        assert!(matches!(
+            resolution(&[0.0], &bad),
+            Err(PartitionError::InvalidParameter { ref name, .. }) if name == "min_ratio"
+        ));
+    }
+}
