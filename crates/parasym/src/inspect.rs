@@ -16,6 +16,18 @@ pub fn describe(learned: &Learned) -> String {
         learned.model.symbols.len(),
         learned.model.operators.len()
     );
+    if let Some(r) = &learned.resolution {
+        let scales: Vec<String> = r
+            .iter()
+            .enumerate()
+            .map(|(v, x)| format!("{} {x:.4}", name(v)))
+            .collect();
+        let _ = writeln!(
+            out,
+            "clustering scale chosen from the data, per variable: {}",
+            scales.join(", ")
+        );
+    }
     let _ = writeln!(out, "\nPartitions:");
     for (i, p) in learned.partitions.iter().enumerate() {
         let skill = &learned.skills[p.partition.skill.index()].name;
@@ -50,6 +62,28 @@ pub fn describe(learned: &Learned) -> String {
         .map(|s| learned.model.symbols[s.index()].name.as_str())
         .collect();
     let _ = writeln!(out, "  start: {}", start.join(", "));
+    if learned.start_situations.len() > 1 {
+        let _ = writeln!(
+            out,
+            "  the episodes start in {} situations (plans start from the first unless told):",
+            learned.start_situations.len()
+        );
+        for s in &learned.start_situations {
+            let names: Vec<&str> = s
+                .symbols
+                .iter()
+                .filter_map(|id| learned.model.symbols.get(id.index()))
+                .map(|sym| sym.name.as_str())
+                .collect();
+            let _ = writeln!(out, "    {} episode(s): {}", s.episodes, names.join(", "));
+        }
+    }
+    if !learned.warnings.is_empty() {
+        let _ = writeln!(out, "\nLeft out:");
+        for w in &learned.warnings {
+            let _ = writeln!(out, "  {w}");
+        }
+    }
     let _ = writeln!(out, "\nOperators:");
     let sym = |s: pamdp_core::SymbolId| learned.model.symbols[s.index()].name.clone();
     for op in &learned.model.operators {

@@ -71,8 +71,8 @@ pub fn run(opts: &Options) -> Result<()> {
     // 2. Learn (§IV-A2–3).
     eprintln!("learning …");
     let t = Instant::now();
-    let pipeline = Pipeline::builder()?
-        .merger(opts.merger())
+    let pipeline = opts
+        .merger(Pipeline::builder()?)
         .name("catapult")
         .seed(opts.seed)
         .build()?;

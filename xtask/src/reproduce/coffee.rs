@@ -104,17 +104,11 @@ fn window(p: &CoffeeParams, skill: usize) -> Option<[f64; 2]> {
     }
 }
 
-fn experiment(
-    params: &CoffeeParams,
-    seed: u64,
-    trials: usize,
-    merger: parasym::pipeline::KsMerger,
-) -> Result<Outcome> {
+fn experiment(params: &CoffeeParams, seed: u64, trials: usize, opts: &Options) -> Result<Outcome> {
     let env = Coffee::new(params.clone())?;
     let data = coffee::paper_dataset_with(params, seed)?;
-    let pipeline = Pipeline::builder()?
-        .coffee()?
-        .merger(merger)
+    let pipeline = opts
+        .merger(Pipeline::builder()?.coffee()?)
         .seed(seed)
         .build()?;
     let t = Instant::now();
@@ -215,7 +209,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "seed {}: collecting 202 trials, learning, planning …",
         opts.seed
     );
-    let main = experiment(&params, opts.seed, trials, opts.merger())?;
+    let main = experiment(&params, opts.seed, trials, opts)?;
     pamdp_core::io::write_msgpack(&main.data, &out.join("dataset.msgpack"))?;
     parasym::model::save(&main.learned, &out.join("model.msgpack"))?;
     write(
@@ -260,7 +254,7 @@ pub fn run(opts: &Options) -> Result<()> {
         let o = if seed == opts.seed {
             None
         } else {
-            Some(experiment(&params, seed, trials, opts.merger())?)
+            Some(experiment(&params, seed, trials, opts)?)
         };
         let o = o.as_ref().unwrap_or(&main);
         let reaches = o.open_loop.is_some_and(|s| s >= 0.8);

@@ -13,19 +13,27 @@ pub struct Options {
     pub seed: u64,
     /// A smaller dataset and fewer trials, for CI.
     pub quick: bool,
-    /// The symbol merger's floor on the KS statistic (`density::MergeParams::min_statistic`);
-    /// 0, the paper's test, unless `--ks-floor D` is given.
-    pub ks_floor: f64,
+    /// With `--merge ks` or `--ks-floor D`: merge symbols by the paper's KS test, with the
+    /// floor D on its statistic (`density::MergeParams::min_statistic`; 0 is the literal test).
+    /// `None`, the default: the pipeline's merger, one symbol per situation at the clustering
+    /// scale (`parasym::pipeline::SituationMerger`).
+    pub ks_floor: Option<f64>,
 }
 
 impl Options {
-    /// The symbol merger these options ask for.
-    pub fn merger(&self) -> parasym::pipeline::KsMerger {
-        parasym::pipeline::KsMerger {
-            params: density::MergeParams {
-                min_statistic: self.ks_floor,
-                ..density::MergeParams::default()
-            },
+    /// The builder with the symbol merger these options ask for.
+    pub fn merger(
+        &self,
+        builder: parasym::pipeline::PipelineBuilder,
+    ) -> parasym::pipeline::PipelineBuilder {
+        match self.ks_floor {
+            Some(floor) => builder.merger(parasym::pipeline::KsMerger {
+                params: density::MergeParams {
+                    min_statistic: floor,
+                    ..density::MergeParams::default()
+                },
+            }),
+            None => builder,
         }
     }
 }
@@ -48,26 +56,27 @@ pub fn write_json(path: &std::path::Path, value: &serde_json::Value) -> Result<(
     write(path, &(serde_json::to_string_pretty(value)? + "\n"))
 }
 
-/// Words for the report's header when the KS floor is not the paper's.
+/// Words for the report's header when symbols are merged by the KS test.
 pub fn floor_note(opts: &Options) -> String {
-    if opts.ks_floor > 0.0 {
-        format!(
-            ", KS statistics up to {} not counted as differences",
-            opts.ks_floor
-        )
-    } else {
-        String::new()
+    match opts.ks_floor {
+        Some(d) if d > 0.0 => {
+            format!(", symbols merged by KS tests, statistics up to {d} not counted as differences")
+        }
+        Some(_) => ", symbols merged by the paper's KS test".to_string(),
+        None => String::new(),
     }
 }
 
 pub fn run(args: &[String]) -> Result<()> {
     let Some(experiment) = args.first() else {
-        bail!("usage: cargo xtask reproduce <catapult|coffee> [--seed N] [--quick] [--ks-floor D]");
+        bail!(
+            "usage: cargo xtask reproduce <catapult|coffee> [--seed N] [--quick] [--merge ks] [--ks-floor D]"
+        );
     };
     let mut opts = Options {
         seed: 1,
         quick: false,
-        ks_floor: 0.0,
+        ks_floor: None,
     };
     let mut i = 1;
     while i < args.len() {
@@ -80,14 +89,23 @@ pub fn run(args: &[String]) -> Result<()> {
                     .parse()
                     .map_err(|_| anyhow::anyhow!("--seed {v}: not a whole number"))?;
             }
+            "--merge" => {
+                i += 1;
+                match value(args, i, "--merge", "`ks` or `situation`")? {
+                    "ks" => opts.ks_floor = Some(opts.ks_floor.unwrap_or(0.0)),
+                    "situation" => opts.ks_floor = None,
+                    v => bail!("--merge {v}: not `ks` or `situation`"),
+                }
+            }
             "--ks-floor" => {
                 i += 1;
                 let v = value(args, i, "--ks-floor", "a number in [0, 1]")?;
-                opts.ks_floor = v
-                    .parse()
-                    .ok()
-                    .filter(|d| (0.0..=1.0).contains(d))
-                    .ok_or_else(|| anyhow::anyhow!("--ks-floor {v}: not a number in [0, 1]"))?;
+                opts.ks_floor = Some(
+                    v.parse()
+                        .ok()
+                        .filter(|d| (0.0..=1.0).contains(d))
+                        .ok_or_else(|| anyhow::anyhow!("--ks-floor {v}: not a number in [0, 1]"))?,
+                );
             }
             other => bail!("unknown option `{other}`"),
         }

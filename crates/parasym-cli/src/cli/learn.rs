@@ -19,13 +19,16 @@ pub struct LearnArgs {
     /// Folder for `model.msgpack`, `domain.pddl` and `model.txt`.
     #[arg(long, default_value = "parasym-model")]
     pub out: PathBuf,
-    /// The paper's settings to start from: `catapult` (DBSCAN ε 0.32, min 100; stability
-    /// selection; partitions of 20 samples or more) or `coffee` (ε 0.9, min 5; ANOVA top 4;
+    /// The settings to start from: `auto` (the default: each variable's clustering scale
+    /// chosen from the gaps between its values, DBSCAN min 5, ANOVA top 4, partitions of 3 or
+    /// more; see docs/guide.md), or the paper's `catapult` (DBSCAN ε 0.32, min 100; stability
+    /// selection; partitions of 20 or more) or `coffee` (ε 0.9, min 5; ANOVA top 4;
     /// partitions of 5 or more). The options below override them.
-    #[arg(long, value_enum, default_value_t = Preset::Catapult)]
+    #[arg(long, value_enum, default_value_t = Preset::Auto)]
     pub preset: Preset,
-    /// DBSCAN radius ε of effect, start-state and symbol clustering (paper: 0.32 catapult, 0.9
-    /// coffee). Default: the preset's.
+    /// DBSCAN radius ε of effect, start-state and symbol clustering, in the state variables'
+    /// units (paper: 0.32 catapult, 0.9 coffee). Default: the preset's; with `auto`, giving ε
+    /// replaces the scale chosen from the data by this one for every variable.
     #[arg(long)]
     pub eps: Option<f64>,
     /// DBSCAN minimum samples (paper: 100 catapult, 5 coffee). Default: the preset's.
@@ -51,6 +54,9 @@ pub struct LearnArgs {
 /// The paper's settings a `parasym learn` run starts from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Preset {
+    /// The clustering scale from the data ([`parasym::pipeline::AutoScale`]), the coffee
+    /// task's classifier settings.
+    Auto,
     /// §IV-A: [`Pipeline::builder`].
     Catapult,
     /// §IV-B: [`parasym::pipeline::PipelineBuilder::coffee`].
@@ -75,7 +81,18 @@ pub fn pipeline(args: &LearnArgs) -> anyhow::Result<Pipeline> {
             classify::Params::coffee(),
             5,
         ),
+        // Rare effects (a goal reached ten times in 20,000 rows) keep partitions of 3.
+        Preset::Auto => (
+            partition::PartitionParams::coffee(),
+            classify::Params::coffee(),
+            3,
+        ),
     };
+    if args.preset == Preset::Auto {
+        // The coffee preset's thresholds for a few samples per effect, at a DBSCAN min of 5.
+        part.option.effect.min_samples = 5;
+        part.min_range_samples = 5;
+    }
     let mut dbscan = part.option.effect;
     if let Some(eps) = args.eps {
         dbscan.eps = eps;
@@ -102,11 +119,18 @@ pub fn pipeline(args: &LearnArgs) -> anyhow::Result<Pipeline> {
     if args.preset == Preset::Coffee {
         builder = builder.coffee()?;
     }
+    if args.preset == Preset::Auto && args.eps.is_none() {
+        builder = builder.auto_scale(parasym::pipeline::AutoScale {
+            min_samples: args.min_samples.unwrap_or(5),
+            ..parasym::pipeline::AutoScale::default()
+        })?;
+    }
     Ok(builder
         .name(&args.name)
         .partitioner(partitioner)
         .precondition(precondition)
         .min_partition_samples(args.min_partition_samples.unwrap_or(min_partition))
+        .merger(parasym::pipeline::SituationMerger::new(dbscan.eps)?)
         .start_clusters(dbscan)
         .seed(args.seed)
         .build()?)
@@ -148,6 +172,11 @@ pub fn run(args: &LearnArgs) -> anyhow::Result<()> {
     let learned = pipe.learn(&data);
     bar.finish_and_clear();
     let learned = learned?;
+    if !args.json {
+        for w in &learned.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     parasym::model::save(&learned, &args.out.join("model.msgpack"))?;
@@ -167,6 +196,7 @@ pub fn run(args: &LearnArgs) -> anyhow::Result<()> {
                 "partitions": learned.partitions.len(),
                 "symbols": learned.model.symbols.len(),
                 "operators": learned.model.operators.len(),
+                "warnings": learned.warnings.iter().map(ToString::to_string).collect::<Vec<_>>(),
                 "stage_seconds": learned.stage_seconds.0,
                 "out": args.out,
             })

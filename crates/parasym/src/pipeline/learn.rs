@@ -2,8 +2,8 @@
 
 use ndarray::{Array2, Axis};
 use pamdp_core::{
-    Dataset, Partition, PreconditionModel, SkillData, SkillId, SymbolId, SymbolKind, SymbolicModel,
-    ThetaRange,
+    Dataset, Partition, Partitioner, PreconditionModel, SkillData, SkillId, SymbolId, SymbolKind,
+    SymbolicModel, ThetaRange,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -12,7 +12,7 @@ use crate::pipeline::factors::{Factor, factor_of, factors};
 use crate::pipeline::operators::{OutcomeSymbols, PartitionInput, build_operators};
 use crate::pipeline::symbols::{GroundingSet, Source, SymbolGrounding, build_symbols};
 use crate::pipeline::theta::ThetaChoice;
-use crate::pipeline::{Error, Pipeline, StageTimes};
+use crate::pipeline::{AutoScale, Error, Pipeline, SituationMerger, StageTimes, SymbolMerger};
 
 /// A partition with where it came from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -43,10 +43,137 @@ pub struct Learned {
     pub groundings: Vec<SymbolGrounding>,
     /// The partitions, in the order operators refer to them.
     pub partitions: Vec<LearnedPartition>,
-    /// The symbols true in the start states of the data's episodes.
+    /// The symbols of the data's most common start situation: what a plan starts from when
+    /// no start is given. Never the union of several situations, whose symbols may exclude
+    /// each other.
     pub start_symbols: Vec<SymbolId>,
+    /// Every start situation of the data's episodes (the symbols of each episode's first
+    /// state), most common first; [`Learned::start_symbols`] is the first.
+    #[serde(default)]
+    pub start_situations: Vec<StartSituation>,
+    /// What the data could not support and was left out, in the order found.
+    #[serde(default)]
+    pub warnings: Vec<LearnWarning>,
+    /// The clustering scale of each state variable, in its own units, when it was chosen
+    /// from the data ([`crate::pipeline::AutoScale`]); `None` when the settings gave it.
+    #[serde(default)]
+    pub resolution: Option<Vec<f64>>,
     /// Wall-clock seconds per stage.
     pub stage_seconds: StageTimes,
+}
+
+/// One situation the data's episodes start in.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StartSituation {
+    /// Its symbols, one per factor, ascending.
+    pub symbols: Vec<SymbolId>,
+    /// How many episodes start in it.
+    pub episodes: usize,
+}
+
+/// Something the data could not support, so the model leaves it out. `parasym learn` prints
+/// each, and `model.txt` lists them: nothing is dropped silently.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub enum LearnWarning {
+    /// A skill never ran (every row of it has `executed = false`, or it has no rows).
+    SkillNeverRan {
+        /// The skill's name.
+        skill: String,
+        /// Its rows in the data.
+        rows: usize,
+    },
+    /// A skill ran, but its data could not be partitioned (too few executions, every effect
+    /// DBSCAN noise, or a parameter space the partitioner cannot cut), so it is left out.
+    SkillLeftOut {
+        /// The skill's name.
+        skill: String,
+        /// How often it ran.
+        executed: usize,
+        /// The partitioner's reason.
+        reason: String,
+    },
+    /// Executions of a skill whose effect DBSCAN called noise: they belong to no partition.
+    EffectNoise {
+        /// The skill's name.
+        skill: String,
+        /// Executions left out as noise.
+        samples: usize,
+        /// How often it ran.
+        executed: usize,
+    },
+    /// Partitions with fewer samples than `min_partition_samples`, left out of the model.
+    SmallPartitions {
+        /// The skill's name.
+        skill: String,
+        /// How many partitions were left out.
+        partitions: usize,
+        /// Their samples in all.
+        samples: usize,
+        /// The smallest partition kept.
+        min_samples: usize,
+    },
+    /// A skill ran but changed nothing (every partition's outcome leaves the state as it was),
+    /// so no operator needs it.
+    NoEffect {
+        /// The skill's name.
+        skill: String,
+    },
+    /// Every partition of a skill was left out, so no operator uses it.
+    NoPartitionLeft {
+        /// The skill's name.
+        skill: String,
+    },
+}
+
+impl std::fmt::Display for LearnWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::SkillNeverRan { skill, rows } => write!(
+                f,
+                "skill `{skill}` never ran ({rows} row(s), none executed): left out of the model"
+            ),
+            Self::SkillLeftOut {
+                skill,
+                executed,
+                reason,
+            } => write!(
+                f,
+                "skill `{skill}` ran {executed} time(s) but is left out of the model: {reason}"
+            ),
+            Self::EffectNoise {
+                skill,
+                samples,
+                executed,
+            } => write!(
+                f,
+                "skill `{skill}`: {samples} of {executed} execution(s) have effects that DBSCAN \
+                 calls noise (a smaller min-samples or a larger ε keeps rarer effects)"
+            ),
+            Self::SmallPartitions {
+                skill,
+                partitions,
+                samples,
+                min_samples,
+            } => write!(
+                f,
+                "skill `{skill}`: {partitions} partition(s) with {samples} sample(s) in all are \
+                 smaller than min-partition-samples = {min_samples}: left out"
+            ),
+            Self::NoEffect { skill } => {
+                write!(
+                    f,
+                    "skill `{skill}` changed nothing, so no operator needs it"
+                )
+            }
+            Self::NoPartitionLeft { skill } => {
+                write!(
+                    f,
+                    "skill `{skill}`: no partition is left, so no operator uses it"
+                )
+            }
+        }
+    }
 }
 
 struct SkillPartitions {
@@ -71,13 +198,33 @@ pub(crate) fn learn(
     if data.is_empty() {
         return Err(Error::Core(pamdp_core::Error::Empty("the dataset".into())));
     }
+    // 0. The clustering scale: as set, or chosen per variable from the data.
+    let auto = pipe
+        .auto_scale
+        .as_ref()
+        .map(|a| ScaleStages::from_data(a, data))
+        .transpose()?;
+    let start_clusters = match &auto {
+        Some(a) => a.start,
+        None => pipe
+            .start_clusters
+            .check()
+            .map_err(|e| Error::Params(format!("start_clusters: {e}")))?,
+    };
+    let (data, partitioner, merger): (&Dataset, &dyn Partitioner, &dyn SymbolMerger) = match &auto {
+        Some(a) => (&a.data, &a.partitioner, &a.merger),
+        None => (data, pipe.partitioner.as_ref(), pipe.merger.as_ref()),
+    };
 
     // 1. Partition each skill into θ ranges × effect clusters (§II-B, Definitions 5–6).
     let t = std::time::Instant::now();
-    let per_skill = {
+    let (per_skill, warnings) = {
         let _s = tracing::info_span!("partition").entered();
-        partition_skills(pipe, data)?
+        partition_skills(pipe, partitioner, data)?
     };
+    for w in &warnings {
+        tracing::warn!("{w}");
+    }
     timed("partition", &mut times, t);
 
     // 2. Preconditions: a classifier per partition (conditional symbols).
@@ -114,19 +261,12 @@ pub(crate) fn learn(
         })
         .collect();
     let factors = factors(data.state_space().dim(), &masks);
-    let start_clusters = pipe
-        .start_clusters
-        .check()
-        .map_err(|e| Error::Params(format!("start_clusters: {e}")))?;
-    let sets = grounding_sets(data, &per_skill, &flat, &factors, &start_clusters)?;
+    let starts = data.episode_starts();
+    let (sets, start_members) =
+        grounding_sets(data, &per_skill, &flat, &factors, &start_clusters, &starts)?;
     let (groundings, of_set) = {
         let _s = tracing::info_span!("effects", sets = sets.len()).entered();
-        build_symbols(
-            &sets,
-            factors.len(),
-            pipe.merger.as_ref(),
-            pipe.min_partition_samples,
-        )?
+        build_symbols(&sets, factors.len(), merger, pipe.min_partition_samples)?
     };
     timed("effects", &mut times, t);
 
@@ -154,6 +294,15 @@ pub(crate) fn learn(
                 .push(SymbolId(of_set[i] as u32));
         }
     }
+    // A variable no factor holds is changed by no operator, so wherever a plan goes it keeps
+    // the value it starts with: preconditions read it at the episodes' mean first state (not
+    // at the partition's own start states, which would assume what the plan must achieve).
+    let reference_state: Vec<f64> = data
+        .before()
+        .select(Axis(0), &starts)
+        .mean_axis(Axis(0))
+        .map(|m| m.to_vec())
+        .unwrap_or_default();
     let inputs: Vec<PartitionInput<'_>> = flat
         .iter()
         .enumerate()
@@ -166,10 +315,7 @@ pub(crate) fn learn(
                 skill: sp.data.skill,
                 theta_range: searched[i].range.clone(),
                 precondition: preconditions[i].as_ref(),
-                reference_state: starts
-                    .mean_axis(Axis(0))
-                    .map(|m| m.to_vec())
-                    .unwrap_or_default(),
+                reference_state: reference_state.clone(),
                 start_states: starts
                     .slice(ndarray::s![..starts.nrows().min(64), ..])
                     .to_owned(),
@@ -192,6 +338,29 @@ pub(crate) fn learn(
     };
     timed("operators", &mut times, t);
 
+    let start_situations = start_situations(
+        data,
+        &starts,
+        &factors,
+        &groundings,
+        &of_set,
+        &start_members,
+        &sets,
+    );
+    // Everything after this speaks the variables' own units.
+    let mut groundings = groundings;
+    if let Some(a) = &auto {
+        for g in &mut groundings {
+            for (mut col, &v) in g
+                .samples
+                .columns_mut()
+                .into_iter()
+                .zip(&factors[g.factor].variables)
+            {
+                col.mapv_inplace(|x| x * a.resolution[v]);
+            }
+        }
+    }
     let symbols = groundings
         .iter()
         .enumerate()
@@ -203,14 +372,10 @@ pub(crate) fn learn(
             description: describe(g, &factors[g.factor], data.state_space()),
         })
         .collect();
-    let mut start_symbols: Vec<SymbolId> = sets
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| s.source == Source::Start)
-        .map(|(i, _)| SymbolId(of_set[i] as u32))
-        .collect();
-    start_symbols.sort();
-    start_symbols.dedup();
+    let start_symbols = start_situations
+        .first()
+        .map(|s| s.symbols.clone())
+        .unwrap_or_default();
     let model = SymbolicModel {
         name: pipe.name.clone(),
         skills: data.skills().iter().map(|s| s.name.clone()).collect(),
@@ -235,6 +400,9 @@ pub(crate) fn learn(
         groundings,
         partitions,
         start_symbols,
+        start_situations,
+        warnings,
+        resolution: auto.map(|a| a.resolution),
         stage_seconds: times,
     };
     Ok((learned, preconditions))
@@ -245,32 +413,103 @@ fn mean(values: impl Iterator<Item = f64>) -> f64 {
     if n == 0 { 0.0 } else { s / n as f64 }
 }
 
-fn partition_skills(pipe: &Pipeline, data: &Dataset) -> Result<Vec<SkillPartitions>, Error> {
-    (0..data.skills().len())
-        .into_par_iter()
-        .map(|k| {
-            let id = SkillId(k as u32);
-            let sd = data.skill_data(id)?;
-            let name = &data.skills()[k].name;
-            if !sd.executed.iter().any(|&e| e) {
-                return Err(Error::Model(format!(
-                    "skill `{name}` never ran in the data, so nothing can be learned of it"
-                )));
-            }
-            let mut partitions = pipe
-                .partitioner
-                .partition(&sd)
-                .map_err(|e| Error::Model(format!("partitioning skill `{name}`: {e}")))?;
-            partitions.retain(|p| {
-                p.samples.len() >= pipe.min_partition_samples
-                    && p.outcomes.iter().any(|o| !o.mask.is_empty())
-            });
-            Ok(SkillPartitions {
-                data: sd,
-                partitions,
-            })
-        })
-        .collect()
+/// Partitions every skill that the data supports, in skill order; each skill it cannot
+/// support (never ran, too few executions, every effect noise, a θ the partitioner cannot cut)
+/// is left out with a warning instead of failing the whole model.
+fn partition_skills(
+    pipe: &Pipeline,
+    partitioner: &dyn Partitioner,
+    data: &Dataset,
+) -> Result<(Vec<SkillPartitions>, Vec<LearnWarning>), Error> {
+    let per: Vec<Result<(Option<SkillPartitions>, Vec<LearnWarning>), Error>> =
+        (0..data.skills().len())
+            .into_par_iter()
+            .map(|k| partition_skill(pipe, partitioner, data, k))
+            .collect();
+    let mut kept = Vec::new();
+    let mut warnings = Vec::new();
+    for r in per {
+        let (sp, w) = r?;
+        kept.extend(sp);
+        warnings.extend(w);
+    }
+    Ok((kept, warnings))
+}
+
+fn partition_skill(
+    pipe: &Pipeline,
+    partitioner: &dyn Partitioner,
+    data: &Dataset,
+    k: usize,
+) -> Result<(Option<SkillPartitions>, Vec<LearnWarning>), Error> {
+    let id = SkillId(k as u32);
+    let sd = data.skill_data(id)?;
+    let skill = data.skills()[k].name.clone();
+    let executed = sd.executed.iter().filter(|&&e| e).count();
+    if executed == 0 {
+        let rows = sd.len();
+        return Ok((None, vec![LearnWarning::SkillNeverRan { skill, rows }]));
+    }
+    let mut partitions = match partitioner.partition(&sd) {
+        Ok(p) => p,
+        // What the data cannot support leaves the skill out; bad settings or bad data stay
+        // errors.
+        Err(
+            e @ (pamdp_core::Error::Stage { .. }
+            | pamdp_core::Error::Unsupported(_)
+            | pamdp_core::Error::Empty(_)),
+        ) => {
+            let reason = e.to_string();
+            return Ok((
+                None,
+                vec![LearnWarning::SkillLeftOut {
+                    skill,
+                    executed,
+                    reason,
+                }],
+            ));
+        }
+        Err(e) => {
+            return Err(Error::Model(format!("partitioning skill `{skill}`: {e}")));
+        }
+    };
+    let mut warnings = Vec::new();
+    let in_partitions: usize = partitions.iter().map(|p| p.samples.len()).sum();
+    if in_partitions < executed {
+        warnings.push(LearnWarning::EffectNoise {
+            skill: skill.clone(),
+            samples: executed - in_partitions,
+            executed,
+        });
+    }
+    // A partition whose every outcome changes nothing needs no operator.
+    partitions.retain(|p| p.outcomes.iter().any(|o| !o.mask.is_empty()));
+    if partitions.is_empty() {
+        warnings.push(LearnWarning::NoEffect { skill });
+        return Ok((None, warnings));
+    }
+    let count = |ps: &[Partition]| ps.iter().map(|p| p.samples.len()).sum::<usize>();
+    let (before, before_samples) = (partitions.len(), count(&partitions));
+    partitions.retain(|p| p.samples.len() >= pipe.min_partition_samples);
+    if partitions.len() < before {
+        warnings.push(LearnWarning::SmallPartitions {
+            skill: skill.clone(),
+            partitions: before - partitions.len(),
+            samples: before_samples - count(&partitions),
+            min_samples: pipe.min_partition_samples,
+        });
+    }
+    if partitions.is_empty() {
+        warnings.push(LearnWarning::NoPartitionLeft { skill });
+        return Ok((None, warnings));
+    }
+    Ok((
+        Some(SkillPartitions {
+            data: sd,
+            partitions,
+        }),
+        warnings,
+    ))
 }
 
 /// Positives: the partition's start states. Negatives: start states of the skill's samples whose
@@ -315,13 +554,14 @@ fn grounding_sets(
     flat: &[(usize, usize)],
     factors: &[Factor],
     start_clusters: &partition::Dbscan,
-) -> Result<Vec<GroundingSet>, Error> {
+    starts: &[usize],
+) -> Result<(Vec<GroundingSet>, Vec<Vec<usize>>), Error> {
     let mut sets = Vec::new();
-    let starts: Vec<usize> = (0..data.len()).filter(|&i| data.steps()[i] == 0).collect();
+    let mut members_of = Vec::new();
     for (f, factor) in factors.iter().enumerate() {
         let rows = data
             .before()
-            .select(Axis(0), &starts)
+            .select(Axis(0), starts)
             .select(Axis(1), &factor.variables);
         if rows.nrows() == 0 {
             continue;
@@ -334,6 +574,7 @@ fn grounding_sets(
         })?;
         let clusters = clustering.clusters();
         if clusters.is_empty() {
+            members_of.push((0..rows.nrows()).collect());
             sets.push(GroundingSet {
                 factor: f,
                 samples: rows,
@@ -342,6 +583,7 @@ fn grounding_sets(
             continue;
         }
         for members in clusters {
+            members_of.push(members.clone());
             sets.push(GroundingSet {
                 factor: f,
                 samples: rows.select(Axis(0), &members),
@@ -366,6 +608,7 @@ fn grounding_sets(
                     .select(Axis(0), &out.samples)
                     .select(Axis(1), &factors[f].variables);
                 if rows.nrows() > 0 {
+                    members_of.push(Vec::new());
                     sets.push(GroundingSet {
                         factor: f,
                         samples: rows,
@@ -378,7 +621,118 @@ fn grounding_sets(
             }
         }
     }
-    Ok(sets)
+    Ok((sets, members_of))
+}
+
+/// The stages that depend on the clustering scale, built for a scale chosen from the data:
+/// the data in units of each variable's resolution, and DBSCAN (ε = 1) and symbol merging at
+/// that unit.
+struct ScaleStages {
+    data: Dataset,
+    partitioner: partition::ThetaPartitioner,
+    merger: SituationMerger,
+    start: partition::Dbscan,
+    resolution: Vec<f64>,
+}
+
+impl ScaleStages {
+    /// Each variable's resolution by [`partition::resolution`] over its values in every next
+    /// state of an execution and every episode's first state. A variable without situations
+    /// (continuous, or constant) gets four times its range, so that it never splits a cluster
+    /// (1 when it never varies).
+    fn from_data(a: &AutoScale, data: &Dataset) -> Result<Self, Error> {
+        let params = |e: partition::PartitionError| Error::Params(format!("auto scale: {e}"));
+        let rule = partition::ResolutionParams {
+            min_side: a.min_samples,
+            ..a.rule
+        };
+        let executed: Vec<usize> = (0..data.len()).filter(|&i| data.executed()[i]).collect();
+        let starts = data.episode_starts();
+        let resolution = (0..data.state_space().dim())
+            .map(|v| {
+                let values: Vec<f64> = executed
+                    .iter()
+                    .map(|&i| data.after()[[i, v]])
+                    .chain(starts.iter().map(|&i| data.before()[[i, v]]))
+                    .collect();
+                let r = partition::resolution(&values, &rule).map_err(params)?;
+                let (lo, hi) = values
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+                        (l.min(x), h.max(x))
+                    });
+                let range = hi - lo;
+                Ok(r.unwrap_or(if range > 0.0 { 4.0 * range } else { 1.0 }))
+            })
+            .collect::<Result<Vec<f64>, Error>>()?;
+        let inverse: Vec<f64> = resolution.iter().map(|r| 1.0 / r).collect();
+        let unit = partition::DbscanParams {
+            eps: 1.0,
+            min_samples: a.min_samples,
+        };
+        let partitioner = partition::PartitionParams {
+            smoothing: 2,
+            min_run: a.min_samples.max(3),
+            min_range_samples: a.min_samples,
+            ..partition::PartitionParams::with_option(partition::OptionParams {
+                effect: unit,
+                start: unit,
+                mask_tolerance: 1e-3,
+            })
+        }
+        .check()
+        .map_err(params)?;
+        Ok(Self {
+            data: data.with_scaled_states(&inverse)?,
+            partitioner,
+            merger: SituationMerger::new(1.0)?,
+            start: unit.check().map_err(params)?,
+            resolution,
+        })
+    }
+}
+
+/// The situations the episodes start in: per episode, the symbol of each factor holding its
+/// first state (the symbol of the start cluster it fell in, or, for a start DBSCAN called
+/// noise, the nearest symbol), counted and ordered most common first (ties by symbols).
+fn start_situations(
+    data: &Dataset,
+    starts: &[usize],
+    factors: &[Factor],
+    groundings: &[SymbolGrounding],
+    of_set: &[usize],
+    members_of: &[Vec<usize>],
+    sets: &[GroundingSet],
+) -> Vec<StartSituation> {
+    let mut symbol = vec![vec![None; factors.len()]; starts.len()];
+    for (i, members) in members_of.iter().enumerate() {
+        if sets[i].source == Source::Start {
+            for &j in members {
+                symbol[j][sets[i].factor] = Some(of_set[i]);
+            }
+        }
+    }
+    let index = crate::pipeline::symbols::SymbolIndex::new(factors, groundings);
+    let mut counts: std::collections::BTreeMap<Vec<SymbolId>, usize> = Default::default();
+    for (j, &row) in starts.iter().enumerate() {
+        let state = data.before().row(row).to_vec();
+        let mut symbols: Vec<SymbolId> = (0..factors.len())
+            .filter_map(|f| symbol[j][f].or_else(|| index.nearest(groundings, f, &state)))
+            .map(|s| SymbolId(s as u32))
+            .collect();
+        symbols.sort();
+        *counts.entry(symbols).or_default() += 1;
+    }
+    let mut out: Vec<StartSituation> = counts
+        .into_iter()
+        .map(|(symbols, episodes)| StartSituation { symbols, episodes })
+        .collect();
+    out.sort_by(|a, b| {
+        b.episodes
+            .cmp(&a.episodes)
+            .then_with(|| a.symbols.cmp(&b.symbols))
+    });
+    out
 }
 
 /// Words for a symbol: each variable's mean ± standard deviation.

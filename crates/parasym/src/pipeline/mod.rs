@@ -6,7 +6,8 @@
 //! Each stage is a trait object that a user can replace: [`Partitioner`],
 //! [`PreconditionLearner`], [`SymbolMerger`], [`ThetaSearch`] and [`Planner`]. The defaults are
 //! the paper's: θ-range partitioning with DBSCAN (`partition`), RBF SVMs with Platt
-//! probabilities (`classify`), KS-test merging (`density`), the gradient-boosted θ probability
+//! probabilities (`classify`), one symbol per situation at the clustering scale
+//! ([`SituationMerger`]; the paper's KS test is [`KsMerger`]), the gradient-boosted θ probability
 //! clustering (`intersect`) and exact maximum-probability planning (`planner`).
 
 pub mod execute;
@@ -21,7 +22,7 @@ use pamdp_core::{Dataset, Partitioner, Plan, Planner, PreconditionLearner, Probl
 use serde::{Deserialize, Serialize};
 
 pub use self::goal::{Comparison, Predicate};
-pub use self::learn::{Learned, LearnedPartition};
+pub use self::learn::{LearnWarning, Learned, LearnedPartition, StartSituation};
 pub use self::operators::OperatorParams;
 pub use self::symbols::{SymbolGrounding, SymbolMerger};
 pub use self::theta::{BoostedThetaSearch, ThetaChoice, ThetaSearch};
@@ -52,6 +53,100 @@ impl StageTimes {
     /// The seconds of all stages.
     pub fn total(&self) -> f64 {
         self.0.iter().map(|(_, s)| s).sum()
+    }
+}
+
+/// One situation, one symbol: grounding sets whose distributions coincide at the clustering
+/// resolution are one symbol, whatever the sample size.
+///
+/// Two sets are the same situation when, on every variable of their factor, the first
+/// Wasserstein distance between their samples ([`density::wasserstein_1d`], the area between
+/// the two empirical distribution functions, in the variable's units) is at most half the
+/// resolution ε — the DBSCAN radius the partitions were clustered with, the scale below which
+/// the user said states do not differ. A pixel of jitter between two sets of a wall lying in
+/// one place is a pixel, at 100 samples or 100,000; two places one ε apart stay two symbols.
+/// Sets are grouped by complete linkage, in order: each joins the first group every member of
+/// which it matches, so A ~ B and B ~ C do not put A with C when A and C differ.
+///
+/// Why not the paper's test alone (§IV-A2, [`KsMerger`]): a two-sample Kolmogorov–Smirnov
+/// test asks whether two samples come from *exactly* the same distribution, and its power grows
+/// with the sample size. On thousands of nearly deterministic samples it finds a difference of
+/// a pixel or two significant: the catapult at 10,000 shots gave 52 symbols (the paper: 16),
+/// at 100,000 shots 290, one physical situation (a wall lying at one place) split into several
+/// symbols that no operator links, so the model grows with the data instead of with the world.
+/// The JAIR authors' code merges by overlap (means within 0.1 and ranges overlapping in every
+/// dimension, on normalized states); this rule is the same idea with a distance that is
+/// defined for any pair of distributions and tied to the user's own clustering scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SituationMerger {
+    /// The resolution ε, in the state variables' units (the partitions' DBSCAN radius).
+    pub resolution: f64,
+}
+
+impl SituationMerger {
+    /// The merger at resolution ε.
+    ///
+    /// # Errors
+    /// [`Error::Params`] unless ε is finite and positive.
+    pub fn new(resolution: f64) -> Result<Self, Error> {
+        if !(resolution.is_finite() && resolution > 0.0) {
+            return Err(Error::Params(format!(
+                "symbol resolution = {resolution} is not finite and positive"
+            )));
+        }
+        Ok(Self { resolution })
+    }
+
+    /// Whether two sets are one situation: every column's W₁ at most ε/2.
+    fn same(&self, a: &density::SortedColumns, b: &density::SortedColumns) -> bool {
+        (0..a.ncols()).all(|c| a.distance(b, c).is_some_and(|d| d <= self.resolution / 2.0))
+    }
+}
+
+impl SymbolMerger for SituationMerger {
+    fn groups(&self, sets: &[ndarray::ArrayView2<'_, f64>]) -> Result<Vec<Vec<usize>>, Error> {
+        let sorted = sets
+            .iter()
+            .map(|s| density::SortedColumns::new(*s))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| Error::Model(format!("symbol merging: {e}")))?;
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        for (i, set) in sorted.iter().enumerate() {
+            match groups
+                .iter_mut()
+                .find(|g| g.iter().all(|&j| self.same(set, &sorted[j])))
+            {
+                Some(g) => g.push(i),
+                None => groups.push(vec![i]),
+            }
+        }
+        Ok(groups)
+    }
+}
+
+/// The clustering scale chosen from the data, for datasets of one's own: each state variable's
+/// resolution comes from the gaps between its values ([`partition::resolution`]: half the
+/// narrowest gap between two situations the variable takes), the data is clustered in those
+/// units with DBSCAN ε = 1 and `min_samples`, and grounding sets are one symbol when their
+/// distributions lie within half a resolution on every variable ([`SituationMerger`]). So
+/// the settings do not depend on the variables' units, and rare effects (a few dozen samples)
+/// keep their own partitions. [`crate::pipeline::Learned::resolution`] records the scale
+/// chosen, and `model.txt` prints it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AutoScale {
+    /// DBSCAN `min_samples` of effects and start states, and the fewest values on each side
+    /// of a gap between situations.
+    pub min_samples: usize,
+    /// The gap rule's other settings.
+    pub rule: partition::ResolutionParams,
+}
+
+impl Default for AutoScale {
+    fn default() -> Self {
+        Self {
+            min_samples: 5,
+            rule: partition::ResolutionParams::default(),
+        }
     }
 }
 
@@ -128,6 +223,10 @@ pub struct Pipeline {
     /// are all noise keeps them as one set. Default the paper's catapult setting (ε = 0.32,
     /// min 100), under which the catapult's start states, all walls standing, form one cluster.
     pub start_clusters: partition::DbscanParams,
+    /// When set, the clustering scale is chosen per variable from the data, and it replaces
+    /// the DBSCAN settings of the partitioner, the start clustering and the symbol merger (see
+    /// [`AutoScale`]).
+    pub auto_scale: Option<AutoScale>,
     /// Base seed of every stochastic stage.
     pub seed: u64,
     /// Progress reports, if wanted.
@@ -142,6 +241,7 @@ impl std::fmt::Debug for Pipeline {
             .field("goal_fraction", &self.goal_fraction)
             .field("min_partition_samples", &self.min_partition_samples)
             .field("start_clusters", &self.start_clusters)
+            .field("auto_scale", &self.auto_scale)
             .field("seed", &self.seed)
             .finish_non_exhaustive()
     }
@@ -160,7 +260,8 @@ impl std::fmt::Debug for PipelineBuilder {
 
 impl Pipeline {
     /// A builder with the paper's catapult settings (DBSCAN ε = 0.32, min 100; SVMs chosen by
-    /// grid search after stability selection; KS merging; 100-tree θ probability clustering;
+    /// grid search after stability selection; symbols merged at the same ε
+    /// ([`SituationMerger`]); 100-tree θ probability clustering;
     /// operators under 0.25 dropped).
     ///
     /// # Errors
@@ -176,13 +277,16 @@ impl Pipeline {
                 name: "parasym".into(),
                 partitioner: Box::new(partitioner),
                 precondition: Box::new(precondition),
-                merger: Box::new(KsMerger::default()),
+                merger: Box::new(SituationMerger {
+                    resolution: partition::DbscanParams::catapult().eps,
+                }),
                 theta_search: Box::new(BoostedThetaSearch::default()),
                 operators: OperatorParams::default(),
                 planner: Box::new(planner::SymbolicPlanner::default()),
                 goal_fraction: 0.9,
                 min_partition_samples: 20,
                 start_clusters: partition::DbscanParams::catapult(),
+                auto_scale: None,
                 seed: 0,
                 progress: None,
             },
@@ -267,13 +371,15 @@ impl PipelineBuilder {
                 ..BoostedThetaSearch::default()
             })
             .min_partition_samples(5)
+            .merger(SituationMerger::new(partition::DbscanParams::coffee().eps)?)
             .start_clusters(partition::DbscanParams::coffee()))
     }
 
     /// Clusters with one DBSCAN setting everywhere: the partitioner's effects and start states
     /// (a [`partition::PartitionParams::with_option`] partitioner that also needs
-    /// `min_samples`, at most 100, samples per θ range) and the start states' symbols
-    /// ([`Pipeline::start_clusters`]). For a dataset of your own, this and the precondition
+    /// `min_samples`, at most 100, samples per θ range), the start states' symbols
+    /// ([`Pipeline::start_clusters`]) and the resolution at which grounding sets are one symbol
+    /// ([`SituationMerger`]). For a dataset of your own, this and the precondition
     /// learner are usually the only settings to choose.
     ///
     /// # Errors
@@ -290,7 +396,10 @@ impl PipelineBuilder {
         }
         .check()
         .map_err(|e| Error::Params(format!("partition: {e}")))?;
-        Ok(self.partitioner(partitioner).start_clusters(p))
+        Ok(self
+            .partitioner(partitioner)
+            .merger(SituationMerger::new(p.eps)?)
+            .start_clusters(p))
     }
 
     /// The domain's name in PPDDL.
@@ -356,6 +465,24 @@ impl PipelineBuilder {
     pub fn start_clusters(mut self, p: partition::DbscanParams) -> Self {
         self.pipe.start_clusters = p;
         self
+    }
+
+    /// Chooses the clustering scale from the data (see [`AutoScale`]), replacing the DBSCAN
+    /// settings of the partitioner, the start states and the symbol merger.
+    ///
+    /// # Errors
+    /// [`Error::Params`] for a `min_samples` of 0 or bad rule settings.
+    pub fn auto_scale(mut self, a: AutoScale) -> Result<Self, Error> {
+        if a.min_samples == 0 {
+            return Err(Error::Params(
+                "auto scale: min_samples must be at least 1".into(),
+            ));
+        }
+        a.rule
+            .check()
+            .map_err(|e| Error::Params(format!("auto scale: {e}")))?;
+        self.pipe.auto_scale = Some(a);
+        Ok(self)
     }
 
     /// Sets the base seed.

@@ -29,6 +29,11 @@ pub struct OperatorParams {
     /// At most this many symbol combinations are tried exhaustively per partition; beyond it,
     /// only the combinations the partition's start states show.
     pub max_combinations: usize,
+    /// Accepted combinations that differ only in one factor, all of whose symbols the
+    /// classifier accepts with precondition probabilities within this of each other, are one
+    /// operator without that factor (the Monte-Carlo error of `samples` = 64 draws is several
+    /// hundredths, so estimates this close do not tell the symbols apart).
+    pub merge_tolerance: f64,
 }
 
 impl Default for OperatorParams {
@@ -37,6 +42,7 @@ impl Default for OperatorParams {
             min_probability: 0.25,
             samples: 64,
             max_combinations: 4096,
+            merge_tolerance: 0.02,
         }
     }
 }
@@ -51,6 +57,12 @@ impl OperatorParams {
             return Err(Error::Params(format!(
                 "min_probability = {} is not in [0, 1]",
                 self.min_probability
+            )));
+        }
+        if !(0.0..=1.0).contains(&self.merge_tolerance) {
+            return Err(Error::Params(format!(
+                "merge_tolerance = {} is not in [0, 1]",
+                self.merge_tolerance
             )));
         }
         if self.samples == 0 || self.max_combinations == 0 {
@@ -84,8 +96,8 @@ pub struct PartitionInput<'a> {
     pub theta_range: ThetaRange,
     /// Pre(o, s), the partition's precondition classifier.
     pub precondition: &'a dyn PreconditionModel,
-    /// A full state whose values stand in for the variables no relevant factor covers (the mean
-    /// start state of the partition).
+    /// A full state whose values stand in for the variables no relevant factor covers (the
+    /// episodes' mean first state: a variable no factor holds keeps its start value).
     pub reference_state: Vec<f64>,
     /// The outcomes.
     pub outcomes: Vec<OutcomeSymbols>,
@@ -183,7 +195,7 @@ fn partition_operators(
                 .collect()
         })
         .collect();
-    let mut ops = Vec::new();
+    let mut accepted: Vec<Accepted> = Vec::new();
     for (c, pick) in combos.iter().enumerate() {
         let q = precondition_probability(
             p,
@@ -194,9 +206,19 @@ fn partition_operators(
             params.samples,
             rng::task_seed(seed, (p.index as u64) << 32 | c as u64),
         );
-        if q < params.min_probability {
-            continue;
+        if q >= params.min_probability {
+            accepted.push(Accepted {
+                first: c,
+                pick: pick.iter().map(|&s| Some(s)).collect(),
+                q: vec![q],
+            });
         }
+    }
+    let sizes: Vec<usize> = choices.iter().map(Vec::len).collect();
+    let accepted = merge_dont_cares(accepted, &sizes, params.merge_tolerance);
+    let mut ops = Vec::new();
+    for a in accepted {
+        let q = a.q.iter().sum::<f64>() / a.q.len() as f64;
         let outcomes = p
             .outcomes
             .iter()
@@ -218,11 +240,13 @@ fn partition_operators(
             continue;
         }
         ops.push(Operator {
-            name: format!("p{}-c{}", p.index, c),
+            name: format!("p{}-c{}", p.index, a.first),
             skill: p.skill,
             theta_range: p.theta_range.clone(),
-            precondition: pick
+            precondition: a
+                .pick
                 .iter()
+                .flatten()
                 .map(|&s| Literal::pos(SymbolId(s as u32)))
                 .collect(),
             outcomes,
@@ -230,6 +254,78 @@ fn partition_operators(
         });
     }
     Ok(ops)
+}
+
+/// An accepted precondition: one symbol per relevant factor, or `None` where every symbol of
+/// the factor is accepted alike; the estimates of the combinations it stands for.
+#[derive(Clone, Debug, PartialEq)]
+struct Accepted {
+    /// The index of its first combination (names the operator).
+    first: usize,
+    pick: Vec<Option<usize>>,
+    q: Vec<f64>,
+}
+
+/// Merges accepted combinations that differ only in one factor, when every symbol of that
+/// factor is accepted with estimates within `tolerance` of each other: the classifier does not
+/// care which of the factor's symbols holds, and since one of them always holds, the factor
+/// leaves the precondition. Factor by factor, in order, so the result is deterministic. This
+/// is what keeps an exhaustive grounding small: an operator per distinct precondition, not per
+/// combination of symbols the classifier ignores.
+fn merge_dont_cares(mut accepted: Vec<Accepted>, sizes: &[usize], tolerance: f64) -> Vec<Accepted> {
+    for (d, &size) in sizes.iter().enumerate() {
+        if size < 2 {
+            continue;
+        }
+        let mut groups: std::collections::BTreeMap<Vec<Option<usize>>, Vec<usize>> =
+            Default::default();
+        for (i, a) in accepted.iter().enumerate() {
+            if a.pick[d].is_some() {
+                let mut key = a.pick.clone();
+                key[d] = None;
+                groups.entry(key).or_default().push(i);
+            }
+        }
+        let mut gone = vec![false; accepted.len()];
+        let mut merged = Vec::new();
+        for (key, members) in groups {
+            if members.len() != size {
+                continue;
+            }
+            let qs: Vec<f64> = members
+                .iter()
+                .flat_map(|&i| accepted[i].q.clone())
+                .collect();
+            let (lo, hi) = qs
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &q| {
+                    (l.min(q), h.max(q))
+                });
+            if hi - lo > tolerance {
+                continue;
+            }
+            for &i in &members {
+                gone[i] = true;
+            }
+            merged.push(Accepted {
+                first: members
+                    .iter()
+                    .map(|&i| accepted[i].first)
+                    .min()
+                    .unwrap_or(0),
+                pick: key,
+                q: qs,
+            });
+        }
+        accepted = accepted
+            .into_iter()
+            .zip(gone)
+            .filter_map(|(a, g)| (!g).then_some(a))
+            .chain(merged)
+            .collect();
+        accepted.sort_by_key(|a| a.first);
+    }
+    accepted
 }
 
 /// Mean Pre(o, s) over `n` states: the reference state with each relevant factor's variables
@@ -369,7 +465,10 @@ mod tests {
             1,
         )
         .unwrap();
-        assert_eq!(all.len(), 4);
+        // All four combinations are accepted alike: neither factor matters, so one operator
+        // with no precondition stands for them.
+        assert_eq!(all.len(), 1);
+        assert!(all[0].precondition.is_empty());
         let params = OperatorParams {
             max_combinations: 2,
             ..Default::default()
@@ -380,6 +479,48 @@ mod tests {
             seen[0].precondition,
             vec![Literal::pos(SymbolId(0)), Literal::pos(SymbolId(3))]
         );
+    }
+
+    #[test]
+    fn a_factor_the_classifier_ignores_leaves_the_precondition() {
+        // Pre reads x and y but accepts x < 1 whatever y is: two operators' worth of
+        // combinations (x≈0 with y≈0 and with y≈5) become one operator on x≈0 alone.
+        let factors = vec![Factor { variables: vec![0] }, Factor { variables: vec![1] }];
+        let g = |f, v: f64| SymbolGrounding {
+            factor: f,
+            samples: array![[v], [v + 0.1]],
+            sources: vec![],
+        };
+        let symbols = vec![g(0, 0.0), g(0, 2.0), g(1, 0.0), g(1, 5.0)];
+        #[derive(Debug)]
+        struct XBelow1;
+        impl PreconditionModel for XBelow1 {
+            fn variables(&self) -> &[usize] {
+                &[0, 1]
+            }
+            fn probability(&self, s: ArrayView1<'_, f64>) -> f64 {
+                f64::from(u8::from(s[0] < 1.0))
+            }
+        }
+        let input = PartitionInput {
+            index: 0,
+            skill: SkillId(0),
+            theta_range: ThetaRange::empty(),
+            precondition: &XBelow1,
+            reference_state: vec![0.0, 0.0],
+            outcomes: vec![OutcomeSymbols {
+                probability: 1.0,
+                symbols: vec![SymbolId(1)],
+                reward: 0.0,
+            }],
+            start_states: array![[0.0, 0.0]],
+        };
+        let ops =
+            build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1).unwrap();
+        assert_eq!(ops.len(), 1);
+        assert_eq!(ops[0].precondition, vec![Literal::pos(SymbolId(0))]);
+        assert_eq!(ops[0].name, "p0-c0");
+        assert_eq!(ops[0].outcomes[0].probability.get(), 1.0);
     }
 
     #[test]
@@ -395,6 +536,10 @@ mod tests {
             },
             OperatorParams {
                 max_combinations: 0,
+                ..Default::default()
+            },
+            OperatorParams {
+                merge_tolerance: -0.1,
                 ..Default::default()
             },
         ] {
