@@ -8,6 +8,9 @@
 //! - [`coffee`] — the robot experiment (§IV-B), simulated: unlock a cabinet, open it, place the
 //!   cup in the coffee machine and press the button, seen through noisy image-space features;
 //!   the paper's 202 trials from [`coffee::paper_dataset`].
+//! - [`treasure`] — the Treasure Game of Konidaris, Kaelbling & Lozano-Pérez (JAIR 2018), a
+//!   platform game with nine options and no parameters, and the JAIR random-option data
+//!   collection ([`treasure::collect`]).
 //!
 //! # Example
 //!
@@ -39,5 +42,6 @@
 pub mod catapult;
 pub mod coffee;
 mod error;
+pub mod treasure;
 
 pub use error::{Error, Result};
