@@ -3,6 +3,7 @@
 mod catapult;
 mod coffee;
 mod figures;
+mod treasure;
 
 use anyhow::{Result, bail};
 
@@ -62,7 +63,9 @@ pub fn floor_note(opts: &Options) -> String {
 
 pub fn run(args: &[String]) -> Result<()> {
     let Some(experiment) = args.first() else {
-        bail!("usage: cargo xtask reproduce <catapult|coffee> [--seed N] [--quick] [--ks-floor D]");
+        bail!(
+            "usage: cargo xtask reproduce <catapult|coffee|treasure> [--seed N] [--quick] [--ks-floor D]"
+        );
     };
     let mut opts = Options {
         seed: 1,
@@ -96,6 +99,7 @@ pub fn run(args: &[String]) -> Result<()> {
     match experiment.as_str() {
         "catapult" => catapult::run(&opts),
         "coffee" => coffee::run(&opts),
-        other => bail!("unknown experiment `{other}` (known: catapult, coffee)"),
+        "treasure" => treasure::run(&opts),
+        other => bail!("unknown experiment `{other}` (known: catapult, coffee, treasure)"),
     }
 }

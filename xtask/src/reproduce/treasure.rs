@@ -1,0 +1,331 @@
+//! The Treasure Game of JAIR 2018 (§6.2) through our learner: the JAIR data collection (40
+//! episodes × 1,000 options drawn uniformly among those that can run; quick: 10 × 300), the
+//! pipeline with a DBSCAN suited to the normalized state, a plan from the game's start to "the
+//! coin collected and back on the top row", and 100 simulated runs of it, open and closed loop.
+//! Should the learner find no plan, the report says so with its error and the command still
+//! succeeds.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use domains::treasure::{self, GOAL_PREDICATES, Treasure, TreasureOption};
+use pamdp_core::{Dataset, Environment, Plan, Problem, State, rng};
+use parasym::pipeline::execute::{
+    Start, run_closed_loop, run_open_loop, state_symbols, success_rate,
+};
+use parasym::pipeline::{Learned, Pipeline, Predicate};
+use serde_json::{Value, json};
+
+use super::{Options, write, write_json};
+
+/// DBSCAN on the normalized state: ε = 0.05 is 34 px across and 31 px down, under a cell (48 px)
+/// and above a move's noise (a few pixels), so the ends of one option in one place cluster
+/// together and different places stay apart; 5 points make a core.
+const DBSCAN: partition::DbscanParams = partition::DbscanParams {
+    eps: 0.05,
+    min_samples: 5,
+};
+
+/// Partitions this small are kept: picking up the key or the coin and opening the bolt happen
+/// a few dozen times in 40,000 options, about once per episode that gets that far.
+const MIN_PARTITION_SAMPLES: usize = 5;
+
+/// The sizes of the collection: (episodes, options per episode, simulated runs of the plan).
+fn sizes(quick: bool) -> (usize, usize, usize) {
+    if quick {
+        (10, 300, 20)
+    } else {
+        (40, 1000, 100)
+    }
+}
+
+fn goal() -> Result<Vec<Predicate>> {
+    GOAL_PREDICATES
+        .iter()
+        .map(|p| Ok(Predicate::parse(p)?))
+        .collect()
+}
+
+fn reached(s: &State) -> bool {
+    treasure::goal_reached(s).unwrap_or(false)
+}
+
+/// How often the rare effects happened among the executed rows.
+fn effect_counts(data: &Dataset) -> Value {
+    let mut executed = [0usize; 9];
+    let (mut key, mut bolt, mut gold, mut goal) = (0, 0, 0, 0);
+    for ((s, sp), (&skill, &ran)) in data
+        .before()
+        .outer_iter()
+        .zip(data.after().outer_iter())
+        .zip(data.skill_ids().iter().zip(data.executed()))
+    {
+        if !ran {
+            continue;
+        }
+        executed[skill.index()] += 1;
+        // The key and the coin jump to the bag on the bottom row when picked up.
+        key += usize::from(s[5] > 0.0 && s[5] < 0.9 && sp[5] > 0.9);
+        bolt += usize::from(s[6] > 0.5 && sp[6] < 0.5);
+        gold += usize::from(s[8] < 0.9 && sp[8] > 0.9);
+        goal += usize::from(reached(&sp.to_vec()));
+    }
+    let per_option: serde_json::Map<String, Value> = TreasureOption::ALL
+        .iter()
+        .map(|o| (o.name().to_string(), json!(executed[o.id().index()])))
+        .collect();
+    json!({
+        "executed": per_option,
+        "key_picked_up": key,
+        "bolt_opened": bolt,
+        "coin_picked_up": gold,
+        "goal_reached": goal,
+    })
+}
+
+/// What came of learning and planning.
+struct Outcome {
+    learned: Learned,
+    learn_seconds: f64,
+    planned: std::result::Result<(Problem, Plan, f64), String>,
+    open_loop: Option<f64>,
+    closed_loop: Option<f64>,
+}
+
+fn learn_and_plan(
+    data: &Dataset,
+    opts: &Options,
+    trials: usize,
+) -> Result<std::result::Result<Outcome, String>> {
+    let env = Treasure::new()?;
+    let precondition = classify::SvmPreconditionLearner::new(classify::Params::fast())?;
+    let pipeline = Pipeline::builder()?
+        .name("treasure")
+        .dbscan(DBSCAN)?
+        .precondition(precondition)
+        .min_partition_samples(MIN_PARTITION_SAMPLES)
+        .merger(opts.merger())
+        .seed(opts.seed)
+        .build()?;
+    let t = Instant::now();
+    let learned = match pipeline.learn(data) {
+        Ok(l) => l,
+        Err(e) => return Ok(Err(e.to_string())),
+    };
+    let learn_seconds = t.elapsed().as_secs_f64();
+    // The game's start, as `reset` draws it.
+    let start = env.clone().reset(&mut rng::task_rng(opts.seed, 0x57a7));
+    let start_symbols = state_symbols(&learned, &start);
+    let goal = goal()?;
+    let t = Instant::now();
+    let planned = pipeline
+        .plan(&learned, &goal, Some(&start_symbols))
+        .map(|(problem, plan)| (problem, plan, t.elapsed().as_secs_f64()))
+        .map_err(|e| e.to_string());
+    let (mut open_loop, mut closed_loop) = (None, None);
+    if let Ok((_, plan, _)) = &planned {
+        let open = |e: &mut Treasure, s| run_open_loop(e, &Start::Reset, plan, &reached, s);
+        open_loop = Some(success_rate(&env, trials, opts.seed ^ 0x0be1, &open)?.0);
+        let closed = |e: &mut Treasure, s| {
+            let steps = 2 * plan.steps.len() + 3;
+            run_closed_loop(
+                e,
+                &Start::Reset,
+                &pipeline,
+                &learned,
+                &goal,
+                &reached,
+                steps,
+                s,
+            )
+        };
+        closed_loop = Some(success_rate(&env, trials, opts.seed ^ 0xc105, &closed)?.0);
+    }
+    Ok(Ok(Outcome {
+        learned,
+        learn_seconds,
+        planned,
+        open_loop,
+        closed_loop,
+    }))
+}
+
+fn plan_names(o: &Outcome) -> Option<Vec<String>> {
+    let (_, plan, _) = o.planned.as_ref().ok()?;
+    Some(
+        plan.steps
+            .iter()
+            .map(|s| o.learned.skills[s.skill.index()].name.clone())
+            .collect(),
+    )
+}
+
+fn fmt_rate(x: Option<f64>) -> String {
+    x.map_or_else(|| "–".into(), |v| format!("{v:.2}"))
+}
+
+pub fn run(opts: &Options) -> Result<()> {
+    let out = PathBuf::from("target/reproduce/treasure");
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let (episodes, per_episode, trials) = sizes(opts.quick);
+    eprintln!(
+        "seed {}: collecting {episodes} × {per_episode} options …",
+        opts.seed
+    );
+    let t = Instant::now();
+    let data = treasure::collect(episodes, per_episode, opts.seed)?;
+    let collect_seconds = t.elapsed().as_secs_f64();
+    let executed = data.executed().iter().filter(|&&e| e).count();
+    let effects = effect_counts(&data);
+    eprintln!("learning from {} rows ({executed} executed) …", data.len());
+    let outcome = learn_and_plan(&data, opts, trials)?;
+
+    // Files of the model, when there is one; stale ones from an earlier run are removed so
+    // that what is in the directory is what this report describes.
+    for f in ["model.msgpack", "model.txt", "domain.pddl", "problem.pddl"] {
+        let _ = std::fs::remove_file(out.join(f));
+    }
+    if let Ok(o) = &outcome {
+        parasym::model::save(&o.learned, &out.join("model.msgpack"))?;
+        write(
+            &out.join("model.txt"),
+            &parasym::inspect::describe(&o.learned),
+        )?;
+        write(
+            &out.join("domain.pddl"),
+            &ppddl::write_domain(&o.learned.model)?,
+        )?;
+        if let Ok((problem, _, _)) = &o.planned {
+            write(
+                &out.join("problem.pddl"),
+                &ppddl::write_problem(&o.learned.model, problem)?,
+            )?;
+        }
+    }
+
+    let (learn_error, plan_error) = match &outcome {
+        Err(e) => (Some(e.clone()), None),
+        Ok(o) => (None, o.planned.as_ref().err().cloned()),
+    };
+    let ok = outcome.as_ref().ok();
+    let plan = ok.and_then(plan_names);
+    let predicted = ok.and_then(|o| {
+        o.planned
+            .as_ref()
+            .ok()
+            .map(|(_, p, _)| p.success_probability.get())
+    });
+    let count = |f: fn(&Learned) -> usize| ok.map(|o| f(&o.learned));
+    let partitions = count(|l| l.partitions.len());
+    let symbols = count(|l| l.model.symbols.len());
+    let operators = count(|l| l.model.operators.len());
+    let report = json!({
+        "experiment": "treasure",
+        "seed": opts.seed,
+        "quick": opts.quick,
+        "ks_floor": opts.ks_floor,
+        "episodes": episodes,
+        "options_per_episode": per_episode,
+        "rows": data.len(),
+        "executed_rows": executed,
+        "effects": effects,
+        "dbscan": {"eps": DBSCAN.eps, "min_samples": DBSCAN.min_samples},
+        "min_partition_samples": MIN_PARTITION_SAMPLES,
+        "preconditions": "classify::Params::fast",
+        "goal": GOAL_PREDICATES,
+        "partitions": partitions,
+        "symbols": symbols,
+        "operators": operators,
+        "learn_error": learn_error,
+        "plan_found": plan.is_some(),
+        "plan": plan,
+        "plan_error": plan_error,
+        "predicted_success": predicted,
+        "measured_success": {
+            "runs": trials,
+            "open_loop": ok.and_then(|o| o.open_loop),
+            "closed_loop": ok.and_then(|o| o.closed_loop),
+        },
+    });
+    write_json(&out.join("report.json"), &report)?;
+
+    let n = |x: Option<usize>| x.map_or("–".into(), |v| v.to_string());
+    let plan_line = match (&plan, &learn_error, &plan_error) {
+        (Some(p), _, _) => format!("{} steps: {}", p.len(), p.join(", ")),
+        (None, Some(e), _) => format!("not learned: {e}"),
+        (None, None, Some(e)) => format!("**not found**: {e}"),
+        (None, None, None) => "–".into(),
+    };
+    let e = &report["effects"];
+    let md = format!(
+        "# The Treasure Game (JAIR 2018, §6.2)\n\n\
+         seed {seed}, {episodes} episodes × {per_episode} options{quick}: {rows} rows, \
+         {executed} of them executed options (the other rows are options that could not run)\n\n\
+         Effects among the executed options: key picked up {key}, bolt opened {bolt}, coin \
+         picked up {gold}, goal reached {goals}.\n\n\
+         Learner: DBSCAN ε = {eps}, min {min}; partitions of {mps} samples or more kept; \
+         preconditions with `classify::Params::fast()`.\n\n\
+         | quantity | value |\n|---|---|\n\
+         | partitions | {parts} |\n| symbols | {sym} |\n| operators | {ops} |\n\
+         | goal | `{goal}` |\n\
+         | plan from the game's start | {plan_line} |\n\
+         | predicted success | {pred} |\n\
+         | measured success, {trials} runs, open loop | {open} |\n\
+         | measured success, {trials} runs, closed loop | {closed} |\n\n\
+         Timings are in `timings.md`: they vary from run to run, while this report is the same \
+         for a seed whatever the thread count.\n",
+        seed = opts.seed,
+        quick = if opts.quick { " (quick)" } else { "" }.to_string() + &super::floor_note(opts),
+        rows = data.len(),
+        key = e["key_picked_up"],
+        bolt = e["bolt_opened"],
+        gold = e["coin_picked_up"],
+        goals = e["goal_reached"],
+        eps = DBSCAN.eps,
+        min = DBSCAN.min_samples,
+        mps = MIN_PARTITION_SAMPLES,
+        parts = n(partitions),
+        sym = n(symbols),
+        ops = n(operators),
+        goal = GOAL_PREDICATES.join(" ∧ "),
+        pred = predicted.map_or("–".into(), |p| format!("{p:.3}")),
+        open = fmt_rate(ok.and_then(|o| o.open_loop)),
+        closed = fmt_rate(ok.and_then(|o| o.closed_loop)),
+    );
+    write(&out.join("report.md"), &md)?;
+    println!("{md}");
+
+    let mut stage_seconds = serde_json::Map::new();
+    if let Some(o) = ok {
+        for (stage, s) in &o.learned.stage_seconds.0 {
+            stage_seconds.insert(stage.clone(), json!(s));
+        }
+    }
+    let learn_seconds = ok.map(|o| o.learn_seconds);
+    let plan_seconds = ok.and_then(|o| o.planned.as_ref().ok().map(|x| x.2));
+    write_json(
+        &out.join("timings.json"),
+        &json!({
+            "collect_seconds": collect_seconds,
+            "learn_seconds": learn_seconds,
+            "plan_seconds": plan_seconds,
+            "stage_seconds": stage_seconds,
+        }),
+    )?;
+    let secs = |x: Option<f64>| x.map_or("–".into(), |t| format!("{t:.3} s"));
+    let tmd = format!(
+        "# The Treasure Game: timings\n\nseed {seed}\n\n| quantity | ours |\n|---|---|\n\
+         | collection | {collect:.3} s |\n| learning | {learn} |\n| planning | {plan} |\n\n\
+         Stages (s): {stages}\n",
+        seed = opts.seed,
+        collect = collect_seconds,
+        learn = secs(learn_seconds),
+        plan = secs(plan_seconds),
+        stages = serde_json::to_string(&stage_seconds)?,
+    );
+    write(&out.join("timings.md"), &tmd)?;
+    println!("{tmd}");
+    println!("wrote {}", out.display());
+    Ok(())
+}
