@@ -276,3 +276,35 @@ fn the_data_set_is_the_same_with_one_and_two_threads() {
     };
     assert_eq!(run(1), run(2));
 }
+
+#[test]
+fn no_option_of_a_random_walk_is_cut_short() {
+    use rand::RngExt;
+    let mut env = Treasure::new().unwrap();
+    let mut r = rng::rng(21);
+    for _ in 0..10 {
+        env.reset(&mut r);
+        for _ in 0..300 {
+            let available = env.available();
+            let option = available[r.random_range(0..available.len())];
+            let run = env.run_option(option, &mut r).unwrap();
+            assert!(!run.cut_short && run.frames > 0, "{option:?}: {run:?}");
+        }
+    }
+}
+
+#[test]
+fn reset_to_refuses_states_the_game_never_produces() {
+    let mut env = Treasure::new().unwrap();
+    let start = env.reset(&mut rng::rng(4));
+    let mut both_up = start.clone();
+    both_up[3] = 0.9;
+    assert!(env.reset_to(&both_up).is_err());
+    let mut key_elsewhere = start.clone();
+    key_elsewhere[4] = 0.5;
+    assert!(env.reset_to(&key_elsewhere).is_err());
+    let mut nan = start.clone();
+    nan[0] = f64::NAN;
+    assert!(env.reset_to(&nan).is_err());
+    assert_eq!(env.reset_to(&start).unwrap(), start);
+}

@@ -167,6 +167,7 @@ impl Game {
             .any(|(&d, closed)| closed && d == (cx, cy))
     }
 
+    /// Whether the player carries `item`.
     pub fn has(&self, item: Item) -> bool {
         self.bag.contains(&item)
     }
