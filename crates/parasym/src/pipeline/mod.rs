@@ -467,6 +467,22 @@ impl PipelineBuilder {
         self
     }
 
+    /// The settings for a dataset of one's own, `parasym learn`'s default: the clustering scale
+    /// chosen from the data with DBSCAN min 5 ([`AutoScale`]), preconditions on the ANOVA top-4
+    /// variables by an 8 × 8 × 3 SVM grid search ([`classify::Params::coffee`]), and partitions
+    /// of 3 samples or more kept (a goal reached ten times in the data still gets its own).
+    ///
+    /// # Errors
+    /// [`Error::Params`] if a preset fails its own check (it does not).
+    pub fn auto(self) -> Result<Self, Error> {
+        let precondition = classify::SvmPreconditionLearner::new(classify::Params::coffee())
+            .map_err(|e| Error::Params(format!("classify: {e}")))?;
+        Ok(self
+            .auto_scale(AutoScale::default())?
+            .precondition(precondition)
+            .min_partition_samples(3))
+    }
+
     /// Chooses the clustering scale from the data (see [`AutoScale`]), replacing the DBSCAN
     /// settings of the partitioner, the start states and the symbol merger.
     ///
