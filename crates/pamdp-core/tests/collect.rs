@@ -2,8 +2,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use pamdp_core::{
-    CollectParams, Dataset, Environment, Error, ParameterSpace, Result, Skill, SkillId, State,
-    StateSpace, Step, Transition, collect,
+    CollectParams, DatasetBuilder, Environment, Error, ParameterSpace, Result, Skill, SkillId,
+    State, StateSpace, Step, Transition, collect,
 };
 use rand::{Rng, RngExt};
 
@@ -189,7 +189,7 @@ fn effect_masks_mark_changed_variables() {
 #[test]
 fn episode_starts_are_each_episodes_smallest_step_wherever_it_stands() {
     let env = Walker::new();
-    let mut data = Dataset::new(env.state_space().clone(), env.skills().to_vec());
+    let mut data = DatasetBuilder::new(env.state_space().clone(), env.skills().to_vec(), 5);
     // Episode 7 numbered from 1 and written out of order; episode 3 from 0; episode 7 again.
     let row = |episode, step, x: f64| Transition {
         episode,
@@ -210,5 +210,5 @@ fn episode_starts_are_each_episodes_smallest_step_wherever_it_stands() {
     ] {
         data.push(&t).unwrap();
     }
-    assert_eq!(data.episode_starts(), vec![1, 2]);
+    assert_eq!(data.finish().episode_starts(), vec![1, 2]);
 }
