@@ -347,6 +347,7 @@ impl Dataset {
         reward: Vec<f64>,
         executed: Vec<bool>,
     ) -> Result<Self> {
+        crate::io::check_spaces(file, &state_space, &skills)?;
         let rows = episode.len();
         let (n, m) = (state_space.dim(), max_theta_dim(&skills));
         let bad = |what: &str| Error::Format {
@@ -375,6 +376,7 @@ impl Dataset {
     /// Checks the internal consistency of a dataset read from an untrusted file, without
     /// allocating per row.
     pub(crate) fn validate(&self, file: &str) -> Result<()> {
+        crate::io::check_spaces(file, &self.state_space, &self.skills)?;
         let n = self.len();
         let m = max_theta_dim(&self.skills);
         let d = self.state_space.dim();

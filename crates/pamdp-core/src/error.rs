@@ -21,13 +21,16 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
-    /// A dataset file had bad rows; every one is listed, in file order.
-    #[error("{} bad row(s) in {file}; first: {}", errors.len(), errors.first().map(|e| e.to_string()).unwrap_or_default())]
+    /// A dataset file had bad rows: the first 100 are listed, in file order, one per line, and
+    /// `total` counts them all.
+    #[error("{total} bad row(s) in {file}{}", list_rows(errors, *total))]
     BadRows {
         /// The file being read.
         file: String,
-        /// One [`Error::Row`] per problem found.
+        /// One [`Error::Row`] per problem found, the first 100 in file order.
         errors: Vec<Error>,
+        /// How many bad rows the file has in all (at least `errors.len()`).
+        total: usize,
     },
     /// A file's header (or a manifest) does not describe the dataset it should.
     #[error("{file}: {message}")]
@@ -124,6 +127,19 @@ pub enum Error {
         /// The codec's message.
         message: String,
     },
+}
+
+/// The rows of an [`Error::BadRows`], one per line, and how many were left out.
+fn list_rows(errors: &[Error], total: usize) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    for e in errors {
+        let _ = write!(out, "\n  {e}");
+    }
+    if total > errors.len() {
+        let _ = write!(out, "\n  … and {} more", total - errors.len());
+    }
+    out
 }
 
 /// `Result` with [`Error`].

@@ -140,7 +140,7 @@ fn bad_row(body: &str) -> (u64, usize, String, String) {
     let good = "0,0,reach,0.5,1,0,0,0,1,1,0,-1,1\n";
     let text = format!("{header}{good}{body}");
     match read_csv_from(text.as_bytes(), "t.csv", &space, &skills) {
-        Err(Error::BadRows { file, errors }) => {
+        Err(Error::BadRows { file, errors, .. }) => {
             assert_eq!(file, "t.csv");
             assert_eq!(errors.len(), 1, "{errors:?}");
             match &errors[0] {

@@ -6,8 +6,13 @@ use rayon::prelude::*;
 use crate::dataset::DatasetBuilder;
 use crate::{Dataset, Error, Result, Skill, SkillId, StateSpace};
 
-/// At most this many bad rows are listed in one [`Error::BadRows`]; reading stops there.
+/// At most this many bad rows are listed in one [`Error::BadRows`]; the rest are counted.
 const MAX_REPORTED: usize = 100;
+/// A header line longer than this is refused: the file is no dataset CSV (a binary file, or one
+/// without line breaks).
+const MAX_HEADER: u64 = 1 << 20;
+/// The UTF-8 byte-order mark some editors write at the start of a file.
+const BOM: &[u8] = b"\xEF\xBB\xBF";
 /// Bytes read per block; each block's lines are parsed in parallel.
 const BLOCK: usize = 1 << 22;
 
@@ -105,13 +110,14 @@ pub fn write_csv_to(dataset: &Dataset, w: &mut dyn Write) -> std::io::Result<()>
 /// checks every row.
 ///
 /// The dialect is RFC 4180 with a comma separator: fields may be quoted (`"…"`, with `""` for a
-/// quote), but a quoted field may not hold a line break. Blank lines and a `\r` before each line
-/// break are ignored.
+/// quote), but a quoted field may not hold a line break. Blank lines, a `\r` before each line
+/// break and a UTF-8 byte-order mark at the start are ignored. Untrusted text quoted in an error
+/// is cut to 40 characters.
 ///
 /// # Errors
 /// [`Error::Io`] for the file; [`Error::Format`] for a header that lacks a column or has an
-/// unknown or repeated one; [`Error::BadRows`] listing each bad row (up to 100) with its line
-/// and column.
+/// unknown or repeated one, or is longer than 1 MiB; [`Error::BadRows`] listing each bad row (up
+/// to 100) with its line and column, and the count of all bad rows.
 pub fn read_csv(path: &Path, space: &StateSpace, skills: &[Skill]) -> Result<Dataset> {
     let file = std::fs::File::open(path).map_err(|source| Error::Io {
         path: path.into(),
@@ -141,8 +147,20 @@ pub fn read_csv_from<R: Read>(
     };
     let mut reader = BufReader::with_capacity(BLOCK, reader);
     let mut header_line = Vec::new();
-    reader.read_until(b'\n', &mut header_line).map_err(io)?;
-    let header: Vec<String> = split_fields(trim_line(&header_line))
+    (&mut reader)
+        .take(MAX_HEADER)
+        .read_until(b'\n', &mut header_line)
+        .map_err(io)?;
+    if header_line.len() as u64 == MAX_HEADER && header_line.last() != Some(&b'\n') {
+        return Err(Error::Format {
+            file: file.into(),
+            message: format!(
+                "line 1: no line break in the first {MAX_HEADER} bytes; not a dataset CSV file"
+            ),
+        });
+    }
+    let header_bytes = header_line.strip_prefix(BOM).unwrap_or(&header_line);
+    let header: Vec<String> = split_fields(trim_line(header_bytes))
         .map(|f| String::from_utf8_lossy(&f).trim().to_string())
         .collect();
     if header.iter().all(String::is_empty) {
@@ -164,10 +182,11 @@ pub fn read_csv_from<R: Read>(
 
     let mut builder = DatasetBuilder::new(space.clone(), skills.to_vec(), 0);
     let mut errors = Vec::new();
+    let mut total_bad = 0usize;
     let mut next_line = 2u64;
     let mut buf: Vec<u8> = Vec::with_capacity(BLOCK + 4096);
     let mut eof = false;
-    while !eof && errors.len() < MAX_REPORTED {
+    while !eof {
         // Fill the block, then cut it after its last complete line.
         let target = buf.len() + BLOCK;
         while buf.len() < target {
@@ -196,17 +215,21 @@ pub fn read_csv_from<R: Read>(
             .map(|(bytes, line)| ctx.parse_piece(bytes, line))
             .collect();
         for piece in parsed {
-            builder.append(piece.rows);
-            errors.extend(piece.errors);
+            total_bad += piece.bad;
+            if total_bad == 0 {
+                builder.append(piece.rows);
+            }
+            let room = MAX_REPORTED - errors.len();
+            errors.extend(piece.errors.into_iter().take(room));
         }
     }
-    if errors.is_empty() {
+    if total_bad == 0 {
         Ok(builder.finish())
     } else {
-        errors.truncate(MAX_REPORTED);
         Err(Error::BadRows {
             file: file.into(),
             errors,
+            total: total_bad,
         })
     }
 }
@@ -297,11 +320,18 @@ fn map_header(header: &[String], layout: &CsvLayout, file: &str) -> Result<Colum
             .columns
             .iter()
             .position(|c| c == name)
-            .ok_or_else(|| format(format!("line 1, column {}: unknown column `{name}`", j + 1)))?;
+            .ok_or_else(|| {
+                format(format!(
+                    "line 1, column {}: unknown column `{}`",
+                    j + 1,
+                    super::clip(name)
+                ))
+            })?;
         if pos[k] != usize::MAX {
             return Err(format(format!(
-                "line 1, column {}: column `{name}` is repeated",
-                j + 1
+                "line 1, column {}: column `{}` is repeated",
+                j + 1,
+                super::clip(name)
             )));
         }
         pos[k] = j;
@@ -337,10 +367,11 @@ struct Ctx<'a> {
     n: usize,
 }
 
-/// The rows of one piece of a block, and its bad rows.
+/// The rows of one piece of a block, its first bad rows, and the count of all its bad rows.
 struct Piece {
     rows: DatasetBuilder,
     errors: Vec<Error>,
+    bad: usize,
 }
 
 impl Ctx<'_> {
@@ -348,6 +379,7 @@ impl Ctx<'_> {
         let mut piece = Piece {
             rows: DatasetBuilder::new(self.space.clone(), self.skills.to_vec(), 0),
             errors: Vec::new(),
+            bad: 0,
         };
         let mut fields: Vec<std::borrow::Cow<'_, [u8]>> = Vec::with_capacity(self.header.len());
         let mut row = RowBuf::new(self.m, self.n);
@@ -360,7 +392,7 @@ impl Ctx<'_> {
             fields.extend(split_fields(line));
             let line_no = first_line + k as u64;
             match row.parse(&fields, self, line_no) {
-                Ok(()) => piece.rows.push_unchecked(
+                Ok(()) if piece.bad == 0 => piece.rows.push_unchecked(
                     row.episode,
                     row.step,
                     row.skill,
@@ -370,10 +402,12 @@ impl Ctx<'_> {
                     row.reward,
                     row.executed,
                 ),
+                // Once a row is bad the data is refused; later rows are only checked.
+                Ok(()) => {}
                 Err(e) => {
-                    piece.errors.push(e);
-                    if piece.errors.len() >= MAX_REPORTED {
-                        break;
+                    piece.bad += 1;
+                    if piece.errors.len() < MAX_REPORTED {
+                        piece.errors.push(e);
                     }
                 }
             }
@@ -386,7 +420,11 @@ impl Ctx<'_> {
             file: self.file.into(),
             line,
             column: column + 1,
-            field: self.header.get(column).cloned().unwrap_or_default(),
+            field: self
+                .header
+                .get(column)
+                .map(|h| super::clip(h).into_owned())
+                .unwrap_or_default(),
             message,
         }
     }
@@ -447,18 +485,22 @@ impl RowBuf {
         };
         let int = |j: usize| -> Result<u64> {
             let t = text(j)?;
-            t.parse::<u64>()
-                .map_err(|_| err(j, format!("`{t}` is not a non-negative integer")))
+            t.parse::<u64>().map_err(|_| {
+                err(
+                    j,
+                    format!("`{}` is not a non-negative integer", super::clip(t)),
+                )
+            })
         };
         let real = |j: usize| -> Result<f64> {
             let t = text(j)?;
             let v = t
                 .parse::<f64>()
-                .map_err(|_| err(j, format!("`{t}` is not a number")))?;
+                .map_err(|_| err(j, format!("`{}` is not a number", super::clip(t))))?;
             if v.is_finite() {
                 Ok(v)
             } else {
-                Err(err(j, format!("`{t}` is not finite")))
+                Err(err(j, format!("`{}` is not finite", super::clip(t))))
             }
         };
         let map = ctx.map;
@@ -470,7 +512,7 @@ impl RowBuf {
             .skills
             .iter()
             .position(|s| s.name == name)
-            .ok_or_else(|| err(map.skill, format!("unknown skill `{name}`")))?;
+            .ok_or_else(|| err(map.skill, format!("unknown skill `{}`", super::clip(name))))?;
         self.skill = SkillId(k as u32);
         let params = &ctx.skills[k].parameters;
         for (d, &j) in map.theta.iter().enumerate() {
@@ -515,7 +557,7 @@ impl RowBuf {
             t => {
                 return Err(err(
                     map.executed,
-                    format!("`{t}` is not a boolean (1, 0, true, false)"),
+                    format!("`{}` is not a boolean (1, 0, true, false)", super::clip(t)),
                 ));
             }
         };

@@ -127,30 +127,43 @@ pub fn write_msgpack_to(dataset: &Dataset, w: &mut dyn Write, path: &Path) -> Re
 
 /// Reads a MessagePack dataset file and checks it as thoroughly as a CSV file.
 ///
+/// The format name and version are read first, so a file of another kind (empty, text, a model,
+/// another version) is refused for what it is not before its body is decoded. After decoding,
+/// the state space and skills are checked ([`super::check_spaces`]) and then every row.
+///
 /// # Errors
-/// [`Error::Io`]; [`Error::Encoding`] for a file that is not a parasym dataset or has another
-/// version; [`Error::Format`] for inconsistent columns or a bad row.
+/// [`Error::Io`]; [`Error::Encoding`] for a file that is not a parasym dataset, has another
+/// version or a body that does not decode; [`Error::Format`] for inconsistent spaces, columns or
+/// a bad row.
 pub fn read_msgpack(path: &Path) -> Result<Dataset> {
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.into(),
         source,
     })?;
-    let w: Wire = rmp_serde::from_slice(&bytes).map_err(|e| Error::Encoding {
-        path: path.into(),
-        message: e.to_string(),
-    })?;
-    from_wire(w, path)
+    from_bytes(&bytes, path)
 }
 
 /// Reads a MessagePack dataset from any reader; `path` names it in errors.
 ///
 /// # Errors
 /// As [`read_msgpack`].
-pub fn read_msgpack_from<R: Read>(reader: R, path: &Path) -> Result<Dataset> {
-    let w: Wire = rmp_serde::decode::from_read(reader).map_err(|e| Error::Encoding {
+pub fn read_msgpack_from<R: Read>(mut reader: R, path: &Path) -> Result<Dataset> {
+    let mut bytes = Vec::new();
+    reader.read_to_end(&mut bytes).map_err(|source| Error::Io {
         path: path.into(),
-        message: e.to_string(),
+        source,
     })?;
+    from_bytes(&bytes, path)
+}
+
+fn from_bytes(bytes: &[u8], path: &Path) -> Result<Dataset> {
+    let enc = |message: String| Error::Encoding {
+        path: path.into(),
+        message,
+    };
+    super::check::check_head(bytes, MAGIC, u64::from(DATASET_FORMAT_VERSION)).map_err(enc)?;
+    let w: Wire = rmp_serde::from_slice(bytes)
+        .map_err(|e| enc(format!("a parasym dataset whose body does not decode: {e}")))?;
     from_wire(w, path)
 }
 
