@@ -411,6 +411,17 @@ impl Dataset {
                     format!("θ of skill `{}` lies outside its bounds", skill.name),
                 ));
             }
+            // The columns past the skill's own θ hold 0.0, as every writer leaves them.
+            if let Some(j) = (k..m).find(|&j| theta[j].to_bits() != 0) {
+                return Err(bad(
+                    i,
+                    format!(
+                        "θ[{j}] = {:?} but skill `{}` has {k} θ dimension(s); the columns past them \
+                         must hold 0",
+                        theta[j], skill.name
+                    ),
+                ));
+            }
             let values = self
                 .before
                 .row(i)

@@ -382,6 +382,30 @@ fn inconsistent_msgpack_spaces_are_refused() {
 }
 
 #[test]
+fn a_theta_past_the_skills_dimensions_is_refused() {
+    // Found by the fuzzer: a NaN in the θ column of a skill without θ was read, and the dataset
+    // then differed from itself.
+    let bytes = wire(|w| {
+        w.skills.push(WireSkill {
+            name: "open".into(),
+            parameters: WireParams {
+                names: vec![],
+                bounds: Bounds {
+                    lower: vec![],
+                    upper: vec![],
+                },
+            },
+        });
+        w.skill = le(&[1u32], |x| x.to_le_bytes().to_vec());
+        w.theta = le(&[f64::NAN], |x| x.to_le_bytes().to_vec());
+    });
+    assert_eq!(
+        format_message(&bytes),
+        "row 1: θ[0] = NaN but skill `open` has 0 θ dimension(s); the columns past them must hold 0"
+    );
+}
+
+#[test]
 fn files_of_another_kind_say_what_they_are_not() {
     let msg = |bytes: &[u8]| match read_wire(bytes) {
         Err(Error::Encoding { message, .. }) => message,

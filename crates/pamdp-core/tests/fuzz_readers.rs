@@ -274,3 +274,34 @@ fn fuzz_msgpack() {
         Ok(())
     });
 }
+
+/// Reads the files named in `PARASYM_FUZZ_REPLAY` (comma-separated) with both readers, to see
+/// a finding's panic.
+#[test]
+#[ignore = "replays fuzz findings named in PARASYM_FUZZ_REPLAY"]
+fn replay() {
+    let data = seed_dataset();
+    let (space, skills) = (data.state_space().clone(), data.skills().to_vec());
+    for f in std::env::var("PARASYM_FUZZ_REPLAY")
+        .unwrap_or_default()
+        .split(',')
+    {
+        let bytes = std::fs::read(f).unwrap();
+        println!(
+            "{f}: csv {:?}",
+            read_csv_from(bytes.as_slice(), f, &space, &skills).map(|d| d.len())
+        );
+        let d = read_msgpack_from(bytes.as_slice(), Path::new(f));
+        println!("{f}: msgpack {:?}", d.as_ref().map(Dataset::len));
+        if let Ok(d) = d {
+            let mut again = Vec::new();
+            write_msgpack_to(&d, &mut again, Path::new("again")).unwrap();
+            let back = read_msgpack_from(again.as_slice(), Path::new("again"));
+            println!("  again: {:?}", back.as_ref().map(|b| b == &d));
+            if let Ok(b) = back {
+                let nan = |a: ndarray::ArrayView2<'_, f64>| a.iter().filter(|x| x.is_nan()).count();
+                println!("  theta NaN {} / {}", nan(d.theta()), nan(b.theta()));
+            }
+        }
+    }
+}
