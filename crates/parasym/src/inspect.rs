@@ -5,10 +5,25 @@ use std::fmt::Write as _;
 use crate::pipeline::Learned;
 
 /// Describes a learned model for people, one line per partition, symbol and operator.
+///
+/// A model from [`crate::model::load`] has been checked; for any other, an index that points
+/// nowhere is written as `?N` (the index) instead of a name.
 pub fn describe(learned: &Learned) -> String {
     let mut out = String::new();
     let space = &learned.state_space;
-    let name = |v: usize| space.names()[v].clone();
+    let name = |v: usize| {
+        space
+            .names()
+            .get(v)
+            .cloned()
+            .unwrap_or_else(|| format!("?{v}"))
+    };
+    let skill_name = |s: pamdp_core::SkillId| {
+        learned
+            .skills
+            .get(s.index())
+            .map_or_else(|| format!("?{}", s.0), |k| k.name.clone())
+    };
     let _ = writeln!(
         out,
         "{} partitions, {} symbols, {} operators",
@@ -18,7 +33,7 @@ pub fn describe(learned: &Learned) -> String {
     );
     let _ = writeln!(out, "\nPartitions:");
     for (i, p) in learned.partitions.iter().enumerate() {
-        let skill = &learned.skills[p.partition.skill.index()].name;
+        let skill = skill_name(p.partition.skill);
         let _ = writeln!(
             out,
             "  {i}: {skill} θ ∈ {} (operators use {}), {} samples",
@@ -44,14 +59,16 @@ pub fn describe(learned: &Learned) -> String {
     for s in &learned.model.symbols {
         let _ = writeln!(out, "  {}: {}", s.name, s.description);
     }
-    let start: Vec<&str> = learned
-        .start_symbols
-        .iter()
-        .map(|s| learned.model.symbols[s.index()].name.as_str())
-        .collect();
+    let sym = |s: pamdp_core::SymbolId| {
+        learned
+            .model
+            .symbols
+            .get(s.index())
+            .map_or_else(|| format!("?{}", s.0), |k| k.name.clone())
+    };
+    let start: Vec<String> = learned.start_symbols.iter().map(|&s| sym(s)).collect();
     let _ = writeln!(out, "  start: {}", start.join(", "));
     let _ = writeln!(out, "\nOperators:");
-    let sym = |s: pamdp_core::SymbolId| learned.model.symbols[s.index()].name.clone();
     for op in &learned.model.operators {
         let pre: Vec<String> = op
             .precondition
@@ -68,7 +85,7 @@ pub fn describe(learned: &Learned) -> String {
             out,
             "  {}: {}({}) if {}",
             op.name,
-            learned.skills[op.skill.index()].name,
+            skill_name(op.skill),
             op.theta_range,
             if pre.is_empty() {
                 "always".into()

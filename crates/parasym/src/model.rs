@@ -7,6 +7,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::pipeline::{Error, Learned};
 
+mod validate;
+
+pub use self::validate::validate;
+
 /// The model-file format version this build writes and reads.
 pub const MODEL_FORMAT_VERSION: u32 = 1;
 const MAGIC: &str = "parasym-model";
@@ -18,10 +22,9 @@ struct Out<'a> {
     model: &'a Learned,
 }
 
+/// The body of a model file; its format name and version were checked before it is decoded.
 #[derive(Deserialize)]
 struct In {
-    format: String,
-    version: u32,
     model: Learned,
 }
 
@@ -47,10 +50,16 @@ pub fn save(learned: &Learned, path: &Path) -> Result<(), Error> {
     Ok(())
 }
 
-/// Loads a learned model, refusing another kind of file or another version.
+/// Loads a learned model, refusing another kind of file or another version, and checking that
+/// every index and length in it agrees ([`validate`]).
+///
+/// The format name and version are read before the body, so an empty file, a text file, a
+/// dataset or another version is named for what it is not.
 ///
 /// # Errors
-/// [`Error::Core`] naming the file.
+/// [`Error::Core`] naming the file: [`pamdp_core::Error::Io`];
+/// [`pamdp_core::Error::Encoding`] for a file that is not a parasym model of this version or
+/// whose body does not decode; [`pamdp_core::Error::Format`] for parts that disagree.
 pub fn load(path: &Path) -> Result<Learned, Error> {
     let enc = |message: String| {
         Error::Core(pamdp_core::Error::Encoding {
@@ -64,18 +73,9 @@ pub fn load(path: &Path) -> Result<Learned, Error> {
             source,
         })
     })?;
-    let file: In = rmp_serde::from_slice(&bytes).map_err(|e| enc(e.to_string()))?;
-    if file.format != MAGIC {
-        return Err(enc(format!(
-            "not a parasym model (format `{}`)",
-            file.format
-        )));
-    }
-    if file.version != MODEL_FORMAT_VERSION {
-        return Err(enc(format!(
-            "model format version {} (this build reads {MODEL_FORMAT_VERSION})",
-            file.version
-        )));
-    }
+    pamdp_core::io::check_head(&bytes, MAGIC, u64::from(MODEL_FORMAT_VERSION)).map_err(enc)?;
+    let file: In = rmp_serde::from_slice(&bytes)
+        .map_err(|e| enc(format!("a parasym model whose body does not decode: {e}")))?;
+    validate(&file.model, &path.display().to_string())?;
     Ok(file.model)
 }
