@@ -24,11 +24,21 @@ enum Command {
     Solve(cli::solve::SolveArgs),
 }
 
-fn main() -> anyhow::Result<()> {
-    match Cli::parse().command {
+/// Runs the command. A user error (a bad file, option or goal) prints one message with its
+/// causes and exits with 1, whatever `RUST_BACKTRACE` says; a panic is a bug and keeps Rust's
+/// report, backtrace included.
+fn main() -> std::process::ExitCode {
+    let result = match Cli::parse().command {
         Command::Learn(args) => cli::learn::run(&args),
         Command::Plan(args) => cli::plan::run(&args),
         Command::Inspect(args) => cli::inspect::run(&args),
         Command::Solve(args) => cli::solve::run(&args),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", cli::report(&e));
+            std::process::ExitCode::FAILURE
+        }
     }
 }

@@ -9,3 +9,21 @@ pub mod solve;
 pub fn write_text(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
     Ok(pamdp_core::io::write_bytes_atomic(path, text.as_bytes())?)
 }
+
+/// An error and its causes on one line, `outer: cause: root cause`, for people: a cause whose
+/// text the message before it already holds (as an I/O error shown inside the error naming its
+/// file) is not repeated. No backtrace is printed.
+pub fn report(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
+}

@@ -31,9 +31,12 @@ pub struct PlanArgs {
 
 /// Runs `parasym plan`.
 ///
+/// A `--start` value outside the range of the data on a variable the symbols speak of is
+/// warned about on standard error (it is still mapped to the nearest symbol).
+///
 /// # Errors
 /// For a bad model file, a goal that names an unknown variable or that no symbol satisfies, or
-/// a goal that cannot be reached.
+/// a goal that cannot be reached (`unreachable`).
 pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     let learned = parasym::model::load(&args.model)?;
     let goal: Vec<Predicate> = args
@@ -44,25 +47,60 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     let pipe = parasym::pipeline::Pipeline::builder()?
         .name(learned.model.name.clone())
         .build()?;
-    let start = args
-        .start
-        .as_deref()
-        .map(|text| parse_state(text, learned.state_space.names()))
-        .transpose()?
-        .map(|state| parasym::pipeline::execute::state_symbols(&learned, &state));
+    let start = match args.start.as_deref() {
+        Some(text) => {
+            let state = parse_state(text, learned.state_space.names())?;
+            for warning in outside_data(&learned, &state) {
+                eprintln!("warning: {warning}");
+            }
+            Some(parasym::pipeline::execute::state_symbols(&learned, &state))
+        }
+        None => None,
+    };
+    let literals = parasym::pipeline::goal::goal_literals(
+        &goal,
+        &learned.state_space,
+        &learned.factors,
+        &learned.groundings,
+        pipe.goal_fraction,
+    )?;
+    let problem = pamdp_core::Problem {
+        name: format!("{}-problem", learned.model.name),
+        start: start.unwrap_or_else(|| learned.start_symbols.clone()),
+        goal: literals,
+    };
     let t = Instant::now();
-    let (problem, plan) = pipe.plan(&learned, &goal, start.as_deref())?;
+    let plan = match planner::SymbolicPlanner::default().plan_task(&learned.model, &problem) {
+        Err(planner::Error::Unreachable { .. }) => {
+            let from = if args.start.is_some() {
+                "the given --start"
+            } else {
+                "the data's start states"
+            };
+            anyhow::bail!(
+                "unreachable: no plan reaches the goal {} from {from}",
+                args.goals.join(" and ")
+            );
+        }
+        other => other?,
+    };
     let seconds = t.elapsed().as_secs_f64();
     if let Some(path) = &args.problem {
         super::write_text(path, &ppddl::write_problem(&learned.model, &problem)?)
             .with_context(|| format!("writing {}", path.display()))?;
     }
+    let skill = |s: pamdp_core::SkillId| {
+        learned
+            .skills
+            .get(s.index())
+            .map_or_else(|| format!("skill{}", s.0), |k| k.name.clone())
+    };
     let steps: Vec<serde_json::Value> = plan
         .steps
         .iter()
         .map(|s| {
             serde_json::json!({
-                "skill": learned.skills[s.skill.index()].name,
+                "skill": skill(s.skill),
                 "theta_range": [s.theta_range.lower(), s.theta_range.upper()],
                 "operator": s.operator,
             })
@@ -84,13 +122,42 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
             println!(
                 "  {}. {}({})  [{}]",
                 i + 1,
-                learned.skills[s.skill.index()].name,
+                skill(s.skill),
                 s.theta_range,
                 s.operator
             );
         }
     }
     Ok(())
+}
+
+/// For each variable of `state` that a factor holds and whose value lies outside the range of
+/// the symbols' grounding samples on it, a sentence naming the variable, its value and the range.
+fn outside_data(learned: &parasym::pipeline::Learned, state: &[f64]) -> Vec<String> {
+    let names = learned.state_space.names();
+    let mut out = Vec::new();
+    for (f, factor) in learned.factors.iter().enumerate() {
+        for (col, &v) in factor.variables.iter().enumerate() {
+            let (lo, hi) = learned
+                .groundings
+                .iter()
+                .filter(|g| g.factor == f)
+                .flat_map(|g| g.samples.column(col).to_vec())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                    (lo.min(x), hi.max(x))
+                });
+            let (Some(&x), Some(name)) = (state.get(v), names.get(v)) else {
+                continue;
+            };
+            if lo <= hi && !(lo..=hi).contains(&x) {
+                out.push(format!(
+                    "--start `{name}` = {x} lies outside the data's range [{lo}, {hi}]; it is \
+                     mapped to the nearest symbol"
+                ));
+            }
+        }
+    }
+    out
 }
 
 /// A full state from comma-separated values, one per variable of `names`.
