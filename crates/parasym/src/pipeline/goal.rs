@@ -53,6 +53,30 @@ impl Predicate {
             .filter_map(|&(s, op)| text.find(s).map(|i| (i, s, op)))
             .min_by_key(|&(i, s, _)| (i, std::cmp::Reverse(s.len())))
             .ok_or_else(|| bad("expected `variable < value` (or <=, >, >=)"))?;
+        // `=>`, `=<`, `==`, `!=` and the like are no comparison here: name them rather than
+        // read a variable ending in `=`.
+        if let Some(c) = text[..at]
+            .chars()
+            .next_back()
+            .filter(|c| matches!(c, '=' | '!' | '<' | '>'))
+        {
+            let written: String = text[at - c.len_utf8()..]
+                .chars()
+                .take_while(|c| matches!(c, '=' | '!' | '<' | '>'))
+                .collect();
+            return Err(bad(&format!(
+                "`{written}` is not a comparison; use <, <=, > or >="
+            )));
+        }
+        if text[at + sym.len()..].starts_with(['=', '<', '>', '!']) {
+            let written: String = text[at..]
+                .chars()
+                .take_while(|c| matches!(c, '=' | '!' | '<' | '>'))
+                .collect();
+            return Err(bad(&format!(
+                "`{written}` is not a comparison; use <, <=, > or >="
+            )));
+        }
         let variable = text[..at].trim();
         let value = text[at + sym.len()..].trim();
         let (variable, abs) = match variable.strip_prefix('|').and_then(|v| v.strip_suffix('|')) {
@@ -94,9 +118,17 @@ impl Predicate {
     pub fn holds_in(&self, space: &StateSpace, state: &[f64]) -> Result<bool, Error> {
         let v = space
             .index(&self.variable)
-            .map_err(|_| Error::Goal(format!("unknown goal variable `{}`", self.variable)))?;
+            .map_err(|_| unknown_variable(&self.variable, space))?;
         Ok(state.get(v).is_some_and(|&x| self.holds(x)))
     }
+}
+
+/// An unknown goal variable, with the variables the state space does know.
+fn unknown_variable(name: &str, space: &StateSpace) -> Error {
+    Error::Goal(format!(
+        "unknown goal variable `{name}`; the state variables are {}",
+        space.names().join(", ")
+    ))
 }
 
 impl std::fmt::Display for Predicate {
@@ -139,7 +171,7 @@ pub fn goal_literals(
     for p in predicates {
         let v = space
             .index(&p.variable)
-            .map_err(|_| Error::Goal(format!("unknown goal variable `{}`", p.variable)))?;
+            .map_err(|_| unknown_variable(&p.variable, space))?;
         let f = factor_of(factors, v).ok_or_else(|| {
             Error::Goal(format!(
                 "no learned symbol speaks of `{}`: no skill in the data changes it",
@@ -203,6 +235,21 @@ mod tests {
         assert_eq!(Predicate::parse("x<-3").unwrap().value, -3.0);
         let p = Predicate::parse("|phi| > 1.2").unwrap();
         assert!(p.abs && p.holds(-1.5) && !p.holds(1.0));
+        for (text, why) in [
+            ("a.x => 1", "`=>` is not a comparison; use <, <=, > or >="),
+            ("a.x =< 1", "`=<` is not a comparison; use <, <=, > or >="),
+            ("a.x == 1", "expected `variable < value` (or <=, >, >=)"),
+            ("a.x >> 1", "`>>` is not a comparison; use <, <=, > or >="),
+            ("a.x <=> 1", "`<=>` is not a comparison; use <, <=, > or >="),
+            ("a.x != 1", "expected `variable < value` (or <=, >, >=)"),
+            ("a.x !> 1", "`!>` is not a comparison; use <, <=, > or >="),
+        ] {
+            assert!(
+                matches!(Predicate::parse(text), Err(Error::Goal(m)) if m == format!("`{text}`: {why}")),
+                "{text}: {:?}",
+                Predicate::parse(text)
+            );
+        }
         for bad in ["wall1.phi", "> 2", "x > y", "x < inf", "|| > 1", "|x > 1"] {
             assert!(
                 matches!(Predicate::parse(bad), Err(Error::Goal(_))),
@@ -245,7 +292,10 @@ mod tests {
         );
         let unknown = [Predicate::parse("height > 1").unwrap()];
         assert!(
-            matches!(goal_literals(&unknown, &space, &factors, &symbols, 0.9), Err(Error::Goal(m)) if m.contains("unknown goal variable `height`"))
+            matches!(goal_literals(&unknown, &space, &factors, &symbols, 0.9), Err(Error::Goal(m)) if m == "unknown goal variable `height`; the state variables are x, phi")
+        );
+        assert!(
+            matches!(unknown[0].holds_in(&space, &[0.0, 0.0]), Err(Error::Goal(m)) if m == "unknown goal variable `height`; the state variables are x, phi")
         );
     }
 }
