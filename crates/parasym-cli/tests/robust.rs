@@ -526,3 +526,16 @@ fn two_concurrent_learns_into_one_folder_leave_one_whole_set() {
 fn fifty_pairs_of_concurrent_learns_leave_whole_sets() {
     race(50);
 }
+
+#[test]
+fn goal_typos_are_named() {
+    let model = model();
+    refused(
+        &parasym(&["plan", s(model), "--goal", "target.down => 0.5"]),
+        "goal: `target.down => 0.5`: `=>` is not a comparison; use <, <=, > or >=",
+    );
+    refused(
+        &parasym(&["plan", s(model), "--goal", "target.height > 1"]),
+        "unknown goal variable `target.height`; the state variables are target.x, target.down",
+    );
+}
