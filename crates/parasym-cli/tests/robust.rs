@@ -516,13 +516,8 @@ fn race(pairs: usize) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// 50 pairs of concurrent runs (a few seconds with the tiny dataset and `--fast`).
 #[test]
-fn two_concurrent_learns_into_one_folder_leave_one_whole_set() {
-    race(3);
-}
-
-#[test]
-#[ignore = "50 pairs of learn runs; about a minute or more on a busy machine"]
 fn fifty_pairs_of_concurrent_learns_leave_whole_sets() {
     race(50);
 }

@@ -17,7 +17,10 @@ pub struct LearnArgs {
     /// The manifest naming the state variables and skills (JSON).
     #[arg(long)]
     pub manifest: PathBuf,
-    /// Folder for `model.msgpack`, `domain.pddl` and `model.txt`.
+    /// Folder for `model.msgpack`, `domain.pddl` and `model.txt`. It is replaced whole, and only
+    /// once learning succeeded: the files are written into a fresh folder beside it, which is
+    /// swapped in under the lock file `.NAME.lock` beside it. A folder holding any other file
+    /// is refused.
     #[arg(long, default_value = "parasym-model")]
     pub out: PathBuf,
     /// The paper's settings to start from: `catapult` (DBSCAN ε 0.32, min 100; stability
