@@ -256,6 +256,13 @@ impl OutputFolder {
                 return Err(e).with_context(|| format!("--out {}", path.display()));
             }
         };
+        if meta.file_type().is_symlink() {
+            anyhow::bail!(
+                "--out {} is a symbolic link; the folder is replaced whole, so name the folder \
+                 itself",
+                path.display()
+            );
+        }
         if !meta.is_dir() {
             anyhow::bail!(
                 "--out {} is a file, not a folder; choose a folder for {}",
