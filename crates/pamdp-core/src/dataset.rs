@@ -400,6 +400,7 @@ impl Dataset {
         reward: Vec<f64>,
         executed: Vec<bool>,
     ) -> Result<Self> {
+        crate::io::check_spaces(file, &state_space, &skills)?;
         let rows = episode.len();
         let (n, m) = (state_space.dim(), max_theta_dim(&skills));
         let bad = |what: &str| Error::Format {
@@ -428,6 +429,7 @@ impl Dataset {
     /// Checks the internal consistency of a dataset read from an untrusted file, without
     /// allocating per row.
     pub(crate) fn validate(&self, file: &str) -> Result<()> {
+        crate::io::check_spaces(file, &self.state_space, &self.skills)?;
         let n = self.len();
         let m = max_theta_dim(&self.skills);
         let d = self.state_space.dim();
@@ -460,6 +462,17 @@ impl Dataset {
                 return Err(bad(
                     i,
                     format!("θ of skill `{}` lies outside its bounds", skill.name),
+                ));
+            }
+            // The columns past the skill's own θ hold 0.0, as every writer leaves them.
+            if let Some(j) = (k..m).find(|&j| theta[j].to_bits() != 0) {
+                return Err(bad(
+                    i,
+                    format!(
+                        "θ[{j}] = {:?} but skill `{}` has {k} θ dimension(s); the columns past them \
+                         must hold 0",
+                        theta[j], skill.name
+                    ),
                 ));
             }
             let values = self
