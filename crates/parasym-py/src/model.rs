@@ -1,0 +1,574 @@
+//! `learn`, the learned `Model`, its `Plan`s, and `solve` for PPDDL files.
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use numpy::PyReadonlyArray1;
+use parasym::pipeline::{Learned, Pipeline, Predicate};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::dataset::{Dataset, Manifest};
+use crate::errors::{ModelError, PlanError, from_model_file, from_pipeline, from_plan};
+
+/// The paper's settings a learning run starts from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Preset {
+    /// §IV-A: DBSCAN ε 0.32, min 100; stability selection; partitions of 20 samples or more.
+    Catapult,
+    /// §IV-B: ε 0.9, min 5; ANOVA top 4; partitions of 5 or more.
+    Coffee,
+}
+
+impl std::str::FromStr for Preset {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "catapult" => Ok(Self::Catapult),
+            "coffee" => Ok(Self::Coffee),
+            _ => Err(format!("unknown preset `{s}` (catapult or coffee)")),
+        }
+    }
+}
+
+/// The settings of one learning run, as `parasym learn` takes them.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// The paper's settings to start from.
+    pub preset: Preset,
+    /// DBSCAN ε of effect, start-state and symbol clustering.
+    pub eps: Option<f64>,
+    /// DBSCAN minimum samples.
+    pub min_samples: Option<usize>,
+    /// Partitions with fewer samples are left out.
+    pub min_partition_samples: Option<usize>,
+    /// Fewer stability-selection resamples and a smaller SVM grid.
+    pub fast: bool,
+    /// The domain's name in PPDDL.
+    pub name: String,
+    /// Base seed.
+    pub seed: u64,
+}
+
+/// Builds the pipeline the settings describe, exactly as `parasym learn` does
+/// (crates/parasym-cli/src/cli/learn.rs, `pipeline`): the preset, with the DBSCAN settings
+/// (of the partitioner and of the start states alike), the smallest partition and the smaller
+/// classifier search overridden where given.
+///
+/// # Errors
+/// [`parasym::pipeline::Error::Params`] for settings a stage refuses.
+pub fn pipeline(s: &Settings) -> Result<Pipeline, parasym::pipeline::Error> {
+    let params = |what: &str, e: &dyn std::fmt::Display| {
+        parasym::pipeline::Error::Params(format!("{what}: {e}"))
+    };
+    let (mut part, mut classify_params, min_partition) = match s.preset {
+        Preset::Catapult => (
+            partition::PartitionParams::catapult(),
+            classify::Params::default(),
+            20,
+        ),
+        Preset::Coffee => (
+            partition::PartitionParams::coffee(),
+            classify::Params::coffee(),
+            5,
+        ),
+    };
+    let mut dbscan = part.option.effect;
+    if let Some(eps) = s.eps {
+        dbscan.eps = eps;
+    }
+    if let Some(min) = s.min_samples {
+        dbscan.min_samples = min;
+        part.min_range_samples = min.min(100);
+    }
+    part.option.effect = dbscan;
+    part.option.start = dbscan;
+    let partitioner = part.check().map_err(|e| params("partition settings", &e))?;
+    if s.fast {
+        classify_params = classify::Params {
+            selection: match classify_params.selection {
+                classify::Selection::Stability(_) => classify::Params::fast().selection,
+                other => other,
+            },
+            ..classify::Params::fast()
+        };
+    }
+    let precondition = classify::SvmPreconditionLearner::new(classify_params)
+        .map_err(|e| params("classifier settings", &e))?;
+    let mut builder = Pipeline::builder()?;
+    if s.preset == Preset::Coffee {
+        builder = builder.coffee()?;
+    }
+    builder
+        .name(&s.name)
+        .partitioner(partitioner)
+        .precondition(precondition)
+        .min_partition_samples(s.min_partition_samples.unwrap_or(min_partition))
+        .start_clusters(dbscan)
+        .seed(s.seed)
+        .build()
+}
+
+/// A learned symbolic model: its symbols and operators, PPDDL, and planning.
+#[pyclass(module = "parasym", frozen)]
+#[derive(Debug)]
+pub struct Model {
+    pub(crate) inner: Learned,
+}
+
+/// One step of a plan: a skill, the θ range its parameter is drawn from, and the operator the
+/// planner chose.
+#[pyclass(module = "parasym", frozen, get_all)]
+#[derive(Debug, Clone)]
+pub struct PlanStep {
+    /// The skill's name.
+    pub skill: String,
+    /// The skill's index in the manifest.
+    pub skill_index: usize,
+    /// The θ range's lower corner (one value per parameter).
+    pub theta_lower: Vec<f64>,
+    /// The θ range's upper corner.
+    pub theta_upper: Vec<f64>,
+    /// The operator's name in the PPDDL domain.
+    pub operator: String,
+}
+
+#[pymethods]
+impl PlanStep {
+    /// The range's midpoint: a θ inside the range.
+    fn theta_mid(&self) -> Vec<f64> {
+        self.theta_lower
+            .iter()
+            .zip(&self.theta_upper)
+            .map(|(a, b)| 0.5 * (a + b))
+            .collect()
+    }
+
+    fn __repr__(&self) -> String {
+        let range: Vec<String> = self
+            .theta_lower
+            .iter()
+            .zip(&self.theta_upper)
+            .map(|(a, b)| format!("[{a:.4}, {b:.4}]"))
+            .collect();
+        format!("{}({}) [{}]", self.skill, range.join(" × "), self.operator)
+    }
+}
+
+/// A plan: its steps in order, the planner's predicted probability of success, the goals it
+/// was made for and the PPDDL problem.
+#[pyclass(module = "parasym", frozen, get_all)]
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The steps in order.
+    pub steps: Vec<PlanStep>,
+    /// The planner's probability of reaching the goal from the start.
+    pub predicted_success: f64,
+    /// The goal predicates.
+    pub goals: Vec<String>,
+    /// The PPDDL problem (start symbols and goal literals).
+    pub problem_pddl: String,
+    /// Seconds the planner took.
+    pub plan_seconds: f64,
+}
+
+#[pymethods]
+impl Plan {
+    fn __len__(&self) -> usize {
+        self.steps.len()
+    }
+
+    fn __repr__(&self) -> String {
+        let steps: Vec<String> = self.steps.iter().map(PlanStep::__repr__).collect();
+        format!(
+            "Plan({} steps, predicted success {:.3}: {})",
+            self.steps.len(),
+            self.predicted_success,
+            steps.join("; ")
+        )
+    }
+}
+
+fn to_python(py: Python<'_>, v: &serde_json::Value) -> PyResult<Py<PyAny>> {
+    let text = v.to_string();
+    Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
+}
+
+#[pymethods]
+impl Model {
+    /// Plans for a conjunction of goal predicates over named state variables, e.g.
+    /// `["|wall1.phi| > 1.2", "|wall2.phi| > 1.2"]`, from the data's start symbols or, given
+    /// `start` (one value per state variable), from the symbols of that state.
+    ///
+    /// Raises `GoalError` for a goal that cannot be read, names an unknown variable or that no
+    /// symbol satisfies; `PlanError` when the goal cannot be reached.
+    #[pyo3(signature = (goals, start = None))]
+    fn plan(
+        &self,
+        py: Python<'_>,
+        goals: Vec<String>,
+        start: Option<PyReadonlyArray1<'_, f64>>,
+    ) -> PyResult<Plan> {
+        let learned = &self.inner;
+        let goal: Vec<Predicate> = goals
+            .iter()
+            .map(|g| Predicate::parse(g))
+            .collect::<Result<_, _>>()
+            .map_err(|e| from_pipeline(py, e))?;
+        let start = match start {
+            Some(s) => {
+                let s = s.as_array().to_vec();
+                learned
+                    .state_space
+                    .check(&s)
+                    .map_err(|e| PyValueError::new_err(format!("start: {e}")))?;
+                Some(parasym::pipeline::execute::state_symbols(learned, &s))
+            }
+            None => None,
+        };
+        let pipe = Pipeline::builder()
+            .and_then(|b| b.name(learned.model.name.clone()).build())
+            .map_err(|e| from_pipeline(py, e))?;
+        let t = Instant::now();
+        let (problem, plan) = py
+            .detach(|| pipe.plan(learned, &goal, start.as_deref()))
+            .map_err(|e| from_plan(py, e))?;
+        let plan_seconds = t.elapsed().as_secs_f64();
+        let problem_pddl = ppddl::write_problem(&learned.model, &problem)
+            .map_err(|e| ModelError::new_err(e.to_string()))?;
+        Ok(Plan {
+            steps: plan
+                .steps
+                .iter()
+                .map(|s| PlanStep {
+                    skill: learned.skills[s.skill.index()].name.clone(),
+                    skill_index: s.skill.index(),
+                    theta_lower: s.theta_range.lower().to_vec(),
+                    theta_upper: s.theta_range.upper().to_vec(),
+                    operator: s.operator.clone(),
+                })
+                .collect(),
+            predicted_success: plan.success_probability.get(),
+            goals,
+            problem_pddl,
+            plan_seconds,
+        })
+    }
+
+    /// Saves the model (MessagePack with a format version), atomically.
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        parasym::model::save(&self.inner, &path).map_err(from_model_file)
+    }
+
+    /// Loads a model saved by `Model.save` or `parasym learn` (`model.msgpack`). Raises
+    /// `ModelError` for another kind of file or format version.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let inner = py
+            .detach(|| parasym::model::load(&path))
+            .map_err(from_model_file)?;
+        Ok(Self { inner })
+    }
+
+    /// The model as a PPDDL domain, for any planner.
+    fn domain_pddl(&self) -> PyResult<String> {
+        ppddl::write_domain(&self.inner.model).map_err(|e| ModelError::new_err(e.to_string()))
+    }
+
+    /// The model described in words (as `parasym inspect`).
+    fn describe(&self) -> String {
+        parasym::inspect::describe(&self.inner)
+    }
+
+    /// The domain's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.model.name.clone()
+    }
+
+    /// The manifest of the data it was learned from.
+    #[getter]
+    fn manifest(&self) -> Manifest {
+        Manifest::of(&self.inner.state_space, &self.inner.skills)
+    }
+
+    /// The symbols as dicts: `id`, `name` (as in PPDDL), `kind` (`"distributional"` or
+    /// `"conditional"`), `variables` (state-variable names) and `description`.
+    #[getter]
+    fn symbols(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let names = self.inner.state_space.names();
+        let v: Vec<serde_json::Value> = self
+            .inner
+            .model
+            .symbols
+            .iter()
+            .map(|s| {
+                serde_json::json!({
+                    "id": s.id.0,
+                    "name": s.name,
+                    "kind": match s.kind {
+                        pamdp_core::SymbolKind::Distributional => "distributional",
+                        pamdp_core::SymbolKind::Conditional => "conditional",
+                    },
+                    "variables": s.variables.iter().map(|&i| names.get(i).cloned().unwrap_or_default()).collect::<Vec<_>>(),
+                    "description": s.description,
+                })
+            })
+            .collect();
+        to_python(py, &serde_json::Value::Array(v))
+    }
+
+    /// The operators as dicts: `name`, `skill`, `theta_lower`, `theta_upper`, `precondition`
+    /// (list of `(symbol name, positive)`), `outcomes` (list of dicts with `probability`,
+    /// `add`, `delete` symbol names and `reward`).
+    #[getter]
+    fn operators(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let m = &self.inner.model;
+        let sym = |id: pamdp_core::SymbolId| {
+            m.symbols
+                .get(id.index())
+                .map_or_else(|| format!("symbol_{}", id.0), |s| s.name.clone())
+        };
+        let v: Vec<serde_json::Value> = m
+            .operators
+            .iter()
+            .map(|o| {
+                serde_json::json!({
+                    "name": o.name,
+                    "skill": self.inner.skills.get(o.skill.index()).map(|s| s.name.clone()),
+                    "theta_lower": o.theta_range.lower(),
+                    "theta_upper": o.theta_range.upper(),
+                    "precondition": o.precondition.iter().map(|l| (sym(l.symbol), l.positive)).collect::<Vec<_>>(),
+                    "outcomes": o.outcomes.iter().map(|out| serde_json::json!({
+                        "probability": out.probability.get(),
+                        "add": out.add.iter().map(|&s| sym(s)).collect::<Vec<_>>(),
+                        "delete": out.delete.iter().map(|&s| sym(s)).collect::<Vec<_>>(),
+                        "reward": out.reward,
+                    })).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        to_python(py, &serde_json::Value::Array(v))
+    }
+
+    /// The names of the symbols that hold at the data's start states.
+    #[getter]
+    fn start_symbols(&self) -> Vec<String> {
+        let m = &self.inner.model;
+        self.inner
+            .start_symbols
+            .iter()
+            .filter_map(|s| m.symbols.get(s.index()).map(|x| x.name.clone()))
+            .collect()
+    }
+
+    /// The names of the symbols that describe a state (one value per state variable).
+    fn state_symbols(&self, state: PyReadonlyArray1<'_, f64>) -> PyResult<Vec<String>> {
+        let s = state.as_array().to_vec();
+        self.inner
+            .state_space
+            .check(&s)
+            .map_err(|e| PyValueError::new_err(format!("state: {e}")))?;
+        let m = &self.inner.model;
+        Ok(parasym::pipeline::execute::state_symbols(&self.inner, &s)
+            .iter()
+            .filter_map(|id| m.symbols.get(id.index()).map(|x| x.name.clone()))
+            .collect())
+    }
+
+    /// Wall-clock seconds per learning stage, in order.
+    #[getter]
+    fn stage_seconds(&self) -> Vec<(String, f64)> {
+        self.inner.stage_seconds.0.clone()
+    }
+
+    /// The number of partitions the model was built from.
+    #[getter]
+    fn partitions(&self) -> usize {
+        self.inner.partitions.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Model({:?}: {} symbols, {} operators, {} partitions)",
+            self.inner.model.name,
+            self.inner.model.symbols.len(),
+            self.inner.model.operators.len(),
+            self.inner.partitions.len()
+        )
+    }
+}
+
+/// Learns a symbolic model from a dataset: the paper's stages in order (partition,
+/// preconditions, effects, θ search, operators), with the settings of `parasym learn`.
+///
+/// `preset` is `"catapult"` (the default, also for None) or `"coffee"`; `eps`, `min_samples`,
+/// `min_partition_samples` and `fast` override it. The GIL is released while learning runs;
+/// `progress(stage, done, total)`, if given, is called with the GIL held, from worker threads.
+/// An exception it raises is raised by `learn` once learning ends.
+///
+/// Raises `ValueError` for bad settings, `ModelError` when a stage fails.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (dataset, preset = None, eps = None, min_samples = None, min_partition_samples = None, fast = false, name = "learned".to_string(), seed = 0, progress = None))]
+pub fn learn(
+    py: Python<'_>,
+    dataset: &Bound<'_, Dataset>,
+    preset: Option<&str>,
+    eps: Option<f64>,
+    min_samples: Option<usize>,
+    min_partition_samples: Option<usize>,
+    fast: bool,
+    name: String,
+    seed: u64,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Model> {
+    let preset = match preset {
+        None => Preset::Catapult,
+        Some(p) => p.parse().map_err(PyValueError::new_err)?,
+    };
+    let settings = Settings {
+        preset,
+        eps,
+        min_samples,
+        min_partition_samples,
+        fast,
+        name,
+        seed,
+    };
+    let mut pipe = pipeline(&settings).map_err(|e| from_pipeline(py, e))?;
+    let failure: Arc<Mutex<Option<PyErr>>> = Arc::new(Mutex::new(None));
+    if let Some(cb) = progress {
+        let failure = Arc::clone(&failure);
+        pipe = pipe.with_progress(move |stage, p| {
+            Python::attach(|py| {
+                if let Err(e) = cb.call1(py, (stage, p.done, p.total))
+                    && let Ok(mut f) = failure.lock()
+                    && f.is_none()
+                {
+                    *f = Some(e);
+                }
+            });
+        });
+    }
+    let data = &dataset.get().inner;
+    let learned = py.detach(|| pipe.learn(data));
+    if let Some(e) = failure.lock().ok().and_then(|mut f| f.take()) {
+        return Err(e);
+    }
+    Ok(Model {
+        inner: learned.map_err(|e| from_pipeline(py, e))?,
+    })
+}
+
+/// Grounds a PPDDL problem and plans for it with LRTDP, RTDP or value iteration, returning
+/// the fields of `parasym solve --json` as a dict. `domain` is a file holding the domain (or
+/// domain and problem); `problem` a problem file (a lone problem file reads `domain.pddl`
+/// beside it). `heuristic`: `"zero"` or `"min-min"`; `objective`: `"cost"` or `"maxprob"`;
+/// `algorithm`: `"lrtdp"`, `"rtdp"` or `"vi"`.
+///
+/// Raises `PlanError` for a file that cannot be read or parsed or a problem that cannot be
+/// solved; `ValueError` for an unknown setting.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (domain, problem = None, heuristic = "zero", objective = "cost", algorithm = "lrtdp", epsilon = 1e-3, seed = 0, simulate = 0))]
+pub fn solve(
+    py: Python<'_>,
+    domain: PathBuf,
+    problem: Option<PathBuf>,
+    heuristic: &str,
+    objective: &str,
+    algorithm: &str,
+    epsilon: f64,
+    seed: u64,
+    simulate: usize,
+) -> PyResult<Py<PyAny>> {
+    let params = planner::Params {
+        algorithm: algorithm.parse().map_err(PyValueError::new_err)?,
+        heuristic: heuristic.parse().map_err(PyValueError::new_err)?,
+        objective: objective.parse().map_err(PyValueError::new_err)?,
+        epsilon,
+        seed,
+        ..planner::Params::default()
+    };
+    let out = py.detach(|| -> Result<serde_json::Value, String> {
+        let t0 = Instant::now();
+        let (d, p) = ppddl::load(&domain, problem.as_deref())
+            .map_err(|e| format!("reading {}: {e}", domain.display()))?;
+        let task = ppddl::ground(&d, &p).map_err(|e| e.to_string())?;
+        let ground_seconds = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        let mut sol = planner::solve(&task, &params).map_err(|e| e.to_string())?;
+        let solve_seconds = t1.elapsed().as_secs_f64();
+        let stats = sol.stats();
+        let eval = sol.evaluate();
+        let plan: Vec<String> = sol
+            .most_likely_plan(1000)
+            .into_iter()
+            .map(|a| task.actions[a as usize].name.clone())
+            .collect();
+        let sim = (simulate > 0).then(|| sol.simulate(simulate, 1000, seed));
+        Ok(serde_json::json!({
+            "domain": task.domain,
+            "problem": task.name,
+            "atoms": task.atoms.len(),
+            "actions": task.actions.len(),
+            "value_s0": sol.value_s0(),
+            "goal_probability": eval.goal_probability,
+            "expected_cost": eval.expected_cost,
+            "states_seen": stats.states_seen,
+            "states_stored": stats.states_stored,
+            "bytes_per_state": stats.bytes_per_state,
+            "iterations": stats.iterations,
+            "heuristic_expansions": stats.heuristic_expansions,
+            "ground_seconds": ground_seconds,
+            "solve_seconds": solve_seconds,
+            "plan": plan,
+            "simulation": sim,
+        }))
+    });
+    to_python(py, &out.map_err(PlanError::new_err)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_parse_and_build() {
+        assert_eq!("coffee".parse::<Preset>(), Ok(Preset::Coffee));
+        assert!("cofee".parse::<Preset>().is_err());
+        for preset in [Preset::Catapult, Preset::Coffee] {
+            let s = Settings {
+                preset,
+                eps: Some(0.3),
+                min_samples: Some(10),
+                min_partition_samples: None,
+                fast: true,
+                name: "t".into(),
+                seed: 1,
+            };
+            let p = pipeline(&s).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(p.seed, 1);
+            assert_eq!(p.start_clusters.min_samples, 10);
+        }
+    }
+
+    #[test]
+    fn bad_settings_are_refused() {
+        let s = Settings {
+            preset: Preset::Catapult,
+            eps: Some(-1.0),
+            min_samples: None,
+            min_partition_samples: None,
+            fast: false,
+            name: "t".into(),
+            seed: 0,
+        };
+        assert!(matches!(
+            pipeline(&s),
+            Err(parasym::pipeline::Error::Params(_))
+        ));
+    }
+}

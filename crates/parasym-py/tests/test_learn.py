@@ -1,0 +1,112 @@
+"""learn, plan, the model's files, solve, and the GIL."""
+
+import threading
+
+import numpy as np
+import pytest
+
+import parasym
+from parasym.envs import CatapultEnv, CoffeeEnv
+
+ALL_DOWN = ["|wall1.phi| > 1.2", "|wall2.phi| > 1.2", "|wall3.phi| > 1.2"]
+
+
+def test_catapult_env_data_plans_all_walls_down(catapult_model, tmp_path):
+    data, model = catapult_model
+    assert len(data) == 3_000
+    plan = model.plan(ALL_DOWN)
+    assert len(plan) >= 3  # one shot cannot knock down three walls
+    assert all(s.skill == "shootAtAngle" for s in plan.steps)
+    for s in plan.steps:
+        assert 0.0 <= s.theta_lower[0] <= s.theta_upper[0] <= 1.57
+    assert plan.predicted_success > 0.5
+    assert "(:goal" in plan.problem_pddl
+    # The model's objects, files and PPDDL.
+    assert any(sym["kind"] == "distributional" for sym in model.symbols)
+    assert {op["skill"] for op in model.operators} == {"shootAtAngle"}
+    domain = model.domain_pddl()
+    assert "(:action" in domain
+    model.save(tmp_path / "model.msgpack")
+    again = parasym.Model.load(tmp_path / "model.msgpack")
+    assert again.plan(ALL_DOWN).steps[0].operator == plan.steps[0].operator
+    # solve() on the PPDDL gives the same fields as `parasym solve --json`.
+    out = parasym.solve(domain, plan.problem_pddl, objective="maxprob")
+    assert out["goal_probability"] == pytest.approx(plan.predicted_success, abs=1e-3)
+    assert len(out["plan"]) == len(plan)
+    for key in ["atoms", "actions", "value_s0", "states_seen", "solve_seconds", "simulation"]:
+        assert key in out
+
+
+def test_goal_and_model_errors_are_typed(catapult_model, tmp_path):
+    _, model = catapult_model
+    with pytest.raises(parasym.GoalError):
+        model.plan(["wall9.phi > 1.2"])
+    with pytest.raises(parasym.GoalError):
+        model.plan(["wall1.phi >"])
+    bad = tmp_path / "bad.msgpack"
+    bad.write_bytes(b"\x93not a model")
+    with pytest.raises(parasym.ModelError):
+        parasym.Model.load(bad)
+    with pytest.raises(ValueError):
+        parasym.learn(parasym.collect(CatapultEnv(), 10), preset="catapults")
+
+
+def test_plan_from_a_given_start_state(catapult_model):
+    data, model = catapult_model
+    start = data.states()[0]
+    plan = model.plan(["|wall1.phi| > 1.2"], start=start)
+    assert len(plan) >= 1
+    assert model.state_symbols(start)
+
+
+def test_reset_with_a_seed_is_deterministic():
+    a, b = CatapultEnv(), CatapultEnv()
+    np.testing.assert_array_equal(a.reset(seed=7)[0], b.reset(seed=7)[0])
+    act = (0, np.array([0.8]))
+    np.testing.assert_array_equal(a.step(act)[0], b.step(act)[0])
+    assert not np.array_equal(a.reset(seed=7)[0], a.reset(seed=8)[0])
+    assert isinstance(a.action_space.spaces[1].low, np.ndarray)
+    c = CoffeeEnv()
+    assert c.action_space.spaces[0].n == 5
+    assert c.action_space.spaces[1].shape == (1,)
+    d1 = parasym.collect(c, 50, seed=3)
+    d2 = parasym.collect(CoffeeEnv(), 50, seed=3)
+    np.testing.assert_array_equal(d1.next_states(), d2.next_states())
+    assert not d1.executed().all()  # some skills could not run
+
+
+def test_learn_releases_the_gil_and_reports_progress(catapult_model):
+    data, _ = catapult_model
+    ticks = 0
+    done = threading.Event()
+
+    def count():
+        nonlocal ticks
+        while not done.is_set():
+            ticks += 1
+
+    calls = []
+    t = threading.Thread(target=count)
+    t.start()
+    try:
+        before = ticks
+        model = parasym.learn(data, preset="catapult", fast=True, seed=2,
+                              progress=lambda stage, d, n: calls.append((stage, d, n)))
+        during = ticks - before
+    finally:
+        done.set()
+        t.join()
+    assert model.partitions >= 1
+    # The counting thread ran while learn did: the GIL was released.
+    assert during > 1_000
+    assert calls and all(d <= n for _, d, n in calls)
+
+
+def test_an_exception_in_progress_is_raised():
+    data = parasym.collect(CatapultEnv(), 300, seed=4)
+
+    def boom(stage, done, total):
+        raise RuntimeError("stop")
+
+    with pytest.raises(RuntimeError, match="stop"):
+        parasym.learn(data, fast=True, progress=boom)
