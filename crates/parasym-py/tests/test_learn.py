@@ -1,5 +1,6 @@
 """learn, plan, the model's files, solve, and the GIL."""
 
+import sys
 import threading
 
 import numpy as np
@@ -86,6 +87,11 @@ def test_learn_releases_the_gil_and_reports_progress(catapult_model):
             ticks += 1
 
     calls = []
+    # With a long switch interval the counting thread gets the GIL from this one only when it
+    # is released (or after half a second), so it counts while learn runs only if learn
+    # released the GIL.
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(0.5)
     t = threading.Thread(target=count)
     t.start()
     try:
@@ -96,9 +102,10 @@ def test_learn_releases_the_gil_and_reports_progress(catapult_model):
     finally:
         done.set()
         t.join()
+        sys.setswitchinterval(interval)
     assert model.partitions >= 1
     # The counting thread ran while learn did: the GIL was released.
-    assert during > 1_000
+    assert during > 10_000
     assert calls and all(d <= n for _, d, n in calls)
 
 
