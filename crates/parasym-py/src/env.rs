@@ -1,7 +1,7 @@
 //! The domains of the `domains` crate, stepped from Python: `parasym.envs` wraps them as
 //! Gymnasium environments.
 
-use numpy::{PyArray1, PyReadonlyArray1};
+use numpy::PyArray1;
 use pamdp_core::{Environment, SkillId, rng};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -133,9 +133,9 @@ impl NativeEnv {
     fn reset_to<'py>(
         &mut self,
         py: Python<'py>,
-        state: PyReadonlyArray1<'_, f64>,
+        state: Vec<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let s = state.as_array().to_vec();
+        let s = state;
         self.state = self.domain.env().reset_to(&s).map_err(from_env)?;
         Ok(PyArray1::from_slice(py, &self.state))
     }
@@ -178,9 +178,8 @@ impl NativeEnv {
     }
 
     /// Whether the episode is over in this state (a goal or a dead end).
-    fn is_terminal(&self, state: PyReadonlyArray1<'_, f64>) -> bool {
-        let s = state.as_array().to_vec();
-        self.domain.env_ref().is_terminal(&s)
+    fn is_terminal(&self, state: Vec<f64>) -> bool {
+        self.domain.env_ref().is_terminal(&state)
     }
 
     /// The current state.

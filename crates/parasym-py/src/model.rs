@@ -4,7 +4,6 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use numpy::PyReadonlyArray1;
 use parasym::pipeline::{Learned, Pipeline, Predicate};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -204,12 +203,7 @@ impl Model {
     /// Raises `GoalError` for a goal that cannot be read, names an unknown variable or that no
     /// symbol satisfies; `PlanError` when the goal cannot be reached.
     #[pyo3(signature = (goals, start = None))]
-    fn plan(
-        &self,
-        py: Python<'_>,
-        goals: Vec<String>,
-        start: Option<PyReadonlyArray1<'_, f64>>,
-    ) -> PyResult<Plan> {
+    fn plan(&self, py: Python<'_>, goals: Vec<String>, start: Option<Vec<f64>>) -> PyResult<Plan> {
         let learned = &self.inner;
         let goal: Vec<Predicate> = goals
             .iter()
@@ -218,7 +212,6 @@ impl Model {
             .map_err(|e| from_pipeline(py, e))?;
         let start = match start {
             Some(s) => {
-                let s = s.as_array().to_vec();
                 learned
                     .state_space
                     .check(&s)
@@ -364,8 +357,8 @@ impl Model {
     }
 
     /// The names of the symbols that describe a state (one value per state variable).
-    fn state_symbols(&self, state: PyReadonlyArray1<'_, f64>) -> PyResult<Vec<String>> {
-        let s = state.as_array().to_vec();
+    fn state_symbols(&self, state: Vec<f64>) -> PyResult<Vec<String>> {
+        let s = state;
         self.inner
             .state_space
             .check(&s)

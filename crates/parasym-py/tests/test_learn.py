@@ -58,6 +58,10 @@ def test_plan_from_a_given_start_state(catapult_model):
     plan = model.plan(["|wall1.phi| > 1.2"], start=start)
     assert len(plan) >= 1
     assert model.state_symbols(start)
+    # A list does as well as an array.
+    assert model.plan(["|wall1.phi| > 1.2"], start=start.tolist()).steps[0].operator == plan.steps[0].operator
+    with pytest.raises(ValueError):
+        model.plan(["|wall1.phi| > 1.2"], start=[1.0, 2.0])
 
 
 def test_reset_with_a_seed_is_deterministic():
