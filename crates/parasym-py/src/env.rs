@@ -9,12 +9,13 @@ use pyo3::prelude::*;
 use crate::dataset::Manifest;
 use crate::errors::from_env;
 
-/// The domains, one variant each. A new domain (the Treasure Game of `domains::treasure`)
-/// becomes one more variant here and one more name in [`Domain::new`].
+/// The domains, one variant each. A new domain becomes one more variant here and one more name
+/// in [`Domain::new`].
 #[derive(Debug, Clone)]
 enum Domain {
     Catapult(Box<domains::catapult::Catapult>),
     Coffee(Box<domains::coffee::Coffee>),
+    Treasure(Box<domains::treasure::Treasure>),
 }
 
 impl Domain {
@@ -29,8 +30,11 @@ impl Domain {
                 domains::coffee::Coffee::new(domains::coffee::CoffeeParams::default())
                     .map_err(bad)?,
             ))),
+            "treasure" => Ok(Self::Treasure(Box::new(
+                domains::treasure::Treasure::new().map_err(bad)?,
+            ))),
             other => Err(PyValueError::new_err(format!(
-                "unknown domain `{other}` (catapult or coffee)"
+                "unknown domain `{other}` (catapult, coffee or treasure)"
             ))),
         }
     }
@@ -39,6 +43,7 @@ impl Domain {
         match self {
             Self::Catapult(e) => e.as_mut(),
             Self::Coffee(e) => e.as_mut(),
+            Self::Treasure(e) => e.as_mut(),
         }
     }
 
@@ -46,6 +51,7 @@ impl Domain {
         match self {
             Self::Catapult(e) => e.as_ref(),
             Self::Coffee(e) => e.as_ref(),
+            Self::Treasure(e) => e.as_ref(),
         }
     }
 }
@@ -87,8 +93,9 @@ impl<E: Environment> DynEnv for E {
     }
 }
 
-/// One of parasym's domains (`"catapult"` or `"coffee"`), stepped skill by skill. Use
-/// `parasym.envs.CatapultEnv` / `CoffeeEnv` for the Gymnasium interface.
+/// One of parasym's domains (`"catapult"`, `"coffee"` or `"treasure"`), stepped skill by
+/// skill. Use `parasym.envs.CatapultEnv` / `CoffeeEnv` / `TreasureEnv` for the Gymnasium
+/// interface.
 #[pyclass(module = "parasym")]
 #[derive(Debug)]
 pub struct NativeEnv {

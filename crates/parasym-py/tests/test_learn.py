@@ -121,3 +121,24 @@ def test_an_exception_in_progress_is_raised():
 
     with pytest.raises(RuntimeError, match="stop"):
         parasym.learn(data, fast=True, progress=boom)
+
+
+def test_the_treasure_game_is_a_gymnasium_env_with_nine_options():
+    from parasym.envs import TreasureEnv
+
+    env = TreasureEnv()
+    assert env.action_space.spaces[0].n == 9
+    assert env.action_space.spaces[1].shape == (0,)
+    obs, _ = env.reset(seed=1)
+    assert obs.shape == (9,)
+    # At the start only `down_ladder` can run: every other option leaves the state as it was.
+    ran = []
+    for k in range(9):
+        env.reset(seed=1)
+        after, _, _, _, info = env.step((k, np.zeros(0)))
+        ran.append(info["executed"])
+        if not info["executed"]:
+            np.testing.assert_array_equal(after, obs)
+    assert sum(ran) == 1, ran
+    d = parasym.collect(TreasureEnv(), 100, seed=2)
+    assert d.states().shape[1] == 9

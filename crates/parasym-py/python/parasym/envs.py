@@ -9,10 +9,11 @@ the skill could run (its initiation set held). ``reset(seed=...)`` is determinis
 - :class:`CatapultEnv`: the paper's catapult (§IV-A): ``shootAtAngle(θ)``, θ ∈ [0, 1.57], the
   state each wall's (x, y, φ). 10 shots per episode.
 - :class:`CoffeeEnv`: the simulated make-coffee task (§IV-B): five skills, two with an angle.
+- :class:`TreasureEnv`: the Treasure Game of Konidaris, Kaelbling & Lozano-Pérez (JAIR 2018):
+  nine options without a parameter (the Box is empty), a normalized 9-variable state.
 
 A domain written in Rust (``domains::<name>``) is added by one variant of the native
-``NativeEnv`` (crates/parasym-py/src/env.rs) and one subclass here; the Treasure Game
-(``domains::treasure``) goes in :data:`DOMAINS` as ``"treasure"`` once it lands.
+``NativeEnv`` (crates/parasym-py/src/env.rs) and one subclass here.
 """
 
 from __future__ import annotations
@@ -107,12 +108,20 @@ class CoffeeEnv(ParasymEnv):
         super().__init__("coffee", max_steps)
 
 
-#: The domains by name (``"treasure"`` joins when ``domains::treasure`` does).
-DOMAINS = {"catapult": CatapultEnv, "coffee": CoffeeEnv}
+class TreasureEnv(ParasymEnv):
+    """The Treasure Game (JAIR 2018); an episode ends with the coin collected and the player back
+    on the top row. Goal: ``["goldcoin.y > 0.9", "playery < 0.037"]``."""
+
+    def __init__(self, max_steps: int = 1000) -> None:
+        super().__init__("treasure", max_steps)
+
+
+#: The domains by name.
+DOMAINS = {"catapult": CatapultEnv, "coffee": CoffeeEnv, "treasure": TreasureEnv}
 
 
 def make(name: str, **kwargs: Any) -> ParasymEnv:
-    """The environment of a domain by name: ``"catapult"`` or ``"coffee"``."""
+    """The environment of a domain by name: ``"catapult"``, ``"coffee"`` or ``"treasure"``."""
     try:
         cls = DOMAINS[name]
     except KeyError:
