@@ -60,6 +60,13 @@ pub fn format_probabilities(ps: &[f64]) -> Vec<String> {
         .collect()
 }
 
+/// A finite number as a plain decimal with a point (`1.0`, `0.25`, `1000…0.0` for 1e308):
+/// the shortest digits that read back as the same `f64`, never an exponent.
+fn decimal(v: f64) -> String {
+    let s = format!("{v}");
+    if s.contains('.') { s } else { s + ".0" }
+}
+
 fn check_name(model: &str, what: &str, name: &str) -> Result<()> {
     let mut chars = name.chars();
     let ok = chars.next().is_some_and(|c| c.is_ascii_alphabetic())
@@ -135,10 +142,19 @@ fn operator(model: &SymbolicModel, op: &Operator, out: &mut String) -> Result<()
         for &s in &o.delete {
             parts.push(format!("(not ({}))", symbol_name(model, s)?));
         }
-        if o.reward > 0.0 {
-            parts.push(format!("(increase (reward) {:?})", o.reward));
+        // Plain decimals (`{}` never writes an exponent), which every PPDDL reader takes.
+        if !o.reward.is_finite() {
+            return Err(Error::Model {
+                model: model.name.clone(),
+                message: format!(
+                    "operator `{}` has a reward of {} (PPDDL numbers are finite)",
+                    op.name, o.reward
+                ),
+            });
+        } else if o.reward > 0.0 {
+            parts.push(format!("(increase (reward) {})", decimal(o.reward)));
         } else if o.reward < 0.0 {
-            parts.push(format!("(decrease (reward) {:?})", -o.reward));
+            parts.push(format!("(decrease (reward) {})", decimal(-o.reward)));
         }
         let _ = writeln!(out, "      {p} (and {})", parts.join(" "));
     }
@@ -149,7 +165,8 @@ fn operator(model: &SymbolicModel, op: &Operator, out: &mut String) -> Result<()
 /// The model as a PPDDL domain: symbols in id order, operators in model order.
 ///
 /// # Errors
-/// [`Error::Model`] when a name is not a PPDDL name or a symbol or skill id does not exist.
+/// [`Error::Model`] when a name is not a PPDDL name, a symbol or skill id does not exist, or a
+/// reward is not finite.
 pub fn write_domain(model: &SymbolicModel) -> Result<String> {
     check_name(&model.name, "domain", &model.name)?;
     let mut out = format!(

@@ -139,3 +139,36 @@ proptest! {
         prop_assert!(total as f64 / 1e6 <= sum + 5e-7);
     }
 }
+
+#[test]
+fn rewards_are_written_as_finite_decimals_or_refused() {
+    // A huge finite reward is written as a plain decimal that reads back exactly.
+    let mut m = model();
+    m.operators[0].outcomes[0].reward = 1e308;
+    let dom = ppddl::write_domain(&m).unwrap();
+    assert!(!dom.contains("inf") && !dom.contains("e308"), "{dom}");
+    let defs = ppddl::parse_str(&dom, "learned.pddl").unwrap();
+    let ppddl::Definition::Domain(d) = &defs[0] else {
+        panic!("a domain expected")
+    };
+    let ppddl::ast::Eff::Probabilistic(branches) = &d.actions[0].effect else {
+        panic!("{:?}", d.actions[0].effect)
+    };
+    let ppddl::ast::Eff::And(parts) = &branches[0].1 else {
+        panic!("{:?}", branches[0].1)
+    };
+    assert!(
+        parts.iter().any(
+            |e| matches!(e, ppddl::ast::Eff::Increase(f, v, _) if f == "reward" && *v == 1e308)
+        ),
+        "{parts:?}"
+    );
+    // Non-finite rewards are refused at write time.
+    for r in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+        m.operators[0].outcomes[0].reward = r;
+        assert!(
+            matches!(ppddl::write_domain(&m), Err(ppddl::Error::Model { .. })),
+            "{r}"
+        );
+    }
+}
