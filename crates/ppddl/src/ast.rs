@@ -27,6 +27,8 @@ pub struct Typed {
     pub name: String,
     /// Its type.
     pub ty: String,
+    /// Where the name was written.
+    pub pos: Pos,
 }
 
 /// An atomic formula `(pred t1 ... tn)`.
@@ -102,6 +104,8 @@ pub struct Declaration {
     pub name: String,
     /// Its typed parameters.
     pub parameters: Vec<Typed>,
+    /// Where it was written.
+    pub pos: Pos,
 }
 
 /// A PPDDL domain.
@@ -109,6 +113,10 @@ pub struct Declaration {
 pub struct Domain {
     /// Its name.
     pub name: String,
+    /// The file it was read from (the name given to [`parse_str`](crate::parse_str)).
+    pub file: String,
+    /// Where its `(define` starts.
+    pub pos: Pos,
     /// `:requirements`, as written (with the colon).
     pub requirements: Vec<String>,
     /// `:types`: each type with its parent (`object` when none).
@@ -137,15 +145,21 @@ pub struct MetricDef {
 pub struct ProblemDef {
     /// Its name.
     pub name: String,
+    /// The file it was read from (the name given to [`parse_str`](crate::parse_str)).
+    pub file: String,
+    /// Where its `(define` starts.
+    pub pos: Pos,
     /// The `:domain` it is for.
     pub domain: String,
+    /// Where the domain's name is written.
+    pub domain_pos: Pos,
     /// `:objects`.
     pub objects: Vec<Typed>,
     /// Atoms of `:init`.
     pub init: Vec<AtomicFormula>,
     /// Numeric facts of `:init`, `(= (f) v)`.
     pub init_numeric: Vec<(String, f64)>,
-    /// `:goal` (true when absent).
+    /// `:goal` (a problem without one is refused).
     pub goal: Gd,
     /// `:goal-reward`.
     pub goal_reward: Option<f64>,

@@ -38,6 +38,7 @@
 #![deny(missing_docs)]
 
 pub mod ast;
+pub mod check;
 pub mod error;
 pub mod ground;
 pub mod parse;
@@ -46,6 +47,7 @@ pub mod symbolic;
 pub mod write;
 
 pub use ast::{Definition, Domain, ProblemDef};
+pub use check::check;
 pub use error::{Error, Result};
 pub use ground::ground;
 pub use parse::{load, parse_file, parse_str, select};

@@ -9,10 +9,15 @@ use crate::ast::{
 use crate::sexp::{Pos, Sexp, read_all};
 use crate::{Error, Result};
 
-/// Parses every `define` in `text`; `file` names the text in errors.
+/// Parses every `define` in `text`; `file` names the text in errors and is kept in each
+/// definition ([`Domain::file`], [`ProblemDef::file`]) for the errors of [`select`].
 ///
 /// # Errors
-/// [`Error::Syntax`] with the line and column of the first malformed construct.
+/// [`Error::Syntax`] with the line and column of the first malformed construct;
+/// [`Error::TooDeep`] for lists nested deeper than [`MAX_DEPTH`](crate::sexp::MAX_DEPTH);
+/// [`Error::BadNumber`] for a number that is not finite; [`Error::Requirement`] for a
+/// requirement flag that is unknown or unsupported; [`Error::NoGoal`] for a problem without a
+/// goal; [`Error::Unsupported`] for constructs this crate does not read.
 pub fn parse_str(text: &str, file: &str) -> Result<Vec<Definition>> {
     let p = Parser { file };
     read_all(text, file)?
@@ -35,10 +40,14 @@ pub fn parse_file(path: &Path) -> Result<Vec<Definition>> {
 }
 
 /// Picks the problem (the first, or the one named `problem`) and the domain it names from a
-/// list of definitions (e.g. one file holding both, or a domain file and a problem file).
+/// list of definitions (e.g. one file holding both, or a domain file and a problem file), and
+/// checks the pair with [`check`](crate::check::check): every name declared once and used
+/// with its declared arity and types.
 ///
 /// # Errors
-/// [`Error::Missing`] when there is no such problem or no domain of its name.
+/// [`Error::Missing`] when there is no such problem, [`Error::WrongDomain`] (naming the
+/// problem's file) when no domain has the name the problem gives, else as
+/// [`check`](crate::check::check).
 pub fn select(defs: Vec<Definition>, problem: Option<&str>) -> Result<(Domain, ProblemDef)> {
     let mut domains = Vec::new();
     let mut problems = Vec::new();
@@ -53,15 +62,27 @@ pub fn select(defs: Vec<Definition>, problem: Option<&str>) -> Result<(Domain, P
         None => problems.into_iter().next(),
     }
     .ok_or_else(|| Error::Missing(format!("no problem {}", problem.unwrap_or("given"))))?;
-    let dom = domains
-        .into_iter()
-        .find(|d| d.name == prob.domain)
-        .ok_or_else(|| {
-            Error::Missing(format!(
-                "problem `{}` needs domain `{}`, which was not given",
-                prob.name, prob.domain
-            ))
-        })?;
+    let Some(at) = domains.iter().position(|d| d.name == prob.domain) else {
+        let given = if domains.is_empty() {
+            "no domain".to_string()
+        } else {
+            domains
+                .iter()
+                .map(|d| format!("`{}` ({})", d.name, d.file))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        return Err(Error::WrongDomain {
+            file: prob.file.clone(),
+            line: prob.domain_pos.line,
+            column: prob.domain_pos.column,
+            problem: prob.name.clone(),
+            wanted: prob.domain.clone(),
+            given,
+        });
+    };
+    let dom = domains.swap_remove(at);
+    crate::check::check(&dom, &prob)?;
     Ok((dom, prob))
 }
 
@@ -83,6 +104,26 @@ pub fn load(first: &Path, second: Option<&Path>) -> Result<(Domain, ProblemDef)>
     }
     select(defs, None)
 }
+
+/// The requirement flags accepted: those of PPDDL 1.0 whose constructs this crate reads.
+/// Any other flag (a misspelling, or e.g. `:durative-actions`) is refused with
+/// [`Error::Requirement`].
+pub const SUPPORTED_REQUIREMENTS: &[&str] = &[
+    ":strips",
+    ":typing",
+    ":equality",
+    ":negative-preconditions",
+    ":disjunctive-preconditions",
+    ":existential-preconditions",
+    ":universal-preconditions",
+    ":quantified-preconditions",
+    ":conditional-effects",
+    ":adl",
+    ":probabilistic-effects",
+    ":rewards",
+    ":mdp",
+    ":fluents",
+];
 
 struct Parser<'a> {
     file: &'a str,
@@ -122,6 +163,21 @@ impl Parser<'_> {
         }
     }
 
+    fn requirement(&self, s: &Sexp) -> Result<String> {
+        let r = self.symbol(s, "a requirement")?;
+        if SUPPORTED_REQUIREMENTS.contains(&r) {
+            Ok(r.to_string())
+        } else {
+            let p = s.pos();
+            Err(Error::Requirement {
+                file: self.file.into(),
+                line: p.line,
+                column: p.column,
+                name: r.to_string(),
+            })
+        }
+    }
+
     fn number(&self, s: &Sexp) -> Result<f64> {
         let t = self.symbol(s, "a number")?;
         let parsed = match t.split_once('/') {
@@ -133,7 +189,15 @@ impl Parser<'_> {
         };
         match parsed {
             Some(v) if v.is_finite() => Ok(v),
-            _ => self.err(s.pos(), format!("expected a number, found `{t}`")),
+            _ => {
+                let p = s.pos();
+                Err(Error::BadNumber {
+                    file: self.file.into(),
+                    line: p.line,
+                    column: p.column,
+                    text: t.to_string(),
+                })
+            }
         }
     }
 
@@ -151,7 +215,7 @@ impl Parser<'_> {
             _ => return self.err(npos, "expected exactly one name"),
         };
         match kind {
-            "domain" => Ok(Definition::Domain(self.domain(name, &rest[1..])?)),
+            "domain" => Ok(Definition::Domain(self.domain(name, &rest[1..], pos)?)),
             "problem" => Ok(Definition::Problem(self.problem(name, &rest[1..], pos)?)),
             _ => self.err(
                 npos,
@@ -160,9 +224,11 @@ impl Parser<'_> {
         }
     }
 
-    fn domain(&self, name: String, sections: Items<'_>) -> Result<Domain> {
+    fn domain(&self, name: String, sections: Items<'_>, pos: Pos) -> Result<Domain> {
         let mut d = Domain {
             name,
+            file: self.file.into(),
+            pos,
             requirements: Vec::new(),
             types: Vec::new(),
             constants: Vec::new(),
@@ -175,11 +241,10 @@ impl Parser<'_> {
             match h {
                 ":requirements" => {
                     for r in rest {
-                        d.requirements
-                            .push(self.symbol(r, "a requirement")?.to_string());
+                        d.requirements.push(self.requirement(r)?);
                     }
                 }
-                ":types" => d.types = self.typed_list(rest, false)?,
+                ":types" => d.types.extend(self.typed_list(rest, false)?),
                 ":constants" => d.constants.extend(self.typed_list(rest, false)?),
                 ":predicates" => {
                     for p in rest {
@@ -205,10 +270,11 @@ impl Parser<'_> {
     }
 
     fn declaration(&self, s: &Sexp) -> Result<Declaration> {
-        let (name, rest, _) = self.head(s, "a predicate declaration")?;
+        let (name, rest, pos) = self.head(s, "a predicate declaration")?;
         Ok(Declaration {
             name: name.to_string(),
             parameters: self.typed_list(rest, true)?,
+            pos,
         })
     }
 
@@ -216,7 +282,7 @@ impl Parser<'_> {
     /// variables.
     fn typed_list(&self, items: Items<'_>, vars: bool) -> Result<Vec<Typed>> {
         let mut out = Vec::new();
-        let mut pending: Vec<String> = Vec::new();
+        let mut pending: Vec<(String, Pos)> = Vec::new();
         let mut i = 0;
         while i < items.len() {
             let t = self.symbol(&items[i], "a name")?;
@@ -241,9 +307,10 @@ impl Parser<'_> {
                 if pending.is_empty() {
                     return self.err(items[i].pos(), "`-` without names before it");
                 }
-                out.extend(pending.drain(..).map(|name| Typed {
+                out.extend(pending.drain(..).map(|(name, pos)| Typed {
                     name,
                     ty: ty.clone(),
+                    pos,
                 }));
                 i += 2;
                 continue;
@@ -254,12 +321,13 @@ impl Parser<'_> {
             if !vars && t.starts_with('?') {
                 return self.err(items[i].pos(), format!("expected a name, found `{t}`"));
             }
-            pending.push(t.to_string());
+            pending.push((t.to_string(), items[i].pos()));
             i += 1;
         }
-        out.extend(pending.into_iter().map(|name| Typed {
+        out.extend(pending.into_iter().map(|(name, pos)| Typed {
             name,
             ty: "object".into(),
+            pos,
         }));
         Ok(out)
     }
@@ -433,7 +501,10 @@ impl Parser<'_> {
     fn problem(&self, name: String, sections: Items<'_>, pos: Pos) -> Result<ProblemDef> {
         let mut p = ProblemDef {
             name,
+            file: self.file.into(),
+            pos,
             domain: String::new(),
+            domain_pos: pos,
             objects: Vec::new(),
             init: Vec::new(),
             init_numeric: Vec::new(),
@@ -441,10 +512,14 @@ impl Parser<'_> {
             goal_reward: None,
             metric: None,
         };
+        let mut has_goal = false;
         for s in sections {
             let (h, rest, spos) = self.head(s, "a problem section")?;
             match (h, rest) {
-                (":domain", [d]) => p.domain = self.symbol(d, "a domain name")?.to_string(),
+                (":domain", [d]) => {
+                    p.domain = self.symbol(d, "a domain name")?.to_string();
+                    p.domain_pos = d.pos();
+                }
                 (":objects", _) => p.objects.extend(self.typed_list(rest, false)?),
                 (":init", _) => {
                     for f in rest {
@@ -461,7 +536,19 @@ impl Parser<'_> {
                         }
                     }
                 }
-                (":goal", [g]) => p.goal = self.gd(g)?,
+                (":goal", [g]) => {
+                    if has_goal {
+                        return Err(Error::Duplicate {
+                            file: self.file.into(),
+                            line: spos.line,
+                            column: spos.column,
+                            what: "section",
+                            name: ":goal".into(),
+                        });
+                    }
+                    has_goal = true;
+                    p.goal = self.gd(g)?;
+                }
                 (":goal-reward", [v]) => p.goal_reward = Some(self.number(v)?),
                 (":metric", [sense, expr]) => {
                     let maximize = match self.symbol(sense, "`maximize` or `minimize`")? {
@@ -479,12 +566,25 @@ impl Parser<'_> {
                         expression: sexp_text(expr),
                     });
                 }
-                (":requirements", _) | (":horizon", _) => {}
+                (":requirements", _) => {
+                    for r in rest {
+                        self.requirement(r)?;
+                    }
+                }
+                (":horizon", _) => {}
                 _ => return self.err(spos, format!("unknown or malformed problem section `{h}`")),
             }
         }
         if p.domain.is_empty() {
             return self.err(pos, "problem without `(:domain ...)`");
+        }
+        if !has_goal {
+            return Err(Error::NoGoal {
+                file: self.file.into(),
+                line: pos.line,
+                column: pos.column,
+                problem: p.name,
+            });
         }
         Ok(p)
     }

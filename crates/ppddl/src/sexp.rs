@@ -29,9 +29,18 @@ impl Sexp {
     }
 }
 
+/// The deepest nesting of lists [`read_all`] accepts. The parser, the grounder and the writers
+/// recurse on the nesting, so the limit bounds their stack use; PPDDL written by hand or by the
+/// IPPC generators nests well under 50 levels.
+pub const MAX_DEPTH: usize = 1000;
+
 /// Reads every top-level s-expression of `text`. PDDL names are case-insensitive, so symbols
 /// are lower-cased; `;` starts a comment; a `-` that begins a token and is followed by a letter
 /// is a separate token (`?x -zone` is `?x - zone`).
+///
+/// # Errors
+/// [`Error::Syntax`] for unbalanced parentheses or a symbol at top level, [`Error::TooDeep`]
+/// at the `(` that nests lists deeper than [`MAX_DEPTH`].
 pub fn read_all(text: &str, file: &str) -> Result<Vec<Sexp>> {
     let mut stack: Vec<(Vec<Sexp>, Pos)> = Vec::new();
     let mut top = Vec::new();
@@ -59,6 +68,14 @@ pub fn read_all(text: &str, file: &str) -> Result<Vec<Sexp>> {
             chars.next();
             bump(c, &mut line, &mut column);
         } else if c == '(' {
+            if stack.len() >= MAX_DEPTH {
+                return Err(Error::TooDeep {
+                    file: file.into(),
+                    line: here.line,
+                    column: here.column,
+                    limit: MAX_DEPTH,
+                });
+            }
             chars.next();
             bump(c, &mut line, &mut column);
             stack.push((Vec::new(), here));
