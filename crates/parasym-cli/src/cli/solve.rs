@@ -40,10 +40,27 @@ pub struct SolveArgs {
     pub json: bool,
 }
 
+/// Whether the goal of `task` is unreachable: `Some(number of reachable states)` when no state
+/// reachable from the initial state by any actions and outcomes of positive probability
+/// satisfies it, `None` when one does.
+fn unreachable(task: &pamdp_core::Task) -> Option<usize> {
+    let mut graph = planner::graph::Graph::new(task);
+    let mut s = 0;
+    while s < graph.len() as u32 {
+        if graph.is_goal(s) {
+            return None;
+        }
+        graph.expand(s);
+        s += 1;
+    }
+    Some(graph.len())
+}
+
 /// Runs `parasym solve`.
 ///
 /// # Errors
-/// When a file cannot be read or parsed, or planning fails.
+/// When a file cannot be read or parsed, planning fails, or the goal is unreachable (one line,
+/// exit code 1).
 pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
     let t0 = Instant::now();
     let (domain, problem) = ppddl::load(&args.domain, args.problem.as_deref())
@@ -63,6 +80,17 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
     let solve_seconds = t1.elapsed().as_secs_f64();
     let stats = sol.stats();
     let eval = sol.evaluate();
+    // A policy that never reaches the goal: when no policy can, say so on one line of stderr
+    // (whatever RUST_BACKTRACE says) and exit with 1.
+    if eval.goal_probability <= 0.0
+        && let Some(states) = unreachable(&task)
+    {
+        eprintln!(
+            "error: goal unreachable: no actions lead from the initial state of problem `{}` (domain `{}`) to its goal ({states} states reachable)",
+            task.name, task.domain
+        );
+        std::process::exit(1);
+    }
     let plan: Vec<String> = sol
         .most_likely_plan(1000)
         .into_iter()
