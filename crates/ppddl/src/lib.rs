@@ -11,6 +11,9 @@
 //!   constants, objects; `probabilistic` (nested), `when`, `forall`, `exists`, `or`, `imply`,
 //!   negative preconditions and goals, equality; `:rewards` (`increase`/`decrease` of `reward`),
 //!   `:goal-reward`, `:metric` are read and kept.
+//! - [`check()`]: the pass [`select`] runs before grounding: names declared once, atoms with
+//!   declared predicates, arities and argument types; errors name the file at fault. Lists
+//!   nest at most [`sexp::MAX_DEPTH`] levels.
 //! - [`ground()`]: reachability-based grounding with the semantics of PPDDL and mdpsim (see
 //!   [`pamdp_core::task`]).
 //! - [`domain_text`] / [`problem_text`]: parsed definitions back to text.

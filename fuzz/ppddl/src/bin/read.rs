@@ -11,8 +11,8 @@ fn main() {
             return;
         };
         let written = format!("{}{}", ppddl::domain_text(&d), ppddl::problem_text(&p));
-        let again = ppddl::parse_str(&written, "written.pddl")
-            .and_then(|defs| ppddl::select(defs, None));
+        let again =
+            ppddl::parse_str(&written, "written.pddl").and_then(|defs| ppddl::select(defs, None));
         match again {
             Ok((d2, p2)) => assert_eq!(
                 format!("{}{}", ppddl::domain_text(&d2), ppddl::problem_text(&p2)),
