@@ -17,7 +17,7 @@ use crate::{Error, Result};
 ///
 /// - Types: declared once, parents declared (`object` is the root), no cycles.
 /// - Constants, objects: declared once across the domain's `:constants` and the problem's
-///   `:objects`, of declared types.
+///   `:objects`, of declared types. Actions may name either.
 /// - Predicates, actions, action parameters, quantified variables of one quantifier: declared
 ///   once; parameter types declared.
 /// - Atoms of preconditions, effects, `:init` and `:goal`: a declared predicate with as many
@@ -43,6 +43,13 @@ pub fn check(domain: &Domain, problem: &ProblemDef) -> Result<()> {
         c.object(o, "constant")?;
     }
     c.predicates()?;
+    // Actions may name the problem's objects as well as the domain's constants (as the
+    // grounder allows, and files that hold both a domain and its problem do).
+    c.file = &problem.file;
+    for o in &problem.objects {
+        c.object(o, "object")?;
+    }
+    c.file = &domain.file;
     let mut actions: HashMap<&str, ()> = HashMap::new();
     for a in &domain.actions {
         if actions.insert(&a.name, ()).is_some() {
@@ -54,9 +61,6 @@ pub fn check(domain: &Domain, problem: &ProblemDef) -> Result<()> {
         c.eff(&a.effect, &mut env)?;
     }
     c.file = &problem.file;
-    for o in &problem.objects {
-        c.object(o, "object")?;
-    }
     for a in &problem.init {
         c.atom(a, &[])?;
     }

@@ -563,3 +563,20 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn actions_may_name_the_problems_objects_with_their_types() {
+    let domain = "(define (domain d) (:types loc) (:predicates (at ?l - loc) (done))
+      (:action finish :precondition (at b) :effect (done)))";
+    let ok = format!(
+        "{domain} (define (problem q) (:domain d) (:objects a b - loc) (:init (at a)) (:goal (done)))"
+    );
+    assert!(load_str(&ok).is_ok());
+    let untyped = format!(
+        "{domain} (define (problem q) (:domain d) (:objects a - loc b) (:init (at a)) (:goal (done)))"
+    );
+    assert!(matches!(
+        load_str(&untyped),
+        Err(Error::Type(t)) if t.line == 2 && t.argument == "b" && t.found == "object"
+    ));
+}
