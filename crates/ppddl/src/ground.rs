@@ -26,18 +26,22 @@ pub const MAX_BINDINGS: u64 = 50_000_000;
 /// [`Error::TooLarge`] when an action has too many bindings or precondition disjuncts.
 pub fn ground(domain: &Domain, problem: &ProblemDef) -> Result<Task> {
     let _span = tracing::info_span!("ground", problem = %problem.name).entered();
-    let g = Grounder::new(domain, problem)?;
-    g.run()
+    Grounder::new(domain, problem)?.run()
 }
 
 /// A ground atom: predicate index followed by object indices.
 type Key = Vec<u32>;
 
+/// A fluent ground atom, interned: an index into [`Grounder::keys`]. Conditions and effects of
+/// the candidates refer to atoms by this id, so each atom's key is stored once, not once per
+/// occurrence.
+type AtomId = u32;
+
 #[derive(Clone, Debug)]
 enum GC {
     True,
     False,
-    Atom(Key, bool),
+    Atom(AtomId, bool),
     And(Vec<GC>),
     Or(Vec<GC>),
 }
@@ -45,8 +49,8 @@ enum GC {
 #[derive(Clone, Debug)]
 enum GE {
     And(Vec<GE>),
-    Add(Key),
-    Del(Key),
+    Add(AtomId),
+    Del(AtomId),
     Reward(f64),
     When(GC, Box<GE>),
     Prob(Vec<(f64, GE)>),
@@ -96,7 +100,13 @@ struct Grounder<'a> {
     predicates: HashMap<&'a str, (u32, usize)>,
     fluent: Vec<bool>,
     static_true: HashSet<Key>,
-    fluent_init: Vec<Key>,
+    /// Interned fluent atoms: key to id, and the keys by id.
+    atom_ids: HashMap<Key, AtomId>,
+    keys: Vec<Key>,
+    /// The fluent atoms of `:init`, without repeats, in order of appearance.
+    fluent_init: Vec<AtomId>,
+    /// Reused for the key of the atom being grounded.
+    scratch: Key,
 }
 
 struct Candidate {
@@ -119,7 +129,10 @@ impl<'a> Grounder<'a> {
             predicates: HashMap::new(),
             fluent: Vec::new(),
             static_true: HashSet::new(),
+            atom_ids: HashMap::new(),
+            keys: Vec::new(),
             fluent_init: Vec::new(),
+            scratch: Vec::new(),
         };
         for t in &domain.types {
             g.parents.insert(&t.name, &t.ty);
@@ -142,17 +155,34 @@ impl<'a> Grounder<'a> {
         for a in &domain.actions {
             g.mark_fluents(&a.effect)?;
         }
+        let mut in_init = Vec::new();
         for atom in &problem.init {
             let key = g.ground_atom(atom, &[])?;
             if g.fluent[key[0] as usize] {
-                if !g.fluent_init.contains(&key) {
-                    g.fluent_init.push(key);
+                let id = g.intern(&key);
+                if in_init.len() <= id as usize {
+                    in_init.resize(id as usize + 1, false);
+                }
+                if !in_init[id as usize] {
+                    in_init[id as usize] = true;
+                    g.fluent_init.push(id);
                 }
             } else {
                 g.static_true.insert(key);
             }
         }
         Ok(g)
+    }
+
+    /// The id of fluent atom `key`, interning it if new.
+    fn intern(&mut self, key: &[u32]) -> AtomId {
+        if let Some(&id) = self.atom_ids.get(key) {
+            return id;
+        }
+        let id = self.keys.len() as AtomId;
+        self.keys.push(key.to_vec());
+        self.atom_ids.insert(key.to_vec(), id);
+        id
     }
 
     fn unknown(&self, what: &'static str, name: &str, pos: Pos) -> Error {
@@ -210,7 +240,7 @@ impl<'a> Grounder<'a> {
         }
     }
 
-    fn term(&self, t: &Term, env: &[(String, u32)], pos: Pos) -> Result<u32> {
+    fn term(&self, t: &Term, env: &[(&str, u32)], pos: Pos) -> Result<u32> {
         match t {
             Term::Var(v) => env
                 .iter()
@@ -226,7 +256,8 @@ impl<'a> Grounder<'a> {
         }
     }
 
-    fn ground_atom(&self, a: &AtomicFormula, env: &[(String, u32)]) -> Result<Key> {
+    /// Writes the key of `a` under `env` into `key`.
+    fn atom_key(&self, a: &AtomicFormula, env: &[(&str, u32)], key: &mut Key) -> Result<()> {
         let (i, arity) = *self
             .predicates
             .get(a.predicate.as_str())
@@ -238,16 +269,42 @@ impl<'a> Grounder<'a> {
                 a.pos,
             ));
         }
-        let mut key = Vec::with_capacity(arity + 1);
+        key.clear();
         key.push(i);
         for t in &a.args {
             key.push(self.term(t, env, a.pos)?);
         }
+        Ok(())
+    }
+
+    fn ground_atom(&self, a: &AtomicFormula, env: &[(&str, u32)]) -> Result<Key> {
+        let mut key = Vec::with_capacity(a.args.len() + 1);
+        self.atom_key(a, env, &mut key)?;
         Ok(key)
     }
 
+    /// The interned id of fluent atom `a` under `env`, or `None` for a static atom together
+    /// with whether it holds.
+    fn fluent_atom(
+        &mut self,
+        a: &AtomicFormula,
+        env: &[(&str, u32)],
+    ) -> Result<std::result::Result<AtomId, bool>> {
+        let mut key = std::mem::take(&mut self.scratch);
+        let r = self.atom_key(a, env, &mut key);
+        let out = r.map(|()| {
+            if self.fluent[key[0] as usize] {
+                Ok(self.intern(&key))
+            } else {
+                Err(self.static_true.contains(&key))
+            }
+        });
+        self.scratch = key;
+        out
+    }
+
     /// Every binding of `vars`, in lexicographic object order.
-    fn bindings(&self, vars: &[Typed], pos: Pos) -> Result<Vec<Vec<u32>>> {
+    fn bindings(&self, vars: &[Typed], pos: Pos) -> Result<Bindings> {
         let mut domains = Vec::with_capacity(vars.len());
         let mut count: u64 = 1;
         for v in vars {
@@ -262,22 +319,13 @@ impl<'a> Grounder<'a> {
                 message: format!("{count} bindings"),
             });
         }
-        let mut out = vec![Vec::new()];
-        for d in &domains {
-            let mut next = Vec::with_capacity(out.len() * d.len());
-            for prefix in &out {
-                for &o in d {
-                    let mut b = prefix.clone();
-                    b.push(o);
-                    next.push(b);
-                }
-            }
-            out = next;
-        }
-        Ok(out)
+        Ok(Bindings {
+            domains,
+            count: count as usize,
+        })
     }
 
-    fn gd(&self, g: &Gd, env: &mut Vec<(String, u32)>, positive: bool) -> Result<GC> {
+    fn gd(&mut self, g: &'a Gd, env: &mut Vec<(&'a str, u32)>, positive: bool) -> Result<GC> {
         Ok(match g {
             Gd::And(gs) | Gd::Or(gs) => {
                 let parts = gs
@@ -302,9 +350,12 @@ impl<'a> Grounder<'a> {
             }
             Gd::Exists(vars, body) | Gd::Forall(vars, body) => {
                 let mut parts = Vec::new();
-                for b in self.bindings(vars, Pos::default())? {
+                let bindings = self.bindings(vars, Pos::default())?;
+                let mut b = Vec::with_capacity(vars.len());
+                for i in 0..bindings.count {
+                    bindings.get(i, &mut b);
                     let depth = env.len();
-                    env.extend(vars.iter().map(|v| v.name.clone()).zip(b));
+                    env.extend(vars.iter().map(|v| v.name.as_str()).zip(b.iter().copied()));
                     let part = self.gd(body, env, positive);
                     env.truncate(depth);
                     parts.push(part?);
@@ -323,29 +374,32 @@ impl<'a> Grounder<'a> {
                     GC::False
                 }
             }
-            Gd::Atom(a) => {
-                let key = self.ground_atom(a, env)?;
-                if self.fluent[key[0] as usize] {
-                    GC::Atom(key, positive)
-                } else if self.static_true.contains(&key) == positive {
-                    GC::True
-                } else {
-                    GC::False
-                }
-            }
+            Gd::Atom(a) => match self.fluent_atom(a, env)? {
+                Ok(id) => GC::Atom(id, positive),
+                Err(holds) if holds == positive => GC::True,
+                Err(_) => GC::False,
+            },
         })
     }
 
-    fn eff(&self, e: &Eff, env: &mut Vec<(String, u32)>) -> Result<GE> {
+    fn eff(&mut self, e: &'a Eff, env: &mut Vec<(&'a str, u32)>) -> Result<GE> {
         Ok(match e {
             Eff::And(es) => GE::And(es.iter().map(|x| self.eff(x, env)).collect::<Result<_>>()?),
-            Eff::Add(a) => GE::Add(self.ground_atom(a, env)?),
-            Eff::Del(a) => GE::Del(self.ground_atom(a, env)?),
+            // Effects only name fluent predicates (that is what makes them fluent).
+            Eff::Add(a) => self
+                .fluent_atom(a, env)?
+                .map_or_else(|_| GE::And(Vec::new()), GE::Add),
+            Eff::Del(a) => self
+                .fluent_atom(a, env)?
+                .map_or_else(|_| GE::And(Vec::new()), GE::Del),
             Eff::Forall(vars, body) => {
                 let mut parts = Vec::new();
-                for b in self.bindings(vars, Pos::default())? {
+                let bindings = self.bindings(vars, Pos::default())?;
+                let mut b = Vec::with_capacity(vars.len());
+                for i in 0..bindings.count {
+                    bindings.get(i, &mut b);
                     let depth = env.len();
-                    env.extend(vars.iter().map(|v| v.name.clone()).zip(b));
+                    env.extend(vars.iter().map(|v| v.name.as_str()).zip(b.iter().copied()));
                     let part = self.eff(body, env);
                     env.truncate(depth);
                     parts.push(part?);
@@ -376,16 +430,24 @@ impl<'a> Grounder<'a> {
         })
     }
 
-    fn run(&self) -> Result<Task> {
+    fn run(mut self) -> Result<Task> {
+        let domain = self.domain;
+        let problem = self.problem;
         let mut candidates = Vec::new();
-        for (si, schema) in self.domain.actions.iter().enumerate() {
-            for b in self.bindings(&schema.parameters, schema.pos)? {
-                let mut env: Vec<(String, u32)> = schema
-                    .parameters
-                    .iter()
-                    .map(|v| v.name.clone())
-                    .zip(b.iter().copied())
-                    .collect();
+        for (si, schema) in domain.actions.iter().enumerate() {
+            let bindings = self.bindings(&schema.parameters, schema.pos)?;
+            let mut b = Vec::with_capacity(schema.parameters.len());
+            let mut env: Vec<(&str, u32)> = Vec::new();
+            for i in 0..bindings.count {
+                bindings.get(i, &mut b);
+                env.clear();
+                env.extend(
+                    schema
+                        .parameters
+                        .iter()
+                        .map(|v| v.name.as_str())
+                        .zip(b.iter().copied()),
+                );
                 let pre = self.gd(&schema.precondition, &mut env, true)?;
                 if matches!(pre, GC::False) {
                     continue;
@@ -393,15 +455,20 @@ impl<'a> Grounder<'a> {
                 let eff = self.eff(&schema.effect, &mut env)?;
                 candidates.push(Candidate {
                     schema: si,
-                    args: b,
+                    args: b.clone(),
                     pre,
                     eff,
                 });
             }
         }
-        // Relaxed reachability fixpoint.
-        let mut reached: HashSet<Key> = self.fluent_init.iter().cloned().collect();
+        let goal = self.gd(&problem.goal, &mut Vec::new(), true)?;
+        // Relaxed reachability fixpoint over interned atoms.
+        let mut reached = vec![false; self.keys.len()];
+        for &a in &self.fluent_init {
+            reached[a as usize] = true;
+        }
         let mut enabled = vec![false; candidates.len()];
+        let mut adds = Vec::new();
         loop {
             let mut changed = false;
             for (c, on) in candidates.iter().zip(enabled.iter_mut()) {
@@ -410,11 +477,11 @@ impl<'a> Grounder<'a> {
                     changed = true;
                 }
                 if *on {
-                    let mut adds = Vec::new();
+                    adds.clear();
                     relaxed_adds(&c.eff, &reached, &mut adds);
-                    for k in adds {
-                        if !reached.contains(&k) {
-                            reached.insert(k);
+                    for &k in &adds {
+                        if !reached[k as usize] {
+                            reached[k as usize] = true;
                             changed = true;
                         }
                     }
@@ -424,17 +491,25 @@ impl<'a> Grounder<'a> {
                 break;
             }
         }
-        let mut keys: Vec<Key> = reached.into_iter().collect();
-        keys.sort();
-        let ids: HashMap<Key, u32> = keys
-            .iter()
-            .enumerate()
-            .map(|(i, k)| (k.clone(), i as u32))
+        // Reached atoms, numbered in key order; `ids` maps interned ids to them (NONE: never
+        // reached, so false).
+        let mut order: Vec<AtomId> = (0..self.keys.len() as AtomId)
+            .filter(|&i| reached[i as usize])
             .collect();
-        let atoms: Vec<String> = keys.iter().map(|k| self.atom_name(k)).collect();
+        order.sort_unstable_by(|&a, &b| self.keys[a as usize].cmp(&self.keys[b as usize]));
+        let mut ids = vec![NONE; self.keys.len()];
+        for (i, &a) in order.iter().enumerate() {
+            ids[a as usize] = i as u32;
+        }
+        let atoms: Vec<String> = order
+            .iter()
+            .map(|&a| self.atom_name(&self.keys[a as usize]))
+            .collect();
+        drop(order);
+        self.atom_ids = HashMap::new();
         let mut actions = Vec::new();
-        for (c, _) in candidates.iter().zip(&enabled).filter(|(_, on)| **on) {
-            let schema = &self.domain.actions[c.schema];
+        for (c, _) in candidates.into_iter().zip(&enabled).filter(|(_, on)| **on) {
+            let schema = &domain.actions[c.schema];
             let mut name = format!("({}", schema.name);
             for &o in &c.args {
                 name.push(' ');
@@ -450,27 +525,40 @@ impl<'a> Grounder<'a> {
                 continue;
             }
             let effect = to_effect(&c.eff, &ids);
-            for precondition in disjuncts {
+            drop(c);
+            let last = disjuncts.len() - 1;
+            let mut effect = Some(effect);
+            for (i, precondition) in disjuncts.into_iter().enumerate() {
+                let effect = if i == last {
+                    effect.take().unwrap_or_else(Effect::none)
+                } else {
+                    effect.clone().unwrap_or_else(Effect::none)
+                };
                 actions.push(Action {
-                    name: name.clone(),
+                    name: if i == last {
+                        std::mem::take(&mut name)
+                    } else {
+                        name.clone()
+                    },
                     precondition,
-                    effect: effect.clone(),
+                    effect,
                 });
             }
         }
-        let mut init: Vec<u32> = self.fluent_init.iter().map(|k| ids[k]).collect();
+        actions.shrink_to_fit();
+        let mut init: Vec<u32> = self.fluent_init.iter().map(|&k| ids[k as usize]).collect();
         init.sort_unstable();
-        let goal = to_condition(&self.gd(&self.problem.goal, &mut Vec::new(), true)?, &ids);
+        let goal = to_condition(&goal, &ids);
         tracing::debug!(atoms = atoms.len(), actions = actions.len(), "grounded");
         Ok(Task {
-            name: self.problem.name.clone(),
-            domain: self.domain.name.clone(),
+            name: problem.name.clone(),
+            domain: domain.name.clone(),
             atoms,
             actions,
             init,
             goal,
-            goal_reward: self.problem.goal_reward,
-            metric: self.problem.metric.as_ref().map(|m| Metric {
+            goal_reward: problem.goal_reward,
+            metric: problem.metric.as_ref().map(|m| Metric {
                 sense: if m.maximize {
                     MetricSense::Maximize
                 } else {
@@ -492,21 +580,43 @@ impl<'a> Grounder<'a> {
     }
 }
 
-fn relaxed(c: &GC, reached: &HashSet<Key>) -> bool {
+/// Marks an interned atom that was never reached.
+const NONE: u32 = u32::MAX;
+
+/// The bindings of a list of variables: the product of their object lists, in lexicographic
+/// order, produced one at a time.
+struct Bindings {
+    domains: Vec<Vec<u32>>,
+    count: usize,
+}
+
+impl Bindings {
+    /// Binding `i` (of `count`) into `out`.
+    fn get(&self, mut i: usize, out: &mut Vec<u32>) {
+        out.clear();
+        out.resize(self.domains.len(), 0);
+        for (slot, d) in out.iter_mut().zip(&self.domains).rev() {
+            *slot = d[i % d.len()];
+            i /= d.len();
+        }
+    }
+}
+
+fn relaxed(c: &GC, reached: &[bool]) -> bool {
     match c {
         GC::True => true,
         GC::False => false,
-        GC::Atom(k, true) => reached.contains(k),
+        GC::Atom(k, true) => reached[*k as usize],
         GC::Atom(_, false) => true,
         GC::And(cs) => cs.iter().all(|c| relaxed(c, reached)),
         GC::Or(cs) => cs.iter().any(|c| relaxed(c, reached)),
     }
 }
 
-fn relaxed_adds(e: &GE, reached: &HashSet<Key>, out: &mut Vec<Key>) {
+fn relaxed_adds(e: &GE, reached: &[bool], out: &mut Vec<AtomId>) {
     match e {
         GE::And(es) => es.iter().for_each(|e| relaxed_adds(e, reached, out)),
-        GE::Add(k) => out.push(k.clone()),
+        GE::Add(k) => out.push(*k),
         GE::Del(_) | GE::Reward(_) => {}
         GE::When(c, e) => {
             if relaxed(c, reached) {
@@ -550,11 +660,11 @@ fn simplify_or(parts: Vec<Condition>) -> Condition {
 }
 
 /// A grounded condition with atoms as ids; unreached atoms are false.
-fn to_condition(c: &GC, ids: &HashMap<Key, u32>) -> Condition {
+fn to_condition(c: &GC, ids: &[u32]) -> Condition {
     match c {
         GC::True => Condition::truth(),
         GC::False => Condition::falsity(),
-        GC::Atom(k, positive) => match ids.get(k) {
+        GC::Atom(k, positive) => match ids.get(*k as usize).filter(|&&a| a != NONE) {
             Some(&a) => Condition::Lit(Lit {
                 atom: a,
                 positive: *positive,
@@ -616,11 +726,16 @@ fn dnf(c: &Condition) -> Option<Vec<Vec<Lit>>> {
     Some(out)
 }
 
+/// The task atom of interned atom `k`, if it was reached.
+fn atom_id(ids: &[u32], k: AtomId) -> Option<u32> {
+    ids.get(k as usize).copied().filter(|&a| a != NONE)
+}
+
 fn is_none(e: &Effect) -> bool {
     matches!(e, Effect::And(es) if es.is_empty())
 }
 
-fn to_effect(e: &GE, ids: &HashMap<Key, u32>) -> Effect {
+fn to_effect(e: &GE, ids: &[u32]) -> Effect {
     match e {
         GE::And(es) => {
             let mut out = Vec::new();
@@ -637,8 +752,8 @@ fn to_effect(e: &GE, ids: &HashMap<Key, u32>) -> Effect {
             }
         }
         // Every add of an enabled action was reached; deleting a never-reached atom is a no-op.
-        GE::Add(k) => ids.get(k).map_or_else(Effect::none, |&a| Effect::Add(a)),
-        GE::Del(k) => ids.get(k).map_or_else(Effect::none, |&a| Effect::Del(a)),
+        GE::Add(k) => atom_id(ids, *k).map_or_else(Effect::none, Effect::Add),
+        GE::Del(k) => atom_id(ids, *k).map_or_else(Effect::none, Effect::Del),
         GE::Reward(r) => Effect::Reward(*r),
         GE::When(c, body) => {
             let c = to_condition(c, ids);
