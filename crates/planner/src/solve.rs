@@ -44,8 +44,9 @@ pub struct Solution<'t> {
     pub(crate) ready: Vec<bool>,
     /// For value iteration under maxprob: the exact goal probability of each state.
     pub(crate) goal_prob: Option<Vec<f64>>,
-    /// For value iteration under maxprob: the entries that keep the goal probability.
-    pub(crate) allowed: Option<Vec<Vec<bool>>>,
+    /// For value iteration under maxprob: per entry (of all states), whether it keeps the
+    /// goal probability.
+    pub(crate) allowed: Option<Vec<bool>>,
     pub(crate) params: Params,
     pub(crate) heuristic: MinMin,
     pub(crate) seen: usize,
@@ -205,8 +206,12 @@ impl<'t> Solution<'t> {
             (c, cap) = (1.0, PHASE2_CAP);
         }
         let mut best = (None, cap);
-        for (i, k) in self.graph.entries(s).enumerate() {
-            if self.allowed.as_ref().is_some_and(|a| !a[s as usize][i]) {
+        for k in self.graph.entries(s) {
+            if self
+                .allowed
+                .as_ref()
+                .is_some_and(|a| a.get(k) == Some(&false))
+            {
                 continue;
             }
             let (ps, ss) = self.graph.outcomes(k);
@@ -479,23 +484,18 @@ impl<'t> Solution<'t> {
                 // Phase 2: among the actions that keep the goal probability, fewest expected
                 // steps (states that cannot reach the goal are terminal).
                 let tol = self.params.vi_epsilon * 10.0;
-                let allowed: Vec<Vec<bool>> = (0..n as u32)
-                    .map(|s| {
-                        self.graph
-                            .entries(s)
-                            .map(|k| {
-                                let (ps, ss) = self.graph.outcomes(k);
-                                let q: f64 =
-                                    ps.iter().zip(ss).map(|(a, &t)| a * p[t as usize]).sum();
-                                q >= p[s as usize] - tol
-                            })
-                            .collect()
-                    })
-                    .collect();
+                let mut allowed = vec![false; self.graph.entry_count()];
+                for s in 0..n as u32 {
+                    for k in self.graph.entries(s) {
+                        let (ps, ss) = self.graph.outcomes(k);
+                        let q: f64 = ps.iter().zip(ss).map(|(a, &t)| a * p[t as usize]).sum();
+                        allowed[k] = q >= p[s as usize] - tol;
+                    }
+                }
                 self.value = vec![0.0; n];
                 self.solved = vec![true; n];
                 self.goal_prob = Some(p);
-                self.sweeps(1.0, PHASE2_CAP, Some(&allowed));
+                self.sweeps(1.0, PHASE2_CAP, Some(allowed.as_slice()));
                 self.allowed = Some(allowed);
             }
         }
@@ -505,7 +505,7 @@ impl<'t> Solution<'t> {
     /// Gauss–Seidel sweeps of V(s) = min(cap, minₐ c + Σ P V) until the residual is below
     /// `vi_epsilon`; with `allowed`, only those entries count and states with zero goal
     /// probability stay at 0.
-    fn sweeps(&mut self, c: f64, cap: f64, allowed: Option<&Vec<Vec<bool>>>) {
+    fn sweeps(&mut self, c: f64, cap: f64, allowed: Option<&[bool]>) {
         let n = self.graph.len() as u32;
         loop {
             self.iterations += 1;
@@ -524,8 +524,8 @@ impl<'t> Solution<'t> {
                     continue;
                 }
                 let mut best = cap;
-                for (i, k) in entries.enumerate() {
-                    if allowed.is_some_and(|a| !a[s as usize][i]) {
+                for k in entries {
+                    if allowed.is_some_and(|a| a.get(k) == Some(&false)) {
                         continue;
                     }
                     let (ps, ss) = self.graph.outcomes(k);
