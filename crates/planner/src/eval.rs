@@ -3,7 +3,7 @@
 
 use rand::RngExt;
 
-use crate::solve::Solution;
+use crate::solve::{Solution, clamp_probability};
 
 /// The exact worth of a policy from s₀.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -87,6 +87,7 @@ impl Solution<'_> {
                     nc += q * c[j];
                 }
                 let nc = nc.min(d);
+                let np = clamp_probability(np);
                 worst = worst.max((np - p[i]).abs()).max((nc - c[i]).abs());
                 p[i] = np;
                 c[i] = nc;
@@ -96,7 +97,7 @@ impl Solution<'_> {
             }
         }
         Evaluation {
-            goal_probability: p[0],
+            goal_probability: clamp_probability(p[0]),
             expected_cost: c[0],
             states: n,
         }

@@ -55,5 +55,5 @@ pub use error::{Error, Result};
 pub use eval::{Evaluation, Simulation};
 pub use heuristic::Heuristic;
 pub use params::{Algorithm, Objective, Params};
-pub use solve::{Solution, Stats, solve};
+pub use solve::{Solution, Stats, clamp_probability, solve};
 pub use symbolic::{SymbolicPlanner, model_task};

@@ -13,6 +13,13 @@ use crate::{Error, Result};
 /// The most expected steps the maxprob tie-breaking of value iteration considers.
 const PHASE2_CAP: f64 = 1e6;
 
+/// `p` clamped into [0, 1]: floating-point rounding can push a sum of probabilities (e.g.
+/// 0.60728 + 0.306086 + 0.086634, exactly 1 in decimal) slightly past 1, and products along a
+/// chain compound it. NaN stays NaN.
+pub fn clamp_probability(p: f64) -> f64 {
+    p.clamp(0.0, 1.0)
+}
+
 /// Counters of one solve.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Stats {
@@ -98,8 +105,8 @@ impl<'t> Solution<'t> {
     /// goal probability.
     pub fn value_s0(&self) -> f64 {
         match (&self.goal_prob, self.params.objective) {
-            (Some(p), _) => p[0],
-            (None, Objective::MaxProb) => 1.0 - self.value[0],
+            (Some(p), _) => clamp_probability(p[0]),
+            (None, Objective::MaxProb) => clamp_probability(1.0 - self.value[0]),
             (None, Objective::Cost) => self.value[0],
         }
     }
@@ -474,6 +481,9 @@ impl<'t> Solution<'t> {
                             let q: f64 = ps.iter().zip(ss).map(|(a, &t)| a * p[t as usize]).sum();
                             best = best.max(q);
                         }
+                        // Outcome probabilities that sum to 1 in decimal may sum to a little
+                        // more in binary; a probability stays in [0, 1].
+                        let best = clamp_probability(best);
                         worst = worst.max(best - p[s as usize]);
                         p[s as usize] = best;
                     }

@@ -359,3 +359,85 @@ fn most_likely_plan_skips_retries_of_unlikely_successes() {
         assert_eq!(sol.most_likely_plan(1).len(), 1, "{alg:?}");
     }
 }
+
+/// A chain of `n` steps: `step-i` moves from atom `i` to atom `i + 1` (the goal is atom `n`)
+/// through one of `ps.len()` outcomes that differ only in a side atom, so the successors are
+/// distinct states (when `distinct`) or all the same state (merged into one successor).
+fn chain(n: u32, ps: &[f64], distinct: bool) -> Task {
+    let side = n + 1;
+    let mut actions = Vec::new();
+    for i in 0..n {
+        let branches = ps
+            .iter()
+            .enumerate()
+            .map(|(j, &p)| {
+                let mut parts = vec![Effect::Del(i), Effect::Add(i + 1)];
+                for k in 0..ps.len() as u32 {
+                    if distinct && k == j as u32 {
+                        parts.push(Effect::Add(side + k));
+                    } else {
+                        parts.push(Effect::Del(side + k));
+                    }
+                }
+                (p, Effect::And(parts))
+            })
+            .collect();
+        actions.push(action(
+            &format!("(step-{i})"),
+            vec![Lit::pos(i)],
+            Effect::Probabilistic(branches),
+        ));
+    }
+    Task {
+        name: "chain".into(),
+        domain: "chain".into(),
+        atoms: (0..side + ps.len() as u32)
+            .map(|i| format!("(a{i})"))
+            .collect(),
+        actions,
+        init: vec![0],
+        goal: Condition::Lit(Lit::pos(n)),
+        goal_reward: None,
+        metric: None,
+    }
+}
+
+#[test]
+fn goal_probabilities_stay_in_the_unit_interval_despite_rounding() {
+    // Each triple sums to exactly 1 in decimal. In binary the first sums (left to right) to
+    // 1.0000000000000002, and products along the chain compound it; 0.1 + 0.2 + 0.7 happens
+    // to round to 1 but must give the same answer.
+    let triples: [[f64; 3]; 2] = [[0.60728, 0.306086, 0.086634], [0.1, 0.2, 0.7]];
+    let sum = |ps: &[f64]| ps.iter().fold(0.0, |acc, p| acc + p);
+    assert!(sum(&triples[0]) > 1.0, "the rounding this test is about");
+    for ps in triples {
+        for distinct in [false, true] {
+            let t = chain(300, &ps, distinct);
+            for (algorithm, objective) in [
+                (Algorithm::ValueIteration, Objective::MaxProb),
+                (Algorithm::ValueIteration, Objective::Cost),
+                (Algorithm::Lrtdp, Objective::Cost),
+            ] {
+                let p = params(algorithm, Heuristic::Zero, objective);
+                let mut sol = solve(&t, &p).unwrap();
+                let e = sol.evaluate();
+                assert!(e.goal_probability <= 1.0, "{ps:?} {distinct}: {e:?}");
+                assert!(e.goal_probability >= 1.0 - 1e-9, "{ps:?} {distinct}: {e:?}");
+                assert!((e.expected_cost - 300.0).abs() < 1e-6, "{e:?}");
+                if objective == Objective::MaxProb {
+                    let v = sol.value_s0();
+                    assert!((1.0 - 1e-9..=1.0).contains(&v), "{ps:?} {distinct}: {v}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn clamp_probability_keeps_the_unit_interval() {
+    use planner::clamp_probability;
+    assert_eq!(clamp_probability(1.0000000000000004), 1.0);
+    assert_eq!(clamp_probability(-1e-17), 0.0);
+    assert_eq!(clamp_probability(0.25), 0.25);
+    assert!(clamp_probability(f64::NAN).is_nan());
+}
