@@ -13,6 +13,13 @@ use crate::{Error, Result};
 /// The most expected steps the maxprob tie-breaking of value iteration considers.
 const PHASE2_CAP: f64 = 1e6;
 
+/// `p` clamped into [0, 1]: floating-point rounding can push a sum of probabilities (e.g.
+/// 0.60728 + 0.306086 + 0.086634, exactly 1 in decimal) slightly past 1, and products along a
+/// chain compound it. NaN stays NaN.
+pub fn clamp_probability(p: f64) -> f64 {
+    p.clamp(0.0, 1.0)
+}
+
 /// Counters of one solve.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Stats {
@@ -44,8 +51,9 @@ pub struct Solution<'t> {
     pub(crate) ready: Vec<bool>,
     /// For value iteration under maxprob: the exact goal probability of each state.
     pub(crate) goal_prob: Option<Vec<f64>>,
-    /// For value iteration under maxprob: the entries that keep the goal probability.
-    pub(crate) allowed: Option<Vec<Vec<bool>>>,
+    /// For value iteration under maxprob: per entry (of all states), whether it keeps the
+    /// goal probability.
+    pub(crate) allowed: Option<Vec<bool>>,
     pub(crate) params: Params,
     pub(crate) heuristic: MinMin,
     pub(crate) seen: usize,
@@ -97,8 +105,8 @@ impl<'t> Solution<'t> {
     /// goal probability.
     pub fn value_s0(&self) -> f64 {
         match (&self.goal_prob, self.params.objective) {
-            (Some(p), _) => p[0],
-            (None, Objective::MaxProb) => 1.0 - self.value[0],
+            (Some(p), _) => clamp_probability(p[0]),
+            (None, Objective::MaxProb) => clamp_probability(1.0 - self.value[0]),
             (None, Objective::Cost) => self.value[0],
         }
     }
@@ -205,8 +213,12 @@ impl<'t> Solution<'t> {
             (c, cap) = (1.0, PHASE2_CAP);
         }
         let mut best = (None, cap);
-        for (i, k) in self.graph.entries(s).enumerate() {
-            if self.allowed.as_ref().is_some_and(|a| !a[s as usize][i]) {
+        for k in self.graph.entries(s) {
+            if self
+                .allowed
+                .as_ref()
+                .is_some_and(|a| a.get(k) == Some(&false))
+            {
                 continue;
             }
             let (ps, ss) = self.graph.outcomes(k);
@@ -469,6 +481,9 @@ impl<'t> Solution<'t> {
                             let q: f64 = ps.iter().zip(ss).map(|(a, &t)| a * p[t as usize]).sum();
                             best = best.max(q);
                         }
+                        // Outcome probabilities that sum to 1 in decimal may sum to a little
+                        // more in binary; a probability stays in [0, 1].
+                        let best = clamp_probability(best);
                         worst = worst.max(best - p[s as usize]);
                         p[s as usize] = best;
                     }
@@ -479,23 +494,18 @@ impl<'t> Solution<'t> {
                 // Phase 2: among the actions that keep the goal probability, fewest expected
                 // steps (states that cannot reach the goal are terminal).
                 let tol = self.params.vi_epsilon * 10.0;
-                let allowed: Vec<Vec<bool>> = (0..n as u32)
-                    .map(|s| {
-                        self.graph
-                            .entries(s)
-                            .map(|k| {
-                                let (ps, ss) = self.graph.outcomes(k);
-                                let q: f64 =
-                                    ps.iter().zip(ss).map(|(a, &t)| a * p[t as usize]).sum();
-                                q >= p[s as usize] - tol
-                            })
-                            .collect()
-                    })
-                    .collect();
+                let mut allowed = vec![false; self.graph.entry_count()];
+                for s in 0..n as u32 {
+                    for k in self.graph.entries(s) {
+                        let (ps, ss) = self.graph.outcomes(k);
+                        let q: f64 = ps.iter().zip(ss).map(|(a, &t)| a * p[t as usize]).sum();
+                        allowed[k] = q >= p[s as usize] - tol;
+                    }
+                }
                 self.value = vec![0.0; n];
                 self.solved = vec![true; n];
                 self.goal_prob = Some(p);
-                self.sweeps(1.0, PHASE2_CAP, Some(&allowed));
+                self.sweeps(1.0, PHASE2_CAP, Some(allowed.as_slice()));
                 self.allowed = Some(allowed);
             }
         }
@@ -505,7 +515,7 @@ impl<'t> Solution<'t> {
     /// Gauss–Seidel sweeps of V(s) = min(cap, minₐ c + Σ P V) until the residual is below
     /// `vi_epsilon`; with `allowed`, only those entries count and states with zero goal
     /// probability stay at 0.
-    fn sweeps(&mut self, c: f64, cap: f64, allowed: Option<&Vec<Vec<bool>>>) {
+    fn sweeps(&mut self, c: f64, cap: f64, allowed: Option<&[bool]>) {
         let n = self.graph.len() as u32;
         loop {
             self.iterations += 1;
@@ -524,8 +534,8 @@ impl<'t> Solution<'t> {
                     continue;
                 }
                 let mut best = cap;
-                for (i, k) in entries.enumerate() {
-                    if allowed.is_some_and(|a| !a[s as usize][i]) {
+                for k in entries {
+                    if allowed.is_some_and(|a| a.get(k) == Some(&false)) {
                         continue;
                     }
                     let (ps, ss) = self.graph.outcomes(k);
