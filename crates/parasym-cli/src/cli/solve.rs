@@ -66,6 +66,8 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
     let (domain, problem) = ppddl::load(&args.domain, args.problem.as_deref())
         .with_context(|| format!("reading {}", args.domain.display()))?;
     let task = ppddl::ground(&domain, &problem)?;
+    // The parsed files are not needed once grounded; free them before planning.
+    drop((domain, problem));
     let ground_seconds = t0.elapsed().as_secs_f64();
     let params = Params {
         algorithm: args.algorithm,
