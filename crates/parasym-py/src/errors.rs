@@ -132,6 +132,7 @@ pub fn from_dataset(py: Python<'_>, e: pamdp_core::Error, row: Option<usize>) ->
         E::BadRows {
             ref file,
             ref errors,
+            ..
         } => {
             let first = errors.first().map(|r| match r {
                 E::Row {

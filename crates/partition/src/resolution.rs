@@ -12,7 +12,9 @@
 //!    side (so a handful of stray values at either end cannot make a situation of their own);
 //! 3. sort those gaps from the largest down, G₁ ≥ G₂ ≥ …, and find the largest jump
 //!    Gₖ / Gₖ₊₁ among the first [`ResolutionParams::max_situations`]; gaps that are exactly
-//!    zero (repeated values, as a deterministic simulator gives) count as the smallest;
+//!    zero (repeated values, as a deterministic simulator gives) count as the smallest, and so
+//!    do gaps under [`ResolutionParams::min_fraction`] of the variable's range (a pixel of
+//!    jitter in a game rendered on a pixel grid is no situation of its own);
 //! 4. when that jump is at least [`ResolutionParams::min_ratio`], the variable has situations,
 //!    and its resolution is Gₖ / 2: half the narrowest gap between two situations, well above
 //!    the widest gap within one. Otherwise the variable varies continuously (or not at all) and
@@ -37,6 +39,9 @@ pub struct ResolutionParams {
     pub min_ratio: f64,
     /// At most this many situations per variable are looked for (the first jumps examined).
     pub max_situations: usize,
+    /// Gaps under this fraction of the variable's range count as no gap: two values that
+    /// close are one situation.
+    pub min_fraction: f64,
 }
 
 impl Default for ResolutionParams {
@@ -45,6 +50,7 @@ impl Default for ResolutionParams {
             min_side: 5,
             min_ratio: 4.0,
             max_situations: 64,
+            min_fraction: 0.005,
         }
     }
 }
@@ -64,6 +70,13 @@ impl ResolutionParams {
                 "max_situations",
                 0,
                 "must be at least 1",
+            ));
+        }
+        if !(0.0..1.0).contains(&self.min_fraction) {
+            return Err(PartitionError::invalid(
+                "min_fraction",
+                self.min_fraction,
+                "must be in [0, 1)",
             ));
         }
         if !(self.min_ratio.is_finite() && self.min_ratio > 1.0) {
@@ -115,7 +128,11 @@ pub fn resolution(values: &[f64], params: &ResolutionParams) -> Result<Option<f6
         return Ok(None);
     }
     // The gap after position i has i + 1 values below and n − i − 1 above.
-    let mut gaps: Vec<f64> = (m - 1..n - m).map(|i| v[i + 1] - v[i]).collect();
+    let floor = params.min_fraction * (v[n - 1] - v[0]);
+    let mut gaps: Vec<f64> = (m - 1..n - m)
+        .map(|i| v[i + 1] - v[i])
+        .map(|g| if g < floor { 0.0 } else { g })
+        .collect();
     gaps.sort_by(|a, b| b.total_cmp(a));
     let k_max = params.max_situations.min(gaps.len().saturating_sub(1));
     let mut best: Option<(usize, f64)> = None;
@@ -173,6 +190,16 @@ mod tests {
             .unwrap()
             .unwrap();
         assert!((r - 0.025).abs() < 1e-12, "{r}");
+    }
+
+    #[test]
+    fn pixel_jitter_is_no_situation() {
+        // Three rows of a game 0.3 apart, each rendered at a pixel (1/625) or two off.
+        let v: Vec<f64> = (0..600)
+            .map(|i| [0.0, 0.3, 0.6][i % 3] + [0.0, 0.0016, 0.0032, -0.0016][i % 4])
+            .collect();
+        let r = resolution(&v, &ResolutionParams::default()).unwrap().unwrap();
+        assert!((0.14..0.15).contains(&r), "{r}");
     }
 
     #[test]
