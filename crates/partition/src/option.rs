@@ -162,6 +162,11 @@ impl OptionPartitioner {
         (0..data.before.ncols())
             .map(|v| {
                 let (b, a) = (data.before.column(v), data.after.column(v));
+                let first = b.first().or(a.first()).copied().unwrap_or(0.0);
+                if b.iter().chain(a.iter()).all(|&x| x == first) {
+                    // Exactly constant: no change at all, whatever rounding the spread has.
+                    return 0.0;
+                }
                 let mean = (b.sum() + a.sum()) / n;
                 let ss: f64 = b.iter().chain(a.iter()).map(|x| (x - mean).powi(2)).sum();
                 self.mask_tolerance * (ss / n).sqrt()

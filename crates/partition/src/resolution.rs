@@ -198,7 +198,9 @@ mod tests {
         let v: Vec<f64> = (0..600)
             .map(|i| [0.0, 0.3, 0.6][i % 3] + [0.0, 0.0016, 0.0032, -0.0016][i % 4])
             .collect();
-        let r = resolution(&v, &ResolutionParams::default()).unwrap().unwrap();
+        let r = resolution(&v, &ResolutionParams::default())
+            .unwrap()
+            .unwrap();
         assert!((0.14..0.15).contains(&r), "{r}");
     }
 
