@@ -176,6 +176,9 @@ impl std::fmt::Display for LearnWarning {
     }
 }
 
+/// A skill's partitions, or `None` when the skill is left out, with what was left out.
+type SkillOutcome = (Option<SkillPartitions>, Vec<LearnWarning>);
+
 struct SkillPartitions {
     data: SkillData,
     partitions: Vec<Partition>,
@@ -421,11 +424,10 @@ fn partition_skills(
     partitioner: &dyn Partitioner,
     data: &Dataset,
 ) -> Result<(Vec<SkillPartitions>, Vec<LearnWarning>), Error> {
-    let per: Vec<Result<(Option<SkillPartitions>, Vec<LearnWarning>), Error>> =
-        (0..data.skills().len())
-            .into_par_iter()
-            .map(|k| partition_skill(pipe, partitioner, data, k))
-            .collect();
+    let per: Vec<Result<SkillOutcome, Error>> = (0..data.skills().len())
+        .into_par_iter()
+        .map(|k| partition_skill(pipe, partitioner, data, k))
+        .collect();
     let mut kept = Vec::new();
     let mut warnings = Vec::new();
     for r in per {
@@ -441,7 +443,7 @@ fn partition_skill(
     partitioner: &dyn Partitioner,
     data: &Dataset,
     k: usize,
-) -> Result<(Option<SkillPartitions>, Vec<LearnWarning>), Error> {
+) -> Result<SkillOutcome, Error> {
     let id = SkillId(k as u32);
     let sd = data.skill_data(id)?;
     let skill = data.skills()[k].name.clone();
@@ -636,7 +638,7 @@ struct ScaleStages {
 }
 
 impl ScaleStages {
-    /// Each variable's resolution by [`partition::resolution`] over its values in every next
+    /// Each variable's resolution by [`partition::resolution()`] over its values in every next
     /// state of an execution and every episode's first state. A variable without situations
     /// (continuous, or constant) gets four times its range, so that it never splits a cluster
     /// (1 when it never varies).

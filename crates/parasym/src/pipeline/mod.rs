@@ -125,7 +125,7 @@ impl SymbolMerger for SituationMerger {
 }
 
 /// The clustering scale chosen from the data, for datasets of one's own: each state variable's
-/// resolution comes from the gaps between its values ([`partition::resolution`]: half the
+/// resolution comes from the gaps between its values ([`partition::resolution()`]: half the
 /// narrowest gap between two situations the variable takes), the data is clustered in those
 /// units with DBSCAN ε = 1 and `min_samples`, and grounding sets are one symbol when their
 /// distributions lie within half a resolution on every variable ([`SituationMerger`]). So
