@@ -13,8 +13,8 @@
 //! 3. sort those gaps from the largest down, G₁ ≥ G₂ ≥ …, and find the largest jump
 //!    Gₖ / Gₖ₊₁ among the first [`ResolutionParams::max_situations`]; gaps that are exactly
 //!    zero (repeated values, as a deterministic simulator gives) count as the smallest, and so
-//!    do gaps under [`ResolutionParams::min_fraction`] of the variable's range (a pixel of
-//!    jitter in a game rendered on a pixel grid is no situation of its own);
+//!    do gaps under [`ResolutionParams::min_fraction`] of the variable's range (0 by default:
+//!    set it to make a pixel of jitter in a game rendered on a pixel grid no situation);
 //! 4. when that jump is at least [`ResolutionParams::min_ratio`], the variable has situations,
 //!    and its resolution is Gₖ / 2: half the narrowest gap between two situations, well above
 //!    the widest gap within one. Otherwise the variable varies continuously (or not at all) and
@@ -40,7 +40,9 @@ pub struct ResolutionParams {
     /// At most this many situations per variable are looked for (the first jumps examined).
     pub max_situations: usize,
     /// Gaps under this fraction of the variable's range count as no gap: two values that
-    /// close are one situation.
+    /// close are one situation. Default 0 (off): on the random chain worlds of the test tools
+    /// a floor of 0.005 merged situations whose modes lie a few percent of the range apart,
+    /// and four of ten plans that worked without it failed.
     pub min_fraction: f64,
 }
 
@@ -50,7 +52,7 @@ impl Default for ResolutionParams {
             min_side: 5,
             min_ratio: 4.0,
             max_situations: 64,
-            min_fraction: 0.005,
+            min_fraction: 0.0,
         }
     }
 }
