@@ -200,10 +200,17 @@ mod tests {
         let v: Vec<f64> = (0..600)
             .map(|i| [0.0, 0.3, 0.6][i % 3] + [0.0, 0.0016, 0.0032, -0.0016][i % 4])
             .collect();
+        let floor = ResolutionParams {
+            min_fraction: 0.005,
+            ..ResolutionParams::default()
+        };
+        let r = resolution(&v, &floor).unwrap().unwrap();
+        assert!((0.14..0.15).contains(&r), "{r}");
+        // Without the floor, each pixel is a situation of its own.
         let r = resolution(&v, &ResolutionParams::default())
             .unwrap()
             .unwrap();
-        assert!((0.14..0.15).contains(&r), "{r}");
+        assert!(r < 0.001, "{r}");
     }
 
     #[test]
