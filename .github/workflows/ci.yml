@@ -15,5 +15,9 @@ jobs:
           toolchain: "1.95"
           components: rustfmt, clippy
       - uses: Swatinem/rust-cache@v2
+      # The Python step of .ci/run makes its own venv from this interpreter.
+      - uses: actions/setup-python@v5
+        with:
+          python-version: "3.11"
       # The same steps as .ci/run, which is what the project's own CI runs.
       - run: bash .ci/run
