@@ -476,7 +476,8 @@ fn partition_skill(
         }
     };
     let mut warnings = Vec::new();
-    let in_partitions: usize = partitions.iter().map(|p| p.samples.len()).sum();
+    let count = |ps: &[Partition]| ps.iter().map(|p| p.samples.len()).sum::<usize>();
+    let in_partitions = count(&partitions);
     if in_partitions < executed {
         warnings.push(LearnWarning::EffectNoise {
             skill: skill.clone(),
@@ -490,7 +491,6 @@ fn partition_skill(
         warnings.push(LearnWarning::NoEffect { skill });
         return Ok((None, warnings));
     }
-    let count = |ps: &[Partition]| ps.iter().map(|p| p.samples.len()).sum::<usize>();
     let (before, before_samples) = (partitions.len(), count(&partitions));
     partitions.retain(|p| p.samples.len() >= pipe.min_partition_samples);
     if partitions.len() < before {

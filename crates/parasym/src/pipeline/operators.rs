@@ -366,6 +366,17 @@ mod tests {
     use super::*;
     use ndarray::{ArrayView1, array};
 
+    /// Factor 0 = {x}, factor 1 = {y}. Symbols: 0 "x≈0", 1 "x≈2", 2 "y≈0", 3 "y≈5".
+    fn two_factors() -> (Vec<Factor>, Vec<SymbolGrounding>) {
+        let factors = vec![Factor { variables: vec![0] }, Factor { variables: vec![1] }];
+        let g = |f, v: f64| SymbolGrounding {
+            factor: f,
+            samples: array![[v], [v + 0.1]],
+            sources: vec![],
+        };
+        (factors, vec![g(0, 0.0), g(0, 2.0), g(1, 0.0), g(1, 5.0)])
+    }
+
     /// Pre(s) = 1 when variable 0 is below 1, else 0.
     #[derive(Debug)]
     struct Below1;
@@ -380,14 +391,7 @@ mod tests {
 
     #[test]
     fn operators_follow_the_classifier_and_delete_conflicting_symbols() {
-        // Factor 0 = {x}, factor 1 = {y}. Symbols: 0 "x≈0", 1 "x≈2", 2 "y≈0", 3 "y≈5".
-        let factors = vec![Factor { variables: vec![0] }, Factor { variables: vec![1] }];
-        let g = |f, v: f64| SymbolGrounding {
-            factor: f,
-            samples: array![[v], [v + 0.1]],
-            sources: vec![],
-        };
-        let symbols = vec![g(0, 0.0), g(0, 2.0), g(1, 0.0), g(1, 5.0)];
+        let (factors, symbols) = two_factors();
         let pre = Below1;
         let input = PartitionInput {
             index: 3,
@@ -426,13 +430,7 @@ mod tests {
 
     #[test]
     fn beyond_max_combinations_only_the_observed_ones_are_tried() {
-        let factors = vec![Factor { variables: vec![0] }, Factor { variables: vec![1] }];
-        let g = |f, v: f64| SymbolGrounding {
-            factor: f,
-            samples: array![[v], [v + 0.1]],
-            sources: vec![],
-        };
-        let symbols = vec![g(0, 0.0), g(0, 2.0), g(1, 0.0), g(1, 5.0)];
+        let (factors, symbols) = two_factors();
         #[derive(Debug)]
         struct Always;
         impl PreconditionModel for Always {
@@ -485,13 +483,7 @@ mod tests {
     fn a_factor_the_classifier_ignores_leaves_the_precondition() {
         // Pre reads x and y but accepts x < 1 whatever y is: two operators' worth of
         // combinations (x≈0 with y≈0 and with y≈5) become one operator on x≈0 alone.
-        let factors = vec![Factor { variables: vec![0] }, Factor { variables: vec![1] }];
-        let g = |f, v: f64| SymbolGrounding {
-            factor: f,
-            samples: array![[v], [v + 0.1]],
-            sources: vec![],
-        };
-        let symbols = vec![g(0, 0.0), g(0, 2.0), g(1, 0.0), g(1, 5.0)];
+        let (factors, symbols) = two_factors();
         #[derive(Debug)]
         struct XBelow1;
         impl PreconditionModel for XBelow1 {
