@@ -69,6 +69,19 @@ impl Params {
         }
     }
 
+    /// The setting for data of one's own (`parasym learn`'s default): the JAIR authors'
+    /// drop-one/add-one wrapper ([`Selection::Wrapper`]), otherwise the defaults. The wrapper
+    /// keeps a variable whenever dropping it costs cross-validated accuracy, so a variable that
+    /// tells a partition from a rare sibling stays, where a fixed top 4 by ANOVA F (§IV-B) can
+    /// miss it: on the Treasure Game the ANOVA top 4 left `playery` out of moves that only work
+    /// on one floor.
+    pub fn auto() -> Self {
+        Self {
+            selection: Selection::Wrapper(WrapperParams::default()),
+            ..Self::default()
+        }
+    }
+
     /// A preset for CI-sized runs: 100 stability resamples, a 4 × 4 grid, at most 300 rows
     /// per class.
     pub fn fast() -> Self {
@@ -263,7 +276,30 @@ impl SvmPreconditionLearner {
         negatives: ArrayView2<'_, f64>,
         seed: u64,
     ) -> Result<PreconditionClassifier> {
+        self.fit_keeping(positives, negatives, &[], seed)
+    }
+
+    /// [`SvmPreconditionLearner::fit`] whose selected variables always include `keep`: the
+    /// selection runs as usual and `keep` is added to what it chose (sorted, no repeats).
+    ///
+    /// # Errors
+    /// As [`SvmPreconditionLearner::fit`], and [`ClassifyError::InvalidParameter`] for an
+    /// index in `keep` past the state's width.
+    pub fn fit_keeping(
+        &self,
+        positives: ArrayView2<'_, f64>,
+        negatives: ArrayView2<'_, f64>,
+        keep: &[usize],
+        seed: u64,
+    ) -> Result<PreconditionClassifier> {
         let p = &self.params;
+        if let Some(&bad) = keep.iter().find(|&&v| v >= positives.ncols()) {
+            return Err(ClassifyError::invalid(
+                "keep",
+                bad,
+                "is not a column of the training data",
+            ));
+        }
         let d = positives.ncols();
         if negatives.ncols() != d && negatives.nrows() > 0 && positives.nrows() > 0 {
             return Err(ClassifyError::DimensionMismatch {
@@ -303,7 +339,10 @@ impl SvmPreconditionLearner {
         let y: Vec<bool> = (0..x.nrows()).map(|i| i < pos.nrows()).collect();
         let folds = p.grid.folds.min(pos.nrows()).min(neg.nrows());
 
-        let variables = self.select_features(x.view(), &y, folds, seed)?;
+        let mut variables = self.select_features(x.view(), &y, folds, seed)?;
+        variables.extend_from_slice(keep);
+        variables.sort_unstable();
+        variables.dedup();
         let all: Vec<usize> = (0..x.nrows()).collect();
         let xs = select(x.view(), &all, &variables);
         let scaler = Scaler::fit(xs.view())?;
@@ -377,6 +416,22 @@ impl PreconditionLearner for SvmPreconditionLearner {
         seed: u64,
     ) -> pamdp_core::Result<Box<dyn PreconditionModel>> {
         Ok(Box::new(self.fit(positives, negatives, seed)?))
+    }
+
+    fn max_rows_per_class(&self) -> Option<usize> {
+        Some(self.params.max_per_class)
+    }
+
+    fn learn_keeping(
+        &self,
+        positives: ArrayView2<'_, f64>,
+        negatives: ArrayView2<'_, f64>,
+        keep: &[usize],
+        seed: u64,
+    ) -> pamdp_core::Result<Box<dyn PreconditionModel>> {
+        Ok(Box::new(
+            self.fit_keeping(positives, negatives, keep, seed)?,
+        ))
     }
 }
 

@@ -79,6 +79,35 @@ pub trait PreconditionLearner: Send + Sync {
         negatives: ArrayView2<'_, f64>,
         seed: u64,
     ) -> Result<Box<dyn PreconditionModel>>;
+
+    /// At most this many rows of each class are used by [`PreconditionLearner::learn`] (it
+    /// subsamples larger sets), or `None` when it uses them all. A caller whose negatives
+    /// come in groups of very different sizes can then choose which rows to give: the
+    /// pipeline gives each group a fair share, so that a rare sibling partition is not
+    /// subsampled away.
+    fn max_rows_per_class(&self) -> Option<usize> {
+        None
+    }
+
+    /// Fits a model as [`PreconditionLearner::learn`] does, but whose variables include every
+    /// one of `keep` (state-variable indices): feature selection may add to them, never drop
+    /// them. The pipeline calls it when a model fitted with free selection accepts many
+    /// states where its partition did not run, all outside the partition's range on a
+    /// variable the selection dropped. The default ignores `keep`, for learners without
+    /// feature selection.
+    ///
+    /// # Errors
+    /// Implementation-specific.
+    fn learn_keeping(
+        &self,
+        positives: ArrayView2<'_, f64>,
+        negatives: ArrayView2<'_, f64>,
+        keep: &[usize],
+        seed: u64,
+    ) -> Result<Box<dyn PreconditionModel>> {
+        let _ = keep;
+        self.learn(positives, negatives, seed)
+    }
 }
 
 /// A learned effect distribution over some state variables, possibly conditioned on θ: the

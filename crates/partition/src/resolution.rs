@@ -15,6 +15,10 @@
 //!    zero (repeated values, as a deterministic simulator gives) count as the smallest, and so
 //!    do gaps under [`ResolutionParams::min_fraction`] of the variable's range (0 by default:
 //!    set it to make a pixel of jitter in a game rendered on a pixel grid no situation);
+//!    a jump down to exactly zero, Gₖ₊₁ = 0, counts only when Gₖ is at least
+//!    [`ResolutionParams::grid_fraction`] of the range: values that repeat exactly on a finer
+//!    grid than that are a measurement grid (pixels, encoder ticks), each situation spread over
+//!    a few grid steps, and the other jumps decide;
 //! 4. when that jump is at least [`ResolutionParams::min_ratio`], the variable has situations,
 //!    and its resolution is Gₖ / 2: half the narrowest gap between two situations, well above
 //!    the widest gap within one. Otherwise the variable varies continuously (or not at all) and
@@ -44,6 +48,14 @@ pub struct ResolutionParams {
     /// a floor of 0.005 merged situations whose modes lie a few percent of the range apart,
     /// and four of ten plans that worked without it failed.
     pub min_fraction: f64,
+    /// A jump from a gap down to exact repeats (Gₖ₊₁ = 0) marks situations only when Gₖ is at
+    /// least this fraction of the variable's range. Default 0.005 (1/200). A game rendered on a
+    /// pixel grid repeats each pixel row exactly, and a situation's jitter of a pixel or two
+    /// then looks like the narrowest gap between exact situations (the Treasure Game's
+    /// `playery`: 1 pixel in a range of 533); a grid world whose cells lie a few percent of
+    /// the range apart keeps them. Unlike `min_fraction` it leaves every other gap alone, so
+    /// data without exact repeats (the catapult, the chain worlds) is not touched.
+    pub grid_fraction: f64,
 }
 
 impl Default for ResolutionParams {
@@ -53,6 +65,7 @@ impl Default for ResolutionParams {
             min_ratio: 4.0,
             max_situations: 64,
             min_fraction: 0.0,
+            grid_fraction: 0.005,
         }
     }
 }
@@ -78,6 +91,13 @@ impl ResolutionParams {
             return Err(PartitionError::invalid(
                 "min_fraction",
                 self.min_fraction,
+                "must be in [0, 1)",
+            ));
+        }
+        if !(0.0..1.0).contains(&self.grid_fraction) {
+            return Err(PartitionError::invalid(
+                "grid_fraction",
+                self.grid_fraction,
                 "must be in [0, 1)",
             ));
         }
@@ -130,7 +150,9 @@ pub fn resolution(values: &[f64], params: &ResolutionParams) -> Result<Option<f6
         return Ok(None);
     }
     // The gap after position i has i + 1 values below and n − i − 1 above.
-    let floor = params.min_fraction * (v[n - 1] - v[0]);
+    let range = v[n - 1] - v[0];
+    let floor = params.min_fraction * range;
+    let grid = params.grid_fraction * range;
     let mut gaps: Vec<f64> = (m - 1..n - m)
         .map(|i| v[i + 1] - v[i])
         .map(|g| if g < floor { 0.0 } else { g })
@@ -145,8 +167,11 @@ pub fn resolution(values: &[f64], params: &ResolutionParams) -> Result<Option<f6
         }
         let ratio = if small > 0.0 {
             big / small
-        } else {
+        } else if big >= grid {
             f64::INFINITY
+        } else {
+            // A measurement grid's step, not a gap between situations.
+            break;
         };
         if best.is_none_or(|(_, r)| ratio > r) {
             best = Some((k, ratio));
@@ -196,21 +221,83 @@ mod tests {
 
     #[test]
     fn pixel_jitter_is_no_situation() {
-        // Three rows of a game 0.3 apart, each rendered at a pixel (1/625) or two off.
+        // Three rows of a game 0.3 apart, each rendered at a pixel (1/625) or two off: every
+        // value repeats exactly, on a grid of 0.0016.
         let v: Vec<f64> = (0..600)
             .map(|i| [0.0, 0.3, 0.6][i % 3] + [0.0, 0.0016, 0.0032, -0.0016][i % 4])
             .collect();
+        let r = resolution(&v, &ResolutionParams::default())
+            .unwrap()
+            .unwrap();
+        assert!((0.14..0.15).contains(&r), "{r}");
+        // The range floor, which zeroes every gap under it, reads the same.
         let floor = ResolutionParams {
             min_fraction: 0.005,
             ..ResolutionParams::default()
         };
         let r = resolution(&v, &floor).unwrap().unwrap();
         assert!((0.14..0.15).contains(&r), "{r}");
-        // Without the floor, each pixel is a situation of its own.
+        // Without the grid rule, each pixel is a situation of its own.
+        let no_grid = ResolutionParams {
+            grid_fraction: 0.0,
+            ..ResolutionParams::default()
+        };
+        let r = resolution(&v, &no_grid).unwrap().unwrap();
+        assert!(r < 0.001, "{r}");
+    }
+
+    #[test]
+    fn a_grid_world_keeps_cells_a_few_percent_of_the_range_apart() {
+        // Exact cells 0.05 apart in a range of 1.0 (5 %): each is a situation.
+        let cells = [0.0, 0.05, 0.4, 0.45, 1.0];
+        let v = jittered(&cells, 40, 0.0);
         let r = resolution(&v, &ResolutionParams::default())
             .unwrap()
             .unwrap();
-        assert!(r < 0.001, "{r}");
+        assert!((r - 0.025).abs() < 1e-12, "{r}");
+    }
+
+    #[test]
+    fn the_treasure_games_pixel_rows_are_its_floors() {
+        // The Treasure Game's `playery` in pixels (of 624): each floor a run of adjacent pixel
+        // rows (the executed options' end rows of a random walk), floors 43 px or more apart.
+        let rows: &[(i32, usize)] = &[
+            (-2, 106),
+            (-1, 324),
+            (0, 471),
+            (1, 430),
+            (48, 2249),
+            (49, 2585),
+            (50, 2315),
+            (51, 1363),
+            (192, 1283),
+            (193, 1129),
+            (194, 2842),
+            (195, 268),
+            (238, 1666),
+            (286, 5056),
+            (288, 277),
+            (289, 773),
+            (290, 956),
+            (291, 1100),
+            (386, 1727),
+            (430, 1512),
+            (478, 1870),
+            (526, 2002),
+            (528, 1207),
+            (529, 1452),
+            (530, 881),
+            (531, 206),
+        ];
+        let v: Vec<f64> = rows
+            .iter()
+            .flat_map(|&(px, n)| std::iter::repeat_n(f64::from(px) / 624.0, n))
+            .collect();
+        let r = resolution(&v, &ResolutionParams::default())
+            .unwrap()
+            .unwrap();
+        // Half of the narrowest gap between floors (195 to 238 px), not half a pixel.
+        assert!((r * 624.0 - 21.5).abs() < 1e-9, "{} px", r * 624.0);
     }
 
     #[test]

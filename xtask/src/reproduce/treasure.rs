@@ -251,7 +251,7 @@ pub fn run(opts: &Options) -> Result<()> {
          picked up {gold}, goal reached {goals}.\n\n\
          Learner: `parasym learn`'s own defaults (`PipelineBuilder::auto`): each variable's \
          clustering scale chosen from the data, DBSCAN min 5, partitions of 3 samples or more \
-         kept, preconditions on the ANOVA top-4 variables.\n\n\
+         kept, preconditions on the variables the drop-one/add-one wrapper keeps.\n\n\
          | quantity | value |\n|---|---|\n\
          | partitions | {parts} |\n| symbols | {sym} |\n| operators | {ops} |\n\
          | goal | `{goal}` |\n\

@@ -24,7 +24,7 @@ pub struct LearnArgs {
     #[arg(long, default_value = "parasym-model")]
     pub out: PathBuf,
     /// The settings to start from: `auto` (the default: each variable's clustering scale
-    /// chosen from the gaps between its values, DBSCAN min 5, ANOVA top 4, partitions of 3 or
+    /// chosen from the gaps between its values, DBSCAN min 5, the wrapper's variables, partitions of 3 or
     /// more; see docs/guide.md), or the paper's `catapult` (DBSCAN ε 0.32, min 100; stability
     /// selection; partitions of 20 or more) or `coffee` (ε 0.9, min 5; ANOVA top 4;
     /// partitions of 5 or more). The options below override them.
@@ -58,8 +58,8 @@ pub struct LearnArgs {
 /// The paper's settings a `parasym learn` run starts from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Preset {
-    /// The clustering scale from the data ([`parasym::pipeline::AutoScale`]), the coffee
-    /// task's classifier settings.
+    /// The clustering scale from the data ([`parasym::pipeline::AutoScale`]) and
+    /// [`classify::Params::auto`].
     Auto,
     /// §IV-A: [`Pipeline::builder`].
     Catapult,
@@ -88,7 +88,7 @@ pub fn pipeline(args: &LearnArgs) -> anyhow::Result<Pipeline> {
         // Rare effects (a goal reached ten times in 20,000 rows) keep partitions of 3.
         Preset::Auto => (
             partition::PartitionParams::coffee(),
-            classify::Params::coffee(),
+            classify::Params::auto(),
             3,
         ),
     };

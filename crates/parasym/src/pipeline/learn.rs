@@ -518,6 +518,15 @@ fn partition_skill(
 /// θ lies in the partition's θ range but that belong to another partition (the precondition does
 /// not depend on θ, §III, so within the range the start state alone decides), and start states
 /// where the skill could not run.
+///
+/// When the learner uses at most so many rows per class
+/// ([`pamdp_core::PreconditionLearner::max_rows_per_class`]), the negatives are chosen by
+/// [`fair_shares`] over their groups (each sibling partition, the executions in no partition,
+/// the states where the skill could not run) rather than uniformly: a sibling that differs from
+/// this partition in one variable only (the Treasure Game's key pickup, 39 samples, beside 3,354
+/// plain moves left from the same column on another floor, among 16,000 states where the move
+/// could not run) would otherwise be subsampled away, feature selection would drop the variable
+/// that tells them apart, and the operator would fire where the sibling's outcome happens.
 fn learn_precondition(
     pipe: &Pipeline,
     sp: &SkillPartitions,
@@ -525,26 +534,235 @@ fn learn_precondition(
     index: usize,
 ) -> Result<Box<dyn PreconditionModel>, Error> {
     let part = &sp.partitions[p];
-    let mut in_part = vec![false; sp.data.len()];
-    for &i in &part.samples {
-        in_part[i] = true;
+    // The group of each sample: 0 could not run, 1 ran in no partition, 2 + q partition q.
+    let mut group = vec![1usize; sp.data.len()];
+    for (q, other) in sp.partitions.iter().enumerate() {
+        for &i in &other.samples {
+            group[i] = 2 + q;
+        }
+    }
+    for (i, g) in group.iter_mut().enumerate() {
+        if !sp.data.executed[i] {
+            *g = 0;
+        }
     }
     let negatives: Vec<usize> = (0..sp.data.len())
         .filter(|&i| {
-            !in_part[i]
+            group[i] != 2 + p
                 && (!sp.data.executed[i]
                     || part.theta_range.contains(&sp.data.theta.row(i).to_vec()))
         })
         .collect();
+    let seed = pamdp_core::rng::task_seed(pipe.seed, 1_000_000 + index as u64);
+    let budget = pipe.precondition.max_rows_per_class();
+    let mut chosen: Vec<usize> = match budget {
+        Some(max) if negatives.len() > max => {
+            let groups: Vec<usize> = negatives.iter().map(|&i| group[i]).collect();
+            fair_shares(&groups, max, pamdp_core::rng::task_seed(seed, 7))
+        }
+        _ => (0..negatives.len()).collect(),
+    };
     let pos = sp.data.before.select(Axis(0), &part.samples);
-    let neg: Array2<f64> = sp.data.before.select(Axis(0), &negatives);
-    pipe.precondition
-        .learn(
-            pos.view(),
-            neg.view(),
-            pamdp_core::rng::task_seed(pipe.seed, 1_000_000 + index as u64),
-        )
-        .map_err(|e| Error::Model(format!("precondition of partition {index}: {e}")))
+    let all_neg: Array2<f64> = sp.data.before.select(Axis(0), &negatives);
+    let failed =
+        |e: pamdp_core::Error| Error::Model(format!("precondition of partition {index}: {e}"));
+    let fit = |keep: &[usize], chosen: &[usize]| {
+        let neg = all_neg.select(Axis(0), chosen);
+        let model = if keep.is_empty() {
+            pipe.precondition.learn(pos.view(), neg.view(), seed)
+        } else {
+            pipe.precondition
+                .learn_keeping(pos.view(), neg.view(), keep, seed)
+        }
+        .map_err(failed)?;
+        let acceptance = Acceptance::of(model.as_ref(), pos.view(), all_neg.view());
+        Ok::<_, Error>((model, acceptance))
+    };
+    let mut keep: Vec<usize> = Vec::new();
+    let (mut model, mut acceptance) = fit(&keep, &chosen)?;
+    // The check (§III asks I_o to hold exactly where o runs): over every negative, not the
+    // subsample, the states the model accepts; while too many are not the partition's own,
+    // refit with them among the negatives (hard negatives), or with the variable that tells
+    // them apart kept, whichever decides better.
+    for _ in 0..MAX_REFITS {
+        if acceptance.decides(pipe.min_partition_samples) {
+            break;
+        }
+        let mut best: Option<(
+            Box<dyn PreconditionModel>,
+            Acceptance,
+            Vec<usize>,
+            Vec<usize>,
+        )> = None;
+        let hard = acceptance.with_hard_negatives(&chosen, budget.unwrap_or(usize::MAX), seed);
+        if hard != chosen {
+            let (m, a) = fit(&keep, &hard)?;
+            best = Some((m, a, keep.clone(), hard));
+        }
+        if let Some(v) = acceptance.deciding_variable(model.variables(), pos.view(), all_neg.view())
+        {
+            let mut more = model.variables().to_vec();
+            more.push(v);
+            let (m, a) = fit(&more, &chosen)?;
+            if best
+                .as_ref()
+                .is_none_or(|(_, b, _, _)| a.precision() > b.precision())
+            {
+                best = Some((m, a, more, chosen.clone()));
+            }
+        }
+        match best {
+            Some((m, a, k, c)) if a.precision() > acceptance.precision() => {
+                tracing::debug!(
+                    partition = index,
+                    before = acceptance.precision(),
+                    after = a.precision(),
+                    variables = ?m.variables(),
+                    "precondition refitted"
+                );
+                (model, acceptance, keep, chosen) = (m, a, k, c);
+            }
+            _ => break,
+        }
+    }
+    Ok(model)
+}
+
+/// At most this many refits of one precondition by the check of [`learn_precondition`].
+const MAX_REFITS: usize = 4;
+
+/// Below this share of accepted states that are the partition's own, a precondition does not
+/// decide (see [`Acceptance::decides`]).
+const MIN_PRECISION: f64 = 0.9;
+
+/// Which states a precondition model accepts (probability at least ½): the partition's own
+/// start states and the negatives.
+struct Acceptance {
+    /// Accepted positives.
+    true_pos: usize,
+    /// Whether each negative is accepted.
+    false_pos: Vec<bool>,
+}
+
+impl Acceptance {
+    fn of(
+        model: &dyn PreconditionModel,
+        pos: ndarray::ArrayView2<'_, f64>,
+        neg: ndarray::ArrayView2<'_, f64>,
+    ) -> Self {
+        Self {
+            true_pos: model
+                .probabilities(pos)
+                .iter()
+                .filter(|&&p| p >= 0.5)
+                .count(),
+            false_pos: model.probabilities(neg).iter().map(|&p| p >= 0.5).collect(),
+        }
+    }
+
+    /// `chosen` (indices of negatives) with the accepted negatives among them: up to half of
+    /// `budget` accepted ones (drawn by a generator seeded with `seed` when there are more),
+    /// the rest of the budget filled from `chosen`'s own at random; in ascending order.
+    fn with_hard_negatives(&self, chosen: &[usize], budget: usize, seed: u64) -> Vec<usize> {
+        use rand::seq::SliceRandom;
+        let mut hard: Vec<usize> = (0..self.false_pos.len())
+            .filter(|&i| self.false_pos[i])
+            .collect();
+        let mut r = pamdp_core::rng::rng(pamdp_core::rng::task_seed(seed, 11));
+        hard.shuffle(&mut r);
+        hard.truncate(budget / 2);
+        let mut out: std::collections::BTreeSet<usize> = hard.into_iter().collect();
+        let mut rest = chosen.to_vec();
+        rest.shuffle(&mut r);
+        for i in rest {
+            if out.len() >= budget {
+                break;
+            }
+            out.insert(i);
+        }
+        out.into_iter().collect()
+    }
+
+    fn false_positives(&self) -> usize {
+        self.false_pos.iter().filter(|&&a| a).count()
+    }
+
+    /// The share of accepted states that are the partition's own.
+    fn precision(&self) -> f64 {
+        let fp = self.false_positives();
+        if self.true_pos + fp == 0 {
+            return 0.0;
+        }
+        self.true_pos as f64 / (self.true_pos + fp) as f64
+    }
+
+    /// A precondition decides when fewer than `min_count` negatives are accepted, or when at
+    /// least [`MIN_PRECISION`] of the accepted states are the partition's own. Otherwise the
+    /// operator would fire, in a plan, in situations where the skill does something else or
+    /// nothing (a Treasure Game `interact` whose precondition read the row and a handle but
+    /// not the column: predicted 1.000, measured 0.00).
+    fn decides(&self, min_count: usize) -> bool {
+        self.false_positives() < min_count.max(1) || self.precision() >= MIN_PRECISION
+    }
+
+    /// The variable the model does not read on which most accepted negatives lie outside the
+    /// range of the partition's own start states (their 1st to 99th percentile), when that is
+    /// at least half of them: the variable that tells the two apart.
+    fn deciding_variable(
+        &self,
+        read: &[usize],
+        pos: ndarray::ArrayView2<'_, f64>,
+        neg: ndarray::ArrayView2<'_, f64>,
+    ) -> Option<usize> {
+        let accepted: Vec<usize> = (0..neg.nrows()).filter(|&i| self.false_pos[i]).collect();
+        let mut best: Option<(usize, usize)> = None;
+        for v in (0..pos.ncols()).filter(|v| !read.contains(v)) {
+            let mut col: Vec<f64> = pos.column(v).to_vec();
+            col.sort_by(f64::total_cmp);
+            let n = col.len();
+            let (lo, hi) = (col[n / 100], col[(n - 1) - n / 100]);
+            let outside = accepted
+                .iter()
+                .filter(|&&i| !(lo..=hi).contains(&neg[[i, v]]))
+                .count();
+            if best.is_none_or(|(_, b)| outside > b) {
+                best = Some((v, outside));
+            }
+        }
+        best.filter(|&(_, outside)| 2 * outside >= accepted.len())
+            .map(|(v, _)| v)
+    }
+}
+
+/// At most `budget` of the items `0..groups.len()`, `groups[k]` naming item k's group: every
+/// group gets an equal share, a group smaller than its share gives all its items and the rest
+/// goes to the others (water filling), and within a group the items are drawn without
+/// replacement by a generator seeded with `seed`. The chosen items come back in ascending
+/// order, so the result depends on the seed only, never on the thread count.
+pub(crate) fn fair_shares(groups: &[usize], budget: usize, seed: u64) -> Vec<usize> {
+    use rand::seq::SliceRandom;
+    let mut members: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+    for (k, &g) in groups.iter().enumerate() {
+        members.entry(g).or_default().push(k);
+    }
+    let mut sizes: Vec<(usize, usize)> = members.iter().map(|(&g, m)| (m.len(), g)).collect();
+    sizes.sort_unstable();
+    let mut share = std::collections::BTreeMap::new();
+    let mut left = budget;
+    for (n, (size, g)) in sizes.iter().enumerate() {
+        let take = (*size).min(left / (sizes.len() - n));
+        share.insert(*g, take);
+        left -= take;
+    }
+    let mut rng = pamdp_core::rng::rng(seed);
+    let mut chosen = Vec::with_capacity(budget);
+    for (g, mut m) in members {
+        m.shuffle(&mut rng);
+        m.truncate(share[&g]);
+        chosen.extend(m);
+    }
+    chosen.sort_unstable();
+    chosen
 }
 
 /// The grounding sets: per factor, the start states (the first state of every episode) cut into
@@ -751,4 +969,39 @@ fn describe(g: &SymbolGrounding, factor: &Factor, space: &pamdp_core::StateSpace
         })
         .collect();
     format!("{} (from {} samples)", parts.join(", "), g.samples.nrows())
+}
+
+#[cfg(test)]
+mod fair_share_tests {
+    use super::fair_shares;
+
+    #[test]
+    fn a_small_group_gives_all_and_the_rest_is_shared_equally() {
+        // Groups of 1,000, 39 and 5,000 items, 500 to choose: 39 + 230 + 231.
+        let groups: Vec<usize> = (0..6039)
+            .map(|k| match k {
+                0..1000 => 0,
+                1000..1039 => 1,
+                _ => 2,
+            })
+            .collect();
+        let chosen = fair_shares(&groups, 500, 7);
+        assert_eq!(chosen.len(), 500);
+        assert!(
+            chosen.windows(2).all(|w| w[0] < w[1]),
+            "ascending, no repeats"
+        );
+        let count = |g: usize| chosen.iter().filter(|&&k| groups[k] == g).count();
+        assert_eq!(count(1), 39);
+        assert_eq!(count(0) + count(2), 461);
+        assert!(count(0).abs_diff(count(2)) <= 1);
+        assert_eq!(fair_shares(&groups, 500, 7), chosen, "the seed decides");
+    }
+
+    #[test]
+    fn a_budget_above_the_total_takes_everything() {
+        let groups = [3, 3, 1, 2, 2, 2];
+        assert_eq!(fair_shares(&groups, 10, 1), vec![0, 1, 2, 3, 4, 5]);
+        assert!(fair_shares(&groups, 0, 1).is_empty());
+    }
 }

@@ -468,15 +468,19 @@ impl PipelineBuilder {
     }
 
     /// The settings for a dataset of one's own, `parasym learn`'s default: the clustering scale
-    /// chosen from the data with DBSCAN min 5 ([`AutoScale`]), preconditions on the ANOVA top-4
-    /// variables by an 8 × 8 × 3 SVM grid search ([`classify::Params::coffee`]), and partitions
-    /// of 3 samples or more kept (a goal reached ten times in the data still gets its own).
+    /// chosen from the data with DBSCAN min 5 ([`AutoScale`]), preconditions on the variables
+    /// the JAIR authors' drop-one/add-one wrapper keeps ([`classify::Selection::Wrapper`]) by
+    /// an 8 × 8 × 3 SVM grid search ([`classify::Params::auto`]), and partitions of 3 samples or
+    /// more kept (a goal reached ten times in the data still gets its own).
     ///
     /// # Errors
     /// [`Error::Params`] if a preset fails its own check (it does not).
     pub fn auto(self) -> Result<Self, Error> {
-        let precondition = classify::SvmPreconditionLearner::new(classify::Params::coffee())
-            .map_err(|e| Error::Params(format!("classify: {e}")))?;
+        let precondition = classify::SvmPreconditionLearner::new(classify::Params {
+            selection: classify::Selection::Wrapper(classify::WrapperParams::default()),
+            ..classify::Params::default()
+        })
+        .map_err(|e| Error::Params(format!("classify: {e}")))?;
         Ok(self
             .auto_scale(AutoScale::default())?
             .precondition(precondition)
