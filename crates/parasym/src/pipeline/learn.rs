@@ -306,12 +306,64 @@ pub(crate) fn learn(
         .mean_axis(Axis(0))
         .map(|m| m.to_vec())
         .unwrap_or_default();
+    // Every try of every skill in symbols, so that each operator can be checked against what
+    // the data saw in the combinations it is grounded in (OperatorParams::prior_tries). The
+    // nearest-sample search runs on at most 64 samples of each symbol.
+    let thinned: Vec<SymbolGrounding> = groundings.iter().map(|g| thin(g, 64)).collect();
+    let thin_index = crate::pipeline::symbols::SymbolIndex::new(&factors, &thinned);
+    let tried_symbols: Vec<Vec<Vec<usize>>> = {
+        // Many tries share a start state (every option that could not run at a decision
+        // records the same one), so each distinct state is described once.
+        let key = |row: ndarray::ArrayView1<'_, f64>| -> Vec<u64> {
+            row.iter().map(|x| x.to_bits()).collect()
+        };
+        let mut distinct: std::collections::BTreeMap<Vec<u64>, usize> = Default::default();
+        let mut states: Vec<Vec<f64>> = Vec::new();
+        for sp in &per_skill {
+            for row in sp.data.before.outer_iter() {
+                distinct.entry(key(row)).or_insert_with(|| {
+                    states.push(row.to_vec());
+                    states.len() - 1
+                });
+            }
+        }
+        let described: Vec<Vec<usize>> = states
+            .par_iter()
+            .map(|s| {
+                (0..factors.len())
+                    .map(|f| thin_index.nearest(&thinned, f, s).unwrap_or(usize::MAX))
+                    .collect()
+            })
+            .collect();
+        per_skill
+            .iter()
+            .map(|sp| {
+                sp.data
+                    .before
+                    .outer_iter()
+                    .map(|row| described[distinct[&key(row)]].clone())
+                    .collect()
+            })
+            .collect()
+    };
     let inputs: Vec<PartitionInput<'_>> = flat
         .iter()
         .enumerate()
         .map(|(i, &(k, p))| {
             let sp = &per_skill[k];
             let part = &sp.partitions[p];
+            let mut own = vec![false; sp.data.len()];
+            for &j in &part.samples {
+                own[j] = true;
+            }
+            let tries: Vec<(usize, bool)> = (0..sp.data.len())
+                .filter(|&j| {
+                    own[j]
+                        || !sp.data.executed[j]
+                        || searched[i].range.contains(&sp.data.theta.row(j).to_vec())
+                })
+                .map(|j| (j, own[j]))
+                .collect();
             let starts = sp.data.before.select(Axis(0), &part.samples);
             PartitionInput {
                 index: i,
@@ -322,6 +374,8 @@ pub(crate) fn learn(
                 start_states: starts
                     .slice(ndarray::s![..starts.nrows().min(64), ..])
                     .to_owned(),
+                tried_symbols: &tried_symbols[k],
+                tries,
                 outcomes: part
                     .outcomes
                     .iter()
@@ -626,6 +680,19 @@ fn learn_precondition(
         }
     }
     Ok(model)
+}
+
+/// The grounding with at most `max` of its samples (every k-th row, in order).
+fn thin(g: &SymbolGrounding, max: usize) -> SymbolGrounding {
+    let n = g.samples.nrows();
+    if n <= max {
+        return g.clone();
+    }
+    let rows: Vec<usize> = (0..max).map(|k| k * n / max).collect();
+    SymbolGrounding {
+        samples: g.samples.select(Axis(0), &rows),
+        ..g.clone()
+    }
 }
 
 /// At most this many refits of one precondition by the check of [`learn_precondition`].

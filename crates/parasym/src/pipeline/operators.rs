@@ -34,6 +34,14 @@ pub struct OperatorParams {
     /// operator without that factor (the Monte-Carlo error of `samples` = 64 draws is several
     /// hundredths, so estimates this close do not tell the symbols apart).
     pub merge_tolerance: f64,
+    /// The classifier's estimate of a combination counts as this many tries of the data
+    /// (default 5): a combination is dropped when (own + w·q) / (tries + w) is below
+    /// `min_probability`, with `tries` the states of the data in that combination where the
+    /// skill was tried (θ in the partition's range) and `own` those that ran into the
+    /// partition (see `PartitionInput::tries`). So 81 tries from one place, none of them the
+    /// partition's, veto a combination the classifier accepts, while three do not. `f64::INFINITY`
+    /// trusts the classifier alone.
+    pub prior_tries: f64,
 }
 
 impl Default for OperatorParams {
@@ -43,6 +51,7 @@ impl Default for OperatorParams {
             samples: 64,
             max_combinations: 4096,
             merge_tolerance: 0.02,
+            prior_tries: 5.0,
         }
     }
 }
@@ -63,6 +72,12 @@ impl OperatorParams {
             return Err(Error::Params(format!(
                 "merge_tolerance = {} is not in [0, 1]",
                 self.merge_tolerance
+            )));
+        }
+        if self.prior_tries.is_nan() || self.prior_tries <= 0.0 {
+            return Err(Error::Params(format!(
+                "operators: prior_tries must be positive, got {}",
+                self.prior_tries
             )));
         }
         if self.samples == 0 || self.max_combinations == 0 {
@@ -105,6 +120,13 @@ pub struct PartitionInput<'a> {
     /// factors have more than `max_combinations` symbol combinations, only the combinations
     /// these states show are tried.
     pub start_states: ndarray::Array2<f64>,
+    /// The start states of the data's tries, in symbols: per try, the symbol of each factor
+    /// that describes it (`usize::MAX` where none does). Shared by the partitions of a skill.
+    pub tried_symbols: &'a [Vec<usize>],
+    /// The data's tries of the skill with θ in the partition's range: an index into
+    /// `tried_symbols` and whether the partition's outcome followed. Empty when not known;
+    /// then the classifier alone decides.
+    pub tries: Vec<(usize, bool)>,
 }
 
 /// Builds the operators of every partition, in partition order, then combination order.
@@ -195,6 +217,15 @@ fn partition_operators(
                 .collect()
         })
         .collect();
+    // Per combination of the relevant factors' symbols: (own, tries) in the data.
+    let mut seen_tries: std::collections::HashMap<Vec<usize>, (usize, usize)> =
+        std::collections::HashMap::new();
+    for &(t, own) in &p.tries {
+        let key: Vec<usize> = relevant.iter().map(|&f| p.tried_symbols[t][f]).collect();
+        let e = seen_tries.entry(key).or_default();
+        e.0 += usize::from(own);
+        e.1 += 1;
+    }
     let mut accepted: Vec<Accepted> = Vec::new();
     for (c, pick) in combos.iter().enumerate() {
         let q = precondition_probability(
@@ -206,7 +237,11 @@ fn partition_operators(
             params.samples,
             rng::task_seed(seed, (p.index as u64) << 32 | c as u64),
         );
-        if q >= params.min_probability {
+        let contradicted = seen_tries.get(pick).is_some_and(|&(own, n)| {
+            let w = params.prior_tries;
+            w.is_finite() && (own as f64 + w * q) / (n as f64 + w) < params.min_probability
+        });
+        if q >= params.min_probability && !contradicted {
             accepted.push(Accepted {
                 first: c,
                 pick: pick.iter().map(|&s| Some(s)).collect(),
@@ -389,6 +424,65 @@ mod tests {
         }
     }
 
+    /// Pre(s) = 1 everywhere, reading variable 0.
+    #[derive(Debug)]
+    struct Everywhere;
+    impl PreconditionModel for Everywhere {
+        fn variables(&self) -> &[usize] {
+            &[0]
+        }
+        fn probability(&self, _: ArrayView1<'_, f64>) -> f64 {
+            1.0
+        }
+    }
+
+    #[test]
+    fn the_data_vetoes_a_combination_where_the_skill_was_tried_and_did_other_things() {
+        let (factors, symbols) = two_factors();
+        let pre = Everywhere;
+        // Tries in symbols (x symbol, y symbol): at x≈0 always the partition's; at x≈2 tried
+        // `n` times and never the partition's.
+        let tried: Vec<Vec<usize>> = vec![vec![0, 2], vec![1, 2]];
+        let ops_with = |n: usize| {
+            let mut tries = vec![(0, true); 30];
+            tries.extend(std::iter::repeat_n((1, false), n));
+            let input = PartitionInput {
+                index: 0,
+                skill: SkillId(0),
+                theta_range: ThetaRange::interval(0.2, 0.4).unwrap(),
+                precondition: &pre,
+                reference_state: vec![0.0, 0.0],
+                start_states: array![[0.05, 0.0]],
+                tried_symbols: &tried,
+                tries,
+                outcomes: vec![OutcomeSymbols {
+                    probability: 1.0,
+                    symbols: vec![SymbolId(3)],
+                    reward: -1.0,
+                }],
+            };
+            build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1).unwrap()
+        };
+        // 20 failed tries: (0 + 5·1) / (20 + 5) = 0.2 < 0.25, so only x≈0 is grounded.
+        let ops = ops_with(20);
+        assert_eq!(ops.len(), 1);
+        assert_eq!(ops[0].precondition, vec![Literal::pos(SymbolId(0))]);
+        // 3 failed tries are too few to overrule the classifier: (0 + 5) / 8 = 0.625. Both
+        // combinations are accepted alike, so one operator without the factor remains.
+        let ops = ops_with(3);
+        assert_eq!(ops.len(), 1);
+        assert!(ops[0].precondition.is_empty(), "{:?}", ops[0].precondition);
+        // A prior worth no tries is refused.
+        assert!(
+            OperatorParams {
+                prior_tries: 0.0,
+                ..OperatorParams::default()
+            }
+            .check()
+            .is_err()
+        );
+    }
+
     #[test]
     fn operators_follow_the_classifier_and_delete_conflicting_symbols() {
         let (factors, symbols) = two_factors();
@@ -400,6 +494,8 @@ mod tests {
             precondition: &pre,
             reference_state: vec![0.0, 0.0],
             start_states: array![[0.05, 0.0], [0.1, 0.0]],
+            tried_symbols: &[],
+            tries: vec![],
             // With probability 0.75 x becomes ≈2 and y ≈5; otherwise nothing changes.
             outcomes: vec![
                 OutcomeSymbols {
@@ -454,6 +550,8 @@ mod tests {
             }],
             // Every start had x ≈ 0 and y ≈ 5: one combination of the four.
             start_states: array![[0.02, 5.01], [0.07, 4.98]],
+            tried_symbols: &[],
+            tries: vec![],
         };
         let all = build_operators(
             std::slice::from_ref(&input),
@@ -506,6 +604,8 @@ mod tests {
                 reward: 0.0,
             }],
             start_states: array![[0.0, 0.0]],
+            tried_symbols: &[],
+            tries: vec![],
         };
         let ops =
             build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1).unwrap();
