@@ -226,8 +226,49 @@ fn partition_operators(
         e.0 += usize::from(own);
         e.1 += 1;
     }
+    // Per relevant factor, the symbols the partition's own start states show: away from them
+    // the classifier answers with its prior, not with evidence (an RBF SVM's decision value
+    // far from every support vector is its intercept), so no combination is grounded in a
+    // symbol the partition never started in.
+    let started_in: Vec<std::collections::BTreeSet<usize>> = relevant
+        .iter()
+        .map(|&f| {
+            p.tries
+                .iter()
+                .filter(|&&(_, own)| own)
+                .map(|&(t, _)| p.tried_symbols[t][f])
+                .collect()
+        })
+        .collect();
+    // On a factor the classifier does not read, a partition whose every start state shows one
+    // symbol has only been seen to run there: its operators require that symbol rather than
+    // claim the skill works the same in situations the data never showed (the make-coffee
+    // cup placed after the button was pressed: the data never placed a cup after a press, so it
+    // cannot show that placing resets the switch).
+    let only_seen: Vec<usize> = (0..factors.len())
+        .filter(|f| !relevant.contains(f))
+        .filter_map(|f| {
+            let mut seen = p
+                .tries
+                .iter()
+                .filter(|&&(_, own)| own)
+                .map(|&(t, _)| p.tried_symbols[t][f]);
+            let first = seen.next()?;
+            (first != usize::MAX && seen.all(|s| s == first)).then_some(first)
+        })
+        .collect();
+    let supported = |pick: &[usize]| {
+        p.tries.is_empty()
+            || pick
+                .iter()
+                .zip(&started_in)
+                .all(|(s, seen)| seen.contains(s))
+    };
     let mut accepted: Vec<Accepted> = Vec::new();
     for (c, pick) in combos.iter().enumerate() {
+        if !supported(pick) {
+            continue;
+        }
         let q = precondition_probability(
             p,
             factors,
@@ -282,6 +323,7 @@ fn partition_operators(
                 .pick
                 .iter()
                 .flatten()
+                .chain(&only_seen)
                 .map(|&s| Literal::pos(SymbolId(s as u32)))
                 .collect(),
             outcomes,
