@@ -482,11 +482,13 @@ mod tests {
     fn the_data_vetoes_a_combination_where_the_skill_was_tried_and_did_other_things() {
         let (factors, symbols) = two_factors();
         let pre = Everywhere;
-        // Tries in symbols (x symbol, y symbol): at x≈0 always the partition's; at x≈2 tried
-        // `n` times and never the partition's.
-        let tried: Vec<Vec<usize>> = vec![vec![0, 2], vec![1, 2]];
-        let ops_with = |n: usize| {
+        // Tries in symbols (x symbol, y symbol). The partition started 30 times at x≈0 and
+        // twice at x≈2, always at y≈0; at x≈2 the skill was also tried `n` times with other
+        // outcomes.
+        let tried: Vec<Vec<usize>> = vec![vec![0, 2], vec![1, 2], vec![1, 3]];
+        let ops_with = |own_at_2: usize, n: usize| {
             let mut tries = vec![(0, true); 30];
+            tries.extend(std::iter::repeat_n((1, true), own_at_2));
             tries.extend(std::iter::repeat_n((1, false), n));
             let input = PartitionInput {
                 index: 0,
@@ -499,21 +501,30 @@ mod tests {
                 tries,
                 outcomes: vec![OutcomeSymbols {
                     probability: 1.0,
-                    symbols: vec![SymbolId(3)],
+                    symbols: vec![SymbolId(1)],
                     reward: -1.0,
                 }],
             };
             build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1).unwrap()
         };
-        // 20 failed tries: (0 + 5·1) / (20 + 5) = 0.2 < 0.25, so only x≈0 is grounded.
-        let ops = ops_with(20);
-        assert_eq!(ops.len(), 1);
-        assert_eq!(ops[0].precondition, vec![Literal::pos(SymbolId(0))]);
-        // 3 failed tries are too few to overrule the classifier: (0 + 5) / 8 = 0.625. Both
-        // combinations are accepted alike, so one operator without the factor remains.
-        let ops = ops_with(3);
-        assert_eq!(ops.len(), 1);
-        assert!(ops[0].precondition.is_empty(), "{:?}", ops[0].precondition);
+        let pre_of = |ops: &[Operator]| {
+            assert_eq!(ops.len(), 1, "{ops:?}");
+            ops[0].precondition.clone()
+        };
+        // 30 other outcomes at x≈2: (2 + 5·1) / (32 + 5) = 0.19 < 0.25, so only x≈0 is
+        // grounded; y, which the classifier does not read, was y≈0 at every start: required.
+        assert_eq!(
+            pre_of(&ops_with(2, 30)),
+            vec![Literal::pos(SymbolId(0)), Literal::pos(SymbolId(2))]
+        );
+        // 3 are too few to overrule the classifier: (2 + 5) / (5 + 5) = 0.7. Both x symbols
+        // are accepted alike, so the operator does not read x.
+        assert_eq!(pre_of(&ops_with(2, 3)), vec![Literal::pos(SymbolId(2))]);
+        // Never started at x≈2: not grounded there, whatever the classifier says.
+        assert_eq!(
+            pre_of(&ops_with(0, 0)),
+            vec![Literal::pos(SymbolId(0)), Literal::pos(SymbolId(2))]
+        );
         // A prior worth no tries is refused.
         assert!(
             OperatorParams {
