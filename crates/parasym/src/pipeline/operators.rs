@@ -26,8 +26,9 @@ pub struct OperatorParams {
     pub min_probability: f64,
     /// States drawn per symbol combination to estimate its precondition probability.
     pub samples: usize,
-    /// At most this many symbol combinations are tried exhaustively per partition; beyond it,
-    /// only the combinations the partition's start states show.
+    /// At most this many symbol combinations (of the symbols the partition started in, per
+    /// factor the classifier reads) are tried exhaustively per partition; beyond it, every
+    /// distinct combination its start states in the data show.
     pub max_combinations: usize,
     /// Accepted combinations that differ only in one factor, all of whose symbols the
     /// classifier accepts with precondition probabilities within this of each other, are one
@@ -116,9 +117,9 @@ pub struct PartitionInput<'a> {
     pub reference_state: Vec<f64>,
     /// The outcomes.
     pub outcomes: Vec<OutcomeSymbols>,
-    /// Start states of the partition (full states; a few dozen suffice): when the relevant
-    /// factors have more than `max_combinations` symbol combinations, only the combinations
-    /// these states show are tried.
+    /// Start states of the partition (full states; a few dozen suffice): when `tries` is empty
+    /// and the relevant factors have more than `max_combinations` symbol combinations, only
+    /// the combinations these states show are tried.
     pub start_states: ndarray::Array2<f64>,
     /// The start states of the data's tries, in symbols: per try, the symbol of each factor
     /// that describes it (`usize::MAX` where none does). Shared by the partitions of a skill.
@@ -175,38 +176,6 @@ fn partition_operators(
                 .collect()
         })
         .collect();
-    let exhaustive: usize = choices.iter().map(Vec::len).product();
-    let combos: Vec<Vec<usize>> = if exhaustive <= params.max_combinations {
-        (0..exhaustive)
-            .map(|c| {
-                let mut k = c;
-                let mut pick = vec![0usize; choices.len()];
-                for (d, ch) in choices.iter().enumerate().rev() {
-                    pick[d] = ch[k % ch.len()];
-                    k /= ch.len();
-                }
-                pick
-            })
-            .collect()
-    } else {
-        // Too many to try them all: the combinations that occurred before the action.
-        let index = SymbolIndex::new(factors, symbols);
-        let mut seen: Vec<Vec<usize>> = p
-            .start_states
-            .outer_iter()
-            .map(|s| {
-                let s = s.to_vec();
-                relevant
-                    .iter()
-                    .filter_map(|&f| index.nearest(symbols, f, &s))
-                    .collect::<Vec<usize>>()
-            })
-            .filter(|pick| pick.len() == relevant.len())
-            .collect();
-        seen.sort();
-        seen.dedup();
-        seen
-    };
     let changed: Vec<Vec<usize>> = p
         .outcomes
         .iter()
@@ -264,8 +233,78 @@ fn partition_operators(
                 .zip(&started_in)
                 .all(|(s, seen)| seen.contains(s))
     };
+    // The combinations to try, each with its index in the product of every symbol of every
+    // relevant factor (which names the operator): the product of the symbols the partition
+    // started in, in full, when it has at most `max_combinations`; otherwise every distinct
+    // combination its start states show (all of them, not a sample).
+    let support: Vec<Vec<usize>> = choices
+        .iter()
+        .zip(&started_in)
+        .map(|(ch, seen)| {
+            ch.iter()
+                .copied()
+                .filter(|s| p.tries.is_empty() || seen.contains(s))
+                .collect()
+        })
+        .collect();
+    let index_of = |pick: &[usize]| -> usize {
+        pick.iter().zip(&choices).fold(0, |c, (s, ch)| {
+            c * ch.len() + ch.iter().position(|x| x == s).unwrap_or(0)
+        })
+    };
+    let product: usize = support
+        .iter()
+        .try_fold(1usize, |n, ch| n.checked_mul(ch.len()))
+        .unwrap_or(usize::MAX);
+    let mut combos: Vec<(usize, Vec<usize>)> = if product <= params.max_combinations {
+        (0..product)
+            .map(|c| {
+                let mut k = c;
+                let mut pick = vec![0usize; support.len()];
+                for (d, ch) in support.iter().enumerate().rev() {
+                    pick[d] = ch[k % ch.len()];
+                    k /= ch.len();
+                }
+                (index_of(&pick), pick)
+            })
+            .collect()
+    } else {
+        tracing::debug!(
+            partition = p.index,
+            product,
+            "too many symbol combinations; trying those the start states show"
+        );
+        let mut seen: Vec<Vec<usize>> = if p.tries.is_empty() {
+            let index = SymbolIndex::new(factors, symbols);
+            p.start_states
+                .outer_iter()
+                .map(|s| {
+                    let s = s.to_vec();
+                    relevant
+                        .iter()
+                        .filter_map(|&f| index.nearest(symbols, f, &s))
+                        .collect::<Vec<usize>>()
+                })
+                .filter(|pick| pick.len() == relevant.len())
+                .collect()
+        } else {
+            p.tries
+                .iter()
+                .filter(|&&(_, own)| own)
+                .map(|&(t, _)| relevant.iter().map(|&f| p.tried_symbols[t][f]).collect())
+                .filter(|pick: &Vec<usize>| pick.iter().all(|&s| s != usize::MAX))
+                .collect()
+        };
+        seen.sort();
+        seen.dedup();
+        seen.into_iter()
+            .map(|pick| (index_of(&pick), pick))
+            .collect()
+    };
+    combos.sort();
     let mut accepted: Vec<Accepted> = Vec::new();
-    for (c, pick) in combos.iter().enumerate() {
+    for (c, pick) in &combos {
+        let (c, pick) = (*c, pick.as_slice());
         if !supported(pick) {
             continue;
         }
@@ -627,6 +666,64 @@ mod tests {
         assert_eq!(
             seen[0].precondition,
             vec![Literal::pos(SymbolId(0)), Literal::pos(SymbolId(3))]
+        );
+    }
+
+    #[test]
+    fn past_the_cap_every_start_of_the_data_counts_not_a_sample() {
+        let (factors, symbols) = two_factors();
+        #[derive(Debug)]
+        struct Always;
+        impl PreconditionModel for Always {
+            fn variables(&self) -> &[usize] {
+                &[0, 1]
+            }
+            fn probability(&self, _: ArrayView1<'_, f64>) -> f64 {
+                1.0
+            }
+        }
+        // The partition started at (x≈0, y≈5) 100 times, then once at (x≈2, y≈0), and its
+        // first start states show only the first: the tries decide, all of them.
+        let tried: Vec<Vec<usize>> = vec![vec![0, 3], vec![1, 2]];
+        let mut tries = vec![(0, true); 100];
+        tries.push((1, true));
+        let input = |max_combinations| {
+            let input = PartitionInput {
+                index: 0,
+                skill: SkillId(0),
+                theta_range: ThetaRange::empty(),
+                precondition: &Always,
+                reference_state: vec![0.0, 0.0],
+                outcomes: vec![OutcomeSymbols {
+                    probability: 1.0,
+                    symbols: vec![SymbolId(1)],
+                    reward: 0.0,
+                }],
+                start_states: array![[0.02, 5.01], [0.07, 4.98]],
+                tried_symbols: &tried,
+                tries: tries.clone(),
+            };
+            let params = OperatorParams {
+                max_combinations,
+                ..Default::default()
+            };
+            build_operators(&[input], &factors, &symbols, &params, 1).unwrap()
+        };
+        // Within the cap the four combinations of the symbols it started in are tried, all are
+        // accepted alike, and one operator reads neither factor.
+        let within = input(4096);
+        assert_eq!(within.len(), 1);
+        assert!(within[0].precondition.is_empty());
+        // The 2 × 2 product exceeds a cap of 3: the two distinct combinations of all 101
+        // starts are tried (the first start states alone show one), and they differ in both
+        // factors, so each is an operator.
+        let pre: Vec<_> = input(3).iter().map(|o| o.precondition.clone()).collect();
+        assert_eq!(
+            pre,
+            vec![
+                vec![Literal::pos(SymbolId(0)), Literal::pos(SymbolId(3))],
+                vec![Literal::pos(SymbolId(1)), Literal::pos(SymbolId(2))],
+            ]
         );
     }
 
