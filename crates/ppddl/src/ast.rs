@@ -1,14 +1,114 @@
 //! PPDDL domains and problems as written (before grounding).
 
+use std::borrow::Borrow;
+use std::fmt;
+use std::ops::Deref;
+use std::sync::Arc;
+
 use crate::sexp::Pos;
+
+/// A name as written (lower-cased): a predicate, type, object, variable, action, domain or
+/// problem. The parser interns names: every occurrence of a name in one file shares one
+/// allocation, so a definition costs a pointer per name written, not a string.
+///
+/// It dereferences to `str`, compares with `str` and prints (`Display` and `Debug`) as the
+/// text it holds.
+#[derive(Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Name(Arc<str>);
+
+impl Name {
+    /// The name as text.
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl Deref for Name {
+    type Target = str;
+    fn deref(&self) -> &str {
+        &self.0
+    }
+}
+
+impl AsRef<str> for Name {
+    fn as_ref(&self) -> &str {
+        &self.0
+    }
+}
+
+impl Borrow<str> for Name {
+    fn borrow(&self) -> &str {
+        &self.0
+    }
+}
+
+impl From<&str> for Name {
+    fn from(s: &str) -> Self {
+        Name(s.into())
+    }
+}
+
+impl From<String> for Name {
+    fn from(s: String) -> Self {
+        Name(s.into())
+    }
+}
+
+impl From<Name> for String {
+    fn from(n: Name) -> Self {
+        n.0.as_ref().to_owned()
+    }
+}
+
+impl fmt::Display for Name {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Display::fmt(&*self.0, f)
+    }
+}
+
+impl fmt::Debug for Name {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(&*self.0, f)
+    }
+}
+
+impl PartialEq<str> for Name {
+    fn eq(&self, other: &str) -> bool {
+        &*self.0 == other
+    }
+}
+
+impl PartialEq<&str> for Name {
+    fn eq(&self, other: &&str) -> bool {
+        &*self.0 == *other
+    }
+}
+
+impl PartialEq<String> for Name {
+    fn eq(&self, other: &String) -> bool {
+        *self.0 == **other
+    }
+}
+
+impl PartialEq<Name> for str {
+    fn eq(&self, other: &Name) -> bool {
+        self == &*other.0
+    }
+}
+
+impl PartialEq<Name> for &str {
+    fn eq(&self, other: &Name) -> bool {
+        *self == &*other.0
+    }
+}
 
 /// A term: a variable (`?x`, kept with its `?`) or an object/constant name.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub enum Term {
     /// `?x`.
-    Var(String),
+    Var(Name),
     /// An object or constant.
-    Name(String),
+    Name(Name),
 }
 
 impl Term {
@@ -24,9 +124,9 @@ impl Term {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Typed {
     /// The variable (with `?`) or object name.
-    pub name: String,
+    pub name: Name,
     /// Its type.
-    pub ty: String,
+    pub ty: Name,
     /// Where the name was written.
     pub pos: Pos,
 }
@@ -35,7 +135,7 @@ pub struct Typed {
 #[derive(Clone, Debug, PartialEq)]
 pub struct AtomicFormula {
     /// The predicate.
-    pub predicate: String,
+    pub predicate: Name,
     /// The arguments.
     pub args: Vec<Term>,
     /// Where it was written.
@@ -79,14 +179,14 @@ pub enum Eff {
     /// `(probabilistic p1 e1 ... pn en)`.
     Probabilistic(Vec<(f64, Eff)>),
     /// `(increase (f) v)` (positive) or `(decrease (f) v)` (negative amount) of function `f`.
-    Increase(String, f64, Pos),
+    Increase(Name, f64, Pos),
 }
 
 /// An action schema.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ActionSchema {
     /// Its name.
-    pub name: String,
+    pub name: Name,
     /// `:parameters`.
     pub parameters: Vec<Typed>,
     /// `:precondition` (true when absent).
@@ -101,7 +201,7 @@ pub struct ActionSchema {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Declaration {
     /// Its name.
-    pub name: String,
+    pub name: Name,
     /// Its typed parameters.
     pub parameters: Vec<Typed>,
     /// Where it was written.
@@ -112,7 +212,7 @@ pub struct Declaration {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Domain {
     /// Its name.
-    pub name: String,
+    pub name: Name,
     /// The file it was read from (the name given to [`parse_str`](crate::parse_str)).
     pub file: String,
     /// Where its `(define` starts.
@@ -144,13 +244,13 @@ pub struct MetricDef {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ProblemDef {
     /// Its name.
-    pub name: String,
+    pub name: Name,
     /// The file it was read from (the name given to [`parse_str`](crate::parse_str)).
     pub file: String,
     /// Where its `(define` starts.
     pub pos: Pos,
     /// The `:domain` it is for.
-    pub domain: String,
+    pub domain: Name,
     /// Where the domain's name is written.
     pub domain_pos: Pos,
     /// `:objects`.
@@ -158,7 +258,7 @@ pub struct ProblemDef {
     /// Atoms of `:init`.
     pub init: Vec<AtomicFormula>,
     /// Numeric facts of `:init`, `(= (f) v)`.
-    pub init_numeric: Vec<(String, f64)>,
+    pub init_numeric: Vec<(Name, f64)>,
     /// `:goal` (a problem without one is refused).
     pub goal: Gd,
     /// `:goal-reward`.

@@ -217,7 +217,7 @@ impl<'a> Checker<'a> {
                 file: self.file.into(),
                 line: a.pos.line,
                 column: a.pos.column,
-                predicate: a.predicate.clone(),
+                predicate: a.predicate.to_string(),
                 expected: types.len(),
                 found: a.args.len(),
             });
@@ -234,7 +234,7 @@ impl<'a> Checker<'a> {
                     file: self.file.into(),
                     line: a.pos.line,
                     column: a.pos.column,
-                    predicate: a.predicate.clone(),
+                    predicate: a.predicate.to_string(),
                     index: i + 1,
                     argument: t.text().into(),
                     found: found.into(),

@@ -9,7 +9,7 @@ use std::collections::{HashMap, HashSet};
 
 use pamdp_core::task::{Action, Condition, Effect, Lit, Metric, MetricSense, Task};
 
-use crate::ast::{AtomicFormula, Domain, Eff, Gd, ProblemDef, Term, Typed};
+use crate::ast::{AtomicFormula, Domain, Eff, Gd, Name, ProblemDef, Term, Typed};
 use crate::sexp::Pos;
 use crate::{Error, Result};
 
@@ -95,8 +95,8 @@ struct Grounder<'a> {
     problem: &'a ProblemDef,
     file: String,
     parents: HashMap<&'a str, &'a str>,
-    objects: Vec<(String, String)>,
-    object_index: HashMap<String, u32>,
+    objects: Vec<(Name, Name)>,
+    object_index: HashMap<Name, u32>,
     predicates: HashMap<&'a str, (u32, usize)>,
     fluent: Vec<bool>,
     static_true: HashSet<Key>,
@@ -139,7 +139,7 @@ impl<'a> Grounder<'a> {
         }
         for o in domain.constants.iter().chain(&problem.objects) {
             g.check_type(&o.ty, Pos::default())?;
-            if !g.object_index.contains_key(&o.name) {
+            if !g.object_index.contains_key(o.name.as_str()) {
                 g.object_index
                     .insert(o.name.clone(), g.objects.len() as u32);
                 g.objects.push((o.name.clone(), o.ty.clone()));
@@ -250,7 +250,7 @@ impl<'a> Grounder<'a> {
                 .ok_or_else(|| self.unknown("variable", v, pos)),
             Term::Name(n) => self
                 .object_index
-                .get(n)
+                .get(n.as_str())
                 .copied()
                 .ok_or_else(|| self.unknown("object", n, pos)),
         }
@@ -551,8 +551,8 @@ impl<'a> Grounder<'a> {
         let goal = to_condition(&goal, &ids);
         tracing::debug!(atoms = atoms.len(), actions = actions.len(), "grounded");
         Ok(Task {
-            name: problem.name.clone(),
-            domain: domain.name.clone(),
+            name: problem.name.to_string(),
+            domain: domain.name.to_string(),
             atoms,
             actions,
             init,
