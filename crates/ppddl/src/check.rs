@@ -33,9 +33,9 @@ use crate::{Error, Result};
 pub fn check(domain: &Domain, problem: &ProblemDef) -> Result<()> {
     let mut c = Checker {
         domain,
-        parents: HashMap::new(),
-        objects: HashMap::new(),
-        predicates: HashMap::new(),
+        parents: HashMap::with_capacity(domain.types.len()),
+        objects: HashMap::with_capacity(domain.constants.len() + problem.objects.len()),
+        predicates: HashMap::with_capacity(domain.predicates.len()),
         file: &domain.file,
     };
     c.types()?;
@@ -73,8 +73,8 @@ struct Checker<'a> {
     parents: HashMap<&'a str, &'a str>,
     /// Each constant and object and its type.
     objects: HashMap<&'a str, &'a str>,
-    /// Each predicate's parameter types.
-    predicates: HashMap<&'a str, Vec<&'a str>>,
+    /// Each predicate's parameters (and their types).
+    predicates: HashMap<&'a str, &'a [Typed]>,
     /// The file being checked.
     file: &'a str,
 }
@@ -171,8 +171,7 @@ impl<'a> Checker<'a> {
         for p in &self.domain.predicates {
             let mut env = Vec::new();
             self.bind(&p.parameters, &mut env, "parameter")?;
-            let types = p.parameters.iter().map(|t| t.ty.as_str()).collect();
-            if self.predicates.insert(&p.name, types).is_some() {
+            if self.predicates.insert(&p.name, &p.parameters).is_some() {
                 return Err(self.duplicate("predicate", &p.name, p.pos));
             }
         }
@@ -209,20 +208,21 @@ impl<'a> Checker<'a> {
     }
 
     fn atom(&self, a: &AtomicFormula, env: &[(&'a str, &'a str)]) -> Result<()> {
-        let Some(types) = self.predicates.get(a.predicate.as_str()) else {
+        let Some(&params) = self.predicates.get(a.predicate.as_str()) else {
             return Err(self.unknown("predicate", &a.predicate, a.pos));
         };
-        if types.len() != a.args.len() {
+        if params.len() != a.args.len() {
             return Err(Error::Arity {
                 file: self.file.into(),
                 line: a.pos.line,
                 column: a.pos.column,
                 predicate: a.predicate.to_string(),
-                expected: types.len(),
+                expected: params.len(),
                 found: a.args.len(),
             });
         }
-        for (i, (t, expected)) in a.args.iter().zip(types).enumerate() {
+        for (i, (t, param)) in a.args.iter().zip(params).enumerate() {
+            let expected = param.ty.as_str();
             let found = self.term_type(t, env, a.pos)?;
             // A variable may be of a supertype of its place: the bindings outside the place's
             // type make the atom false (mdpsim narrows the variable the same way). A constant
@@ -238,7 +238,7 @@ impl<'a> Checker<'a> {
                     index: i + 1,
                     argument: t.text().into(),
                     found: found.into(),
-                    expected: (*expected).into(),
+                    expected: expected.into(),
                 })));
             }
         }

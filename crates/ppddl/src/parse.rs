@@ -354,7 +354,7 @@ impl<'f> Parser<'f> {
                     }
                 }
             }
-            Ok(Definition::Domain(d))
+            Ok(Definition::Domain(shrunk_domain(d)))
         } else {
             let mut p = self.new_problem(name, pos);
             let mut has_goal = false;
@@ -509,6 +509,8 @@ impl<'f> Parser<'f> {
                 pos,
             }));
         }
+        // Kept until grounding: without the spare capacity of a growing vector.
+        out.shrink_to_fit();
         Ok(out)
     }
 
@@ -556,7 +558,7 @@ impl<'f> Parser<'f> {
         }
         Ok(AtomicFormula {
             predicate: self.name(p),
-            args: args.iter().map(|a| self.term(a)).collect::<Result<_>>()?,
+            args: each(args, |a| self.term(a))?,
             pos,
         })
     }
@@ -574,8 +576,8 @@ impl<'f> Parser<'f> {
             }
         };
         Ok(match h {
-            "and" => Gd::And(rest.iter().map(|x| self.gd(x)).collect::<Result<_>>()?),
-            "or" => Gd::Or(rest.iter().map(|x| self.gd(x)).collect::<Result<_>>()?),
+            "and" => Gd::And(each(rest, |x| self.gd(x))?),
+            "or" => Gd::Or(each(rest, |x| self.gd(x))?),
             "not" => Gd::Not(Box::new(self.gd(one("not")?)?)),
             "imply" => match rest {
                 [a, b] => Gd::Imply(Box::new(self.gd(a)?), Box::new(self.gd(b)?)),
@@ -623,7 +625,7 @@ impl<'f> Parser<'f> {
         }
         let (h, rest, pos) = self.head(s, "an effect")?;
         Ok(match h {
-            "and" => Eff::And(rest.iter().map(|x| self.eff(x)).collect::<Result<_>>()?),
+            "and" => Eff::And(each(rest, |x| self.eff(x))?),
             "not" => match rest {
                 [a] => Eff::Del(self.atom(a)?),
                 _ => return self.err(pos, "`not` takes one atom"),
@@ -643,7 +645,7 @@ impl<'f> Parser<'f> {
                 if rest.len() % 2 != 0 {
                     return self.err(pos, "`probabilistic` takes pairs of probability and effect");
                 }
-                let mut branches = Vec::new();
+                let mut branches = Vec::with_capacity(rest.len() / 2);
                 let mut total = 0.0;
                 for pair in rest.chunks(2) {
                     let p = self.number(&pair[0])?;
@@ -784,8 +786,36 @@ impl<'f> Parser<'f> {
                 problem: p.name.into(),
             });
         }
-        Ok(Definition::Problem(p))
+        Ok(Definition::Problem(shrunk_problem(p)))
     }
+}
+
+/// `f` of each of `items`, in a vector of their number.
+fn each<'s, 'a, T>(items: Items<'s, 'a>, f: impl Fn(&'s Sexp<'a>) -> Result<T>) -> Result<Vec<T>> {
+    let mut out = Vec::with_capacity(items.len());
+    for x in items {
+        out.push(f(x)?);
+    }
+    Ok(out)
+}
+
+/// `d` without the spare capacity of its lists, which were read one item at a time.
+fn shrunk_domain(mut d: Domain) -> Domain {
+    d.requirements.shrink_to_fit();
+    d.types.shrink_to_fit();
+    d.constants.shrink_to_fit();
+    d.predicates.shrink_to_fit();
+    d.functions.shrink_to_fit();
+    d.actions.shrink_to_fit();
+    d
+}
+
+/// `p` without the spare capacity of its lists, which were read one item at a time.
+fn shrunk_problem(mut p: ProblemDef) -> ProblemDef {
+    p.objects.shrink_to_fit();
+    p.init.shrink_to_fit();
+    p.init_numeric.shrink_to_fit();
+    p
 }
 
 /// An s-expression back to text, on one line.
