@@ -39,7 +39,7 @@ impl Sexp<'_> {
     }
 }
 
-/// The deepest nesting of lists [`read_all`] accepts. The parser, the grounder and the writers
+/// The deepest nesting of lists [`validate`] (so the parser and [`read_all`]) accepts. The parser, the grounder and the writers
 /// recurse on the nesting, so the limit bounds their stack use; PPDDL written by hand or by the
 /// IPPC generators nests well under 50 levels.
 pub const MAX_DEPTH: usize = 1000;
