@@ -4,107 +4,35 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use parasym::pipeline::{Learned, Pipeline, Predicate};
+use parasym::pipeline::{Learned, Overrides, Pipeline, Predicate, Preset};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::dataset::{Dataset, Manifest};
 use crate::errors::{ModelError, PlanError, from_model_file, from_pipeline, from_plan};
 
-/// The paper's settings a learning run starts from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Preset {
-    /// §IV-A: DBSCAN ε 0.32, min 100; stability selection; partitions of 20 samples or more.
-    Catapult,
-    /// §IV-B: ε 0.9, min 5; ANOVA top 4; partitions of 5 or more.
-    Coffee,
-}
-
-impl std::str::FromStr for Preset {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "catapult" => Ok(Self::Catapult),
-            "coffee" => Ok(Self::Coffee),
-            _ => Err(format!("unknown preset `{s}` (catapult or coffee)")),
-        }
-    }
-}
-
 /// The settings of one learning run, as `parasym learn` takes them.
 #[derive(Clone, Debug)]
 pub struct Settings {
-    /// The paper's settings to start from.
+    /// The settings to start from.
     pub preset: Preset,
-    /// DBSCAN ε of effect, start-state and symbol clustering.
-    pub eps: Option<f64>,
-    /// DBSCAN minimum samples.
-    pub min_samples: Option<usize>,
-    /// Partitions with fewer samples are left out.
-    pub min_partition_samples: Option<usize>,
-    /// Fewer stability-selection resamples and a smaller SVM grid.
-    pub fast: bool,
+    /// What the user overrides.
+    pub overrides: Overrides,
     /// The domain's name in PPDDL.
     pub name: String,
     /// Base seed.
     pub seed: u64,
 }
 
-/// Builds the pipeline the settings describe, exactly as `parasym learn` does
-/// (crates/parasym-cli/src/cli/learn.rs, `pipeline`): the preset, with the DBSCAN settings
-/// (of the partitioner and of the start states alike), the smallest partition and the smaller
-/// classifier search overridden where given.
+/// Builds the pipeline the settings describe, exactly as `parasym learn` does: the preset
+/// with the overrides given ([`Preset::builder`]), the domain's name and the seed.
 ///
 /// # Errors
 /// [`parasym::pipeline::Error::Params`] for settings a stage refuses.
 pub fn pipeline(s: &Settings) -> Result<Pipeline, parasym::pipeline::Error> {
-    let params = |what: &str, e: &dyn std::fmt::Display| {
-        parasym::pipeline::Error::Params(format!("{what}: {e}"))
-    };
-    let (mut part, mut classify_params, min_partition) = match s.preset {
-        Preset::Catapult => (
-            partition::PartitionParams::catapult(),
-            classify::Params::default(),
-            20,
-        ),
-        Preset::Coffee => (
-            partition::PartitionParams::coffee(),
-            classify::Params::coffee(),
-            5,
-        ),
-    };
-    let mut dbscan = part.option.effect;
-    if let Some(eps) = s.eps {
-        dbscan.eps = eps;
-    }
-    if let Some(min) = s.min_samples {
-        dbscan.min_samples = min;
-        part.min_range_samples = min.min(100);
-    }
-    part.option.effect = dbscan;
-    part.option.start = dbscan;
-    let partitioner = part.check().map_err(|e| params("partition settings", &e))?;
-    if s.fast {
-        classify_params = classify::Params {
-            selection: match classify_params.selection {
-                classify::Selection::Stability(_) => classify::Params::fast().selection,
-                other => other,
-            },
-            ..classify::Params::fast()
-        };
-    }
-    let precondition = classify::SvmPreconditionLearner::new(classify_params)
-        .map_err(|e| params("classifier settings", &e))?;
-    let mut builder = Pipeline::builder()?;
-    if s.preset == Preset::Coffee {
-        builder = builder.coffee()?;
-    }
-    builder
+    s.preset
+        .builder(&s.overrides)?
         .name(&s.name)
-        .partitioner(partitioner)
-        .precondition(precondition)
-        .min_partition_samples(s.min_partition_samples.unwrap_or(min_partition))
-        .start_clusters(dbscan)
         .seed(s.seed)
         .build()
 }
@@ -396,8 +324,10 @@ impl Model {
 /// Learns a symbolic model from a dataset: the paper's stages in order (partition,
 /// preconditions, effects, θ search, operators), with the settings of `parasym learn`.
 ///
-/// `preset` is `"catapult"` (the default, also for None) or `"coffee"`; `eps`, `min_samples`,
-/// `min_partition_samples` and `fast` override it. The GIL is released while learning runs;
+/// `preset` is `"auto"` (the default, also for None: each variable's clustering scale chosen
+/// from the gaps between its values), `"catapult"` or `"coffee"` (the paper's settings), as
+/// `parasym learn --preset`; `eps`, `min_samples`, `min_partition_samples` and `fast` override
+/// it. The GIL is released while learning runs;
 /// `progress(stage, done, total)`, if given, is called with the GIL held, from worker threads.
 /// An exception it raises is raised by `learn` once learning ends.
 ///
@@ -418,15 +348,17 @@ pub fn learn(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Model> {
     let preset = match preset {
-        None => Preset::Catapult,
+        None => Preset::default(),
         Some(p) => p.parse().map_err(PyValueError::new_err)?,
     };
     let settings = Settings {
         preset,
-        eps,
-        min_samples,
-        min_partition_samples,
-        fast,
+        overrides: Overrides {
+            eps,
+            min_samples,
+            min_partition_samples,
+            fast,
+        },
         name,
         seed,
     };
@@ -529,21 +461,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn presets_parse_and_build() {
-        assert_eq!("coffee".parse::<Preset>(), Ok(Preset::Coffee));
-        assert!("cofee".parse::<Preset>().is_err());
-        for preset in [Preset::Catapult, Preset::Coffee] {
+    fn presets_build() {
+        for preset in Preset::ALL {
             let s = Settings {
                 preset,
-                eps: Some(0.3),
-                min_samples: Some(10),
-                min_partition_samples: None,
-                fast: true,
+                overrides: Overrides {
+                    eps: Some(0.3),
+                    min_samples: Some(10),
+                    min_partition_samples: None,
+                    fast: true,
+                },
                 name: "t".into(),
                 seed: 1,
             };
             let p = pipeline(&s).unwrap_or_else(|e| panic!("{e}"));
             assert_eq!(p.seed, 1);
+            assert_eq!(p.name, "t");
             assert_eq!(p.start_clusters.min_samples, 10);
         }
     }
@@ -552,10 +485,10 @@ mod tests {
     fn bad_settings_are_refused() {
         let s = Settings {
             preset: Preset::Catapult,
-            eps: Some(-1.0),
-            min_samples: None,
-            min_partition_samples: None,
-            fast: false,
+            overrides: Overrides {
+                eps: Some(-1.0),
+                ..Overrides::default()
+            },
             name: "t".into(),
             seed: 0,
         };

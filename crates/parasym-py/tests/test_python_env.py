@@ -46,13 +46,22 @@ def test_a_pure_python_env_learns_and_plans():
     data = parasym.collect(env, 1_500, seed=0)
     assert data.manifest.skill_names == ["push", "walk"]
     assert not data.executed().all()
-    model = parasym.learn(data, eps=0.3, min_samples=10, fast=True)
+    model = parasym.learn(data, preset="catapult", eps=0.3, min_samples=10, fast=True)
     plan = model.plan(["agent.x > 0.5"])
     assert [s.skill for s in plan.steps] == ["push", "walk"]
     lo, hi = plan.steps[0].theta_lower[0], plan.steps[0].theta_upper[0]
     assert 0.55 <= lo <= hi <= 0.85
     final, _ = parasym.run_plan(env, plan, seed=5)
     assert final[1] > 0.5
+
+
+def test_the_default_preset_is_auto_as_in_parasym_learn():
+    data = parasym.collect(Door(), 1_500, seed=0)
+    model = parasym.learn(data, fast=True)
+    assert model.describe() == parasym.learn(data, preset="auto", fast=True).describe()
+    assert model.describe() != parasym.learn(data, preset="catapult", fast=True).describe()
+    plan = model.plan(["agent.x > 0.5"])
+    assert [s.skill for s in plan.steps] == ["push", "walk"]
 
 
 def test_a_manifest_is_derived_from_the_spaces():

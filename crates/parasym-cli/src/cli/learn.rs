@@ -3,10 +3,10 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use clap::{Args, ValueEnum};
+use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use parasym::pipeline::Pipeline;
+use parasym::pipeline::{Overrides, Pipeline, Preset};
 
 /// Arguments of `parasym learn`.
 #[derive(Debug, Args)]
@@ -28,7 +28,7 @@ pub struct LearnArgs {
     /// more; see docs/guide.md), or the paper's `catapult` (DBSCAN ε 0.32, min 100; stability
     /// selection; partitions of 20 or more) or `coffee` (ε 0.9, min 5; ANOVA top 4;
     /// partitions of 5 or more). The options below override them.
-    #[arg(long, value_enum, default_value_t = Preset::Auto)]
+    #[arg(long, value_parser = preset_parser(), default_value_t = Preset::Auto)]
     pub preset: Preset,
     /// DBSCAN radius ε of effect, start-state and symbol clustering, in the state variables'
     /// units (paper: 0.32 catapult, 0.9 coffee). Default: the preset's; with `auto`, giving ε
@@ -55,89 +55,31 @@ pub struct LearnArgs {
     pub json: bool,
 }
 
-/// The paper's settings a `parasym learn` run starts from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Preset {
-    /// The clustering scale from the data ([`parasym::pipeline::AutoScale`]), the coffee
-    /// task's classifier settings.
-    Auto,
-    /// §IV-A: [`Pipeline::builder`].
-    Catapult,
-    /// §IV-B: [`parasym::pipeline::PipelineBuilder::coffee`].
-    Coffee,
-}
-
-/// Builds the pipeline the arguments describe: the preset, with the DBSCAN settings (of the
-/// partitioner and of the start states alike), the smallest partition and the smaller
-/// classifier search overridden where given.
+/// Builds the pipeline the arguments describe: the preset with the overrides given
+/// ([`Preset::builder`]), the domain's name and the seed.
 ///
 /// # Errors
 /// For settings a stage refuses.
 pub fn pipeline(args: &LearnArgs) -> anyhow::Result<Pipeline> {
-    let (mut part, mut classify_params, min_partition) = match args.preset {
-        Preset::Catapult => (
-            partition::PartitionParams::catapult(),
-            classify::Params::default(),
-            20,
-        ),
-        Preset::Coffee => (
-            partition::PartitionParams::coffee(),
-            classify::Params::coffee(),
-            5,
-        ),
-        // Rare effects (a goal reached ten times in 20,000 rows) keep partitions of 3.
-        Preset::Auto => (
-            partition::PartitionParams::coffee(),
-            classify::Params::coffee(),
-            3,
-        ),
+    let overrides = Overrides {
+        eps: args.eps,
+        min_samples: args.min_samples,
+        min_partition_samples: args.min_partition_samples,
+        fast: args.fast,
     };
-    if args.preset == Preset::Auto {
-        // The coffee preset's thresholds for a few samples per effect, at a DBSCAN min of 5.
-        part.option.effect.min_samples = 5;
-        part.min_range_samples = 5;
-    }
-    let mut dbscan = part.option.effect;
-    if let Some(eps) = args.eps {
-        dbscan.eps = eps;
-    }
-    if let Some(min) = args.min_samples {
-        dbscan.min_samples = min;
-        part.min_range_samples = min.min(100);
-    }
-    part.option.effect = dbscan;
-    part.option.start = dbscan;
-    let partitioner = part.check().context("partition settings")?;
-    if args.fast {
-        classify_params = classify::Params {
-            selection: match classify_params.selection {
-                classify::Selection::Stability(_) => classify::Params::fast().selection,
-                other => other,
-            },
-            ..classify::Params::fast()
-        };
-    }
-    let precondition =
-        classify::SvmPreconditionLearner::new(classify_params).context("classifier settings")?;
-    let mut builder = Pipeline::builder()?;
-    if args.preset == Preset::Coffee {
-        builder = builder.coffee()?;
-    }
-    if args.preset == Preset::Auto && args.eps.is_none() {
-        builder = builder.auto_scale(parasym::pipeline::AutoScale {
-            min_samples: args.min_samples.unwrap_or(5),
-            ..parasym::pipeline::AutoScale::default()
-        })?;
-    }
-    Ok(builder
+    Ok(args
+        .preset
+        .builder(&overrides)?
         .name(&args.name)
-        .partitioner(partitioner)
-        .precondition(precondition)
-        .min_partition_samples(args.min_partition_samples.unwrap_or(min_partition))
-        .merger(parasym::pipeline::SituationMerger::new(dbscan.eps)?)
-        .start_clusters(dbscan)
         .seed(args.seed)
         .build()?)
+}
+
+/// Reads `--preset`, listing the presets (with their settings) in the help.
+fn preset_parser() -> impl clap::builder::TypedValueParser<Value = Preset> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser as _};
+    PossibleValuesParser::new(Preset::ALL.map(|p| PossibleValue::new(p.name()).help(p.summary())))
+        .try_map(|s| s.parse::<Preset>())
 }
 
 /// The files `parasym learn` writes into its output folder.

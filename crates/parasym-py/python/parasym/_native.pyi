@@ -1,7 +1,7 @@
 """Type stubs of the native module ``parasym._native`` (Rust, PyO3)."""
 
 from os import PathLike
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -118,7 +118,7 @@ class Model:
 
 def learn(
     dataset: Dataset,
-    preset: Optional[str] = None,
+    preset: Optional[Literal["auto", "catapult", "coffee"]] = None,
     eps: Optional[float] = None,
     min_samples: Optional[int] = None,
     min_partition_samples: Optional[int] = None,

@@ -15,6 +15,7 @@ pub mod factors;
 pub mod goal;
 mod learn;
 pub mod operators;
+pub mod preset;
 pub mod symbols;
 pub mod theta;
 
@@ -24,6 +25,7 @@ use serde::{Deserialize, Serialize};
 pub use self::goal::{Comparison, Predicate};
 pub use self::learn::{LearnWarning, Learned, LearnedPartition, StartSituation};
 pub use self::operators::OperatorParams;
+pub use self::preset::{Overrides, Preset};
 pub use self::symbols::{SymbolGrounding, SymbolMerger};
 pub use self::theta::{BoostedThetaSearch, ThetaChoice, ThetaSearch};
 

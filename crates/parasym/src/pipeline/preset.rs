@@ -1,0 +1,255 @@
+//! The settings a learning run starts from ([`Preset`]) and the few a user overrides
+//! ([`Overrides`]): one place where `parasym learn` and the Python package's `learn` build
+//! their pipeline, so the same options give the same model from both.
+
+use super::{AutoScale, Error, Pipeline, PipelineBuilder, SituationMerger};
+
+/// The settings a learning run starts from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Preset {
+    /// For a dataset of one's own, the default: each variable's clustering scale chosen from
+    /// the gaps between its values ([`AutoScale`], DBSCAN min 5), preconditions on the ANOVA
+    /// top-4 variables ([`classify::Params::coffee`]), partitions of 3 samples or more.
+    #[default]
+    Auto,
+    /// The paper's catapult settings (§IV-A, [`Pipeline::builder`]): DBSCAN ε 0.32, min 100;
+    /// stability selection; partitions of 20 samples or more.
+    Catapult,
+    /// The paper's make-coffee settings (§IV-B, [`PipelineBuilder::coffee`]): DBSCAN ε 0.9,
+    /// min 5; ANOVA top 4; partitions of 5 samples or more.
+    Coffee,
+}
+
+impl Preset {
+    /// Every preset, in the order they are listed to users.
+    pub const ALL: [Self; 3] = [Self::Auto, Self::Catapult, Self::Coffee];
+
+    /// The preset's name, as [`FromStr`](std::str::FromStr) reads it and
+    /// [`Display`](std::fmt::Display) writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "auto",
+            Self::Catapult => "catapult",
+            Self::Coffee => "coffee",
+        }
+    }
+
+    /// One line on the preset's settings, for a command's help.
+    pub fn summary(self) -> &'static str {
+        match self {
+            Self::Auto => {
+                "the clustering scale chosen from the data, DBSCAN min 5, ANOVA top 4, \
+                 partitions of 3 or more"
+            }
+            Self::Catapult => {
+                "the paper's catapult settings: DBSCAN ε 0.32, min 100, stability selection, \
+                 partitions of 20 or more"
+            }
+            Self::Coffee => {
+                "the paper's make-coffee settings: DBSCAN ε 0.9, min 5, ANOVA top 4, \
+                 partitions of 5 or more"
+            }
+        }
+    }
+
+    /// The preset's own smallest partition kept in the model.
+    pub fn min_partition_samples(self) -> usize {
+        match self {
+            // Rare effects (a goal reached ten times in 20,000 rows) keep partitions of 3.
+            Self::Auto => 3,
+            Self::Catapult => 20,
+            Self::Coffee => 5,
+        }
+    }
+
+    /// A builder with this preset's settings and the overrides applied; the caller adds the
+    /// name, the seed and anything else, then builds.
+    ///
+    /// The overrides replace the DBSCAN settings of the partitioner's effects and start
+    /// states, of the start-state symbols ([`Pipeline::start_clusters`]) and of the symbol
+    /// merger's resolution alike (a `min_samples` also sets the samples needed per θ range, at
+    /// most 100); with [`Preset::Auto`], an `eps` replaces the scale chosen from the data by
+    /// this one for every variable. `fast` takes the smaller classifier search
+    /// ([`classify::Params::fast`]), keeping the preset's kind of feature selection.
+    ///
+    /// # Errors
+    /// [`Error::Params`] for settings a stage refuses (an ε that is not finite and positive,
+    /// a `min_samples` of 0), naming the stage's settings.
+    pub fn builder(self, o: &Overrides) -> Result<PipelineBuilder, Error> {
+        let (mut part, mut classify_params) = match self {
+            Self::Catapult => (
+                partition::PartitionParams::catapult(),
+                classify::Params::default(),
+            ),
+            Self::Coffee | Self::Auto => (
+                partition::PartitionParams::coffee(),
+                classify::Params::coffee(),
+            ),
+        };
+        if self == Self::Auto {
+            // The coffee preset's thresholds for a few samples per effect, at a DBSCAN min of 5.
+            part.option.effect.min_samples = 5;
+            part.min_range_samples = 5;
+        }
+        let mut dbscan = part.option.effect;
+        if let Some(eps) = o.eps {
+            dbscan.eps = eps;
+        }
+        if let Some(min) = o.min_samples {
+            dbscan.min_samples = min;
+            part.min_range_samples = min.min(100);
+        }
+        part.option.effect = dbscan;
+        part.option.start = dbscan;
+        let partitioner = part
+            .check()
+            .map_err(|e| Error::Params(format!("partition settings: {e}")))?;
+        if o.fast {
+            classify_params = classify::Params {
+                selection: match classify_params.selection {
+                    classify::Selection::Stability(_) => classify::Params::fast().selection,
+                    other => other,
+                },
+                ..classify::Params::fast()
+            };
+        }
+        let precondition = classify::SvmPreconditionLearner::new(classify_params)
+            .map_err(|e| Error::Params(format!("classifier settings: {e}")))?;
+        let mut builder = Pipeline::builder()?;
+        if self == Self::Coffee {
+            builder = builder.coffee()?;
+        }
+        if self == Self::Auto && o.eps.is_none() {
+            builder = builder.auto_scale(AutoScale {
+                min_samples: o.min_samples.unwrap_or(5),
+                ..AutoScale::default()
+            })?;
+        }
+        Ok(builder
+            .partitioner(partitioner)
+            .precondition(precondition)
+            .min_partition_samples(
+                o.min_partition_samples
+                    .unwrap_or_else(|| self.min_partition_samples()),
+            )
+            .merger(SituationMerger::new(dbscan.eps)?)
+            .start_clusters(dbscan))
+    }
+}
+
+impl std::fmt::Display for Preset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Preset {
+    type Err = String;
+
+    /// `auto`, `catapult` or `coffee`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| format!("unknown preset `{s}` (auto, catapult or coffee)"))
+    }
+}
+
+/// The settings a user overrides on top of a [`Preset`]; `None` (and `fast: false`) keeps
+/// the preset's.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Overrides {
+    /// DBSCAN radius ε of effect, start-state and symbol clustering, in the state variables'
+    /// units.
+    pub eps: Option<f64>,
+    /// DBSCAN minimum samples.
+    pub min_samples: Option<usize>,
+    /// Partitions with fewer samples are left out.
+    pub min_partition_samples: Option<usize>,
+    /// Fewer stability-selection resamples and a smaller SVM grid.
+    pub fast: bool,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_read_back() {
+        for p in Preset::ALL {
+            assert_eq!(p.to_string().parse::<Preset>(), Ok(p));
+        }
+        assert_eq!(Preset::default(), Preset::Auto);
+        assert!("cofee".parse::<Preset>().is_err());
+        assert!("Catapult".parse::<Preset>().is_err());
+    }
+
+    #[test]
+    fn overrides_reach_every_dbscan() -> Result<(), Error> {
+        let o = Overrides {
+            eps: Some(0.3),
+            min_samples: Some(10),
+            min_partition_samples: None,
+            fast: true,
+        };
+        for p in Preset::ALL {
+            let pipe = p.builder(&o)?.seed(1).build()?;
+            assert_eq!(pipe.seed, 1);
+            assert_eq!(pipe.start_clusters.eps, 0.3);
+            assert_eq!(pipe.start_clusters.min_samples, 10);
+            assert_eq!(pipe.min_partition_samples, p.min_partition_samples());
+            // An ε replaces the scale chosen from the data.
+            assert_eq!(pipe.auto_scale, None);
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn presets_keep_their_own_settings() -> Result<(), Error> {
+        let none = Overrides::default();
+        let catapult = Preset::Catapult.builder(&none)?.build()?;
+        assert_eq!(catapult.start_clusters, partition::DbscanParams::catapult());
+        assert_eq!(catapult.min_partition_samples, 20);
+        let coffee = Preset::Coffee.builder(&none)?.build()?;
+        assert_eq!(coffee.start_clusters, partition::DbscanParams::coffee());
+        assert_eq!(coffee.name, "coffee");
+        let auto = Preset::Auto.builder(&none)?.build()?;
+        assert_eq!(auto.auto_scale.map(|a| a.min_samples), Some(5));
+        assert_eq!(auto.min_partition_samples, 3);
+        let auto = Preset::Auto
+            .builder(&Overrides {
+                min_samples: Some(7),
+                min_partition_samples: Some(9),
+                ..none
+            })?
+            .build()?;
+        assert_eq!(auto.auto_scale.map(|a| a.min_samples), Some(7));
+        assert_eq!(auto.min_partition_samples, 9);
+        Ok(())
+    }
+
+    #[test]
+    fn bad_settings_are_refused() {
+        for (o, what) in [
+            (
+                Overrides {
+                    eps: Some(-1.0),
+                    ..Overrides::default()
+                },
+                "partition settings",
+            ),
+            (
+                Overrides {
+                    min_samples: Some(0),
+                    ..Overrides::default()
+                },
+                "partition settings",
+            ),
+        ] {
+            match Preset::Catapult.builder(&o) {
+                Err(Error::Params(m)) => assert!(m.contains(what), "{m}"),
+                other => panic!("{other:?}"),
+            }
+        }
+    }
+}
