@@ -69,29 +69,9 @@ const BENCHES: &[(&str, &str, &str, &str)] = &[
 mod bench_planner;
 mod reproduce;
 
-/// Logs to standard error as `RUST_LOG` asks (`info`: each learning stage's span with its time
-/// when it closes; `debug`: the per-partition detail). Nothing is logged without `RUST_LOG`.
-fn init_tracing() {
-    use tracing_subscriber::prelude::*;
-    let Ok(spec) = std::env::var("RUST_LOG") else {
-        return;
-    };
-    let filter: tracing_subscriber::filter::Targets = spec.parse().unwrap_or_else(|e| {
-        eprintln!("RUST_LOG=`{spec}`: {e}; logging warnings only");
-        tracing_subscriber::filter::Targets::new().with_default(tracing::Level::WARN)
-    });
-    let layer = tracing_subscriber::fmt::layer()
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .with_span_events(tracing_subscriber::fmt::format::FmtSpan::CLOSE);
-    let _ = tracing_subscriber::registry()
-        .with(layer)
-        .with(filter)
-        .try_init();
-}
-
 fn main() -> Result<()> {
-    init_tracing();
+    // `RUST_LOG` logs as for the `parasym` command.
+    parasym_cli::init_tracing();
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("bench") if args.get(1).map(String::as_str) == Some("planner") => {

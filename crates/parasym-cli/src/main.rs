@@ -24,33 +24,11 @@ enum Command {
     Solve(cli::solve::SolveArgs),
 }
 
-/// Logs to standard error as `RUST_LOG` asks (`info`: each learning stage's span with its time
-/// when it closes; `debug`: the per-partition detail; `parasym=debug,classify=info`: per crate).
-/// Nothing is logged without `RUST_LOG`, and nothing ever goes to standard output.
-fn init_tracing() {
-    use tracing_subscriber::prelude::*;
-    let Ok(spec) = std::env::var("RUST_LOG") else {
-        return;
-    };
-    let filter: tracing_subscriber::filter::Targets = spec.parse().unwrap_or_else(|e| {
-        eprintln!("RUST_LOG=`{spec}`: {e}; logging warnings only");
-        tracing_subscriber::filter::Targets::new().with_default(tracing::Level::WARN)
-    });
-    let layer = tracing_subscriber::fmt::layer()
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .with_span_events(tracing_subscriber::fmt::format::FmtSpan::CLOSE);
-    let _ = tracing_subscriber::registry()
-        .with(layer)
-        .with(filter)
-        .try_init();
-}
-
 /// Runs the command. A user error (a bad file, option or goal) prints one message with its
 /// causes and exits with 1, whatever `RUST_BACKTRACE` says; a panic is a bug and keeps Rust's
 /// report, backtrace included.
 fn main() -> std::process::ExitCode {
-    init_tracing();
+    parasym_cli::init_tracing();
     let result = match Cli::parse().command {
         Command::Learn(args) => cli::learn::run(&args),
         Command::Plan(args) => cli::plan::run(&args),
