@@ -2,6 +2,8 @@
 //!
 //! - `cargo xtask reproduce <experiment> [--seed N] [--quick] [--ks-floor D]`: the paper's
 //!   experiments.
+//! - `cargo xtask scale catapult [--shots 10000,30000,100000] [--seed N] [--preset P]`: the
+//!   catapult model's symbols, operators, learning and planning times as the data grows.
 //! - `cargo xtask bench [NAME]`: list the benchmarks, or run one.
 
 use std::process::Command;
@@ -68,6 +70,7 @@ const BENCHES: &[(&str, &str, &str, &str)] = &[
 
 mod bench_planner;
 mod reproduce;
+mod scale;
 
 fn main() -> Result<()> {
     // `RUST_LOG` logs as for the `parasym` command.
@@ -78,10 +81,14 @@ fn main() -> Result<()> {
             bench_planner::run(&args[2..])
         }
         Some("reproduce") => reproduce::run(&args[1..]),
+        Some("scale") => scale::run(&args[1..]),
         Some("bench") => bench(args.get(1).map(String::as_str)),
         _ => {
             eprintln!(
-                "usage: cargo xtask reproduce <catapult|coffee> [--seed N] [--quick] [--ks-floor D]"
+                "usage: cargo xtask reproduce <catapult|coffee|treasure> [--seed N] [--quick] [--ks-floor D]"
+            );
+            eprintln!(
+                "       cargo xtask scale catapult [--shots 10000,30000,100000] [--seed N] [--preset P]"
             );
             eprintln!("       cargo xtask bench [NAME]");
             Ok(())
