@@ -10,7 +10,7 @@
 //! `target/reproduce/scale/report.md` and `report.json`, with each size's `domain.pddl`,
 //! `problem.pddl` and `model.msgpack` under `target/reproduce/scale/<shots>/`.
 //!
-//! The issue's limits at 100,000 shots: at most [`MAX_SYMBOLS`] symbols, a plan in at most
+//! The targets at 100,000 shots: at most [`MAX_SYMBOLS`] symbols, a plan in at most
 //! [`MAX_PLAN_MS`] ms and learning in at most [`MAX_LEARN_SECONDS`] s.
 
 use std::fmt::Write as _;
@@ -147,8 +147,8 @@ pub struct Row {
 }
 
 impl Row {
-    /// Whether this size meets the issue's limits.
-    pub fn within_limits(&self) -> bool {
+    /// Whether this size meets the targets.
+    pub fn within_targets(&self) -> bool {
         self.symbols <= MAX_SYMBOLS
             && self.learn_seconds <= MAX_LEARN_SECONDS
             && self
@@ -178,7 +178,7 @@ impl Row {
                 Err(e) => json!({"error": e}),
             },
             "load_average": self.load,
-            "within_limits": self.within_limits(),
+            "within_targets": self.within_targets(),
         })
     }
 }
@@ -221,7 +221,7 @@ fn bytes(n: usize) -> String {
 }
 
 /// The report in Markdown: the setting, one table row per size, the stage times, and whether
-/// the largest size meets the issue's limits.
+/// each size meets the targets.
 pub fn report_md(setting: &Setting, rows: &[Row]) -> String {
     let o = &setting.options;
     let mut md = format!(
@@ -295,7 +295,7 @@ pub fn report_md(setting: &Setting, rows: &[Row]) -> String {
     }
     let _ = write!(
         md,
-        "\nLimits (the issue's, at 100,000 shots): at most {MAX_SYMBOLS} symbols, a plan in at \
+        "\nTargets (for 100,000 shots): at most {MAX_SYMBOLS} symbols, a plan in at \
          most {MAX_PLAN_MS} ms (median), learning in at most {MAX_LEARN_SECONDS} s.\n\n"
     );
     for r in rows {
@@ -303,8 +303,8 @@ pub fn report_md(setting: &Setting, rows: &[Row]) -> String {
             md,
             "- {} shots: {}",
             thousands(r.shots),
-            if r.within_limits() {
-                "within the limits".to_string()
+            if r.within_targets() {
+                "within the targets".to_string()
             } else {
                 let mut over = Vec::new();
                 if r.symbols > MAX_SYMBOLS {
@@ -337,7 +337,7 @@ pub fn report_json(setting: &Setting, rows: &[Row]) -> serde_json::Value {
         "profile": setting.profile,
         "threads": setting.threads,
         "rayon_threads": setting.rayon_threads,
-        "limits": {
+        "targets": {
             "max_symbols": MAX_SYMBOLS,
             "max_plan_ms": MAX_PLAN_MS,
             "max_learn_seconds": MAX_LEARN_SECONDS,
@@ -544,7 +544,7 @@ mod tests {
         ));
         assert!(md.contains("| 100,000 | 12,500 | 30 | 52 |"));
         assert!(md.contains("no plan: unreachable"));
-        assert!(md.contains("- 10,000 shots: within the limits"));
+        assert!(md.contains("- 10,000 shots: within the targets"));
         assert!(md.contains("- 100,000 shots: over: 52 symbols, no plan"));
         assert!(md.contains("partition 1.50, preconditions 3.20; collection 5.0 s"));
         assert!(md.contains("Profile `dev`, 2 threads"));
@@ -552,10 +552,10 @@ mod tests {
         let j = report_json(&setting, &rows);
         assert_eq!(j["preset"], "catapult");
         assert_eq!(j["rows"][0]["plan"]["steps"], 3);
-        assert_eq!(j["rows"][0]["within_limits"], true);
+        assert_eq!(j["rows"][0]["within_targets"], true);
         assert_eq!(j["rows"][1]["plan"]["error"], "unreachable");
         assert_eq!(j["rows"][1]["stage_seconds"][1][0], "preconditions");
-        assert_eq!(j["limits"]["max_symbols"], 25);
+        assert_eq!(j["targets"]["max_symbols"], 25);
     }
 
     #[test]
