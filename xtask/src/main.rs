@@ -2,6 +2,8 @@
 //!
 //! - `cargo xtask reproduce <experiment> [--seed N] [--quick] [--ks-floor D]`: the paper's
 //!   experiments.
+//! - `cargo xtask scale catapult [--shots 10000,30000,100000] [--seed N] [--preset P]`: the
+//!   catapult model's symbols, operators, learning and planning times as the data grows.
 //! - `cargo xtask bench [NAME]`: list the benchmarks, or run one.
 
 use std::process::Command;
@@ -68,40 +70,25 @@ const BENCHES: &[(&str, &str, &str, &str)] = &[
 
 mod bench_planner;
 mod reproduce;
-
-/// Logs to standard error as `RUST_LOG` asks (`info`: each learning stage's span with its time
-/// when it closes; `debug`: the per-partition detail). Nothing is logged without `RUST_LOG`.
-fn init_tracing() {
-    use tracing_subscriber::prelude::*;
-    let Ok(spec) = std::env::var("RUST_LOG") else {
-        return;
-    };
-    let filter: tracing_subscriber::filter::Targets = spec.parse().unwrap_or_else(|e| {
-        eprintln!("RUST_LOG=`{spec}`: {e}; logging warnings only");
-        tracing_subscriber::filter::Targets::new().with_default(tracing::Level::WARN)
-    });
-    let layer = tracing_subscriber::fmt::layer()
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
-        .with_span_events(tracing_subscriber::fmt::format::FmtSpan::CLOSE);
-    let _ = tracing_subscriber::registry()
-        .with(layer)
-        .with(filter)
-        .try_init();
-}
+mod scale;
 
 fn main() -> Result<()> {
-    init_tracing();
+    // `RUST_LOG` logs as for the `parasym` command.
+    parasym_cli::init_tracing();
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("bench") if args.get(1).map(String::as_str) == Some("planner") => {
             bench_planner::run(&args[2..])
         }
         Some("reproduce") => reproduce::run(&args[1..]),
+        Some("scale") => scale::run(&args[1..]),
         Some("bench") => bench(args.get(1).map(String::as_str)),
         _ => {
             eprintln!(
-                "usage: cargo xtask reproduce <catapult|coffee> [--seed N] [--quick] [--ks-floor D]"
+                "usage: cargo xtask reproduce <catapult|coffee|treasure> [--seed N] [--quick] [--ks-floor D]"
+            );
+            eprintln!(
+                "       cargo xtask scale catapult [--shots 10000,30000,100000] [--seed N] [--preset P]"
             );
             eprintln!("       cargo xtask bench [NAME]");
             Ok(())
