@@ -609,7 +609,7 @@ fn learn_precondition(
         .collect();
     let seed = pamdp_core::rng::task_seed(pipe.seed, 1_000_000 + index as u64);
     let budget = pipe.precondition.max_rows_per_class();
-    let mut chosen: Vec<usize> = match budget {
+    let chosen: Vec<usize> = match budget {
         Some(max) if negatives.len() > max => {
             let groups: Vec<usize> = negatives.iter().map(|&i| group[i]).collect();
             fair_shares(&groups, max, pamdp_core::rng::task_seed(seed, 7))
@@ -620,66 +620,74 @@ fn learn_precondition(
     let all_neg: Array2<f64> = sp.data.before.select(Axis(0), &negatives);
     let failed =
         |e: pamdp_core::Error| Error::Model(format!("precondition of partition {index}: {e}"));
-    let fit = |keep: &[usize], chosen: &[usize]| {
-        let neg = all_neg.select(Axis(0), chosen);
+    let fit = |keep: Vec<usize>, chosen: Vec<usize>| {
+        let neg = all_neg.select(Axis(0), &chosen);
         let model = if keep.is_empty() {
             pipe.precondition.learn(pos.view(), neg.view(), seed)
         } else {
             pipe.precondition
-                .learn_keeping(pos.view(), neg.view(), keep, seed)
+                .learn_keeping(pos.view(), neg.view(), &keep, seed)
         }
         .map_err(failed)?;
         let acceptance = Acceptance::of(model.as_ref(), pos.view(), all_neg.view());
-        Ok::<_, Error>((model, acceptance))
+        Ok::<_, Error>(Fit {
+            model,
+            acceptance,
+            keep,
+            chosen,
+        })
     };
-    let mut keep: Vec<usize> = Vec::new();
-    let (mut model, mut acceptance) = fit(&keep, &chosen)?;
+    let mut current = fit(Vec::new(), chosen)?;
     // The check (§III asks I_o to hold exactly where o runs): over every negative, not the
     // subsample, the states the model accepts; while too many are not the partition's own,
     // refit with them among the negatives (hard negatives), or with the variable that tells
     // them apart kept, whichever decides better.
     for _ in 0..MAX_REFITS {
-        if acceptance.decides(pipe.min_partition_samples) {
+        let now = &current.acceptance;
+        if now.decides(pipe.min_partition_samples) {
             break;
         }
-        let mut best: Option<(
-            Box<dyn PreconditionModel>,
-            Acceptance,
-            Vec<usize>,
-            Vec<usize>,
-        )> = None;
-        let hard = acceptance.with_hard_negatives(&chosen, budget.unwrap_or(usize::MAX), seed);
-        if hard != chosen {
-            let (m, a) = fit(&keep, &hard)?;
-            best = Some((m, a, keep.clone(), hard));
+        let mut best: Option<Fit> = None;
+        let hard = now.with_hard_negatives(&current.chosen, budget.unwrap_or(usize::MAX), seed);
+        if hard != current.chosen {
+            best = Some(fit(current.keep.clone(), hard)?);
         }
-        if let Some(v) = acceptance.deciding_variable(model.variables(), pos.view(), all_neg.view())
-        {
-            let mut more = model.variables().to_vec();
+        let read = current.model.variables();
+        if let Some(v) = now.deciding_variable(read, pos.view(), all_neg.view()) {
+            let mut more = read.to_vec();
             more.push(v);
-            let (m, a) = fit(&more, &chosen)?;
+            let candidate = fit(more, current.chosen.clone())?;
             if best
                 .as_ref()
-                .is_none_or(|(_, b, _, _)| a.precision() > b.precision())
+                .is_none_or(|b| candidate.acceptance.precision() > b.acceptance.precision())
             {
-                best = Some((m, a, more, chosen.clone()));
+                best = Some(candidate);
             }
         }
         match best {
-            Some((m, a, k, c)) if a.precision() > acceptance.precision() => {
+            Some(b) if b.acceptance.precision() > current.acceptance.precision() => {
                 tracing::debug!(
                     partition = index,
-                    before = acceptance.precision(),
-                    after = a.precision(),
-                    variables = ?m.variables(),
+                    before = current.acceptance.precision(),
+                    after = b.acceptance.precision(),
+                    variables = ?b.model.variables(),
                     "precondition refitted"
                 );
-                (model, acceptance, keep, chosen) = (m, a, k, c);
+                current = b;
             }
             _ => break,
         }
     }
-    Ok(model)
+    Ok(current.model)
+}
+
+/// One fit of a precondition in [`learn_precondition`]: the model, what it accepts, the
+/// variables it had to keep and the negatives it was trained on.
+struct Fit {
+    model: Box<dyn PreconditionModel>,
+    acceptance: Acceptance,
+    keep: Vec<usize>,
+    chosen: Vec<usize>,
 }
 
 /// The grounding with at most `max` of its samples (every k-th row, in order).
