@@ -62,6 +62,15 @@ impl Outcome {
         self.planned.as_ref().ok().map(|(_, p, _)| p)
     }
 
+    /// The model's probability that the plan as it is reaches the goal.
+    fn predicted_open(&self) -> Option<f64> {
+        self.planned.as_ref().ok().map(|(problem, p, _)| {
+            self.learned
+                .model
+                .open_loop_success(&problem.start, &problem.goal, p)
+        })
+    }
+
     fn skills(&self) -> Vec<CoffeeSkill> {
         self.plan().map_or_else(Vec::new, |p| {
             p.steps
@@ -92,8 +101,12 @@ struct SeedSummary {
     paper_plan: bool,
     inside: bool,
     reaches: bool,
+    /// Predicted and measured, open loop.
     predicted: Option<f64>,
     measured: Option<f64>,
+    /// Predicted (the policy's) and measured, closed loop.
+    predicted_closed: Option<f64>,
+    measured_closed: Option<f64>,
 }
 
 fn window(p: &CoffeeParams, skill: usize) -> Option<[f64; 2]> {
@@ -260,7 +273,7 @@ pub fn run(opts: &Options) -> Result<()> {
         let reaches = o.open_loop.is_some_and(|s| s >= 0.8);
         let _ = writeln!(
             table,
-            "| {seed} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {seed} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             o.plan().map_or("no".into(), |p| p.steps.len().to_string()),
             plan_text(o),
             if o.is_paper_plan() { "yes" } else { "no" },
@@ -269,6 +282,7 @@ pub fn run(opts: &Options) -> Result<()> {
             } else {
                 "no"
             },
+            o.predicted_open().map_or("–".into(), |p| format!("{p:.2}")),
             o.plan().map_or("–".into(), |p| format!(
                 "{:.2}",
                 p.success_probability.get()
@@ -284,6 +298,7 @@ pub fn run(opts: &Options) -> Result<()> {
             "paper_plan": o.is_paper_plan(),
             "ranges_inside_windows": o.ranges_inside(&params),
             "predicted_success": o.plan().map(|p| p.success_probability.get()),
+            "predicted_open_loop_success": o.predicted_open(),
             "measured_success": {"open_loop": o.open_loop, "closed_loop": o.closed_loop},
             "reaches_goal": reaches,
             "symbols": o.learned.model.symbols.len(),
@@ -299,8 +314,10 @@ pub fn run(opts: &Options) -> Result<()> {
             paper_plan: o.is_paper_plan(),
             inside: o.ranges_inside(&params),
             reaches,
-            predicted: o.plan().map(|p| p.success_probability.get()),
+            predicted: o.predicted_open(),
             measured: o.open_loop,
+            predicted_closed: o.plan().map(|p| p.success_probability.get()),
+            measured_closed: o.closed_loop,
         });
     }
     let n = outcomes.len();
@@ -310,15 +327,25 @@ pub fn run(opts: &Options) -> Result<()> {
     let inside = count(|o| o.paper_plan && o.inside);
     let reaching = count(|o| o.reaches);
     let lengths: Vec<usize> = outcomes.iter().filter_map(|o| o.length).collect();
-    let gaps: Vec<f64> = outcomes
-        .iter()
-        .filter_map(|o| Some((o.predicted? - o.measured?).abs()))
-        .collect();
-    let mean_gap = if gaps.is_empty() {
-        f64::NAN
-    } else {
-        gaps.iter().sum::<f64>() / gaps.len() as f64
+    let mean_of = |gaps: Vec<f64>| {
+        if gaps.is_empty() {
+            f64::NAN
+        } else {
+            gaps.iter().sum::<f64>() / gaps.len() as f64
+        }
     };
+    let mean_gap = mean_of(
+        outcomes
+            .iter()
+            .filter_map(|o| Some((o.predicted? - o.measured?).abs()))
+            .collect(),
+    );
+    let mean_gap_closed = mean_of(
+        outcomes
+            .iter()
+            .filter_map(|o| Some((o.predicted_closed? - o.measured_closed?).abs()))
+            .collect(),
+    );
     let summary = json!({
         "seeds": n,
         "plans_found": planned,
@@ -327,6 +354,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "goal_reaching_plans": reaching,
         "plan_lengths": lengths,
         "mean_abs_predicted_minus_measured": mean_gap,
+        "mean_abs_predicted_minus_measured_closed_loop": mean_gap_closed,
     });
 
     // 3. The report.
@@ -352,6 +380,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "paper_plan": main.is_paper_plan(),
         "ranges_inside_windows": main.ranges_inside(&params),
         "predicted_success": predicted,
+        "predicted_open_loop_success": main.predicted_open(),
         "measured_success": {"open_loop": main.open_loop, "closed_loop": main.closed_loop},
         "trials": trials,
         "robustness": {"summary": summary, "seeds": rows},
@@ -364,18 +393,20 @@ pub fn run(opts: &Options) -> Result<()> {
          | quantity | paper | ours |\n|---|---|---|\n\
          | plan | UnlockCabinet(66–72), OpenCabinet(), PickPlaceCup(−15–12), PressButton() | {plan} |\n\
          | ranges inside the true windows | – | {inside} |\n\
-         | predicted success | – | {pred} |\n\
+         | predicted success, open loop (the plan as it is) | – | {pred_open} |\n\
+         | predicted success, closed loop (the policy) | – | {pred} |\n\
          | measured success, {trials} runs, open loop | – | {open} |\n\
          | measured success, {trials} runs, closed loop | – | {closed} |\n\
          | symbols | – | {sym} |\n| operators | – | {ops} |\n\n\
          ## Robustness over {n} seeds of data collection\n\n\
          A plan reaches the goal when at least 80 % of its {trials} open-loop executions from \
          sampled starts do.\n\n\
-         | seed | plan length | plan | paper's plan | ranges inside windows | predicted | open loop | closed loop | reaches goal |\n\
-         |---|---|---|---|---|---|---|---|---|\n{table}\n\
+         | seed | plan length | plan | paper's plan | ranges inside windows | predicted, open loop | predicted, closed loop | open loop | closed loop | reaches goal |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n{table}\n\
          Plans found for {planned} of {n} seeds; the paper's four-step plan for {paper} \
          ({inside_n} with both ranges inside the true windows); goal-reaching plans for \
-         {reaching} of {n}; mean |predicted − measured| {gap:.3}.\n\n\
+         {reaching} of {n}; mean |predicted − measured| {gap:.3} open loop, {gap_closed:.3} \
+         closed loop.\n\n\
          Timings, and the plan time beside the paper's {paper_t} s, are in `timings.md`: they \
          vary from run to run, while this report is the same for a seed whatever the thread \
          count.\n",
@@ -391,6 +422,9 @@ pub fn run(opts: &Options) -> Result<()> {
             "no"
         },
         pred = predicted.map_or("–".into(), |p| format!("{p:.3}")),
+        pred_open = main
+            .predicted_open()
+            .map_or("–".into(), |p| format!("{p:.3}")),
         open = fmt_rate(main.open_loop),
         closed = fmt_rate(main.closed_loop),
         paper_t = PAPER_PLAN_SECONDS,
@@ -398,6 +432,7 @@ pub fn run(opts: &Options) -> Result<()> {
         ops = main.learned.model.operators.len(),
         inside_n = inside,
         gap = mean_gap,
+        gap_closed = mean_gap_closed,
     );
     write(&out.join("report.md"), &md)?;
     println!("{md}");

@@ -202,6 +202,13 @@ pub fn run(opts: &Options) -> Result<()> {
             .ok()
             .map(|(_, p, _)| p.success_probability.get())
     });
+    let predicted_open = ok.and_then(|o| {
+        o.planned.as_ref().ok().map(|(problem, p, _)| {
+            o.learned
+                .model
+                .open_loop_success(&problem.start, &problem.goal, p)
+        })
+    });
     let count = |f: fn(&Learned) -> usize| ok.map(|o| f(&o.learned));
     let partitions = count(|l| l.partitions.len());
     let symbols = count(|l| l.model.symbols.len());
@@ -227,6 +234,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "plan": plan,
         "plan_error": plan_error,
         "predicted_success": predicted,
+        "predicted_open_loop_success": predicted_open,
         "measured_success": {
             "runs": trials,
             "open_loop": ok.and_then(|o| o.open_loop),
@@ -256,7 +264,8 @@ pub fn run(opts: &Options) -> Result<()> {
          | partitions | {parts} |\n| symbols | {sym} |\n| operators | {ops} |\n\
          | goal | `{goal}` |\n\
          | plan from the game's start | {plan_line} |\n\
-         | predicted success | {pred} |\n\
+         | predicted success, closed loop (the policy, planning again after every option) | {pred} |\n\
+         | predicted success, open loop (the plan as it is) | {pred_open} |\n\
          | measured success, {trials} runs, open loop | {open} |\n\
          | measured success, {trials} runs, closed loop | {closed} |\n\n\
          Timings are in `timings.md`: they vary from run to run, while this report is the same \
@@ -273,6 +282,7 @@ pub fn run(opts: &Options) -> Result<()> {
         ops = n(operators),
         goal = GOAL_PREDICATES.join(" ∧ "),
         pred = predicted.map_or("–".into(), |p| format!("{p:.3}")),
+        pred_open = predicted_open.map_or("–".into(), |p| format!("{p:.3}")),
         open = fmt_rate(ok.and_then(|o| o.open_loop)),
         closed = fmt_rate(ok.and_then(|o| o.closed_loop)),
     );
