@@ -620,6 +620,10 @@ fn learn_precondition(
     let all_neg: Array2<f64> = sp.data.before.select(Axis(0), &negatives);
     let failed =
         |e: pamdp_core::Error| Error::Model(format!("precondition of partition {index}: {e}"));
+    let (pos_rows, neg_rows) = (
+        DistinctRows::new(pos.view()),
+        DistinctRows::new(all_neg.view()),
+    );
     let fit = |keep: Vec<usize>, chosen: Vec<usize>| {
         let neg = all_neg.select(Axis(0), &chosen);
         let model = if keep.is_empty() {
@@ -629,7 +633,7 @@ fn learn_precondition(
                 .learn_keeping(pos.view(), neg.view(), &keep, seed)
         }
         .map_err(failed)?;
-        let acceptance = Acceptance::of(model.as_ref(), pos.view(), all_neg.view());
+        let acceptance = Acceptance::of(model.as_ref(), &pos_rows, &neg_rows);
         Ok::<_, Error>(Fit {
             model,
             acceptance,
@@ -710,6 +714,42 @@ const MAX_REFITS: usize = 4;
 /// decide (see [`Acceptance::decides`]).
 const MIN_PRECISION: f64 = 0.9;
 
+/// The rows of a matrix with each distinct row once (many tries share a start state: every
+/// option that could not run at a decision records the same one), so a model is evaluated
+/// once per distinct state.
+struct DistinctRows {
+    distinct: Array2<f64>,
+    of_row: Vec<usize>,
+}
+
+impl DistinctRows {
+    fn new(rows: ndarray::ArrayView2<'_, f64>) -> Self {
+        let mut seen: std::collections::HashMap<Vec<u64>, usize> = Default::default();
+        let mut keep = Vec::new();
+        let of_row = rows
+            .outer_iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let key: Vec<u64> = r.iter().map(|x| x.to_bits()).collect();
+                *seen.entry(key).or_insert_with(|| {
+                    keep.push(i);
+                    keep.len() - 1
+                })
+            })
+            .collect();
+        Self {
+            distinct: rows.select(Axis(0), &keep),
+            of_row,
+        }
+    }
+
+    /// Whether `model` accepts each row (probability at least ½).
+    fn accepted(&self, model: &dyn PreconditionModel) -> Vec<bool> {
+        let p = model.probabilities(self.distinct.view());
+        self.of_row.iter().map(|&k| p[k] >= 0.5).collect()
+    }
+}
+
 /// Which states a precondition model accepts (probability at least ½): the partition's own
 /// start states and the negatives.
 struct Acceptance {
@@ -720,18 +760,10 @@ struct Acceptance {
 }
 
 impl Acceptance {
-    fn of(
-        model: &dyn PreconditionModel,
-        pos: ndarray::ArrayView2<'_, f64>,
-        neg: ndarray::ArrayView2<'_, f64>,
-    ) -> Self {
+    fn of(model: &dyn PreconditionModel, pos: &DistinctRows, neg: &DistinctRows) -> Self {
         Self {
-            true_pos: model
-                .probabilities(pos)
-                .iter()
-                .filter(|&&p| p >= 0.5)
-                .count(),
-            false_pos: model.probabilities(neg).iter().map(|&p| p >= 0.5).collect(),
+            true_pos: pos.accepted(model).into_iter().filter(|&a| a).count(),
+            false_pos: neg.accepted(model),
         }
     }
 
