@@ -609,20 +609,46 @@ fn learn_precondition(
         .collect();
     let seed = pamdp_core::rng::task_seed(pipe.seed, 1_000_000 + index as u64);
     let budget = pipe.precondition.max_rows_per_class();
+    let groups: Vec<usize> = negatives.iter().map(|&i| group[i]).collect();
     let chosen: Vec<usize> = match budget {
         Some(max) if negatives.len() > max => {
-            let groups: Vec<usize> = negatives.iter().map(|&i| group[i]).collect();
             fair_shares(&groups, max, pamdp_core::rng::task_seed(seed, 7))
         }
         _ => (0..negatives.len()).collect(),
+    };
+    // The negatives the check reads: all of them, or a fair share of CHECK_FACTOR times the
+    // training budget, each weighted by its group's size over its group's share, so that the
+    // check's counts estimate those over every negative.
+    let check: Vec<usize> = match budget.map(|b| b.saturating_mul(CHECK_FACTOR)) {
+        Some(max) if negatives.len() > max => {
+            fair_shares(&groups, max, pamdp_core::rng::task_seed(seed, 13))
+        }
+        _ => (0..negatives.len()).collect(),
+    };
+    let weights: Vec<f64> = {
+        let mut size: std::collections::BTreeMap<usize, (usize, usize)> = Default::default();
+        for &g in &groups {
+            size.entry(g).or_default().0 += 1;
+        }
+        for &k in &check {
+            size.entry(groups[k]).or_default().1 += 1;
+        }
+        check
+            .iter()
+            .map(|&k| {
+                let (all, taken) = size[&groups[k]];
+                all as f64 / taken as f64
+            })
+            .collect()
     };
     let pos = sp.data.before.select(Axis(0), &part.samples);
     let all_neg: Array2<f64> = sp.data.before.select(Axis(0), &negatives);
     let failed =
         |e: pamdp_core::Error| Error::Model(format!("precondition of partition {index}: {e}"));
+    let check_neg: Array2<f64> = all_neg.select(Axis(0), &check);
     let (pos_rows, neg_rows) = (
         DistinctRows::new(pos.view()),
-        DistinctRows::new(all_neg.view()),
+        DistinctRows::new(check_neg.view()),
     );
     let fit = |keep: Vec<usize>, chosen: Vec<usize>| {
         let neg = all_neg.select(Axis(0), &chosen);
@@ -633,7 +659,7 @@ fn learn_precondition(
                 .learn_keeping(pos.view(), neg.view(), &keep, seed)
         }
         .map_err(failed)?;
-        let acceptance = Acceptance::of(model.as_ref(), &pos_rows, &neg_rows);
+        let acceptance = Acceptance::of(model.as_ref(), &pos_rows, &neg_rows, &weights);
         Ok::<_, Error>(Fit {
             model,
             acceptance,
@@ -652,12 +678,13 @@ fn learn_precondition(
             break;
         }
         let mut best: Option<Fit> = None;
-        let hard = now.with_hard_negatives(&current.chosen, budget.unwrap_or(usize::MAX), seed);
+        let hard =
+            now.with_hard_negatives(&check, &current.chosen, budget.unwrap_or(usize::MAX), seed);
         if hard != current.chosen {
             best = Some(fit(current.keep.clone(), hard)?);
         }
         let read = current.model.variables();
-        if let Some(v) = now.deciding_variable(read, pos.view(), all_neg.view()) {
+        if let Some(v) = now.deciding_variable(read, pos.view(), check_neg.view()) {
             let mut more = read.to_vec();
             more.push(v);
             let candidate = fit(more, current.chosen.clone())?;
@@ -707,6 +734,10 @@ fn thin(g: &SymbolGrounding, max: usize) -> SymbolGrounding {
     }
 }
 
+/// The check of [`learn_precondition`] reads at most this many times the learner's training
+/// budget of negatives (a fair share of each group, weighted).
+const CHECK_FACTOR: usize = 8;
+
 /// At most this many refits of one precondition by the check of [`learn_precondition`].
 const MAX_REFITS: usize = 4;
 
@@ -755,25 +786,41 @@ impl DistinctRows {
 struct Acceptance {
     /// Accepted positives.
     true_pos: usize,
-    /// Whether each negative is accepted.
+    /// Whether each negative the check reads is accepted.
     false_pos: Vec<bool>,
+    /// How many negatives each of them stands for.
+    weight: Vec<f64>,
 }
 
 impl Acceptance {
-    fn of(model: &dyn PreconditionModel, pos: &DistinctRows, neg: &DistinctRows) -> Self {
+    fn of(
+        model: &dyn PreconditionModel,
+        pos: &DistinctRows,
+        neg: &DistinctRows,
+        weight: &[f64],
+    ) -> Self {
         Self {
             true_pos: pos.accepted(model).into_iter().filter(|&a| a).count(),
             false_pos: neg.accepted(model),
+            weight: weight.to_vec(),
         }
     }
 
-    /// `chosen` (indices of negatives) with the accepted negatives among them: up to half of
-    /// `budget` accepted ones (drawn by a generator seeded with `seed` when there are more),
-    /// the rest of the budget filled from `chosen`'s own at random; in ascending order.
-    fn with_hard_negatives(&self, chosen: &[usize], budget: usize, seed: u64) -> Vec<usize> {
+    /// `chosen` (indices of negatives) with the accepted negatives among them (the check's
+    /// rows are the negatives `check` names): up to half of `budget` accepted ones (drawn by a
+    /// generator seeded with `seed` when there are more), the rest of the budget filled from
+    /// `chosen`'s own at random; in ascending order.
+    fn with_hard_negatives(
+        &self,
+        check: &[usize],
+        chosen: &[usize],
+        budget: usize,
+        seed: u64,
+    ) -> Vec<usize> {
         use rand::seq::SliceRandom;
         let mut hard: Vec<usize> = (0..self.false_pos.len())
             .filter(|&i| self.false_pos[i])
+            .map(|i| check[i])
             .collect();
         let mut r = pamdp_core::rng::rng(pamdp_core::rng::task_seed(seed, 11));
         hard.shuffle(&mut r);
@@ -790,17 +837,24 @@ impl Acceptance {
         out.into_iter().collect()
     }
 
-    fn false_positives(&self) -> usize {
-        self.false_pos.iter().filter(|&&a| a).count()
+    /// The accepted negatives, weighted: an estimate of how many of all the negatives the
+    /// model accepts.
+    fn false_positives(&self) -> f64 {
+        self.false_pos
+            .iter()
+            .zip(&self.weight)
+            .filter(|(a, _)| **a)
+            .map(|(_, w)| w)
+            .sum()
     }
 
     /// The share of accepted states that are the partition's own.
     fn precision(&self) -> f64 {
-        let fp = self.false_positives();
-        if self.true_pos + fp == 0 {
+        let (tp, fp) = (self.true_pos as f64, self.false_positives());
+        if tp + fp == 0.0 {
             return 0.0;
         }
-        self.true_pos as f64 / (self.true_pos + fp) as f64
+        tp / (tp + fp)
     }
 
     /// A precondition decides when fewer than `min_count` negatives are accepted, or when at
@@ -809,7 +863,7 @@ impl Acceptance {
     /// nothing (a Treasure Game `interact` whose precondition read the row and a handle but
     /// not the column: predicted 1.000, measured 0.00).
     fn decides(&self, min_count: usize) -> bool {
-        self.false_positives() < min_count.max(1) || self.precision() >= MIN_PRECISION
+        self.false_positives() < min_count.max(1) as f64 || self.precision() >= MIN_PRECISION
     }
 
     /// The variable the model does not read on which most accepted negatives lie outside the
