@@ -89,6 +89,11 @@ fn learn_then_plan_then_inspect() {
     let range = plan["plan"][0]["theta_range"].as_array().unwrap();
     let (lo, hi) = (range[0][0].as_f64().unwrap(), range[1][0].as_f64().unwrap());
     assert!(lo >= 0.38 && hi <= 0.62, "[{lo}, {hi}]");
+    // The plan's own chance, open loop, is a probability and at most the policy's, which may
+    // also act again after a step that failed.
+    let open = plan["predicted_open_loop_success"].as_f64().unwrap();
+    let closed = plan["predicted_success"].as_f64().unwrap();
+    assert!((0.0..=closed + 1e-9).contains(&open), "{open} vs {closed}");
     // The written PPDDL solves to the same first action with the PPDDL planner.
     let (ok, stdout, stderr) = parasym(&[
         "solve",

@@ -106,16 +106,25 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
             })
         })
         .collect();
+    let open_loop = learned
+        .model
+        .open_loop_success(&problem.start, &problem.goal, &plan);
     if args.json {
         println!(
             "{}",
-            serde_json::json!({"plan": steps, "predicted_success": plan.success_probability.get(), "plan_seconds": seconds})
+            serde_json::json!({
+                "plan": steps,
+                "predicted_success": plan.success_probability.get(),
+                "predicted_open_loop_success": open_loop,
+                "plan_seconds": seconds,
+            })
         );
     } else {
         println!(
-            "plan ({} steps, predicted success {:.3}, {:.2} ms):",
+            "plan ({} steps, predicted success {:.3} closed loop, {:.3} open loop, {:.2} ms):",
             plan.steps.len(),
             plan.success_probability.get(),
+            open_loop,
             seconds * 1e3
         );
         for (i, s) in plan.steps.iter().enumerate() {
