@@ -505,22 +505,47 @@ mod tests {
         }
     }
 
-    /// Pre(s) = 1 everywhere, reading variable 0.
+    /// Pre(s) = 1 everywhere, reading the variables given.
     #[derive(Debug)]
-    struct Everywhere;
-    impl PreconditionModel for Everywhere {
+    struct Always(&'static [usize]);
+    impl PreconditionModel for Always {
         fn variables(&self) -> &[usize] {
-            &[0]
+            self.0
         }
         fn probability(&self, _: ArrayView1<'_, f64>) -> f64 {
             1.0
         }
     }
 
+    /// A partition of skill 0 with precondition `pre`, whose one outcome makes symbol 1
+    /// (x≈2) true, with the data's tries given.
+    fn tried_partition<'a>(
+        pre: &'a dyn PreconditionModel,
+        start_states: ndarray::Array2<f64>,
+        tried_symbols: &'a [Vec<usize>],
+        tries: Vec<(usize, bool)>,
+    ) -> PartitionInput<'a> {
+        PartitionInput {
+            index: 0,
+            skill: SkillId(0),
+            theta_range: ThetaRange::empty(),
+            precondition: pre,
+            reference_state: vec![0.0, 0.0],
+            outcomes: vec![OutcomeSymbols {
+                probability: 1.0,
+                symbols: vec![SymbolId(1)],
+                reward: 0.0,
+            }],
+            start_states,
+            tried_symbols,
+            tries,
+        }
+    }
+
     #[test]
     fn the_data_vetoes_a_combination_where_the_skill_was_tried_and_did_other_things() {
         let (factors, symbols) = two_factors();
-        let pre = Everywhere;
+        let pre = Always(&[0]);
         // Tries in symbols (x symbol, y symbol). The partition started 30 times at x≈0 and
         // twice at x≈2, always at y≈0; at x≈2 the skill was also tried `n` times with other
         // outcomes.
@@ -529,21 +554,7 @@ mod tests {
             let mut tries = vec![(0, true); 30];
             tries.extend(std::iter::repeat_n((1, true), own_at_2));
             tries.extend(std::iter::repeat_n((1, false), n));
-            let input = PartitionInput {
-                index: 0,
-                skill: SkillId(0),
-                theta_range: ThetaRange::interval(0.2, 0.4).unwrap(),
-                precondition: &pre,
-                reference_state: vec![0.0, 0.0],
-                start_states: array![[0.05, 0.0]],
-                tried_symbols: &tried,
-                tries,
-                outcomes: vec![OutcomeSymbols {
-                    probability: 1.0,
-                    symbols: vec![SymbolId(1)],
-                    reward: -1.0,
-                }],
-            };
+            let input = tried_partition(&pre, array![[0.05, 0.0]], &tried, tries);
             build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1).unwrap()
         };
         let pre_of = |ops: &[Operator]| {
@@ -619,32 +630,9 @@ mod tests {
     #[test]
     fn beyond_max_combinations_only_the_observed_ones_are_tried() {
         let (factors, symbols) = two_factors();
-        #[derive(Debug)]
-        struct Always;
-        impl PreconditionModel for Always {
-            fn variables(&self) -> &[usize] {
-                &[0, 1]
-            }
-            fn probability(&self, _: ArrayView1<'_, f64>) -> f64 {
-                1.0
-            }
-        }
-        let input = PartitionInput {
-            index: 0,
-            skill: SkillId(0),
-            theta_range: ThetaRange::empty(),
-            precondition: &Always,
-            reference_state: vec![0.0, 0.0],
-            outcomes: vec![OutcomeSymbols {
-                probability: 1.0,
-                symbols: vec![SymbolId(1)],
-                reward: 0.0,
-            }],
-            // Every start had x ≈ 0 and y ≈ 5: one combination of the four.
-            start_states: array![[0.02, 5.01], [0.07, 4.98]],
-            tried_symbols: &[],
-            tries: vec![],
-        };
+        let pre = Always(&[0, 1]);
+        // Every start had x ≈ 0 and y ≈ 5: one combination of the four.
+        let input = tried_partition(&pre, array![[0.02, 5.01], [0.07, 4.98]], &[], vec![]);
         let all = build_operators(
             std::slice::from_ref(&input),
             &factors,
@@ -672,37 +660,15 @@ mod tests {
     #[test]
     fn past_the_cap_every_start_of_the_data_counts_not_a_sample() {
         let (factors, symbols) = two_factors();
-        #[derive(Debug)]
-        struct Always;
-        impl PreconditionModel for Always {
-            fn variables(&self) -> &[usize] {
-                &[0, 1]
-            }
-            fn probability(&self, _: ArrayView1<'_, f64>) -> f64 {
-                1.0
-            }
-        }
+        let pre = Always(&[0, 1]);
         // The partition started at (x≈0, y≈5) 100 times, then once at (x≈2, y≈0), and its
         // first start states show only the first: the tries decide, all of them.
         let tried: Vec<Vec<usize>> = vec![vec![0, 3], vec![1, 2]];
         let mut tries = vec![(0, true); 100];
         tries.push((1, true));
         let input = |max_combinations| {
-            let input = PartitionInput {
-                index: 0,
-                skill: SkillId(0),
-                theta_range: ThetaRange::empty(),
-                precondition: &Always,
-                reference_state: vec![0.0, 0.0],
-                outcomes: vec![OutcomeSymbols {
-                    probability: 1.0,
-                    symbols: vec![SymbolId(1)],
-                    reward: 0.0,
-                }],
-                start_states: array![[0.02, 5.01], [0.07, 4.98]],
-                tried_symbols: &tried,
-                tries: tries.clone(),
-            };
+            let starts = array![[0.02, 5.01], [0.07, 4.98]];
+            let input = tried_partition(&pre, starts, &tried, tries.clone());
             let params = OperatorParams {
                 max_combinations,
                 ..Default::default()
