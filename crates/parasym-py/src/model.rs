@@ -83,15 +83,19 @@ impl PlanStep {
     }
 }
 
-/// A plan: its steps in order, the planner's predicted probability of success, the goals it
-/// was made for and the PPDDL problem.
+/// A plan: its steps in order, the planner's predicted probability of success (closed loop) and
+/// the plan's own (open loop), the goals it was made for and the PPDDL problem.
 #[pyclass(module = "parasym", frozen, get_all)]
 #[derive(Debug, Clone)]
 pub struct Plan {
     /// The steps in order.
     pub steps: Vec<PlanStep>,
-    /// The planner's probability of reaching the goal from the start.
+    /// The planner's probability of reaching the goal from the start: its policy's, which
+    /// chooses each step again from the state reached (closed loop).
     pub predicted_success: f64,
+    /// The model's probability that the steps run in order, whatever happens in between, reach
+    /// the goal (open loop; `SymbolicModel::open_loop_success`).
+    pub open_loop_success: f64,
     /// The goal predicates.
     pub goals: Vec<String>,
     /// The PPDDL problem (start symbols and goal literals).
@@ -109,9 +113,10 @@ impl Plan {
     fn __repr__(&self) -> String {
         let steps: Vec<String> = self.steps.iter().map(PlanStep::__repr__).collect();
         format!(
-            "Plan({} steps, predicted success {:.3}: {})",
+            "Plan({} steps, predicted success {:.3} closed loop, {:.3} open loop: {})",
             self.steps.len(),
             self.predicted_success,
+            self.open_loop_success,
             steps.join("; ")
         )
     }
@@ -171,6 +176,11 @@ impl Model {
                 })
                 .collect(),
             predicted_success: plan.success_probability.get(),
+            open_loop_success: learned.model.open_loop_success(
+                &problem.start,
+                &problem.goal,
+                &plan,
+            ),
             goals,
             problem_pddl,
             plan_seconds,

@@ -21,6 +21,8 @@ def test_catapult_env_data_plans_all_walls_down(catapult_model, tmp_path):
     for s in plan.steps:
         assert 0.0 <= s.theta_lower[0] <= s.theta_upper[0] <= 1.57
     assert plan.predicted_success > 0.5
+    # The plan's own chance (open loop) is at most the policy's, which can act again.
+    assert 0.0 <= plan.open_loop_success <= plan.predicted_success + 1e-9
     assert "(:goal" in plan.problem_pddl
     # The model's objects, files and PPDDL.
     assert any(sym["kind"] == "distributional" for sym in model.symbols)

@@ -88,6 +88,7 @@ class PlanStep:
 class Plan:
     steps: List[PlanStep]
     predicted_success: float
+    open_loop_success: float
     goals: List[str]
     problem_pddl: str
     plan_seconds: float
