@@ -438,30 +438,17 @@ pub fn solve(
         let solve_seconds = t1.elapsed().as_secs_f64();
         let stats = sol.stats();
         let eval = sol.evaluate();
-        let plan: Vec<String> = sol
-            .most_likely_plan(1000)
-            .into_iter()
-            .map(|a| task.actions[a as usize].name.clone())
-            .collect();
-        let sim = (simulate > 0).then(|| sol.simulate(simulate, 1000, seed));
-        Ok(serde_json::json!({
-            "domain": task.domain,
-            "problem": task.name,
-            "atoms": task.atoms.len(),
-            "actions": task.actions.len(),
-            "value_s0": sol.value_s0(),
-            "goal_probability": eval.goal_probability,
-            "expected_cost": eval.expected_cost,
-            "states_seen": stats.states_seen,
-            "states_stored": stats.states_stored,
-            "bytes_per_state": stats.bytes_per_state,
-            "iterations": stats.iterations,
-            "heuristic_expansions": stats.heuristic_expansions,
-            "ground_seconds": ground_seconds,
-            "solve_seconds": solve_seconds,
-            "plan": plan,
-            "simulation": sim,
-        }))
+        let report = planner::Report::new(
+            &task,
+            &mut sol,
+            &stats,
+            &eval,
+            ground_seconds,
+            solve_seconds,
+            simulate,
+            seed,
+        );
+        serde_json::to_value(&report).map_err(|e| e.to_string())
     });
     to_python(py, &out.map_err(PlanError::new_err)?)
 }

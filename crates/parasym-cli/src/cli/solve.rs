@@ -93,62 +93,46 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
         );
         std::process::exit(1);
     }
-    let plan: Vec<String> = sol
-        .most_likely_plan(1000)
-        .into_iter()
-        .map(|a| task.actions[a as usize].name.clone())
-        .collect();
-    let sim = (args.simulate > 0).then(|| sol.simulate(args.simulate, 1000, args.seed));
+    let r = planner::Report::new(
+        &task,
+        &mut sol,
+        &stats,
+        &eval,
+        ground_seconds,
+        solve_seconds,
+        args.simulate,
+        args.seed,
+    );
     let mut text = String::new();
     if args.json {
-        let out = serde_json::json!({
-            "domain": task.domain,
-            "problem": task.name,
-            "atoms": task.atoms.len(),
-            "actions": task.actions.len(),
-            "value_s0": sol.value_s0(),
-            "goal_probability": eval.goal_probability,
-            "expected_cost": eval.expected_cost,
-            "states_seen": stats.states_seen,
-            "states_stored": stats.states_stored,
-            "bytes_per_state": stats.bytes_per_state,
-            "iterations": stats.iterations,
-            "heuristic_expansions": stats.heuristic_expansions,
-            "ground_seconds": ground_seconds,
-            "solve_seconds": solve_seconds,
-            "plan": plan,
-            "simulation": sim,
-        });
+        let out = serde_json::to_value(&r)?;
         let _ = writeln!(text, "{out}");
     } else {
-        let _ = writeln!(text, "problem {} (domain {})", task.name, task.domain);
+        let _ = writeln!(text, "problem {} (domain {})", r.problem, r.domain);
         let _ = writeln!(
             text,
             "grounded: {} atoms, {} actions in {ground_seconds:.3} s",
-            task.atoms.len(),
-            task.actions.len()
+            r.atoms, r.actions
         );
         let _ = writeln!(
             text,
             "V(s0) = {:.6}; policy: goal probability {:.6}, expected cost {:.6}",
-            sol.value_s0(),
-            eval.goal_probability,
-            eval.expected_cost
+            r.value_s0, r.goal_probability, r.expected_cost
         );
         let _ = writeln!(
             text,
             "states seen {}, stored {} ({:.1} bytes each), {} iterations, {solve_seconds:.3} s",
-            stats.states_seen, stats.states_stored, stats.bytes_per_state, stats.iterations
+            r.states_seen, r.states_stored, r.bytes_per_state, r.iterations
         );
-        if let Some(s) = sim {
+        if let Some(s) = &r.simulation {
             let _ = writeln!(
                 text,
                 "simulation: {} of {} runs reached the goal, mean cost {:.3}",
                 s.successes, s.runs, s.mean_cost
             );
         }
-        let _ = writeln!(text, "most likely plan ({} steps):", plan.len());
-        for a in &plan {
+        let _ = writeln!(text, "most likely plan ({} steps):", r.plan.len());
+        for a in &r.plan {
             let _ = writeln!(text, "  {a}");
         }
     }
