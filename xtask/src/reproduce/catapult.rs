@@ -81,14 +81,8 @@ pub fn run(opts: &Options) -> Result<()> {
     for (stage, s) in &learned.stage_seconds.0 {
         stage_seconds.insert(stage.clone(), json!(s));
     }
-    parasym::model::save(&learned, &out.join("model.msgpack"))?;
-    write(
-        &out.join("model.txt"),
-        &parasym::inspect::describe(&learned),
-    )?;
+    super::write_model(&out, &learned)?;
     let mut figures = super::figures::write(&learned, &out)?;
-    let domain = ppddl::write_domain(&learned.model)?;
-    write(&out.join("domain.pddl"), &domain)?;
 
     // 3. Plan and run (§IV-A4–5).
     let trials = if opts.quick { 20 } else { 100 };

@@ -224,15 +224,7 @@ pub fn run(opts: &Options) -> Result<()> {
     );
     let main = experiment(&params, opts.seed, trials, opts)?;
     pamdp_core::io::write_msgpack(&main.data, &out.join("dataset.msgpack"))?;
-    parasym::model::save(&main.learned, &out.join("model.msgpack"))?;
-    write(
-        &out.join("model.txt"),
-        &parasym::inspect::describe(&main.learned),
-    )?;
-    write(
-        &out.join("domain.pddl"),
-        &ppddl::write_domain(&main.learned.model)?,
-    )?;
+    super::write_model(&out, &main.learned)?;
     if let Ok((problem, _, _)) = &main.planned {
         write(
             &out.join("problem.pddl"),

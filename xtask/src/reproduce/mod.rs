@@ -52,6 +52,16 @@ pub fn write(path: &std::path::Path, text: &str) -> Result<()> {
     Ok(pamdp_core::io::write_bytes_atomic(path, text.as_bytes())?)
 }
 
+/// Writes a learned model's files into `out`: `model.msgpack`, `model.txt` and `domain.pddl`.
+pub fn write_model(out: &std::path::Path, learned: &parasym::pipeline::Learned) -> Result<()> {
+    parasym::model::save(learned, &out.join("model.msgpack"))?;
+    write(&out.join("model.txt"), &parasym::inspect::describe(learned))?;
+    write(
+        &out.join("domain.pddl"),
+        &ppddl::write_domain(&learned.model)?,
+    )
+}
+
 /// Writes a JSON value, pretty-printed with a final newline, atomically.
 pub fn write_json(path: &std::path::Path, value: &serde_json::Value) -> Result<()> {
     write(path, &(serde_json::to_string_pretty(value)? + "\n"))

@@ -173,15 +173,7 @@ pub fn run(opts: &Options) -> Result<()> {
         let _ = std::fs::remove_file(out.join(f));
     }
     if let Ok(o) = &outcome {
-        parasym::model::save(&o.learned, &out.join("model.msgpack"))?;
-        write(
-            &out.join("model.txt"),
-            &parasym::inspect::describe(&o.learned),
-        )?;
-        write(
-            &out.join("domain.pddl"),
-            &ppddl::write_domain(&o.learned.model)?,
-        )?;
+        super::write_model(&out, &o.learned)?;
         if let Ok((problem, _, _)) = &o.planned {
             write(
                 &out.join("problem.pddl"),
