@@ -313,35 +313,28 @@ pub(crate) fn learn(
     let thin_index = crate::pipeline::symbols::SymbolIndex::new(&factors, &thinned);
     let tried_symbols: Vec<Vec<Vec<usize>>> = {
         // Many tries share a start state (every option that could not run at a decision
-        // records the same one), so each distinct state is described once.
-        let key = |row: ndarray::ArrayView1<'_, f64>| -> Vec<u64> {
-            row.iter().map(|x| x.to_bits()).collect()
-        };
-        let mut distinct: std::collections::BTreeMap<Vec<u64>, usize> = Default::default();
-        let mut states: Vec<Vec<f64>> = Vec::new();
-        for sp in &per_skill {
-            for row in sp.data.before.outer_iter() {
-                distinct.entry(key(row)).or_insert_with(|| {
-                    states.push(row.to_vec());
-                    states.len() - 1
-                });
-            }
-        }
-        let described: Vec<Vec<usize>> = states
-            .par_iter()
-            .map(|s| {
+        // records the same one, for every skill), so each distinct state is described once.
+        let befores: Vec<_> = per_skill.iter().map(|sp| sp.data.before.view()).collect();
+        let all = ndarray::concatenate(Axis(0), &befores)
+            .map_err(|e| Error::Model(format!("start states: {e}")))?;
+        let rows = DistinctRows::new(all.view());
+        let described: Vec<Vec<usize>> = (0..rows.distinct.nrows())
+            .into_par_iter()
+            .map(|k| {
+                let s = rows.distinct.row(k).to_vec();
                 (0..factors.len())
-                    .map(|f| thin_index.nearest(&thinned, f, s).unwrap_or(usize::MAX))
+                    .map(|f| thin_index.nearest(&thinned, f, &s).unwrap_or(usize::MAX))
                     .collect()
             })
             .collect();
+        let mut of_row = rows.of_row.iter();
         per_skill
             .iter()
             .map(|sp| {
-                sp.data
-                    .before
-                    .outer_iter()
-                    .map(|row| described[distinct[&key(row)]].clone())
+                of_row
+                    .by_ref()
+                    .take(sp.data.len())
+                    .map(|&k| described[k].clone())
                     .collect()
             })
             .collect()
@@ -677,7 +670,7 @@ fn learn_precondition(
         if now.decides(pipe.min_partition_samples) {
             break;
         }
-        let mut best: Option<Fit> = None;
+        let mut best: Option<Fit<'_>> = None;
         let hard =
             now.with_hard_negatives(&check, &current.chosen, budget.unwrap_or(usize::MAX), seed);
         if hard != current.chosen {
@@ -714,9 +707,9 @@ fn learn_precondition(
 
 /// One fit of a precondition in [`learn_precondition`]: the model, what it accepts, the
 /// variables it had to keep and the negatives it was trained on.
-struct Fit {
+struct Fit<'w> {
     model: Box<dyn PreconditionModel>,
-    acceptance: Acceptance,
+    acceptance: Acceptance<'w>,
     keep: Vec<usize>,
     chosen: Vec<usize>,
 }
@@ -729,8 +722,9 @@ fn thin(g: &SymbolGrounding, max: usize) -> SymbolGrounding {
     }
     let rows: Vec<usize> = (0..max).map(|k| k * n / max).collect();
     SymbolGrounding {
+        factor: g.factor,
         samples: g.samples.select(Axis(0), &rows),
-        ..g.clone()
+        sources: g.sources.clone(),
     }
 }
 
@@ -783,26 +777,26 @@ impl DistinctRows {
 
 /// Which states a precondition model accepts (probability at least ½): the partition's own
 /// start states and the negatives.
-struct Acceptance {
+struct Acceptance<'w> {
     /// Accepted positives.
     true_pos: usize,
     /// Whether each negative the check reads is accepted.
     false_pos: Vec<bool>,
     /// How many negatives each of them stands for.
-    weight: Vec<f64>,
+    weight: &'w [f64],
 }
 
-impl Acceptance {
+impl<'w> Acceptance<'w> {
     fn of(
         model: &dyn PreconditionModel,
         pos: &DistinctRows,
         neg: &DistinctRows,
-        weight: &[f64],
+        weight: &'w [f64],
     ) -> Self {
         Self {
             true_pos: pos.accepted(model).into_iter().filter(|&a| a).count(),
             false_pos: neg.accepted(model),
-            weight: weight.to_vec(),
+            weight,
         }
     }
 
@@ -842,7 +836,7 @@ impl Acceptance {
     fn false_positives(&self) -> f64 {
         self.false_pos
             .iter()
-            .zip(&self.weight)
+            .zip(self.weight)
             .filter(|(a, _)| **a)
             .map(|(_, w)| w)
             .sum()

@@ -195,20 +195,20 @@ fn partition_operators(
         e.0 += usize::from(own);
         e.1 += 1;
     }
-    // Per relevant factor, the symbols the partition's own start states show: away from them
-    // the classifier answers with its prior, not with evidence (an RBF SVM's decision value
-    // far from every support vector is its intercept), so no combination is grounded in a
-    // symbol the partition never started in.
-    let started_in: Vec<std::collections::BTreeSet<usize>> = relevant
-        .iter()
-        .map(|&f| {
-            p.tries
-                .iter()
-                .filter(|&&(_, own)| own)
-                .map(|&(t, _)| p.tried_symbols[t][f])
-                .collect()
-        })
-        .collect();
+    // Per factor, the symbols the partition's own start states show.
+    let mut own_symbols: Vec<std::collections::BTreeSet<usize>> =
+        vec![Default::default(); factors.len()];
+    for &(t, _) in p.tries.iter().filter(|&&(_, own)| own) {
+        for (f, seen) in own_symbols.iter_mut().enumerate() {
+            seen.insert(p.tried_symbols[t][f]);
+        }
+    }
+    // On a factor the classifier reads, only those symbols: away from them the classifier
+    // answers with its prior, not with evidence (an RBF SVM's decision value far from every
+    // support vector is its intercept), so no combination is grounded in a symbol the
+    // partition never started in.
+    let started_in: Vec<&std::collections::BTreeSet<usize>> =
+        relevant.iter().map(|&f| &own_symbols[f]).collect();
     // On a factor the classifier does not read, a partition whose every start state shows one
     // symbol has only been seen to run there: its operators require that symbol rather than
     // claim the skill works the same in situations the data never showed (the make-coffee
@@ -216,27 +216,16 @@ fn partition_operators(
     // cannot show that placing resets the switch).
     let only_seen: Vec<usize> = (0..factors.len())
         .filter(|f| !relevant.contains(f))
-        .filter_map(|f| {
-            let mut seen = p
-                .tries
-                .iter()
-                .filter(|&&(_, own)| own)
-                .map(|&(t, _)| p.tried_symbols[t][f]);
-            let first = seen.next()?;
-            (first != usize::MAX && seen.all(|s| s == first)).then_some(first)
+        .filter_map(|f| match own_symbols[f].iter().collect::<Vec<_>>()[..] {
+            [&s] if s != usize::MAX => Some(s),
+            _ => None,
         })
         .collect();
-    let supported = |pick: &[usize]| {
-        p.tries.is_empty()
-            || pick
-                .iter()
-                .zip(&started_in)
-                .all(|(s, seen)| seen.contains(s))
-    };
     // The combinations to try, each with its index in the product of every symbol of every
     // relevant factor (which names the operator): the product of the symbols the partition
     // started in, in full, when it has at most `max_combinations`; otherwise every distinct
-    // combination its start states show (all of them, not a sample).
+    // combination its start states show (all of them, not a sample). Either way, each is
+    // on symbols the partition started in.
     let support: Vec<Vec<usize>> = choices
         .iter()
         .zip(&started_in)
@@ -305,9 +294,6 @@ fn partition_operators(
     let mut accepted: Vec<Accepted> = Vec::new();
     for (c, pick) in &combos {
         let (c, pick) = (*c, pick.as_slice());
-        if !supported(pick) {
-            continue;
-        }
         let q = precondition_probability(
             p,
             factors,
