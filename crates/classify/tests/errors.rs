@@ -291,3 +291,22 @@ fn sigmoid_is_monotone_and_bounded() {
     assert!(p.windows(2).all(|w| w[0] < w[1]) || p[4] == 1.0);
     assert!(p.iter().all(|&v| (0.0..=1.0).contains(&v)));
 }
+
+#[test]
+fn a_kept_variable_past_the_state_is_a_typed_error() {
+    let pos = array![[0.0, 1.0], [0.1, 1.1], [0.2, 0.9]];
+    let neg = array![[2.0, 1.0], [2.1, 1.1], [1.9, 0.9]];
+    let learner = classify::SvmPreconditionLearner::new(classify::Params::fast()).unwrap();
+    let err = learner
+        .fit_keeping(pos.view(), neg.view(), &[0, 2], 0)
+        .unwrap_err();
+    assert!(
+        matches!(&err, ClassifyError::InvalidParameter { name, .. } if name == "keep"),
+        "{err}"
+    );
+    // Within the state, the kept variable is read whatever the selection chose.
+    let fit = learner
+        .fit_keeping(pos.view(), neg.view(), &[1], 0)
+        .unwrap();
+    assert!(pamdp_core::PreconditionModel::variables(&fit).contains(&1));
+}

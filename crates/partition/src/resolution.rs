@@ -321,5 +321,15 @@ mod tests {
             resolution(&[0.0], &bad),
             Err(PartitionError::InvalidParameter { ref name, .. }) if name == "min_ratio"
         ));
+        for grid_fraction in [-0.1, 1.0, f64::NAN] {
+            let bad = ResolutionParams {
+                grid_fraction,
+                ..ResolutionParams::default()
+            };
+            assert!(matches!(
+                resolution(&[0.0], &bad),
+                Err(PartitionError::InvalidParameter { ref name, .. }) if name == "grid_fraction"
+            ));
+        }
     }
 }

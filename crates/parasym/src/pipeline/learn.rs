@@ -661,8 +661,9 @@ fn learn_precondition(
         })
     };
     let mut current = fit(Vec::new(), chosen)?;
-    // The check (§III asks I_o to hold exactly where o runs): over every negative, not the
-    // subsample, the states the model accepts; while too many are not the partition's own,
+    // The check (§III asks I_o to hold exactly where o runs): over the check's share of the
+    // negatives (far more than the training subsample), weighted, the states the model
+    // accepts; while too many are not the partition's own,
     // refit with them among the negatives (hard negatives), or with the variable that tells
     // them apart kept, whichever decides better.
     for _ in 0..MAX_REFITS {
