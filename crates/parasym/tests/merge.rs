@@ -62,3 +62,69 @@ fn a_bad_resolution_is_refused() {
         assert!(SituationMerger::new(r).is_err(), "{r}");
     }
 }
+
+/// `n` samples spread evenly over [a, b) in y, lying (φ = 1.571).
+fn strip(n: usize, a: f64, b: f64) -> Array2<f64> {
+    Array2::from_shape_fn((n, 2), |(i, c)| {
+        if c == 0 {
+            a + (b - a) * (i as f64 + 0.5) / n as f64
+        } else {
+            1.571
+        }
+    })
+}
+
+#[test]
+fn a_chain_of_landing_places_is_one_symbol() {
+    // A strip of landing places from 4.9 to 5.7, cut into eight sets of 0.1 each (one per θ
+    // range): 100 samples per set, so a radius ε/2 = 0.16 holds about 300.
+    let sets: Vec<Array2<f64>> = (0..8)
+        .map(|k| strip(100, 4.9 + 0.1 * k as f64, 5.0 + 0.1 * k as f64))
+        .collect();
+    let views: Vec<_> = sets.iter().map(|s| s.view()).collect();
+    let chained = SituationMerger::chained(0.32, 100).unwrap();
+    assert_eq!(
+        chained.groups(&views).unwrap(),
+        vec![(0..8).collect::<Vec<_>>()]
+    );
+    // By distance alone the strip splits: the first set is within ε/2 of the next one only.
+    let apart = SituationMerger::new(0.32).unwrap().groups(&views).unwrap();
+    assert!(apart.len() >= 3, "{apart:?}");
+}
+
+#[test]
+fn the_chain_needs_density_and_keeps_places_a_scale_apart() {
+    let chained = SituationMerger::chained(0.32, 10).unwrap();
+    // Two places one ε apart, nothing between them: two symbols.
+    let here = lying(1_000, 0.0, 0.0);
+    let there = lying(1_000, 0.32, 0.5);
+    assert_eq!(
+        chained.groups(&[here.view(), there.view()]).unwrap(),
+        vec![vec![0], vec![1]]
+    );
+    // Two places 0.6 apart (y = 0.3 and 0.9) with three stray samples between them, 0.15
+    // apart: the middle stray has three neighbours, no core point, so it bridges nothing (the
+    // strays near each place are that place's edge).
+    let far = lying(1_000, 0.6, 0.5);
+    let strays = Array2::from_shape_fn((3, 2), |(i, c)| {
+        if c == 0 {
+            0.3 + 0.15 * (i as f64 + 1.0)
+        } else {
+            1.571
+        }
+    });
+    let groups = chained
+        .groups(&[here.view(), strays.view(), far.view()])
+        .unwrap();
+    assert_eq!(groups.len(), 2, "{groups:?}");
+    assert!(
+        groups.iter().all(|g| !(g.contains(&0) && g.contains(&2))),
+        "{groups:?}"
+    );
+}
+
+#[test]
+fn a_chain_without_samples_is_refused() {
+    assert!(SituationMerger::chained(0.32, 0).is_err());
+    assert!(SituationMerger::chained(f64::NAN, 5).is_err());
+}

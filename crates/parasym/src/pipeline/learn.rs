@@ -1061,7 +1061,7 @@ impl ScaleStages {
         Ok(Self {
             data: data.with_scaled_states(&inverse)?,
             partitioner,
-            merger: SituationMerger::new(1.0)?,
+            merger: SituationMerger::chained(1.0, a.min_samples)?,
             start: unit.check().map_err(params)?,
             resolution,
         })

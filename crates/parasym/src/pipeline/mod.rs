@@ -79,10 +79,22 @@ impl StageTimes {
 /// The JAIR authors' code merges by overlap (means within 0.1 and ranges overlapping in every
 /// dimension, on normalized states); this rule is the same idea with a distance that is
 /// defined for any pair of distributions and tied to the user's own clustering scale.
+///
+/// With [`SituationMerger::chained`], sets are also one situation when a dense chain of samples
+/// joins them: all sets of the factor are pooled and clustered by DBSCAN at radius ε/2 with the
+/// clustering's `min_samples`, and sets most of whose samples fall in one cluster are one
+/// symbol. A wall knocked down lands where θ sent it, and the landing places of neighbouring θ
+/// ranges form one continuous strip; each range's set alone is narrow and lies more than ε/2
+/// from the next range's, so without the chain the strip becomes one symbol per θ range, and
+/// more data (more, narrower ranges) gives more symbols. The chain needs density at half the
+/// clustering scale, so two places one ε apart, with nothing between them, stay two symbols.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SituationMerger {
     /// The resolution ε, in the state variables' units (the partitions' DBSCAN radius).
     pub resolution: f64,
+    /// The samples a DBSCAN neighbourhood of radius ε/2 must hold for a chain of samples to
+    /// join sets; `None` joins sets by their distance alone.
+    pub chain_min_samples: Option<usize>,
 }
 
 impl SituationMerger {
@@ -96,7 +108,71 @@ impl SituationMerger {
                 "symbol resolution = {resolution} is not finite and positive"
             )));
         }
-        Ok(Self { resolution })
+        Ok(Self {
+            resolution,
+            chain_min_samples: None,
+        })
+    }
+
+    /// The merger at resolution ε that also joins sets a dense chain of samples connects
+    /// (DBSCAN at radius ε/2 with `min_samples`, the clustering's own).
+    ///
+    /// # Errors
+    /// [`Error::Params`] unless ε is finite and positive and `min_samples` at least 1.
+    pub fn chained(resolution: f64, min_samples: usize) -> Result<Self, Error> {
+        if min_samples == 0 {
+            return Err(Error::Params(
+                "symbol chain min_samples = 0: a neighbourhood holds at least its point".into(),
+            ));
+        }
+        Ok(Self {
+            chain_min_samples: Some(min_samples),
+            ..Self::new(resolution)?
+        })
+    }
+
+    /// For each set, the cluster of the pooled DBSCAN at radius ε/2 that holds more than half
+    /// of its samples, if any (all `None` without chaining).
+    fn homes(&self, sets: &[ndarray::ArrayView2<'_, f64>]) -> Result<Vec<Option<usize>>, Error> {
+        let Some(min_samples) = self.chain_min_samples else {
+            return Ok(vec![None; sets.len()]);
+        };
+        let rows: usize = sets.iter().map(|s| s.nrows()).sum();
+        let cols = sets.first().map_or(0, |s| s.ncols());
+        if rows == 0 || cols == 0 || sets.len() < 2 {
+            return Ok(vec![None; sets.len()]);
+        }
+        let mut pool = ndarray::Array2::zeros((rows, cols));
+        let mut at = 0;
+        for s in sets {
+            pool.slice_mut(ndarray::s![at..at + s.nrows(), ..])
+                .assign(s);
+            at += s.nrows();
+        }
+        let clustering = partition::DbscanParams {
+            eps: self.resolution / 2.0,
+            min_samples,
+        }
+        .check()
+        .and_then(|d| d.fit(pool.view()))
+        .map_err(|e| Error::Model(format!("symbol merging: {e}")))?;
+        let labels = clustering.labels();
+        let mut at = 0;
+        Ok(sets
+            .iter()
+            .map(|s| {
+                let mine = &labels[at..at + s.nrows()];
+                at += s.nrows();
+                let mut counts: std::collections::BTreeMap<usize, usize> = Default::default();
+                for l in mine.iter().flatten() {
+                    *counts.entry(*l).or_default() += 1;
+                }
+                counts
+                    .into_iter()
+                    .find(|&(_, c)| 2 * c > s.nrows())
+                    .map(|(l, _)| l)
+            })
+            .collect())
     }
 
     /// Whether two sets are one situation: every column's W₁ at most ε/2.
@@ -112,14 +188,28 @@ impl SymbolMerger for SituationMerger {
             .map(|s| density::SortedColumns::new(*s))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| Error::Model(format!("symbol merging: {e}")))?;
+        let homes = self.homes(sets)?;
         let mut groups: Vec<Vec<usize>> = Vec::new();
+        // The group each pooled cluster's sets went into.
+        let mut group_of: std::collections::BTreeMap<usize, usize> = Default::default();
         for (i, set) in sorted.iter().enumerate() {
-            match groups
-                .iter_mut()
-                .find(|g| g.iter().all(|&j| self.same(set, &sorted[j])))
-            {
-                Some(g) => g.push(i),
-                None => groups.push(vec![i]),
+            let chained = homes[i].and_then(|c| group_of.get(&c).copied());
+            let g = match chained.or_else(|| {
+                groups
+                    .iter()
+                    .position(|g| g.iter().all(|&j| self.same(set, &sorted[j])))
+            }) {
+                Some(g) => {
+                    groups[g].push(i);
+                    g
+                }
+                None => {
+                    groups.push(vec![i]);
+                    groups.len() - 1
+                }
+            };
+            if let Some(c) = homes[i] {
+                group_of.entry(c).or_insert(g);
             }
         }
         Ok(groups)
@@ -279,9 +369,10 @@ impl Pipeline {
                 name: "parasym".into(),
                 partitioner: Box::new(partitioner),
                 precondition: Box::new(precondition),
-                merger: Box::new(SituationMerger {
-                    resolution: partition::DbscanParams::catapult().eps,
-                }),
+                merger: Box::new(SituationMerger::chained(
+                    partition::DbscanParams::catapult().eps,
+                    partition::DbscanParams::catapult().min_samples,
+                )?),
                 theta_search: Box::new(BoostedThetaSearch::default()),
                 operators: OperatorParams::default(),
                 planner: Box::new(planner::SymbolicPlanner::default()),
@@ -373,7 +464,10 @@ impl PipelineBuilder {
                 ..BoostedThetaSearch::default()
             })
             .min_partition_samples(5)
-            .merger(SituationMerger::new(partition::DbscanParams::coffee().eps)?)
+            .merger(SituationMerger::chained(
+                partition::DbscanParams::coffee().eps,
+                partition::DbscanParams::coffee().min_samples,
+            )?)
             .start_clusters(partition::DbscanParams::coffee()))
     }
 
@@ -400,7 +494,7 @@ impl PipelineBuilder {
         .map_err(|e| Error::Params(format!("partition: {e}")))?;
         Ok(self
             .partitioner(partitioner)
-            .merger(SituationMerger::new(p.eps)?)
+            .merger(SituationMerger::chained(p.eps, p.min_samples)?)
             .start_clusters(p))
     }
 

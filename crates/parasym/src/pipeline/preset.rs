@@ -137,7 +137,7 @@ impl Preset {
                 o.min_partition_samples
                     .unwrap_or_else(|| self.min_partition_samples()),
             )
-            .merger(SituationMerger::new(dbscan.eps)?)
+            .merger(SituationMerger::chained(dbscan.eps, dbscan.min_samples)?)
             .start_clusters(dbscan))
     }
 }
