@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::pipeline::factors::{Factor, factor_of, factors};
-use crate::pipeline::operators::{OutcomeSymbols, PartitionInput, build_operators};
+use crate::pipeline::operators::{OutcomeSymbols, PartitionInput, Try, build_operators};
 use crate::pipeline::symbols::{GroundingSet, Source, SymbolGrounding, build_symbols};
 use crate::pipeline::theta::ThetaChoice;
 use crate::pipeline::{AutoScale, Error, Pipeline, SituationMerger, StageTimes, SymbolMerger};
@@ -345,17 +345,22 @@ pub(crate) fn learn(
         .map(|(i, &(k, p))| {
             let sp = &per_skill[k];
             let part = &sp.partitions[p];
-            let mut own = vec![false; sp.data.len()];
-            for &j in &part.samples {
-                own[j] = true;
+            let mut outcome_of: Vec<Option<usize>> = vec![None; sp.data.len()];
+            for (o, out) in part.outcomes.iter().enumerate() {
+                for &j in &out.samples {
+                    outcome_of[j] = Some(o);
+                }
             }
-            let tries: Vec<(usize, bool)> = (0..sp.data.len())
-                .filter(|&j| {
-                    own[j]
-                        || !sp.data.executed[j]
-                        || searched[i].range.contains(&sp.data.theta.row(j).to_vec())
+            let tries: Vec<Try> = (0..sp.data.len())
+                .filter_map(|j| {
+                    let in_range = !sp.data.executed[j]
+                        || searched[i].range.contains(&sp.data.theta.row(j).to_vec());
+                    (in_range || outcome_of[j].is_some()).then_some(Try {
+                        start: j,
+                        outcome: outcome_of[j],
+                        in_range,
+                    })
                 })
-                .map(|j| (j, own[j]))
                 .collect();
             let starts = sp.data.before.select(Axis(0), &part.samples);
             PartitionInput {

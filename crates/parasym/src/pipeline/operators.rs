@@ -43,6 +43,12 @@ pub struct OperatorParams {
     /// partition's, veto a combination the classifier accepts, while three do not. `f64::INFINITY`
     /// trusts the classifier alone.
     pub prior_tries: f64,
+    /// The classifier's estimate counts as this many tries when each outcome's probability is
+    /// estimated from the data's tries in the operator's situations with θ in its range
+    /// (default 1; `f64::INFINITY` takes the classifier's estimate alone). Lower than
+    /// `prior_tries`: a Platt probability stays below 1 even where the skill never failed, so
+    /// as a prior it is worth less than as a guard against a few contradicting tries.
+    pub outcome_prior_tries: f64,
 }
 
 impl Default for OperatorParams {
@@ -53,6 +59,7 @@ impl Default for OperatorParams {
             max_combinations: 4096,
             merge_tolerance: 0.02,
             prior_tries: 5.0,
+            outcome_prior_tries: 1.0,
         }
     }
 }
@@ -73,6 +80,12 @@ impl OperatorParams {
             return Err(Error::Params(format!(
                 "merge_tolerance = {} is not in [0, 1]",
                 self.merge_tolerance
+            )));
+        }
+        if self.outcome_prior_tries.is_nan() || self.outcome_prior_tries <= 0.0 {
+            return Err(Error::Params(format!(
+                "operators: outcome_prior_tries must be positive, got {}",
+                self.outcome_prior_tries
             )));
         }
         if self.prior_tries.is_nan() || self.prior_tries <= 0.0 {
@@ -124,10 +137,31 @@ pub struct PartitionInput<'a> {
     /// The start states of the data's tries, in symbols: per try, the symbol of each factor
     /// that describes it (`usize::MAX` where none does). Shared by the partitions of a skill.
     pub tried_symbols: &'a [Vec<usize>],
-    /// The data's tries of the skill with θ in the partition's range: an index into
-    /// `tried_symbols` and whether the partition's outcome followed. Empty when not known;
-    /// then the classifier alone decides.
-    pub tries: Vec<(usize, bool)>,
+    /// The data's tries of the skill that bear on this partition: its own samples, the tries
+    /// with θ in the operator's range, and the tries where the skill could not run. Empty when
+    /// not known; then the classifier alone decides, and gives the outcomes' probabilities.
+    pub tries: Vec<Try>,
+}
+
+/// One try of a skill in the data, as operator building reads it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Try {
+    /// Its start state: an index into [`PartitionInput::tried_symbols`].
+    pub start: usize,
+    /// The partition's outcome that followed (an index into [`PartitionInput::outcomes`]),
+    /// or `None` when the try is not the partition's (another effect, noise, or the skill did
+    /// not run).
+    pub outcome: Option<usize>,
+    /// Whether θ lay in the operator's range, or the skill did not run (where θ does not
+    /// matter): the tries that say what the operator, run as the plan runs it, does.
+    pub in_range: bool,
+}
+
+impl Try {
+    /// Whether the partition's outcome followed.
+    pub fn own(&self) -> bool {
+        self.outcome.is_some()
+    }
 }
 
 /// Builds the operators of every partition, in partition order, then combination order.
@@ -189,18 +223,21 @@ fn partition_operators(
     // Per combination of the relevant factors' symbols: (own, tries) in the data.
     let mut seen_tries: std::collections::HashMap<Vec<usize>, (usize, usize)> =
         std::collections::HashMap::new();
-    for &(t, own) in &p.tries {
-        let key: Vec<usize> = relevant.iter().map(|&f| p.tried_symbols[t][f]).collect();
+    for t in &p.tries {
+        let key: Vec<usize> = relevant
+            .iter()
+            .map(|&f| p.tried_symbols[t.start][f])
+            .collect();
         let e = seen_tries.entry(key).or_default();
-        e.0 += usize::from(own);
+        e.0 += usize::from(t.own());
         e.1 += 1;
     }
     // Per factor, the symbols the partition's own start states show.
     let mut own_symbols: Vec<std::collections::BTreeSet<usize>> =
         vec![Default::default(); factors.len()];
-    for &(t, _) in p.tries.iter().filter(|&&(_, own)| own) {
+    for t in p.tries.iter().filter(|t| t.own()) {
         for (f, seen) in own_symbols.iter_mut().enumerate() {
-            seen.insert(p.tried_symbols[t][f]);
+            seen.insert(p.tried_symbols[t.start][f]);
         }
     }
     // On a factor the classifier reads, only those symbols: away from them the classifier
@@ -279,8 +316,13 @@ fn partition_operators(
         } else {
             p.tries
                 .iter()
-                .filter(|&&(_, own)| own)
-                .map(|&(t, _)| relevant.iter().map(|&f| p.tried_symbols[t][f]).collect())
+                .filter(|t| t.own())
+                .map(|t| {
+                    relevant
+                        .iter()
+                        .map(|&f| p.tried_symbols[t.start][f])
+                        .collect()
+                })
                 .filter(|pick: &Vec<usize>| pick.iter().all(|&s| s != usize::MAX))
                 .collect()
         };
@@ -320,13 +362,15 @@ fn partition_operators(
     let mut ops = Vec::new();
     for a in accepted {
         let q = a.q.iter().sum::<f64>() / a.q.len() as f64;
+        let probabilities = outcome_probabilities(p, &relevant, &a.pick, &only_seen, q, params);
         let outcomes = p
             .outcomes
             .iter()
             .zip(&changed)
-            .filter(|(o, _)| !o.symbols.is_empty() && o.probability > 0.0)
-            .map(|(o, fs)| Outcome {
-                probability: Probability::clamped(q * o.probability),
+            .zip(&probabilities)
+            .filter(|((o, _), pk)| !o.symbols.is_empty() && **pk > 0.0)
+            .map(|((o, fs), &pk)| Outcome {
+                probability: Probability::clamped(pk),
                 add: o.symbols.clone(),
                 delete: (0..symbols.len())
                     .filter(|&s| {
@@ -356,6 +400,56 @@ fn partition_operators(
         });
     }
     Ok(ops)
+}
+
+/// The probability of each of the partition's outcomes when the operator runs as a plan runs
+/// it: in a state its precondition accepts, θ drawn from its range.
+///
+/// The data's tries in those states with θ in the range (and the tries there where the skill
+/// could not run) are counted per outcome, and the classifier's estimate, q times the
+/// outcome's share of the partition, is a prior worth `outcome_prior_tries` of them: with n such tries
+/// and c_k followed by outcome k, P_k = (c_k + w·q·share_k) / (n + w) (the posterior mean
+/// under a Dirichlet prior). With no tries this is q·share_k; with many, the share of the
+/// tries that had the outcome. The classifier alone is not enough: a Platt probability stays
+/// below 1 even where the skill never failed (on the make-coffee task each step's is about 0.9,
+/// so a four-step plan that always works was predicted 0.70), and a partition's outcome shares
+/// are over its whole θ range, not over the narrower range the θ search chose.
+fn outcome_probabilities(
+    p: &PartitionInput<'_>,
+    relevant: &[usize],
+    pick: &[Option<usize>],
+    only_seen: &[usize],
+    q: f64,
+    params: &OperatorParams,
+) -> Vec<f64> {
+    let prior: Vec<f64> = p.outcomes.iter().map(|o| q * o.probability).collect();
+    let w = params.outcome_prior_tries;
+    if p.tries.is_empty() || !w.is_finite() {
+        return prior;
+    }
+    let holds = |t: &Try| {
+        let symbols = &p.tried_symbols[t.start];
+        relevant
+            .iter()
+            .zip(pick)
+            .all(|(&f, s)| s.is_none_or(|s| symbols[f] == s))
+            && only_seen.iter().all(|&s| symbols.contains(&s))
+    };
+    let mut counts = vec![0usize; p.outcomes.len()];
+    let mut n = 0usize;
+    for t in p.tries.iter().filter(|t| t.in_range && holds(t)) {
+        n += 1;
+        if let Some(k) = t.outcome
+            && let Some(c) = counts.get_mut(k)
+        {
+            *c += 1;
+        }
+    }
+    counts
+        .iter()
+        .zip(&prior)
+        .map(|(&c, &pk)| (c as f64 + w * pk) / (n as f64 + w))
+        .collect()
 }
 
 /// An accepted precondition: one symbol per relevant factor, or `None` where every symbol of
@@ -503,13 +597,23 @@ mod tests {
         }
     }
 
+    /// A try from start `start` with θ in range, followed by the partition's one outcome when
+    /// `own`.
+    fn try_at(start: usize, own: bool) -> Try {
+        Try {
+            start,
+            outcome: own.then_some(0),
+            in_range: true,
+        }
+    }
+
     /// A partition of skill 0 with precondition `pre`, whose one outcome makes symbol 1
     /// (x≈2) true, with the data's tries given.
     fn tried_partition<'a>(
         pre: &'a dyn PreconditionModel,
         start_states: ndarray::Array2<f64>,
         tried_symbols: &'a [Vec<usize>],
-        tries: Vec<(usize, bool)>,
+        tries: Vec<Try>,
     ) -> PartitionInput<'a> {
         PartitionInput {
             index: 0,
@@ -537,9 +641,9 @@ mod tests {
         // outcomes.
         let tried: Vec<Vec<usize>> = vec![vec![0, 2], vec![1, 2], vec![1, 3]];
         let ops_with = |own_at_2: usize, n: usize| {
-            let mut tries = vec![(0, true); 30];
-            tries.extend(std::iter::repeat_n((1, true), own_at_2));
-            tries.extend(std::iter::repeat_n((1, false), n));
+            let mut tries = vec![try_at(0, true); 30];
+            tries.extend(std::iter::repeat_n(try_at(1, true), own_at_2));
+            tries.extend(std::iter::repeat_n(try_at(1, false), n));
             let input = tried_partition(&pre, array![[0.05, 0.0]], &tried, tries);
             build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1).unwrap()
         };
@@ -650,8 +754,8 @@ mod tests {
         // The partition started at (x≈0, y≈5) 100 times, then once at (x≈2, y≈0), and its
         // first start states show only the first: the tries decide, all of them.
         let tried: Vec<Vec<usize>> = vec![vec![0, 3], vec![1, 2]];
-        let mut tries = vec![(0, true); 100];
-        tries.push((1, true));
+        let mut tries = vec![try_at(0, true); 100];
+        tries.push(try_at(1, true));
         let input = |max_combinations| {
             let starts = array![[0.02, 5.01], [0.07, 4.98]];
             let input = tried_partition(&pre, starts, &tried, tries.clone());
@@ -677,6 +781,48 @@ mod tests {
                 vec![Literal::pos(SymbolId(1)), Literal::pos(SymbolId(2))],
             ]
         );
+    }
+
+    #[test]
+    fn outcome_probabilities_are_the_tries_in_range_with_the_classifier_as_prior() {
+        let (factors, symbols) = two_factors();
+        let pre = Always(&[0]);
+        let tried: Vec<Vec<usize>> = vec![vec![0, 2], vec![1, 2]];
+        let at = |start: usize, own: bool, in_range: bool| Try {
+            start,
+            outcome: own.then_some(0),
+            in_range,
+        };
+        // At x≈0: 10 tries in range with the outcome, 2 in range without (the skill did
+        // something else, or could not run), and 5 with the outcome but θ outside the range,
+        // which say nothing of the operator's range.
+        let mut tries = vec![at(0, true, true); 10];
+        tries.extend([at(0, false, true); 2]);
+        tries.extend([at(0, true, false); 5]);
+        let input = tried_partition(&pre, array![[0.05, 0.0]], &tried, tries);
+        let ops =
+            build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1).unwrap();
+        assert_eq!(ops.len(), 1, "{ops:?}");
+        // (10 + 1 · q · share) / (12 + 1) with q = 1 and share = 1.
+        let p = ops[0].outcomes[0].probability.get();
+        assert!((p - 11.0 / 13.0).abs() < 1e-12, "{p}");
+        // A prior worth infinitely many tries is the classifier's estimate alone.
+        let trusting = OperatorParams {
+            outcome_prior_tries: f64::INFINITY,
+            ..OperatorParams::default()
+        };
+        let tries = vec![at(0, true, true), at(0, false, true)];
+        let input = tried_partition(&pre, array![[0.05, 0.0]], &tried, tries);
+        let ops = build_operators(&[input], &factors, &symbols, &trusting, 1).unwrap();
+        assert_eq!(ops[0].outcomes[0].probability.get(), 1.0);
+        for bad in [0.0, -1.0, f64::NAN] {
+            let params = OperatorParams {
+                outcome_prior_tries: bad,
+                ..OperatorParams::default()
+            };
+            let err = params.check().unwrap_err().to_string();
+            assert!(err.contains("outcome_prior_tries"), "{err}");
+        }
     }
 
     #[test]
