@@ -38,6 +38,7 @@ fn rust_log_info_shows_the_stage_spans_on_stderr_only() {
     for stage in [
         "partition",
         "preconditions",
+        "intersection",
         "effects",
         "theta_search",
         "operators",

@@ -53,6 +53,14 @@ pub fn describe(learned: &Learned) -> String {
             p.theta_range,
             p.partition.samples.len()
         );
+        for c in &p.cut_by {
+            let _ = writeln!(
+                out,
+                "     cut by the intersection with partition {}: it can run after θ ∈ [{:.4}, {:.4}] \
+                 (acceptance {:.2} inside, {:.2} outside)",
+                c.next, c.range.0, c.range.1, c.inside, c.outside
+            );
+        }
         for o in &p.partition.outcomes {
             let vars: Vec<String> = o.mask.iter().map(|&v| name(v)).collect();
             let _ = writeln!(

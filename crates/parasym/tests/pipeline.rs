@@ -141,12 +141,13 @@ fn learning_reports_each_stage_in_order() {
     let seen = seen.lock().unwrap();
     let stages: Vec<(String, usize)> = seen
         .iter()
-        .filter(|(_, _, t)| *t == 5)
+        .filter(|(_, _, t)| *t == 6)
         .map(|(s, d, _)| (s.clone(), *d))
         .collect();
     let expected: Vec<(String, usize)> = [
         "partition",
         "preconditions",
+        "intersection",
         "effects",
         "theta_search",
         "operators",

@@ -26,6 +26,11 @@ pub struct LearnedPartition {
     pub theta_curve: Vec<(Vec<f64>, f64)>,
     /// The probability the θ search reports for the chosen range.
     pub range_probability: f64,
+    /// The intersection searches that cut the partition this one came from (empty when none
+    /// did): for each, the next partition (`next`, its first piece's index in
+    /// [`Learned::partitions`]), the θ range after which it can run, and the acceptances.
+    #[serde(default)]
+    pub cut_by: Vec<crate::pipeline::intersection::PairCut>,
 }
 
 /// Everything learned from a dataset: the symbolic model and what grounds it.
@@ -185,12 +190,12 @@ struct SkillPartitions {
 }
 
 /// The number of stages `learn` reports.
-const STAGES: usize = 5;
+const STAGES: usize = 6;
 
 pub(crate) fn learn(
     pipe: &Pipeline,
     data: &Dataset,
-) -> Result<(Learned, Vec<Box<dyn PreconditionModel>>), Error> {
+) -> Result<(Learned, Vec<std::sync::Arc<dyn PreconditionModel>>), Error> {
     let mut times = StageTimes::default();
     let timed = |name: &'static str, times: &mut StageTimes, start: std::time::Instant| {
         times
@@ -237,7 +242,7 @@ pub(crate) fn learn(
         .enumerate()
         .flat_map(|(k, sp)| (0..sp.partitions.len()).map(move |p| (k, p)))
         .collect();
-    let preconditions: Vec<Box<dyn PreconditionModel>> = {
+    let preconditions: Vec<std::sync::Arc<dyn PreconditionModel>> = {
         let _s = tracing::info_span!("preconditions", partitions = flat.len()).entered();
         let done = std::sync::atomic::AtomicUsize::new(0);
         flat.par_iter()
@@ -248,9 +253,21 @@ pub(crate) fn learn(
                 pipe.report("preconditions (partitions)", n, flat.len());
                 model
             })
-            .collect::<Result<_, _>>()?
+            .collect::<Result<Vec<_>, _>>()?
+            .into_iter()
+            .map(std::sync::Arc::from)
+            .collect()
     };
     timed("preconditions", &mut times, t);
+
+    // 2b. The skill intersection (§III, Definition 3): a partition whose image another
+    //     partition's precondition accepts only for some θ is cut there.
+    let t = std::time::Instant::now();
+    let (per_skill, flat, preconditions, cut_by) = {
+        let _s = tracing::info_span!("intersection").entered();
+        intersection_cuts(pipe, per_skill, &flat, preconditions)?
+    };
+    timed("intersection", &mut times, t);
 
     // 3. Effects: each outcome's next states on each factor it changes, and the start states,
     //    are grounding sets of distributional symbols; alike sets merge (§IV-A2).
@@ -269,7 +286,23 @@ pub(crate) fn learn(
         grounding_sets(data, &per_skill, &flat, &factors, &start_clusters, &starts)?;
     let (groundings, of_set) = {
         let _s = tracing::info_span!("effects", sets = sets.len()).entered();
-        build_symbols(&sets, factors.len(), merger, pipe.min_partition_samples)?
+        let ranges: Vec<ThetaRange> = flat
+            .iter()
+            .map(|&(k, p)| per_skill[k].partitions[p].theta_range.clone())
+            .collect();
+        let sides = cut_sides(&cut_by, &ranges, &sets);
+        let apart = |a: usize, b: usize| {
+            sides[a]
+                .iter()
+                .any(|(next, side)| sides[b].get(next).is_some_and(|other| other != side))
+        };
+        build_symbols(
+            &sets,
+            factors.len(),
+            merger,
+            pipe.min_partition_samples,
+            &apart,
+        )?
     };
     timed("effects", &mut times, t);
 
@@ -445,6 +478,7 @@ pub(crate) fn learn(
             theta_range: searched[i].range.clone(),
             theta_curve: searched[i].curve.clone(),
             range_probability: searched[i].probability,
+            cut_by: cut_by[i].clone(),
         })
         .collect();
     let learned = Learned {
@@ -461,6 +495,143 @@ pub(crate) fn learn(
         stage_seconds: times,
     };
     Ok((learned, preconditions))
+}
+
+/// For each grounding set, which side of each intersection cut its partition lies on: per next
+/// partition o_j that cut a partition, +1 when the set's partition is the piece after which o_j
+/// can run, −1 when it is a piece after which o_j cannot; start sets and partitions no cut made
+/// have no side. Two sets on opposite sides of one o_j's cut are told apart by o_j's
+/// precondition, as the intersection search measured on the data, and are not one symbol.
+fn cut_sides(
+    cut_by: &[Vec<crate::pipeline::intersection::PairCut>],
+    ranges: &[ThetaRange],
+    sets: &[GroundingSet],
+) -> Vec<std::collections::BTreeMap<usize, bool>> {
+    sets.iter()
+        .map(|set| match set.source {
+            Source::Effect { partition, .. } => cut_by[partition]
+                .iter()
+                .map(|c| {
+                    let r = &ranges[partition];
+                    let mid = 0.5 * (r.lower()[0] + r.upper()[0]);
+                    (c.next, c.range.0 <= mid && mid <= c.range.1)
+                })
+                .collect(),
+            Source::Start => Default::default(),
+        })
+        .collect()
+}
+
+/// What the intersection cuts leave: the partitions per skill, the flat list, each
+/// partition's precondition (a piece shares its parent's) and the cuts behind each piece.
+type Cut = (
+    Vec<SkillPartitions>,
+    Vec<(usize, usize)>,
+    Vec<std::sync::Arc<dyn PreconditionModel>>,
+    Vec<Vec<crate::pipeline::intersection::PairCut>>,
+);
+
+/// Step 2b: for every partition of a skill with one θ dimension, the ranges of θ after which
+/// another partition's precondition accepts its image ([`intersection::pair_cuts`]); the
+/// partition is split at their ends ([`intersection::split`]). Pieces keep their parent's
+/// precondition: they start where it started.
+fn intersection_cuts(
+    pipe: &Pipeline,
+    mut per_skill: Vec<SkillPartitions>,
+    flat: &[(usize, usize)],
+    preconditions: Vec<std::sync::Arc<dyn PreconditionModel>>,
+) -> Result<Cut, Error> {
+    use crate::pipeline::intersection;
+    let params = &pipe.intersection;
+    params.check()?;
+    let none = || vec![Vec::new(); flat.len()];
+    if !params.enabled {
+        return Ok((per_skill, flat.to_vec(), preconditions, none()));
+    }
+    let min_side = pipe.min_partition_samples.max(3);
+    let found: Vec<Vec<intersection::PairCut>> = flat
+        .par_iter()
+        .enumerate()
+        .map(|(i, &(k, p))| {
+            let part = &per_skill[k].partitions[p];
+            let mut changed: Vec<usize> = part
+                .outcomes
+                .iter()
+                .flat_map(|o| o.mask.iter().copied())
+                .collect();
+            changed.sort_unstable();
+            changed.dedup();
+            let next: Vec<&dyn PreconditionModel> =
+                preconditions.iter().map(|m| m.as_ref()).collect();
+            let mut cuts = intersection::pair_cuts(
+                &per_skill[k].data,
+                part,
+                &changed,
+                &next,
+                params,
+                min_side,
+            )?;
+            cuts.retain(|c| c.next != i);
+            Ok(cuts)
+        })
+        .collect::<Result<_, Error>>()?;
+    if found.iter().all(Vec::is_empty) {
+        return Ok((per_skill, flat.to_vec(), preconditions, none()));
+    }
+    let mut new_flat = Vec::new();
+    let mut new_pre = Vec::new();
+    let mut new_cut_by = Vec::new();
+    // The first piece of each old partition, to name the next partition in `cut_by`.
+    let mut first_piece = vec![0usize; flat.len()];
+    let mut pieces_of: Vec<Vec<Partition>> = Vec::with_capacity(flat.len());
+    for (i, &(k, p)) in flat.iter().enumerate() {
+        let part = &per_skill[k].partitions[p];
+        let cuts: Vec<f64> = found[i]
+            .iter()
+            .flat_map(|c| [c.range.0, c.range.1])
+            .collect();
+        pieces_of.push(if cuts.is_empty() {
+            vec![part.clone()]
+        } else {
+            intersection::split(&per_skill[k].data, part, &cuts, pipe.min_partition_samples)
+        });
+    }
+    let mut next_index = 0;
+    for (i, pieces) in pieces_of.iter().enumerate() {
+        first_piece[i] = next_index;
+        next_index += pieces.len();
+    }
+    let mut per_skill_parts: Vec<Vec<Partition>> = vec![Vec::new(); per_skill.len()];
+    for (i, (&(k, _), pieces)) in flat.iter().zip(pieces_of).enumerate() {
+        let cut_by: Vec<intersection::PairCut> = if pieces.len() > 1 {
+            found[i]
+                .iter()
+                .map(|c| intersection::PairCut {
+                    next: first_piece[c.next],
+                    ..c.clone()
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        if pieces.len() > 1 {
+            tracing::debug!(
+                partition = i,
+                pieces = pieces.len(),
+                "cut by the intersection"
+            );
+        }
+        for piece in pieces {
+            new_flat.push((k, per_skill_parts[k].len()));
+            per_skill_parts[k].push(piece);
+            new_pre.push(preconditions[i].clone());
+            new_cut_by.push(cut_by.clone());
+        }
+    }
+    for (sp, parts) in per_skill.iter_mut().zip(per_skill_parts) {
+        sp.partitions = parts;
+    }
+    Ok((per_skill, new_flat, new_pre, new_cut_by))
 }
 
 fn mean(values: impl Iterator<Item = f64>) -> f64 {

@@ -13,6 +13,7 @@
 pub mod execute;
 pub mod factors;
 pub mod goal;
+pub mod intersection;
 mod learn;
 pub mod operators;
 pub mod preset;
@@ -298,6 +299,8 @@ pub struct Pipeline {
     pub merger: Box<dyn SymbolMerger>,
     /// Chooses each partition's θ range.
     pub theta_search: Box<dyn ThetaSearch>,
+    /// The skill intersection's cuts (§III).
+    pub intersection: intersection::IntersectionParams,
     /// Builds operators.
     pub operators: OperatorParams,
     /// Plans.
@@ -374,6 +377,7 @@ impl Pipeline {
                     partition::DbscanParams::catapult().min_samples,
                 )?),
                 theta_search: Box::new(BoostedThetaSearch::default()),
+                intersection: intersection::IntersectionParams::default(),
                 operators: OperatorParams::default(),
                 planner: Box::new(planner::SymbolicPlanner::default()),
                 goal_fraction: 0.9,

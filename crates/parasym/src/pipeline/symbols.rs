@@ -64,6 +64,13 @@ pub trait SymbolMerger: Send + Sync {
 /// nearest (in units of the factor's pooled standard deviation); only when a factor has no
 /// larger set are its small sets merged among themselves.
 ///
+/// Sets that `apart(a, b)` says a precondition tells apart (indices into `sets`) are never one
+/// symbol, whatever the merger says: a group of the merger is split by complete linkage, each
+/// set joining the first part none of whose members it is apart from. The learner's `apart`
+/// holds for the effects of two pieces of partitions on opposite sides of one intersection cut
+/// (a next skill can run after the one and not after the other, as measured on the data; see
+/// [`crate::pipeline::intersection`]); `&|_, _| false` trusts the merger.
+///
 /// # Errors
 /// The merger's errors; [`Error::Model`] if it loses or repeats a set.
 pub fn build_symbols(
@@ -71,6 +78,7 @@ pub fn build_symbols(
     n_factors: usize,
     merger: &dyn SymbolMerger,
     min_samples: usize,
+    apart: &(dyn Fn(usize, usize) -> bool + Sync),
 ) -> Result<(Vec<SymbolGrounding>, Vec<usize>), Error> {
     let mut symbols = Vec::new();
     let mut of_set = vec![usize::MAX; sets.len()];
@@ -111,6 +119,23 @@ pub fn build_symbols(
                 "the symbol merger left a grounding set out".into(),
             ));
         }
+        let mut group_sets: Vec<Vec<usize>> = group_sets
+            .into_iter()
+            .flat_map(|g| {
+                let mut parts: Vec<Vec<usize>> = Vec::new();
+                for i in g {
+                    match parts
+                        .iter_mut()
+                        .find(|part| part.iter().all(|&j| !apart(i, j)))
+                    {
+                        Some(part) => part.push(i),
+                        None => parts.push(vec![i]),
+                    }
+                }
+                parts
+            })
+            .collect();
+        group_sets.sort();
         if tested.len() < members.len() {
             let scale = pooled_moments(&views(sets, &members)).1;
             let means: Vec<Vec<f64>> = group_sets
@@ -279,7 +304,7 @@ mod tests {
             set(0, 1.2, 4, e(0)),
             set(0, 5.0, 2, e(1)),
         ];
-        let (symbols, of_set) = build_symbols(&sets, 2, &ByMean, 1).unwrap();
+        let (symbols, of_set) = build_symbols(&sets, 2, &ByMean, 1, &|_, _| false).unwrap();
         assert_eq!(symbols.len(), 3);
         assert_eq!(of_set, vec![0, 2, 0, 1]);
         assert_eq!(symbols[0].samples.nrows(), 7);
@@ -307,13 +332,13 @@ mod tests {
             set(0, 10.0, 30, e(0)),
             set(0, 9.0, 2, e(1)),
         ];
-        let (symbols, of_set) = build_symbols(&sets, 1, &Everything, 20).unwrap();
+        let (symbols, of_set) = build_symbols(&sets, 1, &Everything, 20, &|_, _| false).unwrap();
         assert_eq!(
             symbols.len(),
             1,
             "the merger given merges the large sets too"
         );
-        let (symbols, of_set2) = build_symbols(&sets, 1, &ByMean, 20).unwrap();
+        let (symbols, of_set2) = build_symbols(&sets, 1, &ByMean, 20, &|_, _| false).unwrap();
         assert_eq!(symbols.len(), 2);
         assert_eq!(of_set2, vec![0, 1, 1]);
         assert_eq!(of_set, vec![0, 0, 0]);
@@ -331,7 +356,7 @@ mod tests {
     fn a_merger_that_loses_a_set_is_an_error() {
         let sets = vec![set(0, 1.0, 3, Source::Start), set(0, 2.0, 3, Source::Start)];
         assert!(matches!(
-            build_symbols(&sets, 1, &Lossy, 1),
+            build_symbols(&sets, 1, &Lossy, 1, &|_, _| false),
             Err(Error::Model(_))
         ));
     }

@@ -1,0 +1,478 @@
+//! The skill intersection on the pipeline's path (§III): where a partition's image lands
+//! decides which skill can run next, so its θ range is cut where Inter(o_i, θ, o_j) changes.
+//!
+//! Definition 3 (Eq. 1): `Inter(o_i, θ, o_j, Z) = ∫ Image(Z, o_i, θ)(s′) P(s′ ∈ I_{o_j}) ds′`,
+//! the probability that o_j can run after o_i(θ). The partitioner cuts Θ where the *effect*
+//! changes; a push that moves a block to x ≈ θ has one effect ("the block moved") over all of Θ,
+//! yet a grasp that needs the block in one place can run after only some of those θ. Theorem 2
+//! says one θ range per pair of skills suffices: the one that maximizes the intersection.
+//!
+//! Here the image is the partition's own data: its next states s′_k, each with the θ_k that
+//! produced it. For each partition o_j whose precondition reads a variable o_i changes,
+//! `Inter(θ)` is estimated at θ by the mean of `Pre(o_j, s′_k)` over the samples nearest θ, and
+//! sampled on a grid with [`intersect::grid_search`], which also estimates its Lipschitz constant
+//! K and Lemma 1's bound `√d·K·Δ/2`. The maximal range whose Inter stays within that bound of
+//! the maximum (at least [`IntersectionParams::min_tolerance`]) is where o_i sets o_j up. When
+//! Inter inside it exceeds Inter outside it by at least [`IntersectionParams::min_gain`], its
+//! ends become cuts, and o_i is split there into partitions of its own (each with o_i's
+//! precondition, its outcomes restricted to its samples). The effects of pieces on opposite
+//! sides of a cut are never one symbol, even where a dense chain of samples joins them
+//! ([`crate::pipeline::symbols::build_symbols`]): o_j's precondition tells them apart, as the
+//! data showed. The operators built from the pieces carry the θ range that makes o_j possible,
+//! and the planner chooses it when o_j is next (Theorem 2: one range per pair of skills).
+//! `model.txt` prints each cut.
+//!
+//! For one θ dimension; partitions of skills with several θ dimensions are left as they are.
+
+use ndarray::Axis;
+use pamdp_core::{
+    Partition, PartitionOutcome, PreconditionModel, Probability, SkillData, ThetaRange,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::pipeline::Error;
+
+/// Settings of the intersection cuts.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IntersectionParams {
+    /// Whether partitions are cut where another partition's precondition changes over their
+    /// image. Default `true`.
+    pub enabled: bool,
+    /// Grid points over a partition's θ range (Δ = width / points). Default 100.
+    pub grid_points: usize,
+    /// Inter(θ) is the mean acceptance of this many samples nearest θ (at least; a fifth of
+    /// the partition's samples at most). Default 10.
+    pub neighbours: usize,
+    /// The mean acceptance inside the range must exceed that outside by this much. Default
+    /// 0.5: a cut adds symbols and operators, so it is made only where it changes the next
+    /// skill's chance by at least a half (on the catapult, cuts worth 0.3 split landing places
+    /// that no plan needs apart).
+    pub min_gain: f64,
+    /// The least tolerance below the maximum that the range keeps (the Lemma 1 bound is used
+    /// when larger). Default 0.1.
+    pub min_tolerance: f64,
+    /// At most this many of a partition's samples are read (evenly spaced in θ). Default 500.
+    pub max_samples: usize,
+}
+
+impl Default for IntersectionParams {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            grid_points: 100,
+            neighbours: 10,
+            min_gain: 0.5,
+            min_tolerance: 0.1,
+            max_samples: 500,
+        }
+    }
+}
+
+impl IntersectionParams {
+    /// Validates the settings.
+    ///
+    /// # Errors
+    /// [`Error::Params`] naming the bad field.
+    pub fn check(&self) -> Result<(), Error> {
+        let bad = |what: &str, v: String| {
+            Err(Error::Params(format!(
+                "intersection: {what} = {v} is not allowed"
+            )))
+        };
+        if self.grid_points < 2 {
+            return bad("grid_points", self.grid_points.to_string());
+        }
+        if self.neighbours == 0 {
+            return bad("neighbours", "0".into());
+        }
+        if !(0.0..=1.0).contains(&self.min_gain) {
+            return bad("min_gain", self.min_gain.to_string());
+        }
+        if !(0.0..1.0).contains(&self.min_tolerance) {
+            return bad("min_tolerance", self.min_tolerance.to_string());
+        }
+        if self.max_samples < 2 {
+            return bad("max_samples", self.max_samples.to_string());
+        }
+        Ok(())
+    }
+}
+
+/// What the search found for one pair (o_i, o_j): the range of o_i's θ that sets o_j up.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PairCut {
+    /// The index of o_j among the candidates given.
+    pub next: usize,
+    /// The range.
+    pub range: (f64, f64),
+    /// Mean acceptance of o_j over o_i's samples inside and outside the range.
+    pub inside: f64,
+    /// See `inside`.
+    pub outside: f64,
+    /// m̃, the curve's maximum.
+    pub m_tilde: f64,
+    /// Lemma 1's bound on |m̃ − m|, when K could be estimated.
+    pub bound: Option<f64>,
+}
+
+/// The intersection cuts of one partition of a skill with one θ dimension: for each candidate
+/// next partition whose precondition reads a variable in `changed`, the range of θ where it
+/// can run after this one, when that range tells more than `min_gain` apart.
+///
+/// # Errors
+/// [`Error::Model`] when the θ search fails (it does not for finite data).
+pub fn pair_cuts(
+    data: &SkillData,
+    part: &Partition,
+    changed: &[usize],
+    next: &[&dyn PreconditionModel],
+    params: &IntersectionParams,
+    min_side: usize,
+) -> Result<Vec<PairCut>, Error> {
+    if data.theta.ncols() != 1 || part.theta_range.dim() != 1 || part.samples.len() < 2 * min_side {
+        return Ok(Vec::new());
+    }
+    let (lo, hi) = (part.theta_range.lower()[0], part.theta_range.upper()[0]);
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
+        return Ok(Vec::new());
+    }
+    // The samples by θ, at most `max_samples`, evenly spaced.
+    let mut rows = part.samples.clone();
+    rows.sort_by(|&a, &b| {
+        data.theta[[a, 0]]
+            .total_cmp(&data.theta[[b, 0]])
+            .then(a.cmp(&b))
+    });
+    if rows.len() > params.max_samples {
+        let n = rows.len();
+        rows = (0..params.max_samples)
+            .map(|k| rows[k * n / params.max_samples])
+            .collect();
+    }
+    let theta: Vec<f64> = rows.iter().map(|&r| data.theta[[r, 0]]).collect();
+    let after = data.after.select(Axis(0), &rows);
+    let k = params.neighbours.max(1).min((rows.len() / 5).max(1));
+    let delta = (hi - lo) / params.grid_points as f64;
+    let mut cuts = Vec::new();
+    for (j, pre) in next.iter().enumerate() {
+        if !pre.variables().iter().any(|v| changed.contains(v)) {
+            continue;
+        }
+        let accept: Vec<f64> = after.outer_iter().map(|s| pre.probability(s)).collect();
+        let yes = accept.iter().filter(|&&a| a >= 0.5).count();
+        if yes < min_side || accept.len() - yes < min_side {
+            continue;
+        }
+        let inter = |t: &[f64]| knn_mean(&theta, &accept, t[0], k);
+        let search = intersect::grid_search(
+            &inter,
+            &part.theta_range,
+            &intersect::Params {
+                delta,
+                bootstrap: 0,
+                ..intersect::Params::default()
+            },
+        )
+        .map_err(|e| Error::Model(format!("intersection search: {e}")))?;
+        let tolerance = search
+            .bound
+            .unwrap_or(0.0)
+            .max(params.min_tolerance)
+            .min(0.5);
+        let ranges = search
+            .ranges(tolerance)
+            .map_err(|e| Error::Model(format!("intersection ranges: {e}")))?;
+        let Some(best) = ranges.first() else {
+            continue;
+        };
+        let (a, b) = (best.range.lower()[0], best.range.upper()[0]);
+        let (mut sin, mut nin, mut sout, mut nout) = (0.0, 0usize, 0.0, 0usize);
+        for (&t, &p) in theta.iter().zip(&accept) {
+            if a <= t && t <= b {
+                sin += p;
+                nin += 1;
+            } else {
+                sout += p;
+                nout += 1;
+            }
+        }
+        if nin < min_side || nout < min_side {
+            continue;
+        }
+        let (inside, outside) = (sin / nin as f64, sout / nout as f64);
+        if inside >= 0.5 && inside - outside >= params.min_gain {
+            cuts.push(PairCut {
+                next: j,
+                range: (a, b),
+                inside,
+                outside,
+                m_tilde: search.m_tilde,
+                bound: search.bound,
+            });
+        }
+    }
+    Ok(cuts)
+}
+
+/// The mean of `values` over the `k` samples whose θ is nearest `t` (`theta` sorted; ties to
+/// the lower index).
+fn knn_mean(theta: &[f64], values: &[f64], t: f64, k: usize) -> f64 {
+    let n = theta.len();
+    let k = k.min(n);
+    if k == 0 {
+        return 0.0;
+    }
+    let mut right = theta.partition_point(|&x| x < t);
+    let mut left = right;
+    let mut sum = 0.0;
+    for _ in 0..k {
+        let take_left = match (left > 0, right < n) {
+            (true, true) => t - theta[left - 1] <= theta[right] - t,
+            (true, false) => true,
+            _ => false,
+        };
+        if take_left {
+            left -= 1;
+            sum += values[left];
+        } else {
+            sum += values[right];
+            right += 1;
+        }
+    }
+    sum / k as f64
+}
+
+/// Splits `part` at `cuts` (θ values strictly inside its range), dropping cuts, nearest first
+/// to the smallest piece, until every piece holds at least `min_samples` samples. Each piece
+/// keeps the outcomes' masks, with their samples restricted and their shares recomputed;
+/// outcomes with no sample left are dropped. Returns the part unchanged when no cut survives.
+pub fn split(
+    data: &SkillData,
+    part: &Partition,
+    cuts: &[f64],
+    min_samples: usize,
+) -> Vec<Partition> {
+    let (lo, hi) = (part.theta_range.lower()[0], part.theta_range.upper()[0]);
+    let mut cuts: Vec<f64> = cuts.iter().copied().filter(|&c| c > lo && c < hi).collect();
+    cuts.sort_by(f64::total_cmp);
+    cuts.dedup();
+    let theta = |r: usize| data.theta[[r, 0]];
+    let piece_of = |cuts: &[f64], t: f64| cuts.partition_point(|&c| c <= t);
+    loop {
+        let mut counts = vec![0usize; cuts.len() + 1];
+        for &r in &part.samples {
+            counts[piece_of(&cuts, theta(r))] += 1;
+        }
+        let Some((k, &c)) = counts.iter().enumerate().min_by_key(|&(k, &c)| (c, k)) else {
+            break;
+        };
+        if cuts.is_empty() || c >= min_samples {
+            break;
+        }
+        // Remove the cut between the smallest piece and its smaller neighbour.
+        let left = (k > 0).then(|| counts[k - 1]);
+        let right = counts.get(k + 1).copied();
+        let remove = match (left, right) {
+            (Some(l), Some(r)) if r < l => k,
+            (Some(_), _) => k - 1,
+            (None, _) => k,
+        };
+        cuts.remove(remove);
+    }
+    if cuts.is_empty() {
+        return vec![part.clone()];
+    }
+    let mut edges = vec![lo];
+    edges.extend(&cuts);
+    edges.push(hi);
+    (0..edges.len() - 1)
+        .filter_map(|k| {
+            let inside = |r: &usize| piece_of(&cuts, theta(*r)) == k;
+            let samples: Vec<usize> = part.samples.iter().copied().filter(inside).collect();
+            if samples.is_empty() {
+                return None;
+            }
+            let n = samples.len() as f64;
+            let outcomes: Vec<PartitionOutcome> = part
+                .outcomes
+                .iter()
+                .filter_map(|o| {
+                    let s: Vec<usize> = o.samples.iter().copied().filter(inside).collect();
+                    (!s.is_empty()).then(|| PartitionOutcome {
+                        probability: Probability::clamped(s.len() as f64 / n),
+                        samples: s,
+                        mask: o.mask.clone(),
+                    })
+                })
+                .collect();
+            let range = ThetaRange::interval(edges[k], edges[k + 1]).ok()?;
+            Some(Partition {
+                skill: part.skill,
+                theta_range: range,
+                samples,
+                outcomes,
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use ndarray::{Array2, ArrayView1};
+    use pamdp_core::SkillId;
+
+    /// Grasp runs when the block (variable 0) lies in [0.4, 0.6].
+    #[derive(Debug)]
+    struct Zone;
+    impl PreconditionModel for Zone {
+        fn variables(&self) -> &[usize] {
+            &[0]
+        }
+        fn probability(&self, s: ArrayView1<'_, f64>) -> f64 {
+            if (0.4..=0.6).contains(&s[0]) {
+                0.95
+            } else {
+                0.05
+            }
+        }
+    }
+
+    /// A push that leaves the block at x = θ, for θ on an even grid over [0, 1].
+    fn pushes(n: usize) -> (SkillData, Partition) {
+        let theta = Array2::from_shape_fn((n, 1), |(i, _)| (i as f64 + 0.5) / n as f64);
+        let before = Array2::from_elem((n, 1), -1.0);
+        let after = theta.clone();
+        let data = SkillData {
+            skill: SkillId(0),
+            rows: (0..n).collect(),
+            episode: vec![0; n],
+            theta,
+            before,
+            after,
+            reward: ndarray::Array1::zeros(n),
+            executed: vec![true; n],
+        };
+        let part = Partition {
+            skill: SkillId(0),
+            theta_range: ThetaRange::interval(0.0, 1.0).unwrap(),
+            samples: (0..n).collect(),
+            outcomes: vec![PartitionOutcome {
+                samples: (0..n).collect(),
+                mask: vec![0],
+                probability: Probability::ONE,
+            }],
+        };
+        (data, part)
+    }
+
+    #[test]
+    fn the_range_that_sets_the_next_skill_up_is_found() {
+        let (data, part) = pushes(400);
+        let cuts = pair_cuts(
+            &data,
+            &part,
+            &[0],
+            &[&Zone],
+            &IntersectionParams::default(),
+            5,
+        )
+        .unwrap();
+        assert_eq!(cuts.len(), 1, "{cuts:?}");
+        let (a, b) = cuts[0].range;
+        // The zone is [0.4, 0.6]; the range lies inside it up to the smoothing of 10
+        // neighbours (0.025 here) and a grid cell (0.01).
+        assert!((a - 0.4).abs() < 0.04 && (b - 0.6).abs() < 0.04, "{a} {b}");
+        assert!(cuts[0].inside > 0.9 && cuts[0].outside < 0.1, "{cuts:?}");
+        // Split there: three pieces, the middle one the zone.
+        let pieces = split(&data, &part, &[a, b], 20);
+        assert_eq!(pieces.len(), 3);
+        let mid = &pieces[1];
+        assert_eq!(mid.theta_range.lower()[0], a);
+        assert_eq!(mid.theta_range.upper()[0], b);
+        assert_eq!(
+            pieces.iter().map(|p| p.samples.len()).sum::<usize>(),
+            400,
+            "every sample in one piece"
+        );
+        assert_eq!(mid.outcomes[0].probability, Probability::ONE);
+    }
+
+    #[test]
+    fn a_precondition_that_reads_nothing_changed_or_never_varies_cuts_nothing() {
+        let (data, part) = pushes(400);
+        let params = IntersectionParams::default();
+        // Reads variable 0, but o_i changes variable 1 only.
+        assert!(
+            pair_cuts(&data, &part, &[1], &[&Zone], &params, 5)
+                .unwrap()
+                .is_empty()
+        );
+        // Accepts everywhere: no θ is better than another.
+        #[derive(Debug)]
+        struct Always;
+        impl PreconditionModel for Always {
+            fn variables(&self) -> &[usize] {
+                &[0]
+            }
+            fn probability(&self, _: ArrayView1<'_, f64>) -> f64 {
+                0.9
+            }
+        }
+        assert!(
+            pair_cuts(&data, &part, &[0], &[&Always], &params, 5)
+                .unwrap()
+                .is_empty()
+        );
+    }
+
+    #[test]
+    fn small_pieces_are_joined() {
+        let (data, part) = pushes(100);
+        // A cut leaving 3 samples on the left is dropped; the other stays.
+        let pieces = split(&data, &part, &[0.03, 0.5], 20);
+        assert_eq!(pieces.len(), 2);
+        assert_eq!(pieces[0].samples.len(), 50);
+        // No cut inside the range: the part as it was.
+        assert_eq!(split(&data, &part, &[1.5], 20), vec![part.clone()]);
+    }
+
+    #[test]
+    fn knn_mean_reads_the_nearest() {
+        let theta = [0.0, 1.0, 2.0, 3.0];
+        let values = [1.0, 0.0, 0.0, 1.0];
+        assert_eq!(knn_mean(&theta, &values, 0.1, 1), 1.0);
+        assert_eq!(knn_mean(&theta, &values, 1.4, 2), 0.0);
+        assert_eq!(knn_mean(&theta, &values, 10.0, 2), 0.5);
+    }
+
+    #[test]
+    fn bad_settings_are_named() {
+        for p in [
+            IntersectionParams {
+                grid_points: 1,
+                ..Default::default()
+            },
+            IntersectionParams {
+                neighbours: 0,
+                ..Default::default()
+            },
+            IntersectionParams {
+                min_gain: 1.5,
+                ..Default::default()
+            },
+            IntersectionParams {
+                min_tolerance: f64::NAN,
+                ..Default::default()
+            },
+            IntersectionParams {
+                max_samples: 1,
+                ..Default::default()
+            },
+        ] {
+            assert!(matches!(p.check(), Err(Error::Params(_))), "{p:?}");
+        }
+        assert!(IntersectionParams::default().check().is_ok());
+    }
+}

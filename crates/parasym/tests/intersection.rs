@@ -1,0 +1,144 @@
+//! The skill intersection decides θ where the next skill's precondition does (§III): a push
+//! leaves a block at x ≈ θ, and a grasp can run only when the block lies in [0.4, 0.6]. Every θ
+//! has the same effect ("the block moved"), so the outcome alone cannot choose θ; the
+//! intersection Inter(push, θ, grasp) can.
+#![allow(clippy::unwrap_used)]
+
+use pamdp_core::{
+    Environment, Error, ParameterSpace, Result, Skill, SkillId, State, StateSpace, Step,
+};
+use parasym::pipeline::{Overrides, Predicate, Preset};
+use rand::{Rng, RngExt, SeedableRng};
+
+/// State: `block.x`, `block.held` (0 or 1). `push(θ)`, θ ∈ [0, 1], puts a block that is not
+/// held at x = θ ± 0.01; `grasp()` holds a block that lies in [0.4, 0.6] and cannot run
+/// otherwise. Episodes start with the block at x = −1 ± 0.01.
+#[derive(Clone)]
+struct PushGrasp {
+    space: StateSpace,
+    skills: Vec<Skill>,
+    state: [f64; 2],
+}
+
+impl PushGrasp {
+    fn new() -> Self {
+        Self {
+            space: StateSpace::new(["block.x", "block.held"]).unwrap(),
+            skills: vec![
+                Skill::new("push", ParameterSpace::new([("to", 0.0, 1.0)]).unwrap()).unwrap(),
+                Skill::new("grasp", ParameterSpace::none()).unwrap(),
+            ],
+            state: [-1.0, 0.0],
+        }
+    }
+}
+
+impl Environment for PushGrasp {
+    fn state_space(&self) -> &StateSpace {
+        &self.space
+    }
+    fn skills(&self) -> &[Skill] {
+        &self.skills
+    }
+    fn reset(&mut self, rng: &mut dyn Rng) -> State {
+        self.state = [-1.0 + rng.random_range(-0.01..0.01), 0.0];
+        self.state.to_vec()
+    }
+    fn reset_to(&mut self, s: &State) -> Result<State> {
+        self.space.check(s)?;
+        self.state = [s[0], s[1]];
+        Ok(s.clone())
+    }
+    fn execute(&mut self, skill: SkillId, theta: &[f64], rng: &mut dyn Rng) -> Result<Step> {
+        let info = self
+            .skills
+            .get(skill.index())
+            .ok_or_else(|| Error::UnknownSkill(skill.to_string()))?;
+        info.check_theta(theta)?;
+        let held = self.state[1] > 0.5;
+        let executed = match skill.0 {
+            0 if !held => {
+                self.state[0] = theta[0] + rng.random_range(-0.01..0.01);
+                true
+            }
+            1 if !held && (0.4..=0.6).contains(&self.state[0]) => {
+                self.state[1] = 1.0;
+                true
+            }
+            _ => false,
+        };
+        Ok(Step {
+            next: self.state.to_vec(),
+            reward: -1.0,
+            executed,
+        })
+    }
+}
+
+fn dataset(seed: u64) -> pamdp_core::Dataset {
+    let params = pamdp_core::CollectParams {
+        transitions: 4000,
+        max_steps_per_episode: 4,
+        seed,
+        batch: 16,
+    };
+    pamdp_core::collect(&PushGrasp::new(), &params, &|_| {}).unwrap()
+}
+
+/// The share of `runs` open-loop executions of `plan` (θ uniform in each step's range) that
+/// end with the block held.
+fn measure(plan: &pamdp_core::Plan, runs: usize) -> f64 {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    let mut env = PushGrasp::new();
+    let mut ok = 0;
+    for _ in 0..runs {
+        env.reset(&mut rng);
+        let mut state = Vec::new();
+        for step in &plan.steps {
+            let r = &step.theta_range;
+            let theta: Vec<f64> = (0..r.dim())
+                .map(|d| rng.random_range(r.lower()[d]..=r.upper()[d]))
+                .collect();
+            state = env.execute(step.skill, &theta, &mut rng).unwrap().next;
+        }
+        ok += usize::from(state.get(1).is_some_and(|&h| h > 0.5));
+    }
+    ok as f64 / runs as f64
+}
+
+#[test]
+fn the_next_skills_precondition_chooses_the_push() {
+    let data = dataset(3);
+    let goal = [Predicate::parse("block.held > 0.5").unwrap()];
+    let learn = |intersection: bool| {
+        let mut pipe = Preset::Auto
+            .builder(&Overrides::default())
+            .unwrap()
+            .name("push-grasp")
+            .seed(1)
+            .build()
+            .unwrap();
+        pipe.intersection.enabled = intersection;
+        let learned = pipe.learn(&data).unwrap();
+        let plan = pipe.plan(&learned, &goal, None).map(|(_, p)| p);
+        (learned, plan)
+    };
+    let (learned, plan) = learn(true);
+    let plan = plan.unwrap();
+    let push = &plan.steps[0];
+    assert_eq!(learned.model.skills[push.skill.index()], "push", "{plan:?}");
+    let (a, b) = (push.theta_range.lower()[0], push.theta_range.upper()[0]);
+    assert!(0.4 <= a && b <= 0.6 && b - a > 0.1, "push range [{a}, {b}]");
+    let with = measure(&plan, 300);
+    assert!(with >= 0.95, "measured {with}");
+    // The cut is recorded: the push partition that sets the grasp up says so.
+    assert!(learned.partitions.iter().any(|p| !p.cut_by.is_empty()));
+
+    // The outcome alone ("the block moved", over all of Θ) cannot tell: either no plan, or a
+    // push over the whole range that sets the grasp up a fifth of the time.
+    let (_, without) = learn(false);
+    if let Ok(plan) = without {
+        let m = measure(&plan, 300);
+        assert!(m < 0.5 && m < with, "without the intersection {m}");
+    }
+}
