@@ -59,6 +59,8 @@ pub struct PlanStep {
     pub theta_upper: Vec<f64>,
     /// The operator's name in the PPDDL domain.
     pub operator: String,
+    /// Lemma 1's bound on this step's θ choice, `√d·K·Δ/2` (0 when no θ was searched).
+    pub bound: f64,
 }
 
 #[pymethods]
@@ -96,6 +98,8 @@ pub struct Plan {
     /// The model's probability that the steps run in order, whatever happens in between, reach
     /// the goal (open loop; `SymbolicModel::open_loop_success`).
     pub open_loop_success: f64,
+    /// Theorem 3's bound on the plan's θ choices: the steps' bounds summed, at most 1.
+    pub theorem3_bound: f64,
     /// The goal predicates.
     pub goals: Vec<String>,
     /// The PPDDL problem (start symbols and goal literals).
@@ -163,18 +167,22 @@ impl Model {
         let plan_seconds = t.elapsed().as_secs_f64();
         let problem_pddl = ppddl::write_problem(&learned.model, &problem)
             .map_err(|e| ModelError::new_err(e.to_string()))?;
+        let bound = learned.plan_bound(&plan);
         Ok(Plan {
             steps: plan
                 .steps
                 .iter()
-                .map(|s| PlanStep {
+                .zip(&bound.steps)
+                .map(|(s, b)| PlanStep {
                     skill: learned.skills[s.skill.index()].name.clone(),
                     skill_index: s.skill.index(),
                     theta_lower: s.theta_range.lower().to_vec(),
                     theta_upper: s.theta_range.upper().to_vec(),
                     operator: s.operator.clone(),
+                    bound: b.bound,
                 })
                 .collect(),
+            theorem3_bound: bound.total,
             predicted_success: plan.success_probability.get(),
             open_loop_success: learned.model.open_loop_success(
                 &problem.start,

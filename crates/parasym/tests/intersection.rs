@@ -142,3 +142,68 @@ fn the_next_skills_precondition_chooses_the_push() {
         assert!(m < 0.5 && m < with, "without the intersection {m}");
     }
 }
+
+/// Theorem 3's bound of a plan is Lemma 1's `√d·K·Δ/2` summed over its steps. K and Δ come
+/// from the θ curve the step's partition keeps (K the largest slope between neighbouring
+/// points, Δ their spacing: computed here by hand), or, for a piece the intersection cut,
+/// from its Inter(θ) search, whose own bound is then the step's.
+#[test]
+fn a_plans_bound_is_lemma_1_summed_over_its_steps() {
+    let data = dataset(3);
+    let goal = [Predicate::parse("block.held > 0.5").unwrap()];
+    let pipe = Preset::Auto
+        .builder(&Overrides::default())
+        .unwrap()
+        .name("push-grasp")
+        .seed(1)
+        .build()
+        .unwrap();
+    let learned = pipe.learn(&data).unwrap();
+    let (_, plan) = pipe.plan(&learned, &goal, None).unwrap();
+    let bound = learned.plan_bound(&plan);
+    assert_eq!(bound.steps.len(), plan.steps.len());
+    let mut by_hand = 0.0;
+    let mut bounded = 0;
+    for (step, b) in plan.steps.iter().zip(&bound.steps) {
+        let op = learned
+            .model
+            .operators
+            .iter()
+            .find(|o| o.name == step.operator)
+            .unwrap();
+        let part = &learned.partitions[op.partitions[0] as usize];
+        assert_eq!(b.dim, step.theta_range.dim());
+        let curve = &part.theta_curve;
+        let cut = part
+            .cut_by
+            .iter()
+            .find_map(|c| Some((c.lipschitz?, c.bound?)));
+        let expected = if curve.len() >= 2 {
+            let (mut k, delta) = (0.0_f64, curve[1].0[0] - curve[0].0[0]);
+            for w in curve.windows(2) {
+                k = k.max((w[1].1 - w[0].1).abs() / (w[1].0[0] - w[0].0[0]));
+            }
+            let (got_k, got_delta) = b.lipschitz.unwrap();
+            assert!((got_k - k).abs() < 1e-9 * k.max(1.0), "K {got_k} vs {k}");
+            assert!((got_delta - delta).abs() < 1e-9, "Δ {got_delta} vs {delta}");
+            k * delta / 2.0
+        } else if let Some(((k, delta), cut_bound)) = cut {
+            assert_eq!(b.lipschitz, Some((k, delta)));
+            assert!((cut_bound - k * delta / 2.0).abs() < 1e-9);
+            cut_bound
+        } else {
+            assert_eq!(b.lipschitz, None, "{}", step.operator);
+            0.0
+        };
+        assert!(
+            (b.bound - expected).abs() < 1e-9,
+            "{} vs {expected}",
+            b.bound
+        );
+        bounded += usize::from(b.lipschitz.is_some());
+        by_hand += expected;
+    }
+    // The push's range came from a search, so at least its step is bounded.
+    assert!(bounded > 0, "no step of {plan:?} bounded");
+    assert!((bound.total - by_hand.min(1.0)).abs() < 1e-9);
+}

@@ -105,6 +105,7 @@ pub fn run(opts: &Options) -> Result<()> {
         let predicted_open = learned
             .model
             .open_loop_success(&problem.start, &problem.goal, &plan);
+        let bound = learned.plan_bound(&plan);
         let file = format!("problem-{}.pddl", g + 1);
         let picture = format!("plan-{}.png", g + 1);
         super::figures::plan_shots(&params, &plan, opts.seed, &out.join(&picture))?;
@@ -152,11 +153,12 @@ pub fn run(opts: &Options) -> Result<()> {
             .0;
             let _ = writeln!(
                 table,
-                "| {} | {start_name} | {} | {:.3} | {:.3} | {:.3} | {:.3} |",
+                "| {} | {start_name} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
                 goal.name,
                 plan.steps.len(),
                 predicted_open,
                 plan.success_probability.get(),
+                bound.total,
                 open,
                 closed,
             );
@@ -166,6 +168,8 @@ pub fn run(opts: &Options) -> Result<()> {
                 "plan": steps,
                 "predicted_success": plan.success_probability.get(),
                 "predicted_open_loop_success": predicted_open,
+                "theorem3_bound": bound.total,
+                "step_bounds": bound.steps,
                 "measured_success": {"open_loop": open, "closed_loop": closed},
                 "trials": trials,
             }));
@@ -190,10 +194,12 @@ pub fn run(opts: &Options) -> Result<()> {
     let md = format!(
         "# Catapult (paper §IV-A)\n\nseed {seed}, {n} shots{quick}\n\n| quantity | paper | ours |\n|---|---|---|\n\
          | symbols | 16 | {sym} |\n| operators | – | {ops} |\n| wall-1 operator probability | 0.96 | {w1} |\n\
-         \n| goal | start | plan length | predicted, open loop | predicted, closed loop | open loop | closed loop |\n|---|---|---|---|---|---|---|\n{table}\n\
+         \n| goal | start | plan length | predicted, open loop | predicted, closed loop | Theorem 3 bound | open loop | closed loop |\n|---|---|---|---|---|---|---|---|\n{table}\n\
          *Predicted, open loop* is the model's probability that the plan as it is reaches the \
          goal (`SymbolicModel::open_loop_success`); *predicted, closed loop* the policy's, \
-         planning again after every shot; the last two columns are the measured shares of the \
+         planning again after every shot; *Theorem 3 bound* is Σ √d·K·Δ/2 over the plan's \
+         steps, how far its θ choices may lie below the best on their grids \
+         (`Learned::plan_bound`); the last two columns are the measured shares of the \
          simulator runs.\n\n\
          Timings, and the plan times beside the paper's 4.5 ms, are in `timings.md`: they vary \
          from run to run, while this report is the same for a seed whatever the thread count.\n",

@@ -71,6 +71,11 @@ impl Outcome {
         })
     }
 
+    /// Theorem 3's bound on the plan's θ choices.
+    fn bound(&self) -> Option<f64> {
+        self.plan().map(|p| self.learned.plan_bound(p).total)
+    }
+
     fn skills(&self) -> Vec<CoffeeSkill> {
         self.plan().map_or_else(Vec::new, |p| {
             p.steps
@@ -107,6 +112,21 @@ struct SeedSummary {
     /// Predicted (the policy's) and measured, closed loop.
     predicted_closed: Option<f64>,
     measured_closed: Option<f64>,
+    /// Theorem 3's bound on the plan.
+    bound: Option<f64>,
+}
+
+impl SeedSummary {
+    /// Whether |predicted − measured| is at most max(0.05, the bound), open and closed loop.
+    fn within(&self) -> (bool, bool) {
+        let tol = self.bound.unwrap_or(0.0).max(0.05);
+        let ok =
+            |p: Option<f64>, m: Option<f64>| p.zip(m).is_some_and(|(p, m)| (p - m).abs() <= tol);
+        (
+            ok(self.predicted, self.measured),
+            ok(self.predicted_closed, self.measured_closed),
+        )
+    }
 }
 
 fn window(p: &CoffeeParams, skill: usize) -> Option<[f64; 2]> {
@@ -265,7 +285,7 @@ pub fn run(opts: &Options) -> Result<()> {
         let reaches = o.open_loop.is_some_and(|s| s >= 0.8);
         let _ = writeln!(
             table,
-            "| {seed} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {seed} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             o.plan().map_or("no".into(), |p| p.steps.len().to_string()),
             plan_text(o),
             if o.is_paper_plan() { "yes" } else { "no" },
@@ -279,6 +299,7 @@ pub fn run(opts: &Options) -> Result<()> {
                 "{:.2}",
                 p.success_probability.get()
             )),
+            o.bound().map_or("–".into(), |b| format!("{b:.2}")),
             fmt_rate(o.open_loop),
             fmt_rate(o.closed_loop),
             if reaches { "yes" } else { "no" },
@@ -291,6 +312,7 @@ pub fn run(opts: &Options) -> Result<()> {
             "ranges_inside_windows": o.ranges_inside(&params),
             "predicted_success": o.plan().map(|p| p.success_probability.get()),
             "predicted_open_loop_success": o.predicted_open(),
+            "theorem3_bound": o.bound(),
             "measured_success": {"open_loop": o.open_loop, "closed_loop": o.closed_loop},
             "reaches_goal": reaches,
             "symbols": o.learned.model.symbols.len(),
@@ -310,6 +332,7 @@ pub fn run(opts: &Options) -> Result<()> {
             measured: o.open_loop,
             predicted_closed: o.plan().map(|p| p.success_probability.get()),
             measured_closed: o.closed_loop,
+            bound: o.bound(),
         });
     }
     let n = outcomes.len();
@@ -338,6 +361,8 @@ pub fn run(opts: &Options) -> Result<()> {
             .filter_map(|o| Some((o.predicted_closed? - o.measured_closed?).abs()))
             .collect(),
     );
+    let within_open = count(|o| o.within().0);
+    let within_closed = count(|o| o.within().1);
     let summary = json!({
         "seeds": n,
         "plans_found": planned,
@@ -347,6 +372,8 @@ pub fn run(opts: &Options) -> Result<()> {
         "plan_lengths": lengths,
         "mean_abs_predicted_minus_measured": mean_gap,
         "mean_abs_predicted_minus_measured_closed_loop": mean_gap_closed,
+        "within_bound_open_loop": within_open,
+        "within_bound_closed_loop": within_closed,
     });
 
     // 3. The report.
@@ -373,6 +400,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "ranges_inside_windows": main.ranges_inside(&params),
         "predicted_success": predicted,
         "predicted_open_loop_success": main.predicted_open(),
+        "theorem3_bound": main.bound(),
         "measured_success": {"open_loop": main.open_loop, "closed_loop": main.closed_loop},
         "trials": trials,
         "robustness": {"summary": summary, "seeds": rows},
@@ -387,18 +415,20 @@ pub fn run(opts: &Options) -> Result<()> {
          | ranges inside the true windows | – | {inside} |\n\
          | predicted success, open loop (the plan as it is) | – | {pred_open} |\n\
          | predicted success, closed loop (the policy) | – | {pred} |\n\
+         | Theorem 3 bound on the θ choices | – | {bound} |\n\
          | measured success, {trials} runs, open loop | – | {open} |\n\
          | measured success, {trials} runs, closed loop | – | {closed} |\n\
          | symbols | – | {sym} |\n| operators | – | {ops} |\n\n\
          ## Robustness over {n} seeds of data collection\n\n\
          A plan reaches the goal when at least 80 % of its {trials} open-loop executions from \
          sampled starts do.\n\n\
-         | seed | plan length | plan | paper's plan | ranges inside windows | predicted, open loop | predicted, closed loop | open loop | closed loop | reaches goal |\n\
-         |---|---|---|---|---|---|---|---|---|---|\n{table}\n\
+         | seed | plan length | plan | paper's plan | ranges inside windows | predicted, open loop | predicted, closed loop | Theorem 3 bound | open loop | closed loop | reaches goal |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n{table}\n\
          Plans found for {planned} of {n} seeds; the paper's four-step plan for {paper} \
          ({inside_n} with both ranges inside the true windows); goal-reaching plans for \
          {reaching} of {n}; mean |predicted − measured| {gap:.3} open loop, {gap_closed:.3} \
-         closed loop.\n\n\
+         closed loop; |predicted − measured| at most max(0.05, the Theorem 3 bound) for \
+         {within_open} of {planned} plans open loop, {within_closed} closed loop.\n\n\
          Timings, and the plan time beside the paper's {paper_t} s, are in `timings.md`: they \
          vary from run to run, while this report is the same for a seed whatever the thread \
          count.\n",
@@ -425,6 +455,7 @@ pub fn run(opts: &Options) -> Result<()> {
         inside_n = inside,
         gap = mean_gap,
         gap_closed = mean_gap_closed,
+        bound = main.bound().map_or("–".into(), |b| format!("{b:.3}")),
     );
     write(&out.join("report.md"), &md)?;
     println!("{md}");

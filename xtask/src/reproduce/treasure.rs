@@ -201,6 +201,12 @@ pub fn run(opts: &Options) -> Result<()> {
                 .open_loop_success(&problem.start, &problem.goal, p)
         })
     });
+    let bound = ok.and_then(|o| {
+        o.planned
+            .as_ref()
+            .ok()
+            .map(|(_, p, _)| o.learned.plan_bound(p).total)
+    });
     let count = |f: fn(&Learned) -> usize| ok.map(|o| f(&o.learned));
     let partitions = count(|l| l.partitions.len());
     let symbols = count(|l| l.model.symbols.len());
@@ -227,6 +233,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "plan_error": plan_error,
         "predicted_success": predicted,
         "predicted_open_loop_success": predicted_open,
+        "theorem3_bound": bound,
         "measured_success": {
             "runs": trials,
             "open_loop": ok.and_then(|o| o.open_loop),
@@ -258,6 +265,7 @@ pub fn run(opts: &Options) -> Result<()> {
          | plan from the game's start | {plan_line} |\n\
          | predicted success, closed loop (the policy, planning again after every option) | {pred} |\n\
          | predicted success, open loop (the plan as it is) | {pred_open} |\n\
+         | Theorem 3 bound on the θ choices | {bound} |\n\
          | measured success, {trials} runs, open loop | {open} |\n\
          | measured success, {trials} runs, closed loop | {closed} |\n\n\
          Timings are in `timings.md`: they vary from run to run, while this report is the same \
@@ -275,6 +283,7 @@ pub fn run(opts: &Options) -> Result<()> {
         goal = GOAL_PREDICATES.join(" ∧ "),
         pred = predicted.map_or("–".into(), |p| format!("{p:.3}")),
         pred_open = predicted_open.map_or("–".into(), |p| format!("{p:.3}")),
+        bound = bound.map_or("–".into(), |b| format!("{b:.3}")),
         open = fmt_rate(ok.and_then(|o| o.open_loop)),
         closed = fmt_rate(ok.and_then(|o| o.closed_loop)),
     );

@@ -95,14 +95,19 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
             .get(s.index())
             .map_or_else(|| format!("skill{}", s.0), |k| k.name.clone())
     };
+    let bound = learned.plan_bound(&plan);
     let steps: Vec<serde_json::Value> = plan
         .steps
         .iter()
-        .map(|s| {
+        .zip(&bound.steps)
+        .map(|(s, b)| {
             serde_json::json!({
                 "skill": skill(s.skill),
                 "theta_range": [s.theta_range.lower(), s.theta_range.upper()],
                 "operator": s.operator,
+                "lipschitz": b.lipschitz.map(|(k, _)| k),
+                "delta": b.lipschitz.map(|(_, d)| d),
+                "bound": b.bound,
             })
         })
         .collect();
@@ -116,6 +121,7 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
                 "plan": steps,
                 "predicted_success": plan.success_probability.get(),
                 "predicted_open_loop_success": open_loop,
+                "theorem3_bound": bound.total,
                 "plan_seconds": seconds,
             })
         );
@@ -127,15 +133,22 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
             open_loop,
             seconds * 1e3
         );
-        for (i, s) in plan.steps.iter().enumerate() {
+        for (i, (s, b)) in plan.steps.iter().zip(&bound.steps).enumerate() {
+            let searched = b.lipschitz.map_or_else(String::new, |(k, d)| {
+                format!("  K = {k:.3}, Δ = {d:.4}, bound {:.3}", b.bound)
+            });
             println!(
-                "  {}. {}({})  [{}]",
+                "  {}. {}({})  [{}]{searched}",
                 i + 1,
                 skill(s.skill),
                 s.theta_range,
                 s.operator
             );
         }
+        println!(
+            "Theorem 3 bound on the θ choices (Σ √d·K·Δ/2 over the steps): {:.3}",
+            bound.total
+        );
     }
     Ok(())
 }

@@ -83,12 +83,14 @@ class PlanStep:
     theta_lower: List[float]
     theta_upper: List[float]
     operator: str
+    bound: float
     def theta_mid(self) -> List[float]: ...
 
 class Plan:
     steps: List[PlanStep]
     predicted_success: float
     open_loop_success: float
+    theorem3_bound: float
     goals: List[str]
     problem_pddl: str
     plan_seconds: float

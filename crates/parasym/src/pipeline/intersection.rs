@@ -113,6 +113,10 @@ pub struct PairCut {
     pub m_tilde: f64,
     /// Lemma 1's bound on |m̃ − m|, when K could be estimated.
     pub bound: Option<f64>,
+    /// K̂ of the Inter(θ) curve and the grid spacing Δ it was sampled at, when K could be
+    /// estimated: `bound` is `K·Δ/2` (one θ dimension).
+    #[serde(default)]
+    pub lipschitz: Option<(f64, f64)>,
 }
 
 /// The intersection cuts of one partition of a skill with one θ dimension: for each candidate
@@ -208,6 +212,7 @@ pub fn pair_cuts(
                 outside,
                 m_tilde: search.m_tilde,
                 bound: search.bound,
+                lipschitz: search.lipschitz_constant.map(|k| (k, search.delta)),
             });
         }
     }

@@ -31,6 +31,67 @@ pub struct LearnedPartition {
     /// [`Learned::partitions`]), the θ range after which it can run, and the acceptances.
     #[serde(default)]
     pub cut_by: Vec<crate::pipeline::intersection::PairCut>,
+    /// K̂ and Δ of the θ search's curve (see [`ThetaChoice::lipschitz`]), or, for a piece the
+    /// skill intersection cut whose θ search found nothing to search, of its Inter(θ) curve
+    /// ([`PairCut::lipschitz`](crate::pipeline::intersection::PairCut::lipschitz)); `None`
+    /// when nothing was searched.
+    #[serde(default)]
+    pub theta_lipschitz: Option<(f64, f64)>,
+}
+
+/// Lemma 1's bound on one step of a plan: how far below the best the θ choice of its
+/// operator's partition may be.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StepBound {
+    /// The θ dimension d.
+    pub dim: usize,
+    /// K̂ and Δ of the partition's θ curve; `None` when no θ was searched (an unparameterized
+    /// skill, or a range whose every θ behaves alike), and then the bound is 0.
+    pub lipschitz: Option<(f64, f64)>,
+    /// `√d·K·Δ/2`.
+    pub bound: f64,
+}
+
+/// Theorem 3's bound for a plan: the sum over its steps of Lemma 1's bound, `Σ √d·K_i·Δ_i/2`
+/// (`n·√d·K·Δ/2` when every step shares K and Δ), on how far the plan's success may lie below
+/// that of the skill-optimal plan (Definition 4) for the θ choices made on the grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlanBound {
+    /// Per step.
+    pub steps: Vec<StepBound>,
+    /// The sum, capped at 1 (a probability cannot be further off).
+    pub total: f64,
+}
+
+impl Learned {
+    /// Theorem 3's bound for `plan`, from the θ curves of its operators' partitions.
+    pub fn plan_bound(&self, plan: &pamdp_core::Plan) -> PlanBound {
+        let steps: Vec<StepBound> = plan
+            .steps
+            .iter()
+            .map(|step| {
+                let lipschitz = self
+                    .model
+                    .operators
+                    .iter()
+                    .find(|o| o.name == step.operator)
+                    .and_then(|o| o.partitions.first())
+                    .and_then(|&p| self.partitions.get(p as usize))
+                    .and_then(|p| p.theta_lipschitz);
+                let dim = step.theta_range.dim();
+                let bound = lipschitz
+                    .and_then(|(k, delta)| intersect::lemma1_bound(dim.max(1), k, delta).ok())
+                    .unwrap_or(0.0);
+                StepBound {
+                    dim,
+                    lipschitz,
+                    bound,
+                }
+            })
+            .collect();
+        let total = steps.iter().map(|s| s.bound).sum::<f64>().min(1.0);
+        PlanBound { steps, total }
+    }
 }
 
 /// Everything learned from a dataset: the symbolic model and what grounds it.
@@ -479,6 +540,11 @@ pub(crate) fn learn(
             theta_curve: searched[i].curve.clone(),
             range_probability: searched[i].probability,
             cut_by: cut_by[i].clone(),
+            // A piece cut by the intersection took its range from the Inter(θ) search, whose
+            // K and Δ bound it; otherwise the θ search's curve does.
+            theta_lipschitz: searched[i]
+                .lipschitz
+                .or_else(|| cut_by[i].iter().find_map(|c| c.lipschitz)),
         })
         .collect();
     let learned = Learned {

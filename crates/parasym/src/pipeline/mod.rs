@@ -24,7 +24,9 @@ use pamdp_core::{Dataset, Partitioner, Plan, Planner, PreconditionLearner, Probl
 use serde::{Deserialize, Serialize};
 
 pub use self::goal::{Comparison, Predicate};
-pub use self::learn::{LearnWarning, Learned, LearnedPartition, StartSituation};
+pub use self::learn::{
+    LearnWarning, Learned, LearnedPartition, PlanBound, StartSituation, StepBound,
+};
 pub use self::operators::OperatorParams;
 pub use self::preset::{Overrides, Preset};
 pub use self::symbols::{SymbolGrounding, SymbolMerger};

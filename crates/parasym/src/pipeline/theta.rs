@@ -19,6 +19,12 @@ pub struct ThetaChoice {
     pub curve: Vec<(Vec<f64>, f64)>,
     /// The probability of the partition's main effect when θ is drawn uniformly from the range.
     pub probability: f64,
+    /// K̂, the largest slope of the sampled curve (`intersect::estimate_lipschitz`), and the
+    /// grid spacing Δ it was sampled at; `None` when nothing was searched. With them Lemma 1
+    /// bounds how far the curve's best grid point may lie below its true maximum,
+    /// `√d·K·Δ/2`.
+    #[serde(default)]
+    pub lipschitz: Option<(f64, f64)>,
 }
 
 /// Chooses the θ range an operator carries, inside its partition's range.
@@ -138,6 +144,7 @@ impl BoostedThetaSearch {
                 range,
                 curve: Vec::new(),
                 probability: 0.0,
+                lipschitz: None,
             });
         };
         let p_main = partition.outcomes[main].probability.get();
@@ -146,6 +153,7 @@ impl BoostedThetaSearch {
                 range,
                 curve: Vec::new(),
                 probability: p_main,
+                lipschitz: None,
             });
         }
         let mut label = vec![false; data.len()];
@@ -159,6 +167,7 @@ impl BoostedThetaSearch {
                 range,
                 curve: Vec::new(),
                 probability: p_main,
+                lipschitz: None,
             });
         }
         let theta = data.theta.select(Axis(0), &partition.samples);
@@ -178,6 +187,9 @@ impl BoostedThetaSearch {
             .zip(curve.values())
             .map(|(t, &v)| (t.to_vec(), v))
             .collect();
+        let lipschitz = intersect::estimate_lipschitz(&curve, 1, 0, 0)
+            .ok()
+            .map(|e| (e.k, delta));
         match ranges
             .into_iter()
             .max_by(|a, b| (a.mean * a.points as f64).total_cmp(&(b.mean * b.points as f64)))
@@ -186,11 +198,13 @@ impl BoostedThetaSearch {
                 range: best.range,
                 curve: points,
                 probability: best.mean,
+                lipschitz,
             }),
             None => Ok(ThetaChoice {
                 range,
                 curve: points,
                 probability: p_main,
+                lipschitz,
             }),
         }
     }
