@@ -73,6 +73,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod boxes;
 pub mod data;
 pub mod dbscan;
 pub mod error;

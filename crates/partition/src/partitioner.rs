@@ -29,7 +29,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     CutMethod, EffectCluster, OptionPartitioner, PartitionError, PartitionParams,
-    RegressionClustering, Result, SubgoalTest, check_skill_data, regression::subgoal_test_rows,
+    RegressionClustering, Result, SubgoalTest, check_skill_data, regression::subgoal_test_rows_all,
 };
 
 /// A partition with the test of the subgoal property for each of its outcomes.
@@ -117,10 +117,7 @@ impl ThetaPartitioner {
         match data.theta.ncols() {
             0 => self.unparameterized(data, clusters),
             1 => self.parameterized(data, &executed, clusters),
-            m => Err(PartitionError::Unsupported(format!(
-                "{} has {m} θ dimensions; the θ-range partitioner cuts one",
-                data.skill
-            ))),
+            _ => self.boxed(data, &executed, clusters),
         }
     }
 
@@ -162,34 +159,110 @@ impl ThetaPartitioner {
         edges.extend(&cuts);
         edges.push(hi);
         let ranges: Vec<(f64, f64)> = edges.windows(2).map(|w| (w[0], w[1])).collect();
+        let theta = data.theta.column(0);
         let per_range: Vec<Vec<ThetaPartition>> = ranges
             .par_iter()
             .enumerate()
-            .map(|(k, &range)| self.partition_range(data, &clusters, &cuts, k, range))
+            .map(|(k, &(a, b))| {
+                self.partition_cell(
+                    data,
+                    &clusters,
+                    |i| range_index(&cuts, theta[i]) == k,
+                    || ThetaRange::interval(a, b),
+                )
+            })
             .collect::<Result<_>>()?;
         Ok(per_range.into_iter().flatten().collect())
     }
 
-    /// Step 3–4 in the `k`-th range [a, b]: the effect clusters restricted to it, split and
-    /// merged, each outcome tested.
-    fn partition_range(
+    /// Steps 2–4 for θ of m ≥ 2 dimensions: Θ is cut into axis-aligned boxes (the leaves of
+    /// [`crate::boxes`]' classification tree of effect-cluster labels on θ), and each box is
+    /// option-partitioned and tested as a range is in one dimension.
+    ///
+    /// A tree is grown per start-state cluster (as the one-dimensional cuts are found per start
+    /// cluster); their thresholds are pooled per dimension and those closer than `min_width`
+    /// merged at their mean. One tree on all executed samples, labelled by (start cluster,
+    /// effect cluster), may then split only at the pooled thresholds; its leaves, each with at
+    /// least `min_range_samples` samples, are the boxes. The outer boxes reach Θ_o's bounds when
+    /// [`ThetaPartitioner::with_theta_bounds`] gave them. [`CutMethod::Regression`] cuts one θ
+    /// only, so with m ≥ 2 the tree's cuts are used whichever method is set.
+    fn boxed(
+        &self,
+        data: &SkillData,
+        executed: &[usize],
+        clusters: Vec<EffectCluster>,
+    ) -> Result<Vec<ThetaPartition>> {
+        let d = data.theta.ncols();
+        let noise = clusters.len();
+        let mut effect = vec![noise; data.len()];
+        for (c, cluster) in clusters.iter().enumerate() {
+            for &i in &cluster.samples {
+                effect[i] = c;
+            }
+        }
+        let groups = self.start_groups(data, executed)?;
+        let theta = data.theta.view();
+        let min_leaf = self.params.min_range_samples;
+        let per_group: Vec<Vec<Vec<f64>>> = groups
+            .par_iter()
+            .map(|g| crate::boxes::thresholds(theta, &effect, g, min_leaf))
+            .collect();
+        let (lower, upper): (Vec<f64>, Vec<f64>) = (0..d)
+            .map(|k| self.outer_bounds_of(k, executed.iter().map(|&i| theta[[i, k]])))
+            .unzip();
+        let allowed: Vec<Vec<f64>> = (0..d)
+            .map(|k| {
+                let pooled: Vec<f64> = per_group.iter().flat_map(|g| g[k].clone()).collect();
+                merge_close(pooled, self.params.min_width, lower[k], upper[k])
+            })
+            .collect();
+        // Joint labels: start group (the samples in none form one more) × effect label.
+        let mut group_of = vec![groups.len(); data.len()];
+        for (g, members) in groups.iter().enumerate() {
+            for &i in members {
+                group_of[i] = g;
+            }
+        }
+        let joint: Vec<usize> = (0..data.len())
+            .map(|i| group_of[i] * (noise + 1) + effect[i])
+            .collect();
+        let leaves =
+            crate::boxes::boxes(theta, &joint, executed, &allowed, min_leaf, (lower, upper));
+        let mut leaf_of = vec![usize::MAX; data.len()];
+        for (k, leaf) in leaves.iter().enumerate() {
+            for &i in &leaf.samples {
+                leaf_of[i] = k;
+            }
+        }
+        tracing::debug!(boxes = leaves.len(), "θ boxes");
+        let per_box: Vec<Vec<ThetaPartition>> = leaves
+            .par_iter()
+            .enumerate()
+            .map(|(k, leaf)| {
+                self.partition_cell(
+                    data,
+                    &clusters,
+                    |i| leaf_of[i] == k,
+                    || ThetaRange::new(leaf.lower.clone(), leaf.upper.clone()),
+                )
+            })
+            .collect::<Result<_>>()?;
+        Ok(per_box.into_iter().flatten().collect())
+    }
+
+    /// Steps 3–4 in one range or box (the samples `inside` it, its bounds from `range`): the
+    /// effect clusters restricted to it, split and merged, each outcome tested.
+    fn partition_cell(
         &self,
         data: &SkillData,
         clusters: &[EffectCluster],
-        cuts: &[f64],
-        k: usize,
-        (a, b): (f64, f64),
+        inside: impl Fn(usize) -> bool,
+        range: impl FnOnce() -> pamdp_core::Result<ThetaRange>,
     ) -> Result<Vec<ThetaPartition>> {
-        let theta = data.theta.column(0);
         let pieces: Vec<EffectCluster> = clusters
             .iter()
             .map(|c| EffectCluster {
-                samples: c
-                    .samples
-                    .iter()
-                    .copied()
-                    .filter(|&i| range_index(cuts, theta[i]) == k)
-                    .collect(),
+                samples: c.samples.iter().copied().filter(|&i| inside(i)).collect(),
                 mask: c.mask.clone(),
                 origin: c.origin,
             })
@@ -198,7 +271,7 @@ impl ThetaPartitioner {
         if pieces.is_empty() {
             return Ok(Vec::new());
         }
-        let range = ThetaRange::interval(a, b)?;
+        let range = range()?;
         let parts = self.option.split_and_merge(data, pieces)?;
         Ok(parts
             .into_iter()
@@ -229,8 +302,8 @@ impl ThetaPartitioner {
             return None;
         }
         let effect = data.after.select(Axis(1), mask);
-        Some(subgoal_test_rows(
-            data.theta.column(0),
+        Some(subgoal_test_rows_all(
+            data.theta.view(),
             data.before.view(),
             effect.view(),
             samples,
@@ -247,6 +320,33 @@ impl ThetaPartitioner {
         }
     }
 
+    /// The outer bounds of θ dimension `k` of an m-dimensional skill: the sampled span, widened
+    /// to Θ_o's bounds when they were given for m dimensions.
+    fn outer_bounds_of(&self, k: usize, theta: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
+        let min = theta.clone().fold(f64::INFINITY, f64::min);
+        let max = theta.fold(f64::NEG_INFINITY, f64::max);
+        match &self.bounds {
+            Some(b) if b.dim() > k => (b.lower()[k].min(min), b.upper()[k].max(max)),
+            _ => (min, max),
+        }
+    }
+
+    /// The executed samples grouped by start-state cluster (DBSCAN of the start states; start
+    /// noise in no group), or all of them in one group when there is no cluster.
+    fn start_groups(&self, data: &SkillData, executed: &[usize]) -> Result<Vec<Vec<usize>>> {
+        let starts = data.before.select(Axis(0), executed);
+        let start_clusters = self.option.start_dbscan().fit(starts.view())?;
+        let mut groups: Vec<Vec<usize>> = start_clusters
+            .clusters()
+            .into_iter()
+            .map(|g| g.into_iter().map(|k| executed[k]).collect())
+            .collect();
+        if groups.is_empty() {
+            groups.push(executed.to_vec());
+        }
+        Ok(groups)
+    }
+
     /// Cuts where the dominant effect changes along θ, pooled over start-state clusters.
     fn effect_cuts(
         &self,
@@ -260,16 +360,7 @@ impl ThetaPartitioner {
                 label[i] = Some(c);
             }
         }
-        let starts = data.before.select(Axis(0), executed);
-        let start_clusters = self.option.start_dbscan().fit(starts.view())?;
-        let mut groups: Vec<Vec<usize>> = start_clusters
-            .clusters()
-            .into_iter()
-            .map(|g| g.into_iter().map(|k| executed[k]).collect())
-            .collect();
-        if groups.is_empty() {
-            groups.push(executed.to_vec());
-        }
+        let groups = self.start_groups(data, executed)?;
         let theta = data.theta.column(0);
         let mut cuts = Vec::new();
         for mut group in groups {

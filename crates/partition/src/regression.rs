@@ -435,6 +435,25 @@ pub(crate) fn subgoal_test_rows(
     partial_f(|r, _| theta[r], 1, start, effect, rows, alpha)
 }
 
+/// [`subgoal_test`] on the given rows of already checked data, with all of θ's columns (the
+/// restricted model regresses the effect on every θ dimension of a box).
+pub(crate) fn subgoal_test_rows_all(
+    theta: ArrayView2<'_, f64>,
+    start: ArrayView2<'_, f64>,
+    effect: ArrayView2<'_, f64>,
+    rows: &[usize],
+    alpha: f64,
+) -> SubgoalTest {
+    partial_f(
+        |r, c| theta[[r, c]],
+        theta.ncols(),
+        start,
+        effect,
+        rows,
+        alpha,
+    )
+}
+
 fn partial_f(
     theta: impl Fn(usize, usize) -> f64,
     theta_cols: usize,

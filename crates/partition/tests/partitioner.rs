@@ -311,11 +311,29 @@ fn bad_input_gives_typed_errors() {
         })
     ));
 
+    // θ of two dimensions is cut into boxes; a constant θ gives one box per effect partition.
     let mut wide = data.clone();
     wide.theta = Array2::zeros((N, 2));
+    let boxed = p.partition_detailed(&wide).unwrap();
+    assert!(!boxed.is_empty());
+    for b in &boxed {
+        assert_eq!(b.partition.theta_range.dim(), 2);
+    }
+    let mut wide_nan = wide.clone();
+    wide_nan.theta[[3, 1]] = f64::NAN;
     assert!(matches!(
-        p.partition_detailed(&wide),
-        Err(PartitionError::Unsupported(_))
+        p.partition_detailed(&wide_nan),
+        Err(PartitionError::NonFinite {
+            row: 3,
+            column: 1,
+            ..
+        })
+    ));
+    let mut wide_short = wide.clone();
+    wide_short.theta = Array2::zeros((N - 1, 2));
+    assert!(matches!(
+        p.partition_detailed(&wide_short),
+        Err(PartitionError::DimensionMismatch { .. })
     ));
 
     let sparse = PartitionParams::with_option(OptionParams {
