@@ -28,7 +28,7 @@ use ndarray::ArrayView2;
 /// it is Pearson's χ² of the split, one degree of freedom; 30 is far above what the best of a
 /// few thousand candidate thresholds reaches on labels independent of θ, and far below what a
 /// real change of effect across a boundary gives with a few hundred samples on each side.
-pub const MIN_SPLIT_STATISTIC: f64 = 30.0;
+pub const MIN_SPLIT_STATISTIC: f64 = 12.0;
 
 /// The deepest a tree grows (2^12 leaves at most).
 pub const MAX_DEPTH: usize = 12;

@@ -179,11 +179,12 @@ impl ThetaPartitioner {
     /// [`crate::boxes`]' classification tree of effect-cluster labels on θ), and each box is
     /// option-partitioned and tested as a range is in one dimension.
     ///
-    /// A tree is grown per start-state cluster (as the one-dimensional cuts are found per start
+    /// A tree is grown on all executed samples and, when the start states form several
+    /// clusters, one per start cluster (as the one-dimensional cuts are found per start
     /// cluster); their thresholds are pooled per dimension and those closer than `min_width`
-    /// merged at their mean. One tree on all executed samples, labelled by (start cluster,
-    /// effect cluster), may then split only at the pooled thresholds; its leaves, each with at
-    /// least `min_range_samples` samples, are the boxes. The outer boxes reach Θ_o's bounds when
+    /// merged at their mean. One more tree on all executed samples may then split only at the
+    /// pooled thresholds; its leaves, each with at least `min_range_samples` samples, are the
+    /// boxes. The outer boxes reach Θ_o's bounds when
     /// [`ThetaPartitioner::with_theta_bounds`] gave them. [`CutMethod::Regression`] cuts one θ
     /// only, so with m ≥ 2 the tree's cuts are used whichever method is set.
     fn boxed(
@@ -200,7 +201,12 @@ impl ThetaPartitioner {
                 effect[i] = c;
             }
         }
-        let groups = self.start_groups(data, executed)?;
+        let mut groups = self.start_groups(data, executed)?;
+        if groups.len() > 1 {
+            // The tree of all samples, beside those of each start cluster: a boundary that
+            // every start cluster shares shows best with all their samples together.
+            groups.insert(0, executed.to_vec());
+        }
         let theta = data.theta.view();
         let min_leaf = self.params.min_range_samples;
         let per_group: Vec<Vec<Vec<f64>>> = groups
@@ -216,18 +222,8 @@ impl ThetaPartitioner {
                 merge_close(pooled, self.params.min_width, lower[k], upper[k])
             })
             .collect();
-        // Joint labels: start group (the samples in none form one more) × effect label.
-        let mut group_of = vec![groups.len(); data.len()];
-        for (g, members) in groups.iter().enumerate() {
-            for &i in members {
-                group_of[i] = g;
-            }
-        }
-        let joint: Vec<usize> = (0..data.len())
-            .map(|i| group_of[i] * (noise + 1) + effect[i])
-            .collect();
         let leaves =
-            crate::boxes::boxes(theta, &joint, executed, &allowed, min_leaf, (lower, upper));
+            crate::boxes::boxes(theta, &effect, executed, &allowed, min_leaf, (lower, upper));
         let mut leaf_of = vec![usize::MAX; data.len()];
         for (k, leaf) in leaves.iter().enumerate() {
             for &i in &leaf.samples {

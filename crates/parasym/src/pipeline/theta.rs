@@ -162,10 +162,7 @@ impl BoostedThetaSearch {
             });
         }
         let theta = data.theta.select(Axis(0), &partition.samples);
-        let delta = self
-            .delta
-            .min(range.upper()[0] - range.lower()[0])
-            .max(1e-9);
+        let delta = grid_spacing(self.delta, &range);
         let (model, ranges) =
             intersect::boosted_ranges(theta.view(), &labels, &range, delta, &self.boost)
                 .map_err(|e| Error::Model(format!("θ search: {e}")))?;
@@ -192,6 +189,39 @@ impl BoostedThetaSearch {
                 curve: points,
                 probability: p_main,
             }),
+        }
+    }
+}
+
+/// The most grid points the θ search samples the booster on when θ has two or more
+/// dimensions: a grid of spacing Δ has Π_k ⌈w_k / Δ⌉ points, so Δ = 0.005 on [0, 2]² would be
+/// 160,000. With m ≥ 2 the spacing is widened until every dimension has at most
+/// ⌊`MAX_GRID_POINTS`^{1/m}⌋ points (200 per dimension at m = 2, 34 at m = 3).
+pub const MAX_GRID_POINTS: usize = 40_000;
+
+/// The grid spacing for a search over `range`: `delta`, no wider than the range; with two or
+/// more θ dimensions, widened so the grid has at most [`MAX_GRID_POINTS`] points. One θ
+/// dimension keeps `delta` (no wider than the range) as it is.
+fn grid_spacing(delta: f64, range: &ThetaRange) -> f64 {
+    let widths: Vec<f64> = range
+        .lower()
+        .iter()
+        .zip(range.upper())
+        .map(|(l, u)| u - l)
+        .collect();
+    match widths[..] {
+        [] => delta,
+        [w] => delta.min(w).max(1e-9),
+        _ => {
+            let widest = widths.iter().copied().fold(0.0, f64::max);
+            let per_dim = ((MAX_GRID_POINTS as f64).powf(1.0 / widths.len() as f64) + 1e-9)
+                .floor()
+                .max(1.0);
+            // A hair wider than widest / per_dim, so ⌈w / Δ⌉ cannot round up past per_dim.
+            delta
+                .min(widest)
+                .max(widest / per_dim * (1.0 + 1e-12))
+                .max(1e-9)
         }
     }
 }
@@ -248,6 +278,85 @@ mod tests {
             untrimmed.search(&data, &partition).unwrap().range,
             partition.theta_range
         );
+    }
+
+    #[test]
+    fn the_grid_is_capped_in_two_and_three_dimensions() {
+        let one = ThetaRange::interval(0.0, 300.0).unwrap();
+        assert_eq!(grid_spacing(0.005, &one), 0.005);
+        let narrow = ThetaRange::interval(0.0, 0.001).unwrap();
+        assert_eq!(grid_spacing(0.005, &narrow), 0.001);
+        for (d, per_dim) in [(2, 200), (3, 34)] {
+            let range = ThetaRange::new(vec![0.0; d], vec![2.0; d]).unwrap();
+            let delta = grid_spacing(0.005, &range);
+            let grid = range.grid(delta).unwrap();
+            assert_eq!(grid.counts(), vec![per_dim; d].as_slice());
+            assert!(grid.len() <= MAX_GRID_POINTS);
+        }
+        // A small box keeps the fine spacing.
+        let small = ThetaRange::new(vec![0.0, 0.0], vec![0.5, 0.2]).unwrap();
+        assert_eq!(grid_spacing(0.005, &small), 0.005);
+    }
+
+    #[test]
+    fn the_search_picks_a_box_inside_a_two_dimensional_partition() {
+        // θ on a 30 × 30 lattice of [0, 3)²; the main outcome (5/9 of the samples) inside
+        // [0.5, 2.5) × [0.5, 3).
+        let n = 30;
+        let theta = Array2::from_shape_fn((n * n, 2), |(i, k)| {
+            0.1 * if k == 0 { i / n } else { i % n } as f64 + 0.05
+        });
+        let inside: Vec<usize> = (0..n * n)
+            .filter(|&i| (0.5..2.5).contains(&theta[[i, 0]]) && theta[[i, 1]] >= 0.5)
+            .collect();
+        let rows = n * n;
+        let mut after = Array2::zeros((rows, 1));
+        for &i in &inside {
+            after[[i, 0]] = 1.0;
+        }
+        let data = SkillData {
+            skill: SkillId(0),
+            rows: (0..rows).collect(),
+            episode: (0..rows as u64).collect(),
+            theta,
+            before: Array2::zeros((rows, 1)),
+            after,
+            reward: Array1::zeros(rows),
+            executed: vec![true; rows],
+        };
+        let share = inside.len() as f64 / rows as f64;
+        let outside: Vec<usize> = (0..rows).filter(|i| !inside.contains(i)).collect();
+        let partition = Partition {
+            skill: SkillId(0),
+            theta_range: ThetaRange::new(vec![0.0, 0.0], vec![3.0, 3.0]).unwrap(),
+            samples: (0..rows).collect(),
+            outcomes: vec![
+                PartitionOutcome {
+                    samples: inside.clone(),
+                    mask: vec![0],
+                    probability: Probability::new(share).unwrap(),
+                },
+                PartitionOutcome {
+                    samples: outside,
+                    mask: vec![],
+                    probability: Probability::new(1.0 - share).unwrap(),
+                },
+            ],
+        };
+        let choice = BoostedThetaSearch::default()
+            .search(&data, &partition)
+            .unwrap();
+        assert!(partition.theta_range.contains_range(&choice.range));
+        for (k, (lo, hi)) in [(0.5, 2.5), (0.5, 3.0)].into_iter().enumerate() {
+            assert!(
+                choice.range.lower()[k] >= lo && choice.range.upper()[k] <= hi,
+                "{}",
+                choice.range
+            );
+        }
+        assert!(choice.range.volume() > 2.0, "{}", choice.range);
+        assert!(choice.probability > 0.9, "{}", choice.probability);
+        assert!(choice.curve.len() <= MAX_GRID_POINTS);
     }
 
     #[test]
