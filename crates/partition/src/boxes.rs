@@ -8,6 +8,9 @@
 //!
 //! - a node is split at the (dimension, threshold) of largest Gini gain, thresholds half-way
 //!   between consecutive distinct θ values, each child holding at least `min_leaf` samples;
+//! - when no single threshold is significant, the best interval of one dimension (a slab
+//!   between two thresholds against the rest) is tried, and taken as two cuts: a window in
+//!   the middle of Θ sampled sparsely shows no significant single cut, its two edges together do;
 //! - a node is not split when it is pure or when the split is not clearly better than chance:
 //!   the statistic n·ΔGini / Gini(node) (for two labels, Pearson's χ² of the split's 2 × 2
 //!   table) must reach [`MIN_SPLIT_STATISTIC`]; depth is capped at [`MAX_DEPTH`].
@@ -44,8 +47,12 @@ pub(crate) struct Leaf {
     pub(crate) samples: Vec<usize>,
 }
 
-/// The best split of a node: (dimension, threshold, statistic).
-type Split = (usize, f64, f64);
+/// The best split of a node: (dimension, threshold, and for an interval its upper threshold).
+type Split = (usize, f64, Option<f64>);
+
+/// The most edges an interval split is sought between, per dimension (the search is quadratic
+/// in them); more label changes than this are thinned evenly.
+const MAX_INTERVAL_EDGES: usize = 400;
 
 /// One tree's inputs: θ of all samples (rows addressed by sample index) and a dense label per
 /// sample index.
@@ -67,8 +74,10 @@ impl Tree<'_> {
         1.0 - counts.iter().map(|&c| (c as f64 / n).powi(2)).sum::<f64>()
     }
 
-    /// The best split of the samples `rows` (dimension, threshold, statistic), if any split
-    /// leaves `min_leaf` samples on each side.
+    /// The best split of the samples `rows`, if one is significant: the best single threshold,
+    /// or, when no single threshold is, the best interval of one dimension (two thresholds
+    /// whose slab differs from the rest; a window in the middle of Θ often shows no
+    /// significant single cut on few samples, its two edges together do).
     fn best_split(&self, rows: &[usize]) -> Option<Split> {
         let n = rows.len();
         if n < 2 * self.min_leaf {
@@ -82,11 +91,35 @@ impl Tree<'_> {
         if parent <= 0.0 {
             return None;
         }
-        let mut best: Option<(usize, f64, f64)> = None;
+        let gain_of = |inside: &[usize], n_in: usize| {
+            let outside: Vec<usize> = total.iter().zip(inside).map(|(t, l)| t - l).collect();
+            parent
+                - (n_in as f64 / n as f64) * self.gini(inside, n_in)
+                - ((n - n_in) as f64 / n as f64) * self.gini(&outside, n - n_in)
+        };
+        let mut single: Option<(usize, f64, f64)> = None;
+        let mut interval: Option<(usize, f64, f64, f64)> = None;
         let mut sorted = rows.to_vec();
         for k in 0..self.theta.ncols() {
             let col = self.theta.column(k);
             sorted.sort_by(|&a, &b| col[a].total_cmp(&col[b]).then(a.cmp(&b)));
+            // Candidate cuts (samples below, threshold, counts below, a change of label).
+            let mut cands: Vec<(usize, f64, Vec<usize>, bool)> = Vec::new();
+            // Each run of equal θ_k: its label when all its samples share one, else None.
+            let mut block = vec![0usize; n];
+            let mut block_label: Vec<Option<usize>> = Vec::new();
+            for pos in 0..n {
+                let l = self.labels[sorted[pos]];
+                if pos > 0 && col[sorted[pos]] == col[sorted[pos - 1]] {
+                    let last = block_label.len() - 1;
+                    if block_label[last] != Some(l) {
+                        block_label[last] = None;
+                    }
+                } else {
+                    block_label.push(Some(l));
+                }
+                block[pos] = block_label.len() - 1;
+            }
             let mut left = vec![0usize; self.classes];
             let mut allowed = self.allowed.map(|a| a[k].iter().peekable());
             for pos in 0..n - 1 {
@@ -108,41 +141,72 @@ impl Tree<'_> {
                         }
                     }
                 };
-                let nl = pos + 1;
-                let nr = n - nl;
-                if nl < self.min_leaf || nr < self.min_leaf {
+                // A cut between two runs of one same label cannot bound the best slab.
+                let (lb, rb) = (block_label[block[pos]], block_label[block[pos + 1]]);
+                let change = self.allowed.is_some() || lb.is_none() || lb != rb;
+                cands.push((pos + 1, threshold, left.clone(), change));
+            }
+            for (nl, t, below, _) in &cands {
+                if *nl < self.min_leaf || n - nl < self.min_leaf {
                     continue;
                 }
-                let right: Vec<usize> = total.iter().zip(&left).map(|(t, l)| t - l).collect();
-                let gain = parent
-                    - (nl as f64 / n as f64) * self.gini(&left, nl)
-                    - (nr as f64 / n as f64) * self.gini(&right, nr);
-                if best.is_none_or(|(_, _, g)| gain > g) {
-                    best = Some((k, threshold, gain));
+                let gain = gain_of(below, *nl);
+                if single.is_none_or(|(_, _, g)| gain > g) {
+                    single = Some((k, *t, gain));
+                }
+            }
+            // Intervals between changes of label only (the best slab has its edges at such
+            // changes), thinned evenly to at most MAX_INTERVAL_EDGES edges.
+            let edges: Vec<&(usize, f64, Vec<usize>, bool)> =
+                cands.iter().filter(|c| c.3).collect();
+            let step = edges.len().div_ceil(MAX_INTERVAL_EDGES).max(1);
+            let edges: Vec<_> = edges.into_iter().step_by(step).collect();
+            for (x, lo) in edges.iter().enumerate() {
+                if lo.0 < self.min_leaf {
+                    continue;
+                }
+                for hi in &edges[x + 1..] {
+                    let n_in = hi.0 - lo.0;
+                    if n_in < self.min_leaf || n - hi.0 < self.min_leaf {
+                        continue;
+                    }
+                    let inside: Vec<usize> = hi.2.iter().zip(&lo.2).map(|(h, l)| h - l).collect();
+                    let gain = gain_of(&inside, n_in);
+                    if interval.is_none_or(|(_, _, _, g)| gain > g) {
+                        interval = Some((k, lo.1, hi.1, gain));
+                    }
                 }
             }
         }
-        let (k, t, gain) = best?;
-        let statistic = n as f64 * gain / parent;
-        (statistic >= MIN_SPLIT_STATISTIC).then_some((k, t, statistic))
+        let statistic = |gain: f64| n as f64 * gain / parent;
+        if let Some((k, t, gain)) = single
+            && statistic(gain) >= MIN_SPLIT_STATISTIC
+        {
+            return Some((k, t, None));
+        }
+        let (k, a, b, gain) = interval?;
+        (statistic(gain) >= MIN_SPLIT_STATISTIC).then_some((k, a, Some(b)))
     }
 
-    /// Grows the tree below a node, pushing its leaves depth-first.
+    /// Grows the tree below a node, pushing its leaves depth-first; `forced` is the second
+    /// cut of an interval whose first cut made this node.
+    #[allow(clippy::too_many_arguments)]
     fn grow(
         &self,
         rows: Vec<usize>,
         lower: Vec<f64>,
         upper: Vec<f64>,
         depth: usize,
+        forced: Option<(usize, f64)>,
         leaves: &mut Vec<Leaf>,
         cuts: &mut Vec<Vec<f64>>,
     ) {
-        let split = if depth < MAX_DEPTH {
-            self.best_split(&rows)
-        } else {
-            None
+        let split = match forced {
+            Some((k, t)) => Some((k, t, None)),
+            None if depth < MAX_DEPTH => self.best_split(&rows),
+            None => None,
         };
-        let Some((k, t, _)) = split else {
+        let Some((k, t, second)) = split else {
             leaves.push(Leaf {
                 lower,
                 upper,
@@ -157,8 +221,9 @@ impl Tree<'_> {
         upper_below[k] = t;
         let mut lower_above = lower.clone();
         lower_above[k] = t;
-        self.grow(below, lower, upper_below, depth + 1, leaves, cuts);
-        self.grow(above, lower_above, upper, depth + 1, leaves, cuts);
+        self.grow(below, lower, upper_below, depth + 1, None, leaves, cuts);
+        let then = second.map(|b| (k, b));
+        self.grow(above, lower_above, upper, depth + 1, then, leaves, cuts);
     }
 }
 
@@ -198,6 +263,7 @@ pub(crate) fn thresholds(
         vec![0.0; d],
         vec![0.0; d],
         0,
+        None,
         &mut leaves,
         &mut cuts,
     );
@@ -229,7 +295,7 @@ pub(crate) fn boxes(
     };
     let mut leaves = Vec::new();
     let mut cuts = vec![Vec::new(); theta.ncols()];
-    tree.grow(rows.to_vec(), lower, upper, 0, &mut leaves, &mut cuts);
+    tree.grow(rows.to_vec(), lower, upper, 0, None, &mut leaves, &mut cuts);
     leaves
 }
 
@@ -290,6 +356,47 @@ mod tests {
         let total: usize = leaves.iter().map(|l| l.samples.len()).sum();
         assert_eq!(total, rows.len());
         assert!(leaves.len() <= 5, "{} leaves", leaves.len());
+    }
+
+    #[test]
+    fn a_sparse_window_is_found_by_its_two_edges_together() {
+        // 10 × 10 lattice on [0, 1)²; 9 samples inside [0.4, 0.7) × [0.3, 0.6). No single cut
+        // is significant (the best, x < 0.4 against the rest, has statistic ≈ 6.6); the slab
+        // 0.4 ≤ x < 0.7 against the rest has ≈ 23, then the window inside it is pure (30).
+        let n = 10;
+        let theta = Array2::from_shape_fn((n * n, 2), |(i, k)| {
+            0.1 * if k == 0 { i / n } else { i % n } as f64 + 0.05
+        });
+        let labels: Vec<usize> = (0..n * n)
+            .map(|i| {
+                let (x, y) = (theta[[i, 0]], theta[[i, 1]]);
+                usize::from((0.4..0.7).contains(&x) && (0.3..0.6).contains(&y))
+            })
+            .collect();
+        let rows: Vec<usize> = (0..n * n).collect();
+        let cuts = thresholds(theta.view(), &labels, &rows, 5);
+        let leaves = boxes(
+            theta.view(),
+            &labels,
+            &rows,
+            &cuts,
+            5,
+            (vec![0.0, 0.0], vec![1.0, 1.0]),
+        );
+        let window: Vec<&Leaf> = leaves
+            .iter()
+            .filter(|l| l.samples.iter().all(|&i| labels[i] == 1))
+            .collect();
+        assert_eq!(window.len(), 1, "{leaves:?}");
+        assert_eq!(window[0].samples.len(), 9);
+        for (got, want) in window[0]
+            .lower
+            .iter()
+            .chain(&window[0].upper)
+            .zip([0.4, 0.3, 0.7, 0.6])
+        {
+            assert!((got - want).abs() < 1e-9, "{:?}", window[0]);
+        }
     }
 
     #[test]
