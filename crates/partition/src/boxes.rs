@@ -15,9 +15,10 @@
 //!   the statistic n·ΔGini / Gini(node) (for two labels, Pearson's χ² of the split's 2 × 2
 //!   table) must reach [`MIN_SPLIT_STATISTIC`]; depth is capped at [`MAX_DEPTH`].
 //!
-//! [`thresholds`] grows such a tree on any set of samples and reports its thresholds per
-//! dimension (the partitioner grows one per start-state cluster and pools them);
-//! [`boxes`] grows one tree on all samples whose splits may only use given thresholds and
+//! `thresholds` grows such a tree on any set of samples and reports its thresholds per
+//! dimension (the partitioner grows one on all samples and one per start-state cluster, and
+//! pools their thresholds);
+//! `boxes` grows one tree on all samples whose splits may only use given thresholds and
 //! returns its leaves. The leaves of one tree, not the product grid of all thresholds, keep the
 //! number of boxes small: a threshold needed in one part of Θ does not cut the rest of it.
 //!
@@ -28,9 +29,11 @@
 use ndarray::ArrayView2;
 
 /// The smallest split statistic n·ΔGini / Gini(node) for which a node is split. For two labels
-/// it is Pearson's χ² of the split, one degree of freedom; 30 is far above what the best of a
-/// few thousand candidate thresholds reaches on labels independent of θ, and far below what a
-/// real change of effect across a boundary gives with a few hundred samples on each side.
+/// it is Pearson's χ² of the split (one degree of freedom), and 12 is its 1-in-2,000 tail for one
+/// fixed threshold. The best of many candidate thresholds on labels that do not depend on θ
+/// reaches it now and then; that costs an extra box whose two sides keep the same effects (two
+/// partitions alike), while a higher bar misses the edges of a window sampled by a few dozen
+/// executions, which costs the effect.
 pub const MIN_SPLIT_STATISTIC: f64 = 12.0;
 
 /// The deepest a tree grows (2^12 leaves at most).

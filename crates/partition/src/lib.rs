@@ -18,7 +18,9 @@
 //!   F-test ([`subgoal_test`]).
 //! - [`ThetaPartitioner`] — pamdp-core's [`Partitioner`](pamdp_core::Partitioner): θ ranges ×
 //!   effect clusters, each [`Partition`](pamdp_core::Partition) with its θ range, sample
-//!   indices and outcome probabilities.
+//!   indices and outcome probabilities. One θ is cut into intervals; θ of two or more
+//!   dimensions into axis-aligned boxes ([`boxes`]: the leaves of a classification tree of the
+//!   effect labels on θ).
 //!
 //! Every algorithm takes a `Params` struct with the paper's defaults, validated by `check()`.
 //!

@@ -236,7 +236,9 @@ pub enum CutMethod {
     /// states (suits skills with discrete outcomes, like the catapult).
     EffectClusters,
     /// Cut at the ranges found by regression clustering of the changed variables on θ (suits
-    /// skills whose effect varies smoothly with θ).
+    /// skills whose effect varies smoothly with θ). Regression clustering cuts one θ; a skill
+    /// with θ of two or more dimensions is cut into boxes by the classification tree of
+    /// [`crate::boxes`], as with [`CutMethod::EffectClusters`].
     Regression,
 }
 
@@ -253,9 +255,11 @@ pub struct PartitionParams {
     /// A run of one dominant effect shorter than this many samples is absorbed by its
     /// neighbours.
     pub min_run: usize,
-    /// A θ range with fewer samples than this is merged into its smaller neighbour.
+    /// A θ range with fewer samples than this is merged into its smaller neighbour; with θ of
+    /// two or more dimensions, the fewest samples a box of the tree may hold.
     pub min_range_samples: usize,
-    /// Cuts closer than this (in θ units) are merged into one at their mean.
+    /// Cuts closer than this (in θ units) are merged into one at their mean (per dimension for
+    /// boxes).
     pub min_width: f64,
     /// Regression clustering, for [`CutMethod::Regression`] and for the per-outcome test.
     pub regression: RegressionParams,

@@ -18,6 +18,13 @@
 //! the union of its outcomes' samples; the pipeline takes a partition's start states as the
 //! positive examples of its precondition and its outcomes' next states as its effects.
 //!
+//! For θ of m ≥ 2 dimensions (Θ_o ⊂ ℝ^m), step 2 cuts Θ into axis-aligned boxes instead: the
+//! leaves of a classification tree of the effect labels on θ ([`crate::boxes`]), its
+//! thresholds pooled over the tree of all samples and those of each start cluster; steps 3–4
+//! run on each box as on a range, and the test regresses the effect on all m θ columns.
+//! [`CutMethod::Regression`] cuts one θ, so with m ≥ 2 the tree's boxes are used whichever
+//! method is set.
+//!
 //! An unparameterized skill is option-partitioned directly, with the empty θ range.
 //! Everything is deterministic; ranges are processed in parallel and collected in order, so the
 //! result does not depend on the thread count.
@@ -66,8 +73,9 @@ impl ThetaPartitioner {
         }
     }
 
-    /// Makes the outer ranges reach the skill's Θ_o (without it they end at the smallest and
-    /// largest θ sampled).
+    /// Makes the outer ranges (or, for θ of m ≥ 2 dimensions, the outer faces of the boxes)
+    /// reach the skill's Θ_o (without it they end at the smallest and largest θ sampled, per
+    /// dimension).
     pub fn with_theta_bounds(mut self, bounds: ThetaRange) -> Self {
         self.bounds = Some(bounds);
         self
@@ -85,8 +93,7 @@ impl ThetaPartitioner {
     /// [`PartitionError::DimensionMismatch`] / [`PartitionError::NonFinite`] for malformed data,
     /// [`PartitionError::Empty`] when no row was executed, [`PartitionError::TooFewSamples`]
     /// for fewer executed rows than the effect DBSCAN's `min_samples`,
-    /// [`PartitionError::AllNoise`] when every effect is noise, [`PartitionError::Unsupported`]
-    /// for a skill with more than one θ dimension.
+    /// [`PartitionError::AllNoise`] when every effect is noise.
     pub fn partition_detailed(&self, data: &SkillData) -> Result<Vec<ThetaPartition>> {
         let _span =
             tracing::info_span!("partition", skill = %data.skill, rows = data.len()).entered();

@@ -86,7 +86,8 @@ fn theta_curves(learned: &Learned, path: &Path) -> Result<bool> {
         .partitions
         .iter()
         .enumerate()
-        .filter(|(_, p)| !p.theta_curve.is_empty())
+        // One panel per curve over one θ dimension (a box's curve over two or more is not drawn).
+        .filter(|(_, p)| p.theta_curve.first().is_some_and(|(t, _)| t.len() == 1))
         .collect();
     if curves.is_empty() {
         return Ok(false);

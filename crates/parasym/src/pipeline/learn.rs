@@ -84,7 +84,7 @@ pub enum LearnWarning {
         rows: usize,
     },
     /// A skill ran, but its data could not be partitioned (too few executions, every effect
-    /// DBSCAN noise, or a parameter space the partitioner cannot cut), so it is left out.
+    /// DBSCAN noise), so it is left out.
     SkillLeftOut {
         /// The skill's name.
         skill: String,
@@ -464,8 +464,9 @@ fn mean(values: impl Iterator<Item = f64>) -> f64 {
 }
 
 /// Partitions every skill that the data supports, in skill order; each skill it cannot
-/// support (never ran, too few executions, every effect noise, a θ the partitioner cannot cut)
-/// is left out with a warning instead of failing the whole model.
+/// support (never ran, too few executions, every effect noise) is left out with a warning
+/// instead of failing the whole model. A θ of any dimension is partitioned: one θ into
+/// intervals, two or more into boxes (Definition 5's Θ_o ⊂ ℝ^m).
 fn partition_skills(
     pipe: &Pipeline,
     partitioner: &dyn Partitioner,
