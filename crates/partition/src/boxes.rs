@@ -36,6 +36,12 @@ use ndarray::ArrayView2;
 /// executions, which costs the effect.
 pub const MIN_SPLIT_STATISTIC: f64 = 12.0;
 
+/// Thresholds of one dimension closer than this share of the dimension's span (or than
+/// `min_width`, if wider) are one threshold when the trees' thresholds are pooled. Where an
+/// effect's edge is blurred (θ executed with a little noise), the trees put several thresholds
+/// within the blur, and each pair would make a sliver box of a few mixed samples.
+pub const MIN_WIDTH_SHARE: f64 = 0.01;
+
 /// The deepest a tree grows (2^12 leaves at most).
 pub const MAX_DEPTH: usize = 12;
 

@@ -189,7 +189,7 @@ impl ThetaPartitioner {
     /// A tree is grown on all executed samples and, when the start states form several
     /// clusters, one per start cluster (as the one-dimensional cuts are found per start
     /// cluster); their thresholds are pooled per dimension and those closer than `min_width`
-    /// merged at their mean. One more tree on all executed samples may then split only at the
+    /// or [`crate::boxes::MIN_WIDTH_SHARE`] of the dimension's span merged at their mean. One more tree on all executed samples may then split only at the
     /// pooled thresholds; its leaves, each with at least `min_range_samples` samples, are the
     /// boxes. The outer boxes reach Θ_o's bounds when
     /// [`ThetaPartitioner::with_theta_bounds`] gave them. [`CutMethod::Regression`] cuts one θ
@@ -226,7 +226,11 @@ impl ThetaPartitioner {
         let allowed: Vec<Vec<f64>> = (0..d)
             .map(|k| {
                 let pooled: Vec<f64> = per_group.iter().flat_map(|g| g[k].clone()).collect();
-                merge_close(pooled, self.params.min_width, lower[k], upper[k])
+                let width = self
+                    .params
+                    .min_width
+                    .max(crate::boxes::MIN_WIDTH_SHARE * (upper[k] - lower[k]));
+                merge_close(pooled, width, lower[k], upper[k])
             })
             .collect();
         let leaves =

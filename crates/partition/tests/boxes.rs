@@ -11,13 +11,30 @@ use rand::RngExt;
 /// A skill on one variable x (start ≈ 0) with θ ~ U(Θ): inside `window` it ends at x′ ≈ 3
 /// ("done"), elsewhere at x′ ≈ 1 ("miss"); noise σ-like jitter 0.02 on x and x′.
 fn windowed(seed: u64, n: usize, hi: &[f64], window: &[(f64, f64)]) -> pamdp_core::SkillData {
+    blurred(seed, n, hi, window, 0.0)
+}
+
+/// As [`windowed`], with the skill executing θ + U(−blur, blur) per dimension (so the window's
+/// edges are blurred) and, when blurred, the start in one of two clusters (x ≈ 0 or x ≈ 0.5).
+fn blurred(
+    seed: u64,
+    n: usize,
+    hi: &[f64],
+    window: &[(f64, f64)],
+    blur: f64,
+) -> pamdp_core::SkillData {
     let d = hi.len();
     let mut r = rng(seed);
     let (mut theta, mut before, mut after) = (vec![], vec![], vec![]);
     for _ in 0..n {
         let t: Vec<f64> = hi.iter().map(|&h| r.random_range(0.0..h)).collect();
         let inside = t.iter().zip(window).all(|(&v, &(a, b))| a <= v && v <= b);
-        let x = r.random_range(-0.02..0.02);
+        let x = r.random_range(-0.02..0.02)
+            + if blur > 0.0 && r.random_bool(0.5) {
+                0.5
+            } else {
+                0.0
+            };
         let x2 = if inside { 3.0 } else { 1.0 } + r.random_range(-0.02..0.02);
         theta.push(t);
         before.push(vec![x]);
@@ -103,6 +120,29 @@ fn a_two_dimensional_window_becomes_one_box() {
     // The outcome's effect does not depend on the start state given θ.
     let test = inside[0].tests[0].as_ref().unwrap();
     assert!(!test.depends_on_start, "{test:?}");
+}
+
+#[test]
+fn blurred_edges_and_two_start_clusters_keep_the_boxes_few() {
+    // 20,000 samples from two start clusters, boxes of only 5 samples allowed: the trees of
+    // all samples and of each start cluster are pooled, and the window is still one box (one
+    // partition per start cluster at most) among few.
+    let window = [(0.8, 1.4), (0.5, 1.2)];
+    let data = blurred(14, 20_000, &[2.0, 2.0], &window, 0.01);
+    let p = PartitionParams {
+        min_range_samples: 5,
+        ..params()
+    }
+    .check()
+    .unwrap();
+    let parts = p.partition_detailed(&data).unwrap();
+    assert!(parts.len() <= 9, "{} partitions", parts.len());
+    let main = done(&parts, &data);
+    let biggest = main
+        .iter()
+        .max_by_key(|q| q.partition.samples.len())
+        .unwrap();
+    assert_near(&biggest.partition.theta_range, &window, 0.03);
 }
 
 #[test]
