@@ -54,12 +54,20 @@ pub fn describe(learned: &Learned) -> String {
             p.partition.samples.len()
         );
         for c in &p.cut_by {
-            let _ = writeln!(
-                out,
-                "     cut by the intersection with partition {}: it can run after θ ∈ [{:.4}, {:.4}] \
-                 (acceptance {:.2} inside, {:.2} outside)",
-                c.next, c.range.0, c.range.1, c.inside, c.outside
-            );
+            let _ = match c.outcome {
+                None => writeln!(
+                    out,
+                    "     cut by the intersection with partition {}: it can run after θ ∈ \
+                     [{:.4}, {:.4}] (acceptance {:.2} inside, {:.2} outside)",
+                    c.next, c.range.0, c.range.1, c.inside, c.outside
+                ),
+                Some(o) => writeln!(
+                    out,
+                    "     cut where outcome {o} is likely: θ ∈ [{:.4}, {:.4}] (its share {:.2} \
+                     inside, {:.2} outside)",
+                    c.range.0, c.range.1, c.inside, c.outside
+                ),
+            };
         }
         for o in &p.partition.outcomes {
             let vars: Vec<String> = o.mask.iter().map(|&v| name(v)).collect();

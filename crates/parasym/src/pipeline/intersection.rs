@@ -117,6 +117,11 @@ pub struct PairCut {
     /// estimated: `bound` is `K·Δ/2` (one θ dimension).
     #[serde(default)]
     pub lipschitz: Option<(f64, f64)>,
+    /// `Some(k)` for an outcome cut ([`outcome_cuts`]): the range is where this partition's
+    /// outcome k is likely, `inside` and `outside` its shares there, and `next` is the
+    /// partition itself.
+    #[serde(default)]
+    pub outcome: Option<usize>,
 }
 
 /// The intersection cuts of one partition of a skill with one θ dimension: for each candidate
@@ -133,46 +138,145 @@ pub fn pair_cuts(
     params: &IntersectionParams,
     min_side: usize,
 ) -> Result<Vec<PairCut>, Error> {
-    if data.theta.ncols() != 1 || part.theta_range.dim() != 1 || part.samples.len() < 2 * min_side {
+    let Some(view) = CutView::new(data, part, params, min_side) else {
         return Ok(Vec::new());
-    }
-    let (lo, hi) = (part.theta_range.lower()[0], part.theta_range.upper()[0]);
-    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
-        return Ok(Vec::new());
-    }
-    // The samples by θ, at most `max_samples`, evenly spaced.
-    let mut rows = part.samples.clone();
-    rows.sort_by(|&a, &b| {
-        data.theta[[a, 0]]
-            .total_cmp(&data.theta[[b, 0]])
-            .then(a.cmp(&b))
-    });
-    if rows.len() > params.max_samples {
-        let n = rows.len();
-        rows = (0..params.max_samples)
-            .map(|k| rows[k * n / params.max_samples])
-            .collect();
-    }
-    let theta: Vec<f64> = rows.iter().map(|&r| data.theta[[r, 0]]).collect();
-    let after = data.after.select(Axis(0), &rows);
-    let k = params.neighbours.max(1).min((rows.len() / 5).max(1));
-    let delta = (hi - lo) / params.grid_points as f64;
+    };
+    let after = data.after.select(Axis(0), &view.rows);
     let mut cuts = Vec::new();
     for (j, pre) in next.iter().enumerate() {
         if !pre.variables().iter().any(|v| changed.contains(v)) {
             continue;
         }
         let accept: Vec<f64> = after.outer_iter().map(|s| pre.probability(s)).collect();
-        let yes = accept.iter().filter(|&&a| a >= 0.5).count();
-        if yes < min_side || accept.len() - yes < min_side {
-            continue;
+        if let Some(cut) = view.best_cut(&accept, part, params, min_side)? {
+            cuts.push(PairCut { next: j, ..cut });
         }
-        let inter = |t: &[f64]| knn_mean(&theta, &accept, t[0], k);
+    }
+    Ok(cuts)
+}
+
+/// The outcome cuts of one partition of a skill with one θ dimension: for each of its
+/// outcomes, the range of θ where that outcome is likely (Inter(θ) with the outcome's
+/// indicator in place of the next precondition's acceptance), when its share inside exceeds
+/// its share outside by at least `min_gain`. `next` is `this`, the partition's own index.
+///
+/// The θ-range partitioner cuts θ only where a split is significant, which a few samples of
+/// a rare outcome cannot be; then one partition holds an outcome that happens inside a window
+/// of θ and another that happens outside it, and the θ search keeps the range of the likelier
+/// one alone. A plan that needs the rare outcome (the goal is what comes next, and the goal is
+/// not known when learning) would have no operator for it. Cut at the window, each piece
+/// carries the range its outcome needs.
+///
+/// # Errors
+/// [`Error::Model`] when the θ search fails (it does not for finite data).
+pub fn outcome_cuts(
+    data: &SkillData,
+    part: &Partition,
+    this: usize,
+    params: &IntersectionParams,
+    min_side: usize,
+) -> Result<Vec<PairCut>, Error> {
+    if part.outcomes.len() < 2 {
+        return Ok(Vec::new());
+    }
+    let Some(view) = CutView::new(data, part, params, min_side) else {
+        return Ok(Vec::new());
+    };
+    let mut outcome_of = std::collections::HashMap::new();
+    for (o, out) in part.outcomes.iter().enumerate() {
+        for &r in &out.samples {
+            outcome_of.insert(r, o);
+        }
+    }
+    let mut cuts = Vec::new();
+    for o in 0..part.outcomes.len() {
+        let is_o: Vec<f64> = view
+            .rows
+            .iter()
+            .map(|r| f64::from(u8::from(outcome_of.get(r) == Some(&o))))
+            .collect();
+        if let Some(cut) = view.best_cut(&is_o, part, params, min_side)? {
+            cuts.push(PairCut {
+                next: this,
+                outcome: Some(o),
+                ..cut
+            });
+        }
+    }
+    Ok(cuts)
+}
+
+/// A partition's samples sorted by θ (at most `max_samples`, evenly spaced), with the
+/// neighbourhood size and grid spacing of its Inter(θ) searches.
+struct CutView {
+    rows: Vec<usize>,
+    theta: Vec<f64>,
+    neighbours: usize,
+    delta: f64,
+}
+
+impl CutView {
+    /// `None` when the partition cannot be cut: several θ dimensions, an empty range, or
+    /// fewer than two sides' worth of samples.
+    fn new(
+        data: &SkillData,
+        part: &Partition,
+        params: &IntersectionParams,
+        min_side: usize,
+    ) -> Option<Self> {
+        if data.theta.ncols() != 1
+            || part.theta_range.dim() != 1
+            || part.samples.len() < 2 * min_side
+        {
+            return None;
+        }
+        let (lo, hi) = (part.theta_range.lower()[0], part.theta_range.upper()[0]);
+        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
+            return None;
+        }
+        let mut rows = part.samples.clone();
+        rows.sort_by(|&a, &b| {
+            data.theta[[a, 0]]
+                .total_cmp(&data.theta[[b, 0]])
+                .then(a.cmp(&b))
+        });
+        if rows.len() > params.max_samples {
+            let n = rows.len();
+            rows = (0..params.max_samples)
+                .map(|k| rows[k * n / params.max_samples])
+                .collect();
+        }
+        let theta: Vec<f64> = rows.iter().map(|&r| data.theta[[r, 0]]).collect();
+        let neighbours = params.neighbours.max(1).min((rows.len() / 5).max(1));
+        Some(Self {
+            delta: (hi - lo) / params.grid_points as f64,
+            rows,
+            theta,
+            neighbours,
+        })
+    }
+
+    /// The range where the k-nearest mean of `values` (one per row, in [0, 1]) stays within
+    /// Lemma 1's bound of its maximum, as a cut (with `next` 0), when it holds `min_side`
+    /// samples on each side, its mean inside is at least 0.5 and exceeds the mean outside by
+    /// `min_gain`.
+    fn best_cut(
+        &self,
+        values: &[f64],
+        part: &Partition,
+        params: &IntersectionParams,
+        min_side: usize,
+    ) -> Result<Option<PairCut>, Error> {
+        let yes = values.iter().filter(|&&a| a >= 0.5).count();
+        if yes < min_side || values.len() - yes < min_side {
+            return Ok(None);
+        }
+        let inter = |t: &[f64]| knn_mean(&self.theta, values, t[0], self.neighbours);
         let search = intersect::grid_search(
             &inter,
             &part.theta_range,
             &intersect::Params {
-                delta,
+                delta: self.delta,
                 bootstrap: 0,
                 ..intersect::Params::default()
             },
@@ -187,11 +291,11 @@ pub fn pair_cuts(
             .ranges(tolerance)
             .map_err(|e| Error::Model(format!("intersection ranges: {e}")))?;
         let Some(best) = ranges.first() else {
-            continue;
+            return Ok(None);
         };
         let (a, b) = (best.range.lower()[0], best.range.upper()[0]);
         let (mut sin, mut nin, mut sout, mut nout) = (0.0, 0usize, 0.0, 0usize);
-        for (&t, &p) in theta.iter().zip(&accept) {
+        for (&t, &p) in self.theta.iter().zip(values) {
             if a <= t && t <= b {
                 sin += p;
                 nin += 1;
@@ -201,22 +305,22 @@ pub fn pair_cuts(
             }
         }
         if nin < min_side || nout < min_side {
-            continue;
+            return Ok(None);
         }
         let (inside, outside) = (sin / nin as f64, sout / nout as f64);
-        if inside >= 0.5 && inside - outside >= params.min_gain {
-            cuts.push(PairCut {
-                next: j,
+        Ok(
+            (inside >= 0.5 && inside - outside >= params.min_gain).then(|| PairCut {
+                next: 0,
                 range: (a, b),
                 inside,
                 outside,
                 m_tilde: search.m_tilde,
                 bound: search.bound,
                 lipschitz: search.lipschitz_constant.map(|k| (k, search.delta)),
-            });
-        }
+                outcome: None,
+            }),
+        )
     }
-    Ok(cuts)
 }
 
 /// The mean of `values` over the `k` samples whose θ is nearest `t` (`theta` sorted; ties to
@@ -402,6 +506,118 @@ mod tests {
             "every sample in one piece"
         );
         assert_eq!(mid.outcomes[0].probability, Probability::ONE);
+    }
+
+    /// A lift of 18 tries on an even θ grid over [0, 3]: inside [0.9, 1.6] the object lands
+    /// at 2.4 (the rare outcome, 5 tries), elsewhere at 0.26 (13 tries). One partition holds
+    /// both, as the θ-range partitioner leaves it when 18 samples are too few to cut.
+    fn lifts() -> (SkillData, Partition) {
+        let n = 18;
+        let theta = Array2::from_shape_fn((n, 1), |(i, _)| 3.0 * (i as f64 + 0.5) / n as f64);
+        let hit = |i: usize| (0.9..=1.6).contains(&theta[[i, 0]]);
+        let after = Array2::from_shape_fn((n, 1), |(i, _)| if hit(i) { 2.4 } else { 0.26 });
+        let (rare, common): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| hit(i));
+        let share = |v: &Vec<usize>| Probability::new(v.len() as f64 / n as f64).unwrap();
+        let part = Partition {
+            skill: SkillId(0),
+            theta_range: ThetaRange::interval(0.0, 3.0).unwrap(),
+            samples: (0..n).collect(),
+            outcomes: vec![
+                PartitionOutcome {
+                    probability: share(&common),
+                    samples: common,
+                    mask: vec![0],
+                },
+                PartitionOutcome {
+                    probability: share(&rare),
+                    samples: rare,
+                    mask: vec![0],
+                },
+            ],
+        };
+        let data = SkillData {
+            skill: SkillId(0),
+            rows: (0..n).collect(),
+            episode: vec![0; n],
+            theta,
+            before: Array2::zeros((n, 1)),
+            after,
+            reward: ndarray::Array1::zeros(n),
+            executed: vec![true; n],
+        };
+        (data, part)
+    }
+
+    #[test]
+    fn a_rare_outcomes_window_is_cut_out() {
+        let (data, part) = lifts();
+        assert_eq!(part.outcomes[1].samples.len(), 5);
+        let cuts = outcome_cuts(&data, &part, 7, &IntersectionParams::default(), 3).unwrap();
+        // Outcome 1's window, and outcome 0's range (everything but it) both qualify; each
+        // cut names the partition itself and its outcome.
+        assert!(
+            cuts.iter().all(|c| c.next == 7 && c.outcome.is_some()),
+            "{cuts:?}"
+        );
+        let rare = cuts.iter().find(|c| c.outcome == Some(1)).unwrap();
+        let (a, b) = rare.range;
+        // The tries sit 1/6 apart, at 0.083, 0.25, …; the mean of the three nearest tries
+        // blurs the window's edges, so the range lies inside [0.9, 1.6], a try or less in.
+        assert!(
+            (0.9..1.1).contains(&a) && (1.4..=1.6).contains(&b),
+            "{a} {b}"
+        );
+        // Inside: the three middle tries, all rare; outside the two edge tries of 15.
+        assert!(rare.inside > 0.9 && rare.outside < 0.2, "{rare:?}");
+        // Split there, the window's piece has the rare outcome alone.
+        let ends: Vec<f64> = cuts.iter().flat_map(|c| [c.range.0, c.range.1]).collect();
+        let pieces = split(&data, &part, &ends, 3);
+        let window = pieces
+            .iter()
+            .find(|p| {
+                p.samples
+                    .iter()
+                    .all(|&r| (0.9..=1.6).contains(&data.theta[[r, 0]]))
+            })
+            .unwrap();
+        assert_eq!(window.outcomes.len(), 1);
+        assert!(window.outcomes[0].samples.len() >= 3, "{window:?}");
+        assert!(
+            window.outcomes[0]
+                .samples
+                .iter()
+                .all(|r| (5..=9).contains(r))
+        );
+        assert_eq!(window.outcomes[0].probability, Probability::ONE);
+    }
+
+    #[test]
+    fn one_outcome_a_well_mixed_one_or_too_few_samples_give_no_outcome_cut() {
+        let params = IntersectionParams::default();
+        // One outcome: nothing to tell apart.
+        let (data, part) = pushes(400);
+        assert!(
+            outcome_cuts(&data, &part, 0, &params, 5)
+                .unwrap()
+                .is_empty()
+        );
+        // Two outcomes alternating over θ: no range where one is likelier.
+        let (data, mut part) = lifts();
+        let (even, odd): (Vec<usize>, Vec<usize>) = (0..18).partition(|i| i % 2 == 0);
+        part.outcomes[0].samples = even;
+        part.outcomes[1].samples = odd;
+        assert!(
+            outcome_cuts(&data, &part, 0, &params, 3)
+                .unwrap()
+                .is_empty()
+        );
+        // Fewer samples than two sides of `min_side`.
+        let (data, part) = lifts();
+        assert!(
+            outcome_cuts(&data, &part, 0, &params, 10)
+                .unwrap()
+                .is_empty()
+        );
     }
 
     #[test]

@@ -577,6 +577,8 @@ fn cut_sides(
         .map(|set| match set.source {
             Source::Effect { partition, .. } => cut_by[partition]
                 .iter()
+                // An outcome cut separates outcomes that differ anyway.
+                .filter(|c| c.outcome.is_none())
                 .map(|c| {
                     let r = &ranges[partition];
                     let mid = 0.5 * (r.lower()[0] + r.upper()[0]);
@@ -598,8 +600,9 @@ type Cut = (
 );
 
 /// Step 2b: for every partition of a skill with one θ dimension, the ranges of θ after which
-/// another partition's precondition accepts its image ([`intersection::pair_cuts`]); the
-/// partition is split at their ends ([`intersection::split`]). Pieces keep their parent's
+/// another partition's precondition accepts its image ([`intersection::pair_cuts`]) and where
+/// one of its outcomes is likely ([`intersection::outcome_cuts`]); the partition is split at
+/// their ends ([`intersection::split`]). Pieces keep their parent's
 /// precondition: they start where it started.
 fn intersection_cuts(
     pipe: &Pipeline,
@@ -638,6 +641,13 @@ fn intersection_cuts(
                 min_side,
             )?;
             cuts.retain(|c| c.next != i);
+            cuts.extend(intersection::outcome_cuts(
+                &per_skill[k].data,
+                part,
+                i,
+                params,
+                min_side,
+            )?);
             Ok(cuts)
         })
         .collect::<Result<_, Error>>()?;
