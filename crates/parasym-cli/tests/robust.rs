@@ -534,3 +534,33 @@ fn goal_typos_are_named() {
         "unknown goal variable `target.height`; the state variables are target.x, target.down",
     );
 }
+
+#[test]
+fn cuts_are_chosen_by_name() {
+    let (csv, manifest) = inputs();
+    let dir = workdir("cuts");
+    for cuts in ["none", "pairs", "outcomes", "both"] {
+        let out = dir.join(cuts);
+        let mut args = learn_args(csv, manifest, &out);
+        args.extend(["--cuts", cuts]);
+        let r = parasym(&args);
+        assert_eq!(r.code, Some(0), "--cuts {cuts}: {}", r.stderr);
+        if cuts == "none" {
+            let text = std::fs::read_to_string(out.join("model.txt")).unwrap();
+            assert!(!text.contains("cut "), "--cuts none cut: {text}");
+        }
+    }
+    let bad = dir.join("bad");
+    let mut args = learn_args(csv, manifest, &bad);
+    args.extend(["--cuts", "some"]);
+    // A usage error (clap's exit code 2), naming the value and the choices.
+    let r = parasym(&args);
+    assert_eq!(r.code, Some(2), "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("invalid value 'some' for '--cuts <CUTS>'")
+            && r.stderr.contains("both, pairs, outcomes, none"),
+        "{}",
+        r.stderr
+    );
+}

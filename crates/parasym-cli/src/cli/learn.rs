@@ -44,6 +44,11 @@ pub struct LearnArgs {
     /// Fewer stability-selection resamples and a smaller SVM grid.
     #[arg(long)]
     pub fast: bool,
+    /// Which θ cuts refine the partitions (docs/intersect.md): `both` (the default), `pairs`
+    /// (where another partition's precondition accepts the image for some θ and not others),
+    /// `outcomes` (where one of the partition's own outcomes is likely) or `none`.
+    #[arg(long, value_enum, default_value_t = Cuts::Both)]
+    pub cuts: Cuts,
     /// The domain's name in PPDDL.
     #[arg(long, default_value = "learned")]
     pub name: String,
@@ -53,6 +58,19 @@ pub struct LearnArgs {
     /// Print a JSON summary instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The θ cuts `parasym learn --cuts` makes (`IntersectionParams::enabled` and `outcomes`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Cuts {
+    /// Intersection and outcome cuts.
+    Both,
+    /// Intersection cuts only.
+    Pairs,
+    /// Outcome cuts only.
+    Outcomes,
+    /// No cut.
+    None,
 }
 
 /// Builds the pipeline the arguments describe: the preset with the overrides given
@@ -67,12 +85,15 @@ pub fn pipeline(args: &LearnArgs) -> anyhow::Result<Pipeline> {
         min_partition_samples: args.min_partition_samples,
         fast: args.fast,
     };
-    Ok(args
+    let mut pipe = args
         .preset
         .builder(&overrides)?
         .name(&args.name)
         .seed(args.seed)
-        .build()?)
+        .build()?;
+    pipe.intersection.enabled = matches!(args.cuts, Cuts::Both | Cuts::Pairs);
+    pipe.intersection.outcomes = matches!(args.cuts, Cuts::Both | Cuts::Outcomes);
+    Ok(pipe)
 }
 
 /// Reads `--preset`, listing the presets (with their settings) in the help.

@@ -36,8 +36,12 @@ use crate::pipeline::Error;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct IntersectionParams {
     /// Whether partitions are cut where another partition's precondition changes over their
-    /// image. Default `true`.
+    /// image ([`pair_cuts`]). Default `true`.
     pub enabled: bool,
+    /// Whether partitions are cut where one of their own outcomes is likely
+    /// ([`outcome_cuts`]). Default `true`.
+    #[serde(default = "yes")]
+    pub outcomes: bool,
     /// Grid points over a partition's θ range (Δ = width / points). Default 100.
     pub grid_points: usize,
     /// Inter(θ) is the mean acceptance of this many samples nearest θ (at least; a fifth of
@@ -53,17 +57,34 @@ pub struct IntersectionParams {
     pub min_tolerance: f64,
     /// At most this many of a partition's samples are read (evenly spaced in θ). Default 500.
     pub max_samples: usize,
+    /// A cut's range must span at least this share of the θ the skill's data covers. Default
+    /// 0.02: a narrower window is as narrow as the chaos at an outcome's edge, where nothing
+    /// could aim θ (at 100,000 catapult shots the intersection finds windows 0.005 rad wide,
+    /// 0.3 % of Θ, at the edges of wall 1's topple, and each such cut keeps the landing places
+    /// on its two sides apart: 19 → 30 symbols and 277 → 1,877 operators without this rule).
+    #[serde(default = "min_width_share")]
+    pub min_width_share: f64,
+}
+
+fn min_width_share() -> f64 {
+    0.02
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Default for IntersectionParams {
     fn default() -> Self {
         Self {
             enabled: true,
+            outcomes: true,
             grid_points: 100,
             neighbours: 10,
             min_gain: 0.5,
             min_tolerance: 0.1,
             max_samples: 500,
+            min_width_share: min_width_share(),
         }
     }
 }
@@ -93,6 +114,9 @@ impl IntersectionParams {
         }
         if self.max_samples < 2 {
             return bad("max_samples", self.max_samples.to_string());
+        }
+        if !(0.0..1.0).contains(&self.min_width_share) {
+            return bad("min_width_share", self.min_width_share.to_string());
         }
         Ok(())
     }
@@ -213,6 +237,8 @@ struct CutView {
     theta: Vec<f64>,
     neighbours: usize,
     delta: f64,
+    /// The narrowest range a cut may have: `min_width_share` of the θ the skill's data spans.
+    min_width: f64,
 }
 
 impl CutView {
@@ -248,7 +274,14 @@ impl CutView {
         }
         let theta: Vec<f64> = rows.iter().map(|&r| data.theta[[r, 0]]).collect();
         let neighbours = params.neighbours.max(1).min((rows.len() / 5).max(1));
+        let column = data.theta.column(0);
+        let (first, last) = column
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| {
+                (a.min(t), b.max(t))
+            });
         Some(Self {
+            min_width: params.min_width_share * (last - first).max(0.0),
             delta: (hi - lo) / params.grid_points as f64,
             rows,
             theta,
@@ -294,6 +327,9 @@ impl CutView {
             return Ok(None);
         };
         let (a, b) = (best.range.lower()[0], best.range.upper()[0]);
+        if b - a < self.min_width {
+            return Ok(None);
+        }
         let (mut sin, mut nin, mut sout, mut nout) = (0.0, 0usize, 0.0, 0usize);
         for (&t, &p) in self.theta.iter().zip(values) {
             if a <= t && t <= b {
@@ -649,6 +685,23 @@ mod tests {
     }
 
     #[test]
+    fn a_window_narrower_than_the_width_share_is_not_cut() {
+        // The zone [0.4, 0.6] is a fifth of the θ the pushes span, and the range found a
+        // little narrower (the ten nearest pushes blur its edges): cut at a share of 0.1,
+        // not at 0.25.
+        let (data, part) = pushes(400);
+        let at = |share: f64| {
+            let params = IntersectionParams {
+                min_width_share: share,
+                ..Default::default()
+            };
+            pair_cuts(&data, &part, &[0], &[&Zone], &params, 5).unwrap()
+        };
+        assert_eq!(at(0.1).len(), 1);
+        assert!(at(0.25).is_empty());
+    }
+
+    #[test]
     fn small_pieces_are_joined() {
         let (data, part) = pushes(100);
         // A cut leaving 3 samples on the left is dropped; the other stays.
@@ -691,8 +744,22 @@ mod tests {
                 max_samples: 1,
                 ..Default::default()
             },
+            IntersectionParams {
+                min_width_share: 1.0,
+                ..Default::default()
+            },
+            IntersectionParams {
+                min_width_share: -0.1,
+                ..Default::default()
+            },
         ] {
-            assert!(matches!(p.check(), Err(Error::Params(_))), "{p:?}");
+            match p.check() {
+                Err(Error::Params(m)) => {
+                    let field = m.split(" = ").next().unwrap_or_default();
+                    assert!(field.starts_with("intersection: "), "{m}");
+                }
+                other => panic!("{p:?}: {other:?}"),
+            }
         }
         assert!(IntersectionParams::default().check().is_ok());
     }

@@ -614,7 +614,7 @@ fn intersection_cuts(
     let params = &pipe.intersection;
     params.check()?;
     let none = || vec![Vec::new(); flat.len()];
-    if !params.enabled {
+    if !params.enabled && !params.outcomes {
         return Ok((per_skill, flat.to_vec(), preconditions, none()));
     }
     let min_side = pipe.min_partition_samples.max(3);
@@ -632,22 +632,28 @@ fn intersection_cuts(
             changed.dedup();
             let next: Vec<&dyn PreconditionModel> =
                 preconditions.iter().map(|m| m.as_ref()).collect();
-            let mut cuts = intersection::pair_cuts(
-                &per_skill[k].data,
-                part,
-                &changed,
-                &next,
-                params,
-                min_side,
-            )?;
+            let mut cuts = if params.enabled {
+                intersection::pair_cuts(
+                    &per_skill[k].data,
+                    part,
+                    &changed,
+                    &next,
+                    params,
+                    min_side,
+                )?
+            } else {
+                Vec::new()
+            };
             cuts.retain(|c| c.next != i);
-            cuts.extend(intersection::outcome_cuts(
-                &per_skill[k].data,
-                part,
-                i,
-                params,
-                min_side,
-            )?);
+            if params.outcomes {
+                cuts.extend(intersection::outcome_cuts(
+                    &per_skill[k].data,
+                    part,
+                    i,
+                    params,
+                    min_side,
+                )?);
+            }
             Ok(cuts)
         })
         .collect::<Result<_, Error>>()?;
