@@ -121,7 +121,7 @@ fn a_two_dimensional_skill_learns_and_plans_with_a_box_inside_its_window() {
         "{described}"
     );
     let goal = vec![Predicate::parse("target.down > 0.5").unwrap()];
-    let (_, plan) = pipe.plan(&learned, &goal, None).unwrap();
+    let (problem, plan) = pipe.plan(&learned, &goal, None).unwrap();
     assert_eq!(plan.steps.len(), 1, "{plan:?}\n{described}");
     let step = &plan.steps[0];
     assert_eq!(learned.skills[step.skill.index()].name, "fire");
@@ -141,4 +141,18 @@ fn a_two_dimensional_skill_learns_and_plans_with_a_box_inside_its_window() {
     })
     .unwrap();
     assert!(open >= 0.95, "open-loop success {open}");
+    // The prediction holds within max(0.05, Theorem 3's bound), the bound carrying √2.
+    let predicted = learned
+        .model
+        .open_loop_success(&problem.start, &problem.goal, &plan);
+    let bound = learned.plan_bound(&plan);
+    assert_eq!(bound.steps[0].dim, 2);
+    if let Some((k, delta)) = bound.steps[0].lipschitz {
+        let by_hand = 2f64.sqrt() * k * delta / 2.0;
+        assert!((bound.total - by_hand.min(1.0)).abs() < 1e-9, "{bound:?}");
+    }
+    assert!(
+        (predicted - open).abs() <= bound.total.max(0.05),
+        "predicted {predicted}, measured {open}, bound {bound:?}"
+    );
 }
