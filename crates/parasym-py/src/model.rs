@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
+use parasym::pipeline::intersection::Cuts;
 use parasym::pipeline::{Learned, Overrides, Pipeline, Predicate, Preset};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -345,14 +346,14 @@ impl Model {
 /// `preset` is `"auto"` (the default, also for None: each variable's clustering scale chosen
 /// from the gaps between its values), `"catapult"` or `"coffee"` (the paper's settings), as
 /// `parasym learn --preset`; `eps`, `min_samples`, `min_partition_samples` and `fast` override
-/// it. The GIL is released while learning runs;
+/// it; `cuts` is `"both"`, `"pairs"`, `"outcomes"` or `"none"`, as `parasym learn --cuts`. The GIL is released while learning runs;
 /// `progress(stage, done, total)`, if given, is called with the GIL held, from worker threads.
 /// An exception it raises is raised by `learn` once learning ends.
 ///
 /// Raises `ValueError` for bad settings, `ModelError` when a stage fails.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (dataset, preset = None, eps = None, min_samples = None, min_partition_samples = None, fast = false, name = "learned".to_string(), seed = 0, progress = None))]
+#[pyo3(signature = (dataset, preset = None, eps = None, min_samples = None, min_partition_samples = None, fast = false, name = "learned".to_string(), seed = 0, progress = None, cuts = "both"))]
 pub fn learn(
     py: Python<'_>,
     dataset: &Bound<'_, Dataset>,
@@ -364,11 +365,13 @@ pub fn learn(
     name: String,
     seed: u64,
     progress: Option<Py<PyAny>>,
+    cuts: &str,
 ) -> PyResult<Model> {
     let preset = match preset {
         None => Preset::default(),
         Some(p) => p.parse().map_err(PyValueError::new_err)?,
     };
+    let cuts: Cuts = cuts.parse().map_err(PyValueError::new_err)?;
     let settings = Settings {
         preset,
         overrides: Overrides {
@@ -376,6 +379,7 @@ pub fn learn(
             min_samples,
             min_partition_samples,
             fast,
+            cuts,
         },
         name,
         seed,
@@ -475,6 +479,7 @@ mod tests {
                     min_samples: Some(10),
                     min_partition_samples: None,
                     fast: true,
+                    cuts: Cuts::Pairs,
                 },
                 name: "t".into(),
                 seed: 1,
@@ -483,6 +488,7 @@ mod tests {
             assert_eq!(p.seed, 1);
             assert_eq!(p.name, "t");
             assert_eq!(p.start_clusters.min_samples, 10);
+            assert!(p.intersection.enabled && !p.intersection.outcomes);
         }
     }
 

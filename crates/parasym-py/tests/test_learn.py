@@ -55,6 +55,8 @@ def test_goal_and_model_errors_are_typed(catapult_model, tmp_path):
         parasym.Model.load(bad)
     with pytest.raises(ValueError):
         parasym.learn(parasym.collect(CatapultEnv(), 10), preset="catapults")
+    with pytest.raises(ValueError, match="unknown cuts `some`"):
+        parasym.learn(parasym.collect(CatapultEnv(), 10), cuts="some")
 
 
 def test_plan_from_a_given_start_state(catapult_model):

@@ -6,6 +6,7 @@ use anyhow::Context;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use parasym::pipeline::intersection::Cuts;
 use parasym::pipeline::{Overrides, Pipeline, Preset};
 
 /// Arguments of `parasym learn`.
@@ -47,7 +48,7 @@ pub struct LearnArgs {
     /// Which θ cuts refine the partitions (docs/intersect.md): `both` (the default), `pairs`
     /// (where another partition's precondition accepts the image for some θ and not others),
     /// `outcomes` (where one of the partition's own outcomes is likely) or `none`.
-    #[arg(long, value_enum, default_value_t = Cuts::Both)]
+    #[arg(long, value_parser = cuts_parser(), default_value_t = Cuts::Both)]
     pub cuts: Cuts,
     /// The domain's name in PPDDL.
     #[arg(long, default_value = "learned")]
@@ -58,19 +59,6 @@ pub struct LearnArgs {
     /// Print a JSON summary instead of text.
     #[arg(long)]
     pub json: bool,
-}
-
-/// The θ cuts `parasym learn --cuts` makes (`IntersectionParams::enabled` and `outcomes`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Cuts {
-    /// Intersection and outcome cuts.
-    Both,
-    /// Intersection cuts only.
-    Pairs,
-    /// Outcome cuts only.
-    Outcomes,
-    /// No cut.
-    None,
 }
 
 /// Builds the pipeline the arguments describe: the preset with the overrides given
@@ -84,16 +72,20 @@ pub fn pipeline(args: &LearnArgs) -> anyhow::Result<Pipeline> {
         min_samples: args.min_samples,
         min_partition_samples: args.min_partition_samples,
         fast: args.fast,
+        cuts: args.cuts,
     };
-    let mut pipe = args
+    Ok(args
         .preset
         .builder(&overrides)?
         .name(&args.name)
         .seed(args.seed)
-        .build()?;
-    pipe.intersection.enabled = matches!(args.cuts, Cuts::Both | Cuts::Pairs);
-    pipe.intersection.outcomes = matches!(args.cuts, Cuts::Both | Cuts::Outcomes);
-    Ok(pipe)
+        .build()?)
+}
+
+/// Reads `--cuts`.
+fn cuts_parser() -> impl clap::builder::TypedValueParser<Value = Cuts> {
+    use clap::builder::{PossibleValuesParser, TypedValueParser as _};
+    PossibleValuesParser::new(Cuts::ALL.map(Cuts::name)).try_map(|s| s.parse::<Cuts>())
 }
 
 /// Reads `--preset`, listing the presets (with their settings) in the help.

@@ -129,6 +129,7 @@ def learn(
     name: str = "learned",
     seed: int = 0,
     progress: Optional[Callable[[str, int, int], Any]] = None,
+    cuts: Literal["both", "pairs", "outcomes", "none"] = "both",
 ) -> Model: ...
 
 def solve(

@@ -32,6 +32,64 @@ use serde::{Deserialize, Serialize};
 
 use crate::pipeline::Error;
 
+/// Which θ cuts refine the partitions: [`IntersectionParams::enabled`] (pair cuts) and
+/// [`IntersectionParams::outcomes`] (outcome cuts) by one name, as `parasym learn --cuts` and
+/// Python's `learn(cuts=…)` give them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Cuts {
+    /// Intersection and outcome cuts (the default).
+    #[default]
+    Both,
+    /// Intersection cuts only ([`pair_cuts`]).
+    Pairs,
+    /// Outcome cuts only ([`outcome_cuts`]).
+    Outcomes,
+    /// No cut.
+    None,
+}
+
+impl Cuts {
+    /// Every choice, in the order of their names in messages.
+    pub const ALL: [Self; 4] = [Self::Both, Self::Pairs, Self::Outcomes, Self::None];
+
+    /// The name: `both`, `pairs`, `outcomes` or `none`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Both => "both",
+            Self::Pairs => "pairs",
+            Self::Outcomes => "outcomes",
+            Self::None => "none",
+        }
+    }
+
+    /// `params` with the cuts this choice makes switched on and the others off.
+    pub fn apply(self, params: IntersectionParams) -> IntersectionParams {
+        IntersectionParams {
+            enabled: matches!(self, Self::Both | Self::Pairs),
+            outcomes: matches!(self, Self::Both | Self::Outcomes),
+            ..params
+        }
+    }
+}
+
+impl std::fmt::Display for Cuts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Cuts {
+    type Err = String;
+
+    /// `both`, `pairs`, `outcomes` or `none`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| format!("unknown cuts `{s}` (both, pairs, outcomes or none)"))
+    }
+}
+
 /// Settings of the intersection cuts.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct IntersectionParams {
@@ -710,6 +768,24 @@ mod tests {
         assert_eq!(pieces[0].samples.len(), 50);
         // No cut inside the range: the part as it was.
         assert_eq!(split(&data, &part, &[1.5], 20), vec![part.clone()]);
+    }
+
+    #[test]
+    fn cuts_read_back_and_switch_the_kinds() {
+        for c in Cuts::ALL {
+            assert_eq!(c.to_string().parse::<Cuts>(), Ok(c));
+        }
+        assert_eq!(
+            "Both".parse::<Cuts>(),
+            Err("unknown cuts `Both` (both, pairs, outcomes or none)".to_string())
+        );
+        let d = IntersectionParams::default();
+        let on = |c: Cuts| (c.apply(d).enabled, c.apply(d).outcomes);
+        assert_eq!(on(Cuts::Both), (true, true));
+        assert_eq!(on(Cuts::Pairs), (true, false));
+        assert_eq!(on(Cuts::Outcomes), (false, true));
+        assert_eq!(on(Cuts::None), (false, false));
+        assert_eq!(Cuts::default(), Cuts::Both);
     }
 
     #[test]

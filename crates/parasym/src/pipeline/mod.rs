@@ -528,6 +528,12 @@ impl PipelineBuilder {
         self
     }
 
+    /// Replaces the settings of the intersection and outcome cuts (checked when learning).
+    pub fn intersection(mut self, params: intersection::IntersectionParams) -> Self {
+        self.pipe.intersection = params;
+        self
+    }
+
     /// Replaces the θ search.
     pub fn theta_search(mut self, t: impl ThetaSearch + 'static) -> Self {
         self.pipe.theta_search = Box::new(t);

@@ -138,6 +138,10 @@ impl Preset {
                     .unwrap_or_else(|| self.min_partition_samples()),
             )
             .merger(SituationMerger::chained(dbscan.eps, dbscan.min_samples)?)
+            .intersection(
+                o.cuts
+                    .apply(crate::pipeline::intersection::IntersectionParams::default()),
+            )
             .start_clusters(dbscan))
     }
 }
@@ -173,6 +177,8 @@ pub struct Overrides {
     pub min_partition_samples: Option<usize>,
     /// Fewer stability-selection resamples and a smaller SVM grid.
     pub fast: bool,
+    /// Which θ cuts refine the partitions (default both).
+    pub cuts: crate::pipeline::intersection::Cuts,
 }
 
 #[cfg(test)]
@@ -196,10 +202,12 @@ mod tests {
             min_samples: Some(10),
             min_partition_samples: None,
             fast: true,
+            cuts: crate::pipeline::intersection::Cuts::Outcomes,
         };
         for p in Preset::ALL {
             let pipe = p.builder(&o)?.seed(1).build()?;
             assert_eq!(pipe.seed, 1);
+            assert!(!pipe.intersection.enabled && pipe.intersection.outcomes);
             assert_eq!(pipe.start_clusters.eps, 0.3);
             assert_eq!(pipe.start_clusters.min_samples, 10);
             assert_eq!(pipe.min_partition_samples, p.min_partition_samples());
