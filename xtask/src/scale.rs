@@ -429,7 +429,12 @@ fn measure(opts: &Options, shots: usize, dir: &Path) -> Result<Row> {
         operators: learned.model.operators.len(),
         domain_bytes: domain.len(),
         learn_seconds,
-        stage_seconds: learned.stage_seconds.0.clone(),
+        stage_seconds: learned
+            .stage_seconds
+            .0
+            .iter()
+            .map(|(stage, s)| (stage.to_string(), *s))
+            .collect(),
         plan,
         load,
     })

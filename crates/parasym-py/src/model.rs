@@ -320,7 +320,12 @@ impl Model {
     /// Wall-clock seconds per learning stage, in order.
     #[getter]
     fn stage_seconds(&self) -> Vec<(String, f64)> {
-        self.inner.stage_seconds.0.clone()
+        self.inner
+            .stage_seconds
+            .0
+            .iter()
+            .map(|(stage, s)| (stage.to_string(), *s))
+            .collect()
     }
 
     /// The number of partitions the model was built from.

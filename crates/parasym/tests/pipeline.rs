@@ -6,7 +6,7 @@
 mod common;
 
 use parasym::pipeline::execute::{Start, run_closed_loop, run_open_loop, success_rate};
-use parasym::pipeline::{Error, Predicate};
+use parasym::pipeline::{Error, Predicate, Stage};
 
 fn goal() -> Vec<Predicate> {
     vec![Predicate::parse("target.down > 0.5").unwrap()]
@@ -137,7 +137,14 @@ fn learning_reports_each_stage_in_order() {
             .unwrap()
             .push((stage.to_string(), p.done, p.total))
     });
-    pipe.learn(&data).unwrap();
+    let learned = pipe.learn(&data).unwrap();
+    // The times name every stage once, in order, and are written as the stages' names.
+    let timed: Vec<Stage> = learned.stage_seconds.0.iter().map(|(s, _)| *s).collect();
+    assert_eq!(timed, Stage::ALL);
+    let json = serde_json::to_string(&learned.stage_seconds).unwrap();
+    assert!(json.starts_with("[[\"partition\","), "{json}");
+    let back: parasym::pipeline::StageTimes = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, learned.stage_seconds);
     let seen = seen.lock().unwrap();
     let stages: Vec<(String, usize)> = seen
         .iter()

@@ -79,7 +79,7 @@ pub fn run(opts: &Options) -> Result<()> {
     let learned = pipeline.learn(&data)?;
     let learn_seconds = t.elapsed().as_secs_f64();
     for (stage, s) in &learned.stage_seconds.0 {
-        stage_seconds.insert(stage.clone(), json!(s));
+        stage_seconds.insert(stage.to_string(), json!(s));
     }
     super::write_model(&out, &learned)?;
     let mut figures = super::figures::write(&learned, &out)?;

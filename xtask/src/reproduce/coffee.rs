@@ -382,7 +382,7 @@ pub fn run(opts: &Options) -> Result<()> {
     });
     let mut stage_seconds = serde_json::Map::new();
     for (stage, s) in &main.learned.stage_seconds.0 {
-        stage_seconds.insert(stage.clone(), json!(s));
+        stage_seconds.insert(stage.to_string(), json!(s));
     }
     let report = json!({
         "experiment": "coffee",

@@ -293,7 +293,7 @@ pub fn run(opts: &Options) -> Result<()> {
     let mut stage_seconds = serde_json::Map::new();
     if let Some(o) = ok {
         for (stage, s) in &o.learned.stage_seconds.0 {
-            stage_seconds.insert(stage.clone(), json!(s));
+            stage_seconds.insert(stage.to_string(), json!(s));
         }
     }
     let learn_seconds = ok.map(|o| o.learn_seconds);

@@ -12,7 +12,9 @@ use crate::pipeline::factors::{Factor, factor_of, factors};
 use crate::pipeline::operators::{OutcomeSymbols, PartitionInput, Try, build_operators};
 use crate::pipeline::symbols::{GroundingSet, Source, SymbolGrounding, build_symbols};
 use crate::pipeline::theta::ThetaChoice;
-use crate::pipeline::{AutoScale, Error, Pipeline, SituationMerger, StageTimes, SymbolMerger};
+use crate::pipeline::{
+    AutoScale, Error, Pipeline, SituationMerger, Stage, StageTimes, SymbolMerger,
+};
 
 /// A partition with where it came from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -250,19 +252,14 @@ struct SkillPartitions {
     partitions: Vec<Partition>,
 }
 
-/// The number of stages `learn` reports.
-const STAGES: usize = 6;
-
 pub(crate) fn learn(
     pipe: &Pipeline,
     data: &Dataset,
 ) -> Result<(Learned, Vec<std::sync::Arc<dyn PreconditionModel>>), Error> {
     let mut times = StageTimes::default();
-    let timed = |name: &'static str, times: &mut StageTimes, start: std::time::Instant| {
-        times
-            .0
-            .push((name.to_string(), start.elapsed().as_secs_f64()));
-        pipe.report(name, times.0.len(), STAGES);
+    let timed = |stage: Stage, times: &mut StageTimes, start: std::time::Instant| {
+        times.0.push((stage, start.elapsed().as_secs_f64()));
+        pipe.report(stage.name(), times.0.len(), Stage::ALL.len());
     };
     if data.is_empty() {
         return Err(Error::Core(pamdp_core::Error::Empty("the dataset".into())));
@@ -294,7 +291,7 @@ pub(crate) fn learn(
     for w in &warnings {
         tracing::warn!("{w}");
     }
-    timed("partition", &mut times, t);
+    timed(Stage::Partition, &mut times, t);
 
     // 2. Preconditions: a classifier per partition (conditional symbols).
     let t = std::time::Instant::now();
@@ -319,7 +316,7 @@ pub(crate) fn learn(
             .map(std::sync::Arc::from)
             .collect()
     };
-    timed("preconditions", &mut times, t);
+    timed(Stage::Preconditions, &mut times, t);
 
     // 2b. The skill intersection (§III, Definition 3): a partition whose image another
     //     partition's precondition accepts only for some θ is cut there.
@@ -328,7 +325,7 @@ pub(crate) fn learn(
         let _s = tracing::info_span!("intersection").entered();
         intersection_cuts(pipe, per_skill, &flat, preconditions)?
     };
-    timed("intersection", &mut times, t);
+    timed(Stage::Intersection, &mut times, t);
 
     // 3. Effects: each outcome's next states on each factor it changes, and the start states,
     //    are grounding sets of distributional symbols; alike sets merge (§IV-A2).
@@ -365,7 +362,7 @@ pub(crate) fn learn(
             &apart,
         )?
     };
-    timed("effects", &mut times, t);
+    timed(Stage::Effects, &mut times, t);
 
     // 4. The θ search: per partition, the θ range where its effect is most likely (§III).
     let t = std::time::Instant::now();
@@ -378,7 +375,7 @@ pub(crate) fn learn(
             })
             .collect::<Result<_, _>>()?
     };
-    timed("theta_search", &mut times, t);
+    timed(Stage::ThetaSearch, &mut times, t);
 
     // 5. Operators (§IV-A3).
     let t = std::time::Instant::now();
@@ -485,7 +482,7 @@ pub(crate) fn learn(
         let _s = tracing::info_span!("operators").entered();
         build_operators(&inputs, &factors, &groundings, &pipe.operators, pipe.seed)?
     };
-    timed("operators", &mut times, t);
+    timed(Stage::Operators, &mut times, t);
 
     let start_situations = start_situations(
         data,

@@ -50,9 +50,62 @@ pub enum Error {
     Core(#[from] pamdp_core::Error),
 }
 
-/// Wall-clock seconds per stage, in the order the stages ran.
+/// The stages `learn` runs, in order: §IV-A's partition (1), preconditions (2), the skill
+/// intersection of §III (2b), effects and symbols (3), the θ search (4) and operators (5).
+/// Each is timed ([`StageTimes`]) and reported to the progress callback by its
+/// [`name`](Stage::name).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stage {
+    /// Option partitioning and θ-range partitioning of every skill.
+    Partition,
+    /// A precondition classifier per partition.
+    Preconditions,
+    /// Partitions cut where the next partition's precondition, or their own outcome, changes
+    /// with θ.
+    Intersection,
+    /// Effect sets grounded and merged into symbols.
+    Effects,
+    /// Per partition, the θ range its operators carry.
+    ThetaSearch,
+    /// Operators grounded in the symbols.
+    Operators,
+}
+
+impl Stage {
+    /// Every stage, in the order `learn` runs them.
+    pub const ALL: [Self; 6] = [
+        Self::Partition,
+        Self::Preconditions,
+        Self::Intersection,
+        Self::Effects,
+        Self::ThetaSearch,
+        Self::Operators,
+    ];
+
+    /// The name in reports, progress and tracing spans: `partition`, `preconditions`,
+    /// `intersection`, `effects`, `theta_search` or `operators`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Partition => "partition",
+            Self::Preconditions => "preconditions",
+            Self::Intersection => "intersection",
+            Self::Effects => "effects",
+            Self::ThetaSearch => "theta_search",
+            Self::Operators => "operators",
+        }
+    }
+}
+
+impl std::fmt::Display for Stage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Wall-clock seconds per stage, in the order the stages ran (each written as its name).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct StageTimes(pub Vec<(String, f64)>);
+pub struct StageTimes(pub Vec<(Stage, f64)>);
 
 impl StageTimes {
     /// The seconds of all stages.
