@@ -286,7 +286,7 @@ pub(crate) fn learn(
     let t = std::time::Instant::now();
     let (per_skill, warnings) = {
         let _s = tracing::info_span!("partition").entered();
-        partition_skills(pipe, partitioner, data)?
+        partition_skills(pipe, partitioner, auto.as_ref(), data)?
     };
     for w in &warnings {
         tracing::warn!("{w}");
@@ -725,11 +725,12 @@ fn mean(values: impl Iterator<Item = f64>) -> f64 {
 fn partition_skills(
     pipe: &Pipeline,
     partitioner: &dyn Partitioner,
+    auto: Option<&ScaleStages>,
     data: &Dataset,
 ) -> Result<(Vec<SkillPartitions>, Vec<LearnWarning>), Error> {
     let per: Vec<Result<SkillOutcome, Error>> = (0..data.skills().len())
         .into_par_iter()
-        .map(|k| partition_skill(pipe, partitioner, data, k))
+        .map(|k| partition_skill(pipe, partitioner, auto, data, k))
         .collect();
     let mut kept = Vec::new();
     let mut warnings = Vec::new();
@@ -744,6 +745,7 @@ fn partition_skills(
 fn partition_skill(
     pipe: &Pipeline,
     partitioner: &dyn Partitioner,
+    auto: Option<&ScaleStages>,
     data: &Dataset,
     k: usize,
 ) -> Result<SkillOutcome, Error> {
@@ -755,6 +757,12 @@ fn partition_skill(
         let rows = sd.len();
         return Ok((None, vec![LearnWarning::SkillNeverRan { skill, rows }]));
     }
+    // With a scale chosen from the data, a rarely run skill gets a smaller DBSCAN minimum.
+    let rare = auto.and_then(|a| a.for_rare_skill(executed));
+    let partitioner: &dyn Partitioner = match &rare {
+        Some(p) => p,
+        None => partitioner,
+    };
     let mut partitions = match partitioner.partition(&sd) {
         Ok(p) => p,
         // What the data cannot support leaves the skill out; bad settings or bad data stay
@@ -1262,6 +1270,8 @@ fn grounding_sets(
 struct ScaleStages {
     data: Dataset,
     partitioner: partition::ThetaPartitioner,
+    /// The DBSCAN min samples the partitioner uses.
+    min_samples: usize,
     merger: SituationMerger,
     start: partition::Dbscan,
     resolution: Vec<f64>,
@@ -1302,10 +1312,31 @@ impl ScaleStages {
             eps: 1.0,
             min_samples: a.min_samples,
         };
-        let partitioner = partition::PartitionParams {
+        let partitioner = Self::partitioner(a.min_samples).map_err(params)?;
+        Ok(Self {
+            data: data.with_scaled_states(&inverse)?,
+            partitioner,
+            min_samples: a.min_samples,
+            merger: SituationMerger::chained(1.0, a.min_samples)?,
+            start: unit.check().map_err(params)?,
+            resolution,
+        })
+    }
+}
+
+impl ScaleStages {
+    /// The partitioner at the unit scale with DBSCAN minimum `min_samples`.
+    fn partitioner(
+        min_samples: usize,
+    ) -> Result<partition::ThetaPartitioner, partition::PartitionError> {
+        let unit = partition::DbscanParams {
+            eps: 1.0,
+            min_samples,
+        };
+        partition::PartitionParams {
             smoothing: 2,
-            min_run: a.min_samples.max(3),
-            min_range_samples: a.min_samples,
+            min_run: min_samples.max(3),
+            min_range_samples: min_samples,
             ..partition::PartitionParams::with_option(partition::OptionParams {
                 effect: unit,
                 start: unit,
@@ -1313,16 +1344,23 @@ impl ScaleStages {
             })
         }
         .check()
-        .map_err(params)?;
-        Ok(Self {
-            data: data.with_scaled_states(&inverse)?,
-            partitioner,
-            merger: SituationMerger::chained(1.0, a.min_samples)?,
-            start: unit.check().map_err(params)?,
-            resolution,
-        })
+    }
+
+    /// For a skill that ran `executed` times, fewer than ten times the DBSCAN minimum: a
+    /// partitioner whose minimum is a tenth of its executions, at least [`RARE_MIN_SAMPLES`],
+    /// so that an outcome seen in a tenth of a rarely run skill's executions is an effect, not
+    /// noise (the last skill of a chain of four, run 16 times, reaches its goal in 4 of them).
+    /// `None` for a skill that ran often enough.
+    fn for_rare_skill(&self, executed: usize) -> Option<partition::ThetaPartitioner> {
+        let min = executed.div_ceil(10).max(RARE_MIN_SAMPLES);
+        (min < self.min_samples)
+            .then(|| Self::partitioner(min).ok())
+            .flatten()
     }
 }
+
+/// The least DBSCAN minimum [`ScaleStages::for_rare_skill`] goes down to.
+const RARE_MIN_SAMPLES: usize = 3;
 
 /// The situations the episodes start in: per episode, the symbol of each factor holding its
 /// first state (the symbol of the start cluster it fell in, or, for a start DBSCAN called
