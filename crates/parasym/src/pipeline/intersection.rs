@@ -22,6 +22,14 @@
 //! and the planner chooses it when o_j is next (Theorem 2: one range per pair of skills).
 //! `model.txt` prints each cut.
 //!
+//! The same search on the indicator of one of o_i's own outcomes gives the *outcome cuts*
+//! ([`outcome_cuts`]): where a rare outcome happens only inside a window of θ, too few samples
+//! for the θ-range partitioner's split to be significant, the window becomes a piece of its
+//! own, so that a plan needing that outcome has an operator whose range gives it. Every cut
+//! must span [`IntersectionParams::min_width_share`] of the θ the skill's data covers: a
+//! narrower window is the chaos at an outcome's edge, which nothing could aim for.
+//! [`Cuts`] switches either kind off.
+//!
 //! For one θ dimension; partitions of skills with several θ dimensions are left as they are.
 
 use ndarray::Axis;
