@@ -98,6 +98,12 @@ pub struct Operator {
     pub outcomes: Vec<Outcome>,
     /// The partitions it was built from (indices into the learner's partition list).
     pub partitions: Vec<u32>,
+    /// How many of the data's tries its outcome probabilities were counted from: the
+    /// executions, and the attempts that could not run, in the situations its precondition
+    /// names with θ inside its range. 0 when nothing was counted (an operator read from a
+    /// PPDDL file, or one whose probabilities are the classifier's estimate alone).
+    #[serde(default)]
+    pub tries: u32,
 }
 
 /// The symbolic model: symbols and operators over one set of skills.
@@ -179,6 +185,7 @@ impl SymbolicModel {
     ///         reward: -1.0,
     ///     }],
     ///     partitions: vec![0],
+    ///     tries: 0,
     /// };
     /// let model = SymbolicModel {
     ///     name: "m".into(),
@@ -271,6 +278,7 @@ mod tests {
                     reward: -1.0,
                 })
                 .collect(),
+            tries: 0,
             partitions: vec![0],
         }
     }

@@ -94,6 +94,16 @@ fn learn_then_plan_then_inspect() {
     let open = plan["predicted_open_loop_success"].as_f64().unwrap();
     let closed = plan["predicted_success"].as_f64().unwrap();
     assert!((0.0..=closed + 1e-9).contains(&open), "{open} vs {closed}");
+    // Each step says what its probabilities rest on and what bounds its θ choice; the total
+    // is the steps' bounds summed, at most 1.
+    let steps = plan["plan"].as_array().unwrap();
+    assert!(
+        steps.iter().all(|s| s["tries"].as_u64().unwrap() > 0),
+        "{plan}"
+    );
+    let sum: f64 = steps.iter().map(|s| s["bound"].as_f64().unwrap()).sum();
+    let total = plan["theorem3_bound"].as_f64().unwrap();
+    assert!((total - sum.min(1.0)).abs() < 1e-12, "{plan}");
     // The written PPDDL solves to the same first action with the PPDDL planner.
     let (ok, stdout, stderr) = parasym(&[
         "solve",
@@ -110,7 +120,7 @@ fn learn_then_plan_then_inspect() {
     let (ok, stdout, _) = parasym(&["inspect", s(&model)]);
     assert!(ok);
     assert!(
-        stdout.contains("symbols") && stdout.contains("fire("),
+        stdout.contains("symbols") && stdout.contains("fire(") && stdout.contains(" tries)"),
         "{stdout}"
     );
     let _ = std::fs::remove_dir_all(&dir);

@@ -62,6 +62,8 @@ pub struct PlanStep {
     pub operator: String,
     /// Lemma 1's bound on this step's θ choice, `√d·K·Δ/2` (0 when no θ was searched).
     pub bound: f64,
+    /// How many of the data's tries the operator's outcome probabilities were counted from.
+    pub tries: u32,
 }
 
 #[pymethods]
@@ -181,6 +183,12 @@ impl Model {
                     theta_upper: s.theta_range.upper().to_vec(),
                     operator: s.operator.clone(),
                     bound: b.bound,
+                    tries: learned
+                        .model
+                        .operators
+                        .iter()
+                        .find(|o| o.name == s.operator)
+                        .map_or(0, |o| o.tries),
                 })
                 .collect(),
             theorem3_bound: bound.total,

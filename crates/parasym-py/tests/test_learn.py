@@ -25,6 +25,8 @@ def test_catapult_env_data_plans_all_walls_down(catapult_model, tmp_path):
     assert 0.0 <= plan.open_loop_success <= plan.predicted_success + 1e-9
     # Theorem 3's bound is the steps' Lemma 1 bounds summed (at most 1).
     assert all(s.bound >= 0.0 for s in plan.steps)
+    # Each step's probabilities were counted from the data's tries.
+    assert all(s.tries > 0 for s in plan.steps)
     assert plan.theorem3_bound == pytest.approx(min(1.0, sum(s.bound for s in plan.steps)))
     assert "(:goal" in plan.problem_pddl
     # The model's objects, files and PPDDL.

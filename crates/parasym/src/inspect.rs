@@ -133,7 +133,7 @@ pub fn describe(learned: &Learned) -> String {
             .collect();
         let _ = writeln!(
             out,
-            "  {}: {}({}) if {}",
+            "  {}: {}({}) if {}{}",
             op.name,
             skill_name(op.skill),
             op.theta_range,
@@ -141,6 +141,11 @@ pub fn describe(learned: &Learned) -> String {
                 "always".into()
             } else {
                 pre.join(" and ")
+            },
+            match op.tries {
+                0 => String::new(),
+                1 => " (from 1 try)".into(),
+                n => format!(" (from {n} tries)"),
             }
         );
         for o in &op.outcomes {

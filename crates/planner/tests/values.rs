@@ -226,6 +226,7 @@ fn op(name: &str, skill: u32, lo: f64, pre: Vec<Literal>, outcomes: Vec<Outcome>
         precondition: pre,
         outcomes,
         partitions: vec![],
+        tries: 0,
     }
 }
 

@@ -37,6 +37,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     outcome(vec![], vec![], 0.0),
                 ],
                 partitions: vec![0],
+                tries: 0,
             },
             Operator {
                 name: "reload-0".into(),
@@ -50,6 +51,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     reward: 0.0,
                 }],
                 partitions: vec![1],
+                tries: 0,
             },
         ],
     };

@@ -51,6 +51,7 @@ fn model() -> SymbolicModel {
                 },
             ],
             partitions: vec![0],
+            tries: 0,
         }],
     }
 }

@@ -96,6 +96,14 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
             .map_or_else(|| format!("skill{}", s.0), |k| k.name.clone())
     };
     let bound = learned.plan_bound(&plan);
+    let tries = |name: &str| {
+        learned
+            .model
+            .operators
+            .iter()
+            .find(|o| o.name == name)
+            .map_or(0, |o| o.tries)
+    };
     let steps: Vec<serde_json::Value> = plan
         .steps
         .iter()
@@ -105,6 +113,7 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
                 "skill": skill(s.skill),
                 "theta_range": [s.theta_range.lower(), s.theta_range.upper()],
                 "operator": s.operator,
+                "tries": tries(&s.operator),
                 "lipschitz": b.lipschitz.map(|(k, _)| k),
                 "delta": b.lipschitz.map(|(_, d)| d),
                 "bound": b.bound,
@@ -137,8 +146,12 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
             let searched = b.lipschitz.map_or_else(String::new, |(k, d)| {
                 format!("  K = {k:.3}, Δ = {d:.4}, bound {:.3}", b.bound)
             });
+            let counted = match tries(&s.operator) {
+                0 => String::new(),
+                n => format!(", from {n} tries"),
+            };
             println!(
-                "  {}. {}({})  [{}]{searched}",
+                "  {}. {}({})  [{}{counted}]{searched}",
                 i + 1,
                 skill(s.skill),
                 s.theta_range,

@@ -84,6 +84,7 @@ class PlanStep:
     theta_upper: List[float]
     operator: str
     bound: float
+    tries: int
     def theta_mid(self) -> List[float]: ...
 
 class Plan:

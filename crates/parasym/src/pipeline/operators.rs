@@ -362,7 +362,8 @@ fn partition_operators(
     let mut ops = Vec::new();
     for a in accepted {
         let q = a.q.iter().sum::<f64>() / a.q.len() as f64;
-        let probabilities = outcome_probabilities(p, &relevant, &a.pick, &only_seen, q, params);
+        let (probabilities, tries) =
+            outcome_probabilities(p, &relevant, &a.pick, &only_seen, q, params);
         let outcomes = p
             .outcomes
             .iter()
@@ -397,6 +398,7 @@ fn partition_operators(
                 .collect(),
             outcomes,
             partitions: vec![p.index as u32],
+            tries: u32::try_from(tries).unwrap_or(u32::MAX),
         });
     }
     Ok(ops)
@@ -414,6 +416,8 @@ fn partition_operators(
 /// below 1 even where the skill never failed (on the make-coffee task each step's is about 0.9,
 /// so a four-step plan that always works was predicted 0.70), and a partition's outcome shares
 /// are over its whole θ range, not over the narrower range the θ search chose.
+///
+/// Returns the probabilities and n.
 fn outcome_probabilities(
     p: &PartitionInput<'_>,
     relevant: &[usize],
@@ -421,11 +425,11 @@ fn outcome_probabilities(
     only_seen: &[usize],
     q: f64,
     params: &OperatorParams,
-) -> Vec<f64> {
+) -> (Vec<f64>, usize) {
     let prior: Vec<f64> = p.outcomes.iter().map(|o| q * o.probability).collect();
     let w = params.outcome_prior_tries;
     if p.tries.is_empty() || !w.is_finite() {
-        return prior;
+        return (prior, 0);
     }
     let holds = |t: &Try| {
         let symbols = &p.tried_symbols[t.start];
@@ -445,11 +449,12 @@ fn outcome_probabilities(
             *c += 1;
         }
     }
-    counts
+    let probabilities = counts
         .iter()
         .zip(&prior)
         .map(|(&c, &pk)| (c as f64 + w * pk) / (n as f64 + w))
-        .collect()
+        .collect();
+    (probabilities, n)
 }
 
 /// An accepted precondition: one symbol per relevant factor, or `None` where every symbol of
@@ -806,6 +811,8 @@ mod tests {
         // (10 + 1 · q · share) / (12 + 1) with q = 1 and share = 1.
         let p = ops[0].outcomes[0].probability.get();
         assert!((p - 11.0 / 13.0).abs() < 1e-12, "{p}");
+        // The operator says how many tries it was counted from: the 12 in range.
+        assert_eq!(ops[0].tries, 12);
         // A prior worth infinitely many tries is the classifier's estimate alone.
         let trusting = OperatorParams {
             outcome_prior_tries: f64::INFINITY,
@@ -815,6 +822,7 @@ mod tests {
         let input = tried_partition(&pre, array![[0.05, 0.0]], &tried, tries);
         let ops = build_operators(&[input], &factors, &symbols, &trusting, 1).unwrap();
         assert_eq!(ops[0].outcomes[0].probability.get(), 1.0);
+        assert_eq!(ops[0].tries, 0, "nothing counted");
         for bad in [0.0, -1.0, f64::NAN] {
             let params = OperatorParams {
                 outcome_prior_tries: bad,
