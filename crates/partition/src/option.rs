@@ -119,6 +119,22 @@ impl OptionPartitioner {
                 None => groups.push((mask, vec![i])),
             }
         }
+        // Whether, over a group's samples, variable v moves only as noise does: its mean change
+        // is within two standard errors of zero.
+        let noise_only = |members: &[usize], v: usize| {
+            let d: Vec<f64> = members
+                .iter()
+                .map(|&i| data.after[[i, v]] - data.before[[i, v]])
+                .collect();
+            let n = d.len() as f64;
+            if n < 2.0 {
+                return false;
+            }
+            let mean = d.iter().sum::<f64>() / n;
+            let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+            mean.abs() <= 2.0 * (var / n).sqrt()
+        };
+        let groups = absorb_small_masks(groups, self.effect.params().min_samples, &noise_only);
         let mut out = Vec::new();
         for (mask, members) in groups {
             if mask.is_empty() {
@@ -323,6 +339,63 @@ impl OptionPartitioner {
 }
 
 /// The variables of sample `i` whose change exceeds their threshold.
+/// A mask group too small to be a cluster (fewer than `min_samples` samples) whose mask is a
+/// subset of a group big enough, the extra variables being ones that only noise moves in that
+/// group (`noise_only(members, v)`), joins the smallest such group (the fewest extra
+/// variables, then the first): its samples changed what that group changes, and on a variable
+/// observation noise moves by chance too little to register. DBSCAN on the bigger mask's next
+/// states then decides whether they belong with that group's effect; kept apart, they were
+/// noise whatever they did. A variable the big group really changes (its mean change away from
+/// zero) keeps the small group apart, and so does an empty mask (nothing changed).
+fn absorb_small_masks(
+    groups: Vec<(Vec<usize>, Vec<usize>)>,
+    min_samples: usize,
+    noise_only: &dyn Fn(&[usize], usize) -> bool,
+) -> Vec<(Vec<usize>, Vec<usize>)> {
+    let big: Vec<bool> = groups.iter().map(|(_, m)| m.len() >= min_samples).collect();
+    let target: Vec<Option<usize>> = groups
+        .iter()
+        .enumerate()
+        .map(|(g, (mask, _))| {
+            if big[g] || mask.is_empty() {
+                return None;
+            }
+            groups
+                .iter()
+                .enumerate()
+                .filter(|&(h, (other, members))| {
+                    big[h]
+                        && other.len() > mask.len()
+                        && mask.iter().all(|v| other.contains(v))
+                        && other
+                            .iter()
+                            .filter(|v| !mask.contains(v))
+                            .all(|&v| noise_only(members, v))
+                })
+                .min_by_key(|&(h, (other, _))| (other.len(), h))
+                .map(|(h, _)| h)
+        })
+        .collect();
+    let mut out: Vec<(Vec<usize>, Vec<usize>)> = Vec::with_capacity(groups.len());
+    let mut moved: Vec<Vec<usize>> = vec![Vec::new(); groups.len()];
+    for (g, (_, members)) in groups.iter().enumerate() {
+        if let Some(h) = target[g] {
+            moved[h].extend(members);
+        }
+    }
+    for (g, (mask, mut members)) in groups.into_iter().enumerate() {
+        if target[g].is_some() {
+            continue;
+        }
+        if !moved[g].is_empty() {
+            members.extend(&moved[g]);
+            members.sort_unstable();
+        }
+        out.push((mask, members));
+    }
+    out
+}
+
 fn mask_with(data: &SkillData, i: usize, thresholds: &[f64]) -> Vec<usize> {
     data.before
         .row(i)
@@ -404,6 +477,42 @@ fn subgoal_partition(members: Vec<EffectCluster>) -> Result<SubgoalPartition> {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
+
+    #[test]
+    fn a_small_mask_group_joins_the_smallest_big_superset() {
+        let groups = vec![
+            (vec![0, 1, 2, 3], (0..10).collect::<Vec<usize>>()),
+            (vec![0, 1, 2], (10..16).collect()),
+            (vec![0, 1], vec![20]),
+            (vec![0, 4], vec![21, 22]),
+            (vec![], vec![30, 31, 32]),
+            (vec![0, 1, 2, 3, 4], vec![40]),
+        ];
+        // Variable 3 is moved only by noise in every group; the others are real changes.
+        let noise = |_: &[usize], v: usize| v == 2 || v == 3;
+        let out = absorb_small_masks(groups.clone(), 5, &noise);
+        let masks: Vec<&Vec<usize>> = out.iter().map(|(m, _)| m).collect();
+        // [0, 1] joins [0, 1, 2] (the smaller of its two big supersets); [0, 4] has no big
+        // superset, nothing changed stays on its own, and [0, 1, 2, 3, 4] is no one's subset.
+        assert_eq!(
+            masks,
+            [
+                &vec![0, 1, 2, 3],
+                &vec![0, 1, 2],
+                &vec![0, 4],
+                &vec![],
+                &vec![0, 1, 2, 3, 4]
+            ]
+        );
+        assert_eq!(out[1].1, vec![10, 11, 12, 13, 14, 15, 20]);
+        assert_eq!(out[0].1, (0..10).collect::<Vec<_>>());
+        // When the extra variable is a real change in every bigger group, nothing moves.
+        let real = |_: &[usize], _: usize| false;
+        assert_eq!(absorb_small_masks(groups, 5, &real).len(), 6);
+        // With every group big enough, nothing moves.
+        let same = vec![(vec![0, 1], vec![1, 2]), (vec![0], vec![3, 4])];
+        assert_eq!(absorb_small_masks(same.clone(), 2, &noise), same);
+    }
 
     #[test]
     fn pieces_of_one_effect_cluster_are_one_outcome() {
