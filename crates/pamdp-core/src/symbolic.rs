@@ -153,6 +153,12 @@ pub struct Plan {
 }
 
 impl SymbolicModel {
+    /// The operator named `name` (the first, should several share it), as a plan step names
+    /// it.
+    pub fn operator(&self, name: &str) -> Option<&Operator> {
+        self.operators.iter().find(|o| o.name == name)
+    }
+
     /// The probability, in this model, that running `plan`'s steps in order, without looking
     /// at the state in between (open loop), ends in a state where every literal of `goal`
     /// holds, starting with exactly the symbols `start` true: Equation 2's product of the
@@ -214,7 +220,7 @@ impl SymbolicModel {
         start.dedup();
         let mut belief: BTreeMap<Vec<SymbolId>, f64> = BTreeMap::from([(start, 1.0)]);
         for step in &plan.steps {
-            let chosen = self.operators.iter().find(|o| o.name == step.operator);
+            let chosen = self.operator(&step.operator);
             let mut next: BTreeMap<Vec<SymbolId>, f64> = BTreeMap::new();
             for (state, p) in belief {
                 let applies = |o: &&Operator| o.precondition.iter().all(|l| holds(&state, l));
@@ -303,6 +309,15 @@ mod tests {
                 op("go", 1, &[1], &[(1.0, &[2], &[1])]),
             ],
         }
+    }
+
+    #[test]
+    fn operators_are_found_by_name() {
+        let m = doors();
+        for o in &m.operators {
+            assert_eq!(m.operator(&o.name), Some(o));
+        }
+        assert_eq!(m.operator("no such operator"), None);
     }
 
     #[test]

@@ -183,12 +183,7 @@ impl Model {
                     theta_upper: s.theta_range.upper().to_vec(),
                     operator: s.operator.clone(),
                     bound: b.bound,
-                    tries: learned
-                        .model
-                        .operators
-                        .iter()
-                        .find(|o| o.name == s.operator)
-                        .map_or(0, |o| o.tries),
+                    tries: learned.model.operator(&s.operator).map_or(0, |o| o.tries),
                 })
                 .collect(),
             theorem3_bound: bound.total,

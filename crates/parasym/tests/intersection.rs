@@ -165,12 +165,7 @@ fn a_plans_bound_is_lemma_1_summed_over_its_steps() {
     let mut by_hand = 0.0;
     let mut bounded = 0;
     for (step, b) in plan.steps.iter().zip(&bound.steps) {
-        let op = learned
-            .model
-            .operators
-            .iter()
-            .find(|o| o.name == step.operator)
-            .unwrap();
+        let op = learned.model.operator(&step.operator).unwrap();
         let part = &learned.partitions[op.partitions[0] as usize];
         assert_eq!(b.dim, step.theta_range.dim());
         let curve = &part.theta_curve;

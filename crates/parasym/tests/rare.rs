@@ -40,14 +40,19 @@ fn dataset(runs_at_three: usize) -> Dataset {
     Dataset::from_transitions(space, skills, &rows).unwrap()
 }
 
-#[test]
-fn a_rare_skills_rare_outcome_is_an_effect_not_noise() {
-    let pipe = Preset::Auto
+/// `parasym learn`'s defaults.
+fn pipeline() -> parasym::pipeline::Pipeline {
+    Preset::Auto
         .builder(&Overrides::default())
         .unwrap()
         .seed(1)
         .build()
-        .unwrap();
+        .unwrap()
+}
+
+#[test]
+fn a_rare_skills_rare_outcome_is_an_effect_not_noise() {
+    let pipe = pipeline();
     let learned = pipe.learn(&dataset(4)).unwrap();
     let described = parasym::inspect::describe(&learned);
     // Nothing of push's is noise: at DBSCAN's minimum of 5 the four stops at 3 would be.
@@ -81,12 +86,7 @@ fn a_rare_skills_rare_outcome_is_an_effect_not_noise() {
 #[test]
 fn an_outcome_seen_once_stays_noise() {
     // A tenth of 16 runs is 2; the minimum stays at 3, so one stop at 3 is noise, said so.
-    let pipe = Preset::Auto
-        .builder(&Overrides::default())
-        .unwrap()
-        .seed(1)
-        .build()
-        .unwrap();
+    let pipe = pipeline();
     let learned = pipe.learn(&dataset(1)).unwrap();
     assert!(
         learned.warnings.iter().any(|w| matches!(

@@ -91,6 +91,6 @@ pub use dbscan::{Clustering, Dbscan};
 pub use error::{CoreError, PartitionError, Result};
 pub use option::{EffectCluster, OptionPartitioner, SubgoalPartition};
 pub use params::{CutMethod, DbscanParams, OptionParams, PartitionParams, RegressionParams};
-pub use partitioner::{ThetaPartition, ThetaPartitioner};
+pub use partitioner::{ThetaPartition, ThetaPartitioner, join_small_ranges};
 pub use regression::{RegressionClustering, SubgoalTest, ThetaSegment, subgoal_test};
 pub use resolution::{ResolutionParams, resolution};

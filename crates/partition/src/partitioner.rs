@@ -161,7 +161,8 @@ impl ThetaPartitioner {
         };
         let (lo, hi) = self.outer_bounds(executed.iter().map(|&i| theta[i]));
         let cuts = merge_close(cuts, self.params.min_width, lo, hi);
-        let cuts = self.drop_small_ranges(cuts, executed.iter().map(|&i| theta[i]).collect());
+        let thetas: Vec<f64> = executed.iter().map(|&i| theta[i]).collect();
+        let cuts = join_small_ranges(cuts, &thetas, self.params.min_range_samples);
         let mut edges = vec![lo];
         edges.extend(&cuts);
         edges.push(hi);
@@ -409,31 +410,6 @@ impl ThetaPartitioner {
             .fit(theta.view(), start.view(), effect.view())?;
         Ok(segments.iter().skip(1).map(|s| s.lower).collect())
     }
-
-    /// Removes cuts until every range holds at least `min_range_samples` samples, joining the
-    /// smallest range to its smaller neighbour each time.
-    fn drop_small_ranges(&self, mut cuts: Vec<f64>, theta: Vec<f64>) -> Vec<f64> {
-        loop {
-            let mut counts = vec![0usize; cuts.len() + 1];
-            for &t in &theta {
-                counts[range_index(&cuts, t)] += 1;
-            }
-            let Some((k, &c)) = counts.iter().enumerate().min_by_key(|&(k, &c)| (c, k)) else {
-                return cuts;
-            };
-            if cuts.is_empty() || c >= self.params.min_range_samples {
-                return cuts;
-            }
-            let left = (k > 0).then(|| counts[k - 1]);
-            let right = counts.get(k + 1).copied();
-            let remove = match (left, right) {
-                (Some(l), Some(r)) if r < l => k,
-                (Some(_), _) => k - 1,
-                (None, _) => k,
-            };
-            cuts.remove(remove);
-        }
-    }
 }
 
 impl Partitioner for ThetaPartitioner {
@@ -447,6 +423,33 @@ impl Partitioner for ThetaPartitioner {
 }
 
 /// The range holding θ: ranges are [c_{k−1}, c_k), the last one closed.
+/// Removes `cuts` (sorted θ values) until every range between them holds at least
+/// `min_samples` of `theta`, joining the smallest range (the first of equals) to its smaller
+/// neighbour each time (the left one on a tie). Used by the θ-range partitioner and by
+/// anything else that cuts a θ interval into pieces that must each be big enough.
+pub fn join_small_ranges(mut cuts: Vec<f64>, theta: &[f64], min_samples: usize) -> Vec<f64> {
+    loop {
+        let mut counts = vec![0usize; cuts.len() + 1];
+        for &t in theta {
+            counts[range_index(&cuts, t)] += 1;
+        }
+        let Some((k, &c)) = counts.iter().enumerate().min_by_key(|&(k, &c)| (c, k)) else {
+            return cuts;
+        };
+        if cuts.is_empty() || c >= min_samples {
+            return cuts;
+        }
+        let left = (k > 0).then(|| counts[k - 1]);
+        let right = counts.get(k + 1).copied();
+        let remove = match (left, right) {
+            (Some(l), Some(r)) if r < l => k,
+            (Some(_), _) => k - 1,
+            (None, _) => k,
+        };
+        cuts.remove(remove);
+    }
+}
+
 fn range_index(cuts: &[f64], theta: f64) -> usize {
     cuts.partition_point(|&c| c <= theta)
 }

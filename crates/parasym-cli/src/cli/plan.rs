@@ -96,14 +96,7 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
             .map_or_else(|| format!("skill{}", s.0), |k| k.name.clone())
     };
     let bound = learned.plan_bound(&plan);
-    let tries = |name: &str| {
-        learned
-            .model
-            .operators
-            .iter()
-            .find(|o| o.name == name)
-            .map_or(0, |o| o.tries)
-    };
+    let tries = |name: &str| learned.model.operator(name).map_or(0, |o| o.tries);
     let steps: Vec<serde_json::Value> = plan
         .steps
         .iter()

@@ -453,8 +453,9 @@ fn knn_mean(theta: &[f64], values: &[f64], t: f64, k: usize) -> f64 {
     sum / k as f64
 }
 
-/// Splits `part` at `cuts` (θ values strictly inside its range), dropping cuts, nearest first
-/// to the smallest piece, until every piece holds at least `min_samples` samples. Each piece
+/// Splits `part` at `cuts` (θ values strictly inside its range), dropping cuts as the θ-range
+/// partitioner does ([`partition::join_small_ranges`]) until every piece holds at least
+/// `min_samples` samples. Each piece
 /// keeps the outcomes' masks, with their samples restricted and their shares recomputed;
 /// outcomes with no sample left are dropped. Returns the part unchanged when no cut survives.
 pub fn split(
@@ -469,27 +470,8 @@ pub fn split(
     cuts.dedup();
     let theta = |r: usize| data.theta[[r, 0]];
     let piece_of = |cuts: &[f64], t: f64| cuts.partition_point(|&c| c <= t);
-    loop {
-        let mut counts = vec![0usize; cuts.len() + 1];
-        for &r in &part.samples {
-            counts[piece_of(&cuts, theta(r))] += 1;
-        }
-        let Some((k, &c)) = counts.iter().enumerate().min_by_key(|&(k, &c)| (c, k)) else {
-            break;
-        };
-        if cuts.is_empty() || c >= min_samples {
-            break;
-        }
-        // Remove the cut between the smallest piece and its smaller neighbour.
-        let left = (k > 0).then(|| counts[k - 1]);
-        let right = counts.get(k + 1).copied();
-        let remove = match (left, right) {
-            (Some(l), Some(r)) if r < l => k,
-            (Some(_), _) => k - 1,
-            (None, _) => k,
-        };
-        cuts.remove(remove);
-    }
+    let thetas: Vec<f64> = part.samples.iter().map(|&r| theta(r)).collect();
+    let cuts = partition::join_small_ranges(cuts, &thetas, min_samples);
     if cuts.is_empty() {
         return vec![part.clone()];
     }

@@ -74,9 +74,7 @@ impl Learned {
             .map(|step| {
                 let lipschitz = self
                     .model
-                    .operators
-                    .iter()
-                    .find(|o| o.name == step.operator)
+                    .operator(&step.operator)
                     .and_then(|o| o.partitions.first())
                     .and_then(|&p| self.partitions.get(p as usize))
                     .and_then(|p| p.theta_lipschitz);
@@ -615,6 +613,7 @@ fn intersection_cuts(
         return Ok((per_skill, flat.to_vec(), preconditions, none()));
     }
     let min_side = pipe.min_partition_samples.max(3);
+    let next: Vec<&dyn PreconditionModel> = preconditions.iter().map(|m| m.as_ref()).collect();
     let found: Vec<Vec<intersection::PairCut>> = flat
         .par_iter()
         .enumerate()
@@ -627,8 +626,6 @@ fn intersection_cuts(
                 .collect();
             changed.sort_unstable();
             changed.dedup();
-            let next: Vec<&dyn PreconditionModel> =
-                preconditions.iter().map(|m| m.as_ref()).collect();
             let mut cuts = if params.enabled {
                 intersection::pair_cuts(
                     &per_skill[k].data,
