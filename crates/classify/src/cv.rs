@@ -5,6 +5,7 @@ use rayon::prelude::*;
 
 use crate::folds::split;
 use crate::kernel::{GatherRows, GramMatrix, RbfRows, rbf};
+use crate::smo::{SmoSolution, WarmStart};
 use crate::svm::{SvmParams, solve_rows};
 
 /// Up to this many rows the kernel matrix of a γ (f32, n² entries at most, each row computed
@@ -23,7 +24,9 @@ pub(crate) fn gram_for(x: &[f64], dim: usize, gamma: f64) -> Option<GramMatrix<'
     (n <= GRAM_LIMIT).then(|| GramMatrix::new(x, dim, gamma))
 }
 
-/// Fits on the rows `train` and returns f at the rows `test`.
+/// Fits on the rows `train` (from `warm`, a solution on the same rows for a C no larger, when
+/// given) and returns f at the rows `test` and the solution.
+#[allow(clippy::too_many_arguments)] // the data, the split, the fit and its seed, all borrowed
 pub(crate) fn fit_predict(
     x: &[f64],
     dim: usize,
@@ -32,7 +35,12 @@ pub(crate) fn fit_predict(
     test: &[usize],
     params: &SvmParams,
     gram: Option<&GramMatrix<'_>>,
-) -> Vec<f64> {
+    warm: Option<&SmoSolution>,
+) -> (Vec<f64>, SmoSolution) {
+    let warm = warm.map(|w| WarmStart {
+        alpha: &w.alpha,
+        grad: &w.grad,
+    });
     let yb: Vec<bool> = train.iter().map(|&i| y[i]).collect();
     let ys: Vec<f64> = yb.iter().map(|&b| if b { 1.0 } else { -1.0 }).collect();
     match gram {
@@ -42,20 +50,22 @@ pub(crate) fn fit_predict(
                 idx: train,
                 y: &ys,
             };
-            let sol = solve_rows(&rows, &ys, &yb, params);
+            let sol = solve_rows(&rows, &ys, &yb, params, warm);
             let sv: Vec<(usize, f64)> = (0..train.len())
                 .filter(|&s| sol.alpha[s] > 0.0)
                 .map(|s| (train[s], sol.alpha[s] * ys[s]))
                 .collect();
             let sv: Vec<(&[f32], f64)> = sv.iter().map(|&(s, c)| (g.row(s), c)).collect();
-            test.iter()
+            let dec = test
+                .iter()
                 .map(|&t| {
                     sv.iter()
                         .map(|&(row, c)| c * f64::from(row[t]))
                         .sum::<f64>()
                         - sol.rho
                 })
-                .collect()
+                .collect();
+            (dec, sol)
         }
         None => {
             let xt: Vec<f64> = train
@@ -68,12 +78,13 @@ pub(crate) fn fit_predict(
                 y: &ys,
                 gamma: params.gamma,
             };
-            let sol = solve_rows(&rows, &ys, &yb, params);
+            let sol = solve_rows(&rows, &ys, &yb, params, warm);
             let sv: Vec<(&[f64], f64)> = (0..train.len())
                 .filter(|&s| sol.alpha[s] > 0.0)
                 .map(|s| (&xt[s * dim..(s + 1) * dim], sol.alpha[s] * ys[s]))
                 .collect();
-            test.iter()
+            let dec = test
+                .iter()
                 .map(|&t| {
                     let xt = &x[t * dim..(t + 1) * dim];
                     sv.iter()
@@ -81,7 +92,8 @@ pub(crate) fn fit_predict(
                         .sum::<f64>()
                         - sol.rho
                 })
-                .collect()
+                .collect();
+            (dec, sol)
         }
     }
 }
@@ -101,24 +113,36 @@ pub(crate) fn cv_decisions(
     gram: Option<&GramMatrix<'_>>,
 ) -> Vec<Vec<f64>> {
     let splits: Vec<(Vec<usize>, Vec<usize>)> = (0..k).map(|f| split(fold, f)).collect();
-    let jobs: Vec<(usize, usize)> = (0..cs.len())
-        .flat_map(|ci| (0..k).map(move |f| (ci, f)))
-        .collect();
-    let results: Vec<Vec<f64>> = jobs
-        .par_iter()
-        .map(|&(ci, f)| {
-            let p = SvmParams {
-                c: cs[ci],
-                ..base.clone()
-            };
+    // Per fold the Cs in ascending order, each fit seeded with the previous one's solution
+    // (α seeding, see `WarmStart`), unless that one stopped at the iteration cap.
+    let mut order: Vec<usize> = (0..cs.len()).collect();
+    order.sort_by(|&a, &b| cs[a].total_cmp(&cs[b]).then(a.cmp(&b)));
+    let results: Vec<Vec<(usize, Vec<f64>)>> = (0..k)
+        .into_par_iter()
+        .map(|f| {
             let (train, test) = &splits[f];
-            fit_predict(x, dim, y, train, test, &p, gram)
+            let mut last: Option<SmoSolution> = None;
+            order
+                .iter()
+                .map(|&ci| {
+                    let p = SvmParams {
+                        c: cs[ci],
+                        ..base.clone()
+                    };
+                    let warm = last.as_ref().filter(|s| s.converged);
+                    let (dec, sol) = fit_predict(x, dim, y, train, test, &p, gram, warm);
+                    last = Some(sol);
+                    (ci, dec)
+                })
+                .collect()
         })
         .collect();
     let mut out = vec![vec![0.0; y.len()]; cs.len()];
-    for (&(ci, f), dec) in jobs.iter().zip(results) {
-        for (&t, v) in splits[f].1.iter().zip(dec) {
-            out[ci][t] = v;
+    for (f, fold_results) in results.into_iter().enumerate() {
+        for (ci, dec) in fold_results {
+            for (&t, v) in splits[f].1.iter().zip(dec) {
+                out[ci][t] = v;
+            }
         }
     }
     out

@@ -125,8 +125,11 @@ impl GridSearch {
 }
 
 /// Evaluates every (C, γ) by stratified k-fold CV. For each γ one kernel matrix, each row
-/// computed the first time a fit reads it, is shared by every C and fold (when n ≤ 4000). All fits run in parallel on the rayon pool;
-/// the result depends on `seed` (through the folds) and not on the thread count.
+/// computed the first time a fit reads it, is shared by every C and fold (when n ≤ 4000).
+/// Within a fold the Cs are solved in ascending order, each from the previous solution (α
+/// seeding: a solution for C stays feasible for a larger C), which stops at the same
+/// tolerance as a cold start. The γs and folds run in parallel on the rayon pool; the result
+/// depends on `seed` (through the folds) and not on the thread count.
 ///
 /// # Errors
 /// Bad parameters or data as [`crate::Svm::fit`]; [`ClassifyError::TooFewSamples`] when a class

@@ -53,7 +53,7 @@ impl ProbabilisticSvm {
                     idx: &all,
                     y: &ys,
                 };
-                let sol = solve_rows(&rows, &ys, y, params);
+                let sol = solve_rows(&rows, &ys, y, params, None);
                 Ok(Svm::from_solution(
                     &sol,
                     &ys,

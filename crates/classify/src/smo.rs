@@ -25,6 +25,23 @@ pub(crate) struct SmoSolution {
     pub(crate) iterations: usize,
     /// Whether the stopping rule was met (false: the iteration cap was hit first).
     pub(crate) converged: bool,
+    /// The gradient ∇f = Qα − e at α, for every variable (the shrunk ones rebuilt), so that a
+    /// solve with larger bounds can start from this one ([`WarmStart`]).
+    pub(crate) grad: Vec<f64>,
+}
+
+/// A feasible starting point for [`solve`]: a previous solution's α and its gradient Qα − e.
+///
+/// A solution for bounds C_i stays feasible for bounds C'_i ≥ C_i (yᵀα = 0 and
+/// 0 ≤ α_i ≤ C_i ≤ C'_i), so a grid that walks C upwards can seed each solve with the last one
+/// (α seeding, DeCoste & Wagstaff 2000, "Alpha seeding for support vector machines", KDD).
+/// The solver then stops at the same tolerance on the maximal violating pair as a cold start:
+/// both are ε-optimal solutions of the same dual, equal up to that tolerance, not to the bit.
+pub(crate) struct WarmStart<'a> {
+    /// α of the previous solution.
+    pub(crate) alpha: &'a [f64],
+    /// Its gradient Qα − e.
+    pub(crate) grad: &'a [f64],
 }
 
 /// Independent running maxima in the working-set scans.
@@ -340,7 +357,8 @@ impl State<'_> {
 }
 
 /// Solves the C-SVC dual for labels `y` (±1) with per-sample bounds `c` and stopping tolerance
-/// `eps` on the maximal violating pair. The kernel must have K(x, x) = 1 (RBF).
+/// `eps` on the maximal violating pair, from α = 0 or from `warm` (whose α must lie within `c`).
+/// The kernel must have K(x, x) = 1 (RBF).
 pub(crate) fn solve<S: QRows>(
     cache: &mut RowCache<'_, S>,
     y: &[f64],
@@ -348,6 +366,7 @@ pub(crate) fn solve<S: QRows>(
     eps: f64,
     max_iter: usize,
     shrinking: bool,
+    warm: Option<WarmStart<'_>>,
 ) -> SmoSolution {
     let l = y.len();
     let mut st = State {
@@ -363,6 +382,23 @@ pub(crate) fn solve<S: QRows>(
         g_bar: vec![0.0; l],
         unshrunk: false,
     };
+    if let Some(w) = warm {
+        debug_assert!(w.alpha.len() == l && w.grad.len() == l);
+        st.alpha.copy_from_slice(w.alpha);
+        st.grad.copy_from_slice(w.grad);
+        for i in 0..l {
+            st.update_bound(i);
+        }
+        // Ḡ from the variables already at their (new) upper bound: none when C grew.
+        for i in 0..l {
+            if st.bound[i] == Bound::Upper {
+                let (ci, qi) = (st.c[i], cache.row(i));
+                for (gb, &q) in st.g_bar.iter_mut().zip(qi) {
+                    *gb += ci * q;
+                }
+            }
+        }
+    }
     let mut iterations = 0;
     let mut converged = false;
     let mut counter = l.min(1000) + 1;
@@ -490,6 +526,7 @@ pub(crate) fn solve<S: QRows>(
         rho,
         iterations,
         converged,
+        grad: st.grad,
     }
 }
 
@@ -634,5 +671,84 @@ mod tests {
             pairs += usize::from(want.is_some());
         }
         assert!(pairs > 1000, "only {pairs} cases chose a pair");
+    }
+
+    /// ½αᵀQα − eᵀα.
+    fn dual(q: &Matrix, alpha: &[f64]) -> f64 {
+        let l = q.l;
+        let mut f = 0.0;
+        for i in 0..l {
+            for j in 0..l {
+                f += 0.5 * alpha[i] * alpha[j] * q.q[i * l + j];
+            }
+            f -= alpha[i];
+        }
+        f
+    }
+
+    /// An RBF problem: 120 points on a noisy circle boundary, γ = 2.
+    fn circle() -> (Matrix, Vec<f64>) {
+        let mut r = pamdp_core::rng::rng(11);
+        let l = 120;
+        let pts: Vec<[f64; 2]> = (0..l)
+            .map(|_| [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)])
+            .collect();
+        let y: Vec<f64> = pts
+            .iter()
+            .map(|p| {
+                let inside = p[0] * p[0] + p[1] * p[1] < 0.5;
+                if inside != r.random_bool(0.05) {
+                    1.0
+                } else {
+                    -1.0
+                }
+            })
+            .collect();
+        let mut q = vec![0.0; l * l];
+        for i in 0..l {
+            for j in 0..l {
+                let d2 = (pts[i][0] - pts[j][0]).powi(2) + (pts[i][1] - pts[j][1]).powi(2);
+                q[i * l + j] = y[i] * y[j] * (-2.0 * d2).exp();
+            }
+        }
+        (Matrix { l, q }, y)
+    }
+
+    #[test]
+    fn warm_start_from_a_smaller_c_reaches_the_cold_optimum() {
+        let (m, y) = circle();
+        let l = y.len();
+        let solve_c = |c: f64, warm: Option<WarmStart<'_>>| {
+            let mut cache = RowCache::new(&m, 1 << 20);
+            solve(&mut cache, &y, vec![c; l], 1e-3, 1_000_000, true, warm)
+        };
+        let small = solve_c(1.0, None);
+        // The returned gradient is Qα − e at the returned α, shrunk variables included.
+        for i in 0..l {
+            let g: f64 = (0..l).map(|j| m.q[i * l + j] * small.alpha[j]).sum::<f64>() - 1.0;
+            assert!(
+                (g - small.grad[i]).abs() < 1e-9,
+                "∇_{i}: {} vs {g}",
+                small.grad[i]
+            );
+        }
+        for c in [4.0, 32.0] {
+            let cold = solve_c(c, None);
+            let warm = solve_c(
+                c,
+                Some(WarmStart {
+                    alpha: &small.alpha,
+                    grad: &small.grad,
+                }),
+            );
+            assert!(cold.converged && warm.converged);
+            // Both are within the stopping tolerance of the optimum: their objectives agree to
+            // far better than its scale.
+            let (fc, fw) = (dual(&m, &cold.alpha), dual(&m, &warm.alpha));
+            assert!((fc - fw).abs() <= 1e-3 * fc.abs(), "C = {c}: {fc} vs {fw}");
+            assert!(warm.alpha.iter().all(|&a| (0.0..=c).contains(&a)));
+            let balance: f64 = warm.alpha.iter().zip(&y).map(|(a, t)| a * t).sum();
+            assert!(balance.abs() < 1e-9, "yᵀα = {balance}");
+        }
     }
 }

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::data::{check_finite, check_training, class_counts};
 use crate::error::{ClassifyError, Result};
 use crate::kernel::{QRows, RbfRows, RowCache, rbf};
-use crate::smo::{SmoSolution, solve};
+use crate::smo::{SmoSolution, WarmStart, solve};
 
 /// How the box constraint C is weighted per class: C₊ = C·w₊, C₋ = C·w₋.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
@@ -167,7 +167,7 @@ impl Svm {
             y: &ys,
             gamma: params.gamma,
         };
-        let sol = solve_rows(&rows, &ys, y, params);
+        let sol = solve_rows(&rows, &ys, y, params, None);
         Ok(Self::from_solution(
             &sol,
             &ys,
@@ -281,12 +281,14 @@ impl Svm {
     }
 }
 
-/// Runs SMO on a row source with the bounds and tolerance of `params`.
+/// Runs SMO on a row source with the bounds and tolerance of `params`, from α = 0 or from a
+/// previous solution for bounds no larger (see [`WarmStart`]).
 pub(crate) fn solve_rows<S: QRows>(
     rows: &S,
     ys: &[f64],
     y: &[bool],
     params: &SvmParams,
+    warm: Option<WarmStart<'_>>,
 ) -> SmoSolution {
     let mut cache = RowCache::new(rows, params.cache_bytes());
     solve(
@@ -296,5 +298,6 @@ pub(crate) fn solve_rows<S: QRows>(
         params.tol,
         max_iter(ys.len()),
         params.shrinking,
+        warm,
     )
 }
