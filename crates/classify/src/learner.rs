@@ -292,10 +292,49 @@ impl SvmPreconditionLearner {
         keep: &[usize],
         seed: u64,
     ) -> Result<PreconditionClassifier> {
+        self.fit_variables(positives, negatives, Variables::Keeping(keep), seed)
+    }
+
+    /// [`SvmPreconditionLearner::fit`] on exactly the variables `variables`, without feature
+    /// selection: everything else (subsample, standardise, grid search, Platt) as `fit`. With
+    /// the same rows and seed, `fit_on(p, n, v ∪ w)` equals `fit_keeping(p, n, w)` whenever the
+    /// selection would choose within `v ∪ w`, at the cost of the grid search alone.
+    ///
+    /// # Errors
+    /// As [`SvmPreconditionLearner::fit_keeping`], and [`ClassifyError::InvalidParameter`] for
+    /// an empty `variables`.
+    pub fn fit_on(
+        &self,
+        positives: ArrayView2<'_, f64>,
+        negatives: ArrayView2<'_, f64>,
+        variables: &[usize],
+        seed: u64,
+    ) -> Result<PreconditionClassifier> {
+        if variables.is_empty() {
+            return Err(ClassifyError::invalid(
+                "variables",
+                "[]",
+                "must name at least one column",
+            ));
+        }
+        self.fit_variables(positives, negatives, Variables::Exactly(variables), seed)
+    }
+
+    fn fit_variables(
+        &self,
+        positives: ArrayView2<'_, f64>,
+        negatives: ArrayView2<'_, f64>,
+        chosen: Variables<'_>,
+        seed: u64,
+    ) -> Result<PreconditionClassifier> {
         let p = &self.params;
+        let (keep, name) = match chosen {
+            Variables::Keeping(k) => (k, "keep"),
+            Variables::Exactly(k) => (k, "variables"),
+        };
         if let Some(&bad) = keep.iter().find(|&&v| v >= positives.ncols()) {
             return Err(ClassifyError::invalid(
-                "keep",
+                name,
                 bad,
                 "is not a column of the training data",
             ));
@@ -339,7 +378,10 @@ impl SvmPreconditionLearner {
         let y: Vec<bool> = (0..x.nrows()).map(|i| i < pos.nrows()).collect();
         let folds = p.grid.folds.min(pos.nrows()).min(neg.nrows());
 
-        let mut variables = self.select_features(x.view(), &y, folds, seed)?;
+        let mut variables = match chosen {
+            Variables::Keeping(_) => self.select_features(x.view(), &y, folds, seed)?,
+            Variables::Exactly(_) => Vec::new(),
+        };
         variables.extend_from_slice(keep);
         variables.sort_unstable();
         variables.dedup();
@@ -433,6 +475,25 @@ impl PreconditionLearner for SvmPreconditionLearner {
             self.fit_keeping(positives, negatives, keep, seed)?,
         ))
     }
+
+    fn learn_on(
+        &self,
+        positives: ArrayView2<'_, f64>,
+        negatives: ArrayView2<'_, f64>,
+        variables: &[usize],
+        seed: u64,
+    ) -> pamdp_core::Result<Box<dyn PreconditionModel>> {
+        Ok(Box::new(
+            self.fit_on(positives, negatives, variables, seed)?,
+        ))
+    }
+}
+
+/// Which variables a fit reads: the selection's and some kept ones, or exactly the given ones.
+#[derive(Clone, Copy)]
+enum Variables<'a> {
+    Keeping(&'a [usize]),
+    Exactly(&'a [usize]),
 }
 
 fn constant(np: usize, nn: usize, reason: String) -> PreconditionClassifier {

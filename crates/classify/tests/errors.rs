@@ -310,3 +310,19 @@ fn a_kept_variable_past_the_state_is_a_typed_error() {
         .unwrap();
     assert!(pamdp_core::PreconditionModel::variables(&fit).contains(&1));
 }
+
+#[test]
+fn fitting_on_no_variable_or_one_past_the_state_is_a_typed_error() {
+    let pos = array![[0.0, 1.0], [0.1, 1.1], [0.2, 0.9]];
+    let neg = array![[2.0, 1.0], [2.1, 1.1], [1.9, 0.9]];
+    let learner = classify::SvmPreconditionLearner::new(classify::Params::fast()).unwrap();
+    for bad in [&[][..], &[0, 2][..]] {
+        let err = learner.fit_on(pos.view(), neg.view(), bad, 0).unwrap_err();
+        assert!(
+            matches!(&err, ClassifyError::InvalidParameter { name, .. } if name == "variables"),
+            "{bad:?}: {err}"
+        );
+    }
+    let fit = learner.fit_on(pos.view(), neg.view(), &[1], 0).unwrap();
+    assert_eq!(pamdp_core::PreconditionModel::variables(&fit), &[1]);
+}

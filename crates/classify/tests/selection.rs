@@ -76,3 +76,32 @@ fn anova_constant_feature_is_zero() {
     assert_eq!(f[1], 0.0);
     assert!(f[0] > 10.0);
 }
+
+/// Refitting on the variables an earlier fit read plus one more, on the same rows and seed,
+/// skips the selection and gives the model `fit_keeping` with that one kept gives: the
+/// selection on the same rows would choose within them again.
+#[test]
+fn fit_on_a_superset_of_the_selection_equals_fit_keeping() {
+    use pamdp_core::PreconditionModel;
+    let (x, y) = common::sparse_problem(240, 5, 9);
+    let pos = x.select(
+        ndarray::Axis(0),
+        &(0..240).filter(|&i| y[i]).collect::<Vec<_>>(),
+    );
+    let neg = x.select(
+        ndarray::Axis(0),
+        &(0..240).filter(|&i| !y[i]).collect::<Vec<_>>(),
+    );
+    let learner = classify::SvmPreconditionLearner::new(classify::Params::fast()).unwrap();
+    let first = learner.fit(pos.view(), neg.view(), 4).unwrap();
+    let read = first.variables().to_vec();
+    assert_eq!(read, vec![0, 1]);
+    let kept = learner
+        .fit_keeping(pos.view(), neg.view(), &[4], 4)
+        .unwrap();
+    let on = learner
+        .fit_on(pos.view(), neg.view(), &[0, 1, 4], 4)
+        .unwrap();
+    assert_eq!(on, kept);
+    assert_eq!(on.variables(), &[0, 1, 4]);
+}

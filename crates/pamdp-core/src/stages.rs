@@ -108,6 +108,25 @@ pub trait PreconditionLearner: Send + Sync {
         let _ = keep;
         self.learn(positives, negatives, seed)
     }
+
+    /// Fits a model as [`PreconditionLearner::learn`] does on exactly the state variables
+    /// `variables`, without feature selection. The pipeline calls it to refit on the rows of an
+    /// earlier fit with one variable more: the earlier fit's selection chose within
+    /// `variables`, so selecting again on the same rows would repeat it. The default is
+    /// [`PreconditionLearner::learn_keeping`] with `variables`, which gives the same model for
+    /// any learner whose selection is a function of the rows and the seed.
+    ///
+    /// # Errors
+    /// Implementation-specific.
+    fn learn_on(
+        &self,
+        positives: ArrayView2<'_, f64>,
+        negatives: ArrayView2<'_, f64>,
+        variables: &[usize],
+        seed: u64,
+    ) -> Result<Box<dyn PreconditionModel>> {
+        self.learn_keeping(positives, negatives, variables, seed)
+    }
 }
 
 /// A learned effect distribution over some state variables, possibly conditioned on θ: the

@@ -904,9 +904,14 @@ fn learn_precondition(
         DistinctRows::new(pos.view()),
         DistinctRows::new(check_neg.view()),
     );
-    let fit = |keep: Vec<usize>, chosen: Vec<usize>| {
+    // `exactly`: the variables are `keep` and nothing else (a refit on an earlier fit's rows,
+    // whose selection would only repeat that fit's).
+    let fit = |keep: Vec<usize>, chosen: Vec<usize>, exactly: bool| {
         let neg = all_neg.select(Axis(0), &chosen);
-        let model = if keep.is_empty() {
+        let model = if exactly {
+            pipe.precondition
+                .learn_on(pos.view(), neg.view(), &keep, seed)
+        } else if keep.is_empty() {
             pipe.precondition.learn(pos.view(), neg.view(), seed)
         } else {
             pipe.precondition
@@ -921,7 +926,7 @@ fn learn_precondition(
             chosen,
         })
     };
-    let mut current = fit(Vec::new(), chosen)?;
+    let mut current = fit(Vec::new(), chosen, false)?;
     // The check (§III asks I_o to hold exactly where o runs): over the check's share of the
     // negatives (far more than the training subsample), weighted, the states the model
     // accepts; while too many are not the partition's own,
@@ -936,13 +941,16 @@ fn learn_precondition(
         let hard =
             now.with_hard_negatives(&check, &current.chosen, budget.unwrap_or(usize::MAX), seed);
         if hard != current.chosen {
-            best = Some(fit(current.keep.clone(), hard)?);
+            best = Some(fit(current.keep.clone(), hard, false)?);
         }
         let read = current.model.variables();
         if let Some(v) = now.deciding_variable(read, pos.view(), check_neg.view()) {
+            // The same rows as the current fit: its selection chose within `read`.
             let mut more = read.to_vec();
             more.push(v);
-            let candidate = fit(more, current.chosen.clone())?;
+            more.sort_unstable();
+            more.dedup();
+            let candidate = fit(more, current.chosen.clone(), true)?;
             if best
                 .as_ref()
                 .is_none_or(|b| candidate.acceptance.precision() > b.acceptance.precision())
