@@ -207,7 +207,8 @@ pub fn from_pipeline(py: Python<'_>, e: parasym::pipeline::Error) -> PyErr {
         E::Core(c @ (pamdp_core::Error::Row { .. } | pamdp_core::Error::BadRows { .. })) => {
             from_dataset(py, c, None)
         }
-        other => ModelError::new_err(other.to_string()),
+        // A stage's failure carries the error of the crate it called: the message says both.
+        other => ModelError::new_err(other.chain()),
     }
 }
 
@@ -226,7 +227,7 @@ pub fn from_model_file(e: parasym::pipeline::Error) -> PyErr {
     use parasym::pipeline::Error as E;
     match e {
         E::Core(pamdp_core::Error::Io { .. }) => PyOSError::new_err(e.to_string()),
-        other => ModelError::new_err(other.to_string()),
+        other => ModelError::new_err(other.chain()),
     }
 }
 

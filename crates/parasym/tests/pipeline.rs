@@ -188,3 +188,61 @@ fn a_bad_dbscan_setting_is_refused_by_the_builder() {
         );
     }
 }
+
+/// A precondition learner that refuses every fit, as a user's own learner might.
+#[derive(Debug)]
+struct Refusing;
+
+impl pamdp_core::PreconditionLearner for Refusing {
+    fn learn(
+        &self,
+        _positives: ndarray::ArrayView2<'_, f64>,
+        _negatives: ndarray::ArrayView2<'_, f64>,
+        _seed: u64,
+    ) -> pamdp_core::Result<Box<dyn pamdp_core::PreconditionModel>> {
+        Err(pamdp_core::Error::InvalidParameter {
+            name: "kernel".into(),
+            value: "\"sigmoid\"".into(),
+            reason: "not supported".into(),
+        })
+    }
+}
+
+#[test]
+fn a_stage_failure_keeps_the_error_of_the_crate_it_called() {
+    let data = common::dataset(600, 3);
+    let pipe = parasym::pipeline::Pipeline::builder()
+        .unwrap()
+        .dbscan(partition::DbscanParams {
+            eps: 0.3,
+            min_samples: 10,
+        })
+        .unwrap()
+        .precondition(Refusing)
+        .seed(1)
+        .build()
+        .unwrap();
+    let err = pipe.learn(&data).unwrap_err();
+    let Error::StageFailed { stage, context, .. } = &err else {
+        panic!("expected a stage failure, got {err:?}");
+    };
+    assert_eq!(*stage, Stage::Preconditions);
+    assert!(context.starts_with("partition "), "{context}");
+    // The learner's own error is the source, whole: a caller can match on it.
+    let source = std::error::Error::source(&err).expect("a source");
+    let core = source
+        .downcast_ref::<pamdp_core::Error>()
+        .expect("the learner's pamdp_core::Error");
+    assert!(
+        matches!(core, pamdp_core::Error::InvalidParameter { name, .. } if name == "kernel"),
+        "{core:?}"
+    );
+    // The message names the stage; the chain adds the source's.
+    assert_eq!(err.to_string(), format!("preconditions: {context}"));
+    assert!(
+        err.chain()
+            .ends_with("invalid parameter `kernel` = \"sigmoid\": not supported"),
+        "{}",
+        err.chain()
+    );
+}

@@ -38,7 +38,7 @@ use pamdp_core::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::pipeline::Error;
+use crate::pipeline::{Error, Stage};
 
 /// Which θ cuts refine the partitions: [`IntersectionParams::enabled`] (pair cuts) and
 /// [`IntersectionParams::outcomes`] (outcome cuts) by one name, as `parasym learn --cuts` and
@@ -380,7 +380,7 @@ impl CutView {
                 ..intersect::Params::default()
             },
         )
-        .map_err(|e| Error::Model(format!("intersection search: {e}")))?;
+        .map_err(|e| Error::stage_failed(Stage::Intersection, "intersection search", e))?;
         let tolerance = search
             .bound
             .unwrap_or(0.0)
@@ -388,7 +388,7 @@ impl CutView {
             .min(0.5);
         let ranges = search
             .ranges(tolerance)
-            .map_err(|e| Error::Model(format!("intersection ranges: {e}")))?;
+            .map_err(|e| Error::stage_failed(Stage::Intersection, "intersection ranges", e))?;
         let Some(best) = ranges.first() else {
             return Ok(None);
         };

@@ -405,7 +405,7 @@ pub(crate) fn learn(
         // records the same one, for every skill), so each distinct state is described once.
         let befores: Vec<_> = per_skill.iter().map(|sp| sp.data.before.view()).collect();
         let all = ndarray::concatenate(Axis(0), &befores)
-            .map_err(|e| Error::Model(format!("start states: {e}")))?;
+            .map_err(|e| Error::stage_failed(Stage::Operators, "pooling the start states", e))?;
         let rows = DistinctRows::new(all.view());
         let described: Vec<Vec<usize>> = (0..rows.distinct.nrows())
             .into_par_iter()
@@ -780,7 +780,11 @@ fn partition_skill(
             ));
         }
         Err(e) => {
-            return Err(Error::Model(format!("partitioning skill `{skill}`: {e}")));
+            return Err(Error::stage_failed(
+                Stage::Partition,
+                format!("skill `{skill}`"),
+                e,
+            ));
         }
     };
     let mut warnings = Vec::new();
@@ -897,8 +901,9 @@ fn learn_precondition(
     };
     let pos = sp.data.before.select(Axis(0), &part.samples);
     let all_neg: Array2<f64> = sp.data.before.select(Axis(0), &negatives);
-    let failed =
-        |e: pamdp_core::Error| Error::Model(format!("precondition of partition {index}: {e}"));
+    let failed = |e: pamdp_core::Error| {
+        Error::stage_failed(Stage::Preconditions, format!("partition {index}"), e)
+    };
     let check_neg: Array2<f64> = all_neg.select(Axis(0), &check);
     let (pos_rows, neg_rows) = (
         DistinctRows::new(pos.view()),
@@ -1212,10 +1217,14 @@ fn grounding_sets(
             continue;
         }
         let clustering = start_clusters.fit(rows.view()).map_err(|e| {
-            Error::Model(format!(
-                "clustering the start states on factor {f} ({} variables): {e}",
-                factor.variables.len()
-            ))
+            Error::stage_failed(
+                Stage::Effects,
+                format!(
+                    "clustering the start states on factor {f} ({} variables)",
+                    factor.variables.len()
+                ),
+                e,
+            )
         })?;
         let clusters = clustering.clusters();
         if clusters.is_empty() {

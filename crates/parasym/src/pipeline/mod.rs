@@ -48,6 +48,50 @@ pub enum Error {
     /// A stage failed.
     #[error(transparent)]
     Core(#[from] pamdp_core::Error),
+    /// A stage failed in a crate it called (`partition`, `classify`, `density`, `intersect`, or
+    /// a user's stage implementation): `source` is that crate's error, kept whole so that a
+    /// caller can match on it ([`std::error::Error::source`]) or print the chain.
+    #[error("{stage}: {context}")]
+    StageFailed {
+        /// The stage that failed.
+        stage: Stage,
+        /// What it was doing (which skill, partition or search).
+        context: String,
+        /// The error of the crate it called.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync + 'static>,
+    },
+}
+
+impl Error {
+    /// [`Error::StageFailed`]: `stage` failed while doing `context` with `source`.
+    pub fn stage_failed(
+        stage: Stage,
+        context: impl Into<String>,
+        source: impl std::error::Error + Send + Sync + 'static,
+    ) -> Self {
+        Self::StageFailed {
+            stage,
+            context: context.into(),
+            source: Box::new(source),
+        }
+    }
+
+    /// The message with every source after it, joined by `: ` (a source whose text the
+    /// message already holds is left out): what a command line or a binding prints.
+    pub fn chain(&self) -> String {
+        let mut out = self.to_string();
+        let mut next = std::error::Error::source(self);
+        while let Some(e) = next {
+            let text = e.to_string();
+            if !out.contains(&text) {
+                out.push_str(": ");
+                out.push_str(&text);
+            }
+            next = e.source();
+        }
+        out
+    }
 }
 
 /// The stages `learn` runs, in order: §IV-A's partition (1), preconditions (2), the skill
@@ -211,7 +255,7 @@ impl SituationMerger {
         }
         .check()
         .and_then(|d| d.fit(pool.view()))
-        .map_err(|e| Error::Model(format!("symbol merging: {e}")))?;
+        .map_err(|e| Error::stage_failed(Stage::Effects, "symbol merging", e))?;
         let labels = clustering.labels();
         let mut at = 0;
         Ok(sets
@@ -243,7 +287,7 @@ impl SymbolMerger for SituationMerger {
             .iter()
             .map(|s| density::SortedColumns::new(*s))
             .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| Error::Model(format!("symbol merging: {e}")))?;
+            .map_err(|e| Error::stage_failed(Stage::Effects, "symbol merging", e))?;
         let homes = self.homes(sets)?;
         let mut groups: Vec<Vec<usize>> = Vec::new();
         // The group each pooled cluster's sets went into.
@@ -318,7 +362,7 @@ impl SymbolMerger for KsMerger {
                 let mut all = true;
                 for &j in members {
                     let c = density::compare(*set, sets[j], &self.params)
-                        .map_err(|e| Error::Model(format!("symbol merging: {e}")))?;
+                        .map_err(|e| Error::stage_failed(Stage::Effects, "symbol merging", e))?;
                     if !c.same {
                         all = false;
                         break;

@@ -6,7 +6,7 @@
 use ndarray::{Array2, ArrayView2, Axis};
 use serde::{Deserialize, Serialize};
 
-use crate::pipeline::Error;
+use crate::pipeline::{Error, Stage};
 
 /// Where a grounding set came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -164,8 +164,9 @@ pub fn build_symbols(
         for mut g in group_sets {
             g.sort_unstable();
             let parts = views(sets, &g);
-            let samples =
-                ndarray::concatenate(Axis(0), &parts).map_err(|e| Error::Model(e.to_string()))?;
+            let samples = ndarray::concatenate(Axis(0), &parts).map_err(|e| {
+                Error::stage_failed(Stage::Effects, "pooling a symbol's samples", e)
+            })?;
             for &i in &g {
                 of_set[i] = symbols.len();
             }

@@ -7,7 +7,7 @@ use ndarray::Axis;
 use pamdp_core::{Partition, SkillData, ThetaRange};
 use serde::{Deserialize, Serialize};
 
-use crate::pipeline::Error;
+use crate::pipeline::{Error, Stage};
 
 /// The θ range chosen for a partition's operators.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -132,7 +132,7 @@ fn trim_to_samples(
     }
     ThetaRange::new(lower, upper)
         .map(Some)
-        .map_err(|e| Error::Model(format!("θ search: {e}")))
+        .map_err(|e| Error::stage_failed(Stage::ThetaSearch, "θ search", e))
 }
 
 impl BoostedThetaSearch {
@@ -174,10 +174,10 @@ impl BoostedThetaSearch {
         let delta = grid_spacing(self.delta, &range);
         let (model, ranges) =
             intersect::boosted_ranges(theta.view(), &labels, &range, delta, &self.boost)
-                .map_err(|e| Error::Model(format!("θ search: {e}")))?;
+                .map_err(|e| Error::stage_failed(Stage::ThetaSearch, "θ search", e))?;
         let curve = model
             .curve(&range, delta)
-            .map_err(|e| Error::Model(format!("θ search: {e}")))?;
+            .map_err(|e| Error::stage_failed(Stage::ThetaSearch, "θ search", e))?;
         let points: Vec<(Vec<f64>, f64)> = curve
             .points()
             .outer_iter()
