@@ -392,7 +392,7 @@ impl CutView {
         let Some(best) = ranges.first() else {
             return Ok(None);
         };
-        let (a, b) = (best.range.lower()[0], best.range.upper()[0]);
+        let (a, b) = self.supported(best.range.lower()[0], best.range.upper()[0], values, part);
         if b - a < self.min_width {
             return Ok(None);
         }
@@ -422,6 +422,53 @@ impl CutView {
                 outcome: None,
             }),
         )
+    }
+}
+
+impl CutView {
+    /// The range `[a, b]` the curve chose, grown to hold the samples that support it: the run
+    /// of samples with value at least ½ that meets the range (or, when no sample lies inside
+    /// it, that holds a sample next to its middle), extended over its neighbours while they are
+    /// at least ½ too, with its ends halfway to the next samples (the partition's bounds at the
+    /// ends), so that the cut puts the run's samples in its piece and the others outside. With
+    /// few samples the k-nearest curve peaks between them: three tries that hit a window, each
+    /// with an outside try among its four nearest, give a curve whose best range holds none of
+    /// them; grown, the range holds the three. (The θ search then keeps the operator's range
+    /// to the θ its piece's tries span: see [`crate::pipeline::BoostedThetaSearch`].)
+    fn supported(&self, a: f64, b: f64, values: &[f64], part: &Partition) -> (f64, f64) {
+        let n = self.theta.len();
+        let yes = |i: usize| values[i] >= 0.5;
+        let first_in = self.theta.partition_point(|&t| t < a);
+        let past_in = self.theta.partition_point(|&t| t <= b);
+        let seed = (first_in..past_in).find(|&i| yes(i)).or_else(|| {
+            let mid = self.theta.partition_point(|&t| t < 0.5 * (a + b));
+            [mid.checked_sub(1), (mid < n).then_some(mid)]
+                .into_iter()
+                .flatten()
+                .find(|&i| yes(i))
+        });
+        let Some(seed) = seed else {
+            return (a, b);
+        };
+        let last_in = (first_in..past_in).rev().find(|&i| yes(i)).unwrap_or(seed);
+        let (mut l, mut r) = (seed.min(last_in), seed.max(last_in));
+        while l > 0 && yes(l - 1) {
+            l -= 1;
+        }
+        while r + 1 < n && yes(r + 1) {
+            r += 1;
+        }
+        let lo = if l == 0 {
+            part.theta_range.lower()[0]
+        } else {
+            0.5 * (self.theta[l - 1] + self.theta[l])
+        };
+        let hi = if r + 1 == n {
+            part.theta_range.upper()[0]
+        } else {
+            0.5 * (self.theta[r] + self.theta[r + 1])
+        };
+        (a.min(lo), b.max(hi))
     }
 }
 
@@ -645,13 +692,13 @@ mod tests {
         );
         let rare = cuts.iter().find(|c| c.outcome == Some(1)).unwrap();
         let (a, b) = rare.range;
-        // The tries sit 1/6 apart, at 0.083, 0.25, …; the mean of the three nearest tries
-        // blurs the window's edges, so the range lies inside [0.9, 1.6], a try or less in.
+        // The tries sit 1/6 apart, at 0.083, 0.25, …; the five in the window, 0.917 to 1.583,
+        // all support the cut, whose ends lie halfway to the tries that missed (0.75 and 1.75).
         assert!(
-            (0.9..1.1).contains(&a) && (1.4..=1.6).contains(&b),
+            (a - 0.8333).abs() < 1e-3 && (b - 1.6667).abs() < 1e-3,
             "{a} {b}"
         );
-        // Inside: the three middle tries, all rare; outside the two edge tries of 15.
+        // Inside: the five rare tries; outside none.
         assert!(rare.inside > 0.9 && rare.outside < 0.2, "{rare:?}");
         // Split there, the window's piece has the rare outcome alone.
         let ends: Vec<f64> = cuts.iter().flat_map(|c| [c.range.0, c.range.1]).collect();
@@ -673,6 +720,62 @@ mod tests {
                 .all(|r| (5..=9).contains(r))
         );
         assert_eq!(window.outcomes[0].probability, Probability::ONE);
+    }
+
+    /// 24 tries of a lift on [0, 1.28] whose window [0.553, 0.746] three of them hit, with a
+    /// miss among each hit's four nearest tries: the k-nearest curve peaks at 0.75 between
+    /// the hits, where no try lies, and the cut grows to hold the three.
+    #[test]
+    fn a_window_marked_by_three_tries_is_cut_around_them() {
+        let theta: Vec<f64> = vec![
+            0.119, 0.182, 0.206, 0.277, 0.461, 0.485, 0.496, 0.517, 0.595, 0.611, 0.743, 0.766,
+            0.775, 0.895, 0.956, 1.059, 1.149, 1.157, 1.213, 1.225, 1.24, 1.264, 1.265, 1.2651,
+        ];
+        let n = theta.len();
+        let hit = |t: f64| (0.553..=0.746).contains(&t);
+        let (rare, common): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| hit(theta[i]));
+        assert_eq!(rare, vec![8, 9, 10]);
+        let share = |v: &Vec<usize>| Probability::new(v.len() as f64 / n as f64).unwrap();
+        let part = Partition {
+            skill: SkillId(0),
+            theta_range: ThetaRange::interval(0.1186, 1.2653).unwrap(),
+            samples: (0..n).collect(),
+            outcomes: vec![
+                PartitionOutcome {
+                    probability: share(&common),
+                    samples: common,
+                    mask: vec![0],
+                },
+                PartitionOutcome {
+                    probability: share(&rare),
+                    samples: rare,
+                    mask: vec![0],
+                },
+            ],
+        };
+        let data = SkillData {
+            skill: SkillId(0),
+            rows: (0..n).collect(),
+            episode: vec![0; n],
+            theta: Array2::from_shape_fn((n, 1), |(i, _)| theta[i]),
+            before: Array2::zeros((n, 1)),
+            after: Array2::from_shape_fn((n, 1), |(i, _)| if hit(theta[i]) { 3.2 } else { 1.9 }),
+            reward: ndarray::Array1::zeros(n),
+            executed: vec![true; n],
+        };
+        let cuts = outcome_cuts(&data, &part, 0, &IntersectionParams::default(), 3).unwrap();
+        let rare = cuts.iter().find(|c| c.outcome == Some(1)).unwrap();
+        // Halfway to the misses at 0.517 and 0.766.
+        let (a, b) = rare.range;
+        assert!(
+            (a - 0.556).abs() < 1e-9 && (b - 0.7545).abs() < 1e-9,
+            "{a} {b}"
+        );
+        assert_eq!((rare.inside, rare.outside), (1.0, 0.0));
+        let pieces = split(&data, &part, &[a, b], 3);
+        assert_eq!(pieces.len(), 3);
+        assert_eq!(pieces[1].samples, vec![8, 9, 10]);
+        assert_eq!(pieces[1].outcomes.len(), 1);
     }
 
     #[test]
