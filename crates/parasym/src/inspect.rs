@@ -61,12 +61,20 @@ pub fn describe(learned: &Learned) -> String {
                      [{:.4}, {:.4}] (acceptance {:.2} inside, {:.2} outside)",
                     c.next, c.range.0, c.range.1, c.inside, c.outside
                 ),
-                Some(o) => writeln!(
-                    out,
-                    "     cut where outcome {o} is likely: θ ∈ [{:.4}, {:.4}] (its share {:.2} \
-                     inside, {:.2} outside)",
-                    c.range.0, c.range.1, c.inside, c.outside
-                ),
+                Some(o) => match &c.theta_box {
+                    Some(b) => writeln!(
+                        out,
+                        "     box where outcome {o} is likely: θ ∈ {b} (its share {:.2} inside, \
+                         {:.2} outside)",
+                        c.inside, c.outside
+                    ),
+                    None => writeln!(
+                        out,
+                        "     cut where outcome {o} is likely: θ ∈ [{:.4}, {:.4}] (its share \
+                         {:.2} inside, {:.2} outside)",
+                        c.range.0, c.range.1, c.inside, c.outside
+                    ),
+                },
             };
         }
         for o in &p.partition.outcomes {

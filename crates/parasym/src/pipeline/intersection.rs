@@ -30,7 +30,8 @@
 //! narrower window is the chaos at an outcome's edge, which nothing could aim for.
 //! [`Cuts`] switches either kind off.
 //!
-//! For one θ dimension; partitions of skills with several θ dimensions are left as they are.
+//! Pair cuts are made for one θ dimension. For two or more, outcome cuts are boxes grown from
+//! the samples ([`outcome_boxes`]), each added beside its partition as a piece of its own.
 
 use ndarray::Axis;
 use pamdp_core::{
@@ -212,6 +213,10 @@ pub struct PairCut {
     /// partition itself.
     #[serde(default)]
     pub outcome: Option<usize>,
+    /// For an outcome cut of a skill with two or more θ dimensions ([`outcome_boxes`]), the
+    /// box; `range` then holds its bounds on the first dimension.
+    #[serde(default)]
+    pub theta_box: Option<ThetaRange>,
 }
 
 /// The intersection cuts of one partition of a skill with one θ dimension: for each candidate
@@ -294,6 +299,199 @@ pub fn outcome_cuts(
         }
     }
     Ok(cuts)
+}
+
+/// The outcome cuts of one partition of a skill with two or more θ dimensions: for each of
+/// its outcomes, a box of θ where only that outcome happened, when it holds at least
+/// `min_side` of the outcome's samples, spans at least `min_width_share` of the θ the skill's
+/// data covers in every dimension, and the outcome's share outside it is at least `min_gain`
+/// below 1 (its share inside). `next` is `this`.
+///
+/// Without a grid in several dimensions the box is grown from the samples themselves. θ is
+/// read in units of the partition's range per dimension. The seed is the outcome's sample
+/// with the most of the outcome among its nearest samples (the `neighbours` rule of the
+/// one-dimensional cuts; ties to the first); the outcome's other samples are then taken
+/// nearest first, each one that the box can grow to hold without holding a sample of another
+/// outcome. The box is the bounding box of what it took. A window that a rare outcome was seen
+/// in a few times (a 2-D lift whose target 3 of its 10 tries hit) becomes an operator of its
+/// own, as in one dimension; unlike a one-dimensional cut the box does not split the
+/// partition: its piece is added beside it (an operator samples θ from its range, and both
+/// ranges are right about what that gives).
+pub fn outcome_boxes(
+    data: &SkillData,
+    part: &Partition,
+    this: usize,
+    params: &IntersectionParams,
+    min_side: usize,
+) -> Vec<PairCut> {
+    let d = part.theta_range.dim();
+    if d < 2 || part.outcomes.len() < 2 || data.theta.ncols() != d {
+        return Vec::new();
+    }
+    if part.samples.len() < 2 * min_side {
+        return Vec::new();
+    }
+    // At most `max_samples`, evenly spaced in the partition's order.
+    let rows: Vec<usize> = if part.samples.len() > params.max_samples {
+        let m = part.samples.len();
+        (0..params.max_samples)
+            .map(|k| part.samples[k * m / params.max_samples])
+            .collect()
+    } else {
+        part.samples.clone()
+    };
+    let n = rows.len();
+    let (lo, hi) = (part.theta_range.lower(), part.theta_range.upper());
+    let unit: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|&r| {
+            (0..d)
+                .map(|k| {
+                    let w = hi[k] - lo[k];
+                    if w > 0.0 {
+                        (data.theta[[r, k]] - lo[k]) / w
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let dist =
+        |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum() };
+    // The θ the skill's data covers, per dimension, for the width rule.
+    let span: Vec<f64> = (0..d)
+        .map(|k| {
+            let c = data.theta.column(k);
+            let (a, b) = c
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| {
+                    (a.min(t), b.max(t))
+                });
+            (b - a).max(0.0)
+        })
+        .collect();
+    let neighbours = params.neighbours.max(1).min((n / 5).max(1));
+    let mut outcome_of = std::collections::HashMap::new();
+    for (o, out) in part.outcomes.iter().enumerate() {
+        for &r in &out.samples {
+            outcome_of.insert(r, o);
+        }
+    }
+    let mut cuts = Vec::new();
+    for o in 0..part.outcomes.len() {
+        let is_o: Vec<bool> = rows.iter().map(|r| outcome_of.get(r) == Some(&o)).collect();
+        let positives: Vec<usize> = (0..n).filter(|&i| is_o[i]).collect();
+        if positives.len() < min_side || n - positives.len() < min_side {
+            continue;
+        }
+        // The seed: most of the outcome among its nearest samples.
+        let mut order: Vec<usize> = (0..n).collect();
+        let mut best = (0usize, usize::MAX);
+        for &i in &positives {
+            order.sort_by(|&a, &b| {
+                dist(&unit[i], &unit[a])
+                    .total_cmp(&dist(&unit[i], &unit[b]))
+                    .then(a.cmp(&b))
+            });
+            let hits = order
+                .iter()
+                .take(neighbours + 1)
+                .filter(|&&j| is_o[j])
+                .count();
+            if best.1 == usize::MAX || hits > best.0 {
+                best = (hits, i);
+            }
+        }
+        let seed = best.1;
+        let mut lower = unit[seed].clone();
+        let mut upper = unit[seed].clone();
+        let mut candidates: Vec<usize> = positives.iter().copied().filter(|&i| i != seed).collect();
+        candidates.sort_by(|&a, &b| {
+            dist(&unit[seed], &unit[a])
+                .total_cmp(&dist(&unit[seed], &unit[b]))
+                .then(a.cmp(&b))
+        });
+        for c in candidates {
+            let (l, u): (Vec<f64>, Vec<f64>) = (0..d)
+                .map(|k| (lower[k].min(unit[c][k]), upper[k].max(unit[c][k])))
+                .unzip();
+            let holds_other = (0..n)
+                .any(|j| !is_o[j] && (0..d).all(|k| l[k] <= unit[j][k] && unit[j][k] <= u[k]));
+            if !holds_other {
+                lower = l;
+                upper = u;
+            }
+        }
+        let inside: Vec<usize> = (0..n)
+            .filter(|&j| (0..d).all(|k| lower[k] <= unit[j][k] && unit[j][k] <= upper[k]))
+            .collect();
+        if inside.len() < min_side || n - inside.len() < min_side {
+            continue;
+        }
+        let (bl, bu): (Vec<f64>, Vec<f64>) = (0..d)
+            .map(|k| {
+                let th = |j: usize| data.theta[[rows[j], k]];
+                let a = inside.iter().map(|&j| th(j)).fold(f64::INFINITY, f64::min);
+                let b = inside
+                    .iter()
+                    .map(|&j| th(j))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                (a, b)
+            })
+            .unzip();
+        if (0..d).any(|k| bu[k] - bl[k] < params.min_width_share * span[k]) {
+            continue;
+        }
+        let outside = (positives.len() - inside.len()) as f64 / (n - inside.len()) as f64;
+        if 1.0 - outside < params.min_gain {
+            continue;
+        }
+        let Ok(theta_box) = ThetaRange::new(bl.clone(), bu.clone()) else {
+            continue;
+        };
+        cuts.push(PairCut {
+            next: this,
+            range: (bl[0], bu[0]),
+            inside: 1.0,
+            outside,
+            m_tilde: 1.0,
+            bound: None,
+            lipschitz: None,
+            outcome: Some(o),
+            theta_box: Some(theta_box),
+        });
+    }
+    cuts
+}
+
+/// The piece of `part` inside `theta_box`: its samples there, the outcomes restricted to them
+/// with their shares recomputed, the box as its range. `None` when no sample lies inside.
+pub fn box_piece(data: &SkillData, part: &Partition, theta_box: &ThetaRange) -> Option<Partition> {
+    let inside = |r: &usize| theta_box.contains(&data.theta.row(*r).to_vec());
+    let samples: Vec<usize> = part.samples.iter().copied().filter(inside).collect();
+    if samples.is_empty() {
+        return None;
+    }
+    let n = samples.len() as f64;
+    let outcomes = part
+        .outcomes
+        .iter()
+        .filter_map(|o| {
+            let s: Vec<usize> = o.samples.iter().copied().filter(inside).collect();
+            (!s.is_empty()).then(|| PartitionOutcome {
+                probability: Probability::clamped(s.len() as f64 / n),
+                samples: s,
+                mask: o.mask.clone(),
+            })
+        })
+        .collect();
+    Some(Partition {
+        skill: part.skill,
+        theta_range: theta_box.clone(),
+        samples,
+        outcomes,
+    })
 }
 
 /// A partition's samples sorted by θ (at most `max_samples`, evenly spaced), with the
@@ -420,6 +618,7 @@ impl CutView {
                 bound: search.bound,
                 lipschitz: search.lipschitz_constant.map(|k| (k, search.delta)),
                 outcome: None,
+                theta_box: None,
             }),
         )
     }
@@ -776,6 +975,128 @@ mod tests {
         assert_eq!(pieces.len(), 3);
         assert_eq!(pieces[1].samples, vec![8, 9, 10]);
         assert_eq!(pieces[1].outcomes.len(), 1);
+    }
+
+    /// A partition of a skill with θ of two dimensions from its tries and outcome labels.
+    fn tries_2d(
+        theta: &[[f64; 2]],
+        outcome: &[usize],
+        range: ([f64; 2], [f64; 2]),
+    ) -> (SkillData, Partition) {
+        let n = theta.len();
+        let k = outcome.iter().max().map_or(0, |m| m + 1);
+        let outcomes = (0..k)
+            .map(|o| {
+                let samples: Vec<usize> = (0..n).filter(|&i| outcome[i] == o).collect();
+                PartitionOutcome {
+                    probability: Probability::new(samples.len() as f64 / n as f64).unwrap(),
+                    samples,
+                    mask: vec![0],
+                }
+            })
+            .collect();
+        let part = Partition {
+            skill: SkillId(0),
+            theta_range: ThetaRange::new(range.0.to_vec(), range.1.to_vec()).unwrap(),
+            samples: (0..n).collect(),
+            outcomes,
+        };
+        let data = SkillData {
+            skill: SkillId(0),
+            rows: (0..n).collect(),
+            episode: vec![0; n],
+            theta: Array2::from_shape_fn((n, 2), |(i, j)| theta[i][j]),
+            before: Array2::zeros((n, 1)),
+            after: Array2::from_shape_fn((n, 1), |(i, _)| outcome[i] as f64),
+            reward: ndarray::Array1::zeros(n),
+            executed: vec![true; n],
+        };
+        (data, part)
+    }
+
+    /// Ten tries of a 2-D lift (chain world 105's last skill), three of which hit its window
+    /// [1.486, 2.594] × [1.024, 1.954]: the box of the three holds no miss and becomes a piece.
+    #[test]
+    fn a_2d_window_marked_by_three_tries_becomes_a_box() {
+        let theta = [
+            [0.084, 0.957],
+            [0.355, 1.206],
+            [0.459, 1.705],
+            [0.501, 1.386],
+            [0.562, 1.635],
+            [0.714, 1.003],
+            [1.727, 1.898],
+            [1.832, 1.226],
+            [1.955, 0.851],
+            [2.043, 1.28],
+        ];
+        let outcome = [0, 0, 0, 0, 0, 0, 1, 1, 0, 1];
+        let (data, part) = tries_2d(&theta, &outcome, ([0.0842, 0.8506], [2.0434, 1.8980]));
+        let cuts = outcome_boxes(&data, &part, 4, &IntersectionParams::default(), 3);
+        assert!(
+            cuts.iter().all(|c| c.next == 4 && c.theta_box.is_some()),
+            "{cuts:?}"
+        );
+        let hit = cuts.iter().find(|c| c.outcome == Some(1)).unwrap();
+        let b = hit.theta_box.as_ref().unwrap();
+        assert_eq!(b.lower(), &[1.727, 1.226]);
+        assert_eq!(b.upper(), &[2.043, 1.898]);
+        assert_eq!((hit.inside, hit.outside), (1.0, 0.0));
+        let piece = box_piece(&data, &part, b).unwrap();
+        assert_eq!(piece.samples, vec![6, 7, 9]);
+        assert_eq!(piece.outcomes.len(), 1);
+        assert_eq!(piece.outcomes[0].probability, Probability::ONE);
+        // One θ dimension: no boxes (the one-dimensional cuts serve it).
+        let (data1, part1) = lifts();
+        assert!(outcome_boxes(&data1, &part1, 0, &IntersectionParams::default(), 3).is_empty());
+    }
+
+    /// On random tries with random labels, every box holds only its own outcome's samples, at
+    /// least `min_side` of them, and is the bounding box of the samples it holds.
+    #[test]
+    fn boxes_hold_only_their_own_outcome() {
+        use rand::RngExt;
+        let mut r = pamdp_core::rng::rng(3);
+        let mut made = 0;
+        for case in 0..60 {
+            let n = r.random_range(8..80);
+            let theta: Vec<[f64; 2]> = (0..n)
+                .map(|_| [r.random_range(0.0..1.0), r.random_range(0.0..2.0)])
+                .collect();
+            // Outcome 1 inside a random window, with a little label noise.
+            let (a, b) = (r.random_range(0.0..0.6), r.random_range(0.0..1.2));
+            let outcome: Vec<usize> = theta
+                .iter()
+                .map(|t| {
+                    let inside = (a..a + 0.4).contains(&t[0]) && (b..b + 0.8).contains(&t[1]);
+                    usize::from(inside != r.random_bool(0.05))
+                })
+                .collect();
+            if outcome.iter().all(|&o| o == outcome[0]) {
+                continue;
+            }
+            let (data, part) = tries_2d(&theta, &outcome, ([0.0, 0.0], [1.0, 2.0]));
+            for c in outcome_boxes(&data, &part, 0, &IntersectionParams::default(), 3) {
+                made += 1;
+                let o = c.outcome.unwrap();
+                let bx = c.theta_box.unwrap();
+                let held: Vec<usize> = (0..n).filter(|&i| bx.contains(&theta[i])).collect();
+                assert!(held.len() >= 3, "case {case}: {held:?}");
+                assert!(held.iter().all(|&i| outcome[i] == o), "case {case}: {bx:?}");
+                for (k, (&l, &u)) in bx.lower().iter().zip(bx.upper()).enumerate() {
+                    let lo = held
+                        .iter()
+                        .map(|&i| theta[i][k])
+                        .fold(f64::INFINITY, f64::min);
+                    let hi = held
+                        .iter()
+                        .map(|&i| theta[i][k])
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    assert_eq!((l, u), (lo, hi), "case {case}");
+                }
+            }
+        }
+        assert!(made > 20, "only {made} boxes");
     }
 
     #[test]

@@ -647,6 +647,13 @@ fn intersection_cuts(
                     params,
                     min_side,
                 )?);
+                cuts.extend(intersection::outcome_boxes(
+                    &per_skill[k].data,
+                    part,
+                    i,
+                    params,
+                    min_side,
+                ));
             }
             Ok(cuts)
         })
@@ -664,13 +671,21 @@ fn intersection_cuts(
         let part = &per_skill[k].partitions[p];
         let cuts: Vec<f64> = found[i]
             .iter()
+            .filter(|c| c.theta_box.is_none())
             .flat_map(|c| [c.range.0, c.range.1])
             .collect();
-        pieces_of.push(if cuts.is_empty() {
+        let mut pieces = if cuts.is_empty() {
             vec![part.clone()]
         } else {
             intersection::split(&per_skill[k].data, part, &cuts, pipe.min_partition_samples)
-        });
+        };
+        // A box is a piece beside its partition, which stays whole.
+        pieces.extend(found[i].iter().filter_map(|c| {
+            let b = c.theta_box.as_ref()?;
+            intersection::box_piece(&per_skill[k].data, part, b)
+                .filter(|piece| piece.samples.len() >= pipe.min_partition_samples)
+        }));
+        pieces_of.push(pieces);
     }
     let mut next_index = 0;
     for (i, pieces) in pieces_of.iter().enumerate() {
