@@ -465,6 +465,57 @@ pub fn outcome_boxes(
     cuts
 }
 
+/// The pieces `cuts` leave of `part`: split at the one-dimensional cuts' ends ([`split`]),
+/// then a piece beside the partition for each box ([`outcome_boxes`]) and for each outcome
+/// range the split had to drop: the piece that holds the range's middle has the outcome less
+/// often than the range did, by more than `min_tolerance` (a window hit 4 times in 8 tries,
+/// with 2 misses on either side, leaves pieces too small on both sides). Pieces beside hold at
+/// least `min_samples` samples. The first piece is `part` itself when no cut split it.
+pub fn pieces(
+    data: &SkillData,
+    part: &Partition,
+    cuts: &[PairCut],
+    min_samples: usize,
+    min_tolerance: f64,
+) -> Vec<Partition> {
+    let ends: Vec<f64> = cuts
+        .iter()
+        .filter(|c| c.theta_box.is_none())
+        .flat_map(|c| [c.range.0, c.range.1])
+        .collect();
+    let mut pieces = if ends.is_empty() {
+        vec![part.clone()]
+    } else {
+        split(data, part, &ends, min_samples)
+    };
+    let share_at = |c: &PairCut, o: usize| {
+        let mid = 0.5 * (c.range.0 + c.range.1);
+        pieces
+            .iter()
+            .find(|p| p.theta_range.dim() == 1 && p.theta_range.contains(&[mid]))
+            .map_or(0.0, |p| {
+                let own = &part.outcomes[o].samples;
+                let hits = p.samples.iter().filter(|r| own.contains(r)).count();
+                hits as f64 / p.samples.len().max(1) as f64
+            })
+    };
+    let beside: Vec<Partition> = cuts
+        .iter()
+        .filter_map(|c| {
+            let b = match (&c.theta_box, c.outcome) {
+                (Some(b), _) => b.clone(),
+                (None, Some(o)) if share_at(c, o) + min_tolerance < c.inside => {
+                    ThetaRange::interval(c.range.0, c.range.1).ok()?
+                }
+                _ => return None,
+            };
+            box_piece(data, part, &b).filter(|piece| piece.samples.len() >= min_samples)
+        })
+        .collect();
+    pieces.extend(beside);
+    pieces
+}
+
 /// The piece of `part` inside `theta_box`: its samples there, the outcomes restricted to them
 /// with their shares recomputed, the box as its range. `None` when no sample lies inside.
 pub fn box_piece(data: &SkillData, part: &Partition, theta_box: &ThetaRange) -> Option<Partition> {
@@ -1097,6 +1148,82 @@ mod tests {
             }
         }
         assert!(made > 20, "only {made} boxes");
+    }
+
+    /// Eight tries from one state (chain world 11's last push): four hit the window
+    /// [0.084, 0.363], two miss on either side. Split there, both outside pieces would hold 2
+    /// tries, too few, so the split keeps the partition whole; the window becomes a piece
+    /// beside it.
+    #[test]
+    fn a_window_the_split_must_drop_is_a_piece_beside() {
+        let theta = [0.074, 0.077, 0.139, 0.187, 0.289, 0.316, 0.751, 0.825];
+        let hit = |t: f64| (0.084..=0.363).contains(&t);
+        let n = theta.len();
+        let (rare, common): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| hit(theta[i]));
+        let share = |v: &Vec<usize>| Probability::new(v.len() as f64 / n as f64).unwrap();
+        let part = Partition {
+            skill: SkillId(0),
+            theta_range: ThetaRange::interval(0.0457, 0.8873).unwrap(),
+            samples: (0..n).collect(),
+            outcomes: vec![
+                PartitionOutcome {
+                    probability: share(&common),
+                    samples: common,
+                    mask: vec![0],
+                },
+                PartitionOutcome {
+                    probability: share(&rare),
+                    samples: rare,
+                    mask: vec![0],
+                },
+            ],
+        };
+        let data = SkillData {
+            skill: SkillId(0),
+            rows: (0..n).collect(),
+            episode: vec![0; n],
+            theta: Array2::from_shape_fn((n, 1), |(i, _)| theta[i]),
+            before: Array2::zeros((n, 1)),
+            after: Array2::from_shape_fn((n, 1), |(i, _)| if hit(theta[i]) { -2.8 } else { -0.96 }),
+            reward: ndarray::Array1::zeros(n),
+            executed: vec![true; n],
+        };
+        let params = IntersectionParams::default();
+        let cuts = outcome_cuts(&data, &part, 0, &params, 3).unwrap();
+        let window = cuts.iter().find(|c| c.outcome == Some(1)).unwrap();
+        // Between the misses and the hits on either side.
+        let (a, b) = window.range;
+        assert!(
+            (0.077..0.139).contains(&a) && (0.316..0.751).contains(&b),
+            "{a} {b}"
+        );
+        assert_eq!(
+            split(&data, &part, &[window.range.0, window.range.1], 3).len(),
+            1
+        );
+        let got = pieces(&data, &part, &cuts, 3, params.min_tolerance);
+        assert_eq!(got[0], part, "the partition stays whole");
+        let beside: Vec<&Partition> = got[1..]
+            .iter()
+            .filter(|p| p.outcomes.len() == 1 && p.samples == vec![2, 3, 4, 5])
+            .collect();
+        assert_eq!(beside.len(), 1, "{got:?}");
+        // A range the split kept gets no piece beside it.
+        let (data, part) = lifts();
+        let cuts = outcome_cuts(&data, &part, 0, &params, 3).unwrap();
+        let got = pieces(&data, &part, &cuts, 3, params.min_tolerance);
+        assert_eq!(
+            got,
+            split(
+                &data,
+                &part,
+                &cuts
+                    .iter()
+                    .flat_map(|c| [c.range.0, c.range.1])
+                    .collect::<Vec<_>>(),
+                3
+            )
+        );
     }
 
     #[test]

@@ -669,23 +669,13 @@ fn intersection_cuts(
     let mut pieces_of: Vec<Vec<Partition>> = Vec::with_capacity(flat.len());
     for (i, &(k, p)) in flat.iter().enumerate() {
         let part = &per_skill[k].partitions[p];
-        let cuts: Vec<f64> = found[i]
-            .iter()
-            .filter(|c| c.theta_box.is_none())
-            .flat_map(|c| [c.range.0, c.range.1])
-            .collect();
-        let mut pieces = if cuts.is_empty() {
-            vec![part.clone()]
-        } else {
-            intersection::split(&per_skill[k].data, part, &cuts, pipe.min_partition_samples)
-        };
-        // A box is a piece beside its partition, which stays whole.
-        pieces.extend(found[i].iter().filter_map(|c| {
-            let b = c.theta_box.as_ref()?;
-            intersection::box_piece(&per_skill[k].data, part, b)
-                .filter(|piece| piece.samples.len() >= pipe.min_partition_samples)
-        }));
-        pieces_of.push(pieces);
+        pieces_of.push(intersection::pieces(
+            &per_skill[k].data,
+            part,
+            &found[i],
+            pipe.min_partition_samples,
+            params.min_tolerance,
+        ));
     }
     let mut next_index = 0;
     for (i, pieces) in pieces_of.iter().enumerate() {
