@@ -89,7 +89,9 @@ pub fn run(opts: &Options) -> Result<()> {
     let mut goal_rows = Vec::new();
     let mut plan_times = Vec::new();
     let mut table = String::new();
-    for (g, goal) in goals(&params)?.iter().enumerate() {
+    let goal_list = goals(&params)?;
+    let mut plans = Vec::new();
+    for (g, goal) in goal_list.iter().enumerate() {
         let t = Instant::now();
         let planned = pipeline.plan(&learned, &goal.predicates, None);
         let plan_seconds = t.elapsed().as_secs_f64();
@@ -110,6 +112,7 @@ pub fn run(opts: &Options) -> Result<()> {
         let picture = format!("plan-{}.png", g + 1);
         super::figures::plan_shots(&params, &plan, opts.seed, &out.join(&picture))?;
         figures.push(picture);
+        plans.push((g, plan.clone()));
         write(
             &out.join(&file),
             &ppddl::write_problem(&learned.model, &problem)?,
@@ -174,6 +177,17 @@ pub fn run(opts: &Options) -> Result<()> {
                 "trials": trials,
             }));
         }
+    }
+    let along: Vec<super::figures::PlanFigure<'_>> = plans
+        .iter()
+        .map(|(g, plan)| super::figures::PlanFigure {
+            name: goal_list[*g].name,
+            plan,
+            goal: &*goal_list[*g].test,
+        })
+        .collect();
+    if super::figures::plan_steps(&learned, &data, &along, &out.join("theta.png"))? {
+        figures.push("theta.png".into());
     }
 
     let wall1_probability = wall1_operator_probability(&learned, &params);

@@ -7,14 +7,14 @@ use anyhow::{Context, Result};
 use parasym::pipeline::Learned;
 use plotters::prelude::*;
 
-/// Writes `symbols.png` (one histogram panel per symbol and variable) and `theta.png` (the θ
-/// curves). Returns the files written.
+/// Writes `symbols.png` (one histogram panel per symbol and variable) and
+/// `theta-partitions.png` (each partition's θ search curve). Returns the files written.
 pub fn write(learned: &Learned, out: &Path) -> Result<Vec<String>> {
     let mut files = Vec::new();
     symbols(learned, &out.join("symbols.png"))?;
     files.push("symbols.png".to_string());
-    if theta_curves(learned, &out.join("theta.png"))? {
-        files.push("theta.png".to_string());
+    if theta_curves(learned, &out.join("theta-partitions.png"))? {
+        files.push("theta-partitions.png".to_string());
     }
     Ok(files)
 }
@@ -126,6 +126,161 @@ fn theta_curves(learned: &Learned, path: &Path) -> Result<bool> {
     root.present()
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(true)
+}
+
+/// One step of a plan for [`plan_steps`]: the plan's name, the plan and the real goal test.
+pub struct PlanFigure<'a> {
+    /// Shown in each panel's caption.
+    pub name: &'a str,
+    /// The plan.
+    pub plan: &'a pamdp_core::Plan,
+    /// Whether a state satisfies the goal.
+    pub goal: &'a (dyn Fn(&pamdp_core::State) -> bool + Sync),
+}
+
+/// The skill intersection along each plan, like the paper's Figure 1: one panel per step with
+/// one θ, over the skill's whole Θ, the share of the data's executions from the step's
+/// situation (start states whose symbols satisfy the step's precondition) after which the
+/// next step's precondition holds — Inter(o_i, θ, o_{i+1}) — or, for the last step, the goal
+/// holds; as the mean of the 15 executions nearest each θ, with each execution as a dot and the
+/// step's θ range shaded. Returns whether any panel was drawn.
+pub fn plan_steps(
+    learned: &Learned,
+    data: &pamdp_core::Dataset,
+    plans: &[PlanFigure<'_>],
+    path: &Path,
+) -> Result<bool> {
+    use parasym::pipeline::symbols::SymbolIndex;
+    let index = SymbolIndex::new(&learned.factors, &learned.groundings);
+    let symbols = |s: &[f64]| -> Vec<usize> { index.describe(&learned.groundings, s) };
+    let holds = |lits: &[pamdp_core::Literal], have: &[usize]| {
+        lits.iter()
+            .all(|l| have.contains(&(l.symbol.0 as usize)) == l.positive)
+    };
+    struct Panel {
+        caption: String,
+        bounds: (f64, f64),
+        range: (f64, f64),
+        points: Vec<(f64, f64)>,
+    }
+    let mut panels = Vec::new();
+    for fig in plans {
+        let steps = &fig.plan.steps;
+        for (i, step) in steps.iter().enumerate() {
+            if step.theta_range.dim() != 1 {
+                continue;
+            }
+            let Some(op) = learned.model.operator(&step.operator) else {
+                continue;
+            };
+            let next = steps
+                .get(i + 1)
+                .and_then(|n| learned.model.operator(&n.operator));
+            let sd = data.skill_data(step.skill)?;
+            let mut points = Vec::new();
+            for r in 0..sd.len() {
+                let before = sd.before.row(r).to_vec();
+                if !sd.executed[r] || !holds(&op.precondition, &symbols(&before)) {
+                    continue;
+                }
+                let after = sd.after.row(r).to_vec();
+                let value = match next {
+                    Some(n) => holds(&n.precondition, &symbols(&after)),
+                    None => (fig.goal)(&after),
+                };
+                points.push((sd.theta[[r, 0]], f64::from(u8::from(value))));
+            }
+            if points.is_empty() {
+                continue;
+            }
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let space = &learned.skills[step.skill.index()].parameters;
+            let bounds = (space.bounds().lower()[0], space.bounds().upper()[0]);
+            let then = match next {
+                Some(_) => format!("step {} can run", i + 2),
+                None => "goal holds".to_string(),
+            };
+            panels.push(Panel {
+                caption: format!(
+                    "{}, step {}: {}; P({then} | θ)",
+                    fig.name,
+                    i + 1,
+                    step.operator
+                ),
+                bounds,
+                range: (step.theta_range.lower()[0], step.theta_range.upper()[0]),
+                points,
+            });
+        }
+    }
+    if panels.is_empty() {
+        return Ok(false);
+    }
+    let root = BitMapBackend::new(path, (900, 260 * panels.len() as u32)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let areas = root.split_evenly((panels.len(), 1));
+    for (area, panel) in areas.iter().zip(&panels) {
+        let (lo, hi) = (panel.bounds.0, panel.bounds.1.max(panel.bounds.0 + 1e-6));
+        let mut chart = ChartBuilder::on(area)
+            .caption(&panel.caption, ("sans-serif", 14))
+            .margin(8)
+            .x_label_area_size(24)
+            .y_label_area_size(34)
+            .build_cartesian_2d(lo..hi, -0.05..1.05)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("θ")
+            .x_labels(8)
+            .y_labels(3)
+            .label_style(("sans-serif", 11))
+            .draw()?;
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(panel.range.0, -0.05), (panel.range.1, 1.05)],
+            GREEN.mix(0.2).filled(),
+        )))?;
+        chart.draw_series(
+            panel
+                .points
+                .iter()
+                .map(|&(t, v)| Circle::new((t, v), 1, BLUE.mix(0.3).filled())),
+        )?;
+        let theta: Vec<f64> = panel.points.iter().map(|p| p.0).collect();
+        let k = 15.min(theta.len());
+        let curve = (0..=300).map(|g| {
+            let t = lo + (hi - lo) * g as f64 / 300.0;
+            (t, nearest_mean(&theta, &panel.points, t, k))
+        });
+        chart.draw_series(LineSeries::new(curve, RED.stroke_width(2)))?;
+    }
+    root.present()
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(true)
+}
+
+/// The mean value of the `k` points (sorted by θ, whose θs are `theta`) nearest `t`.
+fn nearest_mean(theta: &[f64], points: &[(f64, f64)], t: f64, k: usize) -> f64 {
+    let n = theta.len();
+    let (mut left, mut right) = {
+        let at = theta.partition_point(|&x| x < t);
+        (at, at)
+    };
+    let mut sum = 0.0;
+    for _ in 0..k.min(n) {
+        let take_left = match (left > 0, right < n) {
+            (true, true) => t - theta[left - 1] <= theta[right] - t,
+            (true, false) => true,
+            _ => false,
+        };
+        if take_left {
+            left -= 1;
+            sum += points[left].1;
+        } else {
+            sum += points[right].1;
+            right += 1;
+        }
+    }
+    sum / k.max(1) as f64
 }
 
 /// Pictures of a plan's shots, like the paper's Figure 4: one panel per step, the scene before
