@@ -252,6 +252,16 @@ pub fn run(opts: &Options) -> Result<()> {
         )?;
     }
     let mut figures = super::figures::write(&main.learned, &out)?;
+    if let Some(plan) = main.plan() {
+        let along = [super::figures::PlanFigure {
+            name: "make coffee",
+            plan,
+            goal: &reached,
+        }];
+        if super::figures::plan_steps(&main.learned, &main.data, &along, &out.join("theta.png"))? {
+            figures.push("theta.png".into());
+        }
+    }
     if super::figures::cup_symbols(&main.learned, &out.join("cup.png"))? {
         figures.push("cup.png".into());
     }

@@ -142,8 +142,8 @@ pub struct PlanFigure<'a> {
 /// one θ, over the skill's whole Θ, the share of the data's executions from the step's
 /// situation (start states whose symbols satisfy the step's precondition) after which the
 /// next step's precondition holds — Inter(o_i, θ, o_{i+1}) — or, for the last step, the goal
-/// holds; as the mean of the 15 executions nearest each θ, with each execution as a dot and the
-/// step's θ range shaded. Returns whether any panel was drawn.
+/// holds; as the mean of the executions nearest each θ (a tenth of them, 3 to 15), with each
+/// execution as a dot and the step's θ range shaded. Returns whether any panel was drawn.
 pub fn plan_steps(
     learned: &Learned,
     data: &pamdp_core::Dataset,
@@ -246,7 +246,7 @@ pub fn plan_steps(
                 .map(|&(t, v)| Circle::new((t, v), 1, BLUE.mix(0.3).filled())),
         )?;
         let theta: Vec<f64> = panel.points.iter().map(|p| p.0).collect();
-        let k = 15.min(theta.len());
+        let k = (theta.len() / 10).clamp(3, 15).min(theta.len());
         let curve = (0..=300).map(|g| {
             let t = lo + (hi - lo) * g as f64 / 300.0;
             (t, nearest_mean(&theta, &panel.points, t, k))
