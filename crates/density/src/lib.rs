@@ -59,6 +59,6 @@ pub use error::{DensityError, Result};
 pub use kde::{BandwidthSelection, Kde};
 pub use ks::{KsMethod, KsResult, ks_2samp};
 pub use learner::{DensityModel, EffectDensity, KdeEffectLearner};
-pub use merge::{Comparison, compare, merge_groups};
+pub use merge::{Comparison, KsMerger, compare, merge_groups};
 pub use params::{ConditionalKdeParams, KdeParams, MergeParams, logspace, root_two_grid};
 pub use wasserstein::{SortedColumns, wasserstein_1d};

@@ -131,3 +131,43 @@ fn find(parent: &mut [usize], mut i: usize) -> usize {
     }
     i
 }
+
+/// The symbol merger of the paper: two-sample Kolmogorov–Smirnov tests per dimension,
+/// Bonferroni-corrected ([`compare`]), the [`pamdp_core::SymbolMerger`] of the pipeline, grouped by complete linkage.
+#[derive(Clone, Debug, Default)]
+pub struct KsMerger {
+    /// The test's settings.
+    pub params: MergeParams,
+}
+
+impl pamdp_core::SymbolMerger for KsMerger {
+    /// Complete linkage: each set, in order, joins the first group with every member of which
+    /// the KS tests find no significant difference, else starts a group. Unlike connected
+    /// components, A ~ B and B ~ C do not put A with C when A and C differ.
+    fn groups(&self, sets: &[ArrayView2<'_, f64>]) -> pamdp_core::Result<Vec<Vec<usize>>> {
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        for (i, set) in sets.iter().enumerate() {
+            let mut home = None;
+            for (g, members) in groups.iter().enumerate() {
+                let mut all = true;
+                for &j in members {
+                    let c = compare(*set, sets[j], &self.params)
+                        .map_err(|e| pamdp_core::Error::failed("effects", "symbol merging", e))?;
+                    if !c.same {
+                        all = false;
+                        break;
+                    }
+                }
+                if all {
+                    home = Some(g);
+                    break;
+                }
+            }
+            match home {
+                Some(g) => groups[g].push(i),
+                None => groups.push(vec![i]),
+            }
+        }
+        Ok(groups)
+    }
+}

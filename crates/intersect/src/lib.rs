@@ -121,6 +121,7 @@ pub mod error;
 pub mod estimate;
 pub mod lipschitz;
 pub mod params;
+pub mod partition_search;
 pub mod ranges;
 pub mod search;
 
@@ -131,5 +132,6 @@ pub use error::{Error, Result};
 pub use estimate::{Estimate, Intersection, Objective};
 pub use lipschitz::{LipschitzEstimate, estimate_lipschitz};
 pub use params::{BoostParams, Params};
+pub use partition_search::{BoostedThetaSearch, MAX_GRID_POINTS};
 pub use ranges::{ScoredRange, ranges_above, tolerance_ranges};
 pub use search::{SearchResult, grid_search};

@@ -110,6 +110,18 @@ pub enum Error {
         /// What went wrong.
         message: String,
     },
+    /// A stage failed in the crate that implements it: `source` is that crate's error, kept
+    /// whole so that a caller can match on it.
+    #[error("{stage}: {context}")]
+    Failed {
+        /// The stage (`symbol merging`, `θ search`, …).
+        stage: String,
+        /// What it was doing.
+        context: String,
+        /// The implementing crate's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync + 'static>,
+    },
     /// Reading or writing a file failed.
     #[error("{}: {source}", path.display())]
     Io {
@@ -156,6 +168,19 @@ impl Error {
             name: name.into(),
             value: value.to_string(),
             reason: reason.into(),
+        }
+    }
+
+    /// An [`Error::Failed`] from its parts.
+    pub fn failed(
+        stage: impl Into<String>,
+        context: impl Into<String>,
+        source: impl std::error::Error + Send + Sync + 'static,
+    ) -> Self {
+        Self::Failed {
+            stage: stage.into(),
+            context: context.into(),
+            source: Box::new(source),
         }
     }
 

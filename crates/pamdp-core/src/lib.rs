@@ -80,7 +80,8 @@ pub use skill::{Skill, SkillId, skill_by_name};
 pub use space::{Grid, ParameterSpace, Probability, State, StateSpace, ThetaRange};
 pub use stages::{
     EffectLearner, EffectModel, ImageModel, Partition, PartitionOutcome, Partitioner, Planner,
-    PreconditionLearner, PreconditionModel, StateDistribution,
+    PreconditionLearner, PreconditionModel, StateDistribution, SymbolMerger, ThetaChoice,
+    ThetaSearch,
 };
 pub use symbolic::{
     Literal, Operator, Outcome, Plan, PlanStep, Problem, Symbol, SymbolId, SymbolKind,

@@ -4,9 +4,16 @@
 //! ```text
 //! Dataset ──Partitioner──▶ Partition ──PreconditionLearner──▶ PreconditionModel (conditional symbols)
 //!                                    ──EffectLearner────────▶ EffectModel       (distributional symbols)
+//! grounding sets ──SymbolMerger──▶ symbols
+//! Partition ──ThetaSearch──▶ ThetaChoice (the operators' θ range)
 //! ImageModel + PreconditionModel ──intersect──▶ Inter(o_i, θ, o_j, Z)
 //! SymbolicModel + Problem ──Planner──▶ Plan
 //! ```
+//!
+//! Implementations: `partition::ThetaPartitioner` ([`Partitioner`]),
+//! `classify::SvmPreconditionLearner` ([`PreconditionLearner`]), `density::KsMerger` (the
+//! paper's [`SymbolMerger`]), `intersect::BoostedThetaSearch` ([`ThetaSearch`]) and
+//! `planner`'s planners ([`Planner`]).
 
 use ndarray::{Array1, ArrayView1, ArrayView2};
 use rand::Rng;
@@ -207,4 +214,41 @@ pub trait Planner: Send + Sync {
     /// # Errors
     /// Implementation-specific; a goal that cannot be reached is an error, not an empty plan.
     fn plan(&self, model: &SymbolicModel, problem: &Problem) -> Result<Plan>;
+}
+
+/// Decides which grounding sets over one factor describe the same distribution (§IV-A2: the
+/// effect sets of different partitions that are one symbol).
+pub trait SymbolMerger: Send + Sync {
+    /// Groups `sets` (all over the same variables); each group becomes one symbol. Every index
+    /// appears in exactly one group.
+    ///
+    /// # Errors
+    /// Implementation-specific.
+    fn groups(&self, sets: &[ArrayView2<'_, f64>]) -> Result<Vec<Vec<usize>>>;
+}
+
+/// The θ range chosen for a partition's operators.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ThetaChoice {
+    /// The range, inside the partition's.
+    pub range: ThetaRange,
+    /// The sampled curve it was chosen from: (θ, probability) per grid point; empty when there
+    /// was nothing to search (an unparameterized skill, or one outcome only).
+    pub curve: Vec<(Vec<f64>, f64)>,
+    /// The probability of the partition's main effect when θ is drawn uniformly from the range.
+    pub probability: f64,
+    /// K̂, the largest slope of the sampled curve, and the grid spacing Δ it was sampled at;
+    /// `None` when nothing was searched. With them Lemma 1 bounds how far the curve's best grid
+    /// point may lie below its true maximum, `√d·K·Δ/2`.
+    #[serde(default)]
+    pub lipschitz: Option<(f64, f64)>,
+}
+
+/// Chooses the θ range an operator carries, inside its partition's range (§III–IV-B).
+pub trait ThetaSearch: Send + Sync {
+    /// Chooses the range for `partition`, whose sample indices point into `data`.
+    ///
+    /// # Errors
+    /// Implementation-specific.
+    fn search(&self, data: &SkillData, partition: &Partition) -> Result<ThetaChoice>;
 }

@@ -29,8 +29,10 @@ pub use self::learn::{
 };
 pub use self::operators::OperatorParams;
 pub use self::preset::{Overrides, Preset};
-pub use self::symbols::{SymbolGrounding, SymbolMerger};
+pub use self::symbols::SymbolGrounding;
 pub use self::theta::{BoostedThetaSearch, ThetaChoice, ThetaSearch};
+pub use density::KsMerger;
+pub use pamdp_core::SymbolMerger;
 
 /// What can go wrong while learning or using a symbolic model.
 #[derive(Debug, thiserror::Error)]
@@ -233,7 +235,10 @@ impl SituationMerger {
 
     /// For each set, the cluster of the pooled DBSCAN at radius ε/2 that holds more than half
     /// of its samples, if any (all `None` without chaining).
-    fn homes(&self, sets: &[ndarray::ArrayView2<'_, f64>]) -> Result<Vec<Option<usize>>, Error> {
+    fn homes(
+        &self,
+        sets: &[ndarray::ArrayView2<'_, f64>],
+    ) -> pamdp_core::Result<Vec<Option<usize>>> {
         let Some(min_samples) = self.chain_min_samples else {
             return Ok(vec![None; sets.len()]);
         };
@@ -255,7 +260,7 @@ impl SituationMerger {
         }
         .check()
         .and_then(|d| d.fit(pool.view()))
-        .map_err(|e| Error::stage_failed(Stage::Effects, "symbol merging", e))?;
+        .map_err(|e| pamdp_core::Error::failed("effects", "symbol merging", e))?;
         let labels = clustering.labels();
         let mut at = 0;
         Ok(sets
@@ -282,12 +287,12 @@ impl SituationMerger {
 }
 
 impl SymbolMerger for SituationMerger {
-    fn groups(&self, sets: &[ndarray::ArrayView2<'_, f64>]) -> Result<Vec<Vec<usize>>, Error> {
+    fn groups(&self, sets: &[ndarray::ArrayView2<'_, f64>]) -> pamdp_core::Result<Vec<Vec<usize>>> {
         let sorted = sets
             .iter()
             .map(|s| density::SortedColumns::new(*s))
             .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| Error::stage_failed(Stage::Effects, "symbol merging", e))?;
+            .map_err(|e| pamdp_core::Error::failed("effects", "symbol merging", e))?;
         let homes = self.homes(sets)?;
         let mut groups: Vec<Vec<usize>> = Vec::new();
         // The group each pooled cluster's sets went into.
@@ -339,46 +344,6 @@ impl Default for AutoScale {
             min_samples: 5,
             rule: partition::ResolutionParams::default(),
         }
-    }
-}
-
-/// The symbol merger of the paper: two-sample Kolmogorov–Smirnov tests per dimension,
-/// Bonferroni-corrected (`density::compare`), grouped by complete linkage.
-#[derive(Clone, Debug, Default)]
-pub struct KsMerger {
-    /// The test's settings.
-    pub params: density::MergeParams,
-}
-
-impl SymbolMerger for KsMerger {
-    /// Complete linkage: each set, in order, joins the first group with every member of which
-    /// the KS tests find no significant difference, else starts a group. Unlike connected
-    /// components, A ~ B and B ~ C do not put A with C when A and C differ.
-    fn groups(&self, sets: &[ndarray::ArrayView2<'_, f64>]) -> Result<Vec<Vec<usize>>, Error> {
-        let mut groups: Vec<Vec<usize>> = Vec::new();
-        for (i, set) in sets.iter().enumerate() {
-            let mut home = None;
-            for (g, members) in groups.iter().enumerate() {
-                let mut all = true;
-                for &j in members {
-                    let c = density::compare(*set, sets[j], &self.params)
-                        .map_err(|e| Error::stage_failed(Stage::Effects, "symbol merging", e))?;
-                    if !c.same {
-                        all = false;
-                        break;
-                    }
-                }
-                if all {
-                    home = Some(g);
-                    break;
-                }
-            }
-            match home {
-                Some(g) => groups[g].push(i),
-                None => groups.push(vec![i]),
-            }
-        }
-        Ok(groups)
     }
 }
 

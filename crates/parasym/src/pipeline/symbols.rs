@@ -44,15 +44,7 @@ pub struct SymbolGrounding {
     pub sources: Vec<Source>,
 }
 
-/// Decides which grounding sets over one factor describe the same distribution.
-pub trait SymbolMerger: Send + Sync {
-    /// Groups `sets` (all over the same variables); each group becomes one symbol. Every index
-    /// appears in exactly one group.
-    ///
-    /// # Errors
-    /// Implementation-specific.
-    fn groups(&self, sets: &[ArrayView2<'_, f64>]) -> Result<Vec<Vec<usize>>, Error>;
-}
+pub use pamdp_core::SymbolMerger;
 
 /// Builds the symbols: per factor, in factor order, merge that factor's sets and make one symbol
 /// per group, groups ordered by their first set. Returns the symbols and, for each input set, the
@@ -272,7 +264,7 @@ mod tests {
     /// Merges sets whose means lie within 0.5 of each other's (transitively, in order).
     struct ByMean;
     impl SymbolMerger for ByMean {
-        fn groups(&self, sets: &[ArrayView2<'_, f64>]) -> Result<Vec<Vec<usize>>, Error> {
+        fn groups(&self, sets: &[ArrayView2<'_, f64>]) -> pamdp_core::Result<Vec<Vec<usize>>> {
             let means: Vec<f64> = sets.iter().map(|s| s.mean().unwrap_or(0.0)).collect();
             let mut groups: Vec<Vec<usize>> = Vec::new();
             for (i, m) in means.iter().enumerate() {
@@ -315,7 +307,7 @@ mod tests {
 
     struct Lossy;
     impl SymbolMerger for Lossy {
-        fn groups(&self, _: &[ArrayView2<'_, f64>]) -> Result<Vec<Vec<usize>>, Error> {
+        fn groups(&self, _: &[ArrayView2<'_, f64>]) -> pamdp_core::Result<Vec<Vec<usize>>> {
             Ok(vec![vec![0]])
         }
     }
@@ -348,7 +340,7 @@ mod tests {
     /// Merges every set into one group.
     struct Everything;
     impl SymbolMerger for Everything {
-        fn groups(&self, sets: &[ArrayView2<'_, f64>]) -> Result<Vec<Vec<usize>>, Error> {
+        fn groups(&self, sets: &[ArrayView2<'_, f64>]) -> pamdp_core::Result<Vec<Vec<usize>>> {
             Ok(vec![(0..sets.len()).collect()])
         }
     }
