@@ -16,9 +16,11 @@
 //! Inter inside it exceeds Inter outside it by at least [`IntersectionParams::min_gain`], its
 //! ends become cuts, and o_i is split there into partitions of its own (each with o_i's
 //! precondition, its outcomes restricted to its samples). The effects of pieces on opposite
-//! sides of a cut are never one symbol, even where a dense chain of samples joins them
-//! ([`crate::pipeline::symbols::build_symbols`]): o_j's precondition tells them apart, as the
-//! data showed. The operators built from the pieces carry the θ range that makes o_j possible,
+//! sides of a cut are not one symbol, even where a dense chain of samples joins them
+//! ([`crate::pipeline::symbols::build_symbols`]), when o_j's precondition tells them apart
+//! (its mean acceptance over their next states differs by `min_gain`); the same outcome on
+//! both sides, accepted alike, is one situation, whose sides differed in their mix of
+//! outcomes. The operators built from the pieces carry the θ range that makes o_j possible,
 //! and the planner chooses it when o_j is next (Theorem 2: one range per pair of skills).
 //! `model.txt` prints each cut.
 //!

@@ -347,10 +347,36 @@ pub(crate) fn learn(
             .map(|&(k, p)| per_skill[k].partitions[p].theta_range.clone())
             .collect();
         let sides = cut_sides(&cut_by, &ranges, &sets);
+        // The mean acceptance of each cut's o_j over each set's outcome (its next states), for
+        // the sets a cut gives a side.
+        let accepted: Vec<std::collections::BTreeMap<usize, f64>> = sets
+            .iter()
+            .zip(&sides)
+            .map(|(set, side)| match set.source {
+                Source::Effect { partition, outcome } => {
+                    let (k, p) = flat[partition];
+                    let rows = &per_skill[k].partitions[p].outcomes[outcome].samples;
+                    let after = per_skill[k].data.after.select(Axis(0), rows);
+                    side.keys()
+                        .map(|&next| {
+                            let pre = preconditions[next].probabilities(after.view());
+                            (next, pre.iter().sum::<f64>() / pre.len().max(1) as f64)
+                        })
+                        .collect()
+                }
+                Source::Start => Default::default(),
+            })
+            .collect();
+        // Two sets are apart when they lie on opposite sides of one o_j's cut and o_j's
+        // precondition tells them apart: its mean acceptance over them differs by `min_gain`.
+        // The same outcome on both sides of a cut, accepted alike, is one situation (the cut
+        // came from the sides' different mixes of outcomes).
+        let min_gain = pipe.intersection.min_gain;
         let apart = |a: usize, b: usize| {
-            sides[a]
-                .iter()
-                .any(|(next, side)| sides[b].get(next).is_some_and(|other| other != side))
+            sides[a].iter().any(|(next, side)| {
+                sides[b].get(next).is_some_and(|other| other != side)
+                    && (accepted[a][next] - accepted[b][next]).abs() >= min_gain
+            })
         };
         build_symbols(
             &sets,
@@ -561,8 +587,9 @@ pub(crate) fn learn(
 /// For each grounding set, which side of each intersection cut its partition lies on: per next
 /// partition o_j that cut a partition, +1 when the set's partition is the piece after which o_j
 /// can run, −1 when it is a piece after which o_j cannot; start sets and partitions no cut made
-/// have no side. Two sets on opposite sides of one o_j's cut are told apart by o_j's
-/// precondition, as the intersection search measured on the data, and are not one symbol.
+/// have no side. Two sets on opposite sides of one o_j's cut whose next states o_j's
+/// precondition accepts differently (mean acceptance apart by `min_gain`) are not one symbol;
+/// see the effects stage of `learn`.
 fn cut_sides(
     cut_by: &[Vec<crate::pipeline::intersection::PairCut>],
     ranges: &[ThetaRange],
