@@ -81,6 +81,23 @@ pub mod inspect;
 pub mod model;
 pub mod pipeline;
 
+/// An error and its sources on one line, `outer: cause: root cause`, for people: a source whose
+/// text the line already holds (an I/O error shown inside the error naming its file) is left
+/// out. What the `parasym` command prints, and [`pipeline::Error::chain`].
+pub fn error_report(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut out = e.to_string();
+    let mut next = e.source();
+    while let Some(cause) = next {
+        let text = cause.to_string();
+        if !out.contains(&text) {
+            out.push_str(": ");
+            out.push_str(&text);
+        }
+        next = cause.source();
+    }
+    out
+}
+
 pub use pamdp_core;
 pub use planner;
 pub use ppddl;

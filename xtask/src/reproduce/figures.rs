@@ -5,6 +5,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use parasym::pipeline::Learned;
+use parasym::pipeline::intersection::knn_mean;
 use plotters::prelude::*;
 
 /// Writes `symbols.png` (one histogram panel per symbol and variable) and
@@ -245,42 +246,17 @@ pub fn plan_steps(
                 .iter()
                 .map(|&(t, v)| Circle::new((t, v), 1, BLUE.mix(0.3).filled())),
         )?;
-        let theta: Vec<f64> = panel.points.iter().map(|p| p.0).collect();
+        let (theta, values): (Vec<f64>, Vec<f64>) = panel.points.iter().copied().unzip();
         let k = (theta.len() / 10).clamp(3, 15).min(theta.len());
         let curve = (0..=300).map(|g| {
             let t = lo + (hi - lo) * g as f64 / 300.0;
-            (t, nearest_mean(&theta, &panel.points, t, k))
+            (t, knn_mean(&theta, &values, t, k))
         });
         chart.draw_series(LineSeries::new(curve, RED.stroke_width(2)))?;
     }
     root.present()
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(true)
-}
-
-/// The mean value of the `k` points (sorted by θ, whose θs are `theta`) nearest `t`.
-fn nearest_mean(theta: &[f64], points: &[(f64, f64)], t: f64, k: usize) -> f64 {
-    let n = theta.len();
-    let (mut left, mut right) = {
-        let at = theta.partition_point(|&x| x < t);
-        (at, at)
-    };
-    let mut sum = 0.0;
-    for _ in 0..k.min(n) {
-        let take_left = match (left > 0, right < n) {
-            (true, true) => t - theta[left - 1] <= theta[right] - t,
-            (true, false) => true,
-            _ => false,
-        };
-        if take_left {
-            left -= 1;
-            sum += points[left].1;
-        } else {
-            sum += points[right].1;
-            right += 1;
-        }
-    }
-    sum / k.max(1) as f64
 }
 
 /// Pictures of a plan's shots, like the paper's Figure 4: one panel per step, the scene before

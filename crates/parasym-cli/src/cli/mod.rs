@@ -14,16 +14,5 @@ pub fn write_text(path: &std::path::Path, text: &str) -> anyhow::Result<()> {
 /// text the message before it already holds (as an I/O error shown inside the error naming its
 /// file) is not repeated. No backtrace is printed.
 pub fn report(e: &anyhow::Error) -> String {
-    let mut out = String::new();
-    for cause in e.chain() {
-        let text = cause.to_string();
-        if out.contains(&text) {
-            continue;
-        }
-        if !out.is_empty() {
-            out.push_str(": ");
-        }
-        out.push_str(&text);
-    }
-    out
+    parasym::error_report(e.as_ref())
 }

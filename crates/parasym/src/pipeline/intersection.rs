@@ -496,7 +496,8 @@ pub fn pieces(
             .iter()
             .find(|p| p.theta_range.dim() == 1 && p.theta_range.contains(&[mid]))
             .map_or(0.0, |p| {
-                let own = &part.outcomes[o].samples;
+                let own: std::collections::HashSet<usize> =
+                    part.outcomes[o].samples.iter().copied().collect();
                 let hits = p.samples.iter().filter(|r| own.contains(r)).count();
                 hits as f64 / p.samples.len().max(1) as f64
             })
@@ -521,8 +522,25 @@ pub fn pieces(
 /// The piece of `part` inside `theta_box`: its samples there, the outcomes restricted to them
 /// with their shares recomputed, the box as its range. `None` when no sample lies inside.
 pub fn box_piece(data: &SkillData, part: &Partition, theta_box: &ThetaRange) -> Option<Partition> {
-    let inside = |r: &usize| theta_box.contains(&data.theta.row(*r).to_vec());
-    let samples: Vec<usize> = part.samples.iter().copied().filter(inside).collect();
+    restrict(part, theta_box.clone(), |r| {
+        theta_box.contains(&data.theta.row(r).to_vec())
+    })
+}
+
+/// The piece of `part` with range `range` holding the samples `inside` accepts: the outcomes
+/// keep their masks, with their samples restricted and their shares recomputed; outcomes with
+/// no sample left are dropped. `None` when no sample is inside.
+fn restrict(
+    part: &Partition,
+    range: ThetaRange,
+    inside: impl Fn(usize) -> bool,
+) -> Option<Partition> {
+    let samples: Vec<usize> = part
+        .samples
+        .iter()
+        .copied()
+        .filter(|&r| inside(r))
+        .collect();
     if samples.is_empty() {
         return None;
     }
@@ -531,7 +549,7 @@ pub fn box_piece(data: &SkillData, part: &Partition, theta_box: &ThetaRange) -> 
         .outcomes
         .iter()
         .filter_map(|o| {
-            let s: Vec<usize> = o.samples.iter().copied().filter(inside).collect();
+            let s: Vec<usize> = o.samples.iter().copied().filter(|&r| inside(r)).collect();
             (!s.is_empty()).then(|| PartitionOutcome {
                 probability: Probability::clamped(s.len() as f64 / n),
                 samples: s,
@@ -541,7 +559,7 @@ pub fn box_piece(data: &SkillData, part: &Partition, theta_box: &ThetaRange) -> 
         .collect();
     Some(Partition {
         skill: part.skill,
-        theta_range: theta_box.clone(),
+        theta_range: range,
         samples,
         outcomes,
     })
@@ -725,8 +743,9 @@ impl CutView {
 }
 
 /// The mean of `values` over the `k` samples whose θ is nearest `t` (`theta` sorted; ties to
-/// the lower index).
-fn knn_mean(theta: &[f64], values: &[f64], t: f64, k: usize) -> f64 {
+/// the lower index): the estimate of Inter(θ) the cuts search, and of the curves
+/// `cargo xtask reproduce` draws along a plan. 0 when `k` or the data is empty.
+pub fn knn_mean(theta: &[f64], values: &[f64], t: f64, k: usize) -> f64 {
     let n = theta.len();
     let k = k.min(n);
     if k == 0 {
@@ -779,31 +798,8 @@ pub fn split(
     edges.push(hi);
     (0..edges.len() - 1)
         .filter_map(|k| {
-            let inside = |r: &usize| piece_of(&cuts, theta(*r)) == k;
-            let samples: Vec<usize> = part.samples.iter().copied().filter(inside).collect();
-            if samples.is_empty() {
-                return None;
-            }
-            let n = samples.len() as f64;
-            let outcomes: Vec<PartitionOutcome> = part
-                .outcomes
-                .iter()
-                .filter_map(|o| {
-                    let s: Vec<usize> = o.samples.iter().copied().filter(inside).collect();
-                    (!s.is_empty()).then(|| PartitionOutcome {
-                        probability: Probability::clamped(s.len() as f64 / n),
-                        samples: s,
-                        mask: o.mask.clone(),
-                    })
-                })
-                .collect();
             let range = ThetaRange::interval(edges[k], edges[k + 1]).ok()?;
-            Some(Partition {
-                skill: part.skill,
-                theta_range: range,
-                samples,
-                outcomes,
-            })
+            restrict(part, range, |r| piece_of(&cuts, theta(r)) == k)
         })
         .collect()
 }
@@ -896,14 +892,25 @@ mod tests {
     /// both, as the θ-range partitioner leaves it when 18 samples are too few to cut.
     fn lifts() -> (SkillData, Partition) {
         let n = 18;
-        let theta = Array2::from_shape_fn((n, 1), |(i, _)| 3.0 * (i as f64 + 0.5) / n as f64);
-        let hit = |i: usize| (0.9..=1.6).contains(&theta[[i, 0]]);
-        let after = Array2::from_shape_fn((n, 1), |(i, _)| if hit(i) { 2.4 } else { 0.26 });
+        let theta: Vec<f64> = (0..n).map(|i| 3.0 * (i as f64 + 0.5) / n as f64).collect();
+        window_tries(&theta, (0.9, 1.6), (0.0, 3.0), (2.4, 0.26))
+    }
+
+    /// Tries at `theta` of one partition over `range`: those inside `window` land at
+    /// `landing.0` (outcome 1, the rare one), the others at `landing.1` (outcome 0).
+    fn window_tries(
+        theta: &[f64],
+        window: (f64, f64),
+        range: (f64, f64),
+        landing: (f64, f64),
+    ) -> (SkillData, Partition) {
+        let n = theta.len();
+        let hit = |i: usize| (window.0..=window.1).contains(&theta[i]);
         let (rare, common): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| hit(i));
         let share = |v: &Vec<usize>| Probability::new(v.len() as f64 / n as f64).unwrap();
         let part = Partition {
             skill: SkillId(0),
-            theta_range: ThetaRange::interval(0.0, 3.0).unwrap(),
+            theta_range: ThetaRange::interval(range.0, range.1).unwrap(),
             samples: (0..n).collect(),
             outcomes: vec![
                 PartitionOutcome {
@@ -922,9 +929,14 @@ mod tests {
             skill: SkillId(0),
             rows: (0..n).collect(),
             episode: vec![0; n],
-            theta,
+            theta: Array2::from_shape_fn((n, 1), |(i, _)| theta[i]),
             before: Array2::zeros((n, 1)),
-            after,
+            after: Array2::from_shape_fn(
+                (n, 1),
+                |(i, _)| {
+                    if hit(i) { landing.0 } else { landing.1 }
+                },
+            ),
             reward: ndarray::Array1::zeros(n),
             executed: vec![true; n],
         };
@@ -983,38 +995,8 @@ mod tests {
             0.119, 0.182, 0.206, 0.277, 0.461, 0.485, 0.496, 0.517, 0.595, 0.611, 0.743, 0.766,
             0.775, 0.895, 0.956, 1.059, 1.149, 1.157, 1.213, 1.225, 1.24, 1.264, 1.265, 1.2651,
         ];
-        let n = theta.len();
-        let hit = |t: f64| (0.553..=0.746).contains(&t);
-        let (rare, common): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| hit(theta[i]));
-        assert_eq!(rare, vec![8, 9, 10]);
-        let share = |v: &Vec<usize>| Probability::new(v.len() as f64 / n as f64).unwrap();
-        let part = Partition {
-            skill: SkillId(0),
-            theta_range: ThetaRange::interval(0.1186, 1.2653).unwrap(),
-            samples: (0..n).collect(),
-            outcomes: vec![
-                PartitionOutcome {
-                    probability: share(&common),
-                    samples: common,
-                    mask: vec![0],
-                },
-                PartitionOutcome {
-                    probability: share(&rare),
-                    samples: rare,
-                    mask: vec![0],
-                },
-            ],
-        };
-        let data = SkillData {
-            skill: SkillId(0),
-            rows: (0..n).collect(),
-            episode: vec![0; n],
-            theta: Array2::from_shape_fn((n, 1), |(i, _)| theta[i]),
-            before: Array2::zeros((n, 1)),
-            after: Array2::from_shape_fn((n, 1), |(i, _)| if hit(theta[i]) { 3.2 } else { 1.9 }),
-            reward: ndarray::Array1::zeros(n),
-            executed: vec![true; n],
-        };
+        let (data, part) = window_tries(&theta, (0.553, 0.746), (0.1186, 1.2653), (3.2, 1.9));
+        assert_eq!(part.outcomes[1].samples, vec![8, 9, 10]);
         let cuts = outcome_cuts(&data, &part, 0, &IntersectionParams::default(), 3).unwrap();
         let rare = cuts.iter().find(|c| c.outcome == Some(1)).unwrap();
         // Halfway to the misses at 0.517 and 0.766.
@@ -1159,37 +1141,7 @@ mod tests {
     #[test]
     fn a_window_the_split_must_drop_is_a_piece_beside() {
         let theta = [0.074, 0.077, 0.139, 0.187, 0.289, 0.316, 0.751, 0.825];
-        let hit = |t: f64| (0.084..=0.363).contains(&t);
-        let n = theta.len();
-        let (rare, common): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| hit(theta[i]));
-        let share = |v: &Vec<usize>| Probability::new(v.len() as f64 / n as f64).unwrap();
-        let part = Partition {
-            skill: SkillId(0),
-            theta_range: ThetaRange::interval(0.0457, 0.8873).unwrap(),
-            samples: (0..n).collect(),
-            outcomes: vec![
-                PartitionOutcome {
-                    probability: share(&common),
-                    samples: common,
-                    mask: vec![0],
-                },
-                PartitionOutcome {
-                    probability: share(&rare),
-                    samples: rare,
-                    mask: vec![0],
-                },
-            ],
-        };
-        let data = SkillData {
-            skill: SkillId(0),
-            rows: (0..n).collect(),
-            episode: vec![0; n],
-            theta: Array2::from_shape_fn((n, 1), |(i, _)| theta[i]),
-            before: Array2::zeros((n, 1)),
-            after: Array2::from_shape_fn((n, 1), |(i, _)| if hit(theta[i]) { -2.8 } else { -0.96 }),
-            reward: ndarray::Array1::zeros(n),
-            executed: vec![true; n],
-        };
+        let (data, part) = window_tries(&theta, (0.084, 0.363), (0.0457, 0.8873), (-2.8, -0.96));
         let params = IntersectionParams::default();
         let cuts = outcome_cuts(&data, &part, 0, &params, 3).unwrap();
         let window = cuts.iter().find(|c| c.outcome == Some(1)).unwrap();

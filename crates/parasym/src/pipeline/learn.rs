@@ -348,22 +348,29 @@ pub(crate) fn learn(
             .collect();
         let sides = cut_sides(&cut_by, &ranges, &sets);
         // The mean acceptance of each cut's o_j over each set's outcome (its next states), for
-        // the sets a cut gives a side.
+        // the sets a cut gives a side; once per outcome and o_j, though an outcome has a set
+        // on each factor it changes.
+        let mut mean_acceptance: std::collections::BTreeMap<(usize, usize, usize), f64> =
+            Default::default();
         let accepted: Vec<std::collections::BTreeMap<usize, f64>> = sets
             .iter()
             .zip(&sides)
             .map(|(set, side)| match set.source {
-                Source::Effect { partition, outcome } => {
-                    let (k, p) = flat[partition];
-                    let rows = &per_skill[k].partitions[p].outcomes[outcome].samples;
-                    let after = per_skill[k].data.after.select(Axis(0), rows);
-                    side.keys()
-                        .map(|&next| {
-                            let pre = preconditions[next].probabilities(after.view());
-                            (next, pre.iter().sum::<f64>() / pre.len().max(1) as f64)
-                        })
-                        .collect()
-                }
+                Source::Effect { partition, outcome } => side
+                    .keys()
+                    .map(|&next| {
+                        let mean = *mean_acceptance
+                            .entry((partition, outcome, next))
+                            .or_insert_with(|| {
+                                let (k, p) = flat[partition];
+                                let rows = &per_skill[k].partitions[p].outcomes[outcome].samples;
+                                let after = per_skill[k].data.after.select(Axis(0), rows);
+                                let pre = preconditions[next].probabilities(after.view());
+                                pre.iter().sum::<f64>() / pre.len().max(1) as f64
+                            });
+                        (next, mean)
+                    })
+                    .collect(),
                 Source::Start => Default::default(),
             })
             .collect();

@@ -80,19 +80,10 @@ impl Error {
     }
 
     /// The message with every source after it, joined by `: ` (a source whose text the
-    /// message already holds is left out): what a command line or a binding prints.
+    /// message already holds is left out): what a command line or a binding prints
+    /// ([`crate::error_report`]).
     pub fn chain(&self) -> String {
-        let mut out = self.to_string();
-        let mut next = std::error::Error::source(self);
-        while let Some(e) = next {
-            let text = e.to_string();
-            if !out.contains(&text) {
-                out.push_str(": ");
-                out.push_str(&text);
-            }
-            next = e.source();
-        }
-        out
+        crate::error_report(self)
     }
 }
 
