@@ -134,7 +134,24 @@ impl OptionPartitioner {
             let var = d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
             mean.abs() <= 2.0 * (var / n).sqrt()
         };
-        let groups = absorb_small_masks(groups, self.effect.params().min_samples, &noise_only);
+        // The samples of `big` whose next state, on `mask`, lies within the effect clustering's
+        // ε of some next state of `small`: the part of a big group a small one could be.
+        let eps2 = self.effect.params().eps.powi(2);
+        let near = |small: &[usize], mask: &[usize], big: &[usize]| -> Vec<usize> {
+            big.iter()
+                .copied()
+                .filter(|&b| {
+                    small.iter().any(|&s| {
+                        mask.iter()
+                            .map(|&v| (data.after[[s, v]] - data.after[[b, v]]).powi(2))
+                            .sum::<f64>()
+                            <= eps2
+                    })
+                })
+                .collect()
+        };
+        let groups =
+            absorb_small_masks(groups, self.effect.params().min_samples, &noise_only, &near);
         let mut out = Vec::new();
         for (mask, members) in groups {
             if mask.is_empty() {
@@ -338,7 +355,9 @@ impl OptionPartitioner {
     }
 }
 
-/// The variables of sample `i` whose change exceeds their threshold.
+/// `near(small, mask, big)`: the samples of `big` near those of `small` on `mask`.
+type Near<'a> = dyn Fn(&[usize], &[usize], &[usize]) -> Vec<usize> + 'a;
+
 /// A mask group too small to be a cluster (fewer than `min_samples` samples) whose mask is a
 /// subset of a group big enough, the extra variables being ones that only noise moves in that
 /// group (`noise_only(members, v)`), joins the smallest such group (the fewest extra
@@ -347,16 +366,26 @@ impl OptionPartitioner {
 /// states then decides whether they belong with that group's effect; kept apart, they were
 /// noise whatever they did. A variable the big group really changes (its mean change away from
 /// zero) keeps the small group apart, and so does an empty mask (nothing changed).
+///
+/// A big group may hold several effects, one of which moves the extra variable and one of
+/// which does not: a cup placed under the machine leaves the button where it is, a cup
+/// dropped short knocks it away, and both change every other variable. So the test is also
+/// made on the big group's samples near the small group's next states (`near(small, mask,
+/// big)`, within the effect clustering's ε on the small group's mask): when the extra
+/// variables move only as noise among those, the small group is the same effect as they are.
+/// In the make-coffee data, a cup placed well whose button moved by less than the mask's
+/// threshold was noise, and the placing operator's success was counted 13 of 14.
 fn absorb_small_masks(
     groups: Vec<(Vec<usize>, Vec<usize>)>,
     min_samples: usize,
     noise_only: &dyn Fn(&[usize], usize) -> bool,
+    near: &Near<'_>,
 ) -> Vec<(Vec<usize>, Vec<usize>)> {
     let big: Vec<bool> = groups.iter().map(|(_, m)| m.len() >= min_samples).collect();
     let target: Vec<Option<usize>> = groups
         .iter()
         .enumerate()
-        .map(|(g, (mask, _))| {
+        .map(|(g, (mask, small))| {
             if big[g] || mask.is_empty() {
                 return None;
             }
@@ -364,13 +393,21 @@ fn absorb_small_masks(
                 .iter()
                 .enumerate()
                 .filter(|&(h, (other, members))| {
-                    big[h]
-                        && other.len() > mask.len()
-                        && mask.iter().all(|v| other.contains(v))
-                        && other
-                            .iter()
-                            .filter(|v| !mask.contains(v))
-                            .all(|&v| noise_only(members, v))
+                    if !big[h]
+                        || other.len() <= mask.len()
+                        || !mask.iter().all(|v| other.contains(v))
+                    {
+                        return false;
+                    }
+                    let extra: Vec<usize> = other
+                        .iter()
+                        .copied()
+                        .filter(|v| !mask.contains(v))
+                        .collect();
+                    extra.iter().all(|&v| noise_only(members, v)) || {
+                        let close = near(small, mask, members);
+                        extra.iter().all(|&v| noise_only(&close, v))
+                    }
                 })
                 .min_by_key(|&(h, (other, _))| (other.len(), h))
                 .map(|(h, _)| h)
@@ -396,6 +433,7 @@ fn absorb_small_masks(
     out
 }
 
+/// The variables of sample `i` whose change exceeds their threshold.
 fn mask_with(data: &SkillData, i: usize, thresholds: &[f64]) -> Vec<usize> {
     data.before
         .row(i)
@@ -490,7 +528,8 @@ mod tests {
         ];
         // Variable 3 is moved only by noise in every group; the others are real changes.
         let noise = |_: &[usize], v: usize| v == 2 || v == 3;
-        let out = absorb_small_masks(groups.clone(), 5, &noise);
+        let none = |_: &[usize], _: &[usize], _: &[usize]| Vec::new();
+        let out = absorb_small_masks(groups.clone(), 5, &noise, &none);
         let masks: Vec<&Vec<usize>> = out.iter().map(|(m, _)| m).collect();
         // [0, 1] joins [0, 1, 2] (the smaller of its two big supersets); [0, 4] has no big
         // superset, nothing changed stays on its own, and [0, 1, 2, 3, 4] is no one's subset.
@@ -508,10 +547,42 @@ mod tests {
         assert_eq!(out[0].1, (0..10).collect::<Vec<_>>());
         // When the extra variable is a real change in every bigger group, nothing moves.
         let real = |_: &[usize], _: usize| false;
-        assert_eq!(absorb_small_masks(groups, 5, &real).len(), 6);
+        assert_eq!(absorb_small_masks(groups, 5, &real, &none).len(), 6);
         // With every group big enough, nothing moves.
         let same = vec![(vec![0, 1], vec![1, 2]), (vec![0], vec![3, 4])];
-        assert_eq!(absorb_small_masks(same.clone(), 2, &noise), same);
+        assert_eq!(absorb_small_masks(same.clone(), 2, &noise, &none), same);
+    }
+
+    #[test]
+    fn a_small_mask_group_joins_the_effect_it_lies_near() {
+        // The big group [0, 1, 2] holds two effects: samples 0..5 move variable 2 only by
+        // noise, samples 5..10 really move it. Over the whole group variable 2 is a real
+        // change; among the first five it is noise.
+        let groups = vec![
+            (vec![0, 1, 2], (0..10).collect::<Vec<usize>>()),
+            (vec![0, 1], vec![20]),
+        ];
+        let noise = |members: &[usize], v: usize| {
+            members.len() >= 2 && (v != 2 || members.iter().all(|&m| m < 5))
+        };
+        let near_first = |_: &[usize], _: &[usize], big: &[usize]| {
+            big.iter().copied().filter(|&b| b < 5).collect::<Vec<_>>()
+        };
+        let out = absorb_small_masks(groups.clone(), 5, &noise, &near_first);
+        assert_eq!(
+            out,
+            vec![(vec![0, 1, 2], vec![0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 20])]
+        );
+        // Near the effect that moves variable 2, it stays apart; near nothing, too.
+        let near_second = |_: &[usize], _: &[usize], big: &[usize]| {
+            big.iter().copied().filter(|&b| b >= 5).collect::<Vec<_>>()
+        };
+        assert_eq!(
+            absorb_small_masks(groups.clone(), 5, &noise, &near_second),
+            groups
+        );
+        let none = |_: &[usize], _: &[usize], _: &[usize]| Vec::new();
+        assert_eq!(absorb_small_masks(groups.clone(), 5, &noise, &none), groups);
     }
 
     #[test]
