@@ -564,3 +564,30 @@ fn cuts_are_chosen_by_name() {
         r.stderr
     );
 }
+
+#[test]
+fn images_of_another_state_space_are_refused() {
+    let skills = vec![pamdp_core::Skill::new("a", pamdp_core::ParameterSpace::none()).unwrap()];
+    let t = pamdp_core::Transition {
+        episode: 0,
+        step: 0,
+        skill: SkillId(0),
+        theta: vec![],
+        before: vec![0.0, 0.0, 0.0],
+        after: vec![1.0, 0.0, 0.0],
+        reward: -1.0,
+        executed: true,
+    };
+    let space = StateSpace::new(["a", "b", "c"]).unwrap();
+    let other = pamdp_core::Dataset::from_transitions(space, skills, &[t]).unwrap();
+    refuses_altered(
+        "images",
+        |l| {
+            l.images = Some(parasym::pipeline::images::Images::from_dataset(
+                &other, None, 1,
+            ))
+        },
+        "the images (the data's tries a plan is carried through): they keep states of 3 \
+         variable(s), the model's state has 2",
+    );
+}

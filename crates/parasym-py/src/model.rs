@@ -101,6 +101,11 @@ pub struct Plan {
     /// The model's probability that the steps run in order, whatever happens in between, reach
     /// the goal (open loop; `SymbolicModel::open_loop_success`).
     pub open_loop_success: f64,
+    /// Equation 2 from the data's images (`Learned::image_open_loop`): the share of 1,000
+    /// states, drawn from `start` or the data's start states in the start situation and
+    /// carried through the steps by the data's nearest tries, that end in the goal. `None`
+    /// for a model saved before the images were kept.
+    pub open_loop_from_images: Option<f64>,
     /// Theorem 3's bound on the plan's θ choices: the steps' bounds summed, at most 1.
     pub theorem3_bound: f64,
     /// The goal predicates.
@@ -156,10 +161,14 @@ impl Model {
                     .state_space
                     .check(&s)
                     .map_err(|e| PyValueError::new_err(format!("start: {e}")))?;
-                Some(parasym::pipeline::execute::state_symbols(learned, &s))
+                Some(s)
             }
             None => None,
         };
+        let start_state = start;
+        let start = start_state
+            .as_ref()
+            .map(|s| parasym::pipeline::execute::state_symbols(learned, s));
         let pipe = Pipeline::builder()
             .and_then(|b| b.name(learned.model.name.clone()).build())
             .map_err(|e| from_pipeline(py, e))?;
@@ -171,6 +180,16 @@ impl Model {
         let problem_pddl = ppddl::write_problem(&learned.model, &problem)
             .map_err(|e| ModelError::new_err(e.to_string()))?;
         let bound = learned.plan_bound(&plan);
+        let open_loop_from_images = py
+            .detach(|| {
+                learned.image_open_loop(
+                    &problem,
+                    &plan,
+                    start_state.as_ref().map(std::slice::from_ref),
+                    &parasym::pipeline::images::ImageParams::default(),
+                )
+            })
+            .map(|p| p.success);
         Ok(Plan {
             steps: plan
                 .steps
@@ -193,6 +212,7 @@ impl Model {
                 &problem.goal,
                 &plan,
             ),
+            open_loop_from_images,
             goals,
             problem_pddl,
             plan_seconds,

@@ -23,6 +23,19 @@ def test_catapult_env_data_plans_all_walls_down(catapult_model, tmp_path):
     assert plan.predicted_success > 0.5
     # The plan's own chance (open loop) is at most the policy's, which can act again.
     assert 0.0 <= plan.open_loop_success <= plan.predicted_success + 1e-9
+    # Equation 2 from the data's images, for the data's start states: close to what running
+    # the plan as it is in the simulator gives (each θ uniform in its step's range).
+    assert plan.open_loop_from_images is not None
+    env = CatapultEnv()
+    rng = np.random.default_rng(5)
+    wins = 0
+    for run in range(100):
+        state, _ = env.reset(seed=1000 + run)
+        for s in plan.steps:
+            theta = rng.uniform(s.theta_lower, s.theta_upper)
+            state, *_ = env.step((s.skill_index, theta))
+        wins += all(abs(state[env.manifest.state_variables.index(v)]) > 1.2 for v in ("wall1.phi", "wall2.phi", "wall3.phi"))
+    assert abs(plan.open_loop_from_images - wins / 100) <= 0.1
     # Theorem 3's bound is the steps' Lemma 1 bounds summed (at most 1).
     assert all(s.bound >= 0.0 for s in plan.steps)
     # Each step's probabilities were counted from the data's tries.

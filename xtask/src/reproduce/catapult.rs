@@ -129,6 +129,8 @@ pub fn run(opts: &Options) -> Result<()> {
             ),
             ("sampled", Start::Reset),
         ] {
+            let starts = super::image_starts(&env, &start, opts.seed)?;
+            let predicted_images = super::image_open_loop(&learned, &problem, &plan, &starts);
             let open = success_rate(
                 &env,
                 trials,
@@ -156,9 +158,10 @@ pub fn run(opts: &Options) -> Result<()> {
             .0;
             let _ = writeln!(
                 table,
-                "| {} | {start_name} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+                "| {} | {start_name} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
                 goal.name,
                 plan.steps.len(),
+                predicted_images.map_or("–".into(), |p| format!("{p:.3}")),
                 predicted_open,
                 plan.success_probability.get(),
                 bound.total,
@@ -171,6 +174,7 @@ pub fn run(opts: &Options) -> Result<()> {
                 "plan": steps,
                 "predicted_success": plan.success_probability.get(),
                 "predicted_open_loop_success": predicted_open,
+                "predicted_open_loop_from_images": predicted_images,
                 "theorem3_bound": bound.total,
                 "step_bounds": bound.steps,
                 "measured_success": {"open_loop": open, "closed_loop": closed},
@@ -208,9 +212,11 @@ pub fn run(opts: &Options) -> Result<()> {
     let md = format!(
         "# Catapult (paper §IV-A)\n\nseed {seed}, {n} shots{quick}\n\n| quantity | paper | ours |\n|---|---|---|\n\
          | symbols | 16 | {sym} |\n| operators | – | {ops} |\n| wall-1 operator probability | 0.96 | {w1} |\n\
-         \n| goal | start | plan length | predicted, open loop | predicted, closed loop | Theorem 3 bound | open loop | closed loop |\n|---|---|---|---|---|---|---|---|\n{table}\n\
-         *Predicted, open loop* is the model's probability that the plan as it is reaches the \
-         goal (`SymbolicModel::open_loop_success`); *predicted, closed loop* the policy's, \
+         \n| goal | start | plan length | predicted, open loop, images | predicted, open loop, symbols | predicted, closed loop | Theorem 3 bound | open loop | closed loop |\n|---|---|---|---|---|---|---|---|---|\n{table}\n\
+         *Predicted, open loop, images* is Equation 2 carried through the data's images from \
+         the runs' start states (`Learned::image_open_loop`, 1,000 particles); *symbols* the \
+         symbolic model's probability that the plan as it is reaches the goal \
+         (`SymbolicModel::open_loop_success`); *predicted, closed loop* the policy's, \
          planning again after every shot; *Theorem 3 bound* is Σ √d·K·Δ/2 over the plan's \
          steps, how far its θ choices may lie below the best on their grids \
          (`Learned::plan_bound`); the last two columns are the measured shares of the \

@@ -55,6 +55,8 @@ struct Outcome {
     planned: std::result::Result<(Problem, Plan, f64), String>,
     open_loop: Option<f64>,
     closed_loop: Option<f64>,
+    /// The open-loop prediction from the images, from the runs' sampled starts.
+    images_open: Option<f64>,
 }
 
 impl Outcome {
@@ -106,8 +108,9 @@ struct SeedSummary {
     paper_plan: bool,
     inside: bool,
     reaches: bool,
-    /// Predicted and measured, open loop.
+    /// Predicted (by the symbolic model, and from the images) and measured, open loop.
     predicted: Option<f64>,
+    predicted_images: Option<f64>,
     measured: Option<f64>,
     /// Predicted (the policy's) and measured, closed loop.
     predicted_closed: Option<f64>,
@@ -117,12 +120,14 @@ struct SeedSummary {
 }
 
 impl SeedSummary {
-    /// Whether |predicted − measured| is at most max(0.05, the bound), open and closed loop.
-    fn within(&self) -> (bool, bool) {
+    /// Whether |predicted − measured| is at most max(0.05, the bound): open loop from the
+    /// images, open loop by the symbolic model, and closed loop.
+    fn within(&self) -> (bool, bool, bool) {
         let tol = self.bound.unwrap_or(0.0).max(0.05);
         let ok =
             |p: Option<f64>, m: Option<f64>| p.zip(m).is_some_and(|(p, m)| (p - m).abs() <= tol);
         (
+            ok(self.predicted_images, self.measured),
             ok(self.predicted, self.measured),
             ok(self.predicted_closed, self.measured_closed),
         )
@@ -156,8 +161,10 @@ fn experiment(params: &CoffeeParams, seed: u64, trials: usize, opts: &Options) -
         .plan(&learned, &goal, Some(&start_symbols))
         .map(|(problem, plan)| (problem, plan, t.elapsed().as_secs_f64()))
         .map_err(|e| e.to_string());
-    let (mut open_loop, mut closed_loop) = (None, None);
-    if let Ok((_, plan, _)) = &planned {
+    let (mut open_loop, mut closed_loop, mut images_open) = (None, None, None);
+    if let Ok((problem, plan, _)) = &planned {
+        let starts = super::image_starts(&env, &Start::Reset, seed)?;
+        images_open = super::image_open_loop(&learned, problem, plan, &starts);
         open_loop = Some(
             success_rate(&env, trials, seed ^ 0x0be1, &|e: &mut Coffee, s| {
                 run_open_loop(e, &Start::Reset, plan, &reached, s)
@@ -187,6 +194,7 @@ fn experiment(params: &CoffeeParams, seed: u64, trials: usize, opts: &Options) -
         planned,
         open_loop,
         closed_loop,
+        images_open,
     })
 }
 
@@ -295,7 +303,7 @@ pub fn run(opts: &Options) -> Result<()> {
         let reaches = o.open_loop.is_some_and(|s| s >= 0.8);
         let _ = writeln!(
             table,
-            "| {seed} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {seed} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             o.plan().map_or("no".into(), |p| p.steps.len().to_string()),
             plan_text(o),
             if o.is_paper_plan() { "yes" } else { "no" },
@@ -304,6 +312,7 @@ pub fn run(opts: &Options) -> Result<()> {
             } else {
                 "no"
             },
+            o.images_open.map_or("–".into(), |p| format!("{p:.2}")),
             o.predicted_open().map_or("–".into(), |p| format!("{p:.2}")),
             o.plan().map_or("–".into(), |p| format!(
                 "{:.2}",
@@ -322,6 +331,7 @@ pub fn run(opts: &Options) -> Result<()> {
             "ranges_inside_windows": o.ranges_inside(&params),
             "predicted_success": o.plan().map(|p| p.success_probability.get()),
             "predicted_open_loop_success": o.predicted_open(),
+            "predicted_open_loop_from_images": o.images_open,
             "theorem3_bound": o.bound(),
             "measured_success": {"open_loop": o.open_loop, "closed_loop": o.closed_loop},
             "reaches_goal": reaches,
@@ -339,6 +349,7 @@ pub fn run(opts: &Options) -> Result<()> {
             inside: o.ranges_inside(&params),
             reaches,
             predicted: o.predicted_open(),
+            predicted_images: o.images_open,
             measured: o.open_loop,
             predicted_closed: o.plan().map(|p| p.success_probability.get()),
             measured_closed: o.closed_loop,
@@ -365,14 +376,21 @@ pub fn run(opts: &Options) -> Result<()> {
             .filter_map(|o| Some((o.predicted? - o.measured?).abs()))
             .collect(),
     );
+    let mean_gap_images = mean_of(
+        outcomes
+            .iter()
+            .filter_map(|o| Some((o.predicted_images? - o.measured?).abs()))
+            .collect(),
+    );
     let mean_gap_closed = mean_of(
         outcomes
             .iter()
             .filter_map(|o| Some((o.predicted_closed? - o.measured_closed?).abs()))
             .collect(),
     );
-    let within_open = count(|o| o.within().0);
-    let within_closed = count(|o| o.within().1);
+    let within_images = count(|o| o.within().0);
+    let within_open = count(|o| o.within().1);
+    let within_closed = count(|o| o.within().2);
     let summary = json!({
         "seeds": n,
         "plans_found": planned,
@@ -380,6 +398,8 @@ pub fn run(opts: &Options) -> Result<()> {
         "paper_plans_with_ranges_inside_windows": inside,
         "goal_reaching_plans": reaching,
         "plan_lengths": lengths,
+        "mean_abs_predicted_from_images_minus_measured": mean_gap_images,
+        "within_bound_open_loop_from_images": within_images,
         "mean_abs_predicted_minus_measured": mean_gap,
         "mean_abs_predicted_minus_measured_closed_loop": mean_gap_closed,
         "within_bound_open_loop": within_open,
@@ -410,6 +430,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "ranges_inside_windows": main.ranges_inside(&params),
         "predicted_success": predicted,
         "predicted_open_loop_success": main.predicted_open(),
+        "predicted_open_loop_from_images": main.images_open,
         "theorem3_bound": main.bound(),
         "measured_success": {"open_loop": main.open_loop, "closed_loop": main.closed_loop},
         "trials": trials,
@@ -423,7 +444,8 @@ pub fn run(opts: &Options) -> Result<()> {
          | quantity | paper | ours |\n|---|---|---|\n\
          | plan | UnlockCabinet(66–72), OpenCabinet(), PickPlaceCup(−15–12), PressButton() | {plan} |\n\
          | ranges inside the true windows | – | {inside} |\n\
-         | predicted success, open loop (the plan as it is) | – | {pred_open} |\n\
+         | predicted success, open loop, from the images (Equation 2) | – | {pred_images} |\n\
+         | predicted success, open loop, by the symbolic model | – | {pred_open} |\n\
          | predicted success, closed loop (the policy) | – | {pred} |\n\
          | Theorem 3 bound on the θ choices | – | {bound} |\n\
          | measured success, {trials} runs, open loop | – | {open} |\n\
@@ -432,13 +454,15 @@ pub fn run(opts: &Options) -> Result<()> {
          ## Robustness over {n} seeds of data collection\n\n\
          A plan reaches the goal when at least 80 % of its {trials} open-loop executions from \
          sampled starts do.\n\n\
-         | seed | plan length | plan | paper's plan | ranges inside windows | predicted, open loop | predicted, closed loop | Theorem 3 bound | open loop | closed loop | reaches goal |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|\n{table}\n\
+         | seed | plan length | plan | paper's plan | ranges inside windows | predicted, open loop, images | predicted, open loop, symbols | predicted, closed loop | Theorem 3 bound | open loop | closed loop | reaches goal |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|\n{table}\n\
          Plans found for {planned} of {n} seeds; the paper's four-step plan for {paper} \
          ({inside_n} with both ranges inside the true windows); goal-reaching plans for \
-         {reaching} of {n}; mean |predicted − measured| {gap:.3} open loop, {gap_closed:.3} \
-         closed loop; |predicted − measured| at most max(0.05, the Theorem 3 bound) for \
-         {within_open} of {planned} plans open loop, {within_closed} closed loop.\n\n\
+         {reaching} of {n}; mean |predicted − measured| open loop {gap_images:.3} from the \
+         images and {gap:.3} by the symbolic model, {gap_closed:.3} closed loop; \
+         |predicted − measured| at most max(0.05, the Theorem 3 bound) for {within_images} of \
+         {planned} plans open loop from the images, {within_open} by the symbolic model, \
+         {within_closed} closed loop.\n\n\
          Timings, and the plan time beside the paper's {paper_t} s, are in `timings.md`: they \
          vary from run to run, while this report is the same for a seed whatever the thread \
          count.\n",
@@ -464,6 +488,8 @@ pub fn run(opts: &Options) -> Result<()> {
         ops = main.learned.model.operators.len(),
         inside_n = inside,
         gap = mean_gap,
+        gap_images = mean_gap_images,
+        pred_images = main.images_open.map_or("–".into(), |p| format!("{p:.3}")),
         gap_closed = mean_gap_closed,
         bound = main.bound().map_or("–".into(), |b| format!("{b:.3}")),
     );

@@ -48,6 +48,42 @@ fn value<'a>(args: &'a [String], i: usize, flag: &str, what: &str) -> Result<&'a
 }
 
 /// Writes a text file atomically.
+/// The start states an experiment's runs from `start` begin in, for the prediction from the
+/// images: the one state, or 200 draws of `reset` (seeded apart from the runs' own).
+pub fn image_starts<E: pamdp_core::Environment>(
+    env: &E,
+    start: &parasym::pipeline::execute::Start,
+    seed: u64,
+) -> Result<Vec<pamdp_core::State>> {
+    use parasym::pipeline::execute::Start;
+    Ok(match start {
+        Start::State(s) => vec![env.clone().reset_to(s)?],
+        Start::Reset => (0..200)
+            .map(|i| {
+                env.clone()
+                    .reset(&mut pamdp_core::rng::task_rng(seed ^ 0x1_4a6e, i))
+            })
+            .collect(),
+    })
+}
+
+/// The open-loop prediction from the images (`Learned::image_open_loop`) for runs from `starts`.
+pub fn image_open_loop(
+    learned: &parasym::pipeline::Learned,
+    problem: &pamdp_core::Problem,
+    plan: &pamdp_core::Plan,
+    starts: &[pamdp_core::State],
+) -> Option<f64> {
+    learned
+        .image_open_loop(
+            problem,
+            plan,
+            Some(starts),
+            &parasym::pipeline::images::ImageParams::default(),
+        )
+        .map(|p| p.success)
+}
+
 pub fn write(path: &std::path::Path, text: &str) -> Result<()> {
     Ok(pamdp_core::io::write_bytes_atomic(path, text.as_bytes())?)
 }

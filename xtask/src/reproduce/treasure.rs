@@ -80,6 +80,8 @@ struct Outcome {
     planned: std::result::Result<(Problem, Plan, f64), String>,
     open_loop: Option<f64>,
     closed_loop: Option<f64>,
+    /// The open-loop prediction from the images, from the runs' starts.
+    images: Option<parasym::pipeline::images::ImagePrediction>,
 }
 
 fn learn_and_plan(
@@ -109,8 +111,15 @@ fn learn_and_plan(
         .plan(&learned, &goal, Some(&start_symbols))
         .map(|(problem, plan)| (problem, plan, t.elapsed().as_secs_f64()))
         .map_err(|e| e.to_string());
-    let (mut open_loop, mut closed_loop) = (None, None);
-    if let Ok((_, plan, _)) = &planned {
+    let (mut open_loop, mut closed_loop, mut images) = (None, None, None);
+    if let Ok((problem, plan, _)) = &planned {
+        let starts = super::image_starts(&env, &Start::Reset, opts.seed)?;
+        images = learned.image_open_loop(
+            problem,
+            plan,
+            Some(&starts),
+            &parasym::pipeline::images::ImageParams::default(),
+        );
         let open = |e: &mut Treasure, s| run_open_loop(e, &Start::Reset, plan, &reached, s);
         open_loop = Some(success_rate(&env, trials, opts.seed ^ 0x0be1, &open)?.0);
         let closed = |e: &mut Treasure, s| {
@@ -134,6 +143,7 @@ fn learn_and_plan(
         planned,
         open_loop,
         closed_loop,
+        images,
     }))
 }
 
@@ -201,6 +211,7 @@ pub fn run(opts: &Options) -> Result<()> {
                 .open_loop_success(&problem.start, &problem.goal, p)
         })
     });
+    let images = ok.and_then(|o| o.images.clone());
     let bound = ok.and_then(|o| {
         o.planned
             .as_ref()
@@ -233,6 +244,8 @@ pub fn run(opts: &Options) -> Result<()> {
         "plan_error": plan_error,
         "predicted_success": predicted,
         "predicted_open_loop_success": predicted_open,
+        "predicted_open_loop_from_images": images.as_ref().map(|p| p.success),
+        "images_per_step": images.as_ref().map(|p| p.per_step.clone()),
         "theorem3_bound": bound,
         "measured_success": {
             "runs": trials,
@@ -264,7 +277,8 @@ pub fn run(opts: &Options) -> Result<()> {
          | goal | `{goal}` |\n\
          | plan from the game's start | {plan_line} |\n\
          | predicted success, closed loop (the policy, planning again after every option) | {pred} |\n\
-         | predicted success, open loop (the plan as it is) | {pred_open} |\n\
+         | predicted success, open loop, from the images (Equation 2, 1,000 particles) | {pred_images} |\n\
+         | predicted success, open loop, by the symbolic model | {pred_open} |\n\
          | Theorem 3 bound on the θ choices | {bound} |\n\
          | measured success, {trials} runs, open loop | {open} |\n\
          | measured success, {trials} runs, closed loop | {closed} |\n\n\
@@ -283,6 +297,9 @@ pub fn run(opts: &Options) -> Result<()> {
         goal = GOAL_PREDICATES.join(" ∧ "),
         pred = predicted.map_or("–".into(), |p| format!("{p:.3}")),
         pred_open = predicted_open.map_or("–".into(), |p| format!("{p:.3}")),
+        pred_images = images
+            .as_ref()
+            .map_or("–".into(), |p| format!("{:.3}", p.success)),
         bound = bound.map_or("–".into(), |b| format!("{b:.3}")),
         open = fmt_rate(ok.and_then(|o| o.open_loop)),
         closed = fmt_rate(ok.and_then(|o| o.closed_loop)),

@@ -47,16 +47,19 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     let pipe = parasym::pipeline::Pipeline::builder()?
         .name(learned.model.name.clone())
         .build()?;
-    let start = match args.start.as_deref() {
+    let start_state = match args.start.as_deref() {
         Some(text) => {
             let state = parse_state(text, learned.state_space.names())?;
             for warning in outside_data(&learned, &state) {
                 eprintln!("warning: {warning}");
             }
-            Some(parasym::pipeline::execute::state_symbols(&learned, &state))
+            Some(state)
         }
         None => None,
     };
+    let start = start_state
+        .as_ref()
+        .map(|s| parasym::pipeline::execute::state_symbols(&learned, s));
     let literals = parasym::pipeline::goal::goal_literals(
         &goal,
         &learned.state_space,
@@ -116,6 +119,14 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     let open_loop = learned
         .model
         .open_loop_success(&problem.start, &problem.goal, &plan);
+    // Equation 2 from the images, from the given state or the data's start states in the
+    // start situation.
+    let images = learned.image_open_loop(
+        &problem,
+        &plan,
+        start_state.as_ref().map(std::slice::from_ref),
+        &parasym::pipeline::images::ImageParams::default(),
+    );
     if args.json {
         println!(
             "{}",
@@ -123,13 +134,19 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
                 "plan": steps,
                 "predicted_success": plan.success_probability.get(),
                 "predicted_open_loop_success": open_loop,
+                "predicted_open_loop_from_images": images.as_ref().map(|p| p.success),
+                "images_per_step": images.as_ref().map(|p| p.per_step.clone()),
                 "theorem3_bound": bound.total,
                 "plan_seconds": seconds,
             })
         );
     } else {
+        let from_images = images.as_ref().map_or_else(String::new, |p| {
+            format!(" ({:.3} from the images)", p.success)
+        });
         println!(
-            "plan ({} steps, predicted success {:.3} closed loop, {:.3} open loop, {:.2} ms):",
+            "plan ({} steps, predicted success {:.3} closed loop, {:.3} open loop{from_images}, \
+             {:.2} ms):",
             plan.steps.len(),
             plan.success_probability.get(),
             open_loop,

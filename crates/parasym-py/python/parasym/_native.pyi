@@ -91,6 +91,7 @@ class Plan:
     steps: List[PlanStep]
     predicted_success: float
     open_loop_success: float
+    open_loop_from_images: Optional[float]
     theorem3_bound: float
     goals: List[str]
     problem_pddl: str

@@ -10,8 +10,8 @@ use crate::pipeline::Learned;
 /// skill names against the skills; each symbol's id and variables; each factor's variables; one
 /// grounding per symbol, over a known factor, as wide as the factor, with finite samples; each
 /// partition's skill, θ ranges, θ curve, outcomes (variables, and samples among the
-/// partition's); each operator's skill, θ range, symbols, rewards and partitions; and the start
-/// symbols.
+/// partition's); each operator's skill, θ range, symbols, rewards and partitions; the start
+/// symbols; and the images' shapes and values ([`crate::pipeline::images::Images`]).
 ///
 /// # Errors
 /// [`pamdp_core::Error::Format`] naming `file` and the first entry at fault.
@@ -166,6 +166,14 @@ pub fn validate(learned: &Learned, file: &str) -> Result<(), pamdp_core::Error> 
     }
     for &s in &learned.start_symbols {
         symbol("the start state", s)?;
+    }
+    if let Some(images) = &learned.images {
+        let dims: Vec<usize> = skills.iter().map(|s| s.parameters.dim()).collect();
+        images.check(n, &dims).map_err(|m| {
+            bad(format!(
+                "the images (the data's tries a plan is carried through): {m}"
+            ))
+        })?;
     }
     Ok(())
 }

@@ -10,7 +10,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::pipeline::factors::{Factor, factor_of, factors};
 use crate::pipeline::operators::{OutcomeSymbols, PartitionInput, Try, build_operators};
-use crate::pipeline::symbols::{GroundingSet, Source, SymbolGrounding, build_symbols};
+use crate::pipeline::symbols::{
+    GroundingSet, Source, SymbolGrounding, THIN_SAMPLES, build_symbols,
+};
 use crate::pipeline::theta::ThetaChoice;
 use crate::pipeline::{
     AutoScale, Error, Pipeline, SituationMerger, Stage, StageTimes, SymbolMerger,
@@ -66,6 +68,53 @@ pub struct PlanBound {
 }
 
 impl Learned {
+    /// Equation 2 from the data's images: `plan`'s open-loop success predicted by carrying
+    /// states from `starts` through it ([`crate::pipeline::images`]). Without `starts`, the
+    /// data's episode start states whose symbols are `problem.start`. `None` when the model
+    /// keeps no images (a file written before they were kept) or no start state is known.
+    pub fn image_open_loop(
+        &self,
+        problem: &pamdp_core::Problem,
+        plan: &pamdp_core::Plan,
+        starts: Option<&[pamdp_core::State]>,
+        params: &crate::pipeline::images::ImageParams,
+    ) -> Option<crate::pipeline::images::ImagePrediction> {
+        let images = self.images.as_ref()?;
+        let kept;
+        let starts = match starts {
+            Some(s) => s,
+            None => {
+                let mut want = problem.start.clone();
+                want.sort_unstable();
+                want.dedup();
+                let index =
+                    crate::pipeline::symbols::SymbolIndex::new(&self.factors, &self.groundings);
+                kept = images
+                    .start_states()
+                    .into_iter()
+                    .filter(|s| {
+                        let mut have: Vec<SymbolId> = index
+                            .describe(&self.groundings, s)
+                            .into_iter()
+                            .map(|x| SymbolId(x as u32))
+                            .collect();
+                        have.sort_unstable();
+                        have == want
+                    })
+                    .collect::<Vec<_>>();
+                &kept
+            }
+        };
+        images.open_loop(
+            &self.model,
+            (&self.factors, &self.groundings),
+            starts,
+            plan,
+            &problem.goal,
+            params,
+        )
+    }
+
     /// Theorem 3's bound for `plan`, from the θ curves of its operators' partitions.
     pub fn plan_bound(&self, plan: &pamdp_core::Plan) -> PlanBound {
         let steps: Vec<StepBound> = plan
@@ -124,6 +173,10 @@ pub struct Learned {
     /// from the data ([`crate::pipeline::AutoScale`]); `None` when the settings gave it.
     #[serde(default)]
     pub resolution: Option<Vec<f64>>,
+    /// The data's tries, kept to predict a plan's open-loop success from the images
+    /// ([`Learned::image_open_loop`]); `None` in model files written before they were kept.
+    #[serde(default)]
+    pub images: Option<crate::pipeline::images::Images>,
     /// Wall-clock seconds per stage.
     pub stage_seconds: StageTimes,
 }
@@ -275,6 +328,8 @@ pub(crate) fn learn(
             .check()
             .map_err(|e| Error::Params(format!("start_clusters: {e}")))?,
     };
+    // The data in its own units, for the images a plan's prediction is carried through.
+    let original = data;
     let (data, partitioner, merger): (&Dataset, &dyn Partitioner, &dyn SymbolMerger) = match &auto {
         Some(a) => (&a.data, &a.partitioner, &a.merger),
         None => (data, pipe.partitioner.as_ref(), pipe.merger.as_ref()),
@@ -430,8 +485,9 @@ pub(crate) fn learn(
         .unwrap_or_default();
     // Every try of every skill in symbols, so that each operator can be checked against what
     // the data saw in the combinations it is grounded in (OperatorParams::prior_tries). The
-    // nearest-sample search runs on at most 64 samples of each symbol.
-    let thinned: Vec<SymbolGrounding> = groundings.iter().map(|g| thin(g, 64)).collect();
+    // nearest-sample search runs on at most THIN_SAMPLES (64) samples of each symbol.
+    let thinned: Vec<SymbolGrounding> =
+        groundings.iter().map(|g| g.thinned(THIN_SAMPLES)).collect();
     let thin_index = crate::pipeline::symbols::SymbolIndex::new(&factors, &thinned);
     let tried_symbols: Vec<Vec<Vec<usize>>> = {
         // Many tries share a start state (every option that could not run at a decision
@@ -585,6 +641,11 @@ pub(crate) fn learn(
         start_symbols,
         start_situations,
         warnings,
+        images: Some(crate::pipeline::images::Images::from_dataset(
+            original,
+            auto.as_ref().map(|a| a.resolution.as_slice()),
+            pipe.seed,
+        )),
         resolution: auto.map(|a| a.resolution),
         stage_seconds: times,
     };
@@ -1026,20 +1087,6 @@ struct Fit<'w> {
     acceptance: Acceptance<'w>,
     keep: Vec<usize>,
     chosen: Vec<usize>,
-}
-
-/// The grounding with at most `max` of its samples (every k-th row, in order).
-fn thin(g: &SymbolGrounding, max: usize) -> SymbolGrounding {
-    let n = g.samples.nrows();
-    if n <= max {
-        return g.clone();
-    }
-    let rows: Vec<usize> = (0..max).map(|k| k * n / max).collect();
-    SymbolGrounding {
-        factor: g.factor,
-        samples: g.samples.select(Axis(0), &rows),
-        sources: g.sources.clone(),
-    }
 }
 
 /// The check of [`learn_precondition`] reads at most this many times the learner's training

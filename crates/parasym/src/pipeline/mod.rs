@@ -13,6 +13,7 @@
 pub mod execute;
 pub mod factors;
 pub mod goal;
+pub mod images;
 pub mod intersection;
 mod learn;
 pub mod operators;

@@ -44,6 +44,28 @@ pub struct SymbolGrounding {
     pub sources: Vec<Source>,
 }
 
+/// The samples per symbol a try's start state is read against when operators are counted
+/// and when a plan is carried through the images ([`SymbolGrounding::thinned`]).
+pub(crate) const THIN_SAMPLES: usize = 64;
+
+impl SymbolGrounding {
+    /// The grounding with at most `max` of its samples (every k-th row, in order): reading a
+    /// state's symbol from it is as good for the sets a DBSCAN scale separates, and costs
+    /// `max` rows however many samples the data gave.
+    pub(crate) fn thinned(&self, max: usize) -> SymbolGrounding {
+        let n = self.samples.nrows();
+        if n <= max {
+            return self.clone();
+        }
+        let rows: Vec<usize> = (0..max).map(|k| k * n / max).collect();
+        SymbolGrounding {
+            factor: self.factor,
+            samples: self.samples.select(Axis(0), &rows),
+            sources: self.sources.clone(),
+        }
+    }
+}
+
 pub use pamdp_core::SymbolMerger;
 
 /// Builds the symbols: per factor, in factor order, merge that factor's sets and make one symbol

@@ -1,0 +1,849 @@
+//! Equation 2 from the data's images: a plan's open-loop success predicted by carrying states
+//! through it, each step's next state drawn from the data's tries of its skill that started
+//! nearest.
+//!
+//! The symbolic model predicts a step's outcome from its operator's probabilities, which are
+//! counts over every try the operator's situation holds. When where a skill starts within that
+//! situation changes what it does, and the plan arrives somewhere in particular, the counts
+//! are the wrong average. In the Treasure Game a jump to a ledge lands on it 0.77 of the time
+//! over the data's tries, but 0.61 of the time from where the plan's previous move leaves the
+//! player, so the 42-step plan was predicted 0.307 and measures 0.22.
+//!
+//! The paper's Equation 2 is the product of the skill intersections along the plan, each over
+//! the image of the step before (Definition 2): Inter(o_i, θ, o_j, Z) is the probability that
+//! o_j runs, and gives its outcome, from a state drawn from o_i's image. [`Images`] estimates
+//! the images from the data, as a k-nearest-neighbour conditional density (the kernel
+//! estimate of `density` with an adaptive bandwidth): a state `s` and a step (skill, θ range)
+//! give the next state of one of the `k` tries of the skill with θ in the range whose start
+//! states lie nearest `s`, on the variables the step's operator's precondition reads (each in
+//! units of its clustering scale). The variables that try changed take its next values; the
+//! others keep `s`'s (the effect replaces its mask, as an option's subgoal effect does), and a
+//! try where the skill could not run leaves `s` as it is. Particles drawn from the start
+//! states are carried through every step, and the share that ends in the goal's symbols is the
+//! prediction. Its Monte-Carlo error is at most `½/√particles` (0.016 for 1,000).
+
+use pamdp_core::{Dataset, Literal, Plan, State, SymbolicModel};
+use rand::RngExt;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::pipeline::symbols::{SymbolGrounding, SymbolIndex, THIN_SAMPLES};
+
+/// The most tries kept per skill and kind (executed, not executed); a bigger dataset is
+/// subsampled (seeded), each kept try standing for the tries of its kind it was drawn from.
+pub const MAX_TRIES_PER_KIND: usize = 4_000;
+
+/// The most episode start states kept.
+pub const MAX_START_STATES: usize = 1_000;
+
+/// The data's tries, kept for predicting a plan's open-loop success (see the module docs).
+/// Values are stored in single precision: they are compared for nearness and copied, never
+/// summed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Images {
+    /// The number of state variables.
+    variables: usize,
+    /// Per variable, the length one distance unit is: its clustering scale when chosen from
+    /// the data, otherwise its standard deviation over the data's start states.
+    scale: Vec<f64>,
+    /// Per skill (indexed as the dataset's skills), its kept tries.
+    skills: Vec<SkillTries>,
+    /// Start states of the data's episodes (row-major, `variables` columns).
+    starts: Vec<f32>,
+}
+
+/// One skill's kept tries.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct SkillTries {
+    theta_dim: usize,
+    /// Row-major start states.
+    before: Vec<f32>,
+    /// Per try, the variables it changed and their next values (none where the skill did not
+    /// run): an option's effect is a few variables, so this is most of a next state's size.
+    changes: Vec<Vec<(u32, f32)>>,
+    /// Row-major θ, in double precision: ranges are often drawn through the data's own θ
+    /// (a box around an outcome's samples), and a rounded θ would fall outside them.
+    theta: Vec<f64>,
+    executed: Vec<bool>,
+    /// How many of the data's tries each kept try stands for: executed, not executed.
+    weight: [f64; 2],
+}
+
+impl SkillTries {
+    fn len(&self) -> usize {
+        self.executed.len()
+    }
+}
+
+/// Settings of [`Images::open_loop`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ImageParams {
+    /// States carried through the plan (default 1,000).
+    pub particles: usize,
+    /// The nearest tries a step's next state is drawn from (default 10).
+    pub neighbours: usize,
+    /// Seed of the draws: particle `i` draws from `task_rng(seed, i)`.
+    pub seed: u64,
+}
+
+impl Default for ImageParams {
+    fn default() -> Self {
+        Self {
+            particles: 1_000,
+            neighbours: 10,
+            seed: 0x1_4a6e,
+        }
+    }
+}
+
+/// A plan's open-loop success predicted from the data's images.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ImagePrediction {
+    /// The share of particles that end in the goal.
+    pub success: f64,
+    /// Particles carried.
+    pub particles: usize,
+    /// Per step, Equation 2's running product of intersections: the share of particles whose
+    /// state, after this step and after each before it, satisfied the next step's
+    /// precondition (the goal, after the last step). A step where this share falls is one
+    /// whose image misses the next skill's initiation set.
+    pub per_step: Vec<f64>,
+    /// Steps whose skill has no kept try with θ in the step's range; such a step leaves the
+    /// particles as they are, so the prediction is then not to be trusted.
+    pub untried_steps: Vec<usize>,
+}
+
+impl Images {
+    /// Keeps the tries of `data` (at most [`MAX_TRIES_PER_KIND`] per skill and kind) and its
+    /// episodes' start states (at most [`MAX_START_STATES`]), subsampled with `seed`.
+    /// `resolution` is the clustering scale of each variable when chosen from the data.
+    pub fn from_dataset(data: &Dataset, resolution: Option<&[f64]>, seed: u64) -> Self {
+        let before = data.before();
+        let after = data.after();
+        let theta = data.theta();
+        let variables = before.ncols();
+        let scale: Vec<f64> = match resolution {
+            Some(r) if r.len() == variables => r
+                .iter()
+                .map(|&x| if x.is_finite() && x > 0.0 { x } else { 1.0 })
+                .collect(),
+            _ => (0..variables)
+                .map(|v| {
+                    let col = before.column(v);
+                    let n = col.len().max(1) as f64;
+                    let mean = col.sum() / n;
+                    let sd = (col.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
+                    if sd.is_finite() && sd > 0.0 { sd } else { 1.0 }
+                })
+                .collect(),
+        };
+        let mut r = pamdp_core::rng::task_rng(seed, 0x1_4a6e);
+        let mut keep = |rows: Vec<usize>, max: usize| -> (Vec<usize>, f64) {
+            let n = rows.len();
+            if n <= max {
+                return (rows, 1.0);
+            }
+            let mut rows = rows;
+            // A partial Fisher–Yates shuffle, then the kept rows in data order.
+            for i in 0..max {
+                let j = r.random_range(i..n);
+                rows.swap(i, j);
+            }
+            rows.truncate(max);
+            rows.sort_unstable();
+            (rows, n as f64 / max as f64)
+        };
+        let skills = (0..data.skills().len())
+            .map(|k| {
+                let of_skill = |ran: bool| -> Vec<usize> {
+                    (0..data.len())
+                        .filter(|&i| data.skill_ids()[i].index() == k && data.executed()[i] == ran)
+                        .collect()
+                };
+                let (ran, w_ran) = keep(of_skill(true), MAX_TRIES_PER_KIND);
+                let (not, w_not) = keep(of_skill(false), MAX_TRIES_PER_KIND);
+                let mut rows: Vec<usize> = ran.into_iter().chain(not).collect();
+                rows.sort_unstable();
+                let flat = |m: ndarray::ArrayView2<'_, f64>, rows: &[usize]| -> Vec<f32> {
+                    rows.iter()
+                        .flat_map(|&i| m.row(i).iter().map(|&x| x as f32).collect::<Vec<_>>())
+                        .collect()
+                };
+                let executed: Vec<bool> = rows.iter().map(|&i| data.executed()[i]).collect();
+                let changes: Vec<Vec<(u32, f32)>> = rows
+                    .iter()
+                    .map(|&i| {
+                        if !data.executed()[i] {
+                            return Vec::new();
+                        }
+                        let (b, a) = (before.row(i), after.row(i));
+                        (0..variables)
+                            .filter(|&v| a[v] != b[v])
+                            .map(|v| (v as u32, a[v] as f32))
+                            .collect()
+                    })
+                    .collect();
+                SkillTries {
+                    theta_dim: data.skills()[k].parameters.dim(),
+                    before: flat(before, &rows),
+                    changes,
+                    theta: rows
+                        .iter()
+                        .flat_map(|&i| {
+                            theta
+                                .row(i)
+                                .iter()
+                                .take(data.skills()[k].parameters.dim())
+                                .copied()
+                                .collect::<Vec<_>>()
+                        })
+                        .collect(),
+                    executed,
+                    weight: [w_ran, w_not],
+                }
+            })
+            .collect();
+        let first: Vec<usize> = (0..data.len()).filter(|&i| data.steps()[i] == 0).collect();
+        let (first, _) = keep(first, MAX_START_STATES);
+        let starts = flat_rows(before, &first);
+        Self {
+            variables,
+            scale,
+            skills,
+            starts,
+        }
+    }
+
+    /// Checks a decoded copy against the model it came in: `variables` state variables and
+    /// skills of `theta_dims` θ dimensions; every length matches and every value is finite, so
+    /// that [`Images::open_loop`] cannot fail on it.
+    ///
+    /// # Errors
+    /// A sentence naming the first entry at fault.
+    pub(crate) fn check(&self, variables: usize, theta_dims: &[usize]) -> Result<(), String> {
+        if self.variables != variables {
+            return Err(format!(
+                "they keep states of {} variable(s), the model's state has {variables}",
+                self.variables
+            ));
+        }
+        if self.scale.len() != variables || self.scale.iter().any(|&x| !(x.is_finite() && x > 0.0))
+        {
+            return Err(format!(
+                "their {} distance scale(s) are not one finite positive length per state variable",
+                self.scale.len()
+            ));
+        }
+        if self.skills.len() != theta_dims.len() {
+            return Err(format!(
+                "they keep tries of {} skill(s), the model has {}",
+                self.skills.len(),
+                theta_dims.len()
+            ));
+        }
+        let finite = |x: &[f32]| x.iter().all(|v| v.is_finite());
+        for (k, (t, &d)) in self.skills.iter().zip(theta_dims).enumerate() {
+            let n = t.len();
+            let at = |what: &str| format!("skill {k}'s kept tries: {what}");
+            if t.theta_dim != d {
+                return Err(at(&format!(
+                    "θ of {} dimension(s), the skill has {d}",
+                    t.theta_dim
+                )));
+            }
+            if t.before.len() != n * variables || t.theta.len() != n * d || t.changes.len() != n {
+                return Err(at(&format!(
+                    "{} start value(s), {} θ value(s) and {} change list(s) for {n} tries",
+                    t.before.len(),
+                    t.theta.len(),
+                    t.changes.len()
+                )));
+            }
+            if !finite(&t.before) || t.theta.iter().any(|v| !v.is_finite()) {
+                return Err(at("a start value or θ that is not finite"));
+            }
+            for (i, c) in t.changes.iter().enumerate() {
+                if let Some(&(v, x)) = c
+                    .iter()
+                    .find(|&&(v, x)| v as usize >= variables || !x.is_finite())
+                {
+                    return Err(at(&format!("try {i} sets state variable {v} to {x}")));
+                }
+                if !t.executed[i] && !c.is_empty() {
+                    return Err(at(&format!("try {i} did not run but changes the state")));
+                }
+            }
+            if t.weight.iter().any(|&w| !(w.is_finite() && w > 0.0)) {
+                return Err(at(&format!("weights {:?}", t.weight)));
+            }
+        }
+        if variables > 0 && (!self.starts.len().is_multiple_of(variables) || !finite(&self.starts))
+        {
+            return Err(format!(
+                "their {} start value(s) are not whole finite states of {variables} variable(s)",
+                self.starts.len()
+            ));
+        }
+        Ok(())
+    }
+
+    /// The kept episode start states.
+    pub fn start_states(&self) -> Vec<State> {
+        self.starts
+            .chunks(self.variables.max(1))
+            .map(|c| c.iter().map(|&x| f64::from(x)).collect())
+            .collect()
+    }
+
+    /// Predicts the open-loop success of `plan` (Equation 2 from the images; module docs):
+    /// particles start at `starts` in turn and are carried through every step; the share whose
+    /// final state's symbols satisfy `goal` is returned. `None` when `starts` is empty.
+    pub fn open_loop(
+        &self,
+        model: &SymbolicModel,
+        symbols: (&[crate::pipeline::factors::Factor], &[SymbolGrounding]),
+        starts: &[State],
+        plan: &Plan,
+        goal: &[Literal],
+        params: &ImageParams,
+    ) -> Option<ImagePrediction> {
+        if starts.is_empty() || params.particles == 0 {
+            return None;
+        }
+        let k = params.neighbours.max(1);
+        // Symbols are read as operator building read the data's tries: against at most
+        // THIN_SAMPLES samples of each.
+        let thinned: Vec<SymbolGrounding> =
+            symbols.1.iter().map(|g| g.thinned(THIN_SAMPLES)).collect();
+        let index = SymbolIndex::new(symbols.0, &thinned);
+        // A state's symbol on each of `factors`.
+        let situation = |s: &[f64], factors: &[usize]| -> Vec<usize> {
+            factors
+                .iter()
+                .map(|&f| index.nearest(&thinned, f, s).unwrap_or(usize::MAX))
+                .collect()
+        };
+        // Per step: the kept tries with θ in its range, the factors and variables the step's
+        // operator's precondition reads, and each candidate's symbols on those factors.
+        let mut untried_steps = Vec::new();
+        let mut steps: Vec<Step<'_>> = Vec::with_capacity(plan.steps.len());
+        for (n, step) in plan.steps.iter().enumerate() {
+            let Some(tries) = self.skills.get(step.skill.index()) else {
+                untried_steps.push(n);
+                steps.push(Step::none(&EMPTY));
+                continue;
+            };
+            let d = tries.theta_dim;
+            let rows: Vec<usize> = (0..tries.len())
+                .filter(|&i| {
+                    step.theta_range.dim() == 0
+                        || step.theta_range.dim() != d
+                        || step.theta_range.contains(&tries.theta[i * d..(i + 1) * d])
+                })
+                .collect();
+            if rows.is_empty() {
+                untried_steps.push(n);
+            }
+            let mut vars: Vec<usize> = model
+                .operator(&step.operator)
+                .map(|o| {
+                    o.precondition
+                        .iter()
+                        .filter_map(|l| model.symbols.get(l.symbol.index()))
+                        .flat_map(|s| s.variables.iter().copied())
+                        .filter(|&v| v < self.variables)
+                        .collect()
+                })
+                .unwrap_or_default();
+            vars.sort_unstable();
+            vars.dedup();
+            let mut factors: Vec<usize> = model
+                .operator(&step.operator)
+                .map(|o| {
+                    o.precondition
+                        .iter()
+                        .filter_map(|l| thinned.get(l.symbol.index()).map(|g| g.factor))
+                        .collect()
+                })
+                .unwrap_or_default();
+            factors.sort_unstable();
+            factors.dedup();
+            let v = self.variables;
+            let situations: Vec<Vec<usize>> = rows
+                .par_iter()
+                .map(|&i| {
+                    let b: Vec<f64> = tries.before[i * v..(i + 1) * v]
+                        .iter()
+                        .map(|&x| f64::from(x))
+                        .collect();
+                    situation(&b, &factors)
+                })
+                .collect();
+            // The candidates' start states on `vars`, in distance units, row-major.
+            let at: Vec<f64> = rows
+                .iter()
+                .flat_map(|&i| {
+                    vars.iter()
+                        .map(move |&j| f64::from(tries.before[i * v + j]) / self.scale[j])
+                })
+                .collect();
+            let scale: Vec<f64> = vars.iter().map(|&j| self.scale[j]).collect();
+            steps.push(Step {
+                tries,
+                rows,
+                vars,
+                scale,
+                at,
+                factors,
+                situations,
+            });
+        }
+        // Whether `l` holds in state `s`: its symbol is the one nearest `s` on its factor.
+        let holds = |s: &[f64], l: &Literal| {
+            let nearest = thinned
+                .get(l.symbol.index())
+                .and_then(|g| index.nearest(&thinned, g.factor, s));
+            (nearest == Some(l.symbol.index())) == l.positive
+        };
+        // What must hold after each step for the plan to go on: the next step's operator's
+        // precondition, and the goal after the last.
+        let next_needs: Vec<&[Literal]> = (0..plan.steps.len())
+            .map(|n| match plan.steps.get(n + 1) {
+                Some(next) => model
+                    .operator(&next.operator)
+                    .map_or(&[][..], |o| o.precondition.as_slice()),
+                None => goal,
+            })
+            .collect();
+        let finals: Vec<(bool, Vec<bool>)> = (0..params.particles)
+            .into_par_iter()
+            .map(|i| {
+                let mut r = pamdp_core::rng::task_rng(params.seed, i as u64);
+                let mut s: Vec<f64> = starts[i % starts.len()].clone();
+                let mut on_path = Vec::with_capacity(steps.len());
+                let mut going = true;
+                for (n, step) in steps.iter().enumerate() {
+                    let here = situation(&s, &step.factors);
+                    if let Some(pick) = step.draw(&s, &here, k, &mut r) {
+                        for &(j, a) in &step.tries.changes[pick] {
+                            s[j as usize] = f64::from(a);
+                        }
+                    }
+                    going = going && next_needs[n].iter().all(|l| holds(&s, l));
+                    on_path.push(going);
+                }
+                (goal.iter().all(|l| holds(&s, l)), on_path)
+            })
+            .collect();
+        let n = finals.len() as f64;
+        let success = finals.iter().filter(|(ok, _)| *ok).count() as f64 / n;
+        let per_step = (0..steps.len())
+            .map(|j| finals.iter().filter(|(_, on)| on[j]).count() as f64 / n)
+            .collect();
+        Some(ImagePrediction {
+            success,
+            particles: params.particles,
+            per_step,
+            untried_steps,
+        })
+    }
+}
+
+fn flat_rows(m: ndarray::ArrayView2<'_, f64>, rows: &[usize]) -> Vec<f32> {
+    rows.iter()
+        .flat_map(|&i| m.row(i).iter().map(|&x| x as f32).collect::<Vec<_>>())
+        .collect()
+}
+
+/// A skill with no kept try.
+static EMPTY: SkillTries = SkillTries {
+    theta_dim: 0,
+    before: Vec::new(),
+    changes: Vec::new(),
+    theta: Vec::new(),
+    executed: Vec::new(),
+    weight: [1.0, 1.0],
+};
+
+/// One plan step's candidates: the kept tries of its skill with θ in its range.
+struct Step<'a> {
+    tries: &'a SkillTries,
+    /// Indices into `tries`.
+    rows: Vec<usize>,
+    /// The variables that say which are near.
+    vars: Vec<usize>,
+    /// Their scales.
+    scale: Vec<f64>,
+    /// The candidates' start states on `vars`, divided by `scale`, row-major.
+    at: Vec<f64>,
+    /// The factors the precondition reads.
+    factors: Vec<usize>,
+    /// Each candidate's symbols on `factors`.
+    situations: Vec<Vec<usize>>,
+}
+
+impl<'a> Step<'a> {
+    fn none(tries: &'a SkillTries) -> Self {
+        Self {
+            tries,
+            rows: Vec::new(),
+            vars: Vec::new(),
+            scale: Vec::new(),
+            at: Vec::new(),
+            factors: Vec::new(),
+            situations: Vec::new(),
+        }
+    }
+
+    /// One of the `k` candidates nearest `s` on the step's variables among those that start
+    /// in `s`'s situation (its symbols on the precondition's factors, `here`; all candidates
+    /// when none does), drawn with probability proportional to the tries each stands for (ties
+    /// at the k-th distance broken by row order); with no variables, any of them. `None`
+    /// without candidates.
+    fn draw(
+        &self,
+        s: &[f64],
+        here: &[usize],
+        k: usize,
+        r: &mut pamdp_core::rng::SeedRng,
+    ) -> Option<usize> {
+        if self.rows.is_empty() {
+            return None;
+        }
+        let m = self.vars.len();
+        let same: Vec<usize> = (0..self.rows.len())
+            .filter(|&c| self.situations[c] == here)
+            .collect();
+        let pool: Vec<usize> = if same.is_empty() {
+            (0..self.rows.len()).collect()
+        } else {
+            same
+        };
+        let here_at: Vec<f64> = self
+            .vars
+            .iter()
+            .zip(&self.scale)
+            .map(|(&j, sc)| s[j] / sc)
+            .collect();
+        let mut near: Vec<(f64, usize)> = pool
+            .into_iter()
+            .map(|c| {
+                let d = self.at[c * m..(c + 1) * m]
+                    .iter()
+                    .zip(&here_at)
+                    .map(|(a, b)| (a - b).powi(2))
+                    .sum::<f64>();
+                (d, c)
+            })
+            .collect();
+        let k = if m == 0 {
+            near.len()
+        } else {
+            k.min(near.len())
+        };
+        if k < near.len() {
+            near.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            near.truncate(k);
+        }
+        near.sort_unstable_by_key(|&(_, c)| c);
+        let w = |c: usize| self.tries.weight[usize::from(!self.tries.executed[self.rows[c]])];
+        let total: f64 = near.iter().map(|&(_, c)| w(c)).sum();
+        let mut x = r.random::<f64>() * total;
+        let mut pick = near.last().map(|&(_, c)| c)?;
+        for &(_, c) in &near {
+            x -= w(c);
+            if x < 0.0 {
+                pick = c;
+                break;
+            }
+        }
+        Some(self.rows[pick])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use crate::pipeline::factors::Factor;
+    use pamdp_core::{
+        Operator, Outcome, ParameterSpace, PlanStep, Probability, Skill, SkillId, StateSpace,
+        Symbol, SymbolId, SymbolKind, ThetaRange, Transition,
+    };
+    use rand::RngExt;
+
+    /// A world of one place variable x ∈ [0, 1] and a prize flag y. `place` moves x into
+    /// [0, 0.2]; `reach` wins the prize with probability 1 for x < 0.5 and 0.2 beyond. Half the
+    /// episodes place before reaching, half reach from where they start (x uniform).
+    fn world() -> Dataset {
+        let mut r = pamdp_core::rng::rng(3);
+        let mut ts = Vec::new();
+        for episode in 0..600u64 {
+            let x: f64 = r.random();
+            let mut step = 0;
+            let mut at = x;
+            if episode % 2 == 0 {
+                let placed = 0.2 * r.random::<f64>();
+                ts.push(Transition {
+                    episode,
+                    step,
+                    skill: SkillId(0),
+                    theta: vec![],
+                    before: vec![at, 0.0],
+                    after: vec![placed, 0.0],
+                    reward: -1.0,
+                    executed: true,
+                });
+                step += 1;
+                at = placed;
+            }
+            let wins = r.random::<f64>() < if at < 0.5 { 1.0 } else { 0.2 };
+            ts.push(Transition {
+                episode,
+                step,
+                skill: SkillId(1),
+                theta: vec![],
+                before: vec![at, 0.0],
+                after: vec![at, if wins { 1.0 } else { 0.0 }],
+                reward: -1.0,
+                executed: true,
+            });
+        }
+        let skills = vec![
+            Skill::new("place", ParameterSpace::none()).unwrap(),
+            Skill::new("reach", ParameterSpace::none()).unwrap(),
+        ];
+        Dataset::from_transitions(StateSpace::new(["x", "y"]).unwrap(), skills, &ts).unwrap()
+    }
+
+    /// The symbolic model of the world: one symbol for x (anywhere), two for y; `reach` wins
+    /// with its data average, 0.6, wherever x is.
+    fn model() -> (SymbolicModel, Vec<Factor>, Vec<SymbolGrounding>) {
+        let symbol = |i: u32, v: usize| Symbol {
+            id: SymbolId(i),
+            name: format!("symbol_{i}"),
+            kind: SymbolKind::Distributional,
+            variables: vec![v],
+            description: String::new(),
+        };
+        let op = |name: &str, skill: u32, pre: Vec<Literal>, p: f64, add, delete| Operator {
+            name: name.into(),
+            skill: SkillId(skill),
+            theta_range: ThetaRange::empty(),
+            precondition: pre,
+            outcomes: vec![Outcome {
+                probability: Probability::new(p).unwrap(),
+                add,
+                delete,
+                reward: -1.0,
+            }],
+            partitions: vec![],
+            tries: 300,
+        };
+        let model = SymbolicModel {
+            name: "world".into(),
+            skills: vec!["place".into(), "reach".into()],
+            symbols: vec![symbol(0, 0), symbol(1, 1), symbol(2, 1)],
+            operators: vec![
+                op(
+                    "place",
+                    0,
+                    vec![Literal::pos(SymbolId(0))],
+                    1.0,
+                    vec![],
+                    vec![],
+                ),
+                op(
+                    "reach",
+                    1,
+                    vec![Literal::pos(SymbolId(0)), Literal::pos(SymbolId(1))],
+                    0.6,
+                    vec![SymbolId(2)],
+                    vec![SymbolId(1)],
+                ),
+            ],
+        };
+        let factors = vec![Factor { variables: vec![0] }, Factor { variables: vec![1] }];
+        let xs = ndarray::Array2::from_shape_fn((11, 1), |(i, _)| i as f64 / 10.0);
+        let groundings = vec![
+            SymbolGrounding {
+                factor: 0,
+                samples: xs,
+                sources: vec![],
+            },
+            SymbolGrounding {
+                factor: 1,
+                samples: ndarray::arr2(&[[0.0]]),
+                sources: vec![],
+            },
+            SymbolGrounding {
+                factor: 1,
+                samples: ndarray::arr2(&[[1.0]]),
+                sources: vec![],
+            },
+        ];
+        (model, factors, groundings)
+    }
+
+    fn plan(skills: &[(u32, &str)]) -> Plan {
+        Plan {
+            steps: skills
+                .iter()
+                .map(|&(s, name)| PlanStep {
+                    skill: SkillId(s),
+                    theta_range: ThetaRange::empty(),
+                    operator: name.into(),
+                })
+                .collect(),
+            success_probability: Probability::ONE,
+        }
+    }
+
+    fn starts() -> Vec<State> {
+        (0..200)
+            .map(|i| vec![(f64::from(i) + 0.5) / 200.0, 0.0])
+            .collect()
+    }
+
+    #[test]
+    fn the_image_of_the_step_before_decides_the_next_steps_success() {
+        let images = Images::from_dataset(&world(), None, 1);
+        let (model, factors, groundings) = model();
+        let goal = [Literal::pos(SymbolId(2))];
+        let params = ImageParams::default();
+        let predict = |p: &Plan| {
+            images
+                .open_loop(
+                    &model,
+                    (&factors, &groundings),
+                    &starts(),
+                    p,
+                    &goal,
+                    &params,
+                )
+                .unwrap()
+        };
+        // Placed first, x lies in [0, 0.2], where reaching always wins: the symbolic model
+        // says 0.6 (its average over all of the data's reaches), the images 1.
+        let placed = plan(&[(0, "place"), (1, "reach")]);
+        let symbolic = model.open_loop_success(&[SymbolId(0), SymbolId(1)], &goal, &placed);
+        assert!((symbolic - 0.6).abs() < 1e-12);
+        let p = predict(&placed);
+        assert!(p.success >= 0.98, "{p:?}");
+        assert_eq!(p.per_step.len(), 2);
+        assert!(p.per_step[0] == 1.0 && p.per_step[1] == p.success);
+        // Reaching from uniform x: 0.5 · 1 + 0.5 · 0.2 = 0.6.
+        let p = predict(&plan(&[(1, "reach")]));
+        assert!((p.success - 0.6).abs() < 0.06, "{p:?}");
+        assert!(p.untried_steps.is_empty());
+    }
+
+    #[test]
+    fn a_prediction_is_the_same_whatever_the_thread_count() {
+        let images = Images::from_dataset(&world(), None, 1);
+        let (model, factors, groundings) = model();
+        let goal = [Literal::pos(SymbolId(2))];
+        let p = plan(&[(1, "reach")]);
+        let run = || {
+            images.open_loop(
+                &model,
+                (&factors, &groundings),
+                &starts(),
+                &p,
+                &goal,
+                &ImageParams::default(),
+            )
+        };
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(run);
+        assert_eq!(one, run());
+    }
+
+    #[test]
+    fn no_start_no_prediction_and_an_untried_skill_is_named() {
+        let images = Images::from_dataset(&world(), None, 1);
+        let (model, factors, groundings) = model();
+        let goal = [Literal::pos(SymbolId(2))];
+        let p = plan(&[(1, "reach")]);
+        let symbols = (&factors[..], &groundings[..]);
+        let params = ImageParams::default();
+        assert!(
+            images
+                .open_loop(&model, symbols, &[], &p, &goal, &params)
+                .is_none()
+        );
+        // A skill the data never tried leaves the particles where they are.
+        let unknown = plan(&[(7, "reach")]);
+        let got = images
+            .open_loop(&model, symbols, &starts(), &unknown, &goal, &params)
+            .unwrap();
+        assert_eq!(got.untried_steps, vec![0]);
+        assert_eq!(got.success, 0.0);
+    }
+
+    #[test]
+    fn a_copy_that_does_not_fit_its_model_is_refused() {
+        let images = Images::from_dataset(&world(), None, 1);
+        assert_eq!(images.check(2, &[0, 0]), Ok(()));
+        let err = |f: &dyn Fn(&mut Images), dims: &[usize]| {
+            let mut i = images.clone();
+            f(&mut i);
+            i.check(2, dims).unwrap_err()
+        };
+        assert_eq!(
+            err(&|_| {}, &[0]),
+            "they keep tries of 2 skill(s), the model has 1"
+        );
+        assert_eq!(
+            err(&|_| {}, &[0, 1]),
+            "skill 1's kept tries: θ of 0 dimension(s), the skill has 1"
+        );
+        assert!(
+            err(&|i| i.skills[0].before.pop().map_or((), |_| ()), &[0, 0])
+                .starts_with("skill 0's kept tries: 599 start value(s), 0 θ value(s) and 300")
+        );
+        assert_eq!(
+            err(&|i| i.skills[1].changes[3] = vec![(7, 1.0)], &[0, 0]),
+            "skill 1's kept tries: try 3 sets state variable 7 to 1"
+        );
+        assert_eq!(
+            err(&|i| i.scale[1] = f64::NAN, &[0, 0]),
+            "their 2 distance scale(s) are not one finite positive length per state variable"
+        );
+        assert_eq!(
+            err(&|i| i.starts.push(0.5), &[0, 0]),
+            "their 1201 start value(s) are not whole finite states of 2 variable(s)"
+        );
+        assert_eq!(
+            images.check(3, &[0, 0]).unwrap_err(),
+            "they keep states of 2 variable(s), the model's state has 3"
+        );
+    }
+
+    #[test]
+    fn big_datasets_are_subsampled_and_each_kept_try_stands_for_its_share() {
+        let data = world();
+        let images = Images::from_dataset(&data, None, 1);
+        // 300 `place` and 600 `reach` tries, all executed: kept whole.
+        assert_eq!(images.skills[0].len(), 300);
+        assert_eq!(images.skills[1].len(), 600);
+        assert_eq!(images.skills[1].weight, [1.0, 1.0]);
+        assert_eq!(images.start_states().len(), 600);
+        // `place` changes x only; `reach` changes y when it wins.
+        assert!(
+            images.skills[0]
+                .changes
+                .iter()
+                .all(|c| c.len() == 1 && c[0].0 == 0)
+        );
+        assert!(
+            images.skills[1]
+                .changes
+                .iter()
+                .all(|c| c.iter().all(|&(v, _)| v == 1))
+        );
+    }
+}
