@@ -11,8 +11,9 @@
 //!    with KS tests (§IV-A2; `density`);
 //! 4. **search θ**: the range where a partition's effect is most likely (§III; `intersect`);
 //! 5. build probabilistic **operators** (§IV-A3), drop those under 0.25, write PPDDL (`ppddl`);
-//! 6. **plan** for a goal over named state variables (`planner`) and run the plan back as skills
-//!    with θ drawn from their ranges ([`pipeline::execute`]).
+//! 6. **plan** for a goal over named state variables (`planner`), predict the plan's open-loop
+//!    success from the data's images (Equation 2, [`pipeline::images`]) and run the plan back as
+//!    skills with θ drawn from their ranges ([`pipeline::execute`]).
 //!
 //! Models are saved and loaded with [`model`]; [`inspect`] describes one in words. The
 //! `parasym` command (crate `parasym-cli`) offers `learn`, `plan`, `inspect` and `solve` (any PPDDL file, the IPPC
