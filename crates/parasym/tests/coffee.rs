@@ -69,7 +69,7 @@ fn the_papers_plan_with_ranges_inside_the_true_windows_and_it_works_when_run() {
     let env = Coffee::new(params.clone()).unwrap();
     let start = env.clone().reset(&mut rng::rng(7));
     let symbols = state_symbols(&learned, &start);
-    let (_, plan) = pipe.plan(&learned, &goal(), Some(&symbols)).unwrap();
+    let (problem, plan) = pipe.plan(&learned, &goal(), Some(&symbols)).unwrap();
     let skills: Vec<CoffeeSkill> = plan
         .steps
         .iter()
@@ -103,6 +103,22 @@ fn the_papers_plan_with_ranges_inside_the_true_windows_and_it_works_when_run() {
     .unwrap();
     assert_eq!(rate, 1.0);
     assert!(runs.iter().all(|r| r.thetas.len() == 4));
+    // Equation 2 from the data's images, from 200 sampled starts, says the same within its
+    // Monte-Carlo error; so do the data's own start states in the start situation.
+    let starts: Vec<_> = (0..200)
+        .map(|i| env.clone().reset(&mut rng::task_rng(5, i)))
+        .collect();
+    let params = parasym::pipeline::images::ImageParams::default();
+    let from_images = learned
+        .image_open_loop(&problem, &plan, Some(&starts), &params)
+        .unwrap();
+    assert!(from_images.success >= 0.97, "{from_images:?}");
+    assert_eq!(from_images.per_step.len(), 4);
+    assert!(from_images.untried_steps.is_empty());
+    let from_data = learned
+        .image_open_loop(&problem, &plan, None, &params)
+        .unwrap();
+    assert!(from_data.success >= 0.97, "{from_data:?}");
 }
 
 #[test]
