@@ -21,8 +21,16 @@
 //! try where the skill could not run leaves `s` as it is. Particles drawn from the start
 //! states are carried through every step, and the share that ends in the goal's symbols is the
 //! prediction. Its Monte-Carlo error is at most `½/√particles` (0.016 for 1,000).
+//!
+//! The same tries serve the paper's stage traits, so `intersect` can estimate Inter on the
+//! data: [`Images::skill_image`] is a skill's [`pamdp_core::ImageModel`] (the tries nearest
+//! (s, θ)), [`Images::start_distribution`] the data's start states as Z
+//! ([`pamdp_core::StateDistribution`]), and [`SymbolicPrecondition`] an operator's
+//! precondition read through the symbols ([`pamdp_core::PreconditionModel`]);
+//! `intersect::Intersection::new(&image, &next, &z).estimate(θ, n, seed)` is then
+//! Inter(o_i, θ, o_j, Z) of Definition 3.
 
-use pamdp_core::{Dataset, Literal, Plan, State, SymbolicModel};
+use pamdp_core::{Dataset, Literal, Plan, SkillId, State, SymbolicModel};
 use rand::RngExt;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -449,6 +457,170 @@ impl Images {
     }
 }
 
+impl Images {
+    /// Skill `skill`'s image as the paper's stage trait: [`pamdp_core::ImageModel`] by the
+    /// `neighbours` tries nearest (s, θ). `None` for a skill the images do not hold.
+    pub fn skill_image(&self, skill: SkillId, neighbours: usize) -> Option<SkillImage<'_>> {
+        let tries = self.skills.get(skill.index())?;
+        let d = tries.theta_dim;
+        let n = tries.len().max(1) as f64;
+        let theta_scale = (0..d)
+            .map(|j| {
+                let col = (0..tries.len()).map(|i| tries.theta[i * d + j]);
+                let mean = col.clone().sum::<f64>() / n;
+                let sd = (col.map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
+                if sd.is_finite() && sd > 0.0 { sd } else { 1.0 }
+            })
+            .collect();
+        Some(SkillImage {
+            images: self,
+            tries,
+            theta_scale,
+            neighbours: neighbours.max(1),
+        })
+    }
+
+    /// The kept episode start states as Z, a [`pamdp_core::StateDistribution`] (each drawn
+    /// with equal probability). `None` when none is kept.
+    pub fn start_distribution(&self) -> Option<StartStates> {
+        let states = self.start_states();
+        (!states.is_empty()).then_some(StartStates(states))
+    }
+}
+
+/// One skill's image from the data's tries (Definition 2, `Image(Z, o, θ)` as a sampler): for a
+/// start state s and θ, the next state of one of the `k` kept tries nearest (s, θ) — every
+/// state variable in units of its scale, each θ dimension in units of its standard deviation
+/// over the tries — drawn with probability proportional to the tries each stands for; the
+/// variables that try changed take its next values, the others keep s's. A k-nearest-neighbour
+/// conditional density of s′ given (s, θ), so [`intersect::Intersection`] can estimate
+/// Inter(o_i, θ, o_j, Z) on the data itself.
+#[derive(Clone, Debug)]
+pub struct SkillImage<'a> {
+    images: &'a Images,
+    tries: &'a SkillTries,
+    theta_scale: Vec<f64>,
+    neighbours: usize,
+}
+
+impl pamdp_core::ImageModel for SkillImage<'_> {
+    fn theta_dim(&self) -> usize {
+        self.tries.theta_dim
+    }
+
+    fn sample_next(&self, state: &[f64], theta: &[f64], rng: &mut dyn rand::Rng) -> State {
+        let (v, d) = (self.images.variables, self.tries.theta_dim);
+        let mut s = state.to_vec();
+        if self.tries.len() == 0 || state.len() != v {
+            return s;
+        }
+        let mut near: Vec<(f64, usize)> = (0..self.tries.len())
+            .map(|i| {
+                let ds: f64 = (0..v)
+                    .map(|j| {
+                        ((f64::from(self.tries.before[i * v + j]) - state[j])
+                            / self.images.scale[j])
+                            .powi(2)
+                    })
+                    .sum();
+                let dt: f64 = (0..d.min(theta.len()))
+                    .map(|j| {
+                        ((self.tries.theta[i * d + j] - theta[j]) / self.theta_scale[j]).powi(2)
+                    })
+                    .sum();
+                (ds + dt, i)
+            })
+            .collect();
+        let k = self.neighbours.min(near.len());
+        if k < near.len() {
+            near.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            near.truncate(k);
+        }
+        near.sort_unstable_by_key(|&(_, i)| i);
+        let w = |i: usize| self.tries.weight[usize::from(!self.tries.executed[i])];
+        let total: f64 = near.iter().map(|&(_, i)| w(i)).sum();
+        let mut x = rng.random::<f64>() * total;
+        let mut pick = near[near.len() - 1].1;
+        for &(_, i) in &near {
+            x -= w(i);
+            if x < 0.0 {
+                pick = i;
+                break;
+            }
+        }
+        for &(j, a) in &self.tries.changes[pick] {
+            s[j as usize] = f64::from(a);
+        }
+        s
+    }
+}
+
+/// The data's episode start states as Z, an empirical [`pamdp_core::StateDistribution`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct StartStates(Vec<State>);
+
+impl pamdp_core::StateDistribution for StartStates {
+    fn sample(&self, rng: &mut dyn rand::Rng) -> State {
+        self.0[rng.random_range(0..self.0.len())].clone()
+    }
+}
+
+/// An operator's precondition (or a goal) read through the symbols, as a
+/// [`pamdp_core::PreconditionModel`]: 1 where the state's symbols satisfy every literal, else
+/// 0. With [`SkillImage`] and [`StartStates`] it is the `o_j` of [`intersect::Intersection`].
+#[derive(Clone, Debug)]
+pub struct SymbolicPrecondition {
+    literals: Vec<Literal>,
+    variables: Vec<usize>,
+    index: SymbolIndex,
+    groundings: Vec<SymbolGrounding>,
+}
+
+impl SymbolicPrecondition {
+    /// The conjunction `literals` over the symbols of `factors` and `groundings` (a
+    /// [`crate::pipeline::Learned`]'s), read against at most 64 samples of each symbol.
+    pub fn new(
+        literals: &[Literal],
+        factors: &[crate::pipeline::factors::Factor],
+        groundings: &[SymbolGrounding],
+    ) -> Self {
+        let groundings: Vec<SymbolGrounding> =
+            groundings.iter().map(|g| g.thinned(THIN_SAMPLES)).collect();
+        let mut variables: Vec<usize> = literals
+            .iter()
+            .filter_map(|l| groundings.get(l.symbol.index()))
+            .filter_map(|g| factors.get(g.factor))
+            .flat_map(|f| f.variables.iter().copied())
+            .collect();
+        variables.sort_unstable();
+        variables.dedup();
+        Self {
+            literals: literals.to_vec(),
+            variables,
+            index: SymbolIndex::new(factors, &groundings),
+            groundings,
+        }
+    }
+}
+
+impl pamdp_core::PreconditionModel for SymbolicPrecondition {
+    fn variables(&self) -> &[usize] {
+        &self.variables
+    }
+
+    fn probability(&self, state: ndarray::ArrayView1<'_, f64>) -> f64 {
+        let s = state.to_vec();
+        let holds = self.literals.iter().all(|l| {
+            let nearest = self
+                .groundings
+                .get(l.symbol.index())
+                .and_then(|g| self.index.nearest(&self.groundings, g.factor, &s));
+            (nearest == Some(l.symbol.index())) == l.positive
+        });
+        if holds { 1.0 } else { 0.0 }
+    }
+}
+
 fn flat_rows(m: ndarray::ArrayView2<'_, f64>, rows: &[usize]) -> Vec<f32> {
     rows.iter()
         .flat_map(|&i| m.row(i).iter().map(|&x| x as f32).collect::<Vec<_>>())
@@ -782,6 +954,50 @@ mod tests {
             .unwrap();
         assert_eq!(got.untried_steps, vec![0]);
         assert_eq!(got.success, 0.0);
+    }
+
+    #[test]
+    fn the_images_are_the_papers_stages_and_intersect_estimates_inter_on_them() {
+        use pamdp_core::{ImageModel, StateDistribution};
+        let images = Images::from_dataset(&world(), None, 1);
+        let (_, factors, groundings) = model();
+        let place = images.skill_image(SkillId(0), 10).unwrap();
+        let reach = images.skill_image(SkillId(1), 10).unwrap();
+        assert_eq!(place.theta_dim(), 0);
+        let mut r = pamdp_core::rng::rng(9);
+        // `place` from x = 0.9 lands in [0, 0.2]; `reach` from x = 0.1 always wins.
+        for _ in 0..20 {
+            let s = place.sample_next(&[0.9, 0.0], &[], &mut r);
+            assert!((0.0..=0.2).contains(&s[0]) && s[1] == 0.0, "{s:?}");
+            assert_eq!(reach.sample_next(&[0.1, 0.0], &[], &mut r), vec![0.1, 1.0]);
+        }
+        // Inter(reach, ·, "the prize", Z) with Z the data's start states (x uniform, y = 0):
+        // 0.5 · 1 + 0.5 · 0.2 = 0.6, as intersect's Monte-Carlo estimator reads it.
+        let prize = SymbolicPrecondition::new(&[Literal::pos(SymbolId(2))], &factors, &groundings);
+        let z = images.start_distribution().unwrap();
+        let e = intersect::Intersection::new(&reach, &prize, &z)
+            .estimate(&[], 4_000, 2)
+            .unwrap();
+        assert!((e.value - 0.6).abs() < 0.05, "{e:?}");
+        // Placing alone wins nothing; reaching from where `place` leaves x (Z the image of
+        // `place`, Definition 2) wins always: Equation 2's second factor.
+        let placed = intersect::Intersection::new(&place, &prize, &z)
+            .estimate(&[], 2_000, 2)
+            .unwrap();
+        assert_eq!(placed.value, 0.0);
+        struct After<'a>(&'a SkillImage<'a>, &'a StartStates);
+        impl StateDistribution for After<'_> {
+            fn sample(&self, rng: &mut dyn rand::Rng) -> State {
+                let s = self.1.sample(rng);
+                self.0.sample_next(&s, &[], rng)
+            }
+        }
+        let after = After(&place, &z);
+        let e = intersect::Intersection::new(&reach, &prize, &after)
+            .estimate(&[], 2_000, 2)
+            .unwrap();
+        assert!(e.value >= 0.98, "{e:?}");
+        assert!(images.skill_image(SkillId(5), 10).is_none());
     }
 
     #[test]
