@@ -335,6 +335,8 @@ impl Images {
         // operator's precondition reads, and each candidate's symbols on those factors.
         let mut untried_steps = Vec::new();
         let mut steps: Vec<Step<'_>> = Vec::with_capacity(plan.steps.len());
+        let mut read_tries: std::collections::BTreeMap<(usize, Vec<usize>), Vec<Vec<usize>>> =
+            std::collections::BTreeMap::new();
         for (n, step) in plan.steps.iter().enumerate() {
             let Some(tries) = self.skills.get(step.skill.index()) else {
                 untried_steps.push(n);
@@ -377,16 +379,27 @@ impl Images {
             factors.sort_unstable();
             factors.dedup();
             let v = self.variables;
-            let situations: Vec<Vec<usize>> = rows
-                .par_iter()
-                .map(|&i| {
-                    let b: Vec<f64> = tries.before[i * v..(i + 1) * v]
-                        .iter()
-                        .map(|&x| f64::from(x))
-                        .collect();
-                    situation(&b, &factors)
-                })
-                .collect();
+            // Every try's situation on these factors, once per skill and factor set (steps
+            // of one skill often read the same factors).
+            let all = read_tries
+                .entry((step.skill.index(), factors.clone()))
+                .or_insert_with(|| {
+                    (0..tries.len())
+                        .into_par_iter()
+                        .map(|i| {
+                            let b: Vec<f64> = tries.before[i * v..(i + 1) * v]
+                                .iter()
+                                .map(|&x| f64::from(x))
+                                .collect();
+                            situation(&b, &factors)
+                        })
+                        .collect()
+                });
+            let mut groups: std::collections::BTreeMap<Vec<usize>, Vec<usize>> =
+                std::collections::BTreeMap::new();
+            for (c, &i) in rows.iter().enumerate() {
+                groups.entry(all[i].clone()).or_default().push(c);
+            }
             // The candidates' start states on `vars`, in distance units, row-major.
             let at: Vec<f64> = rows
                 .iter()
@@ -403,7 +416,7 @@ impl Images {
                 scale,
                 at,
                 factors,
-                situations,
+                groups,
             });
         }
         // Whether `l` holds in state `s`: its symbol is the one nearest `s` on its factor.
@@ -650,8 +663,8 @@ struct Step<'a> {
     at: Vec<f64>,
     /// The factors the precondition reads.
     factors: Vec<usize>,
-    /// Each candidate's symbols on `factors`.
-    situations: Vec<Vec<usize>>,
+    /// The candidates (indices into `rows`) by their symbols on `factors`.
+    groups: std::collections::BTreeMap<Vec<usize>, Vec<usize>>,
 }
 
 impl<'a> Step<'a> {
@@ -663,7 +676,7 @@ impl<'a> Step<'a> {
             scale: Vec::new(),
             at: Vec::new(),
             factors: Vec::new(),
-            situations: Vec::new(),
+            groups: std::collections::BTreeMap::new(),
         }
     }
 
@@ -683,13 +696,13 @@ impl<'a> Step<'a> {
             return None;
         }
         let m = self.vars.len();
-        let same: Vec<usize> = (0..self.rows.len())
-            .filter(|&c| self.situations[c] == here)
-            .collect();
-        let pool: Vec<usize> = if same.is_empty() {
-            (0..self.rows.len()).collect()
-        } else {
-            same
+        let all: Vec<usize>;
+        let pool: &[usize] = match self.groups.get(here) {
+            Some(same) => same,
+            None => {
+                all = (0..self.rows.len()).collect();
+                &all
+            }
         };
         let here_at: Vec<f64> = self
             .vars
@@ -698,8 +711,8 @@ impl<'a> Step<'a> {
             .map(|(&j, sc)| s[j] / sc)
             .collect();
         let mut near: Vec<(f64, usize)> = pool
-            .into_iter()
-            .map(|c| {
+            .iter()
+            .map(|&c| {
                 let d = self.at[c * m..(c + 1) * m]
                     .iter()
                     .zip(&here_at)
