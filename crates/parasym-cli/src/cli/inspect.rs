@@ -17,6 +17,6 @@ pub struct InspectArgs {
 /// For a bad model file.
 pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
     let learned = parasym::model::load(&args.model)?;
-    print!("{}", parasym::inspect::describe(&learned));
+    super::emit(&parasym::inspect::describe(&learned))?;
     Ok(())
 }

@@ -150,8 +150,8 @@ pub fn run(args: &LearnArgs) -> anyhow::Result<()> {
         super::write_text(&dir.join(OUTPUTS[2]), &description)
     })?;
     if args.json {
-        println!(
-            "{}",
+        super::emit(&format!(
+            "{}\n",
             serde_json::json!({
                 "transitions": data.len(),
                 "partitions": learned.partitions.len(),
@@ -161,17 +161,17 @@ pub fn run(args: &LearnArgs) -> anyhow::Result<()> {
                 "stage_seconds": learned.stage_seconds.0,
                 "out": args.out,
             })
-        );
+        ))?;
     } else {
-        println!(
-            "learned {} symbols and {} operators from {} transitions ({} partitions) in {:.1} s; wrote {}",
+        super::emit(&format!(
+            "learned {} symbols and {} operators from {} transitions ({} partitions) in {:.1} s; wrote {}\n",
             learned.model.symbols.len(),
             learned.model.operators.len(),
             data.len(),
             learned.partitions.len(),
             learned.stage_seconds.total(),
             args.out.display()
-        );
+        ))?;
     }
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! `parasym plan MODEL --goal …`: plan for a goal over named state variables.
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -127,8 +128,10 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
         start_state.as_ref().map(std::slice::from_ref),
         &parasym::pipeline::images::ImageParams::default(),
     );
+    let mut text = String::new();
     if args.json {
-        println!(
+        let _ = writeln!(
+            text,
             "{}",
             serde_json::json!({
                 "plan": steps,
@@ -144,7 +147,8 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
         let from_images = images.as_ref().map_or_else(String::new, |p| {
             format!(" ({:.3} from the images)", p.success)
         });
-        println!(
+        let _ = writeln!(
+            text,
             "plan ({} steps, predicted success {:.3} closed loop, {:.3} open loop{from_images}, \
              {:.2} ms):",
             plan.steps.len(),
@@ -160,7 +164,8 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
                 0 => String::new(),
                 n => format!(", from {n} tries"),
             };
-            println!(
+            let _ = writeln!(
+                text,
                 "  {}. {}({})  [{}{counted}]{searched}",
                 i + 1,
                 skill(s.skill),
@@ -168,11 +173,13 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
                 s.operator
             );
         }
-        println!(
+        let _ = writeln!(
+            text,
             "Theorem 3 bound on the θ choices (Σ √d·K·Δ/2 over the steps): {:.3}",
             bound.total
         );
     }
+    super::emit(&text)?;
     Ok(())
 }
 

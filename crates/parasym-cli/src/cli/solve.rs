@@ -1,7 +1,6 @@
 //! `parasym solve DOMAIN [PROBLEM]`: ground a PPDDL problem and plan for it.
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -136,10 +135,5 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
             let _ = writeln!(text, "  {a}");
         }
     }
-    // A closed pipe (`parasym solve ... | head`) is not an error.
-    match std::io::stdout().lock().write_all(text.as_bytes()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => return Err(e.into()),
-        _ => {}
-    }
-    Ok(())
+    super::emit(&text)
 }
