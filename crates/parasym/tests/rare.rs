@@ -81,6 +81,19 @@ fn a_rare_skills_rare_outcome_is_an_effect_not_noise() {
         (0.15..=0.35).contains(&open),
         "predicted {open}\n{described}"
     );
+    // So does Equation 2 through the data's own tries, from the data's start states.
+    let images = learned
+        .image_open_loop(
+            &problem,
+            &plan,
+            None,
+            &parasym::pipeline::images::ImageParams::default(),
+        )
+        .unwrap();
+    assert!(
+        (0.15..=0.35).contains(&images.success),
+        "from the images {images:?}"
+    );
 }
 
 #[test]

@@ -176,4 +176,17 @@ fn plans_inside_the_window(window: &[(f64, f64)], transitions: usize, seed: u64)
         (predicted - open).abs() <= bound.total.max(0.05),
         "predicted {predicted}, measured {open}, bound {bound:?}"
     );
+    // So does Equation 2 through the data's tries with θ in the box.
+    let images = learned
+        .image_open_loop(
+            &problem,
+            &plan,
+            None,
+            &parasym::pipeline::images::ImageParams::default(),
+        )
+        .unwrap();
+    assert!(
+        (images.success - open).abs() <= bound.total.max(0.05),
+        "from the images {images:?}, measured {open}"
+    );
 }
