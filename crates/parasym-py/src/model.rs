@@ -106,6 +106,10 @@ pub struct Plan {
     /// carried through the steps by the data's nearest tries, that end in the goal. `None`
     /// for a model saved before the images were kept.
     pub open_loop_from_images: Option<f64>,
+    /// Per step, Equation 2's running product from the images: the share of those states that
+    /// satisfied the next step's precondition after this step and every one before it (the
+    /// goal, after the last). `None` with `open_loop_from_images`.
+    pub open_loop_per_step: Option<Vec<f64>>,
     /// Theorem 3's bound on the plan's θ choices: the steps' bounds summed, at most 1.
     pub theorem3_bound: f64,
     /// The goal predicates.
@@ -180,16 +184,16 @@ impl Model {
         let problem_pddl = ppddl::write_problem(&learned.model, &problem)
             .map_err(|e| ModelError::new_err(e.to_string()))?;
         let bound = learned.plan_bound(&plan);
-        let open_loop_from_images = py
-            .detach(|| {
-                learned.image_open_loop(
-                    &problem,
-                    &plan,
-                    start_state.as_ref().map(std::slice::from_ref),
-                    &parasym::pipeline::images::ImageParams::default(),
-                )
-            })
-            .map(|p| p.success);
+        let images = py.detach(|| {
+            learned.image_open_loop(
+                &problem,
+                &plan,
+                start_state.as_ref().map(std::slice::from_ref),
+                &parasym::pipeline::images::ImageParams::default(),
+            )
+        });
+        let open_loop_from_images = images.as_ref().map(|p| p.success);
+        let open_loop_per_step = images.map(|p| p.per_step);
         Ok(Plan {
             steps: plan
                 .steps
@@ -213,6 +217,7 @@ impl Model {
                 &plan,
             ),
             open_loop_from_images,
+            open_loop_per_step,
             goals,
             problem_pddl,
             plan_seconds,

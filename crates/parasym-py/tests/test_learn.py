@@ -26,6 +26,8 @@ def test_catapult_env_data_plans_all_walls_down(catapult_model, tmp_path):
     # Equation 2 from the data's images, for the data's start states: close to what running
     # the plan as it is in the simulator gives (each θ uniform in its step's range).
     assert plan.open_loop_from_images is not None
+    assert len(plan.open_loop_per_step) == len(plan.steps)
+    assert plan.open_loop_per_step[-1] <= plan.open_loop_per_step[0] <= 1.0
     env = CatapultEnv()
     rng = np.random.default_rng(5)
     wins = 0

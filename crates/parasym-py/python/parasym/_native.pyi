@@ -92,6 +92,7 @@ class Plan:
     predicted_success: float
     open_loop_success: float
     open_loop_from_images: Optional[float]
+    open_loop_per_step: Optional[List[float]]
     theorem3_bound: float
     goals: List[str]
     problem_pddl: str
