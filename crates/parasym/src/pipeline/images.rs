@@ -12,13 +12,16 @@
 //! The paper's Equation 2 is the product of the skill intersections along the plan, each over
 //! the image of the step before (Definition 2): Inter(o_i, θ, o_j, Z) is the probability that
 //! o_j runs, and gives its outcome, from a state drawn from o_i's image. [`Images`] estimates
-//! the images from the data, as a k-nearest-neighbour conditional density (the kernel
-//! estimate of `density` with an adaptive bandwidth): a state `s` and a step (skill, θ range)
-//! give the next state of one of the `k` tries of the skill with θ in the range whose start
-//! states lie nearest `s`, on the variables the step's operator's precondition reads (each in
-//! units of its clustering scale). The variables that try changed take its next values; the
-//! others keep `s`'s (the effect replaces its mask, as an option's subgoal effect does), and a
-//! try where the skill could not run leaves `s` as it is. Particles drawn from the start
+//! the images from the data, as a k-nearest-neighbour conditional density: a state `s` and a
+//! step (skill, θ range) give the next state of one of the `k` tries of the skill with θ in
+//! the range that started in `s`'s symbols on the factors the step's operator's precondition
+//! reads (all such tries when none did) and, among those, nearest `s` on the precondition's
+//! variables (each in units of its clustering scale). The variables that try changed take its
+//! next values; the others keep `s`'s (the effect replaces its mask, as an option's subgoal
+//! effect does), and a try where the skill could not run leaves `s` as it is. A draw is thus a
+//! state the world was seen in, not one blurred by a kernel: `density::ConditionalKde` would
+//! add Gaussian noise to a player who lands on a floor or a wall that falls flat, and a
+//! blurred state can read as another symbol. Particles drawn from the start
 //! states are carried through every step, and the share that ends in the goal's symbols is the
 //! prediction. Its Monte-Carlo error is at most `½/√particles` (0.016 for 1,000).
 //!
