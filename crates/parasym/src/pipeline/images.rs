@@ -89,9 +89,9 @@ impl SkillTries {
 /// Settings of [`Images::open_loop`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ImageParams {
-    /// States carried through the plan (default 1,000).
+    /// States carried through the plan (default 1,000); 0 gives no prediction.
     pub particles: usize,
-    /// The nearest tries a step's next state is drawn from (default 10).
+    /// The nearest tries a step's next state is drawn from (default 10; 0 counts as 1).
     pub neighbours: usize,
     /// Seed of the draws: particle `i` draws from `task_rng(seed, i)`.
     pub seed: u64,
@@ -961,6 +961,15 @@ mod tests {
         assert!(
             images
                 .open_loop(&model, symbols, &[], &p, &goal, &params)
+                .is_none()
+        );
+        let none = ImageParams {
+            particles: 0,
+            ..params
+        };
+        assert!(
+            images
+                .open_loop(&model, symbols, &starts(), &p, &goal, &none)
                 .is_none()
         );
         // A skill the data never tried leaves the particles where they are.
