@@ -308,7 +308,8 @@ impl Images {
 
     /// Predicts the open-loop success of `plan` (Equation 2 from the images; module docs):
     /// particles start at `starts` in turn and are carried through every step; the share whose
-    /// final state's symbols satisfy `goal` is returned. `None` when `starts` is empty.
+    /// final state's symbols satisfy `goal` is returned. `None` when `starts` is empty, a start
+    /// state does not have the model's number of variables, or `params.particles` is 0.
     pub fn open_loop(
         &self,
         model: &SymbolicModel,
@@ -318,7 +319,10 @@ impl Images {
         goal: &[Literal],
         params: &ImageParams,
     ) -> Option<ImagePrediction> {
-        if starts.is_empty() || params.particles == 0 {
+        if starts.is_empty()
+            || params.particles == 0
+            || starts.iter().any(|s| s.len() != self.variables)
+        {
             return None;
         }
         let k = params.neighbours.max(1);
@@ -510,7 +514,8 @@ impl Images {
 /// over the tries — drawn with probability proportional to the tries each stands for; the
 /// variables that try changed take its next values, the others keep s's. A k-nearest-neighbour
 /// conditional density of s′ given (s, θ), so [`intersect::Intersection`] can estimate
-/// Inter(o_i, θ, o_j, Z) on the data itself.
+/// Inter(o_i, θ, o_j, Z) on the data itself. A state without the model's number of variables
+/// comes back unchanged.
 #[derive(Clone, Debug)]
 pub struct SkillImage<'a> {
     images: &'a Images,
@@ -624,8 +629,13 @@ impl pamdp_core::PreconditionModel for SymbolicPrecondition {
         &self.variables
     }
 
+    /// 1 or 0; NaN for a state too short for the variables the literals read.
     fn probability(&self, state: ndarray::ArrayView1<'_, f64>) -> f64 {
         let s = state.to_vec();
+        // The literals' factors' variables: all a literal's reading looks at.
+        if self.variables.last().is_some_and(|&v| v >= s.len()) {
+            return f64::NAN;
+        }
         let holds = self.literals.iter().all(|l| {
             let nearest = self
                 .groundings
@@ -963,6 +973,12 @@ mod tests {
                 .open_loop(&model, symbols, &[], &p, &goal, &params)
                 .is_none()
         );
+        let short = [vec![0.5]];
+        assert!(
+            images
+                .open_loop(&model, symbols, &short, &p, &goal, &params)
+                .is_none()
+        );
         let none = ImageParams {
             particles: 0,
             ..params
@@ -1023,6 +1039,10 @@ mod tests {
             .unwrap();
         assert!(e.value >= 0.98, "{e:?}");
         assert!(images.skill_image(SkillId(5), 10).is_none());
+        // A state too short for the prize's variable has no probability; nor a prediction.
+        use pamdp_core::PreconditionModel;
+        assert!(prize.probability(ndarray::arr1(&[0.5]).view()).is_nan());
+        assert_eq!(prize.probability(ndarray::arr1(&[0.5, 1.0]).view()), 1.0);
     }
 
     #[test]
