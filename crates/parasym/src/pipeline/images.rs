@@ -84,6 +84,11 @@ impl SkillTries {
     fn len(&self) -> usize {
         self.executed.len()
     }
+
+    /// How many of the data's tries try `i` stands for.
+    fn weight_of(&self, i: usize) -> f64 {
+        self.weight[usize::from(!self.executed[i])]
+    }
 }
 
 /// Settings of [`Images::open_loop`].
@@ -139,13 +144,7 @@ impl Images {
                 .map(|&x| if x.is_finite() && x > 0.0 { x } else { 1.0 })
                 .collect(),
             _ => (0..variables)
-                .map(|v| {
-                    let col = before.column(v);
-                    let n = col.len().max(1) as f64;
-                    let mean = col.sum() / n;
-                    let sd = (col.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
-                    if sd.is_finite() && sd > 0.0 { sd } else { 1.0 }
-                })
+                .map(|v| spread(before.column(v).iter().copied()))
                 .collect(),
         };
         let mut r = pamdp_core::rng::task_rng(seed, 0x1_4a6e);
@@ -175,11 +174,6 @@ impl Images {
                 let (not, w_not) = keep(of_skill(false), MAX_TRIES_PER_KIND);
                 let mut rows: Vec<usize> = ran.into_iter().chain(not).collect();
                 rows.sort_unstable();
-                let flat = |m: ndarray::ArrayView2<'_, f64>, rows: &[usize]| -> Vec<f32> {
-                    rows.iter()
-                        .flat_map(|&i| m.row(i).iter().map(|&x| x as f32).collect::<Vec<_>>())
-                        .collect()
-                };
                 let executed: Vec<bool> = rows.iter().map(|&i| data.executed()[i]).collect();
                 let changes: Vec<Vec<(u32, f32)>> = rows
                     .iter()
@@ -196,7 +190,7 @@ impl Images {
                     .collect();
                 SkillTries {
                     theta_dim: data.skills()[k].parameters.dim(),
-                    before: flat(before, &rows),
+                    before: flat_rows(before, &rows),
                     changes,
                     theta: rows
                         .iter()
@@ -361,28 +355,21 @@ impl Images {
             if rows.is_empty() {
                 untried_steps.push(n);
             }
-            let mut vars: Vec<usize> = model
+            let pre = model
                 .operator(&step.operator)
-                .map(|o| {
-                    o.precondition
-                        .iter()
-                        .filter_map(|l| model.symbols.get(l.symbol.index()))
-                        .flat_map(|s| s.variables.iter().copied())
-                        .filter(|&v| v < self.variables)
-                        .collect()
-                })
-                .unwrap_or_default();
+                .map_or(&[][..], |o| o.precondition.as_slice());
+            let mut vars: Vec<usize> = pre
+                .iter()
+                .filter_map(|l| model.symbols.get(l.symbol.index()))
+                .flat_map(|s| s.variables.iter().copied())
+                .filter(|&v| v < self.variables)
+                .collect();
             vars.sort_unstable();
             vars.dedup();
-            let mut factors: Vec<usize> = model
-                .operator(&step.operator)
-                .map(|o| {
-                    o.precondition
-                        .iter()
-                        .filter_map(|l| thinned.get(l.symbol.index()).map(|g| g.factor))
-                        .collect()
-                })
-                .unwrap_or_default();
+            let mut factors: Vec<usize> = pre
+                .iter()
+                .filter_map(|l| thinned.get(l.symbol.index()).map(|g| g.factor))
+                .collect();
             factors.sort_unstable();
             factors.dedup();
             let v = self.variables;
@@ -426,13 +413,7 @@ impl Images {
                 groups,
             });
         }
-        // Whether `l` holds in state `s`: its symbol is the one nearest `s` on its factor.
-        let holds = |s: &[f64], l: &Literal| {
-            let nearest = thinned
-                .get(l.symbol.index())
-                .and_then(|g| index.nearest(&thinned, g.factor, s));
-            (nearest == Some(l.symbol.index())) == l.positive
-        };
+        let holds = |s: &[f64], l: &Literal| literal_holds(&index, &thinned, s, l);
         // What must hold after each step for the plan to go on: the next step's operator's
         // precondition, and the goal after the last.
         let next_needs: Vec<&[Literal]> = (0..plan.steps.len())
@@ -483,14 +464,8 @@ impl Images {
     pub fn skill_image(&self, skill: SkillId, neighbours: usize) -> Option<SkillImage<'_>> {
         let tries = self.skills.get(skill.index())?;
         let d = tries.theta_dim;
-        let n = tries.len().max(1) as f64;
         let theta_scale = (0..d)
-            .map(|j| {
-                let col = (0..tries.len()).map(|i| tries.theta[i * d + j]);
-                let mean = col.clone().sum::<f64>() / n;
-                let sd = (col.map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
-                if sd.is_finite() && sd > 0.0 { sd } else { 1.0 }
-            })
+            .map(|j| spread((0..tries.len()).map(|i| tries.theta[i * d + j])))
             .collect();
         Some(SkillImage {
             images: self,
@@ -535,7 +510,7 @@ impl pamdp_core::ImageModel for SkillImage<'_> {
         if self.tries.len() == 0 || state.len() != v {
             return s;
         }
-        let mut near: Vec<(f64, usize)> = (0..self.tries.len())
+        let near: Vec<(f64, usize)> = (0..self.tries.len())
             .map(|i| {
                 let ds: f64 = (0..v)
                     .map(|j| {
@@ -553,22 +528,9 @@ impl pamdp_core::ImageModel for SkillImage<'_> {
             })
             .collect();
         let k = self.neighbours.min(near.len());
-        if k < near.len() {
-            near.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            near.truncate(k);
-        }
-        near.sort_unstable_by_key(|&(_, i)| i);
-        let w = |i: usize| self.tries.weight[usize::from(!self.tries.executed[i])];
-        let total: f64 = near.iter().map(|&(_, i)| w(i)).sum();
-        let mut x = rng.random::<f64>() * total;
-        let mut pick = near[near.len() - 1].1;
-        for &(_, i) in &near {
-            x -= w(i);
-            if x < 0.0 {
-                pick = i;
-                break;
-            }
-        }
+        let Some(pick) = pick_near(near, k, |i| self.tries.weight_of(i), rng) else {
+            return s;
+        };
         for &(j, a) in &self.tries.changes[pick] {
             s[j as usize] = f64::from(a);
         }
@@ -636,15 +598,61 @@ impl pamdp_core::PreconditionModel for SymbolicPrecondition {
         if self.variables.last().is_some_and(|&v| v >= s.len()) {
             return f64::NAN;
         }
-        let holds = self.literals.iter().all(|l| {
-            let nearest = self
-                .groundings
-                .get(l.symbol.index())
-                .and_then(|g| self.index.nearest(&self.groundings, g.factor, &s));
-            (nearest == Some(l.symbol.index())) == l.positive
-        });
+        let holds = self
+            .literals
+            .iter()
+            .all(|l| literal_holds(&self.index, &self.groundings, &s, l));
         if holds { 1.0 } else { 0.0 }
     }
+}
+
+/// The standard deviation of `values` (over n), or 1 when it is 0 or not finite: the length
+/// one distance unit is along a variable or θ dimension.
+fn spread(values: impl Iterator<Item = f64> + Clone) -> f64 {
+    let n = values.clone().count().max(1) as f64;
+    let mean = values.clone().sum::<f64>() / n;
+    let sd = (values.map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
+    if sd.is_finite() && sd > 0.0 { sd } else { 1.0 }
+}
+
+/// Whether literal `l` holds in state `s`: its symbol is the one nearest `s` on its factor.
+fn literal_holds(
+    index: &SymbolIndex,
+    groundings: &[SymbolGrounding],
+    s: &[f64],
+    l: &Literal,
+) -> bool {
+    let nearest = groundings
+        .get(l.symbol.index())
+        .and_then(|g| index.nearest(groundings, g.factor, s));
+    (nearest == Some(l.symbol.index())) == l.positive
+}
+
+/// Of `near` (distance, try) pairs, one of the `k` nearest (ties at the k-th distance broken
+/// by try order), drawn with probability proportional to `weight`; `None` when `near` is
+/// empty.
+fn pick_near<R: rand::Rng + ?Sized>(
+    mut near: Vec<(f64, usize)>,
+    k: usize,
+    weight: impl Fn(usize) -> f64,
+    r: &mut R,
+) -> Option<usize> {
+    if k < near.len() {
+        near.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        near.truncate(k);
+    }
+    near.sort_unstable_by_key(|&(_, i)| i);
+    let total: f64 = near.iter().map(|&(_, i)| weight(i)).sum();
+    let mut x = r.random::<f64>() * total;
+    let mut pick = near.last().map(|&(_, i)| i)?;
+    for &(_, i) in &near {
+        x -= weight(i);
+        if x < 0.0 {
+            pick = i;
+            break;
+        }
+    }
+    Some(pick)
 }
 
 fn flat_rows(m: ndarray::ArrayView2<'_, f64>, rows: &[usize]) -> Vec<f32> {
@@ -723,7 +731,7 @@ impl<'a> Step<'a> {
             .zip(&self.scale)
             .map(|(&j, sc)| s[j] / sc)
             .collect();
-        let mut near: Vec<(f64, usize)> = pool
+        let near: Vec<(f64, usize)> = pool
             .iter()
             .map(|&c| {
                 let d = self.at[c * m..(c + 1) * m]
@@ -739,22 +747,7 @@ impl<'a> Step<'a> {
         } else {
             k.min(near.len())
         };
-        if k < near.len() {
-            near.select_nth_unstable_by(k - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            near.truncate(k);
-        }
-        near.sort_unstable_by_key(|&(_, c)| c);
-        let w = |c: usize| self.tries.weight[usize::from(!self.tries.executed[self.rows[c]])];
-        let total: f64 = near.iter().map(|&(_, c)| w(c)).sum();
-        let mut x = r.random::<f64>() * total;
-        let mut pick = near.last().map(|&(_, c)| c)?;
-        for &(_, c) in &near {
-            x -= w(c);
-            if x < 0.0 {
-                pick = c;
-                break;
-            }
-        }
+        let pick = pick_near(near, k, |c| self.tries.weight_of(self.rows[c]), r)?;
         Some(self.rows[pick])
     }
 }
