@@ -13,11 +13,7 @@ use crate::pipeline::{Error, Learned, Pipeline, Predicate};
 /// The symbols that describe a state: per factor, the symbol with a grounding sample nearest
 /// to the state's values on the factor (see [`SymbolIndex`]).
 pub fn state_symbols(learned: &Learned, state: &[f64]) -> Vec<SymbolId> {
-    SymbolIndex::new(&learned.factors, &learned.groundings)
-        .describe(&learned.groundings, state)
-        .into_iter()
-        .map(|s| SymbolId(s as u32))
-        .collect()
+    SymbolIndex::new(&learned.factors, &learned.groundings).symbols(&learned.groundings, state)
 }
 
 /// How one run of a plan went.
@@ -101,11 +97,7 @@ pub fn run_closed_loop<E: Environment>(
         if goal(&state) {
             break;
         }
-        let symbols: Vec<SymbolId> = index
-            .describe(&learned.groundings, &state)
-            .into_iter()
-            .map(|s| SymbolId(s as u32))
-            .collect();
+        let symbols = index.symbols(&learned.groundings, &state);
         let Ok((_, plan)) = pipeline.plan(learned, goal_predicates, Some(&symbols)) else {
             break;
         };

@@ -93,11 +93,7 @@ impl Learned {
                     .start_states()
                     .into_iter()
                     .filter(|s| {
-                        let mut have: Vec<SymbolId> = index
-                            .describe(&self.groundings, s)
-                            .into_iter()
-                            .map(|x| SymbolId(x as u32))
-                            .collect();
+                        let mut have = index.symbols(&self.groundings, s);
                         have.sort_unstable();
                         have == want
                     })

@@ -276,6 +276,14 @@ impl SymbolIndex {
             .filter_map(|f| self.nearest(symbols, f, state))
             .collect()
     }
+
+    /// [`SymbolIndex::describe`] as symbol ids, in factor order.
+    pub fn symbols(&self, symbols: &[SymbolGrounding], state: &[f64]) -> Vec<pamdp_core::SymbolId> {
+        self.describe(symbols, state)
+            .into_iter()
+            .map(|s| pamdp_core::SymbolId(s as u32))
+            .collect()
+    }
 }
 
 #[cfg(test)]
