@@ -130,7 +130,8 @@ pub fn run(opts: &Options) -> Result<()> {
             ("sampled", Start::Reset),
         ] {
             let starts = super::image_starts(&env, &start, opts.seed)?;
-            let predicted_images = super::image_open_loop(&learned, &problem, &plan, &starts);
+            let predicted_images =
+                super::image_open_loop(&learned, &problem, &plan, &starts).map(|p| p.success);
             let open = success_rate(
                 &env,
                 trials,

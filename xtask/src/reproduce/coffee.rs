@@ -164,7 +164,7 @@ fn experiment(params: &CoffeeParams, seed: u64, trials: usize, opts: &Options) -
     let (mut open_loop, mut closed_loop, mut images_open) = (None, None, None);
     if let Ok((problem, plan, _)) = &planned {
         let starts = super::image_starts(&env, &Start::Reset, seed)?;
-        images_open = super::image_open_loop(&learned, problem, plan, &starts);
+        images_open = super::image_open_loop(&learned, problem, plan, &starts).map(|p| p.success);
         open_loop = Some(
             success_rate(&env, trials, seed ^ 0x0be1, &|e: &mut Coffee, s| {
                 run_open_loop(e, &Start::Reset, plan, &reached, s)

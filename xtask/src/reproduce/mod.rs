@@ -67,21 +67,20 @@ pub fn image_starts<E: pamdp_core::Environment>(
     })
 }
 
-/// The open-loop prediction from the images (`Learned::image_open_loop`) for runs from `starts`.
+/// The open-loop prediction from the images (`Learned::image_open_loop`, default settings) for
+/// runs from `starts`.
 pub fn image_open_loop(
     learned: &parasym::pipeline::Learned,
     problem: &pamdp_core::Problem,
     plan: &pamdp_core::Plan,
     starts: &[pamdp_core::State],
-) -> Option<f64> {
-    learned
-        .image_open_loop(
-            problem,
-            plan,
-            Some(starts),
-            &parasym::pipeline::images::ImageParams::default(),
-        )
-        .map(|p| p.success)
+) -> Option<parasym::pipeline::images::ImagePrediction> {
+    learned.image_open_loop(
+        problem,
+        plan,
+        Some(starts),
+        &parasym::pipeline::images::ImageParams::default(),
+    )
 }
 
 pub fn write(path: &std::path::Path, text: &str) -> Result<()> {

@@ -114,12 +114,7 @@ fn learn_and_plan(
     let (mut open_loop, mut closed_loop, mut images) = (None, None, None);
     if let Ok((problem, plan, _)) = &planned {
         let starts = super::image_starts(&env, &Start::Reset, opts.seed)?;
-        images = learned.image_open_loop(
-            problem,
-            plan,
-            Some(&starts),
-            &parasym::pipeline::images::ImageParams::default(),
-        );
+        images = super::image_open_loop(&learned, problem, plan, &starts);
         let open = |e: &mut Treasure, s| run_open_loop(e, &Start::Reset, plan, &reached, s);
         open_loop = Some(success_rate(&env, trials, opts.seed ^ 0x0be1, &open)?.0);
         let closed = |e: &mut Treasure, s| {

@@ -252,6 +252,15 @@ pub fn pair_cuts(
     Ok(cuts)
 }
 
+/// The outcome of each of the partition's samples (row index in its skill's data → outcome).
+fn outcome_of(part: &Partition) -> std::collections::HashMap<usize, usize> {
+    part.outcomes
+        .iter()
+        .enumerate()
+        .flat_map(|(o, out)| out.samples.iter().map(move |&r| (r, o)))
+        .collect()
+}
+
 /// The outcome cuts of one partition of a skill with one θ dimension: for each of its
 /// outcomes, the range of θ where that outcome is likely (Inter(θ) with the outcome's
 /// indicator in place of the next precondition's acceptance), when its share inside exceeds
@@ -279,12 +288,7 @@ pub fn outcome_cuts(
     let Some(view) = CutView::new(data, part, params, min_side) else {
         return Ok(Vec::new());
     };
-    let mut outcome_of = std::collections::HashMap::new();
-    for (o, out) in part.outcomes.iter().enumerate() {
-        for &r in &out.samples {
-            outcome_of.insert(r, o);
-        }
-    }
+    let outcome_of = outcome_of(part);
     let mut cuts = Vec::new();
     for o in 0..part.outcomes.len() {
         let is_o: Vec<f64> = view
@@ -374,12 +378,7 @@ pub fn outcome_boxes(
         })
         .collect();
     let neighbours = params.neighbours.max(1).min((n / 5).max(1));
-    let mut outcome_of = std::collections::HashMap::new();
-    for (o, out) in part.outcomes.iter().enumerate() {
-        for &r in &out.samples {
-            outcome_of.insert(r, o);
-        }
-    }
+    let outcome_of = outcome_of(part);
     let mut cuts = Vec::new();
     for o in 0..part.outcomes.len() {
         let is_o: Vec<bool> = rows.iter().map(|r| outcome_of.get(r) == Some(&o)).collect();
