@@ -159,16 +159,12 @@ impl Model {
             .map(|g| Predicate::parse(g))
             .collect::<Result<_, _>>()
             .map_err(|e| from_pipeline(py, e))?;
-        let start = match start {
-            Some(s) => {
-                learned
-                    .state_space
-                    .check(&s)
-                    .map_err(|e| PyValueError::new_err(format!("start: {e}")))?;
-                Some(s)
-            }
-            None => None,
-        };
+        if let Some(s) = &start {
+            learned
+                .state_space
+                .check(s)
+                .map_err(|e| PyValueError::new_err(format!("start: {e}")))?;
+        }
         let start_state = start;
         let start = start_state
             .as_ref()
