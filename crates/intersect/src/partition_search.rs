@@ -235,6 +235,7 @@ mod tests {
             after: Array2::from_shape_vec((n, 1), vec![1.0, 0.0, 1.0, 0.0, 1.0]).unwrap(),
             reward: Array1::zeros(n),
             executed: vec![true; n],
+            noise: Vec::new(),
         };
         let partition = Partition {
             skill: SkillId(0),
@@ -309,6 +310,7 @@ mod tests {
             after,
             reward: Array1::zeros(rows),
             executed: vec![true; rows],
+            noise: Vec::new(),
         };
         let share = inside.len() as f64 / rows as f64;
         let outside: Vec<usize> = (0..rows).filter(|i| !inside.contains(i)).collect();

@@ -63,6 +63,10 @@ pub struct SkillData {
     pub reward: Array1<f64>,
     /// Whether the skill ran.
     pub executed: Vec<bool>,
+    /// Per state variable, the measurement noise σ of one change s′ − s over the whole
+    /// dataset ([`Dataset::change_noise`]): a change within a few σ is a reading error, not an
+    /// effect. Empty, or 0 for a variable, where there is none to tell.
+    pub noise: Vec<f64>,
 }
 
 impl SkillData {
@@ -93,6 +97,7 @@ impl SkillData {
             after: self.after.select(Axis(0), idx),
             reward: self.reward.select(Axis(0), idx),
             executed: idx.iter().map(|&i| self.executed[i]).collect(),
+            noise: self.noise.clone(),
         }
     }
 
@@ -296,7 +301,8 @@ impl Dataset {
         }
     }
 
-    /// The rows of one skill, with θ cut to its own width.
+    /// The rows of one skill, with θ cut to its own width, and the whole dataset's
+    /// [measurement noise](Dataset::change_noise).
     ///
     /// # Errors
     /// [`Error::UnknownSkill`] for an id past the skill list.
@@ -316,6 +322,7 @@ impl Dataset {
             after: self.after.select(Axis(0), &rows),
             reward: rows.iter().map(|&i| self.reward[i]).collect(),
             executed: rows.iter().map(|&i| self.executed[i]).collect(),
+            noise: self.change_noise(),
             rows,
         })
     }

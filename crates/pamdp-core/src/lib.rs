@@ -65,6 +65,7 @@ pub mod dataset;
 pub mod env;
 pub mod error;
 pub mod io;
+pub mod noise;
 pub mod rng;
 pub mod skill;
 pub mod space;

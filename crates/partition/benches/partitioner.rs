@@ -66,6 +66,7 @@ fn catapult_like() -> SkillData {
         after,
         reward: Array1::zeros(N),
         executed: vec![true; N],
+        noise: Vec::new(),
     }
 }
 

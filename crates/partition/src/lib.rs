@@ -63,9 +63,10 @@
 //!     after,
 //!     reward: Array1::zeros(n),
 //!     executed: vec![true; n],
+//!     noise: Vec::new(),
 //! };
 //! let dbscan = DbscanParams { eps: 0.1, min_samples: 5 };
-//! let params = PartitionParams::with_option(OptionParams { effect: dbscan, start: dbscan, mask_tolerance: 1e-6 });
+//! let params = PartitionParams::with_option(OptionParams { effect: dbscan, start: dbscan, mask_tolerance: 1e-6, noise_sigmas: 6.0 });
 //! let partitions = params.check()?.partition(&data)?;
 //! assert_eq!(partitions.len(), 2);
 //! assert_eq!(partitions[0].theta_range.upper(), &[0.4975]); // midway between θ = 0.495 and 0.5

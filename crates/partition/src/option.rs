@@ -51,14 +51,21 @@ pub struct OptionPartitioner {
     effect: Dbscan,
     start: Dbscan,
     mask_tolerance: f64,
+    noise_sigmas: f64,
 }
 
 impl OptionPartitioner {
-    pub(crate) fn from_checked(effect: Dbscan, start: Dbscan, mask_tolerance: f64) -> Self {
+    pub(crate) fn from_checked(
+        effect: Dbscan,
+        start: Dbscan,
+        mask_tolerance: f64,
+        noise_sigmas: f64,
+    ) -> Self {
         Self {
             effect,
             start,
             mask_tolerance,
+            noise_sigmas,
         }
     }
 
@@ -188,8 +195,11 @@ impl OptionPartitioner {
 
     /// Per state variable, the change a sample must exceed for the variable to be in its effect
     /// mask: the tolerance times the variable's standard deviation over all start and next
-    /// states of `data`. Relative to each variable's own spread, so the same tolerance serves
-    /// lengths in kilometres and angles in degrees; a variable that never varies never changes.
+    /// states of `data`, or `noise_sigmas` times its measurement noise
+    /// ([`SkillData::noise`]), whichever is larger. Relative to each variable's own spread, so
+    /// the same tolerance serves lengths in kilometres and angles in degrees; above the noise,
+    /// so that a sensor's jitter on a variable the skill left alone is no effect; a variable
+    /// that never varies never changes.
     pub fn mask_thresholds(&self, data: &SkillData) -> Vec<f64> {
         let n = (data.before.nrows() + data.after.nrows()) as f64;
         (0..data.before.ncols())
@@ -202,7 +212,8 @@ impl OptionPartitioner {
                 }
                 let mean = (b.sum() + a.sum()) / n;
                 let ss: f64 = b.iter().chain(a.iter()).map(|x| (x - mean).powi(2)).sum();
-                self.mask_tolerance * (ss / n).sqrt()
+                let noise = data.noise.get(v).copied().unwrap_or(0.0);
+                (self.mask_tolerance * (ss / n).sqrt()).max(self.noise_sigmas * noise)
             })
             .collect()
     }

@@ -86,8 +86,23 @@ pub struct OptionParams {
     pub start: DbscanParams,
     /// A variable is in a sample's effect mask when |s′ᵢ − sᵢ| exceeds this fraction of the
     /// variable's standard deviation over the skill's start and next states (so the setting
-    /// does not depend on the variables' units).
+    /// does not depend on the variables' units), and also [`OptionParams::noise_sigmas`] times
+    /// the variable's measurement noise.
     pub mask_tolerance: f64,
+    /// A variable is in a sample's effect mask only when |s′ᵢ − sᵢ| also exceeds this many
+    /// times its measurement noise σ ([`pamdp_core::SkillData::noise`], estimated from the data
+    /// by [`pamdp_core::Dataset::change_noise`]). Default 6: a reading error of a normal
+    /// sensor passes 6σ about twice in a billion readings. Data without sensor noise has σ = 0,
+    /// and only `mask_tolerance` counts.
+    #[serde(default = "default_noise_sigmas")]
+    pub noise_sigmas: f64,
+}
+
+/// The default of [`OptionParams::noise_sigmas`].
+pub const DEFAULT_NOISE_SIGMAS: f64 = 6.0;
+
+fn default_noise_sigmas() -> f64 {
+    DEFAULT_NOISE_SIGMAS
 }
 
 impl Default for OptionParams {
@@ -105,6 +120,7 @@ impl OptionParams {
             effect: DbscanParams::catapult(),
             start: DbscanParams::catapult(),
             mask_tolerance: 1e-3,
+            noise_sigmas: DEFAULT_NOISE_SIGMAS,
         }
     }
 
@@ -115,6 +131,7 @@ impl OptionParams {
             effect: DbscanParams::coffee(),
             start: DbscanParams::coffee(),
             mask_tolerance: 1e-3,
+            noise_sigmas: DEFAULT_NOISE_SIGMAS,
         }
     }
 
@@ -125,6 +142,7 @@ impl OptionParams {
             effect: DbscanParams::jair(),
             start: DbscanParams::jair(),
             mask_tolerance: 1e-6,
+            noise_sigmas: DEFAULT_NOISE_SIGMAS,
         }
     }
 
@@ -132,21 +150,27 @@ impl OptionParams {
     ///
     /// # Errors
     /// As [`DbscanParams::check`] for either clustering; [`PartitionError::InvalidParameter`]
-    /// unless `mask_tolerance` is finite and non-negative.
+    /// unless `mask_tolerance` and `noise_sigmas` are finite and non-negative.
     pub fn check(&self) -> Result<crate::OptionPartitioner> {
         let effect = self.effect.check()?;
         let start = self.start.check()?;
-        if !(self.mask_tolerance.is_finite() && self.mask_tolerance >= 0.0) {
-            return Err(PartitionError::invalid(
-                "mask_tolerance",
-                self.mask_tolerance,
-                "must be finite and non-negative",
-            ));
+        for (name, value) in [
+            ("mask_tolerance", self.mask_tolerance),
+            ("noise_sigmas", self.noise_sigmas),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(PartitionError::invalid(
+                    name,
+                    value,
+                    "must be finite and non-negative",
+                ));
+            }
         }
         Ok(crate::OptionPartitioner::from_checked(
             effect,
             start,
             self.mask_tolerance,
+            self.noise_sigmas,
         ))
     }
 }

@@ -24,6 +24,18 @@
 //!    the widest gap within one. Otherwise the variable varies continuously (or not at all) and
 //!    has no situations of its own: its resolution is `None`.
 //!
+//! 5. a robot's data breaks step 4's premise: a skill that misses leaves its object anywhere
+//!    along the way, so between a start spot and a goal spot lies a continuous spread whose
+//!    many small gaps hide the jump. When step 4 finds no situations, the gaps are read
+//!    against their neighbourhood instead ([`density_gaps`]): a gap counts as a boundary
+//!    between situations when it is at least [`ResolutionParams::local_ratio`] times the mean
+//!    spacing of the [`ResolutionParams::local_window`] values beside it, on its sparser side,
+//!    and at least [`ResolutionParams::min_boundary_fraction`] of the range, with
+//!    [`ResolutionParams::min_boundary_side`] values on each side. The resolution is half the
+//!    narrowest such boundary: a dense spot (a start spot, a goal reached) is its own
+//!    situation, and the spread beside it, whose spacing lies far below the resolution, holds
+//!    together as another.
+//!
 //! Scaling each variable by its resolution and clustering with ε = 1 then separates exactly
 //! the situations the gaps show, whatever the variables' units.
 
@@ -56,6 +68,37 @@ pub struct ResolutionParams {
     /// the range apart keeps them. Unlike `min_fraction` it leaves every other gap alone, so
     /// data without exact repeats (the catapult, the chain worlds) is not touched.
     pub grid_fraction: f64,
+    /// Step 5: a gap is a boundary when it is at least this many times the mean spacing of the
+    /// values beside it (on its sparser side). Default 8: in a uniform spread a gap is that
+    /// much above the mean spacing about once in 3,000 gaps.
+    #[serde(default = "defaults::local_ratio")]
+    pub local_ratio: f64,
+    /// Step 5: how many values on each side of a gap give its neighbourhood's spacing.
+    /// Default 10.
+    #[serde(default = "defaults::local_window")]
+    pub local_window: usize,
+    /// Step 5: a boundary is at least this fraction of the variable's range. Default 0.02.
+    #[serde(default = "defaults::min_boundary_fraction")]
+    pub min_boundary_fraction: f64,
+    /// Step 5: the fewest values on each side of a boundary. Default 3, so that a goal spot
+    /// reached three times in the data is a situation (step 4's `min_side` applies to step 4).
+    #[serde(default = "defaults::min_boundary_side")]
+    pub min_boundary_side: usize,
+}
+
+mod defaults {
+    pub(super) fn local_ratio() -> f64 {
+        8.0
+    }
+    pub(super) fn local_window() -> usize {
+        10
+    }
+    pub(super) fn min_boundary_fraction() -> f64 {
+        0.02
+    }
+    pub(super) fn min_boundary_side() -> usize {
+        3
+    }
 }
 
 impl Default for ResolutionParams {
@@ -66,6 +109,10 @@ impl Default for ResolutionParams {
             max_situations: 64,
             min_fraction: 0.0,
             grid_fraction: 0.005,
+            local_ratio: defaults::local_ratio(),
+            local_window: defaults::local_window(),
+            min_boundary_fraction: defaults::min_boundary_fraction(),
+            min_boundary_side: defaults::min_boundary_side(),
         }
     }
 }
@@ -101,11 +148,31 @@ impl ResolutionParams {
                 "must be in [0, 1)",
             ));
         }
-        if !(self.min_ratio.is_finite() && self.min_ratio > 1.0) {
+        for (name, value) in [
+            ("min_ratio", self.min_ratio),
+            ("local_ratio", self.local_ratio),
+        ] {
+            if !(value.is_finite() && value > 1.0) {
+                return Err(PartitionError::invalid(
+                    name,
+                    value,
+                    "must be finite and above 1",
+                ));
+            }
+        }
+        for (name, value) in [
+            ("local_window", self.local_window),
+            ("min_boundary_side", self.min_boundary_side),
+        ] {
+            if value == 0 {
+                return Err(PartitionError::invalid(name, 0, "must be at least 1"));
+            }
+        }
+        if !(0.0..1.0).contains(&self.min_boundary_fraction) {
             return Err(PartitionError::invalid(
-                "min_ratio",
-                self.min_ratio,
-                "must be finite and above 1",
+                "min_boundary_fraction",
+                self.min_boundary_fraction,
+                "must be in [0, 1)",
             ));
         }
         Ok(())
@@ -182,7 +249,50 @@ pub fn resolution(values: &[f64], params: &ResolutionParams) -> Result<Option<f6
     }
     Ok(best
         .filter(|&(_, ratio)| ratio >= params.min_ratio)
-        .map(|(k, _)| gaps[k] / 2.0))
+        .map(|(k, _)| gaps[k] / 2.0)
+        .or_else(|| density_gaps(&v, params)))
+}
+
+/// Step 5 of the module docs on sorted values `v`: half the narrowest gap that stands out of
+/// its neighbourhood, or `None` when no gap does.
+///
+/// ```
+/// use partition::{ResolutionParams, resolution::density_gaps};
+/// // A start spot at 0 (40 values); misses spread over [1, 2], dense near 2 and sparse near
+/// // 1 (gaps from 0.0025 up to 0.0975); a goal spot at 2.3 (5 values). The gaps sorted are
+/// // 0.96, 0.3, 0.0975, 0.0925, … in small steps: no jump of 4 for step 4, but both
+/// // boundaries stand far out of their neighbourhoods.
+/// let mut v: Vec<f64> = (0..40).map(|i| 0.001 * f64::from(i)).collect();
+/// v.extend((0..=20).rev().map(|i| 2.0 - (f64::from(i) / 20.0).powi(2)));
+/// v.extend((0..5).map(|i| 2.3 + 0.001 * f64::from(i)));
+/// let r = density_gaps(&v, &ResolutionParams::default()).unwrap();
+/// assert!((r - 0.15).abs() < 1e-9, "half the narrower boundary: {r}");
+/// assert_eq!(partition::resolution(&v, &ResolutionParams::default())?, Some(r));
+/// # Ok::<(), partition::PartitionError>(())
+/// ```
+pub fn density_gaps(v: &[f64], params: &ResolutionParams) -> Option<f64> {
+    let n = v.len();
+    let (m, w) = (params.min_boundary_side, params.local_window.max(2));
+    if n < 2 * m || m == 0 {
+        return None;
+    }
+    let range = v[n - 1] - v[0];
+    let floor = params.min_boundary_fraction * range;
+    // The gap after position i has i + 1 values below and n − i − 1 above.
+    (m - 1..n - m)
+        .filter_map(|i| {
+            let gap = v[i + 1] - v[i];
+            if gap <= 0.0 || gap < floor {
+                return None;
+            }
+            let lo = (i + 1).saturating_sub(w);
+            let hi = (i + w).min(n - 1);
+            let left = (v[i] - v[lo]) / (i - lo).max(1) as f64;
+            let right = (v[hi] - v[i + 1]) / (hi - i - 1).max(1) as f64;
+            (gap >= params.local_ratio * left.max(right)).then_some(gap)
+        })
+        .reduce(f64::min)
+        .map(|g| g / 2.0)
 }
 
 #[cfg(test)]
@@ -303,8 +413,20 @@ mod tests {
     #[test]
     fn a_few_stray_values_at_an_end_make_no_situation() {
         let mut v = jittered(&[0.0], 500, 0.01);
-        v.extend([7.0, 7.0, 7.0]);
+        v.extend([7.0, 7.0]);
         assert_eq!(resolution(&v, &ResolutionParams::default()).unwrap(), None);
+        // Three together are a spot of their own for step 5 (a goal reached three times),
+        // half the gap away, which leaves the big situation whole.
+        v.push(7.0);
+        let strict = ResolutionParams {
+            min_boundary_side: 4,
+            ..ResolutionParams::default()
+        };
+        assert_eq!(resolution(&v, &strict).unwrap(), None);
+        let r = resolution(&v, &ResolutionParams::default())
+            .unwrap()
+            .unwrap();
+        assert!((r - 3.5).abs() < 0.01, "{r}");
     }
 
     #[test]
@@ -312,6 +434,14 @@ mod tests {
         assert!(matches!(
             resolution(&[0.0, f64::NAN], &ResolutionParams::default()),
             Err(PartitionError::NonFinite { row: 1, .. })
+        ));
+        let bad = ResolutionParams {
+            local_ratio: 0.5,
+            ..ResolutionParams::default()
+        };
+        assert!(matches!(
+            resolution(&[0.0], &bad),
+            Err(PartitionError::InvalidParameter { ref name, .. }) if name == "local_ratio"
         ));
         let bad = ResolutionParams {
             min_ratio: 1.0,

@@ -56,6 +56,7 @@ fn params() -> PartitionParams {
         effect: dbscan,
         start: dbscan,
         mask_tolerance: 1e-3,
+        noise_sigmas: partition::params::DEFAULT_NOISE_SIGMAS,
     })
 }
 

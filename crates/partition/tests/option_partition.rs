@@ -19,6 +19,7 @@ fn params() -> OptionParams {
             min_samples: 5,
         },
         mask_tolerance: 1e-6,
+        noise_sigmas: partition::params::DEFAULT_NOISE_SIGMAS,
     }
 }
 
@@ -277,6 +278,7 @@ fn changes_count_relative_to_each_variables_spread() {
     );
     let op = OptionParams {
         mask_tolerance: 1e-3,
+        noise_sigmas: partition::params::DEFAULT_NOISE_SIGMAS,
         effect: DbscanParams {
             eps: 1e-4,
             min_samples: 5,

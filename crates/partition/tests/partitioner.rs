@@ -64,6 +64,7 @@ fn params() -> PartitionParams {
         effect: dbscan,
         start: dbscan,
         mask_tolerance: 1e-3,
+        noise_sigmas: partition::params::DEFAULT_NOISE_SIGMAS,
     })
 }
 
@@ -343,6 +344,7 @@ fn bad_input_gives_typed_errors() {
         },
         start: DbscanParams::coffee(),
         mask_tolerance: 1e-3,
+        noise_sigmas: partition::params::DEFAULT_NOISE_SIGMAS,
     });
     // Nothing-changed samples form one effect cluster, so keep only rows that changed.
     let changed: Vec<usize> = (0..N)

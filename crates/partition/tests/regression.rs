@@ -239,6 +239,7 @@ fn fit_skill_reads_a_skill_s_executed_rows() {
         after,
         reward: Array1::zeros(n),
         executed: vec![true; n],
+        noise: Vec::new(),
     };
     data.executed[10] = false;
     let rc = RegressionParams::default().check().unwrap();

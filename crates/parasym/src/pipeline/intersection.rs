@@ -840,6 +840,7 @@ mod tests {
             after,
             reward: ndarray::Array1::zeros(n),
             executed: vec![true; n],
+            noise: Vec::new(),
         };
         let part = Partition {
             skill: SkillId(0),
@@ -938,6 +939,7 @@ mod tests {
             ),
             reward: ndarray::Array1::zeros(n),
             executed: vec![true; n],
+            noise: Vec::new(),
         };
         (data, part)
     }
@@ -1044,6 +1046,7 @@ mod tests {
             after: Array2::from_shape_fn((n, 1), |(i, _)| outcome[i] as f64),
             reward: ndarray::Array1::zeros(n),
             executed: vec![true; n],
+            noise: Vec::new(),
         };
         (data, part)
     }

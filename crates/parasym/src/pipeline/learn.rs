@@ -1437,6 +1437,7 @@ impl ScaleStages {
                 effect: unit,
                 start: unit,
                 mask_tolerance: 1e-3,
+                noise_sigmas: partition::params::DEFAULT_NOISE_SIGMAS,
             })
         }
         .check()

@@ -16,6 +16,7 @@ pub fn skill_data(theta: Array2<f64>, before: Array2<f64>, after: Array2<f64>) -
         after,
         reward: Array1::zeros(n),
         executed: vec![true; n],
+        noise: Vec::new(),
     }
 }
 
