@@ -11,6 +11,9 @@ the skill could run (its initiation set held). ``reset(seed=...)`` is determinis
 - :class:`CoffeeEnv`: the simulated make-coffee task (§IV-B): five skills, two with an angle.
 - :class:`TreasureEnv`: the Treasure Game of Konidaris, Kaelbling & Lozano-Pérez (JAIR 2018):
   nine options without a parameter (the Box is empty), a normalized 9-variable state.
+- :class:`PuckGateEnv` and :class:`PushGraspEnv`: physics test domains on MuJoCo with sensor
+  noise (:mod:`parasym.envs_mujoco`, docs/physics.md). They need the ``mujoco`` package
+  (``pip install parasym[physics]``), which is imported only when one of them is asked for.
 
 A domain written in Rust (``domains::<name>``) is added by one variant of the native
 ``NativeEnv`` (crates/parasym-py/src/env.rs) and one subclass here.
@@ -119,13 +122,29 @@ class TreasureEnv(ParasymEnv):
 #: The domains by name.
 DOMAINS = {"catapult": CatapultEnv, "coffee": CoffeeEnv, "treasure": TreasureEnv}
 
+#: The MuJoCo domains by name: their class names in :mod:`parasym.envs_mujoco`, loaded on use.
+PHYSICS_DOMAINS = {"puck_gate": "PuckGateEnv", "push_grasp": "PushGraspEnv"}
 
-def make(name: str, **kwargs: Any) -> ParasymEnv:
-    """The environment of a domain by name: ``"catapult"``, ``"coffee"`` or ``"treasure"``."""
+
+def __getattr__(name: str) -> Any:
+    # ``from parasym.envs import PuckGateEnv`` imports mujoco only then.
+    if name in PHYSICS_DOMAINS.values():
+        from . import envs_mujoco
+
+        return getattr(envs_mujoco, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def make(name: str, **kwargs: Any) -> gym.Env:
+    """The environment of a domain by name: ``"catapult"``, ``"coffee"``, ``"treasure"``, or
+    one of the MuJoCo domains ``"puck_gate"`` and ``"push_grasp"`` (which need ``mujoco``)."""
+    if name in PHYSICS_DOMAINS:
+        return __getattr__(PHYSICS_DOMAINS[name])(**kwargs)
     try:
         cls = DOMAINS[name]
     except KeyError:
-        raise ValueError(f"unknown domain {name!r} (one of {sorted(DOMAINS)})") from None
+        known = sorted(list(DOMAINS) + list(PHYSICS_DOMAINS))
+        raise ValueError(f"unknown domain {name!r} (one of {known})") from None
     return cls(**kwargs)
 
 
@@ -133,3 +152,7 @@ for _name, _cls in DOMAINS.items():
     _id = f"parasym/{_cls.__name__[:-3]}-v0"
     if _id not in gym.registry:
         gym.register(id=_id, entry_point=f"parasym.envs:{_cls.__name__}")
+for _cls_name in PHYSICS_DOMAINS.values():
+    _id = f"parasym/{_cls_name[:-3]}-v0"
+    if _id not in gym.registry:
+        gym.register(id=_id, entry_point=f"parasym.envs_mujoco:{_cls_name}")
