@@ -3,6 +3,7 @@
     python bench/physics_eval.py [--env puck_gate push_grasp] [--seeds 1 2 3]
                                  [--rows N] [--runs 300] [--path cli|python|both]
                                  [--cli PARASYM_BINARY] [--out DIR] [--recollect]
+                                 [--noise SIGMA]
 
 For each environment and seed:
 
@@ -11,7 +12,9 @@ For each environment and seed:
    dataset layout (docs/dataset-format.md): ``OUT/ENV/seed-S/data.csv`` and ``manifest.json``,
    with ``collect.json`` (rows, seconds, transitions per second). A directory that already holds
    them is reused, so learner changes are measured on the same data (``--recollect`` redoes
-   them).
+   them). ``--noise SIGMA`` sets the sensor noise (default the environments' 0.5 mm; another
+   value collects into ``OUT/ENV-noise{SIGMA}/seed-S``), e.g. 0 to tell the noise's share of a
+   failure from the physics'.
 2. **Learn** with default settings: through the CLI, ``parasym learn data.csv --manifest
    manifest.json --out OUT/ENV/seed-S/cli --json`` (its output in ``learn.json``), and/or through
    Python, ``parasym.learn(parasym.read_csv(...))`` (the model saved as ``python/model.msgpack``).
@@ -76,17 +79,24 @@ def measure(env: Any, steps: Sequence[Step], runs: int) -> Dict[str, Any]:
     }
 
 
-def collect(env_name: str, seed: int, rows: int, where: str, again: bool) -> Dict[str, Any]:
+def make_env(env_name: str, noise: Optional[float]) -> Any:
+    """The environment, with its default sensor noise unless ``noise`` is given."""
+    return envs.make(env_name) if noise is None else envs.make(env_name, noise=noise)
+
+
+def collect(
+    env_name: str, seed: int, rows: int, where: str, again: bool, noise: Optional[float] = None
+) -> Dict[str, Any]:
     """Collects (or reuses) the dataset of one environment and seed."""
     csv, man, info = (os.path.join(where, f) for f in ("data.csv", "manifest.json", "collect.json"))
+    env = make_env(env_name, noise)
     if not again and all(os.path.exists(p) for p in (csv, man, info)):
         with open(info, encoding="utf-8") as f:
             old = json.load(f)
-        if old.get("rows") == rows:
+        if old.get("rows") == rows and old.get("noise", env.noise) == env.noise:
             old["reused"] = True
             return old
     os.makedirs(where, exist_ok=True)
-    env = envs.make(env_name)
     t = time.perf_counter()
     data = parasym.collect(env, rows, seed=seed)
     seconds = time.perf_counter() - t
@@ -106,6 +116,7 @@ def collect(env_name: str, seed: int, rows: int, where: str, again: bool) -> Dic
         "env": env_name,
         "seed": seed,
         "rows": rows,
+        "noise": env.noise,
         "seconds": seconds,
         "transitions_per_second": rows / seconds,
         "episodes": int(len(set(data.columns()["episode"]))),
@@ -221,29 +232,32 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("--cli", default=os.path.join(ROOT, "target", "debug", "parasym"))
     ap.add_argument("--out", default=os.path.join(ROOT, "target", "physics-eval"))
     ap.add_argument("--recollect", action="store_true", help="collect again even if data exist")
+    ap.add_argument("--noise", type=float, default=None,
+                    help="sensor noise σ in metres (default: the environments' 0.0005)")
     args = ap.parse_args(argv)
     if args.path in ("cli", "both") and not os.access(args.cli, os.X_OK):
         ap.error(f"no parasym binary at {args.cli} (cargo build -p parasym-cli, or --cli)")
 
     records: List[Dict[str, Any]] = []
     for env_name in args.env:
-        env = envs.make(env_name)
+        env = make_env(env_name, args.noise)
         hand = measure(env, env.HAND_PLAN, args.runs)
-        hand.update(env=env_name, path="hand", steps=env.HAND_PLAN)
+        hand.update(env=env_name, path="hand", steps=env.HAND_PLAN, noise=env.noise)
         records.append(hand)
         print(f"{env_name}: hand plan {fmt_steps(env.HAND_PLAN)}: "
               f"{hand['measured']:.3f} over {args.runs} runs", flush=True)
         rows = args.rows or DEFAULT_ROWS[env_name]
         for seed in args.seeds:
-            where = os.path.join(args.out, env_name, f"seed-{seed}")
-            c = collect(env_name, seed, rows, where, args.recollect)
+            folder = env_name if args.noise is None else f"{env_name}-noise{args.noise:g}"
+            where = os.path.join(args.out, folder, f"seed-{seed}")
+            c = collect(env_name, seed, rows, where, args.recollect, args.noise)
             print(f"{env_name} seed {seed}: {rows} rows ({'reused' if c['reused'] else 'collected'}"
                   f" at {c['transitions_per_second']:.0f}/s, {c['goal_rows']} reach the goal) "
                   f"in {where}", flush=True)
             paths = ["cli", "python"] if args.path == "both" else [args.path]
             for path in paths:
                 rec = via_cli(args.cli, where, env.goal) if path == "cli" else via_python(where, env.goal)
-                rec.update(env=env_name, seed=seed, rows=rows, collect=c)
+                rec.update(env=env_name, seed=seed, rows=rows, noise=env.noise, collect=c)
                 if "steps" in rec:
                     rec.update(measure(env, rec["steps"], args.runs))
                 records.append(rec)
@@ -263,14 +277,15 @@ def main(argv: Optional[List[str]] = None) -> int:
     with open(os.path.join(args.out, "summary.json"), "w", encoding="utf-8") as f:
         json.dump(records, f, indent=1)
 
-    print("\n| env | seed | path | symbols | operators | plan | measured | closed | open | images |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("\n| env | noise | seed | path | symbols | operators | plan | measured | closed | open | images |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in records:
         if r["path"] == "hand":
-            print(f"| {r['env']} | — | hand | — | — | {fmt_steps(r['steps'])} | {r['measured']:.3f} | — | — | — |")
+            print(f"| {r['env']} | {r['noise']:g} | — | hand | — | — | {fmt_steps(r['steps'])} | "
+                  f"{r['measured']:.3f} | — | — | — |")
             continue
         plan = fmt_steps(r["steps"]) if "steps" in r else r.get("error", "").splitlines()[0]
-        print(f"| {r['env']} | {r['seed']} | {r['path']} | {r.get('symbols', '—')} | "
+        print(f"| {r['env']} | {r['noise']:g} | {r['seed']} | {r['path']} | {r.get('symbols', '—')} | "
               f"{r.get('operators', '—')} | {plan} | {fmt(r.get('measured'))} | "
               f"{fmt(r.get('predicted_closed_loop'))} | {fmt(r.get('predicted_open_loop'))} | "
               f"{fmt(r.get('predicted_from_images'))} |")
