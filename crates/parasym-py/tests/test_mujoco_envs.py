@@ -259,3 +259,17 @@ def test_the_learner_plans_the_puck_into_the_pocket():
     steps = [(s.skill, list(s.theta_lower), list(s.theta_upper)) for s in plan.steps]
     wins = sum(env.run_steps(steps, seed=100 + i) for i in range(40))
     assert wins / 40 >= 0.9
+
+
+def test_the_physics_doc_runs():
+    """docs/physics.md's Python blocks run in order, in one namespace."""
+    import pathlib
+    import re
+
+    doc = pathlib.Path(__file__).resolve().parents[3] / "docs" / "physics.md"
+    blocks = re.findall(r"```python\n(.*?)```", doc.read_text(encoding="utf-8"), flags=re.S)
+    assert len(blocks) >= 2
+    namespace: dict = {}
+    for i, code in enumerate(blocks):
+        exec(compile(code, f"{doc.name}, python block {i + 1}", "exec"), namespace)
+    assert namespace["wins"] == 20
