@@ -476,7 +476,7 @@ class PushGraspEnv(MujocoSkillEnv):
 
     0. ``Push(dx [0, 0.35], dy [−0.05, 0.25])``: runs only with the block on the table: the
        finger pushes it along x by dx, then along y by dy, at 0.4 m/s (each push from the side
-       opposite its direction); the block slides on by about 5–15 mm after the finger stops.
+       opposite its direction); the block slides on by about 10–25 mm after the finger stops.
        From the start, dx ≈ 0.16–0.24 with dy ≈ 0.06–0.14 leaves it in reach whatever its
        start (a wider, start-dependent region leaves it there from some starts).
     1. ``Grasp()``: runs only with the block on the table within reach (80 mm of the pick
