@@ -140,7 +140,7 @@ class MujocoSkillEnv(gym.Env):
             theta = np.zeros(width)
             if lo_a.size:
                 theta[: lo_a.size] = rng.uniform(lo_a, hi_a)
-            _, _, terminated, _, _ = self.step((k, theta))
+            self.step((k, theta))  # all steps, as parasym.run_plan runs a plan
         return bool(self.is_goal(self._true_state()))
 
     def _observe(self) -> np.ndarray:
