@@ -30,7 +30,7 @@ pub const MIN_GROUP_ROWS: usize = 20;
 pub const POOL_RATIO: f64 = 3.0;
 
 /// A noise estimate above this share of the variable's standard deviation is not noise.
-pub const MAX_NOISE_SHARE: f64 = 0.1;
+pub const MAX_NOISE_SHARE: f64 = 0.5;
 
 /// The factor from the median absolute value of a zero-mean normal variable to its σ.
 const MAD_TO_SIGMA: f64 = 1.482_602_218_505_602;
@@ -180,7 +180,7 @@ mod tests {
 
     #[test]
     fn the_noise_of_a_change_is_sqrt_two_readings_at_every_scale() {
-        for sigma in [1e-6, 1e-3, 0.02] {
+        for sigma in [1e-6, 1e-3, 0.05] {
             let noise = jittered(sigma, 4000).change_noise();
             let want = sigma * std::f64::consts::SQRT_2;
             for (v, &got) in noise.iter().enumerate().take(2) {
@@ -200,7 +200,7 @@ mod tests {
 
     #[test]
     fn a_variable_every_skill_moves_has_no_noise() {
-        // d, uniform on [0, 1] at every step: |d′ − d| has median 1 − 1/√2, far above a tenth
+        // d, uniform on [0, 1] at every step: |d′ − d| has median 1 − 1/√2, far above half
         // of its spread.
         let noise = jittered(1e-3, 4000).change_noise();
         assert_eq!(noise[2], 0.0);
