@@ -17,6 +17,9 @@ pub enum Error {
     /// A state handed to a domain function has the wrong length or a non-finite value.
     #[error("bad state: {0}")]
     State(#[source] pamdp_core::Error),
+    /// A plan handed to a domain cannot be read or run in it (the message names the step).
+    #[error("bad plan: {0}")]
+    Plan(String),
     /// Building a data set from a domain's transitions failed.
     #[error("building the data set failed: {0}")]
     Dataset(#[source] pamdp_core::Error),
@@ -43,6 +46,11 @@ impl From<Error> for pamdp_core::Error {
                 name,
                 value,
                 reason,
+            },
+            Error::Plan(message) => pamdp_core::Error::InvalidParameter {
+                name: "plan".into(),
+                value: String::new(),
+                reason: message,
             },
             Error::State(inner) | Error::Dataset(inner) => inner,
         }

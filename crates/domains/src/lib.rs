@@ -11,6 +11,10 @@
 //! - [`treasure`] — the Treasure Game of Konidaris, Kaelbling & Lozano-Pérez (JAIR 2018), a
 //!   platform game with nine options and no parameters, and the JAIR random-option data
 //!   collection ([`treasure::collect`]).
+//! - [`chain`] — random chain worlds with a known answer, one per seed: skills that work only
+//!   after the one before and only for θ in a window, distractors, noise, sometimes a dead
+//!   end, and with sensors noisy readings, start spots and continuous misses; for trying a
+//!   learner on many worlds quickly.
 //!
 //! # Example
 //!
@@ -40,6 +44,7 @@
 #![deny(missing_docs)]
 
 pub mod catapult;
+pub mod chain;
 pub mod coffee;
 mod error;
 pub mod treasure;
