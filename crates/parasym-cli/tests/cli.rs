@@ -85,6 +85,31 @@ fn learn_then_plan_then_inspect() {
     ]);
     assert!(ok, "{stderr}");
     let plan: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let names = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
+    assert_eq!(
+        names(&plan),
+        [
+            "images_per_step",
+            "plan",
+            "plan_seconds",
+            "predicted_open_loop_from_images",
+            "predicted_open_loop_success",
+            "predicted_success",
+            "theorem3_bound"
+        ]
+    );
+    assert_eq!(
+        names(&plan["plan"][0]),
+        [
+            "bound",
+            "delta",
+            "lipschitz",
+            "operator",
+            "skill",
+            "theta_range",
+            "tries"
+        ]
+    );
     assert_eq!(plan["plan"][0]["skill"], "fire");
     let range = plan["plan"][0]["theta_range"].as_array().unwrap();
     let (lo, hi) = (range[0][0].as_f64().unwrap(), range[1][0].as_f64().unwrap());

@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use parasym::pipeline::intersection::Cuts;
 use parasym::pipeline::{Learned, Overrides, Pipeline, Predicate, Preset};
+use parasym::report::PlanReport;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -179,41 +180,27 @@ impl Model {
         let plan_seconds = t.elapsed().as_secs_f64();
         let problem_pddl = ppddl::write_problem(&learned.model, &problem)
             .map_err(|e| ModelError::new_err(e.to_string()))?;
-        let bound = learned.plan_bound(&plan);
-        let images = py.detach(|| {
-            learned.image_open_loop(
-                &problem,
-                &plan,
-                start_state.as_ref().map(std::slice::from_ref),
-                &parasym::pipeline::images::ImageParams::default(),
-            )
-        });
-        let open_loop_from_images = images.as_ref().map(|p| p.success);
-        let open_loop_per_step = images.map(|p| p.per_step);
+        let report = py.detach(|| PlanReport::new(learned, &problem, &plan, start_state.as_ref()));
         Ok(Plan {
-            steps: plan
-                .steps
+            steps: report
+                .plan
                 .iter()
-                .zip(&bound.steps)
-                .map(|(s, b)| PlanStep {
-                    skill: learned.skills[s.skill.index()].name.clone(),
+                .zip(&plan.steps)
+                .map(|(r, s)| PlanStep {
+                    skill: r.skill.clone(),
                     skill_index: s.skill.index(),
-                    theta_lower: s.theta_range.lower().to_vec(),
-                    theta_upper: s.theta_range.upper().to_vec(),
-                    operator: s.operator.clone(),
-                    bound: b.bound,
-                    tries: learned.model.operator(&s.operator).map_or(0, |o| o.tries),
+                    theta_lower: r.theta_range.0.clone(),
+                    theta_upper: r.theta_range.1.clone(),
+                    operator: r.operator.clone(),
+                    bound: r.bound,
+                    tries: r.tries,
                 })
                 .collect(),
-            theorem3_bound: bound.total,
-            predicted_success: plan.success_probability.get(),
-            open_loop_success: learned.model.open_loop_success(
-                &problem.start,
-                &problem.goal,
-                &plan,
-            ),
-            open_loop_from_images,
-            open_loop_per_step,
+            theorem3_bound: report.theorem3_bound,
+            predicted_success: report.predicted_success,
+            open_loop_success: report.predicted_open_loop_success,
+            open_loop_from_images: report.predicted_open_loop_from_images,
+            open_loop_per_step: report.images_per_step,
             goals,
             problem_pddl,
             plan_seconds,

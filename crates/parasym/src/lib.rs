@@ -15,7 +15,8 @@
 //!    success from the data's images (Equation 2, [`pipeline::images`]) and run the plan back as
 //!    skills with θ drawn from their ranges ([`pipeline::execute`]).
 //!
-//! Models are saved and loaded with [`model`]; [`inspect`] describes one in words. The
+//! Models are saved and loaded with [`model`]; [`inspect`] describes one in words;
+//! [`report::PlanReport`] is a plan with its predictions, as `parasym plan --json` prints it. The
 //! `parasym` command (crate `parasym-cli`) offers `learn`, `plan`, `inspect` and `solve` (any PPDDL file, the IPPC
 //! benchmarks included).
 //!
@@ -81,6 +82,7 @@
 pub mod inspect;
 pub mod model;
 pub mod pipeline;
+pub mod report;
 
 /// An error and its sources on one line, `outer: cause: root cause`, for people: a source whose
 /// text the line already holds (an I/O error shown inside the error naming its file) is left

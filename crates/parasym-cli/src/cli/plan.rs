@@ -93,94 +93,62 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
         super::write_text(path, &ppddl::write_problem(&learned.model, &problem)?)
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    let skill = |s: pamdp_core::SkillId| {
-        learned
-            .skills
-            .get(s.index())
-            .map_or_else(|| format!("skill{}", s.0), |k| k.name.clone())
-    };
-    let bound = learned.plan_bound(&plan);
-    let tries = |name: &str| learned.model.operator(name).map_or(0, |o| o.tries);
-    let steps: Vec<serde_json::Value> = plan
-        .steps
-        .iter()
-        .zip(&bound.steps)
-        .map(|(s, b)| {
-            serde_json::json!({
-                "skill": skill(s.skill),
-                "theta_range": [s.theta_range.lower(), s.theta_range.upper()],
-                "operator": s.operator,
-                "tries": tries(&s.operator),
-                "lipschitz": b.lipschitz.map(|(k, _)| k),
-                "delta": b.lipschitz.map(|(_, d)| d),
-                "bound": b.bound,
-            })
-        })
-        .collect();
-    let open_loop = learned
-        .model
-        .open_loop_success(&problem.start, &problem.goal, &plan);
-    // Equation 2 from the images, from the given state or the data's start states in the
-    // start situation.
-    let images = learned.image_open_loop(
-        &problem,
-        &plan,
-        start_state.as_ref().map(std::slice::from_ref),
-        &parasym::pipeline::images::ImageParams::default(),
-    );
-    let mut text = String::new();
-    if args.json {
-        let _ = writeln!(
-            text,
-            "{}",
-            serde_json::json!({
-                "plan": steps,
-                "predicted_success": plan.success_probability.get(),
-                "predicted_open_loop_success": open_loop,
-                "predicted_open_loop_from_images": images.as_ref().map(|p| p.success),
-                "images_per_step": images.as_ref().map(|p| p.per_step.clone()),
-                "theorem3_bound": bound.total,
-                "plan_seconds": seconds,
-            })
-        );
-    } else {
-        let from_images = images.as_ref().map_or_else(String::new, |p| {
-            format!(" ({:.3} from the images)", p.success)
-        });
-        let _ = writeln!(
-            text,
-            "plan ({} steps, predicted success {:.3} closed loop, {:.3} open loop{from_images}, \
-             {:.2} ms):",
-            plan.steps.len(),
-            plan.success_probability.get(),
-            open_loop,
-            seconds * 1e3
-        );
-        for (i, (s, b)) in plan.steps.iter().zip(&bound.steps).enumerate() {
-            let searched = b.lipschitz.map_or_else(String::new, |(k, d)| {
-                format!("  K = {k:.3}, Δ = {d:.4}, bound {:.3}", b.bound)
-            });
-            let counted = match tries(&s.operator) {
-                0 => String::new(),
-                n => format!(", from {n} tries"),
-            };
-            let _ = writeln!(
-                text,
-                "  {}. {}({})  [{}{counted}]{searched}",
-                i + 1,
-                skill(s.skill),
-                s.theta_range,
-                s.operator
-            );
+    let report = parasym::report::PlanReport::new(&learned, &problem, &plan, start_state.as_ref());
+    let text = if args.json {
+        let mut value = serde_json::to_value(&report)?;
+        if let Some(fields) = value.as_object_mut() {
+            fields.insert("plan_seconds".into(), serde_json::json!(seconds));
         }
-        let _ = writeln!(
-            text,
-            "Theorem 3 bound on the θ choices (Σ √d·K·Δ/2 over the steps): {:.3}",
-            bound.total
-        );
-    }
+        format!("{value}\n")
+    } else {
+        describe_plan(&report, &plan, seconds)
+    };
     super::emit(&text)?;
     Ok(())
+}
+
+/// The plan in words: a header with its predictions and time, one line per step, the bound.
+fn describe_plan(
+    report: &parasym::report::PlanReport,
+    plan: &pamdp_core::Plan,
+    seconds: f64,
+) -> String {
+    let mut text = String::new();
+    let from_images = report
+        .predicted_open_loop_from_images
+        .map_or_else(String::new, |p| format!(" ({p:.3} from the images)"));
+    let _ = writeln!(
+        text,
+        "plan ({} steps, predicted success {:.3} closed loop, {:.3} open loop{from_images}, \
+         {:.2} ms):",
+        report.plan.len(),
+        report.predicted_success,
+        report.predicted_open_loop_success,
+        seconds * 1e3
+    );
+    for (i, (s, step)) in report.plan.iter().zip(&plan.steps).enumerate() {
+        let searched = s.lipschitz.zip(s.delta).map_or_else(String::new, |(k, d)| {
+            format!("  K = {k:.3}, Δ = {d:.4}, bound {:.3}", s.bound)
+        });
+        let counted = match s.tries {
+            0 => String::new(),
+            n => format!(", from {n} tries"),
+        };
+        let _ = writeln!(
+            text,
+            "  {}. {}({})  [{}{counted}]{searched}",
+            i + 1,
+            s.skill,
+            step.theta_range,
+            s.operator
+        );
+    }
+    let _ = writeln!(
+        text,
+        "Theorem 3 bound on the θ choices (Σ √d·K·Δ/2 over the steps): {:.3}",
+        report.theorem3_bound
+    );
+    text
 }
 
 /// For each variable of `state` that a factor holds and whose value lies outside the range of
