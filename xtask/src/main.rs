@@ -4,6 +4,8 @@
 //!   experiments.
 //! - `cargo xtask scale catapult [--shots 10000,30000,100000] [--seed N] [--preset P]`: the
 //!   catapult model's symbols, operators, learning and planning times as the data grows.
+//! - `cargo xtask golden [--bless]`: check the golden outputs under `fixtures/golden/` against
+//!   what the code makes now, or regenerate them.
 //! - `cargo xtask bench [NAME]`: list the benchmarks, or run one.
 
 use std::process::Command;
@@ -69,10 +71,24 @@ const BENCHES: &[(&str, &str, &str, &str)] = &[
 ];
 
 mod bench_planner;
+mod golden;
 mod reproduce;
 mod scale;
 
-fn main() -> Result<()> {
+/// Runs the task. An error prints as one message with its causes and exits with 1, whatever
+/// `RUST_BACKTRACE` says (as the `parasym` command does), so a list of golden differences
+/// reads as it is.
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<()> {
     // `RUST_LOG` logs as for the `parasym` command.
     parasym_cli::init_tracing();
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -81,6 +97,7 @@ fn main() -> Result<()> {
             bench_planner::run(&args[2..])
         }
         Some("reproduce") => reproduce::run(&args[1..]),
+        Some("golden") => golden::run(&args[1..]),
         Some("scale") => scale::run(&args[1..]),
         Some("bench") => bench(args.get(1).map(String::as_str)),
         _ => {
@@ -90,6 +107,7 @@ fn main() -> Result<()> {
             eprintln!(
                 "       cargo xtask scale catapult [--shots 10000,30000,100000] [--seed N] [--preset P]"
             );
+            eprintln!("       cargo xtask golden [--bless]");
             eprintln!("       cargo xtask bench [NAME]");
             Ok(())
         }

@@ -13,6 +13,7 @@ use parasym::pipeline::execute::{Start, run_closed_loop, run_open_loop, success_
 use parasym::pipeline::{Pipeline, Predicate};
 use serde_json::json;
 
+use super::runner::{self, Learnt};
 use super::{Options, write, write_json};
 
 struct Goal {
@@ -50,14 +51,12 @@ fn goals(p: &CatapultParams) -> Result<Vec<Goal>> {
     ])
 }
 
-pub fn run(opts: &Options) -> Result<()> {
-    let out = PathBuf::from("target/reproduce/catapult");
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+/// The experiment's data, model and plans: θ uniform on [0, 1.57] until 10,000 shots (3,000
+/// quick, §IV-A1), learned with the paper's settings (§IV-A2–3), one plan per goal from the
+/// data's start symbols. Also the seconds collection took.
+pub fn learn_and_plan(opts: &Options) -> Result<(Learnt, f64)> {
     let params = CatapultParams::default();
     let env = Catapult::new(params.clone())?;
-    let mut stage_seconds = serde_json::Map::new();
-
-    // 1. Collect (§IV-A1): θ uniform on [0, 1.57] until 10,000 shots.
     let t = Instant::now();
     let mut collect_params = env.paper_collect_params(opts.seed);
     if opts.quick {
@@ -65,57 +64,82 @@ pub fn run(opts: &Options) -> Result<()> {
     }
     eprintln!("collecting {} shots …", collect_params.transitions);
     let data = collect(&env, &collect_params, &|_| {})?;
-    stage_seconds.insert("collect".into(), json!(t.elapsed().as_secs_f64()));
-    pamdp_core::io::write_msgpack(&data, &out.join("dataset.msgpack"))?;
-
-    // 2. Learn (§IV-A2–3).
+    let collect_seconds = t.elapsed().as_secs_f64();
     eprintln!("learning …");
-    let t = Instant::now();
     let pipeline = opts
         .merger(Pipeline::builder()?)
         .name("catapult")
         .seed(opts.seed)
         .build()?;
-    let learned = pipeline.learn(&data)?;
-    let learn_seconds = t.elapsed().as_secs_f64();
+    let (learned, learn_seconds) = runner::learn(&pipeline, &data)?;
+    let plans = goals(&params)?
+        .iter()
+        .map(|g| runner::plan(&pipeline, &learned, &g.predicates, None))
+        .collect();
+    let learnt = Learnt {
+        data,
+        pipeline,
+        learned,
+        learn_seconds,
+        plans,
+    };
+    Ok((learnt, collect_seconds))
+}
+
+pub fn run(opts: &Options) -> Result<()> {
+    let out = PathBuf::from("target/reproduce/catapult");
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let params = CatapultParams::default();
+    let env = Catapult::new(params.clone())?;
+    let mut stage_seconds = serde_json::Map::new();
+
+    // 1.–2. Collect and learn (§IV-A1–3), plan for each goal.
+    let (learnt, collect_seconds) = learn_and_plan(opts)?;
+    let Learnt {
+        data,
+        pipeline,
+        learned,
+        learn_seconds,
+        plans: planned_goals,
+    } = &learnt;
+    let learn_seconds = *learn_seconds;
+    stage_seconds.insert("collect".into(), json!(collect_seconds));
+    pamdp_core::io::write_msgpack(data, &out.join("dataset.msgpack"))?;
     for (stage, s) in &learned.stage_seconds.0 {
         stage_seconds.insert(stage.to_string(), json!(s));
     }
-    super::write_model(&out, &learned)?;
-    let mut figures = super::figures::write(&learned, &out)?;
+    super::write_model(&out, learned)?;
+    let mut figures = super::figures::write(learned, &out)?;
 
-    // 3. Plan and run (§IV-A4–5).
+    // 3. Run each plan (§IV-A4–5).
     let trials = if opts.quick { 20 } else { 100 };
     let mut goal_rows = Vec::new();
     let mut plan_times = Vec::new();
     let mut table = String::new();
     let goal_list = goals(&params)?;
     let mut plans = Vec::new();
-    for (g, goal) in goal_list.iter().enumerate() {
-        let t = Instant::now();
-        let planned = pipeline.plan(&learned, &goal.predicates, None);
-        let plan_seconds = t.elapsed().as_secs_f64();
-        plan_times.push(json!({"name": goal.name, "plan_seconds": plan_seconds}));
-        let (problem, plan) = match planned {
+    for (g, (goal, planned)) in goal_list.iter().zip(planned_goals).enumerate() {
+        plan_times.push(json!({"name": goal.name, "plan_seconds": planned.seconds}));
+        let (problem, plan) = match &planned.result {
             Ok(x) => x,
             Err(e) => {
                 eprintln!("goal `{}`: no plan: {e}", goal.name);
-                goal_rows.push(json!({"name": goal.name, "error": e.to_string()}));
+                goal_rows.push(json!({"name": goal.name, "error": e}));
                 continue;
             }
         };
         let predicted_open = learned
             .model
-            .open_loop_success(&problem.start, &problem.goal, &plan);
-        let bound = learned.plan_bound(&plan);
+            .open_loop_success(&problem.start, &problem.goal, plan);
+        let bound = learned.plan_bound(plan);
         let file = format!("problem-{}.pddl", g + 1);
         let picture = format!("plan-{}.png", g + 1);
-        super::figures::plan_shots(&params, &plan, opts.seed, &out.join(&picture))?;
+        super::figures::plan_shots(&params, plan, opts.seed, &out.join(&picture))?;
         figures.push(picture);
         plans.push((g, plan.clone()));
         write(
             &out.join(&file),
-            &ppddl::write_problem(&learned.model, &problem)?,
+            &ppddl::write_problem(&learned.model, problem)?,
         )?;
         let steps: Vec<_> = plan
             .steps
@@ -131,12 +155,12 @@ pub fn run(opts: &Options) -> Result<()> {
         ] {
             let starts = super::image_starts(&env, &start, opts.seed)?;
             let predicted_images =
-                super::image_open_loop(&learned, &problem, &plan, &starts).map(|p| p.success);
+                super::image_open_loop(learned, problem, plan, &starts).map(|p| p.success);
             let open = success_rate(
                 &env,
                 trials,
                 opts.seed ^ 0x0be1,
-                &|e: &mut Catapult, seed| run_open_loop(e, &start, &plan, goal.test.as_ref(), seed),
+                &|e: &mut Catapult, seed| run_open_loop(e, &start, plan, goal.test.as_ref(), seed),
             )?
             .0;
             let closed = success_rate(
@@ -147,8 +171,8 @@ pub fn run(opts: &Options) -> Result<()> {
                     run_closed_loop(
                         e,
                         &start,
-                        &pipeline,
-                        &learned,
+                        pipeline,
+                        learned,
                         &goal.predicates,
                         goal.test.as_ref(),
                         2 * plan.steps.len() + 3,
@@ -191,11 +215,11 @@ pub fn run(opts: &Options) -> Result<()> {
             goal: &*goal_list[*g].test,
         })
         .collect();
-    if super::figures::plan_steps(&learned, &data, &along, &out.join("theta.png"))? {
+    if super::figures::plan_steps(learned, data, &along, &out.join("theta.png"))? {
         figures.push("theta.png".into());
     }
 
-    let wall1_probability = wall1_operator_probability(&learned, &params);
+    let wall1_probability = wall1_operator_probability(learned, &params);
     let report = json!({
         "experiment": "catapult",
         "seed": opts.seed,

@@ -5,17 +5,15 @@
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::time::Instant;
 
 use anyhow::{Context, Result};
 use domains::coffee::{self, Coffee, CoffeeParams, CoffeeSkill};
-use pamdp_core::{Dataset, Environment, Plan, Problem, State, rng};
-use parasym::pipeline::execute::{
-    Start, run_closed_loop, run_open_loop, state_symbols, success_rate,
-};
+use pamdp_core::{Dataset, Environment, Plan, State, rng};
+use parasym::pipeline::execute::{Start, run_closed_loop, run_open_loop, success_rate};
 use parasym::pipeline::{Learned, Pipeline, Predicate};
 use serde_json::{Value, json};
 
+use super::runner::{self, Learnt, Planned};
 use super::{Options, write, write_json};
 
 /// The paper's plan, skill by skill.
@@ -52,7 +50,7 @@ struct Outcome {
     learned: Learned,
     learn_seconds: f64,
     /// The problem and plan from the task's start, with the plan time; or why there is none.
-    planned: std::result::Result<(Problem, Plan, f64), String>,
+    planned: Planned,
     open_loop: Option<f64>,
     closed_loop: Option<f64>,
     /// The open-loop prediction from the images, from the runs' sampled starts.
@@ -61,12 +59,12 @@ struct Outcome {
 
 impl Outcome {
     fn plan(&self) -> Option<&Plan> {
-        self.planned.as_ref().ok().map(|(_, p, _)| p)
+        self.planned.plan()
     }
 
     /// The model's probability that the plan as it is reaches the goal.
     fn predicted_open(&self) -> Option<f64> {
-        self.planned.as_ref().ok().map(|(problem, p, _)| {
+        self.planned.result.as_ref().ok().map(|(problem, p)| {
             self.learned
                 .model
                 .open_loop_success(&problem.start, &problem.goal, p)
@@ -142,27 +140,44 @@ fn window(p: &CoffeeParams, skill: usize) -> Option<[f64; 2]> {
     }
 }
 
-fn experiment(params: &CoffeeParams, seed: u64, trials: usize, opts: &Options) -> Result<Outcome> {
+/// One seed's data, model and plan: the paper's 202 trials, the pipeline with the paper's
+/// coffee settings, the plan from the task's start (cabinet closed and locked, the cup inside,
+/// as the robot sees it).
+pub fn learn_and_plan(params: &CoffeeParams, seed: u64, opts: &Options) -> Result<Learnt> {
     let env = Coffee::new(params.clone())?;
     let data = coffee::paper_dataset_with(params, seed)?;
     let pipeline = opts
         .merger(Pipeline::builder()?.coffee()?)
         .seed(seed)
         .build()?;
-    let t = Instant::now();
-    let learned = pipeline.learn(&data)?;
-    let learn_seconds = t.elapsed().as_secs_f64();
-    // The task's start: cabinet closed and locked, the cup inside, as the robot sees it.
+    let (learned, learn_seconds) = runner::learn(&pipeline, &data)?;
     let start = env.clone().reset(&mut rng::task_rng(seed, 0x57a7));
-    let start_symbols = state_symbols(&learned, &start);
+    let planned = runner::plan(&pipeline, &learned, &goal()?, Some(start));
+    Ok(Learnt {
+        data,
+        pipeline,
+        learned,
+        learn_seconds,
+        plans: vec![planned],
+    })
+}
+
+fn experiment(params: &CoffeeParams, seed: u64, trials: usize, opts: &Options) -> Result<Outcome> {
+    let env = Coffee::new(params.clone())?;
+    let Learnt {
+        data,
+        pipeline,
+        learned,
+        learn_seconds,
+        plans,
+    } = learn_and_plan(params, seed, opts)?;
+    let planned = plans
+        .into_iter()
+        .next()
+        .context("the experiment made no plan")?;
     let goal = goal()?;
-    let t = Instant::now();
-    let planned = pipeline
-        .plan(&learned, &goal, Some(&start_symbols))
-        .map(|(problem, plan)| (problem, plan, t.elapsed().as_secs_f64()))
-        .map_err(|e| e.to_string());
     let (mut open_loop, mut closed_loop, mut images_open) = (None, None, None);
-    if let Ok((problem, plan, _)) = &planned {
+    if let Ok((problem, plan)) = &planned.result {
         let starts = super::image_starts(&env, &Start::Reset, seed)?;
         images_open = super::image_open_loop(&learned, problem, plan, &starts).map(|p| p.success);
         open_loop = Some(
@@ -253,7 +268,7 @@ pub fn run(opts: &Options) -> Result<()> {
     let main = experiment(&params, opts.seed, trials, opts)?;
     pamdp_core::io::write_msgpack(&main.data, &out.join("dataset.msgpack"))?;
     super::write_model(&out, &main.learned)?;
-    if let Ok((problem, _, _)) = &main.planned {
+    if let Ok((problem, _)) = &main.planned.result {
         write(
             &out.join("problem.pddl"),
             &ppddl::write_problem(&main.learned.model, problem)?,
@@ -326,7 +341,7 @@ pub fn run(opts: &Options) -> Result<()> {
         rows.push(json!({
             "seed": seed,
             "plan": plan_json(o),
-            "error": o.planned.as_ref().err(),
+            "error": o.planned.result.as_ref().err(),
             "paper_plan": o.is_paper_plan(),
             "ranges_inside_windows": o.ranges_inside(&params),
             "predicted_success": o.plan().map(|p| p.success_probability.get()),
@@ -341,7 +356,7 @@ pub fn run(opts: &Options) -> Result<()> {
         seed_times.push(json!({
             "seed": seed,
             "learn_seconds": o.learn_seconds,
-            "plan_seconds": o.planned.as_ref().ok().map(|x| x.2),
+            "plan_seconds": o.plan().map(|_| o.planned.seconds),
         }));
         outcomes.push(SeedSummary {
             length: o.plan().map(|p| p.steps.len()),
@@ -407,8 +422,11 @@ pub fn run(opts: &Options) -> Result<()> {
     });
 
     // 3. The report.
-    let (plan_seconds, predicted) = main.planned.as_ref().map_or((None, None), |(_, p, t)| {
-        (Some(*t), Some(p.success_probability.get()))
+    let (plan_seconds, predicted) = main.plan().map_or((None, None), |p| {
+        (
+            Some(main.planned.seconds),
+            Some(p.success_probability.get()),
+        )
     });
     let mut stage_seconds = serde_json::Map::new();
     for (stage, s) in &main.learned.stage_seconds.0 {
@@ -425,7 +443,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "operators": main.learned.model.operators.len(),
         "windows": {"UnlockCabinet": params.unlock_window, "PickPlaceCup": params.pick_window},
         "plan": plan_json(&main),
-        "error": main.planned.as_ref().err(),
+        "error": main.planned.result.as_ref().err(),
         "paper_plan": main.is_paper_plan(),
         "ranges_inside_windows": main.ranges_inside(&params),
         "predicted_success": predicted,

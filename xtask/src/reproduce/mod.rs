@@ -1,9 +1,10 @@
 //! `cargo xtask reproduce <experiment> [--seed N] [--quick]`.
 
-mod catapult;
-mod coffee;
+pub mod catapult;
+pub mod coffee;
 mod figures;
-mod treasure;
+pub mod runner;
+pub mod treasure;
 
 use anyhow::{Result, bail};
 
@@ -47,7 +48,6 @@ fn value<'a>(args: &'a [String], i: usize, flag: &str, what: &str) -> Result<&'a
     }
 }
 
-/// Writes a text file atomically.
 /// The start states an experiment's runs from `start` begin in, for the prediction from the
 /// images: the one state, or 200 draws of `reset` (seeded apart from the runs' own).
 pub fn image_starts<E: pamdp_core::Environment>(
@@ -83,18 +83,26 @@ pub fn image_open_loop(
     )
 }
 
+/// Writes a text file atomically.
 pub fn write(path: &std::path::Path, text: &str) -> Result<()> {
     Ok(pamdp_core::io::write_bytes_atomic(path, text.as_bytes())?)
+}
+
+/// A learned model's text files: `model.txt` (`parasym::inspect::describe`) and `domain.pddl`.
+pub fn model_files(learned: &parasym::pipeline::Learned) -> Result<[(&'static str, String); 2]> {
+    Ok([
+        ("model.txt", parasym::inspect::describe(learned)),
+        ("domain.pddl", ppddl::write_domain(&learned.model)?),
+    ])
 }
 
 /// Writes a learned model's files into `out`: `model.msgpack`, `model.txt` and `domain.pddl`.
 pub fn write_model(out: &std::path::Path, learned: &parasym::pipeline::Learned) -> Result<()> {
     parasym::model::save(learned, &out.join("model.msgpack"))?;
-    write(&out.join("model.txt"), &parasym::inspect::describe(learned))?;
-    write(
-        &out.join("domain.pddl"),
-        &ppddl::write_domain(&learned.model)?,
-    )
+    for (name, text) in model_files(learned)? {
+        write(&out.join(name), &text)?;
+    }
+    Ok(())
 }
 
 /// Writes a JSON value, pretty-printed with a final newline, atomically.

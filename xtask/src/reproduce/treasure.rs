@@ -11,13 +11,12 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use domains::treasure::{self, GOAL_PREDICATES, Treasure, TreasureOption};
-use pamdp_core::{Dataset, Environment, Plan, Problem, State, rng};
-use parasym::pipeline::execute::{
-    Start, run_closed_loop, run_open_loop, state_symbols, success_rate,
-};
+use pamdp_core::{Dataset, Environment, State, rng};
+use parasym::pipeline::execute::{Start, run_closed_loop, run_open_loop, success_rate};
 use parasym::pipeline::{Learned, Pipeline, Predicate};
 use serde_json::{Value, json};
 
+use super::runner::{self, Learnt, Planned};
 use super::{Options, write, write_json};
 
 /// The sizes of the collection: (episodes, options per episode, simulated runs of the plan).
@@ -77,42 +76,70 @@ fn effect_counts(data: &Dataset) -> Value {
 struct Outcome {
     learned: Learned,
     learn_seconds: f64,
-    planned: std::result::Result<(Problem, Plan, f64), String>,
+    planned: Planned,
     open_loop: Option<f64>,
     closed_loop: Option<f64>,
     /// The open-loop prediction from the images, from the runs' starts.
     images: Option<parasym::pipeline::images::ImagePrediction>,
 }
 
-fn learn_and_plan(
-    data: &Dataset,
+/// The model and plan from `data`: the settings `parasym learn` uses on a dataset of one's own
+/// (docs/guide.md), and the plan from the game's start as `reset` draws it. The inner error is
+/// why learning failed.
+pub fn learn_and_plan(
+    data: Dataset,
     opts: &Options,
-    trials: usize,
-) -> Result<std::result::Result<Outcome, String>> {
+) -> Result<std::result::Result<Learnt, String>> {
     let env = Treasure::new()?;
-    // The settings `parasym learn` uses on a dataset of one's own (docs/guide.md).
     let pipeline = opts
         .merger(Pipeline::builder()?.auto()?)
         .name("treasure")
         .seed(opts.seed)
         .build()?;
-    let t = Instant::now();
-    let learned = match pipeline.learn(data) {
+    let (learned, learn_seconds) = match runner::learn(&pipeline, &data) {
         Ok(l) => l,
         Err(e) => return Ok(Err(e.to_string())),
     };
-    let learn_seconds = t.elapsed().as_secs_f64();
-    // The game's start, as `reset` draws it.
     let start = env.clone().reset(&mut rng::task_rng(opts.seed, 0x57a7));
-    let start_symbols = state_symbols(&learned, &start);
+    let planned = runner::plan(&pipeline, &learned, &goal()?, Some(start));
+    Ok(Ok(Learnt {
+        data,
+        pipeline,
+        learned,
+        learn_seconds,
+        plans: vec![planned],
+    }))
+}
+
+/// The data of the experiment: the JAIR collection at the sizes of `opts`.
+pub fn collect(opts: &Options) -> Result<Dataset> {
+    let (episodes, per_episode, _) = sizes(opts.quick);
+    Ok(treasure::collect(episodes, per_episode, opts.seed)?)
+}
+
+fn learn_plan_and_run(
+    data: Dataset,
+    opts: &Options,
+    trials: usize,
+) -> Result<std::result::Result<Outcome, String>> {
+    let env = Treasure::new()?;
+    let Learnt {
+        pipeline,
+        learned,
+        learn_seconds,
+        plans,
+        ..
+    } = match learn_and_plan(data, opts)? {
+        Ok(l) => l,
+        Err(e) => return Ok(Err(e)),
+    };
+    let planned = plans
+        .into_iter()
+        .next()
+        .context("the experiment made no plan")?;
     let goal = goal()?;
-    let t = Instant::now();
-    let planned = pipeline
-        .plan(&learned, &goal, Some(&start_symbols))
-        .map(|(problem, plan)| (problem, plan, t.elapsed().as_secs_f64()))
-        .map_err(|e| e.to_string());
     let (mut open_loop, mut closed_loop, mut images) = (None, None, None);
-    if let Ok((problem, plan, _)) = &planned {
+    if let Ok((problem, plan)) = &planned.result {
         let starts = super::image_starts(&env, &Start::Reset, opts.seed)?;
         images = super::image_open_loop(&learned, problem, plan, &starts);
         let open = |e: &mut Treasure, s| run_open_loop(e, &Start::Reset, plan, &reached, s);
@@ -143,7 +170,7 @@ fn learn_and_plan(
 }
 
 fn plan_names(o: &Outcome) -> Option<Vec<String>> {
-    let (_, plan, _) = o.planned.as_ref().ok()?;
+    let plan = o.planned.plan()?;
     Some(
         plan.steps
             .iter()
@@ -165,12 +192,13 @@ pub fn run(opts: &Options) -> Result<()> {
         opts.seed
     );
     let t = Instant::now();
-    let data = treasure::collect(episodes, per_episode, opts.seed)?;
+    let data = collect(opts)?;
     let collect_seconds = t.elapsed().as_secs_f64();
     let executed = data.executed().iter().filter(|&&e| e).count();
     let effects = effect_counts(&data);
     eprintln!("learning from {} rows ({executed} executed) …", data.len());
-    let outcome = learn_and_plan(&data, opts, trials)?;
+    let n_rows = data.len();
+    let outcome = learn_plan_and_run(data, opts, trials)?;
 
     // Files of the model, when there is one; stale ones from an earlier run are removed so
     // that what is in the directory is what this report describes.
@@ -179,7 +207,7 @@ pub fn run(opts: &Options) -> Result<()> {
     }
     if let Ok(o) = &outcome {
         super::write_model(&out, &o.learned)?;
-        if let Ok((problem, _, _)) = &o.planned {
+        if let Ok((problem, _)) = &o.planned.result {
             write(
                 &out.join("problem.pddl"),
                 &ppddl::write_problem(&o.learned.model, problem)?,
@@ -189,30 +217,20 @@ pub fn run(opts: &Options) -> Result<()> {
 
     let (learn_error, plan_error) = match &outcome {
         Err(e) => (Some(e.clone()), None),
-        Ok(o) => (None, o.planned.as_ref().err().cloned()),
+        Ok(o) => (None, o.planned.result.as_ref().err().cloned()),
     };
     let ok = outcome.as_ref().ok();
     let plan = ok.and_then(plan_names);
-    let predicted = ok.and_then(|o| {
-        o.planned
-            .as_ref()
-            .ok()
-            .map(|(_, p, _)| p.success_probability.get())
-    });
+    let predicted = ok.and_then(|o| o.planned.plan().map(|p| p.success_probability.get()));
     let predicted_open = ok.and_then(|o| {
-        o.planned.as_ref().ok().map(|(problem, p, _)| {
+        o.planned.result.as_ref().ok().map(|(problem, p)| {
             o.learned
                 .model
                 .open_loop_success(&problem.start, &problem.goal, p)
         })
     });
     let images = ok.and_then(|o| o.images.clone());
-    let bound = ok.and_then(|o| {
-        o.planned
-            .as_ref()
-            .ok()
-            .map(|(_, p, _)| o.learned.plan_bound(p).total)
-    });
+    let bound = ok.and_then(|o| o.planned.plan().map(|p| o.learned.plan_bound(p).total));
     let count = |f: fn(&Learned) -> usize| ok.map(|o| f(&o.learned));
     let partitions = count(|l| l.partitions.len());
     let symbols = count(|l| l.model.symbols.len());
@@ -224,7 +242,7 @@ pub fn run(opts: &Options) -> Result<()> {
         "ks_floor": opts.ks_floor,
         "episodes": episodes,
         "options_per_episode": per_episode,
-        "rows": data.len(),
+        "rows": n_rows,
         "executed_rows": executed,
         "effects": effects,
         "settings": "PipelineBuilder::auto",
@@ -281,7 +299,7 @@ pub fn run(opts: &Options) -> Result<()> {
          for a seed whatever the thread count.\n",
         seed = opts.seed,
         quick = if opts.quick { " (quick)" } else { "" }.to_string() + &super::floor_note(opts),
-        rows = data.len(),
+        rows = n_rows,
         key = e["key_picked_up"],
         bolt = e["bolt_opened"],
         gold = e["coin_picked_up"],
@@ -309,7 +327,7 @@ pub fn run(opts: &Options) -> Result<()> {
         }
     }
     let learn_seconds = ok.map(|o| o.learn_seconds);
-    let plan_seconds = ok.and_then(|o| o.planned.as_ref().ok().map(|x| x.2));
+    let plan_seconds = ok.and_then(|o| o.planned.plan().map(|_| o.planned.seconds));
     write_json(
         &out.join("timings.json"),
         &json!({
