@@ -3,18 +3,18 @@
 //! distribution, and run each plan in the simulator.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
 use domains::catapult::{self, Catapult, CatapultParams};
-use pamdp_core::{State, collect};
-use parasym::pipeline::execute::{Start, run_closed_loop, run_open_loop, success_rate};
+use pamdp_core::{Plan, Problem, State, collect};
+use parasym::pipeline::execute::Start;
 use parasym::pipeline::{Pipeline, Predicate};
 use serde_json::json;
 
-use super::runner::{self, Learnt};
-use super::{Options, write, write_json};
+use super::runner::{self, Learnt, Runs};
+use super::{Options, write};
 
 struct Goal {
     name: &'static str,
@@ -91,149 +91,151 @@ pub fn run(opts: &Options) -> Result<()> {
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let params = CatapultParams::default();
     let env = Catapult::new(params.clone())?;
-    let mut stage_seconds = serde_json::Map::new();
 
     // 1.–2. Collect and learn (§IV-A1–3), plan for each goal.
     let (learnt, collect_seconds) = learn_and_plan(opts)?;
-    let Learnt {
-        data,
-        pipeline,
-        learned,
-        learn_seconds,
-        plans: planned_goals,
-    } = &learnt;
-    let learn_seconds = *learn_seconds;
-    stage_seconds.insert("collect".into(), json!(collect_seconds));
-    pamdp_core::io::write_msgpack(data, &out.join("dataset.msgpack"))?;
-    for (stage, s) in &learned.stage_seconds.0 {
-        stage_seconds.insert(stage.to_string(), json!(s));
-    }
-    super::write_model(&out, learned)?;
-    let mut figures = super::figures::write(learned, &out)?;
+    pamdp_core::io::write_msgpack(&learnt.data, &out.join("dataset.msgpack"))?;
+    super::write_model(&out, &learnt.learned)?;
+    let mut figures = super::figures::write(&learnt.learned, &out)?;
 
     // 3. Run each plan (§IV-A4–5).
-    let trials = if opts.quick { 20 } else { 100 };
-    let mut goal_rows = Vec::new();
-    let mut plan_times = Vec::new();
-    let mut table = String::new();
     let goal_list = goals(&params)?;
-    let mut plans = Vec::new();
-    for (g, (goal, planned)) in goal_list.iter().zip(planned_goals).enumerate() {
-        plan_times.push(json!({"name": goal.name, "plan_seconds": planned.seconds}));
+    let rows = measure_goals(opts, &env, &learnt, &goal_list, &out, &mut figures)?;
+    let along: Vec<super::figures::PlanFigure<'_>> = goal_list
+        .iter()
+        .zip(&learnt.plans)
+        .filter_map(|(goal, planned)| {
+            Some(super::figures::PlanFigure {
+                name: goal.name,
+                plan: planned.plan()?,
+                goal: &*goal.test,
+            })
+        })
+        .collect();
+    let theta = out.join("theta.png");
+    if super::figures::plan_steps(&learnt.learned, &learnt.data, &along, &theta)? {
+        figures.push("theta.png".into());
+    }
+    report(opts, &params, &learnt, &rows, figures, &out)?;
+    timings(opts, &learnt, &goal_list, collect_seconds, &out)
+}
+
+/// The report's goal table (Markdown rows) and its goal entries (JSON).
+#[derive(Default)]
+struct GoalRows {
+    table: String,
+    json: Vec<serde_json::Value>,
+}
+
+impl GoalRows {
+    /// The row of a goal's plan run from one start.
+    fn add(
+        &mut self,
+        goal: &str,
+        start: &str,
+        learnt: &Learnt,
+        (problem, plan): (&Problem, &Plan),
+        m: &runner::Measured,
+        trials: usize,
+    ) {
+        let p = runner::predicted(&learnt.learned, problem, plan);
+        let images = m.images.as_ref().map(|p| p.success);
+        let _ = writeln!(
+            self.table,
+            "| {goal} | {start} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            plan.steps.len(),
+            runner::fmt_or_dash(images, 3),
+            p.open,
+            p.closed,
+            p.bound.total,
+            m.open_loop,
+            m.closed_loop,
+        );
+        self.json.push(json!({
+            "name": goal,
+            "start": start,
+            "plan": runner::plan_json(&learnt.learned, plan),
+            "predicted_success": p.closed,
+            "predicted_open_loop_success": p.open,
+            "predicted_open_loop_from_images": images,
+            "theorem3_bound": p.bound.total,
+            "step_bounds": p.bound.steps,
+            "measured_success": {"open_loop": m.open_loop, "closed_loop": m.closed_loop},
+            "trials": trials,
+        }));
+    }
+}
+
+/// Each goal's plan run from the canonical start and from sampled starts; the plan's problem
+/// and a picture of its shots are written beside the report.
+fn measure_goals(
+    opts: &Options,
+    env: &Catapult,
+    learnt: &Learnt,
+    goal_list: &[Goal],
+    out: &Path,
+    figures: &mut Vec<String>,
+) -> Result<GoalRows> {
+    let trials = if opts.quick { 20 } else { 100 };
+    let canonical = env.clone().reset_canonical(env.params().wall_x[0]);
+    let mut rows = GoalRows::default();
+    for (g, (goal, planned)) in goal_list.iter().zip(&learnt.plans).enumerate() {
         let (problem, plan) = match &planned.result {
             Ok(x) => x,
             Err(e) => {
                 eprintln!("goal `{}`: no plan: {e}", goal.name);
-                goal_rows.push(json!({"name": goal.name, "error": e}));
+                rows.json.push(json!({"name": goal.name, "error": e}));
                 continue;
             }
         };
-        let predicted_open = learned
-            .model
-            .open_loop_success(&problem.start, &problem.goal, plan);
-        let bound = learned.plan_bound(plan);
-        let file = format!("problem-{}.pddl", g + 1);
         let picture = format!("plan-{}.png", g + 1);
-        super::figures::plan_shots(&params, plan, opts.seed, &out.join(&picture))?;
+        super::figures::plan_shots(env.params(), plan, opts.seed, &out.join(&picture))?;
         figures.push(picture);
-        plans.push((g, plan.clone()));
-        write(
-            &out.join(&file),
-            &ppddl::write_problem(&learned.model, problem)?,
-        )?;
-        let steps: Vec<_> = plan
-            .steps
-            .iter()
-            .map(|s| json!({"skill": learned.skills[s.skill.index()].name, "theta_range": [s.theta_range.lower(), s.theta_range.upper()], "operator": s.operator}))
-            .collect();
-        for (start_name, start) in [
-            (
-                "canonical",
-                Start::State(env.clone().reset_canonical(params.wall_x[0])),
-            ),
+        let pddl = ppddl::write_problem(&learnt.learned.model, problem)?;
+        write(&out.join(format!("problem-{}.pddl", g + 1)), &pddl)?;
+        let runs = Runs {
+            env,
+            goal: &goal.predicates,
+            reached: goal.test.as_ref(),
+            trials,
+            seed: opts.seed,
+        };
+        let starts = [
+            ("canonical", Start::State(canonical.clone())),
             ("sampled", Start::Reset),
-        ] {
-            let starts = super::image_starts(&env, &start, opts.seed)?;
-            let predicted_images =
-                super::image_open_loop(learned, problem, plan, &starts).map(|p| p.success);
-            let open = success_rate(
-                &env,
-                trials,
-                opts.seed ^ 0x0be1,
-                &|e: &mut Catapult, seed| run_open_loop(e, &start, plan, goal.test.as_ref(), seed),
-            )?
-            .0;
-            let closed = success_rate(
-                &env,
-                trials,
-                opts.seed ^ 0xc105,
-                &|e: &mut Catapult, seed| {
-                    run_closed_loop(
-                        e,
-                        &start,
-                        pipeline,
-                        learned,
-                        &goal.predicates,
-                        goal.test.as_ref(),
-                        2 * plan.steps.len() + 3,
-                        seed,
-                    )
-                },
-            )?
-            .0;
-            let _ = writeln!(
-                table,
-                "| {} | {start_name} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
-                goal.name,
-                plan.steps.len(),
-                predicted_images.map_or("–".into(), |p| format!("{p:.3}")),
-                predicted_open,
-                plan.success_probability.get(),
-                bound.total,
-                open,
-                closed,
-            );
-            goal_rows.push(json!({
-                "name": goal.name,
-                "start": start_name,
-                "plan": steps,
-                "predicted_success": plan.success_probability.get(),
-                "predicted_open_loop_success": predicted_open,
-                "predicted_open_loop_from_images": predicted_images,
-                "theorem3_bound": bound.total,
-                "step_bounds": bound.steps,
-                "measured_success": {"open_loop": open, "closed_loop": closed},
-                "trials": trials,
-            }));
+        ];
+        for (start_name, start) in starts {
+            let m = runs.measure(learnt, problem, plan, &start)?;
+            rows.add(goal.name, start_name, learnt, (problem, plan), &m, trials);
         }
     }
-    let along: Vec<super::figures::PlanFigure<'_>> = plans
-        .iter()
-        .map(|(g, plan)| super::figures::PlanFigure {
-            name: goal_list[*g].name,
-            plan,
-            goal: &*goal_list[*g].test,
-        })
-        .collect();
-    if super::figures::plan_steps(learned, data, &along, &out.join("theta.png"))? {
-        figures.push("theta.png".into());
-    }
+    Ok(rows)
+}
 
-    let wall1_probability = wall1_operator_probability(learned, &params);
+/// `report.json` and `report.md`: the model's size, the wall-1 operator, the goal table.
+fn report(
+    opts: &Options,
+    params: &CatapultParams,
+    learnt: &Learnt,
+    rows: &GoalRows,
+    figures: Vec<String>,
+    out: &Path,
+) -> Result<()> {
+    let learned = &learnt.learned;
+    let wall1_probability = wall1_operator_probability(learned, params);
     let report = json!({
         "experiment": "catapult",
         "seed": opts.seed,
         "quick": opts.quick,
         "ks_floor": opts.ks_floor,
-        "transitions": data.len(),
+        "transitions": learnt.data.len(),
         "partitions": learned.partitions.len(),
         "symbols": learned.model.symbols.len(),
         "operators": learned.model.operators.len(),
         "wall1_operator_probability": wall1_probability,
-        "goals": goal_rows,
+        "goals": rows.json,
         "figures": figures,
     });
-    write_json(&out.join("report.json"), &report)?;
     let md = format!(
         "# Catapult (paper §IV-A)\n\nseed {seed}, {n} shots{quick}\n\n| quantity | paper | ours |\n|---|---|---|\n\
          | symbols | 16 | {sym} |\n| operators | – | {ops} |\n| wall-1 operator probability | 0.96 | {w1} |\n\
@@ -249,43 +251,53 @@ pub fn run(opts: &Options) -> Result<()> {
          Timings, and the plan times beside the paper's 4.5 ms, are in `timings.md`: they vary \
          from run to run, while this report is the same for a seed whatever the thread count.\n",
         seed = opts.seed,
-        n = data.len(),
-        quick = if opts.quick { " (quick)" } else { "" }.to_string() + &super::floor_note(opts),
+        n = learnt.data.len(),
+        quick = super::quick_note(opts),
         sym = learned.model.symbols.len(),
         ops = learned.model.operators.len(),
-        w1 = wall1_probability.map_or("–".to_string(), |p| format!("{p:.3}")),
+        w1 = runner::fmt_or_dash(wall1_probability, 3),
+        table = rows.table,
     );
-    write(&out.join("report.md"), &md)?;
-    println!("{md}");
+    runner::write_report(out, &report, &md)
+}
+
+/// `timings.json` and `timings.md`: collection, learning and plan times.
+fn timings(
+    opts: &Options,
+    learnt: &Learnt,
+    goal_list: &[Goal],
+    collect_seconds: f64,
+    out: &Path,
+) -> Result<()> {
+    let mut stage_seconds = runner::stage_seconds(&learnt.learned);
+    stage_seconds.insert("collect".into(), json!(collect_seconds));
+    let plan_times: Vec<(&str, f64)> = goal_list
+        .iter()
+        .zip(&learnt.plans)
+        .map(|(g, p)| (g.name, p.seconds))
+        .collect();
     let timings = json!({
-        "learn_seconds": learn_seconds,
+        "learn_seconds": learnt.learn_seconds,
         "stage_seconds": stage_seconds,
         "paper_plan_seconds": 4.5e-3,
-        "plans": plan_times,
+        "plans": plan_times
+            .iter()
+            .map(|(name, s)| json!({"name": name, "plan_seconds": s}))
+            .collect::<Vec<_>>(),
     });
-    write_json(&out.join("timings.json"), &timings)?;
     let rows: String = plan_times
         .iter()
-        .map(|p| {
-            format!(
-                "| plan time, {} | 4.5 ms | {:.2} ms |\n",
-                p["name"].as_str().unwrap_or("?"),
-                p["plan_seconds"].as_f64().unwrap_or(f64::NAN) * 1e3
-            )
-        })
+        .map(|(name, s)| format!("| plan time, {name} | 4.5 ms | {:.2} ms |\n", s * 1e3))
         .collect();
     let tmd = format!(
         "# Catapult: timings\n\nseed {seed}{quick}\n\n| quantity | paper | ours |\n|---|---|---|\n\
          | learning time | – | {learn:.1} s |\n{rows}\nStages (s): {stages}\n",
         seed = opts.seed,
         quick = if opts.quick { " (quick)" } else { "" },
-        learn = learn_seconds,
+        learn = learnt.learn_seconds,
         stages = serde_json::to_string(&stage_seconds)?,
     );
-    write(&out.join("timings.md"), &tmd)?;
-    println!("{tmd}");
-    println!("wrote {}", out.display());
-    Ok(())
+    runner::write_timings(out, &timings, &tmd)
 }
 
 /// The highest probability of an outcome that knocks wall 1 down from the canonical start.

@@ -4,17 +4,17 @@
 //! data collection.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use domains::coffee::{self, Coffee, CoffeeParams, CoffeeSkill};
-use pamdp_core::{Dataset, Environment, Plan, State, rng};
-use parasym::pipeline::execute::{Start, run_closed_loop, run_open_loop, success_rate};
-use parasym::pipeline::{Learned, Pipeline, Predicate};
+use pamdp_core::{Environment, Plan, State, rng};
+use parasym::pipeline::execute::Start;
+use parasym::pipeline::{Pipeline, Predicate};
 use serde_json::{Value, json};
 
-use super::runner::{self, Learnt, Planned};
-use super::{Options, write, write_json};
+use super::runner::{self, Learnt, Measured, Planned, Runs};
+use super::{Options, write};
 
 /// The paper's plan, skill by skill.
 const PAPER_PLAN: [CoffeeSkill; 4] = [
@@ -46,34 +46,49 @@ fn reached(s: &State) -> bool {
 
 /// One seed of data collection, learned, planned and executed.
 struct Outcome {
-    data: Dataset,
-    learned: Learned,
-    learn_seconds: f64,
-    /// The problem and plan from the task's start, with the plan time; or why there is none.
-    planned: Planned,
-    open_loop: Option<f64>,
-    closed_loop: Option<f64>,
-    /// The open-loop prediction from the images, from the runs' sampled starts.
-    images_open: Option<f64>,
+    /// The data, model and the one plan, from the task's start.
+    learnt: Learnt,
+    /// The plan's runs from sampled starts, when there is a plan.
+    measured: Option<Measured>,
 }
 
 impl Outcome {
+    /// The plan from the task's start, or why there is none.
+    fn planned(&self) -> &Planned {
+        &self.learnt.plans[0]
+    }
+
     fn plan(&self) -> Option<&Plan> {
-        self.planned.plan()
+        self.planned().plan()
+    }
+
+    /// The model's own predictions of the plan.
+    fn predicted(&self) -> Option<runner::Predicted> {
+        let (problem, plan) = self.planned().result.as_ref().ok()?;
+        Some(runner::predicted(&self.learnt.learned, problem, plan))
     }
 
     /// The model's probability that the plan as it is reaches the goal.
     fn predicted_open(&self) -> Option<f64> {
-        self.planned.result.as_ref().ok().map(|(problem, p)| {
-            self.learned
-                .model
-                .open_loop_success(&problem.start, &problem.goal, p)
-        })
+        self.predicted().map(|p| p.open)
     }
 
     /// Theorem 3's bound on the plan's θ choices.
     fn bound(&self) -> Option<f64> {
-        self.plan().map(|p| self.learned.plan_bound(p).total)
+        self.predicted().map(|p| p.bound.total)
+    }
+
+    fn open_loop(&self) -> Option<f64> {
+        self.measured.as_ref().map(|m| m.open_loop)
+    }
+
+    fn closed_loop(&self) -> Option<f64> {
+        self.measured.as_ref().map(|m| m.closed_loop)
+    }
+
+    /// The open-loop prediction from the images, from the runs' sampled starts.
+    fn images_open(&self) -> Option<f64> {
+        self.measured.as_ref()?.images.as_ref().map(|p| p.success)
     }
 
     fn skills(&self) -> Vec<CoffeeSkill> {
@@ -164,53 +179,21 @@ pub fn learn_and_plan(params: &CoffeeParams, seed: u64, opts: &Options) -> Resul
 
 fn experiment(params: &CoffeeParams, seed: u64, trials: usize, opts: &Options) -> Result<Outcome> {
     let env = Coffee::new(params.clone())?;
-    let Learnt {
-        data,
-        pipeline,
-        learned,
-        learn_seconds,
-        plans,
-    } = learn_and_plan(params, seed, opts)?;
-    let planned = plans
-        .into_iter()
-        .next()
-        .context("the experiment made no plan")?;
+    let learnt = learn_and_plan(params, seed, opts)?;
+    anyhow::ensure!(learnt.plans.len() == 1, "one plan expected");
     let goal = goal()?;
-    let (mut open_loop, mut closed_loop, mut images_open) = (None, None, None);
-    if let Ok((problem, plan)) = &planned.result {
-        let starts = super::image_starts(&env, &Start::Reset, seed)?;
-        images_open = super::image_open_loop(&learned, problem, plan, &starts).map(|p| p.success);
-        open_loop = Some(
-            success_rate(&env, trials, seed ^ 0x0be1, &|e: &mut Coffee, s| {
-                run_open_loop(e, &Start::Reset, plan, &reached, s)
-            })?
-            .0,
-        );
-        closed_loop = Some(
-            success_rate(&env, trials, seed ^ 0xc105, &|e: &mut Coffee, s| {
-                run_closed_loop(
-                    e,
-                    &Start::Reset,
-                    &pipeline,
-                    &learned,
-                    &goal,
-                    &reached,
-                    2 * plan.steps.len() + 3,
-                    s,
-                )
-            })?
-            .0,
-        );
-    }
-    Ok(Outcome {
-        data,
-        learned,
-        learn_seconds,
-        planned,
-        open_loop,
-        closed_loop,
-        images_open,
-    })
+    let runs = Runs {
+        env: &env,
+        goal: &goal,
+        reached: &reached,
+        trials,
+        seed,
+    };
+    let measured = match &learnt.plans[0].result {
+        Ok((problem, plan)) => Some(runs.measure(&learnt, problem, plan, &Start::Reset)?),
+        Err(_) => None,
+    };
+    Ok(Outcome { learnt, measured })
 }
 
 fn plan_text(o: &Outcome) -> String {
@@ -220,7 +203,7 @@ fn plan_text(o: &Outcome) -> String {
     plan.steps
         .iter()
         .map(|s| {
-            let name = &o.learned.skills[s.skill.index()].name;
+            let name = &o.learnt.learned.skills[s.skill.index()].name;
             if s.theta_range.dim() == 0 {
                 format!("{name}()")
             } else {
@@ -237,21 +220,12 @@ fn plan_text(o: &Outcome) -> String {
 
 fn plan_json(o: &Outcome) -> Value {
     o.plan().map_or(Value::Null, |plan| {
-        plan.steps
-            .iter()
-            .map(|s| {
-                json!({
-                    "skill": o.learned.skills[s.skill.index()].name,
-                    "theta_range": [s.theta_range.lower(), s.theta_range.upper()],
-                    "operator": s.operator,
-                })
-            })
-            .collect()
+        runner::plan_json(&o.learnt.learned, plan)
     })
 }
 
 fn fmt_rate(x: Option<f64>) -> String {
-    x.map_or_else(|| "–".into(), |v| format!("{v:.2}"))
+    runner::fmt_or_dash(x, 2)
 }
 
 pub fn run(opts: &Options) -> Result<()> {
@@ -266,47 +240,11 @@ pub fn run(opts: &Options) -> Result<()> {
         opts.seed
     );
     let main = experiment(&params, opts.seed, trials, opts)?;
-    pamdp_core::io::write_msgpack(&main.data, &out.join("dataset.msgpack"))?;
-    super::write_model(&out, &main.learned)?;
-    if let Ok((problem, _)) = &main.planned.result {
-        write(
-            &out.join("problem.pddl"),
-            &ppddl::write_problem(&main.learned.model, problem)?,
-        )?;
-    }
-    let mut figures = super::figures::write(&main.learned, &out)?;
-    if let Some(plan) = main.plan() {
-        let along = [super::figures::PlanFigure {
-            name: "make coffee",
-            plan,
-            goal: &reached,
-        }];
-        if super::figures::plan_steps(&main.learned, &main.data, &along, &out.join("theta.png"))? {
-            figures.push("theta.png".into());
-        }
-    }
-    if super::figures::cup_symbols(&main.learned, &out.join("cup.png"))? {
-        figures.push("cup.png".into());
-    }
-    let windows = [
-        ("UnlockCabinet", params.unlock_window),
-        ("PickPlaceCup", params.pick_window),
-    ];
-    if super::figures::theta_ranges(
-        &main.learned,
-        &main.data,
-        &windows,
-        &out.join("theta-ranges.png"),
-    )? {
-        figures.push("theta-ranges.png".into());
-    }
+    let figures = write_main(&main, &params, &out)?;
 
     // 2. Robustness: the same over 20 seeds of data collection.
     let n_seeds = if opts.quick { 5 } else { ROBUSTNESS_SEEDS };
-    let mut rows = Vec::new();
-    let mut table = String::new();
-    let mut outcomes = Vec::new();
-    let mut seed_times = Vec::new();
+    let mut seeds = Robustness::default();
     for seed in opts.seed..opts.seed + n_seeds {
         eprintln!("robustness: seed {seed}");
         let o = if seed == opts.seed {
@@ -314,149 +252,223 @@ pub fn run(opts: &Options) -> Result<()> {
         } else {
             Some(experiment(&params, seed, trials, opts)?)
         };
-        let o = o.as_ref().unwrap_or(&main);
-        let reaches = o.open_loop.is_some_and(|s| s >= 0.8);
+        seeds.add(seed, o.as_ref().unwrap_or(&main), &params);
+    }
+
+    // 3. The report.
+    let summary = Summary::of(&seeds.outcomes);
+    report(
+        opts, &params, trials, &main, &seeds, &summary, figures, &out,
+    )?;
+    timings(opts, &main, &seeds.times, &out)
+}
+
+/// The default seed's files: data, model, problem and figures; returns the figures' names.
+fn write_main(main: &Outcome, params: &CoffeeParams, out: &Path) -> Result<Vec<String>> {
+    let (data, learned) = (&main.learnt.data, &main.learnt.learned);
+    pamdp_core::io::write_msgpack(data, &out.join("dataset.msgpack"))?;
+    super::write_model(out, learned)?;
+    if let Ok((problem, _)) = &main.planned().result {
+        write(
+            &out.join("problem.pddl"),
+            &ppddl::write_problem(&learned.model, problem)?,
+        )?;
+    }
+    let mut figures = super::figures::write(learned, out)?;
+    if let Some(plan) = main.plan() {
+        let along = [super::figures::PlanFigure {
+            name: "make coffee",
+            plan,
+            goal: &reached,
+        }];
+        if super::figures::plan_steps(learned, data, &along, &out.join("theta.png"))? {
+            figures.push("theta.png".into());
+        }
+    }
+    if super::figures::cup_symbols(learned, &out.join("cup.png"))? {
+        figures.push("cup.png".into());
+    }
+    let windows = [
+        ("UnlockCabinet", params.unlock_window),
+        ("PickPlaceCup", params.pick_window),
+    ];
+    let path = out.join("theta-ranges.png");
+    if super::figures::theta_ranges(learned, data, &windows, &path)? {
+        figures.push("theta-ranges.png".into());
+    }
+    Ok(figures)
+}
+
+/// The robustness table as it grows: Markdown rows, JSON rows, summaries and times per seed.
+#[derive(Default)]
+struct Robustness {
+    table: String,
+    rows: Vec<Value>,
+    outcomes: Vec<SeedSummary>,
+    times: Vec<Value>,
+}
+
+impl Robustness {
+    fn add(&mut self, seed: u64, o: &Outcome, params: &CoffeeParams) {
+        let reaches = o.open_loop().is_some_and(|s| s >= 0.8);
+        let yes = |b: bool| if b { "yes" } else { "no" };
+        let closed = o.plan().map(|p| p.success_probability.get());
         let _ = writeln!(
-            table,
+            self.table,
             "| {seed} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             o.plan().map_or("no".into(), |p| p.steps.len().to_string()),
             plan_text(o),
-            if o.is_paper_plan() { "yes" } else { "no" },
-            if o.ranges_inside(&params) {
-                "yes"
-            } else {
-                "no"
-            },
-            o.images_open.map_or("–".into(), |p| format!("{p:.2}")),
-            o.predicted_open().map_or("–".into(), |p| format!("{p:.2}")),
-            o.plan().map_or("–".into(), |p| format!(
-                "{:.2}",
-                p.success_probability.get()
-            )),
-            o.bound().map_or("–".into(), |b| format!("{b:.2}")),
-            fmt_rate(o.open_loop),
-            fmt_rate(o.closed_loop),
-            if reaches { "yes" } else { "no" },
+            yes(o.is_paper_plan()),
+            yes(o.ranges_inside(params)),
+            fmt_rate(o.images_open()),
+            fmt_rate(o.predicted_open()),
+            fmt_rate(closed),
+            fmt_rate(o.bound()),
+            fmt_rate(o.open_loop()),
+            fmt_rate(o.closed_loop()),
+            yes(reaches),
         );
-        rows.push(json!({
+        self.rows.push(json!({
             "seed": seed,
             "plan": plan_json(o),
-            "error": o.planned.result.as_ref().err(),
+            "error": o.planned().result.as_ref().err(),
             "paper_plan": o.is_paper_plan(),
-            "ranges_inside_windows": o.ranges_inside(&params),
-            "predicted_success": o.plan().map(|p| p.success_probability.get()),
+            "ranges_inside_windows": o.ranges_inside(params),
+            "predicted_success": closed,
             "predicted_open_loop_success": o.predicted_open(),
-            "predicted_open_loop_from_images": o.images_open,
+            "predicted_open_loop_from_images": o.images_open(),
             "theorem3_bound": o.bound(),
-            "measured_success": {"open_loop": o.open_loop, "closed_loop": o.closed_loop},
+            "measured_success": {"open_loop": o.open_loop(), "closed_loop": o.closed_loop()},
             "reaches_goal": reaches,
-            "symbols": o.learned.model.symbols.len(),
-            "operators": o.learned.model.operators.len(),
+            "symbols": o.learnt.learned.model.symbols.len(),
+            "operators": o.learnt.learned.model.operators.len(),
         }));
-        seed_times.push(json!({
+        self.times.push(json!({
             "seed": seed,
-            "learn_seconds": o.learn_seconds,
-            "plan_seconds": o.plan().map(|_| o.planned.seconds),
+            "learn_seconds": o.learnt.learn_seconds,
+            "plan_seconds": o.plan().map(|_| o.planned().seconds),
         }));
-        outcomes.push(SeedSummary {
+        self.outcomes.push(SeedSummary {
             length: o.plan().map(|p| p.steps.len()),
             paper_plan: o.is_paper_plan(),
-            inside: o.ranges_inside(&params),
+            inside: o.ranges_inside(params),
             reaches,
             predicted: o.predicted_open(),
-            predicted_images: o.images_open,
-            measured: o.open_loop,
-            predicted_closed: o.plan().map(|p| p.success_probability.get()),
-            measured_closed: o.closed_loop,
+            predicted_images: o.images_open(),
+            measured: o.open_loop(),
+            predicted_closed: closed,
+            measured_closed: o.closed_loop(),
             bound: o.bound(),
         });
     }
-    let n = outcomes.len();
-    let count = |f: fn(&SeedSummary) -> bool| outcomes.iter().filter(|o| f(o)).count();
-    let planned = count(|o| o.length.is_some());
-    let paper = count(|o| o.paper_plan);
-    let inside = count(|o| o.paper_plan && o.inside);
-    let reaching = count(|o| o.reaches);
-    let lengths: Vec<usize> = outcomes.iter().filter_map(|o| o.length).collect();
-    let mean_of = |gaps: Vec<f64>| {
-        if gaps.is_empty() {
-            f64::NAN
-        } else {
-            gaps.iter().sum::<f64>() / gaps.len() as f64
-        }
-    };
-    let mean_gap = mean_of(
-        outcomes
-            .iter()
-            .filter_map(|o| Some((o.predicted? - o.measured?).abs()))
-            .collect(),
-    );
-    let mean_gap_images = mean_of(
-        outcomes
-            .iter()
-            .filter_map(|o| Some((o.predicted_images? - o.measured?).abs()))
-            .collect(),
-    );
-    let mean_gap_closed = mean_of(
-        outcomes
-            .iter()
-            .filter_map(|o| Some((o.predicted_closed? - o.measured_closed?).abs()))
-            .collect(),
-    );
-    let within_images = count(|o| o.within().0);
-    let within_open = count(|o| o.within().1);
-    let within_closed = count(|o| o.within().2);
-    let summary = json!({
-        "seeds": n,
-        "plans_found": planned,
-        "paper_plans": paper,
-        "paper_plans_with_ranges_inside_windows": inside,
-        "goal_reaching_plans": reaching,
-        "plan_lengths": lengths,
-        "mean_abs_predicted_from_images_minus_measured": mean_gap_images,
-        "within_bound_open_loop_from_images": within_images,
-        "mean_abs_predicted_minus_measured": mean_gap,
-        "mean_abs_predicted_minus_measured_closed_loop": mean_gap_closed,
-        "within_bound_open_loop": within_open,
-        "within_bound_closed_loop": within_closed,
-    });
+}
 
-    // 3. The report.
-    let (plan_seconds, predicted) = main.plan().map_or((None, None), |p| {
-        (
-            Some(main.planned.seconds),
-            Some(p.success_probability.get()),
-        )
-    });
-    let mut stage_seconds = serde_json::Map::new();
-    for (stage, s) in &main.learned.stage_seconds.0 {
-        stage_seconds.insert(stage.to_string(), json!(s));
+/// The robustness table's summary line.
+struct Summary {
+    n: usize,
+    planned: usize,
+    paper: usize,
+    inside: usize,
+    reaching: usize,
+    lengths: Vec<usize>,
+    gap: f64,
+    gap_images: f64,
+    gap_closed: f64,
+    within_images: usize,
+    within_open: usize,
+    within_closed: usize,
+}
+
+impl Summary {
+    fn of(outcomes: &[SeedSummary]) -> Self {
+        let count = |f: fn(&SeedSummary) -> bool| outcomes.iter().filter(|o| f(o)).count();
+        let mean_gap = |f: fn(&SeedSummary) -> Option<f64>| {
+            let gaps: Vec<f64> = outcomes.iter().filter_map(f).collect();
+            if gaps.is_empty() {
+                f64::NAN
+            } else {
+                gaps.iter().sum::<f64>() / gaps.len() as f64
+            }
+        };
+        Self {
+            n: outcomes.len(),
+            planned: count(|o| o.length.is_some()),
+            paper: count(|o| o.paper_plan),
+            inside: count(|o| o.paper_plan && o.inside),
+            reaching: count(|o| o.reaches),
+            lengths: outcomes.iter().filter_map(|o| o.length).collect(),
+            gap: mean_gap(|o| Some((o.predicted? - o.measured?).abs())),
+            gap_images: mean_gap(|o| Some((o.predicted_images? - o.measured?).abs())),
+            gap_closed: mean_gap(|o| Some((o.predicted_closed? - o.measured_closed?).abs())),
+            within_images: count(|o| o.within().0),
+            within_open: count(|o| o.within().1),
+            within_closed: count(|o| o.within().2),
+        }
     }
+
+    fn json(&self) -> Value {
+        json!({
+            "seeds": self.n,
+            "plans_found": self.planned,
+            "paper_plans": self.paper,
+            "paper_plans_with_ranges_inside_windows": self.inside,
+            "goal_reaching_plans": self.reaching,
+            "plan_lengths": self.lengths,
+            "mean_abs_predicted_from_images_minus_measured": self.gap_images,
+            "within_bound_open_loop_from_images": self.within_images,
+            "mean_abs_predicted_minus_measured": self.gap,
+            "mean_abs_predicted_minus_measured_closed_loop": self.gap_closed,
+            "within_bound_open_loop": self.within_open,
+            "within_bound_closed_loop": self.within_closed,
+        })
+    }
+}
+
+/// `report.json` and `report.md`.
+#[allow(clippy::too_many_arguments)]
+fn report(
+    opts: &Options,
+    params: &CoffeeParams,
+    trials: usize,
+    main: &Outcome,
+    seeds: &Robustness,
+    summary: &Summary,
+    figures: Vec<String>,
+    out: &Path,
+) -> Result<()> {
+    let learned = &main.learnt.learned;
     let report = json!({
         "experiment": "coffee",
         "seed": opts.seed,
         "quick": opts.quick,
         "ks_floor": opts.ks_floor,
-        "transitions": main.data.len(),
-        "partitions": main.learned.partitions.len(),
-        "symbols": main.learned.model.symbols.len(),
-        "operators": main.learned.model.operators.len(),
+        "transitions": main.learnt.data.len(),
+        "partitions": learned.partitions.len(),
+        "symbols": learned.model.symbols.len(),
+        "operators": learned.model.operators.len(),
         "windows": {"UnlockCabinet": params.unlock_window, "PickPlaceCup": params.pick_window},
-        "plan": plan_json(&main),
-        "error": main.planned.result.as_ref().err(),
+        "plan": plan_json(main),
+        "error": main.planned().result.as_ref().err(),
         "paper_plan": main.is_paper_plan(),
-        "ranges_inside_windows": main.ranges_inside(&params),
-        "predicted_success": predicted,
+        "ranges_inside_windows": main.ranges_inside(params),
+        "predicted_success": main.plan().map(|p| p.success_probability.get()),
         "predicted_open_loop_success": main.predicted_open(),
-        "predicted_open_loop_from_images": main.images_open,
+        "predicted_open_loop_from_images": main.images_open(),
         "theorem3_bound": main.bound(),
-        "measured_success": {"open_loop": main.open_loop, "closed_loop": main.closed_loop},
+        "measured_success": {"open_loop": main.open_loop(), "closed_loop": main.closed_loop()},
         "trials": trials,
-        "robustness": {"summary": summary, "seeds": rows},
+        "robustness": {"summary": summary.json(), "seeds": seeds.rows},
         "figures": figures,
     });
-    write_json(&out.join("report.json"), &report)?;
-    let md = format!(
+    let md = report_head(opts, params, trials, main) + &report_robustness(trials, seeds, summary);
+    runner::write_report(out, &report, &md)
+}
+
+/// The report's title and the default seed's table.
+fn report_head(opts: &Options, params: &CoffeeParams, trials: usize, main: &Outcome) -> String {
+    let learned = &main.learnt.learned;
+    let predicted = main.plan().map(|p| p.success_probability.get());
+    format!(
         "# Make coffee (paper §IV-B)\n\nseed {seed}, {n_data} trials{quick}; true windows: \
          UnlockCabinet {u:?}, PickPlaceCup {p:?}\n\n\
          | quantity | paper | ours |\n|---|---|---|\n\
@@ -468,8 +480,33 @@ pub fn run(opts: &Options) -> Result<()> {
          | Theorem 3 bound on the θ choices | – | {bound} |\n\
          | measured success, {trials} runs, open loop | – | {open} |\n\
          | measured success, {trials} runs, closed loop | – | {closed} |\n\
-         | symbols | – | {sym} |\n| operators | – | {ops} |\n\n\
-         ## Robustness over {n} seeds of data collection\n\n\
+         | symbols | – | {sym} |\n| operators | – | {ops} |\n\n",
+        seed = opts.seed,
+        n_data = main.learnt.data.len(),
+        quick = super::quick_note(opts),
+        u = params.unlock_window,
+        p = params.pick_window,
+        plan = plan_text(main),
+        inside = if main.ranges_inside(params) {
+            "yes"
+        } else {
+            "no"
+        },
+        pred_images = runner::fmt_or_dash(main.images_open(), 3),
+        pred_open = runner::fmt_or_dash(main.predicted_open(), 3),
+        pred = runner::fmt_or_dash(predicted, 3),
+        bound = runner::fmt_or_dash(main.bound(), 3),
+        open = fmt_rate(main.open_loop()),
+        closed = fmt_rate(main.closed_loop()),
+        sym = learned.model.symbols.len(),
+        ops = learned.model.operators.len(),
+    )
+}
+
+/// The report's robustness table and its summary.
+fn report_robustness(trials: usize, seeds: &Robustness, s: &Summary) -> String {
+    format!(
+        "## Robustness over {n} seeds of data collection\n\n\
          A plan reaches the goal when at least 80 % of its {trials} open-loop executions from \
          sampled starts do.\n\n\
          | seed | plan length | plan | paper's plan | ranges inside windows | predicted, open loop, images | predicted, open loop, symbols | predicted, closed loop | Theorem 3 bound | open loop | closed loop | reaches goal |\n\
@@ -484,43 +521,33 @@ pub fn run(opts: &Options) -> Result<()> {
          Timings, and the plan time beside the paper's {paper_t} s, are in `timings.md`: they \
          vary from run to run, while this report is the same for a seed whatever the thread \
          count.\n",
-        seed = opts.seed,
-        n_data = main.data.len(),
-        quick = if opts.quick { " (quick)" } else { "" }.to_string() + &super::floor_note(opts),
-        u = params.unlock_window,
-        p = params.pick_window,
-        plan = plan_text(&main),
-        inside = if main.ranges_inside(&params) {
-            "yes"
-        } else {
-            "no"
-        },
-        pred = predicted.map_or("–".into(), |p| format!("{p:.3}")),
-        pred_open = main
-            .predicted_open()
-            .map_or("–".into(), |p| format!("{p:.3}")),
-        open = fmt_rate(main.open_loop),
-        closed = fmt_rate(main.closed_loop),
+        n = s.n,
+        table = seeds.table,
+        planned = s.planned,
+        paper = s.paper,
+        inside_n = s.inside,
+        reaching = s.reaching,
+        gap_images = s.gap_images,
+        gap = s.gap,
+        gap_closed = s.gap_closed,
+        within_images = s.within_images,
+        within_open = s.within_open,
+        within_closed = s.within_closed,
         paper_t = PAPER_PLAN_SECONDS,
-        sym = main.learned.model.symbols.len(),
-        ops = main.learned.model.operators.len(),
-        inside_n = inside,
-        gap = mean_gap,
-        gap_images = mean_gap_images,
-        pred_images = main.images_open.map_or("–".into(), |p| format!("{p:.3}")),
-        gap_closed = mean_gap_closed,
-        bound = main.bound().map_or("–".into(), |b| format!("{b:.3}")),
-    );
-    write(&out.join("report.md"), &md)?;
-    println!("{md}");
+    )
+}
+
+/// `timings.json` and `timings.md`.
+fn timings(opts: &Options, main: &Outcome, seed_times: &[Value], out: &Path) -> Result<()> {
+    let stage_seconds = runner::stage_seconds(&main.learnt.learned);
+    let plan_seconds = main.plan().map(|_| main.planned().seconds);
     let timings = json!({
         "plan_seconds": plan_seconds,
         "paper_plan_seconds": PAPER_PLAN_SECONDS,
-        "learn_seconds": main.learn_seconds,
+        "learn_seconds": main.learnt.learn_seconds,
         "stage_seconds": stage_seconds,
         "robustness": seed_times,
     });
-    write_json(&out.join("timings.json"), &timings)?;
     let mean = |key: &str| {
         let v: Vec<f64> = seed_times.iter().filter_map(|t| t[key].as_f64()).collect();
         v.iter().sum::<f64>() / v.len().max(1) as f64
@@ -534,13 +561,11 @@ pub fn run(opts: &Options) -> Result<()> {
         seed = opts.seed,
         paper_t = PAPER_PLAN_SECONDS,
         plan_t = plan_seconds.map_or("–".into(), |t| format!("{:.2} ms", t * 1e3)),
-        learn = main.learn_seconds,
+        learn = main.learnt.learn_seconds,
+        n = seed_times.len(),
         mean_plan = mean("plan_seconds") * 1e3,
         mean_learn = mean("learn_seconds"),
         stages = serde_json::to_string(&stage_seconds)?,
     );
-    write(&out.join("timings.md"), &tmd)?;
-    println!("{tmd}");
-    println!("wrote {}", out.display());
-    Ok(())
+    runner::write_timings(out, &timings, &tmd)
 }

@@ -110,6 +110,11 @@ pub fn write_json(path: &std::path::Path, value: &serde_json::Value) -> Result<(
     write(path, &(serde_json::to_string_pretty(value)? + "\n"))
 }
 
+/// Words for the report's header: ` (quick)` for a quick run, then [`floor_note`].
+pub fn quick_note(opts: &Options) -> String {
+    if opts.quick { " (quick)" } else { "" }.to_string() + &floor_note(opts)
+}
+
 /// Words for the report's header when symbols are merged by the KS test.
 pub fn floor_note(opts: &Options) -> String {
     match opts.ks_floor {

@@ -1,12 +1,19 @@
-//! What the experiments share: a learned model with its plans ([`Learnt`]), made by one
-//! [`plan`] call per goal. The reports measure these plans; the goldens keep them.
+//! The one runner of the experiments: a learned model with its plans ([`Learnt`]), made by one
+//! [`plan`] call per goal, and the runs that measure a plan ([`Runs::measure`]) beside the
+//! model's own predictions of it ([`predicted`]). The reports measure these plans; the goldens
+//! keep them.
 
+use std::path::Path;
 use std::time::Instant;
 
-use pamdp_core::{Dataset, Plan, Problem, State};
-use parasym::pipeline::execute::state_symbols;
-use parasym::pipeline::{Learned, Pipeline, Predicate};
+use pamdp_core::{Dataset, Environment, Plan, Problem, State};
+use parasym::pipeline::execute::{
+    Start, run_closed_loop, run_open_loop, state_symbols, success_rate,
+};
+use parasym::pipeline::images::ImagePrediction;
+use parasym::pipeline::{Learned, Pipeline, PlanBound, Predicate};
 use parasym::report::PlanReport;
+use serde_json::{Value, json};
 
 /// A plan an experiment made for one goal, or why there is none.
 #[derive(Debug)]
@@ -77,4 +84,147 @@ pub fn plan(
         result,
         seconds: t.elapsed().as_secs_f64(),
     }
+}
+
+/// How an experiment runs its plans back: the environment, the goal as predicates and as a
+/// test on the state, how many runs, and the seed of the runs and of the start states the
+/// images are read from.
+pub struct Runs<'a, E> {
+    /// The environment the runs start from (each run on its own clone).
+    pub env: &'a E,
+    /// The goal as predicates, for the closed loop's planning.
+    pub goal: &'a [Predicate],
+    /// The goal on the state the environment returns.
+    pub reached: &'a (dyn Fn(&State) -> bool + Sync),
+    /// Runs open loop, and as many closed loop.
+    pub trials: usize,
+    /// Open-loop runs use `seed ^ 0x0be1`, closed-loop ones `seed ^ 0xc105`.
+    pub seed: u64,
+}
+
+/// What a plan was predicted and measured to do from one start.
+#[derive(Debug)]
+pub struct Measured {
+    /// Equation 2 from the images, carried from the runs' start states.
+    pub images: Option<ImagePrediction>,
+    /// The share of open-loop runs that reached the goal.
+    pub open_loop: f64,
+    /// The share of closed-loop runs (planning again after every step, at most twice the
+    /// plan's length and 3 steps) that reached the goal.
+    pub closed_loop: f64,
+}
+
+impl<E: Environment> Runs<'_, E> {
+    /// Runs `plan` from `start`, open and closed loop, and predicts it from the images.
+    ///
+    /// # Errors
+    /// The environment's.
+    pub fn measure(
+        &self,
+        learnt: &Learnt,
+        problem: &Problem,
+        plan: &Plan,
+        start: &Start,
+    ) -> anyhow::Result<Measured> {
+        let starts = super::image_starts(self.env, start, self.seed)?;
+        let images = super::image_open_loop(&learnt.learned, problem, plan, &starts);
+        let open = |e: &mut E, s| run_open_loop(e, start, plan, self.reached, s);
+        let open_loop = success_rate(self.env, self.trials, self.seed ^ 0x0be1, &open)?.0;
+        let closed = |e: &mut E, s| {
+            let steps = 2 * plan.steps.len() + 3;
+            let (pipeline, learned) = (&learnt.pipeline, &learnt.learned);
+            run_closed_loop(
+                e,
+                start,
+                pipeline,
+                learned,
+                self.goal,
+                self.reached,
+                steps,
+                s,
+            )
+        };
+        let closed_loop = success_rate(self.env, self.trials, self.seed ^ 0xc105, &closed)?.0;
+        Ok(Measured {
+            images,
+            open_loop,
+            closed_loop,
+        })
+    }
+}
+
+/// The model's own predictions of a plan: the planner's (closed loop), the plan's as it is
+/// (open loop, by the symbolic model) and Theorem 3's bound.
+#[derive(Debug)]
+pub struct Predicted {
+    /// The planner's probability, re-planning after every step.
+    pub closed: f64,
+    /// `SymbolicModel::open_loop_success`.
+    pub open: f64,
+    /// `Learned::plan_bound`.
+    pub bound: PlanBound,
+}
+
+/// The model's predictions of `plan` for `problem`.
+pub fn predicted(learned: &Learned, problem: &Problem, plan: &Plan) -> Predicted {
+    Predicted {
+        closed: plan.success_probability.get(),
+        open: learned
+            .model
+            .open_loop_success(&problem.start, &problem.goal, plan),
+        bound: learned.plan_bound(plan),
+    }
+}
+
+/// A plan's steps as the reports list them: skill, θ range and operator.
+pub fn plan_json(learned: &Learned, plan: &Plan) -> Value {
+    plan.steps
+        .iter()
+        .map(|s| {
+            json!({
+                "skill": learned.skills[s.skill.index()].name,
+                "theta_range": [s.theta_range.lower(), s.theta_range.upper()],
+                "operator": s.operator,
+            })
+        })
+        .collect()
+}
+
+/// The learning stages' seconds, by name.
+pub fn stage_seconds(learned: &Learned) -> serde_json::Map<String, Value> {
+    learned
+        .stage_seconds
+        .0
+        .iter()
+        .map(|(stage, s)| (stage.to_string(), json!(s)))
+        .collect()
+}
+
+/// `x` with `places` decimals, or `–`.
+pub fn fmt_or_dash(x: Option<f64>, places: usize) -> String {
+    x.map_or_else(|| "–".into(), |v| format!("{v:.places$}"))
+}
+
+/// Writes `report.json` and `report.md` into `out` and prints the Markdown.
+///
+/// # Errors
+/// A file that cannot be written.
+pub fn write_report(out: &Path, json: &Value, md: &str) -> anyhow::Result<()> {
+    super::write_json(&out.join("report.json"), json)?;
+    super::write(&out.join("report.md"), md)?;
+    println!("{md}");
+    Ok(())
+}
+
+/// Writes `timings.json` and `timings.md` into `out`, prints the Markdown and where the files
+/// went.
+///
+/// # Errors
+/// A file that cannot be written.
+pub fn write_timings(out: &Path, json: &Value, md: &str) -> anyhow::Result<()> {
+    super::write_json(&out.join("timings.json"), json)?;
+    super::write(&out.join("timings.md"), md)?;
+    println!("{md}");
+    println!("wrote {}", out.display());
+    Ok(())
 }

@@ -6,18 +6,18 @@
 //! Should the learner find no plan, the report says so with its error and the command still
 //! succeeds.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
 use domains::treasure::{self, GOAL_PREDICATES, Treasure, TreasureOption};
 use pamdp_core::{Dataset, Environment, State, rng};
-use parasym::pipeline::execute::{Start, run_closed_loop, run_open_loop, success_rate};
+use parasym::pipeline::execute::Start;
 use parasym::pipeline::{Learned, Pipeline, Predicate};
 use serde_json::{Value, json};
 
-use super::runner::{self, Learnt, Planned};
-use super::{Options, write, write_json};
+use super::runner::{self, Learnt, Measured, Planned, Runs};
+use super::{Options, write};
 
 /// The sizes of the collection: (episodes, options per episode, simulated runs of the plan).
 fn sizes(quick: bool) -> (usize, usize, usize) {
@@ -72,15 +72,21 @@ fn effect_counts(data: &Dataset) -> Value {
     })
 }
 
-/// What came of learning and planning.
+/// What came of learning and planning: the model with its one plan, and the plan's runs.
 struct Outcome {
-    learned: Learned,
-    learn_seconds: f64,
-    planned: Planned,
-    open_loop: Option<f64>,
-    closed_loop: Option<f64>,
-    /// The open-loop prediction from the images, from the runs' starts.
-    images: Option<parasym::pipeline::images::ImagePrediction>,
+    learnt: Learnt,
+    measured: Option<Measured>,
+}
+
+impl Outcome {
+    fn planned(&self) -> &Planned {
+        &self.learnt.plans[0]
+    }
+
+    fn predicted(&self) -> Option<runner::Predicted> {
+        let (problem, plan) = self.planned().result.as_ref().ok()?;
+        Some(runner::predicted(&self.learnt.learned, problem, plan))
+    }
 }
 
 /// The model and plan from `data`: the settings `parasym learn` uses on a dataset of one's own
@@ -123,64 +129,48 @@ fn learn_plan_and_run(
     trials: usize,
 ) -> Result<std::result::Result<Outcome, String>> {
     let env = Treasure::new()?;
-    let Learnt {
-        pipeline,
-        learned,
-        learn_seconds,
-        plans,
-        ..
-    } = match learn_and_plan(data, opts)? {
+    let learnt = match learn_and_plan(data, opts)? {
         Ok(l) => l,
         Err(e) => return Ok(Err(e)),
     };
-    let planned = plans
-        .into_iter()
-        .next()
-        .context("the experiment made no plan")?;
+    anyhow::ensure!(learnt.plans.len() == 1, "one plan expected");
     let goal = goal()?;
-    let (mut open_loop, mut closed_loop, mut images) = (None, None, None);
-    if let Ok((problem, plan)) = &planned.result {
-        let starts = super::image_starts(&env, &Start::Reset, opts.seed)?;
-        images = super::image_open_loop(&learned, problem, plan, &starts);
-        let open = |e: &mut Treasure, s| run_open_loop(e, &Start::Reset, plan, &reached, s);
-        open_loop = Some(success_rate(&env, trials, opts.seed ^ 0x0be1, &open)?.0);
-        let closed = |e: &mut Treasure, s| {
-            let steps = 2 * plan.steps.len() + 3;
-            run_closed_loop(
-                e,
-                &Start::Reset,
-                &pipeline,
-                &learned,
-                &goal,
-                &reached,
-                steps,
-                s,
-            )
-        };
-        closed_loop = Some(success_rate(&env, trials, opts.seed ^ 0xc105, &closed)?.0);
-    }
-    Ok(Ok(Outcome {
-        learned,
-        learn_seconds,
-        planned,
-        open_loop,
-        closed_loop,
-        images,
-    }))
+    let runs = Runs {
+        env: &env,
+        goal: &goal,
+        reached: &reached,
+        trials,
+        seed: opts.seed,
+    };
+    let measured = match &learnt.plans[0].result {
+        Ok((problem, plan)) => Some(runs.measure(&learnt, problem, plan, &Start::Reset)?),
+        Err(_) => None,
+    };
+    Ok(Ok(Outcome { learnt, measured }))
 }
 
 fn plan_names(o: &Outcome) -> Option<Vec<String>> {
-    let plan = o.planned.plan()?;
+    let plan = o.planned().plan()?;
     Some(
         plan.steps
             .iter()
-            .map(|s| o.learned.skills[s.skill.index()].name.clone())
+            .map(|s| o.learnt.learned.skills[s.skill.index()].name.clone())
             .collect(),
     )
 }
 
 fn fmt_rate(x: Option<f64>) -> String {
-    x.map_or_else(|| "–".into(), |v| format!("{v:.2}"))
+    runner::fmt_or_dash(x, 2)
+}
+
+/// The data the report is about.
+struct Collected {
+    episodes: usize,
+    per_episode: usize,
+    rows: usize,
+    executed: usize,
+    effects: Value,
+    seconds: f64,
 }
 
 pub fn run(opts: &Options) -> Result<()> {
@@ -193,90 +183,134 @@ pub fn run(opts: &Options) -> Result<()> {
     );
     let t = Instant::now();
     let data = collect(opts)?;
-    let collect_seconds = t.elapsed().as_secs_f64();
-    let executed = data.executed().iter().filter(|&&e| e).count();
-    let effects = effect_counts(&data);
-    eprintln!("learning from {} rows ({executed} executed) …", data.len());
-    let n_rows = data.len();
+    let collected = Collected {
+        episodes,
+        per_episode,
+        rows: data.len(),
+        executed: data.executed().iter().filter(|&&e| e).count(),
+        effects: effect_counts(&data),
+        seconds: t.elapsed().as_secs_f64(),
+    };
+    eprintln!(
+        "learning from {} rows ({} executed) …",
+        collected.rows, collected.executed
+    );
     let outcome = learn_plan_and_run(data, opts, trials)?;
+    write_model(&outcome, &out)?;
+    let findings = Findings::of(&outcome);
+    let report = report_json(opts, &collected, trials, &outcome, &findings);
+    let md = report_md(opts, &collected, trials, &findings);
+    runner::write_report(&out, &report, &md)?;
+    timings(opts, &collected, outcome.as_ref().ok(), &out)
+}
 
-    // Files of the model, when there is one; stale ones from an earlier run are removed so
-    // that what is in the directory is what this report describes.
+/// Files of the model, when there is one; stale ones from an earlier run are removed so that
+/// what is in the directory is what this report describes.
+fn write_model(outcome: &std::result::Result<Outcome, String>, out: &Path) -> Result<()> {
     for f in ["model.msgpack", "model.txt", "domain.pddl", "problem.pddl"] {
         let _ = std::fs::remove_file(out.join(f));
     }
-    if let Ok(o) = &outcome {
-        super::write_model(&out, &o.learned)?;
-        if let Ok((problem, _)) = &o.planned.result {
+    if let Ok(o) = outcome {
+        super::write_model(out, &o.learnt.learned)?;
+        if let Ok((problem, _)) = &o.planned().result {
             write(
                 &out.join("problem.pddl"),
-                &ppddl::write_problem(&o.learned.model, problem)?,
+                &ppddl::write_problem(&o.learnt.learned.model, problem)?,
             )?;
         }
     }
+    Ok(())
+}
 
-    let (learn_error, plan_error) = match &outcome {
-        Err(e) => (Some(e.clone()), None),
-        Ok(o) => (None, o.planned.result.as_ref().err().cloned()),
-    };
-    let ok = outcome.as_ref().ok();
-    let plan = ok.and_then(plan_names);
-    let predicted = ok.and_then(|o| o.planned.plan().map(|p| p.success_probability.get()));
-    let predicted_open = ok.and_then(|o| {
-        o.planned.result.as_ref().ok().map(|(problem, p)| {
-            o.learned
-                .model
-                .open_loop_success(&problem.start, &problem.goal, p)
-        })
-    });
-    let images = ok.and_then(|o| o.images.clone());
-    let bound = ok.and_then(|o| o.planned.plan().map(|p| o.learned.plan_bound(p).total));
-    let count = |f: fn(&Learned) -> usize| ok.map(|o| f(&o.learned));
-    let partitions = count(|l| l.partitions.len());
-    let symbols = count(|l| l.model.symbols.len());
-    let operators = count(|l| l.model.operators.len());
-    let report = json!({
+/// What the report says of the model and its plan; `None` where learning or planning failed.
+struct Findings {
+    learn_error: Option<String>,
+    plan_error: Option<String>,
+    plan: Option<Vec<String>>,
+    predicted: Option<runner::Predicted>,
+    images: Option<parasym::pipeline::images::ImagePrediction>,
+    partitions: Option<usize>,
+    symbols: Option<usize>,
+    operators: Option<usize>,
+    open_loop: Option<f64>,
+    closed_loop: Option<f64>,
+}
+
+impl Findings {
+    fn of(outcome: &std::result::Result<Outcome, String>) -> Self {
+        let ok = outcome.as_ref().ok();
+        let count = |f: fn(&Learned) -> usize| ok.map(|o| f(&o.learnt.learned));
+        let measured = ok.and_then(|o| o.measured.as_ref());
+        Self {
+            learn_error: outcome.as_ref().err().cloned(),
+            plan_error: ok.and_then(|o| o.planned().result.as_ref().err().cloned()),
+            plan: ok.and_then(plan_names),
+            predicted: ok.and_then(Outcome::predicted),
+            images: measured.and_then(|m| m.images.clone()),
+            partitions: count(|l| l.partitions.len()),
+            symbols: count(|l| l.model.symbols.len()),
+            operators: count(|l| l.model.operators.len()),
+            open_loop: measured.map(|m| m.open_loop),
+            closed_loop: measured.map(|m| m.closed_loop),
+        }
+    }
+}
+
+fn report_json(
+    opts: &Options,
+    c: &Collected,
+    trials: usize,
+    outcome: &std::result::Result<Outcome, String>,
+    f: &Findings,
+) -> Value {
+    let resolution = outcome
+        .as_ref()
+        .ok()
+        .and_then(|o| o.learnt.learned.resolution.clone());
+    let p = f.predicted.as_ref();
+    json!({
         "experiment": "treasure",
         "seed": opts.seed,
         "quick": opts.quick,
         "ks_floor": opts.ks_floor,
-        "episodes": episodes,
-        "options_per_episode": per_episode,
-        "rows": n_rows,
-        "executed_rows": executed,
-        "effects": effects,
+        "episodes": c.episodes,
+        "options_per_episode": c.per_episode,
+        "rows": c.rows,
+        "executed_rows": c.executed,
+        "effects": c.effects,
         "settings": "PipelineBuilder::auto",
-        "resolution": ok.and_then(|o| o.learned.resolution.clone()),
+        "resolution": resolution,
         "goal": GOAL_PREDICATES,
-        "partitions": partitions,
-        "symbols": symbols,
-        "operators": operators,
-        "learn_error": learn_error,
-        "plan_found": plan.is_some(),
-        "plan": plan,
-        "plan_error": plan_error,
-        "predicted_success": predicted,
-        "predicted_open_loop_success": predicted_open,
-        "predicted_open_loop_from_images": images.as_ref().map(|p| p.success),
-        "images_per_step": images.as_ref().map(|p| p.per_step.clone()),
-        "theorem3_bound": bound,
+        "partitions": f.partitions,
+        "symbols": f.symbols,
+        "operators": f.operators,
+        "learn_error": f.learn_error,
+        "plan_found": f.plan.is_some(),
+        "plan": f.plan,
+        "plan_error": f.plan_error,
+        "predicted_success": p.map(|p| p.closed),
+        "predicted_open_loop_success": p.map(|p| p.open),
+        "predicted_open_loop_from_images": f.images.as_ref().map(|p| p.success),
+        "images_per_step": f.images.as_ref().map(|p| p.per_step.clone()),
+        "theorem3_bound": p.map(|p| p.bound.total),
         "measured_success": {
             "runs": trials,
-            "open_loop": ok.and_then(|o| o.open_loop),
-            "closed_loop": ok.and_then(|o| o.closed_loop),
+            "open_loop": f.open_loop,
+            "closed_loop": f.closed_loop,
         },
-    });
-    write_json(&out.join("report.json"), &report)?;
+    })
+}
 
+fn report_md(opts: &Options, c: &Collected, trials: usize, f: &Findings) -> String {
     let n = |x: Option<usize>| x.map_or("–".into(), |v| v.to_string());
-    let plan_line = match (&plan, &learn_error, &plan_error) {
+    let plan_line = match (&f.plan, &f.learn_error, &f.plan_error) {
         (Some(p), _, _) => format!("{} steps: {}", p.len(), p.join(", ")),
         (None, Some(e), _) => format!("not learned: {e}"),
         (None, None, Some(e)) => format!("**not found**: {e}"),
         (None, None, None) => "–".into(),
     };
-    let e = &report["effects"];
-    let md = format!(
+    let (e, p) = (&c.effects, f.predicted.as_ref());
+    format!(
         "# The Treasure Game (JAIR 2018, §6.2)\n\n\
          seed {seed}, {episodes} episodes × {per_episode} options{quick}: {rows} rows, \
          {executed} of them executed options (the other rows are options that could not run)\n\n\
@@ -298,58 +332,51 @@ pub fn run(opts: &Options) -> Result<()> {
          Timings are in `timings.md`: they vary from run to run, while this report is the same \
          for a seed whatever the thread count.\n",
         seed = opts.seed,
-        quick = if opts.quick { " (quick)" } else { "" }.to_string() + &super::floor_note(opts),
-        rows = n_rows,
+        episodes = c.episodes,
+        per_episode = c.per_episode,
+        quick = super::quick_note(opts),
+        rows = c.rows,
+        executed = c.executed,
         key = e["key_picked_up"],
         bolt = e["bolt_opened"],
         gold = e["coin_picked_up"],
         goals = e["goal_reached"],
-        parts = n(partitions),
-        sym = n(symbols),
-        ops = n(operators),
+        parts = n(f.partitions),
+        sym = n(f.symbols),
+        ops = n(f.operators),
         goal = GOAL_PREDICATES.join(" ∧ "),
-        pred = predicted.map_or("–".into(), |p| format!("{p:.3}")),
-        pred_open = predicted_open.map_or("–".into(), |p| format!("{p:.3}")),
-        pred_images = images
-            .as_ref()
-            .map_or("–".into(), |p| format!("{:.3}", p.success)),
-        bound = bound.map_or("–".into(), |b| format!("{b:.3}")),
-        open = fmt_rate(ok.and_then(|o| o.open_loop)),
-        closed = fmt_rate(ok.and_then(|o| o.closed_loop)),
-    );
-    write(&out.join("report.md"), &md)?;
-    println!("{md}");
+        pred = runner::fmt_or_dash(p.map(|p| p.closed), 3),
+        pred_open = runner::fmt_or_dash(p.map(|p| p.open), 3),
+        pred_images = runner::fmt_or_dash(f.images.as_ref().map(|p| p.success), 3),
+        bound = runner::fmt_or_dash(p.map(|p| p.bound.total), 3),
+        open = fmt_rate(f.open_loop),
+        closed = fmt_rate(f.closed_loop),
+    )
+}
 
-    let mut stage_seconds = serde_json::Map::new();
-    if let Some(o) = ok {
-        for (stage, s) in &o.learned.stage_seconds.0 {
-            stage_seconds.insert(stage.to_string(), json!(s));
-        }
-    }
-    let learn_seconds = ok.map(|o| o.learn_seconds);
-    let plan_seconds = ok.and_then(|o| o.planned.plan().map(|_| o.planned.seconds));
-    write_json(
-        &out.join("timings.json"),
-        &json!({
-            "collect_seconds": collect_seconds,
-            "learn_seconds": learn_seconds,
-            "plan_seconds": plan_seconds,
-            "stage_seconds": stage_seconds,
-        }),
-    )?;
+/// `timings.json` and `timings.md`: collection, learning and planning.
+fn timings(opts: &Options, c: &Collected, ok: Option<&Outcome>, out: &Path) -> Result<()> {
+    let stage_seconds = ok.map_or_else(Default::default, |o| {
+        runner::stage_seconds(&o.learnt.learned)
+    });
+    let learn_seconds = ok.map(|o| o.learnt.learn_seconds);
+    let plan_seconds = ok.and_then(|o| o.planned().plan().map(|_| o.planned().seconds));
+    let timings = json!({
+        "collect_seconds": c.seconds,
+        "learn_seconds": learn_seconds,
+        "plan_seconds": plan_seconds,
+        "stage_seconds": stage_seconds,
+    });
     let secs = |x: Option<f64>| x.map_or("–".into(), |t| format!("{t:.3} s"));
     let tmd = format!(
         "# The Treasure Game: timings\n\nseed {seed}\n\n| quantity | ours |\n|---|---|\n\
          | collection | {collect:.3} s |\n| learning | {learn} |\n| planning | {plan} |\n\n\
          Stages (s): {stages}\n",
         seed = opts.seed,
-        collect = collect_seconds,
+        collect = c.seconds,
         learn = secs(learn_seconds),
         plan = secs(plan_seconds),
         stages = serde_json::to_string(&stage_seconds)?,
     );
-    write(&out.join("timings.md"), &tmd)?;
-    println!("{tmd}");
-    println!("wrote {}", out.display());
-    Ok(())
+    runner::write_timings(out, &timings, &tmd)
 }
