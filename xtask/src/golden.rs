@@ -116,12 +116,13 @@ impl Case {
             } else {
                 "plan.json".into()
             };
-            let value = match (planned.report(&learnt.learned), &planned.result) {
-                (Some(report), _) => serde_json::to_value(report)?,
-                (None, Err(e)) => serde_json::json!({ "error": e }),
+            // The report in its own field order, as `parasym plan --json` prints it.
+            let text = match (planned.report(&learnt.learned), &planned.result) {
+                (Some(report), _) => serde_json::to_string_pretty(&report)?,
+                (None, Err(e)) => serde_json::to_string_pretty(&serde_json::json!({ "error": e }))?,
                 (None, Ok(_)) => bail!("{}: a plan without a report", self.name()),
             };
-            files.push((name, serde_json::to_string_pretty(&value)? + "\n"));
+            files.push((name, text + "\n"));
         }
         Ok(files)
     }

@@ -89,15 +89,29 @@ fn learn_then_plan_then_inspect() {
     assert_eq!(
         names(&plan),
         [
+            "closed_loop_success",
             "images_per_step",
             "plan",
             "plan_seconds",
+            "predicted_by",
             "predicted_open_loop_from_images",
-            "predicted_open_loop_success",
+            "predicted_open_loop_symbolic",
             "predicted_success",
             "theorem3_bound"
         ]
     );
+    // The first number printed is the prediction for the plan as printed (from the images),
+    // and the closed-loop policy's comes last, before the time.
+    let text = stdout.trim();
+    assert!(
+        text.starts_with(r#"{"predicted_success":"#) && text.contains(r#""predicted_by":"images""#),
+        "{text}"
+    );
+    assert_eq!(
+        plan["predicted_success"],
+        plan["predicted_open_loop_from_images"]
+    );
+    assert!(text.find("closed_loop_success") > text.find("predicted_open_loop_symbolic"));
     assert_eq!(
         names(&plan["plan"][0]),
         [
@@ -116,8 +130,8 @@ fn learn_then_plan_then_inspect() {
     assert!(lo >= 0.38 && hi <= 0.62, "[{lo}, {hi}]");
     // The plan's own chance, open loop, is a probability and at most the policy's, which may
     // also act again after a step that failed.
-    let open = plan["predicted_open_loop_success"].as_f64().unwrap();
-    let closed = plan["predicted_success"].as_f64().unwrap();
+    let open = plan["predicted_open_loop_symbolic"].as_f64().unwrap();
+    let closed = plan["closed_loop_success"].as_f64().unwrap();
     assert!((0.0..=closed + 1e-9).contains(&open), "{open} vs {closed}");
     // Each step says what its probabilities rest on and what bounds its θ choice; the total
     // is the steps' bounds summed, at most 1.

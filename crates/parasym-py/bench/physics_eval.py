@@ -168,8 +168,9 @@ def via_cli(binary: str, where: str, goal: Sequence[str]) -> Dict[str, Any]:
         f.write(plan.stdout)
     p = json.loads(plan.stdout)
     rec["steps"] = [(s["skill"], *theta_pair(s["theta_range"])) for s in p["plan"]]
-    rec["predicted_closed_loop"] = p["predicted_success"]
-    rec["predicted_open_loop"] = p["predicted_open_loop_success"]
+    rec["predicted"] = p["predicted_success"]
+    rec["predicted_closed_loop"] = p["closed_loop_success"]
+    rec["predicted_open_loop"] = p["predicted_open_loop_symbolic"]
     rec["predicted_from_images"] = p["predicted_open_loop_from_images"]
     rec["theorem3_bound"] = p["theorem3_bound"]
     return rec
@@ -199,7 +200,8 @@ def via_python(where: str, goal: Sequence[str]) -> Dict[str, Any]:
         rec["error"] = f"plan failed: {e}"
         return rec
     rec["steps"] = [(s.skill, list(s.theta_lower), list(s.theta_upper)) for s in plan.steps]
-    rec["predicted_closed_loop"] = plan.predicted_success
+    rec["predicted"] = plan.predicted_success
+    rec["predicted_closed_loop"] = plan.closed_loop_success
     rec["predicted_open_loop"] = plan.open_loop_success
     rec["predicted_from_images"] = plan.open_loop_from_images
     rec["theorem3_bound"] = plan.theorem3_bound
@@ -269,26 +271,27 @@ def main(argv: Optional[List[str]] = None) -> int:
                 else:
                     print(head + f"plan {fmt_steps(rec['steps'])}\n"
                           f"    measured {rec['measured']:.3f} [{rec['ci95'][0]:.3f}, {rec['ci95'][1]:.3f}]"
-                          f" over {rec['runs']} runs; predicted closed loop {fmt(rec['predicted_closed_loop'])},"
-                          f" open loop {fmt(rec['predicted_open_loop'])}, from the images "
-                          f"{fmt(rec['predicted_from_images'])}; Theorem 3 bound {fmt(rec['theorem3_bound'])}",
+                          f" over {rec['runs']} runs; predicted {fmt(rec['predicted'])} (the top line:"
+                          f" from the images {fmt(rec['predicted_from_images'])}, by the symbols"
+                          f" {fmt(rec['predicted_open_loop'])}); closed loop {fmt(rec['predicted_closed_loop'])};"
+                          f" Theorem 3 bound {fmt(rec['theorem3_bound'])}",
                           flush=True)
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "summary.json"), "w", encoding="utf-8") as f:
         json.dump(records, f, indent=1)
 
-    print("\n| env | noise | seed | path | symbols | operators | plan | measured | closed | open | images |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("\n| env | noise | seed | path | symbols | operators | plan | measured | predicted | images | symbols | closed |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in records:
         if r["path"] == "hand":
             print(f"| {r['env']} | {r['noise']:g} | — | hand | — | — | {fmt_steps(r['steps'])} | "
-                  f"{r['measured']:.3f} | — | — | — |")
+                  f"{r['measured']:.3f} | — | — | — | — |")
             continue
         plan = fmt_steps(r["steps"]) if "steps" in r else r.get("error", "").splitlines()[0]
         print(f"| {r['env']} | {r['noise']:g} | {r['seed']} | {r['path']} | {r.get('symbols', '—')} | "
               f"{r.get('operators', '—')} | {plan} | {fmt(r.get('measured'))} | "
-              f"{fmt(r.get('predicted_closed_loop'))} | {fmt(r.get('predicted_open_loop'))} | "
-              f"{fmt(r.get('predicted_from_images'))} |")
+              f"{fmt(r.get('predicted'))} | {fmt(r.get('predicted_from_images'))} | "
+              f"{fmt(r.get('predicted_open_loop'))} | {fmt(r.get('predicted_closed_loop'))} |")
     print(f"\nwrote {os.path.join(args.out, 'summary.json')}")
     return 0
 

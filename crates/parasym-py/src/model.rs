@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use parasym::pipeline::intersection::Cuts;
 use parasym::pipeline::{Learned, Overrides, Pipeline, Predicate, Preset};
-use parasym::report::PlanReport;
+use parasym::report::{PlanReport, PredictedBy};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -89,19 +89,26 @@ impl PlanStep {
     }
 }
 
-/// A plan: its steps in order, the planner's predicted probability of success (closed loop) and
-/// the plan's own (open loop), the goals it was made for and the PPDDL problem.
+/// A plan: its steps in order, the predicted probability that they reach the goal run as
+/// printed (open loop), the planner's closed-loop figure beside it, the goals it was made for
+/// and the PPDDL problem.
 #[pyclass(module = "parasym", frozen, get_all)]
 #[derive(Debug, Clone)]
 pub struct Plan {
     /// The steps in order.
     pub steps: Vec<PlanStep>,
-    /// The planner's probability of reaching the goal from the start: its policy's, which
-    /// chooses each step again from the state reached (closed loop).
+    /// The probability that the steps, run in order as printed (open loop, θ drawn from each
+    /// step's range), reach the goal: `open_loop_from_images` where the model has images,
+    /// else `open_loop_success` (`predicted_by` says which; `parasym::report::PlanReport`).
     pub predicted_success: f64,
-    /// The model's probability that the steps run in order, whatever happens in between, reach
-    /// the goal (open loop; `SymbolicModel::open_loop_success`).
+    /// Which prediction `predicted_success` is: `"images"` or `"symbolic"`.
+    pub predicted_by: String,
+    /// The symbolic model's probability that the steps run in order, whatever happens in
+    /// between, reach the goal (open loop; `SymbolicModel::open_loop_success`).
     pub open_loop_success: f64,
+    /// The planner's probability of reaching the goal with its policy, which chooses each step
+    /// again from the symbols reached (closed loop): not the printed sequence's.
+    pub closed_loop_success: f64,
     /// Equation 2 from the data's images (`Learned::image_open_loop`): the share of 1,000
     /// states, drawn from `start` or the data's start states in the start situation and
     /// carried through the steps by the data's nearest tries, that end in the goal. `None`
@@ -130,10 +137,10 @@ impl Plan {
     fn __repr__(&self) -> String {
         let steps: Vec<String> = self.steps.iter().map(PlanStep::__repr__).collect();
         format!(
-            "Plan({} steps, predicted success {:.3} closed loop, {:.3} open loop: {})",
+            "Plan({} steps, predicted success {:.3} run as printed ({}): {})",
             self.steps.len(),
             self.predicted_success,
-            self.open_loop_success,
+            self.predicted_by,
             steps.join("; ")
         )
     }
@@ -198,7 +205,13 @@ impl Model {
                 .collect(),
             theorem3_bound: report.theorem3_bound,
             predicted_success: report.predicted_success,
-            open_loop_success: report.predicted_open_loop_success,
+            predicted_by: match report.predicted_by {
+                PredictedBy::Images => "images",
+                PredictedBy::Symbolic => "symbolic",
+            }
+            .to_string(),
+            open_loop_success: report.predicted_open_loop_symbolic,
+            closed_loop_success: report.closed_loop_success,
             open_loop_from_images: report.predicted_open_loop_from_images,
             open_loop_per_step: report.images_per_step,
             goals,

@@ -20,9 +20,12 @@ def test_catapult_env_data_plans_all_walls_down(catapult_model, tmp_path):
     assert all(s.skill == "shootAtAngle" for s in plan.steps)
     for s in plan.steps:
         assert 0.0 <= s.theta_lower[0] <= s.theta_upper[0] <= 1.57
+    # The first figure is the printed plan's own chance, run as it is: from the images here.
+    assert plan.predicted_by == "images"
+    assert plan.predicted_success == plan.open_loop_from_images
     assert plan.predicted_success > 0.5
     # The plan's own chance (open loop) is at most the policy's, which can act again.
-    assert 0.0 <= plan.open_loop_success <= plan.predicted_success + 1e-9
+    assert 0.0 <= plan.open_loop_success <= plan.closed_loop_success + 1e-9
     # Equation 2 from the data's images, for the data's start states: close to what running
     # the plan as it is in the simulator gives (each θ uniform in its step's range).
     assert plan.open_loop_from_images is not None
@@ -54,7 +57,7 @@ def test_catapult_env_data_plans_all_walls_down(catapult_model, tmp_path):
     assert again.plan(ALL_DOWN).steps[0].operator == plan.steps[0].operator
     # solve() on the PPDDL gives the same fields as `parasym solve --json`.
     out = parasym.solve(domain, plan.problem_pddl, objective="maxprob")
-    assert out["goal_probability"] == pytest.approx(plan.predicted_success, abs=1e-3)
+    assert out["goal_probability"] == pytest.approx(plan.closed_loop_success, abs=1e-3)
     assert len(out["plan"]) == len(plan)
     for key in ["atoms", "actions", "value_s0", "states_seen", "solve_seconds", "simulation"]:
         assert key in out

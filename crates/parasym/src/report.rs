@@ -7,51 +7,76 @@ use serde::{Deserialize, Serialize};
 use crate::pipeline::Learned;
 use crate::pipeline::images::ImageParams;
 
-/// A plan with what the model predicts of it: the steps with their θ ranges and Lemma 1
-/// bounds, the planner's (closed-loop) and the plan's own (open-loop) success, Equation 2 from
-/// the data's images, and Theorem 3's bound. It depends only on the model, the problem, the
-/// plan and the start state, never on the time or the thread count.
+/// Where a [`PlanReport::predicted_success`] comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PredictedBy {
+    /// Equation 2 carried through the data's images ([`Learned::image_open_loop`]).
+    Images,
+    /// The symbolic model's probability that the steps run in order reach the goal
+    /// ([`SymbolicModel::open_loop_success`](pamdp_core::SymbolicModel::open_loop_success)), for
+    /// a model without images or a plan without start states to carry.
+    Symbolic,
+}
+
+/// A plan with what the model predicts of it. It leads with the prediction for the plan as it
+/// is printed, run step by step open loop (θ drawn from each step's range): Equation 2 from the
+/// data's images where the model keeps them, the symbolic model's otherwise. The planner's
+/// closed-loop figure, for a policy that chooses again after every step, is labelled as such
+/// and comes last: it is not what running the printed steps gives. Then come the steps with
+/// their θ ranges and Lemma 1 bounds, and Theorem 3's bound. It depends only on the model, the
+/// problem, the plan and the start state, never on the time or the thread count.
 ///
-/// The fields are declared in the order of their names, the order `parasym plan --json` has
-/// always printed them in, so this type serialized is that object without `plan_seconds`.
+/// Serialized, the fields keep this order, so the first number a reader meets is
+/// `predicted_success`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlanReport {
-    /// Per step, Equation 2's running product from the images (see
-    /// [`ImagePrediction::per_step`](crate::pipeline::images::ImagePrediction::per_step));
-    /// `None` with `predicted_open_loop_from_images`.
-    pub images_per_step: Option<Vec<f64>>,
+    /// The probability that the printed steps, run in order open loop, reach the goal:
+    /// `predicted_open_loop_from_images` where there is one, else
+    /// `predicted_open_loop_symbolic` (`predicted_by` says which). On the data nobody here
+    /// tuned for (the chain worlds with sensors, the MuJoCo scenes) and on the three
+    /// experiments the images' figure lies closer to the measured success (docs/guide.md).
+    pub predicted_success: f64,
+    /// Which prediction `predicted_success` is.
+    pub predicted_by: PredictedBy,
+    /// Theorem 3's bound on the plan's θ choices ([`Learned::plan_bound`]).
+    pub theorem3_bound: f64,
     /// The steps in order.
     pub plan: Vec<StepReport>,
     /// Equation 2 from the data's images ([`Learned::image_open_loop`], default
     /// [`ImageParams`]); `None` for a model without images or without a start state.
     pub predicted_open_loop_from_images: Option<f64>,
-    /// The model's probability that the steps run in order reach the goal
+    /// Per step, Equation 2's running product from the images (see
+    /// [`ImagePrediction::per_step`](crate::pipeline::images::ImagePrediction::per_step));
+    /// `None` with `predicted_open_loop_from_images`.
+    pub images_per_step: Option<Vec<f64>>,
+    /// The symbolic model's probability that the steps run in order reach the goal
     /// ([`SymbolicModel::open_loop_success`](pamdp_core::SymbolicModel::open_loop_success)).
-    pub predicted_open_loop_success: f64,
-    /// The planner's probability of reaching the goal, re-planning after every step.
-    pub predicted_success: f64,
-    /// Theorem 3's bound on the plan's θ choices ([`Learned::plan_bound`]).
-    pub theorem3_bound: f64,
+    pub predicted_open_loop_symbolic: f64,
+    /// The planner's probability of reaching the goal with its policy, which chooses the next
+    /// step again from the symbols reached after every step (closed loop): not the printed
+    /// sequence's.
+    pub closed_loop_success: f64,
 }
 
-/// One step of a [`PlanReport`] (fields in the order of their names, as printed).
+/// One step of a [`PlanReport`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StepReport {
-    /// Lemma 1's bound `√d·K·Δ/2` on the step's θ choice (0 when no θ was searched).
-    pub bound: f64,
-    /// Δ of the θ search's curve, when θ was searched.
-    pub delta: Option<f64>,
-    /// K̂ of the θ search's curve, when θ was searched.
-    pub lipschitz: Option<f64>,
-    /// The operator's name in the PPDDL domain.
-    pub operator: String,
     /// The skill's name (`skill{N}` for an id the model does not list).
     pub skill: String,
     /// The θ range, `[lower, upper]`.
     pub theta_range: (Vec<f64>, Vec<f64>),
+    /// The operator's name in the PPDDL domain.
+    pub operator: String,
     /// How many of the data's tries the operator's outcome probabilities were counted from
     /// (0 for an operator the model does not list).
     pub tries: u32,
+    /// Lemma 1's bound `√d·K·Δ/2` on the step's θ choice (0 when no θ was searched).
+    pub bound: f64,
+    /// K̂ of the θ search's curve, when θ was searched.
+    pub lipschitz: Option<f64>,
+    /// Δ of the θ search's curve, when θ was searched.
+    pub delta: Option<f64>,
 }
 
 impl PlanReport {
@@ -65,10 +90,6 @@ impl PlanReport {
             .iter()
             .zip(&bound.steps)
             .map(|(s, b)| StepReport {
-                bound: b.bound,
-                delta: b.lipschitz.map(|(_, d)| d),
-                lipschitz: b.lipschitz.map(|(k, _)| k),
-                operator: s.operator.clone(),
                 skill: learned
                     .skills
                     .get(s.skill.index())
@@ -77,7 +98,11 @@ impl PlanReport {
                     s.theta_range.lower().to_vec(),
                     s.theta_range.upper().to_vec(),
                 ),
+                operator: s.operator.clone(),
                 tries: learned.model.operator(&s.operator).map_or(0, |o| o.tries),
+                bound: b.bound,
+                lipschitz: b.lipschitz.map(|(k, _)| k),
+                delta: b.lipschitz.map(|(_, d)| d),
             })
             .collect();
         let images = learned.image_open_loop(
@@ -86,17 +111,22 @@ impl PlanReport {
             start.map(std::slice::from_ref),
             &ImageParams::default(),
         );
+        let symbolic = learned
+            .model
+            .open_loop_success(&problem.start, &problem.goal, plan);
+        let (predicted_success, predicted_by) = match &images {
+            Some(p) => (p.success, PredictedBy::Images),
+            None => (symbolic, PredictedBy::Symbolic),
+        };
         Self {
-            images_per_step: images.as_ref().map(|p| p.per_step.clone()),
+            predicted_success,
+            predicted_by,
+            theorem3_bound: bound.total,
             plan: steps,
             predicted_open_loop_from_images: images.as_ref().map(|p| p.success),
-            predicted_open_loop_success: learned.model.open_loop_success(
-                &problem.start,
-                &problem.goal,
-                plan,
-            ),
-            predicted_success: plan.success_probability.get(),
-            theorem3_bound: bound.total,
+            images_per_step: images.map(|p| p.per_step),
+            predicted_open_loop_symbolic: symbolic,
+            closed_loop_success: plan.success_probability.get(),
         }
     }
 }
@@ -107,31 +137,35 @@ mod tests {
 
     fn report() -> PlanReport {
         PlanReport {
-            images_per_step: Some(vec![0.9, 0.5]),
+            predicted_success: 0.5,
+            predicted_by: PredictedBy::Images,
+            theorem3_bound: 0.125,
             plan: vec![StepReport {
-                bound: 0.125,
-                delta: Some(0.01),
-                lipschitz: Some(25.0),
-                operator: "p0-c1".into(),
                 skill: "fire".into(),
                 theta_range: (vec![0.4], vec![0.6]),
+                operator: "p0-c1".into(),
                 tries: 12,
+                bound: 0.125,
+                lipschitz: Some(25.0),
+                delta: Some(0.01),
             }],
             predicted_open_loop_from_images: Some(0.5),
-            predicted_open_loop_success: 0.48,
-            predicted_success: 0.75,
-            theorem3_bound: 0.125,
+            images_per_step: Some(vec![0.9, 0.5]),
+            predicted_open_loop_symbolic: 0.48,
+            closed_loop_success: 0.75,
         }
     }
 
-    /// Serialized, the report is the object `parasym plan --json` prints (which goes through a
-    /// `serde_json::Value`, whose names are in order), byte for byte, and it reads back.
+    /// Serialized, the report leads with the prediction for the printed plan and keeps the
+    /// closed-loop figure, labelled, for last; it reads back.
     #[test]
-    fn serializes_as_the_command_prints_it() -> Result<(), serde_json::Error> {
+    fn the_first_number_is_the_printed_plans_prediction() -> Result<(), serde_json::Error> {
         let r = report();
         let text = serde_json::to_string(&r)?;
-        assert_eq!(text, serde_json::to_value(&r)?.to_string());
-        assert!(text.starts_with(r#"{"images_per_step":[0.9,0.5],"plan":[{"bound":0.125,"delta":0.01,"lipschitz":25.0,"operator":"p0-c1","skill":"fire","theta_range":[[0.4],[0.6]],"tries":12}],"#));
+        assert!(text.starts_with(r#"{"predicted_success":0.5,"predicted_by":"images","theorem3_bound":0.125,"plan":[{"skill":"fire","theta_range":[[0.4],[0.6]],"operator":"p0-c1","tries":12,"#));
+        assert!(
+            text.ends_with(r#""predicted_open_loop_symbolic":0.48,"closed_loop_success":0.75}"#)
+        );
         assert_eq!(serde_json::from_str::<PlanReport>(&text)?, r);
         Ok(())
     }

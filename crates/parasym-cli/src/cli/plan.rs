@@ -95,11 +95,19 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     }
     let report = parasym::report::PlanReport::new(&learned, &problem, &plan, start_state.as_ref());
     let text = if args.json {
-        let mut value = serde_json::to_value(&report)?;
-        if let Some(fields) = value.as_object_mut() {
-            fields.insert("plan_seconds".into(), serde_json::json!(seconds));
+        // The report's own order (its first number the printed plan's prediction), then the
+        // time.
+        #[derive(serde::Serialize)]
+        struct Printed<'a> {
+            #[serde(flatten)]
+            report: &'a parasym::report::PlanReport,
+            plan_seconds: f64,
         }
-        format!("{value}\n")
+        let printed = Printed {
+            report: &report,
+            plan_seconds: seconds,
+        };
+        format!("{}\n", serde_json::to_string(&printed)?)
     } else {
         describe_plan(&report, &plan, seconds)
     };
@@ -114,17 +122,19 @@ fn describe_plan(
     seconds: f64,
 ) -> String {
     let mut text = String::new();
-    let from_images = report
-        .predicted_open_loop_from_images
-        .map_or_else(String::new, |p| format!(" ({p:.3} from the images)"));
+    let source = match report.predicted_by {
+        parasym::report::PredictedBy::Images => format!(
+            "Equation 2 from the data's images; the symbolic model says {:.3}",
+            report.predicted_open_loop_symbolic
+        ),
+        parasym::report::PredictedBy::Symbolic => "the symbolic model".to_string(),
+    };
     let _ = writeln!(
         text,
-        "plan ({} steps, predicted success {:.3} closed loop, {:.3} open loop{from_images}, \
-         {:.2} ms):",
+        "plan ({} steps, {:.2} ms): predicted success {:.3} run as printed ({source}):",
         report.plan.len(),
+        seconds * 1e3,
         report.predicted_success,
-        report.predicted_open_loop_success,
-        seconds * 1e3
     );
     for (i, (s, step)) in report.plan.iter().zip(&plan.steps).enumerate() {
         let searched = s.lipschitz.zip(s.delta).map_or_else(String::new, |(k, d)| {
@@ -147,6 +157,11 @@ fn describe_plan(
         text,
         "Theorem 3 bound on the θ choices (Σ √d·K·Δ/2 over the steps): {:.3}",
         report.theorem3_bound
+    );
+    let _ = writeln!(
+        text,
+        "Closed loop, choosing each step again from the symbols reached: {:.3}",
+        report.closed_loop_success
     );
     text
 }
