@@ -60,6 +60,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod audit;
 pub mod collect;
 pub mod dataset;
 pub mod env;

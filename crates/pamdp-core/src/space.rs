@@ -16,22 +16,35 @@ pub struct StateSpace {
 impl StateSpace {
     /// A state space with the given variable names, in order.
     ///
+    /// A name must be one a goal expression can write (`wall1.phi > 1.2`, `|wall1.phi| > 1`)
+    /// and a CSV header can hold (`s.wall1.phi`): non-empty, without white space at either
+    /// end, control characters, or any of `<`, `>`, `=`, `!`, `|`, `,` and `"`.
+    ///
     /// # Errors
-    /// [`Error::InvalidParameter`] when a name is empty or repeated.
+    /// [`Error::InvalidParameter`] when a name is empty, holds such a character, or is
+    /// repeated.
     pub fn new<S: Into<String>>(names: impl IntoIterator<Item = S>) -> Result<Self> {
         let names: Vec<String> = names.into_iter().map(Into::into).collect();
+        let mut seen = std::collections::HashSet::with_capacity(names.len());
         for (i, n) in names.iter().enumerate() {
             if n.trim().is_empty() {
                 return Err(Error::invalid_parameter(
                     "state variable",
-                    i,
+                    i + 1,
                     "the name is empty",
                 ));
             }
-            if names[..i].contains(n) {
+            if let Some(why) = unfit_name(n) {
+                return Err(Error::invalid_parameter(
+                    format!("state variable {}", i + 1),
+                    format!("`{}`", crate::io::clip(n)),
+                    why,
+                ));
+            }
+            if !seen.insert(n.as_str()) {
                 return Err(Error::invalid_parameter(
                     "state variable",
-                    n,
+                    format!("`{}`", crate::io::clip(n)),
                     "the name is repeated",
                 ));
             }
@@ -82,6 +95,26 @@ impl StateSpace {
         }
         Ok(())
     }
+}
+
+/// Why a state variable's name is no name a goal expression can write, if it is not.
+fn unfit_name(name: &str) -> Option<String> {
+    if name.trim() != name {
+        return Some("the name begins or ends with white space, which goals cannot write".into());
+    }
+    if let Some(c) = name.chars().find(|c| c.is_control()) {
+        return Some(format!(
+            "the name holds the control character {c:?}; goals and CSV headers cannot write it"
+        ));
+    }
+    name.chars()
+        .find(|c| matches!(c, '<' | '>' | '=' | '!' | '|' | ',' | '"'))
+        .map(|c| {
+            format!(
+                "the name holds `{c}`, which goals (`name > 1`, `|name| < 2`) or CSV headers \
+                 cannot write; use letters, digits, `.`, `_` or `-`"
+            )
+        })
 }
 
 /// A state s ∈ S: one value per variable of a [`StateSpace`].

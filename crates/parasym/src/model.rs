@@ -34,18 +34,15 @@ struct In {
 /// [`Error::Core`] with the file's I/O or encoding error.
 pub fn save(learned: &Learned, path: &Path) -> Result<(), Error> {
     pamdp_core::io::write_atomic(path, |w| {
-        rmp_serde::encode::write_named(
+        pamdp_core::io::encode_msgpack(
             w,
             &Out {
                 format: MAGIC,
                 version: MODEL_FORMAT_VERSION,
                 model: learned,
             },
+            path,
         )
-        .map_err(|e| pamdp_core::Error::Encoding {
-            path: path.into(),
-            message: e.to_string(),
-        })
     })?;
     Ok(())
 }
@@ -67,7 +64,7 @@ pub fn load(path: &Path) -> Result<Learned, Error> {
             message,
         })
     };
-    let bytes = std::fs::read(path).map_err(|source| {
+    let bytes = pamdp_core::io::read_regular(path).map_err(|source| {
         Error::Core(pamdp_core::Error::Io {
             path: path.into(),
             source,

@@ -61,7 +61,7 @@ pub(crate) fn parse_tree(text: &str, file: &str) -> Result<Vec<Definition>> {
 /// [`Error::Io`] when it cannot be read, else as [`parse_str`].
 pub fn parse_file(path: &Path) -> Result<Vec<Definition>> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let text = pamdp_core::io::read_text(path).map_err(|source| Error::Io {
         file: file.clone(),
         source,
     })?;

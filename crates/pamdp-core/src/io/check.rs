@@ -11,7 +11,12 @@ const ECHO_CHARS: usize = 40;
 /// `text` cut to its first 40 characters, with `…` when something was cut, so that a message
 /// about a binary file or a huge field stays one short line.
 pub fn clip(text: &str) -> Cow<'_, str> {
-    match text.char_indices().nth(ECHO_CHARS) {
+    clip_to(text, ECHO_CHARS)
+}
+
+/// `text` cut to its first `chars` characters, with `…` when something was cut.
+pub fn clip_to(text: &str, chars: usize) -> Cow<'_, str> {
+    match text.char_indices().nth(chars) {
         None => Cow::Borrowed(text),
         Some((at, _)) => Cow::Owned(format!("{}…", &text[..at])),
     }

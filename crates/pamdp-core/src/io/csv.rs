@@ -119,7 +119,7 @@ pub fn write_csv_to(dataset: &Dataset, w: &mut dyn Write) -> std::io::Result<()>
 /// unknown or repeated one, or is longer than 1 MiB; [`Error::BadRows`] listing each bad row (up
 /// to 100) with its line and column, and the count of all bad rows.
 pub fn read_csv(path: &Path, space: &StateSpace, skills: &[Skill]) -> Result<Dataset> {
-    let file = std::fs::File::open(path).map_err(|source| Error::Io {
+    let file = super::open_regular(path).map_err(|source| Error::Io {
         path: path.into(),
         source,
     })?;
@@ -146,6 +146,13 @@ pub fn read_csv_from<R: Read>(
         source,
     };
     let mut reader = BufReader::with_capacity(BLOCK, reader);
+    // A UTF-16 or binary file is named for what it is, before its header is read as text.
+    if let Some(why) = super::not_text(reader.fill_buf().map_err(io)?) {
+        return Err(Error::Format {
+            file: file.into(),
+            message: format!("not a dataset CSV file: {why}"),
+        });
+    }
     let mut header_line = Vec::new();
     (&mut reader)
         .take(MAX_HEADER)

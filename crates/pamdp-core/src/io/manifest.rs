@@ -114,7 +114,7 @@ impl Manifest {
     /// # Errors
     /// [`Error::Io`] or [`Error::Encoding`] naming the file, with the JSON line and column.
     pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        let text = super::read_text(path).map_err(|source| Error::Io {
             path: path.into(),
             source,
         })?;

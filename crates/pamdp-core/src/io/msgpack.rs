@@ -102,6 +102,7 @@ pub fn write_msgpack(dataset: &Dataset, path: &Path) -> Result<()> {
 /// Writes a dataset as MessagePack to any writer; `path` names it in errors.
 ///
 /// # Errors
+/// [`Error::Io`] with the writer's own error (a full disk: `No space left on device`);
 /// [`Error::Encoding`].
 pub fn write_msgpack_to(dataset: &Dataset, w: &mut dyn Write, path: &Path) -> Result<()> {
     let flat = |a: ndarray::ArrayView2<'_, f64>| Column(a.iter().copied().collect());
@@ -119,10 +120,7 @@ pub fn write_msgpack_to(dataset: &Dataset, w: &mut dyn Write, path: &Path) -> Re
         reward: Column(dataset.rewards().to_vec()),
         executed: Column(dataset.executed().iter().map(|&e| u8::from(e)).collect()),
     };
-    rmp_serde::encode::write_named(w, &wire).map_err(|e| Error::Encoding {
-        path: path.into(),
-        message: e.to_string(),
-    })
+    super::encode_msgpack(w, &wire, path)
 }
 
 /// Reads a MessagePack dataset file and checks it as thoroughly as a CSV file.
@@ -136,7 +134,7 @@ pub fn write_msgpack_to(dataset: &Dataset, w: &mut dyn Write, path: &Path) -> Re
 /// version or a body that does not decode; [`Error::Format`] for inconsistent spaces, columns or
 /// a bad row.
 pub fn read_msgpack(path: &Path) -> Result<Dataset> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+    let bytes = super::read_regular(path).map_err(|source| Error::Io {
         path: path.into(),
         source,
     })?;

@@ -6,11 +6,15 @@ use pamdp_core::{SymbolId, ThetaRange};
 
 use crate::pipeline::Learned;
 
+/// How far above 1 an operator's outcome probabilities may sum by rounding.
+pub const PROBABILITY_ROUNDING: f64 = 1e-9;
+
 /// Checks a decoded model: its state space and skills ([`check_spaces`]); the symbolic model's
 /// skill names against the skills; each symbol's id and variables; each factor's variables; one
 /// grounding per symbol, over a known factor, as wide as the factor, with finite samples; each
 /// partition's skill, θ ranges, θ curve, outcomes (variables, and samples among the
-/// partition's); each operator's skill, θ range, symbols, rewards and partitions; the start
+/// partition's); each operator's skill, θ range, symbols, rewards, outcome probabilities (each
+/// in [0, 1], their sum at most 1 + [`PROBABILITY_ROUNDING`]) and partitions; the start
 /// symbols; and the images' shapes and values ([`crate::pipeline::images::Images`]).
 ///
 /// # Errors
@@ -156,6 +160,20 @@ pub fn validate(learned: &Learned, file: &str) -> Result<(), pamdp_core::Error> 
             if !o.reward.is_finite() {
                 return Err(bad(format!("{w} has the reward {}", o.reward)));
             }
+        }
+        // Each probability is in [0, 1] (the type refuses others when decoding); their sum
+        // must be too, the rest being "nothing happens".
+        let total: f64 = op.outcomes.iter().map(|o| o.probability.get()).sum();
+        if total > 1.0 + PROBABILITY_ROUNDING {
+            let each: Vec<String> = op
+                .outcomes
+                .iter()
+                .map(|o| o.probability.get().to_string())
+                .collect();
+            return Err(bad(format!(
+                "{what}'s outcome probabilities sum to {total} ({}), more than 1",
+                clip(&each.join(" + "))
+            )));
         }
         if let Some(p) = op.partitions.iter().find(|&&p| p as usize >= partitions) {
             return Err(bad(format!(

@@ -1,6 +1,7 @@
 //! Goals as predicates over named state variables (`wall1.phi > 1.2`), mapped to the symbols
 //! whose distributions satisfy them with high probability.
 
+use pamdp_core::io::clip;
 use pamdp_core::{Literal, StateSpace, SymbolId};
 use serde::{Deserialize, Serialize};
 
@@ -41,7 +42,7 @@ impl Predicate {
     /// # Errors
     /// [`Error::Goal`] naming the text.
     pub fn parse(text: &str) -> Result<Self, Error> {
-        let bad = |why: &str| Error::Goal(format!("`{text}`: {why}"));
+        let bad = |why: &str| Error::Goal(format!("`{}`: {why}", clip(text)));
         let ops = [
             ("<=", Comparison::LessEq),
             (">=", Comparison::GreaterEq),
@@ -88,7 +89,7 @@ impl Predicate {
         }
         let value: f64 = value
             .parse()
-            .map_err(|_| bad(&format!("`{value}` is not a number")))?;
+            .map_err(|_| bad(&format!("`{}` is not a number", clip(value))))?;
         if !value.is_finite() {
             return Err(bad("the value is not finite"));
         }
@@ -126,9 +127,36 @@ impl Predicate {
 /// An unknown goal variable, with the variables the state space does know.
 fn unknown_variable(name: &str, space: &StateSpace) -> Error {
     Error::Goal(format!(
-        "unknown goal variable `{name}`; the state variables are {}",
-        space.names().join(", ")
+        "unknown goal variable `{}`; the state variables are {}",
+        clip(name),
+        name_list(space.names())
     ))
+}
+
+/// At most this many variable names are listed in a message.
+const LISTED: usize = 12;
+
+/// Names for a message: each cut to 40 characters, at most 12 of them, then how many in all.
+fn name_list(names: &[String]) -> String {
+    let shown: Vec<String> = names
+        .iter()
+        .take(LISTED)
+        .map(|n| clip(n).into_owned())
+        .collect();
+    if names.len() > LISTED {
+        format!("{}, … ({} in all)", shown.join(", "), names.len())
+    } else {
+        shown.join(", ")
+    }
+}
+
+/// A predicate for a message: its variable cut to 40 characters.
+fn shown(p: &Predicate) -> String {
+    Predicate {
+        variable: clip(&p.variable).into_owned(),
+        ..p.clone()
+    }
+    .to_string()
 }
 
 impl std::fmt::Display for Predicate {
@@ -175,7 +203,7 @@ pub fn goal_literals(
         let f = factor_of(factors, v).ok_or_else(|| {
             Error::Goal(format!(
                 "no learned symbol speaks of `{}`: no skill in the data changes it",
-                p.variable
+                clip(&p.variable)
             ))
         })?;
         let col = factors[f]
@@ -204,7 +232,7 @@ pub fn goal_literals(
         };
         let (good, bad): (Vec<usize>, Vec<usize>) = ids.iter().partition(|&&s| satisfies(s));
         if good.is_empty() {
-            let names: Vec<String> = preds.iter().map(|(_, p)| p.to_string()).collect();
+            let names: Vec<String> = preds.iter().map(|(_, p)| shown(p)).collect();
             return Err(Error::Goal(format!(
                 "no learned symbol satisfies {}",
                 names.join(" and ")
@@ -256,6 +284,28 @@ mod tests {
                 "{bad}"
             );
         }
+    }
+
+    #[test]
+    fn long_goals_are_cut_short_in_messages() {
+        let long = format!("{} > 1", "x".repeat(200_000));
+        let Err(Error::Goal(m)) = Predicate::parse(&format!("{long} > 2")) else {
+            panic!("a double comparison parsed");
+        };
+        assert_eq!(m, format!("`{}…`: `1 > 2` is not a number", "x".repeat(40)));
+        let p = Predicate::parse(&long).unwrap();
+        let space = StateSpace::new((0..30).map(|i| format!("v{i}"))).unwrap();
+        let Err(Error::Goal(m)) = p.holds_in(&space, &[0.0; 30]) else {
+            panic!("an unknown variable was found");
+        };
+        assert_eq!(
+            m,
+            format!(
+                "unknown goal variable `{}…`; the state variables are v0, v1, v2, v3, v4, v5, \
+                 v6, v7, v8, v9, v10, v11, … (30 in all)",
+                "x".repeat(40)
+            )
+        );
     }
 
     #[test]

@@ -311,6 +311,11 @@ pub(crate) fn learn(
     if data.is_empty() {
         return Err(Error::Core(pamdp_core::Error::Empty("the dataset".into())));
     }
+    if let Some(why) = pamdp_core::audit::cannot_learn(data) {
+        return Err(Error::Model(format!(
+            "the dataset cannot give a model: {why}"
+        )));
+    }
     // 0. The clustering scale: as set, or chosen per variable from the data.
     let auto = pipe
         .auto_scale
@@ -339,6 +344,9 @@ pub(crate) fn learn(
     };
     for w in &warnings {
         tracing::warn!("{w}");
+    }
+    if per_skill.is_empty() {
+        return Err(no_partition(&warnings));
     }
     timed(Stage::Partition, &mut times, t);
 
@@ -815,6 +823,16 @@ fn mean(values: impl Iterator<Item = f64>) -> f64 {
 /// support (never ran, too few executions, every effect noise) is left out with a warning
 /// instead of failing the whole model. A θ of any dimension is partitioned: one θ into
 /// intervals, two or more into boxes (Definition 5's Θ_o ⊂ ℝ^m).
+/// The error when no skill kept a partition: the dataset cannot give a model, and the
+/// warnings say why for each skill.
+fn no_partition(warnings: &[LearnWarning]) -> Error {
+    let why: Vec<String> = warnings.iter().map(ToString::to_string).collect();
+    Error::Model(format!(
+        "the dataset cannot give a model: no skill has an effect seen often enough to learn ({})",
+        pamdp_core::io::clip_to(&why.join("; "), 600)
+    ))
+}
+
 fn partition_skills(
     pipe: &Pipeline,
     partitioner: &dyn Partitioner,
