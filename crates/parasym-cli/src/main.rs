@@ -29,7 +29,13 @@ enum Command {
 /// report, backtrace included.
 fn main() -> std::process::ExitCode {
     parasym_cli::init_tracing();
-    let result = match Cli::parse().command {
+    let command = Cli::parse().command;
+    // Nothing the command prints could be read: refuse before doing any work.
+    if cli::stdout_closed() {
+        eprintln!("error: standard output is closed, so nothing this command prints can be read");
+        return std::process::ExitCode::FAILURE;
+    }
+    let result = match command {
         Command::Learn(args) => cli::learn::run(&args),
         Command::Plan(args) => cli::plan::run(&args),
         Command::Inspect(args) => cli::inspect::run(&args),

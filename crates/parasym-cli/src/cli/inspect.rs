@@ -16,7 +16,7 @@ pub struct InspectArgs {
 /// # Errors
 /// For a bad model file.
 pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
-    let learned = parasym::model::load(&args.model)?;
+    let learned = super::load_model(&args.model)?;
     super::emit(&parasym::inspect::describe(&learned))?;
     Ok(())
 }

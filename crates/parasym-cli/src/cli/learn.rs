@@ -1,11 +1,12 @@
 //! `parasym learn`: a dataset file and its manifest → a model, PPDDL and a description.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use super::output::{OUTPUTS, OutputFolder};
 use parasym::pipeline::intersection::Cuts;
 use parasym::pipeline::{Overrides, Pipeline, Preset};
 
@@ -18,10 +19,12 @@ pub struct LearnArgs {
     /// The manifest naming the state variables and skills (JSON).
     #[arg(long)]
     pub manifest: PathBuf,
-    /// Folder for `model.msgpack`, `domain.pddl` and `model.txt`. It is replaced whole, and only
-    /// once learning succeeded: the files are written into a fresh folder beside it, which is
-    /// swapped in under the lock file `.NAME.lock` beside it. A folder holding any other file
-    /// is refused.
+    /// Folder for `model.msgpack`, `domain.pddl` and `model.txt` (and the marker
+    /// `.parasym-model`). It is replaced whole, and only once learning succeeded: the files are
+    /// written into a fresh folder beside it, which is swapped in under the lock file
+    /// `.NAME.lock` beside it. Only a folder `learn` wrote (with the marker), an empty folder or
+    /// a new path is accepted: a folder holding anything else at any depth, a read-only one and
+    /// one holding the dataset or manifest are refused before learning.
     #[arg(long, default_value = "parasym-model")]
     pub out: PathBuf,
     /// The settings to start from: `auto` (the default: each variable's clustering scale
@@ -56,6 +59,11 @@ pub struct LearnArgs {
     /// Base seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Keep the rows whose readings are outliers (more than 20 robust spreads, 1.4826 × MAD,
+    /// from their variable's median with no other reading near; see docs/dataset-format.md).
+    /// By default they are left out of learning, each named in a warning.
+    #[arg(long)]
+    pub keep_outliers: bool,
     /// Print a JSON summary instead of text.
     #[arg(long)]
     pub json: bool,
@@ -95,9 +103,6 @@ fn preset_parser() -> impl clap::builder::TypedValueParser<Value = Preset> {
         .try_map(|s| s.parse::<Preset>())
 }
 
-/// The files `parasym learn` writes into its output folder.
-pub const OUTPUTS: [&str; 3] = ["model.msgpack", "domain.pddl", "model.txt"];
-
 /// Runs `parasym learn`.
 ///
 /// Every option, the output folder and the input files are checked before learning. The
@@ -112,12 +117,21 @@ pub fn run(args: &LearnArgs) -> anyhow::Result<()> {
     // Everything that can be refused is refused before learning.
     let pipe = pipeline(args)?;
     check_domain_name(&args.name)?;
-    let out = OutputFolder::check(&args.out)?;
+    let out = OutputFolder::check(&args.out, &[&args.data, &args.manifest])?;
+    for said in &out.recovered {
+        eprintln!("warning: {said}");
+    }
     let manifest = pamdp_core::io::Manifest::read(&args.manifest)?;
     let (space, skills) = manifest
         .spaces()
         .with_context(|| format!("manifest {}", args.manifest.display()))?;
     let data = pamdp_core::io::read_dataset(&args.data, &space, &skills)?;
+    let (data, data_warnings) = checked_data(args, data)?;
+    if !args.json {
+        for w in &data_warnings {
+            eprintln!("warning: {w}");
+        }
+    }
 
     let bar = ProgressBar::new(5).with_message(format!("learning from {} transitions", data.len()));
     bar.set_style(
@@ -157,7 +171,11 @@ pub fn run(args: &LearnArgs) -> anyhow::Result<()> {
                 "partitions": learned.partitions.len(),
                 "symbols": learned.model.symbols.len(),
                 "operators": learned.model.operators.len(),
-                "warnings": learned.warnings.iter().map(ToString::to_string).collect::<Vec<_>>(),
+                "warnings": data_warnings
+                    .iter()
+                    .cloned()
+                    .chain(learned.warnings.iter().map(ToString::to_string))
+                    .collect::<Vec<_>>(),
                 "stage_seconds": learned.stage_seconds.0,
                 "out": args.out,
             })
@@ -176,6 +194,64 @@ pub fn run(args: &LearnArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The dataset as it is learned from, and what was found in it
+/// ([`pamdp_core::audit::audit`]), each warning naming the file: rows whose readings are
+/// outliers are left out unless `--keep-outliers` is given.
+///
+/// # Errors
+/// When the dataset cannot give a model ([`pamdp_core::audit::cannot_learn`]), before or
+/// after the outliers are left out.
+fn checked_data(
+    args: &LearnArgs,
+    data: pamdp_core::Dataset,
+) -> anyhow::Result<(pamdp_core::Dataset, Vec<String>)> {
+    use pamdp_core::audit;
+    let file = args.data.display();
+    if let Some(why) = audit::cannot_learn(&data) {
+        anyhow::bail!("{file}: the dataset cannot give a model: {why}");
+    }
+    let found = audit::audit(&data, &audit::AuditParams::default());
+    let mut said: Vec<String> = found
+        .warnings
+        .iter()
+        .map(|w| {
+            let w = w.to_string();
+            if args.keep_outliers {
+                format!(
+                    "{file}: {}",
+                    w.replace("the row is left out of learning", "kept (--keep-outliers)")
+                        .replace("are left out of learning", "are kept (--keep-outliers)")
+                )
+            } else {
+                format!("{file}: {w}")
+            }
+        })
+        .collect();
+    if found.outlier_rows.is_empty() || args.keep_outliers {
+        return Ok((data, said));
+    }
+    let kept = audit::without_rows(&data, &found.outlier_rows);
+    for (k, skill) in data.skills().iter().enumerate() {
+        let id = pamdp_core::SkillId(k as u32);
+        let had = data.skill_ids().iter().filter(|&&s| s == id).count();
+        let has = kept.skill_ids().iter().filter(|&&s| s == id).count();
+        if had > 0 && has == 0 {
+            said.push(format!(
+                "{file}: skill `{}` has no row left once the outliers are left out",
+                skill.name
+            ));
+        }
+    }
+    if let Some(why) = audit::cannot_learn(&kept) {
+        anyhow::bail!(
+            "{file}: the dataset cannot give a model once its {} row(s) with outliers are left \
+             out: {why} (--keep-outliers keeps them)",
+            found.outlier_rows.len()
+        );
+    }
+    Ok((kept, said))
+}
+
 /// Refuses a `--name` that is no PPDDL name, with the PPDDL writer's own check.
 fn check_domain_name(name: &str) -> anyhow::Result<()> {
     let empty = pamdp_core::SymbolicModel {
@@ -187,156 +263,4 @@ fn check_domain_name(name: &str) -> anyhow::Result<()> {
     ppddl::write_domain(&empty)
         .map(|_| ())
         .with_context(|| format!("--name `{}`", pamdp_core::io::clip(name)))
-}
-
-/// The output folder of `parasym learn`, replaced whole.
-///
-/// The outputs are written into a fresh folder `.NAME.new-PID-N` beside `--out` (so on the same
-/// file system). Then, holding an exclusive lock on the file `.NAME.lock` beside `--out` (left
-/// in place, it is empty), the old folder is renamed aside to `.NAME.old-PID-N`, the new one is
-/// renamed to `--out`, and the old one is removed. The lock serializes concurrent runs into one
-/// folder, so each leaves a whole set; between the two renames (microseconds) `--out` does not
-/// exist. If the process dies there, the old model is in `.NAME.old-PID-N`. On any error the
-/// new folder is removed and the old one stays (or is put back).
-#[derive(Debug)]
-pub struct OutputFolder {
-    path: PathBuf,
-    parent: PathBuf,
-    name: String,
-}
-
-impl OutputFolder {
-    /// Checks `--out`: it must be a folder holding only files `learn` writes, or not exist
-    /// (its parent folder is created).
-    ///
-    /// # Errors
-    /// For a file, a folder holding other files, or a folder that cannot be read or created.
-    pub fn check(path: &Path) -> anyhow::Result<Self> {
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .filter(|n| n != "..")
-            .with_context(|| format!("--out {}: not a folder name", path.display()))?;
-        let parent = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        std::fs::create_dir_all(&parent)
-            .with_context(|| format!("--out {}: creating {}", path.display(), parent.display()))?;
-        let out = Self {
-            path: path.to_path_buf(),
-            parent,
-            name,
-        };
-        out.check_contents()?;
-        Ok(out)
-    }
-
-    fn check_contents(&self) -> anyhow::Result<()> {
-        let path = &self.path;
-        let meta = match std::fs::symlink_metadata(path) {
-            Ok(m) => m,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
-            Err(e) => {
-                return Err(e).with_context(|| format!("--out {}", path.display()));
-            }
-        };
-        if meta.file_type().is_symlink() {
-            anyhow::bail!(
-                "--out {} is a symbolic link; the folder is replaced whole, so name the folder \
-                 itself",
-                path.display()
-            );
-        }
-        if !meta.is_dir() {
-            anyhow::bail!(
-                "--out {} is a file, not a folder; choose a folder for {}",
-                path.display(),
-                OUTPUTS.join(", ")
-            );
-        }
-        let entries =
-            std::fs::read_dir(path).with_context(|| format!("--out {}", path.display()))?;
-        for entry in entries {
-            let entry = entry.with_context(|| format!("--out {}", path.display()))?;
-            let file = entry.file_name();
-            if !OUTPUTS.iter().any(|o| file == *o) {
-                anyhow::bail!(
-                    "--out {} holds `{}`, which `parasym learn` does not write; the folder is                      replaced whole, so choose another --out or move that file away",
-                    path.display(),
-                    file.to_string_lossy()
-                );
-            }
-        }
-        Ok(())
-    }
-
-    fn sibling(&self, kind: &str) -> PathBuf {
-        use std::sync::atomic::{AtomicU32, Ordering};
-        static N: AtomicU32 = AtomicU32::new(0);
-        self.parent.join(format!(
-            ".{}.{kind}-{}-{}",
-            self.name,
-            std::process::id(),
-            N.fetch_add(1, Ordering::Relaxed)
-        ))
-    }
-
-    /// Writes the outputs with `write` into a fresh folder, then puts it in place of `--out`.
-    ///
-    /// # Errors
-    /// `write`'s errors, or when the folders cannot be created, locked or renamed; `--out` is
-    /// then left as it was.
-    pub fn replace_with(
-        &self,
-        write: impl FnOnce(&Path) -> anyhow::Result<()>,
-    ) -> anyhow::Result<()> {
-        let fresh = self.sibling("new");
-        std::fs::create_dir(&fresh).with_context(|| format!("creating {}", fresh.display()))?;
-        let result = write(&fresh).and_then(|()| self.swap_in(&fresh));
-        if result.is_err() {
-            let _ = std::fs::remove_dir_all(&fresh);
-        }
-        result
-    }
-
-    fn swap_in(&self, fresh: &Path) -> anyhow::Result<()> {
-        let lock_path = self.parent.join(format!(".{}.lock", self.name));
-        let lock = std::fs::OpenOptions::new()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&lock_path)
-            .with_context(|| format!("opening {}", lock_path.display()))?;
-        lock.lock()
-            .with_context(|| format!("locking {}", lock_path.display()))?;
-        // Another run may have changed the folder since it was checked.
-        self.check_contents()?;
-        let aside = self.sibling("old");
-        let had_old = match std::fs::rename(&self.path, &aside) {
-            Ok(()) => true,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => false,
-            Err(e) => {
-                return Err(e).with_context(|| format!("moving {} aside", self.path.display()));
-            }
-        };
-        if let Err(e) = std::fs::rename(fresh, &self.path) {
-            if had_old {
-                let _ = std::fs::rename(&aside, &self.path);
-            }
-            return Err(e)
-                .with_context(|| format!("moving the new model to {}", self.path.display()));
-        }
-        drop(lock);
-        if had_old {
-            std::fs::remove_dir_all(&aside).with_context(|| {
-                format!(
-                    "the new model is in {}, but the old one could not be removed from {}",
-                    self.path.display(),
-                    aside.display()
-                )
-            })?;
-        }
-        Ok(())
-    }
 }

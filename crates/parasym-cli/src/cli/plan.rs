@@ -4,7 +4,6 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::Context;
 use clap::Args;
 
 use parasym::pipeline::Predicate;
@@ -22,7 +21,9 @@ pub struct PlanArgs {
     /// variable order, comma-separated (`--start=4.0,1.0,0.0,…`).
     #[arg(long, allow_hyphen_values = true)]
     pub start: Option<String>,
-    /// Write the PPDDL problem here.
+    /// Write the PPDDL problem here: a new path or a regular file (replaced atomically); a
+    /// symbolic link is written through. A folder, a device, a FIFO, a read-only file and the
+    /// model file itself are refused before planning.
     #[arg(long)]
     pub problem: Option<PathBuf>,
     /// Print one JSON object.
@@ -39,7 +40,13 @@ pub struct PlanArgs {
 /// For a bad model file, a goal that names an unknown variable or that no symbol satisfies, or
 /// a goal that cannot be reached (`unreachable`).
 pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
-    let learned = parasym::model::load(&args.model)?;
+    // The output is checked before any work: never a device, a folder or the model itself.
+    let problem_file = args
+        .problem
+        .as_deref()
+        .map(|p| super::output::OutputFile::check(p, "--problem", &[&args.model]))
+        .transpose()?;
+    let learned = super::load_model(&args.model)?;
     let goal: Vec<Predicate> = args
         .goals
         .iter()
@@ -83,15 +90,14 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
             };
             anyhow::bail!(
                 "unreachable: no plan reaches the goal {} from {from}",
-                args.goals.join(" and ")
+                pamdp_core::io::clip(&args.goals.join(" and "))
             );
         }
         other => other?,
     };
     let seconds = t.elapsed().as_secs_f64();
-    if let Some(path) = &args.problem {
-        super::write_text(path, &ppddl::write_problem(&learned.model, &problem)?)
-            .with_context(|| format!("writing {}", path.display()))?;
+    if let Some(file) = &problem_file {
+        file.write(&ppddl::write_problem(&learned.model, &problem)?)?;
     }
     let skill = |s: pamdp_core::SkillId| {
         learned
