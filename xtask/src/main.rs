@@ -61,6 +61,12 @@ const BENCHES: &[(&str, &str, &str, &str)] = &[
         "planner solve times on small PPDDL problems",
     ),
     (
+        "objects",
+        "planner",
+        "objects",
+        "parse, ground and solve a PPDDL problem of 200,000 objects; prints the peak memory",
+    ),
+    (
         "theta",
         "parasym",
         "theta_search",

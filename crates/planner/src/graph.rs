@@ -30,9 +30,10 @@ pub struct Graph<'t> {
     prob_values: Vec<f64>,
     prob_index: HashMap<u64, u32>,
     succs: Vec<u32>,
-    /// Per action `a`, words `2aW..2aW+W` are the atoms its precondition needs true and the
-    /// next `W` those it needs false (`W` words per state).
-    masks: Vec<u64>,
+    /// Per action `a`, `pre_words[pre_start[a]..pre_start[a + 1]]` is its precondition: the
+    /// atoms it needs true (`set`) and false (`clear`), word by word.
+    pre_start: Vec<u32>,
+    pre_words: Vec<Word>,
     /// The actions whose first positive precondition is atom `i`:
     /// `trigger_acts[trigger_start[i]..trigger_start[i + 1]]`.
     trigger_start: Vec<u32>,
@@ -44,120 +45,119 @@ pub struct Graph<'t> {
     /// `flat_start[a]..flat_start[a + 1]` (empty when it has a `when`, see `flat_ok`).
     flat_start: Vec<u32>,
     flat_ok: Vec<bool>,
-    /// Per outcome: its probability, and its add masks then delete masks (`2W` words).
+    /// Per outcome `o`: its probability, and its adds (`set`) and deletes (`clear`),
+    /// `flat_words[flat_mask_start[o]..flat_mask_start[o + 1]]`.
     flat_probs: Vec<f64>,
-    flat_masks: Vec<u64>,
+    flat_mask_start: Vec<u32>,
+    flat_words: Vec<Word>,
 }
 
-/// The outcomes of an effect without `when`, appended to `probs` and `masks` (adds then
-/// deletes); `false` (and nothing appended) when it has a `when` or more than 256 outcomes.
-fn flatten_into(e: &Effect, words: usize, probs: &mut Vec<f64>, masks: &mut Vec<u64>) -> bool {
-    let mut p = Vec::new();
-    let mut m = Vec::new();
-    if !flatten(e, words, &mut p, &mut m) {
-        return false;
+/// One word of a sparse mask over a state's bitset: the word's index, the bits to set (for a
+/// precondition: needed true) and the bits to clear (needed false). A mask is a list of these,
+/// ascending and without repeats, holding only the words it touches, so an action costs memory
+/// by the atoms it names, not by the task's atom count.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Word {
+    at: u32,
+    set: u64,
+    clear: u64,
+}
+
+/// The union of two sparse masks.
+fn merge(a: &[Word], b: &[Word]) -> Vec<Word> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() || j < b.len() {
+        match (a.get(i), b.get(j)) {
+            (Some(x), Some(y)) if x.at == y.at => {
+                out.push(Word {
+                    at: x.at,
+                    set: x.set | y.set,
+                    clear: x.clear | y.clear,
+                });
+                i += 1;
+                j += 1;
+            }
+            (Some(x), Some(y)) if x.at < y.at => {
+                out.push(*x);
+                i += 1;
+            }
+            (Some(_), Some(y)) | (None, Some(y)) => {
+                out.push(*y);
+                j += 1;
+            }
+            (Some(x), None) => {
+                out.push(*x);
+                i += 1;
+            }
+            (None, None) => break,
+        }
     }
-    probs.extend_from_slice(&p);
-    masks.extend_from_slice(&m);
-    true
+    out
 }
 
-/// The outcomes of `e` into `probs` and `masks` (`2 * words` words each), zero-probability
-/// ones included; `false` on a `when` or more than 256 outcomes.
-fn flatten(e: &Effect, words: usize, probs: &mut Vec<f64>, masks: &mut Vec<u64>) -> bool {
-    let w2 = 2 * words;
-    let unit = |probs: &mut Vec<f64>, masks: &mut Vec<u64>| {
-        probs.clear();
-        probs.push(1.0);
-        masks.clear();
-        masks.resize(w2, 0);
-    };
+/// The mask of one atom, set (`true`) or cleared.
+fn single(atom: u32, set: bool) -> Vec<Word> {
+    let bit = 1u64 << (atom % 64);
+    vec![Word {
+        at: atom / 64,
+        set: if set { bit } else { 0 },
+        clear: if set { 0 } else { bit },
+    }]
+}
+
+/// The outcomes of `e`, each a probability and a sparse mask (adds in `set`, deletes in
+/// `clear`), zero-probability ones left out; `None` on a `when` or more than 256 outcomes.
+fn flatten(e: &Effect) -> Option<Vec<(f64, Vec<Word>)>> {
     match e {
         Effect::And(es) => {
-            unit(probs, masks);
-            let (mut pp, mut pm) = (Vec::new(), Vec::new());
+            let mut acc: Vec<(f64, Vec<Word>)> = vec![(1.0, Vec::new())];
             for x in es {
-                if !flatten(x, words, &mut pp, &mut pm) {
-                    return false;
-                }
-                if pp.len() == 1 {
+                let part = flatten(x)?;
+                if part.len() == 1 {
                     // One outcome (the usual case): merge in place.
-                    for p in probs.iter_mut() {
-                        *p *= pp[0];
-                    }
-                    for chunk in masks.chunks_mut(w2) {
-                        chunk.iter_mut().zip(&pm).for_each(|(a, b)| *a |= b);
+                    let (p, m) = &part[0];
+                    for (q, n) in &mut acc {
+                        *q *= p;
+                        *n = merge(n, m);
                     }
                     continue;
                 }
-                let mut np = Vec::with_capacity(probs.len() * pp.len());
-                let mut nm = Vec::with_capacity(masks.len() * pp.len());
-                for (i, pa) in probs.iter().enumerate() {
-                    let ma = &masks[i * w2..(i + 1) * w2];
-                    for (j, pb) in pp.iter().enumerate() {
-                        let mb = &pm[j * w2..(j + 1) * w2];
-                        np.push(pa * pb);
-                        nm.extend(ma.iter().zip(mb).map(|(a, b)| a | b));
+                let mut next = Vec::with_capacity(acc.len() * part.len());
+                for (pa, ma) in &acc {
+                    for (pb, mb) in &part {
+                        next.push((pa * pb, merge(ma, mb)));
                     }
                 }
-                if np.len() > 256 {
-                    return false;
+                if next.len() > 256 {
+                    return None;
                 }
-                *probs = np;
-                *masks = nm;
+                acc = next;
             }
-            true
+            Some(acc)
         }
-        Effect::Add(a) | Effect::Del(a) => {
-            unit(probs, masks);
-            let offset = if matches!(e, Effect::Add(_)) {
-                0
-            } else {
-                words
-            };
-            pamdp_core::task::set(&mut masks[offset..], *a, true);
-            true
-        }
-        Effect::Reward(_) => {
-            unit(probs, masks);
-            true
-        }
-        Effect::When(..) => false,
+        Effect::Add(a) => Some(vec![(1.0, single(*a, true))]),
+        Effect::Del(a) => Some(vec![(1.0, single(*a, false))]),
+        Effect::Reward(_) => Some(vec![(1.0, Vec::new())]),
+        Effect::When(..) => None,
         Effect::Probabilistic(bs) => {
-            probs.clear();
-            masks.clear();
+            let mut out = Vec::new();
             let mut rest = 1.0;
-            let (mut bp, mut bm) = (Vec::new(), Vec::new());
             for (p, x) in bs {
                 rest -= p;
-                if !flatten(x, words, &mut bp, &mut bm) {
-                    return false;
-                }
-                probs.extend(bp.iter().map(|q| p * q));
-                masks.extend_from_slice(&bm);
-                if probs.len() > 256 {
-                    return false;
+                out.extend(flatten(x)?.into_iter().map(|(q, m)| (p * q, m)));
+                if out.len() > 256 {
+                    return None;
                 }
             }
             if rest > 1e-12 {
-                probs.push(rest);
-                masks.resize(masks.len() + w2, 0);
+                out.push((rest, Vec::new()));
             }
-            if probs.len() > 256 {
-                return false;
+            if out.len() > 256 {
+                return None;
             }
-            // Drop zero-probability outcomes.
-            let mut keep = 0;
-            for i in 0..probs.len() {
-                if probs[i] > 0.0 {
-                    probs[keep] = probs[i];
-                    masks.copy_within(i * w2..(i + 1) * w2, keep * w2);
-                    keep += 1;
-                }
-            }
-            probs.truncate(keep);
-            masks.truncate(keep * w2);
-            true
+            out.retain(|(p, _)| *p > 0.0);
+            Some(out)
         }
     }
 }
@@ -200,16 +200,19 @@ impl<'t> Graph<'t> {
     pub fn new(task: &'t Task) -> Self {
         let words = task.words();
         let n = task.actions.len();
-        let mut masks = vec![0u64; 2 * words * n];
+        let mut pre_start = Vec::with_capacity(n + 1);
+        let mut pre_words = Vec::new();
+        pre_start.push(0u32);
         let mut trigger_count = vec![0u32; task.atoms.len() + 1];
         let mut trigger_of = Vec::with_capacity(n);
         let mut untriggered = Vec::new();
         for (i, a) in task.actions.iter().enumerate() {
-            let m = &mut masks[2 * words * i..2 * words * (i + 1)];
+            let mut m: Vec<Word> = Vec::new();
             for l in &a.precondition {
-                let offset = if l.positive { 0 } else { words };
-                pamdp_core::task::set(&mut m[offset..offset + words], l.atom, true);
+                m = merge(&m, &single(l.atom, l.positive));
             }
+            pre_words.extend_from_slice(&m);
+            pre_start.push(pre_words.len() as u32);
             match a.precondition.iter().find(|l| l.positive) {
                 Some(l) if (l.atom as usize) < task.atoms.len() => {
                     trigger_count[l.atom as usize + 1] += 1;
@@ -237,19 +240,23 @@ impl<'t> Graph<'t> {
         let mut flat_start = Vec::with_capacity(n + 1);
         let mut flat_ok = Vec::with_capacity(n);
         let mut flat_probs = Vec::new();
-        let mut flat_masks = Vec::new();
+        let mut flat_mask_start = vec![0u32];
+        let mut flat_words = Vec::new();
         flat_start.push(0u32);
         for a in &task.actions {
-            flat_ok.push(flatten_into(
-                &a.effect,
-                words,
-                &mut flat_probs,
-                &mut flat_masks,
-            ));
+            let outcomes = flatten(&a.effect);
+            flat_ok.push(outcomes.is_some());
+            for (p, m) in outcomes.into_iter().flatten() {
+                flat_probs.push(p);
+                flat_words.extend_from_slice(&m);
+                flat_mask_start.push(flat_words.len() as u32);
+            }
             flat_start.push(flat_probs.len() as u32);
         }
+        pre_words.shrink_to_fit();
         flat_probs.shrink_to_fit();
-        flat_masks.shrink_to_fit();
+        flat_mask_start.shrink_to_fit();
+        flat_words.shrink_to_fit();
         let mut g = Graph {
             task,
             store: StateStore::new(words),
@@ -262,7 +269,8 @@ impl<'t> Graph<'t> {
             prob_values: Vec::new(),
             prob_index: HashMap::new(),
             succs: Vec::new(),
-            masks,
+            pre_start,
+            pre_words,
             trigger_start,
             trigger_acts,
             untriggered,
@@ -271,7 +279,8 @@ impl<'t> Graph<'t> {
             flat_start,
             flat_ok,
             flat_probs,
-            flat_masks,
+            flat_mask_start,
+            flat_words,
         };
         let s0 = task.initial_state();
         g.intern(&s0);
@@ -310,13 +319,11 @@ impl<'t> Graph<'t> {
     }
 
     fn applicable(&self, a: u32, s: &[u64]) -> bool {
-        let w = s.len();
-        let m = &self.masks[2 * w * a as usize..2 * w * (a as usize + 1)];
-        let (pos, neg) = m.split_at(w);
-        s.iter()
-            .zip(pos)
-            .zip(neg)
-            .all(|((w, p), n)| w & p == *p && w & n == 0)
+        let r = self.pre_start[a as usize] as usize..self.pre_start[a as usize + 1] as usize;
+        self.pre_words[r].iter().all(|m| {
+            let w = s[m.at as usize];
+            w & m.set == m.set && w & m.clear == 0
+        })
     }
 
     /// Expands `s` (once): finds its applicable actions and their successors. Actions that
@@ -344,7 +351,6 @@ impl<'t> Graph<'t> {
             }
         }
         candidates.sort_unstable();
-        let words = state.len();
         let mut nexts: Vec<(f64, u32)> = Vec::new();
         for a in candidates {
             if !self.applicable(a, &state) {
@@ -356,9 +362,11 @@ impl<'t> Graph<'t> {
                 nexts.clear();
                 for o in self.flat_start[ai] as usize..self.flat_start[ai + 1] as usize {
                     let p = self.flat_probs[o];
-                    let masks = &self.flat_masks[2 * words * o..2 * words * (o + 1)];
-                    for w in 0..words {
-                        next[w] = (state[w] & !masks[words + w]) | masks[w];
+                    let r = self.flat_mask_start[o] as usize..self.flat_mask_start[o + 1] as usize;
+                    next.copy_from_slice(&state);
+                    for m in &self.flat_words[r] {
+                        let w = m.at as usize;
+                        next[w] = (state[w] & !m.clear) | m.set;
                     }
                     let id = self.intern(&next);
                     match nexts.iter_mut().find(|(_, t)| *t == id) {
