@@ -71,7 +71,8 @@ impl WrapperParams {
 }
 
 /// Drop-one then add-one selection starting from `initial` (all features when `None`). Returns
-/// the kept features, ascending; never empty.
+/// the kept features, ascending; never empty. Features constant over `x` are never kept (unless
+/// every feature is: then the first of `initial`).
 ///
 /// # Errors
 /// Bad parameters; bad data as [`crate::Svm::fit`]; [`ClassifyError::TooFewSamples`] for fewer
@@ -100,6 +101,20 @@ pub fn wrapper_selection(
     }
     set.sort_unstable();
     set.dedup();
+    // A feature constant over the data moves no kernel distance, so no SVM can use it: it is
+    // left out from the start and never added (else each of a thousand constant features costs
+    // a cross-validated fit to drop). When every feature is constant, the first one stays.
+    let varies: Vec<bool> = (0..d)
+        .map(|j| {
+            let c = x.column(j);
+            c.iter().any(|&v| v != c[0])
+        })
+        .collect();
+    if set.iter().any(|&j| varies[j]) {
+        set.retain(|&j| varies[j]);
+    } else {
+        set.truncate(1);
+    }
     let fold = stratified_folds(y, params.folds, seed)?;
     let z = Scaler::fit(x)?.transform(x)?;
     let all: Vec<usize> = (0..x.nrows()).collect();
@@ -139,7 +154,7 @@ pub fn wrapper_selection(
         }
     }
     for f in 0..d {
-        if set.contains(&f) {
+        if !varies[f] || set.contains(&f) {
             continue;
         }
         let mut with = set.clone();

@@ -67,6 +67,26 @@ fn wrapper_keeps_informative_features() {
     assert!(kept.len() <= 3, "kept {kept:?}");
 }
 
+/// Constant features are never kept, however many there are; the informative ones are found
+/// as among the informative features alone. All features constant: the first stays.
+#[test]
+fn wrapper_never_keeps_constant_features() {
+    let (x, y) = common::sparse_problem(200, 2, 21);
+    let mut wide = ndarray::Array2::from_elem((200, 502), 1.0);
+    wide.column_mut(0).assign(&x.column(0));
+    wide.column_mut(501).assign(&x.column(1));
+    let kept = wrapper_selection(wide.view(), &y, None, &WrapperParams::default(), 4).unwrap();
+    let narrow = wrapper_selection(x.view(), &y, None, &WrapperParams::default(), 4).unwrap();
+    let expect: Vec<usize> = narrow
+        .iter()
+        .map(|&j| if j == 0 { 0 } else { 501 })
+        .collect();
+    assert_eq!(kept, expect);
+    let flat = ndarray::Array2::from_elem((200, 5), 2.0);
+    let kept = wrapper_selection(flat.view(), &y, Some(&[3, 1]), &WrapperParams::default(), 4);
+    assert_eq!(kept.unwrap(), vec![1]);
+}
+
 /// A constant feature has F = 0 (the documented fallback for scikit-learn's NaN).
 #[test]
 fn anova_constant_feature_is_zero() {

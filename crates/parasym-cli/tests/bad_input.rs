@@ -854,3 +854,55 @@ fn long_goals_are_cut_short() {
         ),
     );
 }
+
+/// 1,000 constant state variables beside the cannon's two, 320 rows: learned (the constant
+/// ones never reach a classifier's feature search) and planned with. Its time is in the
+/// guide, not tested here.
+#[test]
+fn a_thousand_constant_variables_learn_and_plan() {
+    let base = common::dataset(320, 3);
+    let mut names: Vec<String> = base.state_space().names().to_vec();
+    names.extend((0..1000).map(|i| format!("c{i}")));
+    let space = pamdp_core::StateSpace::new(names).unwrap();
+    let widen = |s: Vec<f64>| {
+        let mut s = s;
+        s.extend(std::iter::repeat_n(1.0, 1000));
+        s
+    };
+    let rows: Vec<pamdp_core::Transition> = (0..base.len())
+        .map(|i| {
+            let t = base.transition(i);
+            pamdp_core::Transition {
+                before: widen(t.before),
+                after: widen(t.after),
+                ..t
+            }
+        })
+        .collect();
+    let wide = pamdp_core::Dataset::from_transitions(space, base.skills().to_vec(), &rows).unwrap();
+    let dir = workdir("wide");
+    let (data, manifest) = (dir.join("wide.msgpack"), dir.join("wide.json"));
+    pamdp_core::io::write_msgpack(&wide, &data).unwrap();
+    pamdp_core::io::Manifest::new(wide.state_space(), wide.skills())
+        .write(&manifest)
+        .unwrap();
+    let out = dir.join("m");
+    let r = parasym(&[
+        "learn",
+        s(&data),
+        "--manifest",
+        s(&manifest),
+        "--out",
+        s(&out),
+    ]);
+    ok(&r);
+    assert!(r.stdout.contains("from 320 transitions"), "{}", r.stdout);
+    let p = parasym(&[
+        "plan",
+        s(&out.join("model.msgpack")),
+        "--goal",
+        "target.down > 0.5",
+    ]);
+    ok(&p);
+    assert!(p.stdout.contains("fire("), "{}", p.stdout);
+}
