@@ -58,21 +58,30 @@ pub fn save(learned: &Learned, path: &Path) -> Result<(), Error> {
 /// [`pamdp_core::Error::Encoding`] for a file that is not a parasym model of this version or
 /// whose body does not decode; [`pamdp_core::Error::Format`] for parts that disagree.
 pub fn load(path: &Path) -> Result<Learned, Error> {
-    let enc = |message: String| {
-        Error::Core(pamdp_core::Error::Encoding {
-            path: path.into(),
-            message,
-        })
-    };
     let bytes = pamdp_core::io::read_regular(path).map_err(|source| {
         Error::Core(pamdp_core::Error::Io {
             path: path.into(),
             source,
         })
     })?;
-    pamdp_core::io::check_head(&bytes, MAGIC, u64::from(MODEL_FORMAT_VERSION)).map_err(enc)?;
-    let file: In = rmp_serde::from_slice(&bytes)
+    from_bytes(&bytes, &path.display().to_string())
+}
+
+/// Reads a model from the bytes of a model file; `file` names it in errors. The checks of
+/// [`load`] (the format name and version first, then the body, then [`validate`]).
+///
+/// # Errors
+/// As [`load`], without the I/O error.
+pub fn from_bytes(bytes: &[u8], file: &str) -> Result<Learned, Error> {
+    let enc = |message: String| {
+        Error::Core(pamdp_core::Error::Encoding {
+            path: file.into(),
+            message,
+        })
+    };
+    pamdp_core::io::check_head(bytes, MAGIC, u64::from(MODEL_FORMAT_VERSION)).map_err(enc)?;
+    let decoded: In = rmp_serde::from_slice(bytes)
         .map_err(|e| enc(format!("a parasym model whose body does not decode: {e}")))?;
-    validate(&file.model, &path.display().to_string())?;
-    Ok(file.model)
+    validate(&decoded.model, file)?;
+    Ok(decoded.model)
 }
