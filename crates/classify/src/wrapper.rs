@@ -153,8 +153,8 @@ pub fn wrapper_selection(
             best = s;
         }
     }
-    for f in 0..d {
-        if !varies[f] || set.contains(&f) {
+    for (f, &moves) in varies.iter().enumerate() {
+        if !moves || set.contains(&f) {
             continue;
         }
         let mut with = set.clone();

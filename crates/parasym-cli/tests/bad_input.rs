@@ -603,7 +603,7 @@ fn repeated_steps_conflicting_starts_and_broken_chains_are_warned_about() {
         l.insert(2, other);
     });
     let ep = field(
-        &std::fs::read_to_string(&start)
+        std::fs::read_to_string(&start)
             .unwrap()
             .lines()
             .nth(1)

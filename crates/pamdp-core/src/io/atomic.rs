@@ -138,7 +138,7 @@ mod tests {
             "{e}"
         );
         // Writing to /dev/full, the kernel's full disk, says the same.
-        let mut full = std::fs::OpenOptions::new()
+        let mut full = fs::OpenOptions::new()
             .write(true)
             .open("/dev/full")
             .unwrap();
