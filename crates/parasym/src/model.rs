@@ -9,7 +9,7 @@ use crate::pipeline::{Error, Learned};
 
 mod validate;
 
-pub use self::validate::validate;
+pub use self::validate::{PROBABILITY_ROUNDING, validate};
 
 /// The model-file format version this build writes and reads.
 pub const MODEL_FORMAT_VERSION: u32 = 1;
