@@ -118,7 +118,9 @@ impl Manifest {
             path: path.into(),
             source,
         })?;
-        serde_json::from_str(&text).map_err(|e| Error::Encoding {
+        // A UTF-8 byte-order mark, as some editors write, is not part of the JSON.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+        serde_json::from_str(text).map_err(|e| Error::Encoding {
             path: path.into(),
             message: format!("line {} column {}: {e}", e.line(), e.column()),
         })
@@ -139,5 +141,24 @@ impl Manifest {
                 source,
             })
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    #[test]
+    fn a_byte_order_mark_is_skipped() {
+        let path = std::env::temp_dir().join(format!("bom-{}.json", std::process::id()));
+        std::fs::write(
+            &path,
+            "\u{feff}{\"state_variables\": [\"x\"], \"skills\": [{\"name\": \"a\"}]}",
+        )
+        .unwrap();
+        let m = Manifest::read(&path).unwrap();
+        assert_eq!(m.state_variables, ["x"]);
+        let _ = std::fs::remove_file(&path);
     }
 }
