@@ -46,13 +46,14 @@ impl Dataset {
     /// # fn main() -> Result<(), pamdp_core::Error> {
     /// let space = StateSpace::new(["x", "y"])?;
     /// let skills = vec![Skill::new("move", ParameterSpace::none())?];
-    /// // `move` shifts x by 1; y only jitters by a reading error of ±0.01.
+    /// // `move` shifts x by 1; y, spread over 0..10, only jitters by a reading error of ±0.01.
     /// let rows: Vec<Transition> = (0..100)
     ///     .map(|i| {
     ///         let e = if i % 2 == 0 { 0.01 } else { -0.01 };
+    ///         let y = (i % 10) as f64;
     ///         Transition {
     ///             episode: i, step: 0, skill: SkillId(0), theta: vec![],
-    ///             before: vec![0.0, 5.0], after: vec![1.0, 5.0 + e],
+    ///             before: vec![0.0, y], after: vec![1.0, y + e],
     ///             reward: 0.0, executed: true,
     ///         }
     ///     })
