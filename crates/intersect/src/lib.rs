@@ -109,6 +109,9 @@
 //! - [`lipschitz`]: [`estimate_lipschitz`] and [`LipschitzEstimate`].
 //! - [`bounds`]: Lemma 1, Theorem 3 and their inverse.
 //! - [`ranges`]: [`tolerance_ranges`], [`ranges_above`] and [`ScoredRange`].
+//! - [`region`]: [`KernelInter`], Inter over a d-dimensional Θ from a skill's own tries
+//!   (a θ-conditional kernel image), and [`high_box`], the box around Definition 4's argmax
+//!   where it is high, on Lemma 1's grid for a target ε.
 //! - [`boosted`]: [`BoostedClassifier`] and [`boosted_ranges`], the paper's gradient-boosted
 //!   θ probability clustering.
 //! - [`params`]: [`Params`] and [`BoostParams`], each with `check()`.
@@ -123,6 +126,7 @@ pub mod lipschitz;
 pub mod params;
 pub mod partition_search;
 pub mod ranges;
+pub mod region;
 pub mod search;
 
 pub use boosted::{BoostedClassifier, boosted_ranges};
@@ -134,4 +138,5 @@ pub use lipschitz::{LipschitzEstimate, estimate_lipschitz};
 pub use params::{BoostParams, Params};
 pub use partition_search::{BoostedThetaSearch, MAX_GRID_POINTS};
 pub use ranges::{ScoredRange, ranges_above, tolerance_ranges};
+pub use region::{HighBox, KernelInter, RegionParams, high_box};
 pub use search::{SearchResult, grid_search};
