@@ -102,6 +102,13 @@ pub enum Error {
     /// The operation is not supported by this implementation.
     #[error("unsupported: {0}")]
     Unsupported(String),
+    /// A planner found no plan: the goal cannot be reached from the start (a
+    /// [`Planner`](crate::Planner)'s answer, not a failure of its own).
+    #[error("task `{task}`: the goal cannot be reached from the start state")]
+    Unreachable {
+        /// The planning task.
+        task: String,
+    },
     /// A stage of the pipeline failed; the message comes from the implementation.
     #[error("{stage}: {message}")]
     Stage {

@@ -90,6 +90,7 @@ fn learn_then_plan_then_inspect() {
         names(&plan),
         [
             "closed_loop_success",
+            "goal_operators",
             "images_per_step",
             "plan",
             "plan_seconds",

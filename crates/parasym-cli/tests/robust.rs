@@ -464,7 +464,9 @@ fn a_start_outside_the_data_is_warned_about() {
 #[test]
 fn an_unreachable_goal_exits_non_zero_saying_so() {
     let mut l = learned();
+    // No operator, and no kept tries from which plan could make goal operators.
     l.model.operators.clear();
+    l.images = None;
     let path = workdir("unreachable").join("m.msgpack");
     parasym::model::save(&l, &path).unwrap();
     refused(

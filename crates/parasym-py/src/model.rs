@@ -120,6 +120,9 @@ pub struct Plan {
     pub open_loop_per_step: Option<Vec<f64>>,
     /// Theorem 3's bound on the plan's θ choices: the steps' bounds summed, at most 1.
     pub theorem3_bound: f64,
+    /// The operators made at planning time to reach a goal the learned symbols cannot say
+    /// (`parasym::pipeline::reach`), by name; empty when the plan is over the learned model.
+    pub goal_operators: Vec<String>,
     /// The goal predicates.
     pub goals: Vec<String>,
     /// The PPDDL problem (start symbols and goal literals).
@@ -181,13 +184,15 @@ impl Model {
             .and_then(|b| b.name(learned.model.name.clone()).build())
             .map_err(|e| from_pipeline(py, e))?;
         let t = Instant::now();
-        let (problem, plan) = py
-            .detach(|| pipe.plan(learned, &goal, start.as_deref()))
+        let planned = py
+            .detach(|| pipe.plan_goal(learned, &goal, start.as_deref()))
             .map_err(|e| from_plan(py, e))?;
         let plan_seconds = t.elapsed().as_secs_f64();
-        let problem_pddl = ppddl::write_problem(&learned.model, &problem)
+        let plan = &planned.plan;
+        let problem_pddl = ppddl::write_problem(&planned.model(learned).model, &planned.problem)
             .map_err(|e| ModelError::new_err(e.to_string()))?;
-        let report = py.detach(|| PlanReport::new(learned, &problem, &plan, start_state.as_ref()));
+        let report =
+            py.detach(|| PlanReport::for_goal(learned, &planned, start_state.as_ref(), &goal));
         Ok(Plan {
             steps: report
                 .plan
@@ -204,6 +209,7 @@ impl Model {
                 })
                 .collect(),
             theorem3_bound: report.theorem3_bound,
+            goal_operators: report.goal_operators.clone(),
             predicted_success: report.predicted_success,
             predicted_by: match report.predicted_by {
                 PredictedBy::Images => "images",

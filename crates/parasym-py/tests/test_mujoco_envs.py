@@ -244,13 +244,6 @@ def test_collect_gives_a_dataset_of_the_manifest(cls):
     assert np.array_equal(data.states(), parasym.collect(cls(), 200, seed=2).states())
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=(parasym.ParasymError, AssertionError),
-    reason="with its defaults the learner finds no symbol for the pocket: its symbols over "
-    "puck.y join the pocket (y 0.68-0.9) with the rail in front of it (y 0.62) and the channel "
-    "behind it, so the goal raises GoalError (issue #23; docs/physics.md)",
-)
 def test_the_learner_plans_the_puck_into_the_pocket():
     env = PuckGateEnv()
     data = parasym.collect(env, 10_000, seed=1)

@@ -4,8 +4,8 @@
 use pamdp_core::{Plan, Problem, State};
 use serde::{Deserialize, Serialize};
 
-use crate::pipeline::Learned;
 use crate::pipeline::images::ImageParams;
+use crate::pipeline::{GoalPlan, Learned, Predicate};
 
 /// Where a [`PlanReport::predicted_success`] comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -43,6 +43,9 @@ pub struct PlanReport {
     pub theorem3_bound: f64,
     /// The steps in order.
     pub plan: Vec<StepReport>,
+    /// The operators made at planning time to reach a goal the learned symbols cannot say
+    /// ([`crate::pipeline::reach`]); empty when the plan is over the learned model alone.
+    pub goal_operators: Vec<String>,
     /// Equation 2 from the data's images ([`Learned::image_open_loop`], default
     /// [`ImageParams`]); `None` for a model without images or without a start state.
     pub predicted_open_loop_from_images: Option<f64>,
@@ -80,10 +83,39 @@ pub struct StepReport {
 }
 
 impl PlanReport {
+    /// The report of a plan from [`Pipeline::plan_goal`](crate::pipeline::Pipeline::plan_goal)
+    /// for `goal` over `learned` (or the model it extended): the prediction from the images
+    /// judges the final states by the goal's predicates, as a run in the world is judged.
+    pub fn for_goal(
+        learned: &Learned,
+        planned: &GoalPlan,
+        start: Option<&State>,
+        goal: &[Predicate],
+    ) -> Self {
+        let model = planned.model(learned);
+        let mut report = Self::build(model, &planned.problem, &planned.plan, start, Some(goal));
+        report.goal_operators = planned
+            .reach
+            .as_ref()
+            .map(|r| r.operators.clone())
+            .unwrap_or_default();
+        report
+    }
+
     /// The report of `plan` for `problem`. The prediction from the images carries states from
     /// `start` when given, or else from the data's start states whose symbols are
-    /// `problem.start`.
+    /// `problem.start`, and judges the final states by `problem.goal`'s symbols.
     pub fn new(learned: &Learned, problem: &Problem, plan: &Plan, start: Option<&State>) -> Self {
+        Self::build(learned, problem, plan, start, None)
+    }
+
+    fn build(
+        learned: &Learned,
+        problem: &Problem,
+        plan: &Plan,
+        start: Option<&State>,
+        goal: Option<&[Predicate]>,
+    ) -> Self {
         let bound = learned.plan_bound(plan);
         let steps = plan
             .steps
@@ -105,10 +137,11 @@ impl PlanReport {
                 delta: b.lipschitz.map(|(_, d)| d),
             })
             .collect();
-        let images = learned.image_open_loop(
+        let images = learned.image_open_loop_to(
             problem,
             plan,
             start.map(std::slice::from_ref),
+            goal,
             &ImageParams::default(),
         );
         let symbolic = learned
@@ -123,6 +156,7 @@ impl PlanReport {
             predicted_by,
             theorem3_bound: bound.total,
             plan: steps,
+            goal_operators: Vec::new(),
             predicted_open_loop_from_images: images.as_ref().map(|p| p.success),
             images_per_step: images.map(|p| p.per_step),
             predicted_open_loop_symbolic: symbolic,
@@ -149,6 +183,7 @@ mod tests {
                 lipschitz: Some(25.0),
                 delta: Some(0.01),
             }],
+            goal_operators: Vec::new(),
             predicted_open_loop_from_images: Some(0.5),
             images_per_step: Some(vec![0.9, 0.5]),
             predicted_open_loop_symbolic: 0.48,

@@ -49,9 +49,12 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 impl From<Error> for pamdp_core::Error {
     fn from(e: Error) -> Self {
-        pamdp_core::Error::Stage {
-            stage: "planner".into(),
-            message: e.to_string(),
+        match e {
+            Error::Unreachable { task } => pamdp_core::Error::Unreachable { task },
+            e => pamdp_core::Error::Stage {
+                stage: "planner".into(),
+                message: e.to_string(),
+            },
         }
     }
 }

@@ -20,8 +20,13 @@ use serde_json::{Value, json};
 pub struct Planned {
     /// The start state whose symbols it planned from; `None`: the data's start symbols.
     pub start: Option<State>,
+    /// The goal's predicates.
+    pub goal: Vec<Predicate>,
     /// The problem and plan, or the planner's error.
     pub result: Result<(Problem, Plan), String>,
+    /// The model extended for the goal, when the plan is over it
+    /// ([`parasym::pipeline::GoalPlan::reach`]).
+    pub reach: Option<parasym::pipeline::reach::GoalModel>,
     /// Seconds the planner took.
     pub seconds: f64,
 }
@@ -35,7 +40,17 @@ impl Planned {
     /// The plan with its predictions, as `parasym plan --json` prints it.
     pub fn report(&self, learned: &Learned) -> Option<PlanReport> {
         let (problem, plan) = self.result.as_ref().ok()?;
-        Some(PlanReport::new(learned, problem, plan, self.start.as_ref()))
+        let planned = parasym::pipeline::GoalPlan {
+            problem: problem.clone(),
+            plan: plan.clone(),
+            reach: self.reach.clone(),
+        };
+        Some(PlanReport::for_goal(
+            learned,
+            &planned,
+            self.start.as_ref(),
+            &self.goal,
+        ))
     }
 }
 
@@ -76,12 +91,15 @@ pub fn plan(
 ) -> Planned {
     let symbols = start.as_ref().map(|s| state_symbols(learned, s));
     let t = Instant::now();
-    let result = pipeline
-        .plan(learned, goal, symbols.as_deref())
-        .map_err(|e| e.to_string());
+    let (result, reach) = match pipeline.plan_goal(learned, goal, symbols.as_deref()) {
+        Ok(p) => (Ok((p.problem, p.plan)), p.reach),
+        Err(e) => (Err(e.to_string()), None),
+    };
     Planned {
         start,
+        goal: goal.to_vec(),
         result,
+        reach,
         seconds: t.elapsed().as_secs_f64(),
     }
 }

@@ -68,21 +68,9 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
     let start = start_state
         .as_ref()
         .map(|s| parasym::pipeline::execute::state_symbols(&learned, s));
-    let literals = parasym::pipeline::goal::goal_literals(
-        &goal,
-        &learned.state_space,
-        &learned.factors,
-        &learned.groundings,
-        pipe.goal_fraction,
-    )?;
-    let problem = pamdp_core::Problem {
-        name: format!("{}-problem", learned.model.name),
-        start: start.unwrap_or_else(|| learned.start_symbols.clone()),
-        goal: literals,
-    };
     let t = Instant::now();
-    let plan = match planner::SymbolicPlanner::default().plan_task(&learned.model, &problem) {
-        Err(planner::Error::Unreachable { .. }) => {
+    let planned = match pipe.plan_goal(&learned, &goal, start.as_deref()) {
+        Err(parasym::pipeline::Error::Core(pamdp_core::Error::Unreachable { .. })) => {
             let from = if args.start.is_some() {
                 "the given --start"
             } else {
@@ -96,10 +84,15 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
         other => other?,
     };
     let seconds = t.elapsed().as_secs_f64();
+    let (problem, plan) = (&planned.problem, &planned.plan);
     if let Some(file) = &problem_file {
-        file.write(&ppddl::write_problem(&learned.model, &problem)?)?;
+        file.write(&ppddl::write_problem(
+            &planned.model(&learned).model,
+            problem,
+        )?)?;
     }
-    let report = parasym::report::PlanReport::new(&learned, &problem, &plan, start_state.as_ref());
+    let report =
+        parasym::report::PlanReport::for_goal(&learned, &planned, start_state.as_ref(), &goal);
     let text = if args.json {
         // The report's own order (its first number the printed plan's prediction), then the
         // time.
@@ -115,7 +108,7 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
         };
         format!("{}\n", serde_json::to_string(&printed)?)
     } else {
-        describe_plan(&report, &plan, seconds)
+        describe_plan(&report, plan, seconds)
     };
     super::emit(&text)?;
     Ok(())
@@ -157,6 +150,14 @@ fn describe_plan(
             s.skill,
             step.theta_range,
             s.operator
+        );
+    }
+    if !report.goal_operators.is_empty() {
+        let _ = writeln!(
+            text,
+            "No learned symbol says the goal, or no plan over them reaches it: {} reach it, made \
+             from the data's tries that did (docs/guide.md, goals)",
+            report.goal_operators.join(", ")
         );
     }
     let _ = writeln!(

@@ -16,8 +16,9 @@
 //! step (skill, θ range) give the next state of one of the `k` tries of the skill with θ in
 //! the range that started in `s`'s symbols on the factors the step's operator's precondition
 //! reads (all such tries when none did) and, among those, nearest `s` on the precondition's
-//! variables (each in units of its clustering scale). The variables that try changed take its
-//! next values; the others keep `s`'s (the effect replaces its mask, as an option's subgoal
+//! variables (each in units of its clustering scale). The variables that try changed (beyond
+//! six times their sensor noise, `pamdp_core::Dataset::change_noise`, as effect masks count a
+//! change) take its next values; the others keep `s`'s (the effect replaces its mask, as an option's subgoal
 //! effect does), and a try where the skill could not run leaves `s` as it is. A draw is thus a
 //! state the world was seen in, not one blurred by a kernel: `density::ConditionalKde` would
 //! add Gaussian noise to a player who lands on a floor or a wall that falls flat, and a
@@ -112,6 +113,16 @@ impl Default for ImageParams {
     }
 }
 
+/// What a prediction from the images counts as reaching the goal.
+#[derive(Clone, Copy, Debug)]
+pub enum GoalTest<'a> {
+    /// The goal's literals, a state's symbols read as the nearest grounding of each factor.
+    Literals(&'a [Literal]),
+    /// The goal's predicates, read on the state's own values: what a run in the world is
+    /// judged by.
+    Predicates(&'a pamdp_core::StateSpace, &'a [crate::pipeline::Predicate]),
+}
+
 /// A plan's open-loop success predicted from the data's images.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ImagePrediction {
@@ -147,6 +158,13 @@ impl Images {
                 .map(|v| spread(before.column(v).iter().copied()))
                 .collect(),
         };
+        // A change within the sensor's noise is a reading error, not the try's effect: it is
+        // not copied (partition's effect masks draw the same line).
+        let floor: Vec<f64> = data
+            .change_noise()
+            .iter()
+            .map(|&sigma| partition::params::DEFAULT_NOISE_SIGMAS * sigma)
+            .collect();
         let mut r = pamdp_core::rng::task_rng(seed, 0x1_4a6e);
         let mut keep = |rows: Vec<usize>, max: usize| -> (Vec<usize>, f64) {
             let n = rows.len();
@@ -183,7 +201,9 @@ impl Images {
                         }
                         let (b, a) = (before.row(i), after.row(i));
                         (0..variables)
-                            .filter(|&v| a[v] != b[v])
+                            .filter(|&v| {
+                                (a[v] - b[v]).abs() > floor[v] || (floor[v] == 0.0 && a[v] != b[v])
+                            })
                             .map(|v| (v as u32, a[v] as f32))
                             .collect()
                     })
@@ -302,7 +322,7 @@ impl Images {
 
     /// Predicts the open-loop success of `plan` (Equation 2 from the images; module docs):
     /// particles start at `starts` in turn and are carried through every step; the share whose
-    /// final state's symbols satisfy `goal` is returned. `None` when `starts` is empty, a start
+    /// final state satisfies `goal` is returned. `None` when `starts` is empty, a start
     /// state does not have the model's number of variables, or `params.particles` is 0.
     pub fn open_loop(
         &self,
@@ -310,7 +330,7 @@ impl Images {
         symbols: (&[crate::pipeline::factors::Factor], &[SymbolGrounding]),
         starts: &[State],
         plan: &Plan,
-        goal: &[Literal],
+        goal: GoalTest<'_>,
         params: &ImageParams,
     ) -> Option<ImagePrediction> {
         if starts.is_empty()
@@ -414,14 +434,21 @@ impl Images {
             });
         }
         let holds = |s: &[f64], l: &Literal| literal_holds(&index, &thinned, s, l);
+        let reached = |s: &[f64]| match goal {
+            GoalTest::Literals(goal) => goal.iter().all(|l| holds(s, l)),
+            GoalTest::Predicates(space, goal) => {
+                goal.iter().all(|p| p.holds_in(space, s).unwrap_or(false))
+            }
+        };
         // What must hold after each step for the plan to go on: the next step's operator's
         // precondition, and the goal after the last.
-        let next_needs: Vec<&[Literal]> = (0..plan.steps.len())
-            .map(|n| match plan.steps.get(n + 1) {
-                Some(next) => model
-                    .operator(&next.operator)
-                    .map_or(&[][..], |o| o.precondition.as_slice()),
-                None => goal,
+        let next_needs: Vec<Option<&[Literal]>> = (0..plan.steps.len())
+            .map(|n| {
+                plan.steps.get(n + 1).map(|next| {
+                    model
+                        .operator(&next.operator)
+                        .map_or(&[][..], |o| o.precondition.as_slice())
+                })
             })
             .collect();
         let finals: Vec<(bool, Vec<bool>)> = (0..params.particles)
@@ -438,10 +465,14 @@ impl Images {
                             s[j as usize] = f64::from(a);
                         }
                     }
-                    going = going && next_needs[n].iter().all(|l| holds(&s, l));
+                    going = going
+                        && match next_needs[n] {
+                            Some(needs) => needs.iter().all(|l| holds(&s, l)),
+                            None => reached(&s),
+                        };
                     on_path.push(going);
                 }
-                (goal.iter().all(|l| holds(&s, l)), on_path)
+                (reached(&s), on_path)
             })
             .collect();
         let n = finals.len() as f64;
@@ -458,7 +489,50 @@ impl Images {
     }
 }
 
+/// One kept try of a skill, whole: θ, the state before and after (the start state with the
+/// try's changes), whether it ran, and how many of the data's tries it stands for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KeptTry {
+    /// θ.
+    pub theta: Vec<f64>,
+    /// The state it started in.
+    pub before: State,
+    /// The state it left (the start state where it did not run).
+    pub after: State,
+    /// Whether the skill ran.
+    pub executed: bool,
+    /// How many of the data's tries of its kind it stands for.
+    pub weight: f64,
+}
+
 impl Images {
+    /// The kept tries of `skill`, in data order; empty for a skill the images do not hold.
+    pub fn kept_tries(&self, skill: SkillId) -> Vec<KeptTry> {
+        let Some(t) = self.skills.get(skill.index()) else {
+            return Vec::new();
+        };
+        let (v, d) = (self.variables, t.theta_dim);
+        (0..t.len())
+            .map(|i| {
+                let before: State = t.before[i * v..(i + 1) * v]
+                    .iter()
+                    .map(|&x| f64::from(x))
+                    .collect();
+                let mut after = before.clone();
+                for &(j, a) in &t.changes[i] {
+                    after[j as usize] = f64::from(a);
+                }
+                KeptTry {
+                    theta: t.theta[i * d..(i + 1) * d].to_vec(),
+                    before,
+                    after,
+                    executed: t.executed[i],
+                    weight: t.weight_of(i),
+                }
+            })
+            .collect()
+    }
+
     /// Skill `skill`'s image as the paper's stage trait: [`pamdp_core::ImageModel`] by the
     /// `neighbours` tries nearest (s, θ). `None` for a skill the images do not hold.
     pub fn skill_image(&self, skill: SkillId, neighbours: usize) -> Option<SkillImage<'_>> {
@@ -909,7 +983,7 @@ mod tests {
                     (&factors, &groundings),
                     &starts(),
                     p,
-                    &goal,
+                    GoalTest::Literals(&goal),
                     &params,
                 )
                 .unwrap()
@@ -941,7 +1015,7 @@ mod tests {
                 (&factors, &groundings),
                 &starts(),
                 &p,
-                &goal,
+                GoalTest::Literals(&goal),
                 &ImageParams::default(),
             )
         };
@@ -963,13 +1037,20 @@ mod tests {
         let params = ImageParams::default();
         assert!(
             images
-                .open_loop(&model, symbols, &[], &p, &goal, &params)
+                .open_loop(&model, symbols, &[], &p, GoalTest::Literals(&goal), &params)
                 .is_none()
         );
         let short = [vec![0.5]];
         assert!(
             images
-                .open_loop(&model, symbols, &short, &p, &goal, &params)
+                .open_loop(
+                    &model,
+                    symbols,
+                    &short,
+                    &p,
+                    GoalTest::Literals(&goal),
+                    &params
+                )
                 .is_none()
         );
         let none = ImageParams {
@@ -978,13 +1059,27 @@ mod tests {
         };
         assert!(
             images
-                .open_loop(&model, symbols, &starts(), &p, &goal, &none)
+                .open_loop(
+                    &model,
+                    symbols,
+                    &starts(),
+                    &p,
+                    GoalTest::Literals(&goal),
+                    &none
+                )
                 .is_none()
         );
         // A skill the data never tried leaves the particles where they are.
         let unknown = plan(&[(7, "reach")]);
         let got = images
-            .open_loop(&model, symbols, &starts(), &unknown, &goal, &params)
+            .open_loop(
+                &model,
+                symbols,
+                &starts(),
+                &unknown,
+                GoalTest::Literals(&goal),
+                &params,
+            )
             .unwrap();
         assert_eq!(got.untried_steps, vec![0]);
         assert_eq!(got.success, 0.0);

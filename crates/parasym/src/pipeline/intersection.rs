@@ -252,6 +252,190 @@ pub fn pair_cuts(
     Ok(cuts)
 }
 
+/// The intersection cuts of one partition of a skill with two or more θ dimensions: for each
+/// other skill o_j whose initiation set ([`Initiation`]) reads a variable in `changed` (given
+/// with the index a cut names it by), the box of θ around Definition 4's argmax where
+/// Inter(o_i, θ, o_j) stays high, estimated from the partition's own tries with a
+/// θ-conditional kernel image on Lemma 1's grid ([`intersect::high_box`]), when o_j's mean
+/// acceptance over the tries inside the box is at
+/// least ½ and exceeds that outside by `min_gain`, the box holds `min_side` tries and spans
+/// `min_width_share` of the θ the skill's data covers in every dimension. Each becomes a piece
+/// beside the partition ([`pieces`]), so that a push whose landing spot decides whether a
+/// grasp can run gets an operator whose θ box puts the block in reach.
+///
+/// # Errors
+/// [`Error::StageFailed`] when the box search fails (it does not for finite data).
+pub fn pair_boxes(
+    data: &SkillData,
+    part: &Partition,
+    changed: &[usize],
+    next: &[(usize, &Initiation<'_>)],
+    params: &IntersectionParams,
+    min_side: usize,
+) -> Result<Vec<PairCut>, Error> {
+    let d = part.theta_range.dim();
+    if d < 2 || data.theta.ncols() != d || part.samples.len() < 2 * min_side {
+        return Ok(Vec::new());
+    }
+    let rows: Vec<usize> = if part.samples.len() > params.max_samples {
+        let m = part.samples.len();
+        (0..params.max_samples)
+            .map(|k| part.samples[k * m / params.max_samples])
+            .collect()
+    } else {
+        part.samples.clone()
+    };
+    let theta = data.theta.select(Axis(0), &rows);
+    let after = data.after.select(Axis(0), &rows);
+    let span = theta_span(data);
+    let region = intersect::RegionParams {
+        neighbours: params.neighbours,
+        min_tolerance: params.min_tolerance.max(f64::MIN_POSITIVE),
+        ..intersect::RegionParams::default()
+    };
+    let mut cuts = Vec::new();
+    for &(j, init) in next {
+        if init.skill == part.skill || !init.reads(changed) {
+            continue;
+        }
+        let accept: Vec<f64> = after
+            .outer_iter()
+            .map(|s| init.accept(s, changed).clamp(0.0, 1.0))
+            .collect();
+        let yes = accept.iter().filter(|&&a| a >= 0.5).count();
+        if yes < min_side || accept.len() - yes < min_side {
+            continue;
+        }
+        let found = intersect::high_box(theta.view(), &accept, &part.theta_range, &region)
+            .map_err(|e| Error::stage_failed(Stage::Intersection, "intersection box", e))?;
+        let Some(found) = found else {
+            continue;
+        };
+        let b = &found.theta_box;
+        let wide = (0..d).all(|k| b.upper()[k] - b.lower()[k] >= params.min_width_share * span[k]);
+        if !wide
+            || found.tries_inside < min_side
+            || found.tries_outside < min_side
+            || found.inside < 0.5
+            || found.inside - found.outside < params.min_gain
+        {
+            continue;
+        }
+        cuts.push(PairCut {
+            next: j,
+            range: (b.lower()[0], b.upper()[0]),
+            inside: found.inside,
+            outside: found.outside,
+            m_tilde: found.m_tilde,
+            bound: Some(found.bound),
+            lipschitz: Some((found.lipschitz, found.delta)),
+            outcome: None,
+            theta_box: Some(found.theta_box),
+        });
+    }
+    Ok(cuts)
+}
+
+/// The θ the skill's data covers, per dimension (max − min).
+fn theta_span(data: &SkillData) -> Vec<f64> {
+    (0..data.theta.ncols())
+        .map(|k| {
+            let c = data.theta.column(k);
+            let (a, b) = c
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| {
+                    (a.min(t), b.max(t))
+                });
+            (b - a).max(0.0)
+        })
+        .collect()
+}
+
+/// A skill's initiation set I_o (Definition 3's P(s′ ∈ I_{o_j})) as the union of its
+/// partitions' preconditions, read on the variables another skill changes in the contexts the
+/// skill ran in: `accept(s′, changed)` is the mean, over a few of the skill's own start states
+/// where it ran, of the largest precondition probability of its partitions at that start state
+/// with the `changed` variables set to s′'s. A placing skill that needs the drawer open and the
+/// block held then judges a drawer pull by where the drawer ends, whatever the block did
+/// meanwhile in the data.
+pub struct Initiation<'a> {
+    /// The skill.
+    pub skill: pamdp_core::SkillId,
+    preconditions: Vec<&'a dyn PreconditionModel>,
+    contexts: ndarray::Array2<f64>,
+    variables: Vec<usize>,
+}
+
+impl std::fmt::Debug for Initiation<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Initiation")
+            .field("skill", &self.skill)
+            .field("partitions", &self.preconditions.len())
+            .field("contexts", &self.contexts.nrows())
+            .finish()
+    }
+}
+
+/// How many of a skill's start states [`Initiation`] reads its preconditions in.
+pub const INITIATION_CONTEXTS: usize = 8;
+
+impl<'a> Initiation<'a> {
+    /// The initiation set of the skill of `data` from its partitions' `preconditions`, in the
+    /// contexts of (at most [`INITIATION_CONTEXTS`], evenly spaced) start states where it ran;
+    /// `None` when it has no partition or never ran.
+    pub fn new(data: &SkillData, preconditions: Vec<&'a dyn PreconditionModel>) -> Option<Self> {
+        let ran: Vec<usize> = (0..data.len()).filter(|&i| data.executed[i]).collect();
+        if ran.is_empty() || preconditions.is_empty() {
+            return None;
+        }
+        let step = ran.len().div_ceil(INITIATION_CONTEXTS).max(1);
+        let rows: Vec<usize> = ran.iter().step_by(step).copied().collect();
+        let mut variables: Vec<usize> = preconditions
+            .iter()
+            .flat_map(|p| p.variables().iter().copied())
+            .collect();
+        variables.sort_unstable();
+        variables.dedup();
+        Some(Self {
+            skill: data.skill,
+            preconditions,
+            contexts: data.before.select(Axis(0), &rows),
+            variables,
+        })
+    }
+
+    /// The variables its preconditions read.
+    pub fn variables(&self) -> &[usize] {
+        &self.variables
+    }
+
+    /// Whether it reads any of `vars`.
+    pub fn reads(&self, vars: &[usize]) -> bool {
+        self.variables.iter().any(|v| vars.contains(v))
+    }
+
+    /// The probability that the skill can run with the `changed` variables at `next`'s values,
+    /// other things as where it ran (the struct's docs).
+    pub fn accept(&self, next: ndarray::ArrayView1<'_, f64>, changed: &[usize]) -> f64 {
+        let mut states = self.contexts.clone();
+        for mut row in states.outer_iter_mut() {
+            for &v in changed {
+                if v < row.len() && v < next.len() {
+                    row[v] = next[v];
+                }
+            }
+        }
+        let best: Vec<f64> = (0..states.nrows()).map(|_| 0.0).collect::<Vec<f64>>();
+        let best = self.preconditions.iter().fold(best, |mut best, pre| {
+            for (b, p) in best.iter_mut().zip(pre.probabilities(states.view())) {
+                *b = b.max(p);
+            }
+            best
+        });
+        best.iter().sum::<f64>() / best.len().max(1) as f64
+    }
+}
+
 /// The outcome of each of the partition's samples (row index in its skill's data → outcome).
 fn outcome_of(part: &Partition) -> std::collections::HashMap<usize, usize> {
     part.outcomes

@@ -79,6 +79,21 @@ impl Learned {
         starts: Option<&[pamdp_core::State]>,
         params: &crate::pipeline::images::ImageParams,
     ) -> Option<crate::pipeline::images::ImagePrediction> {
+        self.image_open_loop_to(problem, plan, starts, None, params)
+    }
+
+    /// [`Learned::image_open_loop`], with the final states judged by the goal's predicates
+    /// (`goal`, when given) rather than by `problem.goal`'s symbols: what a run in the world is
+    /// judged by, and what a goal the model's symbols cannot say needs
+    /// ([`crate::pipeline::reach`]).
+    pub fn image_open_loop_to(
+        &self,
+        problem: &pamdp_core::Problem,
+        plan: &pamdp_core::Plan,
+        starts: Option<&[pamdp_core::State]>,
+        goal: Option<&[crate::pipeline::Predicate]>,
+        params: &crate::pipeline::images::ImageParams,
+    ) -> Option<crate::pipeline::images::ImagePrediction> {
         let images = self.images.as_ref()?;
         let kept;
         let starts = match starts {
@@ -101,12 +116,16 @@ impl Learned {
                 &kept
             }
         };
+        let test = match goal {
+            Some(g) => crate::pipeline::images::GoalTest::Predicates(&self.state_space, g),
+            None => crate::pipeline::images::GoalTest::Literals(&problem.goal),
+        };
         images.open_loop(
             &self.model,
             (&self.factors, &self.groundings),
             starts,
             plan,
-            &problem.goal,
+            test,
             params,
         )
     }
@@ -656,6 +675,28 @@ pub(crate) fn learn(
     Ok((learned, preconditions))
 }
 
+/// Each skill's initiation set ([`intersection::Initiation`]) from its partitions'
+/// preconditions (`preconditions` in `flat` order).
+fn initiations<'a>(
+    per_skill: &[SkillPartitions],
+    flat: &[(usize, usize)],
+    preconditions: &[&'a dyn PreconditionModel],
+) -> Vec<crate::pipeline::intersection::Initiation<'a>> {
+    per_skill
+        .iter()
+        .enumerate()
+        .filter_map(|(k, sp)| {
+            let pre: Vec<&dyn PreconditionModel> = flat
+                .iter()
+                .zip(preconditions)
+                .filter(|((kk, _), _)| *kk == k)
+                .map(|(_, p)| *p)
+                .collect();
+            crate::pipeline::intersection::Initiation::new(&sp.data, pre)
+        })
+        .collect()
+}
+
 /// For each grounding set, which side of each intersection cut its partition lies on: per next
 /// partition o_j that cut a partition, +1 when the set's partition is the piece after which o_j
 /// can run, −1 when it is a piece after which o_j cannot; start sets and partitions no cut made
@@ -675,8 +716,16 @@ fn cut_sides(
                 .filter(|c| c.outcome.is_none())
                 .map(|c| {
                     let r = &ranges[partition];
-                    let mid = 0.5 * (r.lower()[0] + r.upper()[0]);
-                    (c.next, c.range.0 <= mid && mid <= c.range.1)
+                    let inside = match &c.theta_box {
+                        // A box piece lies beside its partition: the piece is inside, the
+                        // partition (wider than the box) is not.
+                        Some(b) => b.contains_range(r),
+                        None => {
+                            let mid = 0.5 * (r.lower()[0] + r.upper()[0]);
+                            c.range.0 <= mid && mid <= c.range.1
+                        }
+                    };
+                    (c.next, inside)
                 })
                 .collect(),
             Source::Start => Default::default(),
@@ -713,6 +762,17 @@ fn intersection_cuts(
     }
     let min_side = pipe.min_partition_samples.max(3);
     let next: Vec<&dyn PreconditionModel> = preconditions.iter().map(|m| m.as_ref()).collect();
+    // Each skill's initiation set, by the index of its first partition (what a cut names).
+    let inits = initiations(&per_skill, flat, &next);
+    let keyed: Vec<(usize, &intersection::Initiation<'_>)> = inits
+        .iter()
+        .filter_map(|init| {
+            let first = flat
+                .iter()
+                .position(|&(k, _)| per_skill[k].data.skill == init.skill)?;
+            Some((first, init))
+        })
+        .collect();
     let found: Vec<Vec<intersection::PairCut>> = flat
         .par_iter()
         .enumerate()
@@ -726,14 +786,23 @@ fn intersection_cuts(
             changed.sort_unstable();
             changed.dedup();
             let mut cuts = if params.enabled {
-                intersection::pair_cuts(
+                let mut c = intersection::pair_cuts(
                     &per_skill[k].data,
                     part,
                     &changed,
                     &next,
                     params,
                     min_side,
-                )?
+                )?;
+                c.extend(intersection::pair_boxes(
+                    &per_skill[k].data,
+                    part,
+                    &changed,
+                    &keyed,
+                    params,
+                    min_side,
+                )?);
+                c
             } else {
                 Vec::new()
             };

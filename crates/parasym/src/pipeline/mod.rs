@@ -18,6 +18,7 @@ pub mod intersection;
 mod learn;
 pub mod operators;
 pub mod preset;
+pub mod reach;
 pub mod symbols;
 pub mod theta;
 
@@ -497,6 +498,71 @@ impl Pipeline {
         };
         let plan = self.planner.plan(&learned.model, &problem)?;
         Ok((problem, plan))
+    }
+}
+
+impl Pipeline {
+    /// Plans for a conjunction of goal predicates as [`Pipeline::plan`] does, and, where the
+    /// learned symbols cannot say the goal or no plan reaches it, for the goal as the last
+    /// precondition of the plan: the model extended with operators that reach it from the
+    /// data's tries ([`reach::reach_goal`], default [`reach::ReachParams`]). The result says
+    /// which model the plan is over.
+    ///
+    /// # Errors
+    /// [`Pipeline::plan`]'s error when the extended model does not help either (no situation
+    /// reaches the goal often enough, or no plan reaches its operators' preconditions).
+    pub fn plan_goal(
+        &self,
+        learned: &Learned,
+        goal: &[Predicate],
+        start: Option<&[SymbolId]>,
+    ) -> Result<GoalPlan, Error> {
+        let first = match self.plan(learned, goal, start) {
+            Ok((problem, plan)) => {
+                return Ok(GoalPlan {
+                    problem,
+                    plan,
+                    reach: None,
+                });
+            }
+            Err(e) => e,
+        };
+        let Ok(Some(reach)) = reach::reach_goal(learned, goal, &reach::ReachParams::default())
+        else {
+            return Err(first);
+        };
+        let problem = Problem {
+            name: format!("{}-problem", self.name),
+            start: start.map_or_else(|| learned.start_symbols.clone(), <[SymbolId]>::to_vec),
+            goal: reach.goal.clone(),
+        };
+        match self.planner.plan(&reach.learned.model, &problem) {
+            Ok(plan) => Ok(GoalPlan {
+                problem,
+                plan,
+                reach: Some(reach),
+            }),
+            Err(_) => Err(first),
+        }
+    }
+}
+
+/// A plan from [`Pipeline::plan_goal`], with the model it is over.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GoalPlan {
+    /// The planning problem (its goal over the goal symbol when `reach` is set).
+    pub problem: Problem,
+    /// The plan.
+    pub plan: Plan,
+    /// The model extended for the goal, when the learned symbols could not say it or reach
+    /// it ([`reach::GoalModel`]); `None` when the plan is over the learned model itself.
+    pub reach: Option<reach::GoalModel>,
+}
+
+impl GoalPlan {
+    /// The model the plan is over: the extended one, or `learned`.
+    pub fn model<'a>(&'a self, learned: &'a Learned) -> &'a Learned {
+        self.reach.as_ref().map_or(learned, |r| &r.learned)
     }
 }
 

@@ -1,0 +1,403 @@
+//! Reaching a goal the learned symbols cannot say: the goal as the last precondition of the
+//! plan, and the last skill's θ chosen for it (Definition 4, Eq. 2).
+//!
+//! Symbols are learned before any goal is known, from where skills leave the world. A goal is
+//! a region the user names at planning time (`puck.y > 0.68 and puck.y < 0.9`), and where the
+//! skills' effects spread continuously over the state (a puck that slides to a stop anywhere
+//! along the table, some of it inside a pocket), no learned symbol need lie inside it:
+//! `goal_literals` then finds none, or the operators whose outcomes reach it carry θ ranges
+//! chosen for other effects. Equation 2's product of intersections ends with the goal itself,
+//! `Inter(o_n, θ_n, goal, Z_n)`: the probability that the last skill leaves the world in the
+//! goal region. This module estimates it from the data's kept tries
+//! ([`crate::pipeline::images`]) and adds, per skill and situation that reaches the goal, an
+//! operator that does:
+//!
+//! 1. a try *reaches* the goal when it ran from a state outside the goal region and left the
+//!    world inside it (the goal's predicates read on the states' own values);
+//! 2. a skill's tries are grouped by their start state's symbols on the factors its operators'
+//!    preconditions read (its *situations*); a situation with at least
+//!    [`ReachParams::min_hits`] tries that reach the goal is a candidate;
+//! 3. for a skill with θ, Inter(θ) = the share of the situation's tries (from outside the
+//!    goal) that reach it, as a kernel mean over θ, and the box around its argmax where it
+//!    stays high, on Lemma 1's grid ([`intersect::high_box`]); without θ, all its tries.
+//!    The box is found on one half of the tries (every other one) and judged by the other
+//!    half, both ways round, and the box whose held-out tries give the higher lower bound
+//!    (mean − 2 standard errors) is kept: a box chosen where a few tries happened to succeed
+//!    would otherwise be judged by the very tries that chose it, and an outcome that happens
+//!    half the time anywhere in a window would be predicted at its luckiest spot's 0.7–0.8;
+//! 4. the operator's probability of reaching the goal is the posterior mean of the held-out
+//!    tries inside the box under Jeffreys' prior, `(hits + ½) / (tries + 1)`, each kept try
+//!    weighted for the data's tries it stands for: a box that three tries support says less
+//!    than one that 300 do. Its other outcomes are where the box's other tries (of both
+//!    halves) left the world, in symbols on the factors the skill's operators change; a try
+//!    that could not run changes nothing;
+//! 5. the goal becomes one new symbol, `goal`, that only these operators add, and the plan is
+//!    made for it. Operators under [`ReachParams::min_probability`] (the paper's 0.25) are
+//!    left out.
+//!
+//! The model returned is the learned one with the symbol and the operators added; it is made
+//! for one goal and not saved. [`Pipeline::plan_goal`](crate::pipeline::Pipeline::plan_goal)
+//! turns to it when the symbols cannot say the goal or no plan reaches it.
+
+use pamdp_core::{Literal, Operator, Outcome, Probability, SkillId, Symbol, SymbolId, SymbolKind};
+use serde::{Deserialize, Serialize};
+
+use crate::pipeline::images::KeptTry;
+use crate::pipeline::symbols::{SymbolGrounding, SymbolIndex, THIN_SAMPLES};
+use crate::pipeline::{Error, Learned, LearnedPartition, Predicate};
+
+/// Settings of [`reach_goal`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ReachParams {
+    /// The θ box search (its ε is Lemma 1's target for the last step).
+    pub region: intersect::RegionParams,
+    /// A situation needs at least this many tries that reached the goal. Default 3.
+    pub min_hits: usize,
+    /// Operators whose probability of reaching the goal is below this are left out (the
+    /// paper's 0.25).
+    pub min_probability: f64,
+}
+
+impl Default for ReachParams {
+    fn default() -> Self {
+        Self {
+            region: intersect::RegionParams::default(),
+            min_hits: 3,
+            min_probability: 0.25,
+        }
+    }
+}
+
+/// A model extended for one goal: the learned model with the goal's symbol and the operators
+/// that reach it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GoalModel {
+    /// The learned model with the goal symbol and operators added.
+    pub learned: Learned,
+    /// The goal as a literal over the new symbol.
+    pub goal: Vec<Literal>,
+    /// The names of the operators added.
+    pub operators: Vec<String>,
+}
+
+/// The model extended with operators that reach `goal` (module docs); `None` when the model
+/// keeps no tries or no situation of any skill reaches the goal often enough.
+///
+/// # Errors
+/// [`Error::Goal`] for a predicate over an unknown variable; [`Error::StageFailed`] when the
+/// θ box search fails.
+pub fn reach_goal(
+    learned: &Learned,
+    goal: &[Predicate],
+    params: &ReachParams,
+) -> Result<Option<GoalModel>, Error> {
+    let Some(images) = learned.images.as_ref() else {
+        return Ok(None);
+    };
+    // An unknown variable is an error here, as in `goal_literals`.
+    let origin = vec![0.0; learned.state_space.dim()];
+    for p in goal {
+        p.holds_in(&learned.state_space, &origin)?;
+    }
+    let inside = |s: &[f64]| {
+        goal.iter()
+            .all(|p| p.holds_in(&learned.state_space, s).unwrap_or(false))
+    };
+    let thinned: Vec<SymbolGrounding> = learned
+        .groundings
+        .iter()
+        .map(|g| g.thinned(THIN_SAMPLES))
+        .collect();
+    let index = SymbolIndex::new(&learned.factors, &thinned);
+    let goal_id = SymbolId(learned.model.symbols.len() as u32);
+    let mut extended = learned.clone();
+    let mut added = Vec::new();
+    for (k, skill) in learned.skills.iter().enumerate() {
+        let id = SkillId(k as u32);
+        let tries: Vec<KeptTry> = images
+            .kept_tries(id)
+            .into_iter()
+            .filter(|t| !inside(&t.before))
+            .collect();
+        let hit: Vec<bool> = tries
+            .iter()
+            .map(|t| t.executed && inside(&t.after))
+            .collect();
+        if hit.iter().filter(|&&h| h).count() < params.min_hits {
+            continue;
+        }
+        let (reads, changes) = skill_factors(learned, id);
+        let situations = situations(&tries, &reads, &index, &thinned);
+        for (situation, rows) in situations {
+            let hits = rows.iter().filter(|&&i| hit[i]).count();
+            if hits < params.min_hits {
+                continue;
+            }
+            let Some(reached) = reach_in(&tries, &hit, &rows, &skill.parameters, params)? else {
+                continue;
+            };
+            if reached.probability < params.min_probability {
+                continue;
+            }
+            let name = format!("g{k}-{}", added.len());
+            let failures = failure_outcomes(
+                &tries,
+                &hit,
+                &reached.rows,
+                &changes,
+                &index,
+                &thinned,
+                1.0 - reached.probability,
+            );
+            let mut outcomes = vec![Outcome {
+                probability: Probability::clamped(reached.probability),
+                add: vec![goal_id],
+                delete: Vec::new(),
+                reward: 0.0,
+            }];
+            outcomes.extend(failures);
+            extended.partitions.push(LearnedPartition {
+                partition: pamdp_core::Partition {
+                    skill: id,
+                    theta_range: reached.range.clone(),
+                    samples: Vec::new(),
+                    outcomes: Vec::new(),
+                },
+                theta_range: reached.range.clone(),
+                theta_curve: Vec::new(),
+                range_probability: reached.probability,
+                cut_by: Vec::new(),
+                theta_lipschitz: reached.lipschitz,
+            });
+            extended.model.operators.push(Operator {
+                name: name.clone(),
+                skill: id,
+                theta_range: reached.range,
+                precondition: situation
+                    .iter()
+                    .map(|&s| Literal::pos(SymbolId(s as u32)))
+                    .collect(),
+                outcomes,
+                partitions: vec![(extended.partitions.len() - 1) as u32],
+                tries: reached.tries.round() as u32,
+            });
+            added.push(name);
+        }
+    }
+    if added.is_empty() {
+        return Ok(None);
+    }
+    let variables: Vec<usize> = goal
+        .iter()
+        .filter_map(|p| learned.state_space.index(&p.variable).ok())
+        .collect();
+    let words: Vec<String> = goal.iter().map(ToString::to_string).collect();
+    extended.model.symbols.push(Symbol {
+        id: goal_id,
+        name: format!("symbol_{}", goal_id.0),
+        kind: SymbolKind::Conditional,
+        variables,
+        description: format!("the goal: {}", words.join(" and ")),
+    });
+    Ok(Some(GoalModel {
+        learned: extended,
+        goal: vec![Literal::pos(goal_id)],
+        operators: added,
+    }))
+}
+
+/// The factors skill `id`'s operators read in their preconditions, and those their outcomes
+/// change (each ascending).
+fn skill_factors(learned: &Learned, id: SkillId) -> (Vec<usize>, Vec<usize>) {
+    let factor = |s: &SymbolId| learned.groundings.get(s.index()).map(|g| g.factor);
+    let mut reads = Vec::new();
+    let mut changes = Vec::new();
+    for o in learned.model.operators.iter().filter(|o| o.skill == id) {
+        reads.extend(o.precondition.iter().filter_map(|l| factor(&l.symbol)));
+        changes.extend(
+            o.outcomes
+                .iter()
+                .flat_map(|out| out.add.iter().filter_map(factor)),
+        );
+    }
+    for v in [&mut reads, &mut changes] {
+        v.sort_unstable();
+        v.dedup();
+    }
+    (reads, changes)
+}
+
+/// The tries grouped by their start state's symbols on `factors` (ascending by situation).
+fn situations(
+    tries: &[KeptTry],
+    factors: &[usize],
+    index: &SymbolIndex,
+    symbols: &[SymbolGrounding],
+) -> std::collections::BTreeMap<Vec<usize>, Vec<usize>> {
+    let mut groups: std::collections::BTreeMap<Vec<usize>, Vec<usize>> = Default::default();
+    for (i, t) in tries.iter().enumerate() {
+        let s: Option<Vec<usize>> = factors
+            .iter()
+            .map(|&f| index.nearest(symbols, f, &t.before))
+            .collect();
+        if let Some(s) = s {
+            groups.entry(s).or_default().push(i);
+        }
+    }
+    groups
+}
+
+/// Where a situation's tries reach the goal.
+struct Reached {
+    range: pamdp_core::ThetaRange,
+    /// The tries inside it (of both folds).
+    rows: Vec<usize>,
+    /// The data's tries the probability rests on (the judging fold's, for a skill with θ).
+    tries: f64,
+    probability: f64,
+    /// Lemma 1's K̂ and Δ (in units of the range's width) of the θ search.
+    lipschitz: Option<(f64, f64)>,
+}
+
+/// Step 3–4 of the module docs for the tries `rows` of one situation.
+fn reach_in(
+    tries: &[KeptTry],
+    hit: &[bool],
+    rows: &[usize],
+    space: &pamdp_core::ParameterSpace,
+    params: &ReachParams,
+) -> Result<Option<Reached>, Error> {
+    let d = space.dim();
+    if d == 0 {
+        // Nothing is chosen, so the tries' own share is an honest estimate.
+        return Ok(
+            estimate(tries, hit, rows).map(|(probability, weight)| Reached {
+                range: pamdp_core::ThetaRange::empty(),
+                rows: rows.to_vec(),
+                tries: weight,
+                probability,
+                lipschitz: None,
+            }),
+        );
+    }
+    // Two folds of the situation's tries, alternately: the box found on one is judged by the
+    // other, whose tries took no part in choosing it.
+    let folds: [Vec<usize>; 2] = [
+        rows.iter().copied().step_by(2).collect(),
+        rows.iter().copied().skip(1).step_by(2).collect(),
+    ];
+    let mut best: Option<(f64, Reached)> = None;
+    for (chosen, judge) in [(&folds[0], &folds[1]), (&folds[1], &folds[0])] {
+        if chosen.is_empty() || judge.is_empty() {
+            continue;
+        }
+        let theta = ndarray::Array2::from_shape_fn((chosen.len(), d), |(r, k)| {
+            tries[chosen[r]].theta.get(k).copied().unwrap_or(0.0)
+        });
+        let values: Vec<f64> = chosen
+            .iter()
+            .map(|&i| f64::from(u8::from(hit[i])))
+            .collect();
+        let found = intersect::high_box(theta.view(), &values, space.bounds(), &params.region)
+            .map_err(|e| {
+                Error::stage_failed(
+                    crate::pipeline::Stage::ThetaSearch,
+                    "the θ box that reaches the goal",
+                    e,
+                )
+            })?;
+        let Some(found) = found else {
+            continue;
+        };
+        let in_box = |fold: &[usize]| -> Vec<usize> {
+            fold.iter()
+                .copied()
+                .filter(|&i| found.theta_box.contains(&tries[i].theta))
+                .collect()
+        };
+        let judged = in_box(judge);
+        let Some((probability, weight)) = estimate(tries, hit, &judged) else {
+            continue;
+        };
+        // The fold whose box the other fold judges best, by a lower confidence bound: a box
+        // that few held-out tries support is not preferred for its luck.
+        let lower = probability - 2.0 * (probability * (1.0 - probability) / (weight + 1.0)).sqrt();
+        if best.as_ref().is_none_or(|(b, _)| lower > *b) {
+            let mut inside = in_box(rows);
+            inside.sort_unstable();
+            best = Some((
+                lower,
+                Reached {
+                    range: found.theta_box.clone(),
+                    rows: inside,
+                    tries: weight,
+                    probability,
+                    lipschitz: Some((found.lipschitz, found.delta)),
+                },
+            ));
+        }
+    }
+    Ok(best.map(|(_, r)| r))
+}
+
+/// The posterior mean of reaching the goal over the tries `rows` (each kept try counted for
+/// the tries it stands for) under Jeffreys' prior, `(hits + ½)/(tries + 1)`, and the tries'
+/// weight; `None` for no weight.
+fn estimate(tries: &[KeptTry], hit: &[bool], rows: &[usize]) -> Option<(f64, f64)> {
+    let weight: f64 = rows.iter().map(|&i| tries[i].weight).sum();
+    let hits: f64 = rows
+        .iter()
+        .filter(|&&i| hit[i])
+        .map(|&i| tries[i].weight)
+        .sum();
+    (weight > 0.0).then(|| ((hits + 0.5) / (weight + 1.0), weight))
+}
+
+/// Where the tries of `rows` that did not reach the goal left the world: per distinct tuple
+/// of symbols on `changes` after them, an outcome adding those symbols and deleting the
+/// factors' others, its probability its share of `rest`. Tries that could not run change
+/// nothing and give no outcome.
+fn failure_outcomes(
+    tries: &[KeptTry],
+    hit: &[bool],
+    rows: &[usize],
+    changes: &[usize],
+    index: &SymbolIndex,
+    symbols: &[SymbolGrounding],
+    rest: f64,
+) -> Vec<Outcome> {
+    let total: f64 = rows.iter().map(|&i| tries[i].weight).sum();
+    if total <= 0.0 || rest <= 0.0 || changes.is_empty() {
+        return Vec::new();
+    }
+    let failed = rows
+        .iter()
+        .filter(|&&i| !hit[i])
+        .map(|&i| tries[i].weight)
+        .sum::<f64>();
+    let mut groups: std::collections::BTreeMap<Vec<usize>, f64> = Default::default();
+    for &i in rows.iter().filter(|&&i| !hit[i] && tries[i].executed) {
+        let after: Option<Vec<usize>> = changes
+            .iter()
+            .map(|&f| index.nearest(symbols, f, &tries[i].after))
+            .collect();
+        if let Some(a) = after {
+            *groups.entry(a).or_default() += tries[i].weight;
+        }
+    }
+    groups
+        .into_iter()
+        .map(|(add, w)| {
+            let delete = (0..symbols.len())
+                .filter(|&s| changes.contains(&symbols[s].factor) && !add.contains(&s))
+                .map(|s| SymbolId(s as u32))
+                .collect();
+            Outcome {
+                probability: Probability::clamped(rest * w / failed.max(f64::MIN_POSITIVE)),
+                add: add.into_iter().map(|s| SymbolId(s as u32)).collect(),
+                delete,
+                reward: 0.0,
+            }
+        })
+        .collect()
+}
