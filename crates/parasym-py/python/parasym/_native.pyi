@@ -90,10 +90,13 @@ class PlanStep:
 class Plan:
     steps: List[PlanStep]
     predicted_success: float
+    predicted_by: str
     open_loop_success: float
+    closed_loop_success: float
     open_loop_from_images: Optional[float]
     open_loop_per_step: Optional[List[float]]
     theorem3_bound: float
+    goal_operators: List[str]
     goals: List[str]
     problem_pddl: str
     plan_seconds: float
