@@ -10,7 +10,7 @@ use anyhow::{Context, Result};
 use domains::catapult::{self, Catapult, CatapultParams};
 use pamdp_core::{Plan, Problem, State, collect};
 use parasym::pipeline::execute::Start;
-use parasym::pipeline::{Pipeline, Predicate};
+use parasym::pipeline::{Learned, Pipeline, Predicate};
 use serde_json::json;
 
 use super::runner::{self, Learnt, Runs};
@@ -133,12 +133,12 @@ impl GoalRows {
         &mut self,
         goal: &str,
         start: &str,
-        learnt: &Learnt,
+        learned: &Learned,
         (problem, plan): (&Problem, &Plan),
         m: &runner::Measured,
         trials: usize,
     ) {
-        let p = runner::predicted(&learnt.learned, problem, plan);
+        let p = runner::predicted(learned, problem, plan);
         let images = m.images.as_ref().map(|p| p.success);
         let _ = writeln!(
             self.table,
@@ -154,7 +154,7 @@ impl GoalRows {
         self.json.push(json!({
             "name": goal,
             "start": start,
-            "plan": runner::plan_json(&learnt.learned, plan),
+            "plan": runner::plan_json(learned, plan),
             "predicted_closed_loop": p.closed,
             "predicted_open_loop_symbolic": p.open,
             "predicted_open_loop_from_images": images,
@@ -191,7 +191,8 @@ fn measure_goals(
         let picture = format!("plan-{}.png", g + 1);
         super::figures::plan_shots(env.params(), plan, opts.seed, &out.join(&picture))?;
         figures.push(picture);
-        let pddl = ppddl::write_problem(&learnt.learned.model, problem)?;
+        let model = planned.model(&learnt.learned);
+        let pddl = ppddl::write_problem(&model.model, problem)?;
         write(&out.join(format!("problem-{}.pddl", g + 1)), &pddl)?;
         let runs = Runs {
             env,
@@ -205,8 +206,8 @@ fn measure_goals(
             ("sampled", Start::Reset),
         ];
         for (start_name, start) in starts {
-            let m = runs.measure(learnt, problem, plan, &start)?;
-            rows.add(goal.name, start_name, learnt, (problem, plan), &m, trials);
+            let m = runs.measure(learnt, planned, (problem, plan), &start)?;
+            rows.add(goal.name, start_name, model, (problem, plan), &m, trials);
         }
     }
     Ok(rows)
@@ -301,10 +302,7 @@ fn timings(
 }
 
 /// The highest probability of an outcome that knocks wall 1 down from the canonical start.
-fn wall1_operator_probability(
-    learned: &parasym::pipeline::Learned,
-    p: &CatapultParams,
-) -> Option<f64> {
+fn wall1_operator_probability(learned: &Learned, p: &CatapultParams) -> Option<f64> {
     let start = {
         let mut env = Catapult::new(p.clone()).ok()?;
         env.reset_canonical(p.wall_x[0])

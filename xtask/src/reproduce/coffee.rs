@@ -190,7 +190,9 @@ fn experiment(params: &CoffeeParams, seed: u64, trials: usize, opts: &Options) -
         seed,
     };
     let measured = match &learnt.plans[0].result {
-        Ok((problem, plan)) => Some(runs.measure(&learnt, problem, plan, &Start::Reset)?),
+        Ok((problem, plan)) => {
+            Some(runs.measure(&learnt, &learnt.plans[0], (problem, plan), &Start::Reset)?)
+        }
         Err(_) => None,
     };
     Ok(Outcome { learnt, measured })

@@ -37,6 +37,11 @@ impl Planned {
         self.result.as_ref().ok().map(|(_, p)| p)
     }
 
+    /// The model the plan is over: the one extended with goal operators, or `learned`.
+    pub fn model<'a>(&'a self, learned: &'a Learned) -> &'a Learned {
+        self.reach.as_ref().map_or(learned, |r| &r.learned)
+    }
+
     /// The plan with its predictions, as `parasym plan --json` prints it.
     pub fn report(&self, learned: &Learned) -> Option<PlanReport> {
         let (problem, plan) = self.result.as_ref().ok()?;
@@ -140,12 +145,23 @@ impl<E: Environment> Runs<'_, E> {
     pub fn measure(
         &self,
         learnt: &Learnt,
-        problem: &Problem,
-        plan: &Plan,
+        planned: &Planned,
+        (problem, plan): (&Problem, &Plan),
         start: &Start,
     ) -> anyhow::Result<Measured> {
         let starts = super::image_starts(self.env, start, self.seed)?;
-        let images = super::image_open_loop(&learnt.learned, problem, plan, &starts);
+        let images = match &planned.reach {
+            None => super::image_open_loop(&learnt.learned, problem, plan, &starts),
+            // The goal symbol has no grounding: the final states are judged by the goal's
+            // predicates, as `parasym plan` judges them.
+            Some(r) => r.learned.image_open_loop_to(
+                problem,
+                plan,
+                Some(&starts),
+                Some(self.goal),
+                &parasym::pipeline::images::ImageParams::default(),
+            ),
+        };
         let open = |e: &mut E, s| run_open_loop(e, start, plan, self.reached, s);
         let open_loop = success_rate(self.env, self.trials, self.seed ^ 0x0be1, &open)?.0;
         let closed = |e: &mut E, s| {

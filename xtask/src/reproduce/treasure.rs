@@ -143,7 +143,9 @@ fn learn_plan_and_run(
         seed: opts.seed,
     };
     let measured = match &learnt.plans[0].result {
-        Ok((problem, plan)) => Some(runs.measure(&learnt, problem, plan, &Start::Reset)?),
+        Ok((problem, plan)) => {
+            Some(runs.measure(&learnt, &learnt.plans[0], (problem, plan), &Start::Reset)?)
+        }
         Err(_) => None,
     };
     Ok(Ok(Outcome { learnt, measured }))

@@ -98,9 +98,12 @@ pub fn run_closed_loop<E: Environment>(
             break;
         }
         let symbols = index.symbols(&learned.groundings, &state);
-        let Ok((_, plan)) = pipeline.plan(learned, goal_predicates, Some(&symbols)) else {
+        // As `parasym plan` plans: over the learned symbols, or with goal operators where
+        // they cannot say the goal (`Pipeline::plan_goal`).
+        let Ok(planned) = pipeline.plan_goal(learned, goal_predicates, Some(&symbols)) else {
             break;
         };
+        let plan = planned.plan;
         let Some(step) = plan.steps.first() else {
             break;
         };
