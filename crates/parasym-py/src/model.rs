@@ -385,10 +385,16 @@ impl Model {
 /// `progress(stage, done, total)`, if given, is called with the GIL held, from worker threads.
 /// An exception it raises is raised by `learn` once learning ends.
 ///
-/// Raises `ValueError` for bad settings, `ModelError` when a stage fails.
+/// Before learning, the data are checked as `parasym learn` checks them
+/// (`pamdp_core::audit`, docs/dataset-format.md): each finding (an outlying reading, a repeated
+/// or conflicting (episode, step) row, a broken episode chain) is a `UserWarning` naming its
+/// rows, and rows with outlying readings are left out of learning unless `keep_outliers`.
+///
+/// Raises `ValueError` for bad settings, `DatasetError` for a dataset that cannot give a model
+/// (no executed row, a single one, no state variables, …), `ModelError` when a stage fails.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (dataset, preset = None, eps = None, min_samples = None, min_partition_samples = None, fast = false, name = "learned".to_string(), seed = 0, progress = None, cuts = "both"))]
+#[pyo3(signature = (dataset, preset = None, eps = None, min_samples = None, min_partition_samples = None, fast = false, name = "learned".to_string(), seed = 0, progress = None, cuts = "both", keep_outliers = false))]
 pub fn learn(
     py: Python<'_>,
     dataset: &Bound<'_, Dataset>,
@@ -401,6 +407,7 @@ pub fn learn(
     seed: u64,
     progress: Option<Py<PyAny>>,
     cuts: &str,
+    keep_outliers: bool,
 ) -> PyResult<Model> {
     let preset = match preset {
         None => Preset::default(),
@@ -434,7 +441,14 @@ pub fn learn(
             });
         });
     }
-    let data = &dataset.get().inner;
+    let pruned;
+    let data = match checked(py, &dataset.get().inner, keep_outliers)? {
+        Some(kept) => {
+            pruned = kept;
+            &pruned
+        }
+        None => &dataset.get().inner,
+    };
     let learned = py.detach(|| pipe.learn(data));
     if let Some(e) = failure.lock().ok().and_then(|mut f| f.take()) {
         return Err(e);
@@ -442,6 +456,55 @@ pub fn learn(
     Ok(Model {
         inner: learned.map_err(|e| from_pipeline(py, e))?,
     })
+}
+
+/// The checks of `parasym learn` before learning: a `DatasetError` when the data cannot give
+/// a model, a `UserWarning` per finding of `pamdp_core::audit::audit`, and the data without
+/// its outlying rows (`None`: learn from the data as they are).
+fn checked(
+    py: Python<'_>,
+    data: &pamdp_core::Dataset,
+    keep_outliers: bool,
+) -> PyResult<Option<pamdp_core::Dataset>> {
+    use pamdp_core::audit;
+    let refuse = |why: String| {
+        crate::errors::dataset_error(
+            py,
+            format!("the dataset cannot give a model: {why}"),
+            crate::errors::Location::default(),
+        )
+    };
+    if let Some(why) = audit::cannot_learn(data) {
+        return Err(refuse(why));
+    }
+    let found = audit::audit(data, &audit::AuditParams::default());
+    let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+    for w in &found.warnings {
+        let mut text = w.to_string();
+        if keep_outliers {
+            text = text
+                .replace(
+                    "the row is left out of learning",
+                    "kept (keep_outliers=True)",
+                )
+                .replace("are left out of learning", "are kept (keep_outliers=True)");
+        }
+        let text = std::ffi::CString::new(text.replace('\0', " "))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        PyErr::warn(py, &category, &text, 1)?;
+    }
+    if keep_outliers || found.outlier_rows.is_empty() {
+        return Ok(None);
+    }
+    let kept = audit::without_rows(data, &found.outlier_rows);
+    if let Some(why) = audit::cannot_learn(&kept) {
+        return Err(refuse(format!(
+            "{why}, once its {} row(s) with outliers are left out (keep_outliers=True keeps \
+             them)",
+            found.outlier_rows.len()
+        )));
+    }
+    Ok(Some(kept))
 }
 
 /// Grounds a PPDDL problem and plans for it with LRTDP, RTDP or value iteration, returning

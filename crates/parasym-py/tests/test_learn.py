@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import parasym
+from conftest import cannon_manifest
 from parasym.envs import CatapultEnv, CoffeeEnv
 
 ALL_DOWN = ["|wall1.phi| > 1.2", "|wall2.phi| > 1.2", "|wall3.phi| > 1.2"]
@@ -169,3 +170,44 @@ def test_the_treasure_game_is_a_gymnasium_env_with_nine_options():
     assert sum(ran) == 1, ran
     d = parasym.collect(TreasureEnv(), 100, seed=2)
     assert d.states().shape[1] == 9
+
+
+def _cannon_rows(n=400, seed=3):
+    """One-shot episodes of the cannon: `fire(θ)` knocks the target down for θ in [0.4, 0.6]."""
+    rng = np.random.default_rng(seed)
+    theta = rng.uniform(0.0, 1.0, size=(n, 1))
+    x = 5.0 + rng.uniform(-0.05, 0.05, size=n)
+    hit = (theta[:, 0] >= 0.4) & (theta[:, 0] <= 0.6)
+    s = np.column_stack([x, np.zeros(n)])
+    s_next = np.column_stack([np.where(hit, x + 1.0, x), hit.astype(float)])
+    return dict(
+        episode=np.arange(n),
+        step=np.zeros(n, dtype=int),
+        skill=["fire"] * n,
+        theta=theta,
+        s=s,
+        s_next=s_next,
+        reward=-np.ones(n),
+        executed=np.ones(n, dtype=bool),
+    )
+
+
+def test_learn_checks_the_data_as_the_cli_does():
+    rows = _cannon_rows()
+    miss = int(np.flatnonzero(rows["s_next"][:, 1] == 0.0)[7])
+    rows["s_next"][miss, 0] = 1e6  # one bad reading
+    data = parasym.Dataset.from_arrays(**rows, manifest=cannon_manifest())
+    with pytest.warns(UserWarning, match=r"1000000 is an outlier .*the row is left out of learning"):
+        model = parasym.learn(data, eps=0.3, min_samples=10, fast=True)
+    # The outlier did not wipe out the skill: the model still plans the shot.
+    plan = model.plan(["target.down > 0.5"])
+    assert [s.skill for s in plan.steps] == ["fire"]
+    with pytest.warns(UserWarning, match=r"kept \(keep_outliers=True\)"):
+        parasym.learn(data, eps=0.3, min_samples=10, fast=True, keep_outliers=True)
+
+
+def test_a_dataset_that_cannot_give_a_model_is_refused_in_one_line():
+    rows = {k: v[:1] for k, v in _cannon_rows().items()}
+    data = parasym.Dataset.from_arrays(**rows, manifest=cannon_manifest())
+    with pytest.raises(parasym.DatasetError, match="the dataset cannot give a model"):
+        parasym.learn(data)

@@ -136,6 +136,7 @@ def learn(
     seed: int = 0,
     progress: Optional[Callable[[str, int, int], Any]] = None,
     cuts: Literal["both", "pairs", "outcomes", "none"] = "both",
+    keep_outliers: bool = False,
 ) -> Model: ...
 
 def solve(
