@@ -872,8 +872,10 @@ mod tests {
             same_as_tree(text);
         }
         // The IPPC collection too, when it is there (see tests/ippc.rs).
-        let root = std::env::var_os("PARASYM_IPPC")
-            .map_or_else(|| "/work/shared/ippc".into(), std::path::PathBuf::from);
+        let root = std::env::var_os("PARASYM_IPPC").map_or_else(
+            || Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/ippc"),
+            std::path::PathBuf::from,
+        );
         for year in ["ippc2006", "ippc2008"] {
             let Ok(dirs) = std::fs::read_dir(root.join(year)) else {
                 continue;

@@ -1,6 +1,6 @@
 //! Every IPPC 2006/2008 problem loads (parse, select, check) with the checks in place. The files
 //! are not part of the repository: the test reads the folder named by `PARASYM_IPPC` (default
-//! `/work/shared/ippc`) and passes, saying so, when it is absent.
+//! `shared/ippc` in the folder that holds the checkout) and passes, saying so, when it is absent.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
@@ -30,8 +30,10 @@ fn problems(root: &Path) -> Vec<PathBuf> {
 
 #[test]
 fn every_ippc_problem_loads() {
-    let root = std::env::var_os("PARASYM_IPPC")
-        .map_or_else(|| PathBuf::from("/work/shared/ippc"), PathBuf::from);
+    let root = std::env::var_os("PARASYM_IPPC").map_or_else(
+        || Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/ippc"),
+        PathBuf::from,
+    );
     let files = problems(&root);
     if files.is_empty() {
         eprintln!("no IPPC files under {}: skipped", root.display());
