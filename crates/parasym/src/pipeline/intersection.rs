@@ -550,17 +550,7 @@ pub fn outcome_boxes(
     let dist =
         |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum() };
     // The θ the skill's data covers, per dimension, for the width rule.
-    let span: Vec<f64> = (0..d)
-        .map(|k| {
-            let c = data.theta.column(k);
-            let (a, b) = c
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| {
-                    (a.min(t), b.max(t))
-                });
-            (b - a).max(0.0)
-        })
-        .collect();
+    let span = theta_span(data);
     let neighbours = params.neighbours.max(1).min((n / 5).max(1));
     let outcome_of = outcome_of(part);
     let mut cuts = Vec::new();
@@ -792,14 +782,8 @@ impl CutView {
         }
         let theta: Vec<f64> = rows.iter().map(|&r| data.theta[[r, 0]]).collect();
         let neighbours = params.neighbours.max(1).min((rows.len() / 5).max(1));
-        let column = data.theta.column(0);
-        let (first, last) = column
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| {
-                (a.min(t), b.max(t))
-            });
         Some(Self {
-            min_width: params.min_width_share * (last - first).max(0.0),
+            min_width: params.min_width_share * theta_span(data)[0],
             delta: (hi - lo) / params.grid_points as f64,
             rows,
             theta,
