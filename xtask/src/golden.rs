@@ -117,7 +117,7 @@ impl Case {
                 "plan.json".into()
             };
             // The report in its own field order, as `parasym plan --json` prints it.
-            let text = match (planned.report(&learnt.learned), &planned.result) {
+            let text = match (planned.report(&learnt.learned), planned.parts()) {
                 (Some(report), _) => serde_json::to_string_pretty(&report)?,
                 (None, Err(e)) => serde_json::to_string_pretty(&serde_json::json!({ "error": e }))?,
                 (None, Ok(_)) => bail!("{}: a plan without a report", self.name()),

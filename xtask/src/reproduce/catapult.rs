@@ -180,7 +180,7 @@ fn measure_goals(
     let canonical = env.clone().reset_canonical(env.params().wall_x[0]);
     let mut rows = GoalRows::default();
     for (g, (goal, planned)) in goal_list.iter().zip(&learnt.plans).enumerate() {
-        let (problem, plan) = match &planned.result {
+        let (problem, plan) = match planned.parts() {
             Ok(x) => x,
             Err(e) => {
                 eprintln!("goal `{}`: no plan: {e}", goal.name);

@@ -64,7 +64,7 @@ impl Outcome {
 
     /// The model's own predictions of the plan.
     fn predicted(&self) -> Option<runner::Predicted> {
-        let (problem, plan) = self.planned().result.as_ref().ok()?;
+        let (problem, plan) = self.planned().parts().ok()?;
         Some(runner::predicted(&self.learnt.learned, problem, plan))
     }
 
@@ -189,7 +189,7 @@ fn experiment(params: &CoffeeParams, seed: u64, trials: usize, opts: &Options) -
         trials,
         seed,
     };
-    let measured = match &learnt.plans[0].result {
+    let measured = match learnt.plans[0].parts() {
         Ok((problem, plan)) => {
             Some(runs.measure(&learnt, &learnt.plans[0], (problem, plan), &Start::Reset)?)
         }
@@ -270,7 +270,7 @@ fn write_main(main: &Outcome, params: &CoffeeParams, out: &Path) -> Result<Vec<S
     let (data, learned) = (&main.learnt.data, &main.learnt.learned);
     pamdp_core::io::write_msgpack(data, &out.join("dataset.msgpack"))?;
     super::write_model(out, learned)?;
-    if let Ok((problem, _)) = &main.planned().result {
+    if let Ok((problem, _)) = main.planned().parts() {
         write(
             &out.join("problem.pddl"),
             &ppddl::write_problem(&learned.model, problem)?,
@@ -333,7 +333,7 @@ impl Robustness {
         self.rows.push(json!({
             "seed": seed,
             "plan": plan_json(o),
-            "error": o.planned().result.as_ref().err(),
+            "error": o.planned().parts().err(),
             "paper_plan": o.is_paper_plan(),
             "ranges_inside_windows": o.ranges_inside(params),
             "predicted_closed_loop": closed,
@@ -450,7 +450,7 @@ fn report(
         "operators": learned.model.operators.len(),
         "windows": {"UnlockCabinet": params.unlock_window, "PickPlaceCup": params.pick_window},
         "plan": plan_json(main),
-        "error": main.planned().result.as_ref().err(),
+        "error": main.planned().parts().err(),
         "paper_plan": main.is_paper_plan(),
         "ranges_inside_windows": main.ranges_inside(params),
         "predicted_closed_loop": main.plan().map(|p| p.success_probability.get()),

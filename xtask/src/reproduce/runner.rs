@@ -11,7 +11,7 @@ use parasym::pipeline::execute::{
     Start, run_closed_loop, run_open_loop, state_symbols, success_rate,
 };
 use parasym::pipeline::images::ImagePrediction;
-use parasym::pipeline::{Learned, Pipeline, PlanBound, Predicate};
+use parasym::pipeline::{GoalPlan, Learned, Pipeline, PlanBound, Predicate};
 use parasym::report::PlanReport;
 use serde_json::{Value, json};
 
@@ -22,37 +22,39 @@ pub struct Planned {
     pub start: Option<State>,
     /// The goal's predicates.
     pub goal: Vec<Predicate>,
-    /// The problem and plan, or the planner's error.
-    pub result: Result<(Problem, Plan), String>,
-    /// The model extended for the goal, when the plan is over it
-    /// ([`parasym::pipeline::GoalPlan::reach`]).
-    pub reach: Option<parasym::pipeline::reach::GoalModel>,
+    /// The problem and plan with the model they are over, or the planner's error.
+    pub result: Result<GoalPlan, String>,
     /// Seconds the planner took.
     pub seconds: f64,
 }
 
 impl Planned {
+    /// The problem and the plan, or the planner's error.
+    pub fn parts(&self) -> Result<(&Problem, &Plan), &String> {
+        self.result.as_ref().map(|g| (&g.problem, &g.plan))
+    }
+
     /// The plan, if there is one.
     pub fn plan(&self) -> Option<&Plan> {
-        self.result.as_ref().ok().map(|(_, p)| p)
+        self.parts().ok().map(|(_, p)| p)
+    }
+
+    /// The model extended with goal operators, when the plan is over it.
+    pub fn reach(&self) -> Option<&parasym::pipeline::reach::GoalModel> {
+        self.result.as_ref().ok()?.reach.as_ref()
     }
 
     /// The model the plan is over: the one extended with goal operators, or `learned`.
     pub fn model<'a>(&'a self, learned: &'a Learned) -> &'a Learned {
-        self.reach.as_ref().map_or(learned, |r| &r.learned)
+        self.result.as_ref().map_or(learned, |g| g.model(learned))
     }
 
     /// The plan with its predictions, as `parasym plan --json` prints it.
     pub fn report(&self, learned: &Learned) -> Option<PlanReport> {
-        let (problem, plan) = self.result.as_ref().ok()?;
-        let planned = parasym::pipeline::GoalPlan {
-            problem: problem.clone(),
-            plan: plan.clone(),
-            reach: self.reach.clone(),
-        };
+        let planned = self.result.as_ref().ok()?;
         Some(PlanReport::for_goal(
             learned,
-            &planned,
+            planned,
             self.start.as_ref(),
             &self.goal,
         ))
@@ -96,15 +98,13 @@ pub fn plan(
 ) -> Planned {
     let symbols = start.as_ref().map(|s| state_symbols(learned, s));
     let t = Instant::now();
-    let (result, reach) = match pipeline.plan_goal(learned, goal, symbols.as_deref()) {
-        Ok(p) => (Ok((p.problem, p.plan)), p.reach),
-        Err(e) => (Err(e.to_string()), None),
-    };
+    let result = pipeline
+        .plan_goal(learned, goal, symbols.as_deref())
+        .map_err(|e| e.to_string());
     Planned {
         start,
         goal: goal.to_vec(),
         result,
-        reach,
         seconds: t.elapsed().as_secs_f64(),
     }
 }
@@ -150,7 +150,7 @@ impl<E: Environment> Runs<'_, E> {
         start: &Start,
     ) -> anyhow::Result<Measured> {
         let starts = super::image_starts(self.env, start, self.seed)?;
-        let images = match &planned.reach {
+        let images = match planned.reach() {
             None => super::image_open_loop(&learnt.learned, problem, plan, &starts),
             // The goal symbol has no grounding: the final states are judged by the goal's
             // predicates, as `parasym plan` judges them.

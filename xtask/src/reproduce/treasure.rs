@@ -84,7 +84,7 @@ impl Outcome {
     }
 
     fn predicted(&self) -> Option<runner::Predicted> {
-        let (problem, plan) = self.planned().result.as_ref().ok()?;
+        let (problem, plan) = self.planned().parts().ok()?;
         Some(runner::predicted(&self.learnt.learned, problem, plan))
     }
 }
@@ -142,7 +142,7 @@ fn learn_plan_and_run(
         trials,
         seed: opts.seed,
     };
-    let measured = match &learnt.plans[0].result {
+    let measured = match learnt.plans[0].parts() {
         Ok((problem, plan)) => {
             Some(runs.measure(&learnt, &learnt.plans[0], (problem, plan), &Start::Reset)?)
         }
@@ -214,7 +214,7 @@ fn write_model(outcome: &std::result::Result<Outcome, String>, out: &Path) -> Re
     }
     if let Ok(o) = outcome {
         super::write_model(out, &o.learnt.learned)?;
-        if let Ok((problem, _)) = &o.planned().result {
+        if let Ok((problem, _)) = o.planned().parts() {
             write(
                 &out.join("problem.pddl"),
                 &ppddl::write_problem(&o.learnt.learned.model, problem)?,
@@ -245,7 +245,7 @@ impl Findings {
         let measured = ok.and_then(|o| o.measured.as_ref());
         Self {
             learn_error: outcome.as_ref().err().cloned(),
-            plan_error: ok.and_then(|o| o.planned().result.as_ref().err().cloned()),
+            plan_error: ok.and_then(|o| o.planned().parts().err().cloned()),
             plan: ok.and_then(plan_names),
             predicted: ok.and_then(Outcome::predicted),
             images: measured.and_then(|m| m.images.clone()),
