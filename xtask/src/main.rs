@@ -2,8 +2,9 @@
 //!
 //! - `cargo xtask reproduce <experiment> [--seed N] [--quick] [--ks-floor D]`: the paper's
 //!   experiments.
-//! - `cargo xtask scale catapult [--shots 10000,30000,100000] [--seed N] [--preset P]`: the
-//!   catapult model's symbols, operators, learning and planning times as the data grows.
+//! - `cargo xtask scale catapult [--shots 10000,100000,1000000] [--seed N] [--preset P]
+//!   [--runs 200]`: the catapult model's symbols, operators, costs and measured success as the
+//!   data grows.
 //! - `cargo xtask golden [--bless]`: check the golden outputs under `fixtures/golden/` against
 //!   what the code makes now, or regenerate them.
 //! - `cargo xtask bench [NAME]`: list the benchmarks, or run one.
@@ -111,7 +112,7 @@ fn run() -> Result<()> {
                 "usage: cargo xtask reproduce <catapult|coffee|treasure> [--seed N] [--quick] [--ks-floor D]"
             );
             eprintln!(
-                "       cargo xtask scale catapult [--shots 10000,30000,100000] [--seed N] [--preset P]"
+                "       cargo xtask scale catapult [--shots 10000,100000,1000000] [--seed N] [--preset P] [--runs 200]"
             );
             eprintln!("       cargo xtask golden [--bless]");
             eprintln!("       cargo xtask bench [NAME]");

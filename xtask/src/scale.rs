@@ -1,61 +1,112 @@
-//! `cargo xtask scale catapult [--shots 10000,30000,100000] [--seed N] [--preset catapult]`:
-//! how the learned catapult model and its costs grow with the data.
+//! `cargo xtask scale catapult [--shots 10000,100000,1000000] [--seed N] [--preset catapult]
+//! [--runs 200]`: how the learned catapult model, its plan and its costs grow with the data.
 //!
 //! For each shot count it collects the paper's dataset (as `catapult_collect --shots N --seed
 //! S`), learns with the preset (as `parasym learn --preset P --seed S`: the same
-//! [`parasym::pipeline::Preset::builder`]), and plans "all walls down" from the data's start
-//! symbols (as `parasym plan --goal '|wall1.phi| > 1.2' …`), all through the library, so it
-//! times the code the commands run. It records symbols, operators, the PPDDL domain's size,
-//! learning time with the stages' times, planning time and the predicted success, and writes
-//! `target/reproduce/scale/report.md` and `report.json`, with each size's `domain.pddl`,
-//! `problem.pddl` and `model.msgpack` under `target/reproduce/scale/<shots>/`.
+//! [`parasym::pipeline::Preset::builder`]), saves the model and loads it back (as `parasym plan`
+//! does), and plans "all walls down" from the data's start symbols (as `parasym plan --goal
+//! '|wall1.phi| > 1.2' …`, goal operators included), all through the library, so it times the
+//! code the commands run. The plan is then run open loop in the simulator from start states
+//! drawn from the start distribution, `--runs` times, beside the model's own predictions of it
+//! (from the images, by the symbols, and Theorem 3's bound).
 //!
-//! The targets at 100,000 shots: at most [`MAX_SYMBOLS`] symbols, a plan in at most
-//! [`MAX_PLAN_MS`] ms and learning in at most [`MAX_LEARN_SECONDS`] s.
+//! Each size runs in its own process (this program, called again with `--child`), so the peak
+//! memory recorded for a size (the process's high-water mark, `VmHWM`) is that size's alone.
+//! It writes `target/scale/catapult/report.md` and `report.json` after each size, and per size
+//! `target/scale/catapult/<shots>/` with `domain.pddl`, `problem.pddl`, `model.msgpack` and
+//! `row.json`.
+//!
+//! The targets (issue-level figures the report checks, per size): at most [`MAX_SYMBOLS`]
+//! symbols; a measured open-loop success of at least [`MIN_MEASURED`], within [`MAX_GAP`] of the
+//! images' prediction, never below a smaller size's; a plan in at most [`MAX_PLAN_MS`] ms and a
+//! model load in at most [`MAX_LOAD_SECONDS`] s; learning in at most [`Targets::learn_seconds`]
+//! (60 s up to 100,000 shots, 120 s beyond); and at 1,000,000 shots or more, collection in at
+//! most [`MAX_COLLECT_SECONDS`] s and a peak of at most [`MAX_PEAK_BYTES`] bytes.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::process::Command;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use domains::catapult::{self, Catapult, CatapultParams};
 use pamdp_core::collect;
+use parasym::pipeline::execute::{Start, run_open_loop, success_rate};
 use parasym::pipeline::{Overrides, Predicate, Preset};
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 
+use crate::reproduce::runner;
 use crate::reproduce::{write, write_json};
 
 /// The most symbols the model may have.
 pub const MAX_SYMBOLS: usize = 25;
-/// The longest "all walls down" may take to plan, in milliseconds.
+/// The longest "all walls down" may take to plan (median of [`PLAN_REPEATS`]), in milliseconds.
 pub const MAX_PLAN_MS: f64 = 10.0;
-/// The longest learning may take, in seconds.
-pub const MAX_LEARN_SECONDS: f64 = 60.0;
+/// The least measured open-loop success of the plan.
+pub const MIN_MEASURED: f64 = 0.99;
+/// The most the images' prediction may lie from the measured success.
+pub const MAX_GAP: f64 = 0.05;
+/// The longest loading the saved model may take, in seconds.
+pub const MAX_LOAD_SECONDS: f64 = 0.5;
+/// The longest collection may take at 1,000,000 shots or more, in seconds.
+pub const MAX_COLLECT_SECONDS: f64 = 200.0;
+/// The most memory a size may use at its peak, in bytes, at 1,000,000 shots or more.
+pub const MAX_PEAK_BYTES: u64 = 1_000_000_000;
 /// How often the plan is made; the report gives the first time and the median.
 const PLAN_REPEATS: usize = 5;
+
+/// The limits that apply at one size.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Targets {
+    /// The longest learning may take, in seconds.
+    pub learn_seconds: f64,
+    /// The longest collection may take, if limited at this size.
+    pub collect_seconds: Option<f64>,
+    /// The most memory at the peak, if limited at this size.
+    pub peak_bytes: Option<u64>,
+}
+
+impl Targets {
+    /// The limits at `shots`.
+    pub fn at(shots: usize) -> Self {
+        let large = shots >= 1_000_000;
+        Self {
+            learn_seconds: if shots <= 100_000 { 60.0 } else { 120.0 },
+            collect_seconds: large.then_some(MAX_COLLECT_SECONDS),
+            peak_bytes: large.then_some(MAX_PEAK_BYTES),
+        }
+    }
+}
 
 /// The options of `cargo xtask scale catapult`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Options {
     /// The shot counts, in order.
     pub shots: Vec<usize>,
-    /// Seed of collection and learning.
+    /// Seed of collection, learning and the runs.
     pub seed: u64,
     /// The settings learning starts from.
     pub preset: Preset,
+    /// Open-loop runs of each size's plan.
+    pub runs: usize,
+    /// Measure the one size given and write its `row.json` (how the parent calls each size).
+    pub child: bool,
 }
 
 impl Default for Options {
     fn default() -> Self {
         Self {
-            shots: vec![10_000, 30_000, 100_000],
+            shots: vec![10_000, 100_000, 1_000_000],
             seed: 1,
             preset: Preset::Catapult,
+            runs: 200,
+            child: false,
         }
     }
 }
 
-const USAGE: &str = "usage: cargo xtask scale catapult [--shots 10000,30000,100000] [--seed N] [--preset auto|catapult|coffee]";
+const USAGE: &str = "usage: cargo xtask scale catapult [--shots 10000,100000,1000000] [--seed N] [--preset auto|catapult|coffee] [--runs 200]";
 
 /// Reads the options after `scale`.
 ///
@@ -71,6 +122,11 @@ pub fn parse(args: &[String]) -> Result<Options> {
     let mut i = 1;
     while i < args.len() {
         let flag = args[i].as_str();
+        if flag == "--child" {
+            opts.child = true;
+            i += 1;
+            continue;
+        }
         let value = args
             .get(i + 1)
             .map(String::as_str)
@@ -98,29 +154,62 @@ pub fn parse(args: &[String]) -> Result<Options> {
                     .parse()
                     .with_context(|| format!("--seed {v}: not a whole number"))?;
             }
+            "--runs" => {
+                let v = value?;
+                opts.runs = v
+                    .parse()
+                    .ok()
+                    .filter(|&n| n > 0)
+                    .with_context(|| format!("--runs {v}: not a positive whole number"))?;
+            }
             "--preset" => opts.preset = value?.parse().map_err(|e: String| anyhow::anyhow!(e))?,
             other => bail!("unknown option `{other}`\n{USAGE}"),
         }
         i += 2;
     }
+    if opts.child && opts.shots.len() != 1 {
+        bail!(
+            "--child measures one size; --shots gave {}",
+            opts.shots.len()
+        );
+    }
     Ok(opts)
 }
 
-/// The plan for "all walls down" at one size.
-#[derive(Debug, Clone, PartialEq)]
+/// The plan for "all walls down" at one size, its predictions and its runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanRow {
     /// Steps of the plan.
     pub steps: usize,
-    /// The planner's probability of reaching the goal.
-    pub predicted_success: f64,
+    /// Whether the plan goes through goal operators (no learned symbol says the goal).
+    pub goal_operators: bool,
+    /// The planner's probability of reaching the goal, planning again after every step.
+    pub predicted_closed_loop: f64,
+    /// The symbolic model's probability that the plan as printed reaches the goal.
+    pub predicted_symbolic: f64,
+    /// Equation 2 from the images, from the runs' start distribution.
+    pub predicted_images: Option<f64>,
+    /// Theorem 3's bound, summed over the steps.
+    pub bound: f64,
+    /// The share of the open-loop runs that knocked all walls down.
+    pub measured: f64,
+    /// Open-loop runs.
+    pub runs: usize,
     /// Seconds of the first plan: goal to symbols, then planning.
     pub first_seconds: f64,
     /// The median of [`PLAN_REPEATS`] plans.
     pub median_seconds: f64,
 }
 
+impl PlanRow {
+    /// |images − measured|, or `None` without a prediction from the images.
+    pub fn gap(&self) -> Option<f64> {
+        self.predicted_images.map(|p| (p - self.measured).abs())
+    }
+}
+
 /// The measurements at one shot count.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Row {
     /// Shots asked for.
     pub shots: usize,
@@ -136,28 +225,71 @@ pub struct Row {
     pub operators: usize,
     /// Bytes of the PPDDL domain.
     pub domain_bytes: usize,
+    /// Bytes of the saved model.
+    pub model_bytes: u64,
+    /// Seconds loading the saved model took.
+    pub load_seconds: f64,
     /// Wall-clock seconds of [`parasym::pipeline::Pipeline::learn`].
     pub learn_seconds: f64,
     /// The stages' own seconds, in order.
     pub stage_seconds: Vec<(String, f64)>,
     /// The plan, or why there is none.
     pub plan: Result<PlanRow, String>,
+    /// The process's peak resident memory, in bytes, where the system tells it.
+    pub peak_bytes: Option<u64>,
     /// The 1-, 5- and 15-minute load averages when learning started.
     pub load: Option<[f64; 3]>,
 }
 
 impl Row {
-    /// Whether this size meets the targets.
-    pub fn within_targets(&self) -> bool {
-        self.symbols <= MAX_SYMBOLS
-            && self.learn_seconds <= MAX_LEARN_SECONDS
-            && self
-                .plan
-                .as_ref()
-                .is_ok_and(|p| p.median_seconds * 1e3 <= MAX_PLAN_MS)
+    /// What this size misses of its targets, in words; empty when it meets them all.
+    /// `smaller` is the measured success of the sizes before it.
+    pub fn over(&self, smaller: &[f64]) -> Vec<String> {
+        let t = Targets::at(self.shots);
+        let mut over = Vec::new();
+        if self.symbols > MAX_SYMBOLS {
+            over.push(format!("{} symbols", self.symbols));
+        }
+        if self.learn_seconds > t.learn_seconds {
+            over.push(format!("learning {:.1} s", self.learn_seconds));
+        }
+        if t.collect_seconds.is_some_and(|c| self.collect_seconds > c) {
+            over.push(format!("collection {:.0} s", self.collect_seconds));
+        }
+        if let (Some(limit), Some(peak)) = (t.peak_bytes, self.peak_bytes)
+            && peak > limit
+        {
+            over.push(format!("peak memory {}", bytes(peak)));
+        }
+        if self.load_seconds > MAX_LOAD_SECONDS {
+            over.push(format!("model load {:.2} s", self.load_seconds));
+        }
+        match &self.plan {
+            Err(_) => over.push("no plan".into()),
+            Ok(p) => {
+                if p.median_seconds * 1e3 > MAX_PLAN_MS {
+                    over.push(format!("planning {:.2} ms", p.median_seconds * 1e3));
+                }
+                if p.measured < MIN_MEASURED {
+                    over.push(format!("measured {:.3}", p.measured));
+                }
+                match p.gap() {
+                    Some(g) if g > MAX_GAP => {
+                        over.push(format!("images predict {g:.3} off the measured success"));
+                    }
+                    None => over.push("no prediction from the images".into()),
+                    Some(_) => {}
+                }
+                if smaller.iter().any(|&m| p.measured < m) {
+                    over.push("measured below a smaller size's".into());
+                }
+            }
+        }
+        over
     }
 
-    fn json(&self) -> serde_json::Value {
+    fn json(&self, smaller: &[f64]) -> serde_json::Value {
+        let over = self.over(smaller);
         json!({
             "shots": self.shots,
             "episodes": self.episodes,
@@ -166,21 +298,38 @@ impl Row {
             "symbols": self.symbols,
             "operators": self.operators,
             "domain_bytes": self.domain_bytes,
+            "model_bytes": self.model_bytes,
+            "load_seconds": self.load_seconds,
             "learn_seconds": self.learn_seconds,
             "stage_seconds": self.stage_seconds.iter().map(|(s, t)| json!([s, t])).collect::<Vec<_>>(),
             "plan": match &self.plan {
                 Ok(p) => json!({
                     "steps": p.steps,
-                    "predicted_success": p.predicted_success,
+                    "goal_operators": p.goal_operators,
+                    "predicted_closed_loop": p.predicted_closed_loop,
+                    "predicted_open_loop_symbolic": p.predicted_symbolic,
+                    "predicted_open_loop_from_images": p.predicted_images,
+                    "theorem3_bound": p.bound,
+                    "measured_open_loop": p.measured,
+                    "runs": p.runs,
                     "first_seconds": p.first_seconds,
                     "median_seconds": p.median_seconds,
                 }),
                 Err(e) => json!({"error": e}),
             },
+            "peak_memory_bytes": self.peak_bytes,
             "load_average": self.load,
-            "within_targets": self.within_targets(),
+            "within_targets": over.is_empty(),
+            "over": over,
         })
     }
+}
+
+/// The measured successes of `rows`, in order (0 for a size without a plan).
+fn measured(rows: &[Row]) -> Vec<f64> {
+    rows.iter()
+        .map(|r| r.plan.as_ref().map_or(0.0, |p| p.measured))
+        .collect()
 }
 
 /// Where and how the measurement ran.
@@ -210,7 +359,7 @@ fn thousands(n: usize) -> String {
 }
 
 /// `1.6 MB`, `812 kB`.
-fn bytes(n: usize) -> String {
+fn bytes(n: u64) -> String {
     #[allow(clippy::cast_precision_loss)]
     let x = n as f64;
     if x >= 1e6 {
@@ -220,15 +369,16 @@ fn bytes(n: usize) -> String {
     }
 }
 
-/// The report in Markdown: the setting, one table row per size, the stage times, and whether
-/// each size meets the targets.
+/// The report in Markdown: the setting, one table row per size, the stage times, and what
+/// each size misses of its targets.
 pub fn report_md(setting: &Setting, rows: &[Row]) -> String {
     let o = &setting.options;
     let mut md = format!(
-        "# Catapult at scale\n\n`cargo xtask scale catapult --shots {} --seed {} --preset {}`: \
-         the paper's collection, `--preset {}` learning (seed {}), and a plan for all walls \
-         down (`|wallN.phi| > 1.2`, N = 1, 2, 3) from the data's start symbols. Profile \
-         `{}`, {} threads available{}.\n\n",
+        "# Catapult at scale\n\n`cargo xtask scale catapult --shots {} --seed {} --preset {} \
+         --runs {}`: the paper's collection, `--preset {}` learning (seed {}), the model saved \
+         and loaded back, and a plan for all walls down (`|wallN.phi| > 1.2`, N = 1, 2, 3) from \
+         the data's start symbols, run open loop from start states drawn from the start \
+         distribution. Profile `{}`, {} threads available{}; each size in its own process.\n\n",
         o.shots
             .iter()
             .map(ToString::to_string)
@@ -236,6 +386,7 @@ pub fn report_md(setting: &Setting, rows: &[Row]) -> String {
             .join(","),
         o.seed,
         o.preset,
+        o.runs,
         o.preset,
         o.seed,
         setting.profile,
@@ -246,39 +397,45 @@ pub fn report_md(setting: &Setting, rows: &[Row]) -> String {
             .map_or_else(String::new, |t| format!(", RAYON_NUM_THREADS={t}")),
     );
     md.push_str(
-        "| shots | episodes | partitions | symbols | operators | PPDDL domain | learn | plan (first, median of 5) | plan steps | predicted success | load average at learning |\n\
+        "| shots | collect | learn | peak memory | partitions / symbols / operators | model, load | plan (first, median of 5) | steps | measured, open loop | predicted: images / symbols / closed loop | Theorem 3 bound |\n\
          |---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
-        let (plan, steps, success) = match &r.plan {
-            Ok(p) => (
-                format!(
-                    "{:.2} ms, {:.2} ms",
-                    p.first_seconds * 1e3,
-                    p.median_seconds * 1e3
-                ),
-                p.steps.to_string(),
-                format!("{:.3}", p.predicted_success),
+        let plan = match &r.plan {
+            Ok(p) => format!(
+                "{:.2} ms, {:.2} ms | {}{} | {:.3} ({} runs) | {} / {:.3} / {:.3} | {:.3}",
+                p.first_seconds * 1e3,
+                p.median_seconds * 1e3,
+                p.steps,
+                if p.goal_operators {
+                    " (goal operators)"
+                } else {
+                    ""
+                },
+                p.measured,
+                p.runs,
+                runner::fmt_or_dash(p.predicted_images, 3),
+                p.predicted_symbolic,
+                p.predicted_closed_loop,
+                p.bound,
             ),
-            Err(e) => (format!("no plan: {e}"), "–".into(), "–".into()),
+            Err(e) => format!("no plan: {e} | – | – | – | –"),
         };
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {:.1} s | {plan} | {steps} | {success} | {} |",
+            "| {} | {:.1} s | {:.1} s | {} | {} / {} / {} | {}, {:.2} s | {plan} |",
             thousands(r.shots),
-            thousands(r.episodes),
+            r.collect_seconds,
+            r.learn_seconds,
+            r.peak_bytes.map_or_else(|| "–".into(), bytes),
             r.partitions,
             r.symbols,
             thousands(r.operators),
-            bytes(r.domain_bytes),
-            r.learn_seconds,
-            r.load.map_or_else(
-                || "–".into(),
-                |l| format!("{:.2}, {:.2}, {:.2}", l[0], l[1], l[2])
-            ),
+            bytes(r.model_bytes),
+            r.load_seconds,
         );
     }
-    md.push_str("\nStages (s) and collection:\n\n");
+    md.push_str("\nStages (s) and the load average when learning started:\n\n");
     for r in rows {
         let stages: Vec<String> = r
             .stage_seconds
@@ -287,39 +444,35 @@ pub fn report_md(setting: &Setting, rows: &[Row]) -> String {
             .collect();
         let _ = writeln!(
             md,
-            "- {} shots: {}; collection {:.1} s",
+            "- {} shots: {}; load {}",
             thousands(r.shots),
             stages.join(", "),
-            r.collect_seconds
+            r.load.map_or_else(
+                || "–".into(),
+                |l| format!("{:.2}, {:.2}, {:.2}", l[0], l[1], l[2])
+            ),
         );
     }
     let _ = write!(
         md,
-        "\nTargets (for 100,000 shots): at most {MAX_SYMBOLS} symbols, a plan in at \
-         most {MAX_PLAN_MS} ms (median), learning in at most {MAX_LEARN_SECONDS} s.\n\n"
+        "\nTargets: at most {MAX_SYMBOLS} symbols; measured open-loop success at least \
+         {MIN_MEASURED}, within {MAX_GAP} of the images' prediction and never below a smaller \
+         size's; a plan in at most {MAX_PLAN_MS} ms (median) and a model load in at most \
+         {MAX_LOAD_SECONDS} s; learning in at most 60 s up to 100,000 shots and 120 s beyond; at \
+         1,000,000 shots or more, collection in at most {MAX_COLLECT_SECONDS} s and a peak of at \
+         most {}.\n\n",
+        bytes(MAX_PEAK_BYTES)
     );
-    for r in rows {
+    let all = measured(rows);
+    for (i, r) in rows.iter().enumerate() {
+        let over = r.over(&all[..i]);
         let _ = writeln!(
             md,
             "- {} shots: {}",
             thousands(r.shots),
-            if r.within_targets() {
+            if over.is_empty() {
                 "within the targets".to_string()
             } else {
-                let mut over = Vec::new();
-                if r.symbols > MAX_SYMBOLS {
-                    over.push(format!("{} symbols", r.symbols));
-                }
-                if r.learn_seconds > MAX_LEARN_SECONDS {
-                    over.push(format!("learning {:.1} s", r.learn_seconds));
-                }
-                match &r.plan {
-                    Ok(p) if p.median_seconds * 1e3 > MAX_PLAN_MS => {
-                        over.push(format!("planning {:.2} ms", p.median_seconds * 1e3));
-                    }
-                    Ok(_) => {}
-                    Err(_) => over.push("no plan".into()),
-                }
                 format!("over: {}", over.join(", "))
             }
         );
@@ -329,20 +482,26 @@ pub fn report_md(setting: &Setting, rows: &[Row]) -> String {
 
 /// The report as JSON.
 pub fn report_json(setting: &Setting, rows: &[Row]) -> serde_json::Value {
+    let all = measured(rows);
     json!({
         "domain": "catapult",
         "shots": setting.options.shots,
         "seed": setting.options.seed,
         "preset": setting.options.preset.to_string(),
+        "runs": setting.options.runs,
         "profile": setting.profile,
         "threads": setting.threads,
         "rayon_threads": setting.rayon_threads,
         "targets": {
             "max_symbols": MAX_SYMBOLS,
+            "min_measured": MIN_MEASURED,
+            "max_gap": MAX_GAP,
             "max_plan_ms": MAX_PLAN_MS,
-            "max_learn_seconds": MAX_LEARN_SECONDS,
+            "max_load_seconds": MAX_LOAD_SECONDS,
+            "max_learn_seconds": {"up_to_100000": 60.0, "beyond": 120.0},
+            "at_1000000": {"max_collect_seconds": MAX_COLLECT_SECONDS, "max_peak_bytes": MAX_PEAK_BYTES},
         },
-        "rows": rows.iter().map(Row::json).collect::<Vec<_>>(),
+        "rows": rows.iter().enumerate().map(|(i, r)| r.json(&all[..i])).collect::<Vec<_>>(),
     })
 }
 
@@ -353,9 +512,72 @@ fn load_average() -> Option<[f64; 3]> {
     Some([f.next()??, f.next()??, f.next()??])
 }
 
+/// This process's peak resident memory (`VmHWM` of `/proc/self/status`), where the system
+/// has it.
+fn peak_memory() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
 fn median(mut xs: Vec<f64>) -> f64 {
     xs.sort_by(f64::total_cmp);
     xs.get(xs.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// The plan for all walls down over `learned`, its predictions and its runs in `env`.
+fn plan_and_run(
+    opts: &Options,
+    env: &Catapult,
+    pipeline: &parasym::pipeline::Pipeline,
+    learned: &parasym::pipeline::Learned,
+    dir: &Path,
+) -> Result<Result<PlanRow, String>> {
+    let goal = (1..=3)
+        .map(|i| Predicate::parse(&format!("|wall{i}.phi| > {}", catapult::goals::DOWN_PHI)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut times = Vec::new();
+    let mut planned = None;
+    for _ in 0..PLAN_REPEATS {
+        let p = runner::plan(pipeline, learned, &goal, None);
+        times.push(p.seconds);
+        if p.result.is_err() {
+            planned = Some(p);
+            break;
+        }
+        planned = Some(p);
+    }
+    let Some(planned) = planned else {
+        bail!("no plan was made");
+    };
+    let (problem, plan) = match planned.parts() {
+        Ok(x) => x,
+        Err(e) => return Ok(Err(e.clone())),
+    };
+    let model = planned.model(learned);
+    write(
+        &dir.join("problem.pddl"),
+        &ppddl::write_problem(&model.model, problem)?,
+    )?;
+    let starts = crate::reproduce::image_starts(env, &Start::Reset, opts.seed)?;
+    let images = runner::image_prediction(learned, &planned, (problem, plan), &starts);
+    let predicted = runner::predicted(model, problem, plan);
+    let reached = |s: &pamdp_core::State| catapult::all_walls_down(s).unwrap_or(false);
+    let open = |e: &mut Catapult, s| run_open_loop(e, &Start::Reset, plan, &reached, s);
+    let measured = success_rate(env, opts.runs, opts.seed ^ 0x0be1, &open)?.0;
+    Ok(Ok(PlanRow {
+        steps: plan.steps.len(),
+        goal_operators: planned.reach().is_some(),
+        predicted_closed_loop: predicted.closed,
+        predicted_symbolic: predicted.open,
+        predicted_images: images.map(|p| p.success),
+        bound: predicted.bound.total,
+        measured,
+        runs: opts.runs,
+        first_seconds: times[0],
+        median_seconds: median(times),
+    }))
 }
 
 /// Measures one shot count, writing its files into `dir`.
@@ -383,59 +605,47 @@ fn measure(opts: &Options, shots: usize, dir: &Path) -> Result<Row> {
     let t = Instant::now();
     let learned = pipeline.learn(&data)?;
     let learn_seconds = t.elapsed().as_secs_f64();
+    drop(data);
     let domain = ppddl::write_domain(&learned.model)?;
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     write(&dir.join("domain.pddl"), &domain)?;
-    parasym::model::save(&learned, &dir.join("model.msgpack"))?;
+    let model_path = dir.join("model.msgpack");
+    parasym::model::save(&learned, &model_path)?;
+    let model_bytes = std::fs::metadata(&model_path)
+        .with_context(|| format!("reading {}", model_path.display()))?
+        .len();
+    let partitions = learned.partitions.len();
+    let stage_seconds = learned
+        .stage_seconds
+        .0
+        .iter()
+        .map(|(stage, s)| (stage.to_string(), *s))
+        .collect();
+    drop(learned);
 
-    eprintln!("{shots} shots: planning …");
-    let goal = (1..=3)
-        .map(|i| Predicate::parse(&format!("|wall{i}.phi| > {}", catapult::goals::DOWN_PHI)))
-        .collect::<Result<Vec<_>, _>>()?;
-    let mut times = Vec::new();
-    let mut plan = Err(String::new());
-    for _ in 0..PLAN_REPEATS {
-        let t = Instant::now();
-        let planned = pipeline.plan(&learned, &goal, None);
-        times.push(t.elapsed().as_secs_f64());
-        match planned {
-            Ok((problem, p)) => {
-                if plan.is_err() {
-                    write(
-                        &dir.join("problem.pddl"),
-                        &ppddl::write_problem(&learned.model, &problem)?,
-                    )?;
-                }
-                plan = Ok(p);
-            }
-            Err(e) => {
-                plan = Err(e.to_string());
-                break;
-            }
-        }
-    }
-    let plan = plan.map(|p| PlanRow {
-        steps: p.steps.len(),
-        predicted_success: p.success_probability.get(),
-        first_seconds: times[0],
-        median_seconds: median(times),
-    });
+    // Plan from the saved model, as `parasym plan` does.
+    let t = Instant::now();
+    let learned = parasym::model::load(&model_path)?;
+    let load_seconds = t.elapsed().as_secs_f64();
+    eprintln!(
+        "{shots} shots: planning and running the plan {} times …",
+        opts.runs
+    );
+    let plan = plan_and_run(opts, &env, &pipeline, &learned, dir)?;
     Ok(Row {
         shots,
         episodes,
         collect_seconds,
-        partitions: learned.partitions.len(),
+        partitions,
         symbols: learned.model.symbols.len(),
         operators: learned.model.operators.len(),
         domain_bytes: domain.len(),
+        model_bytes,
+        load_seconds,
         learn_seconds,
-        stage_seconds: learned
-            .stage_seconds
-            .0
-            .iter()
-            .map(|(stage, s)| (stage.to_string(), *s))
-            .collect(),
+        stage_seconds,
         plan,
+        peak_bytes: peak_memory(),
         load,
     })
 }
@@ -447,8 +657,14 @@ fn measure(opts: &Options, shots: usize, dir: &Path) -> Result<Row> {
 /// reported, not an error).
 pub fn run(args: &[String]) -> Result<()> {
     let options = parse(args)?;
-    let out = PathBuf::from("target/reproduce/scale");
+    let out = PathBuf::from("target/scale/catapult");
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    if options.child {
+        let shots = options.shots[0];
+        let dir = out.join(shots.to_string());
+        let row = measure(&options, shots, &dir)?;
+        return write_json(&dir.join("row.json"), &serde_json::to_value(&row)?);
+    }
     let setting = Setting {
         profile: if cfg!(debug_assertions) {
             "dev"
@@ -459,13 +675,36 @@ pub fn run(args: &[String]) -> Result<()> {
         rayon_threads: std::env::var("RAYON_NUM_THREADS").ok(),
         options,
     };
+    let me = std::env::current_exe().context("finding this program to measure each size")?;
     let mut rows = Vec::new();
     for &shots in &setting.options.shots {
-        rows.push(measure(
-            &setting.options,
-            shots,
-            &out.join(shots.to_string()),
-        )?);
+        let o = &setting.options;
+        let dir = out.join(shots.to_string());
+        let row_path = dir.join("row.json");
+        // A row left by an earlier run must not stand in for this one.
+        match std::fs::remove_file(&row_path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(e).with_context(|| format!("removing {}", row_path.display()));
+            }
+            _ => {}
+        }
+        let status = Command::new(&me)
+            .args(["scale", "catapult", "--child", "--shots"])
+            .arg(shots.to_string())
+            .args(["--seed", &o.seed.to_string()])
+            .args(["--preset", &o.preset.to_string()])
+            .args(["--runs", &o.runs.to_string()])
+            .status()
+            .with_context(|| format!("running {}", me.display()))?;
+        if !status.success() {
+            bail!("measuring {shots} shots failed ({status})");
+        }
+        let text = std::fs::read_to_string(&row_path)
+            .with_context(|| format!("reading {}", row_path.display()))?;
+        rows.push(
+            serde_json::from_str(&text)
+                .with_context(|| format!("reading {}", row_path.display()))?,
+        );
         // Written after each size, so a long run leaves what it measured.
         write_json(&out.join("report.json"), &report_json(&setting, &rows))?;
         write(&out.join("report.md"), &report_md(&setting, &rows))?;
@@ -487,10 +726,14 @@ mod tests {
     fn options_are_read() -> Result<()> {
         assert_eq!(parse(&args("catapult"))?, Options::default());
         let o = parse(&args(
-            "catapult --shots 1000,2_000 --seed 7 --preset coffee",
+            "catapult --shots 1000,2_000 --seed 7 --preset coffee --runs 50",
         ))?;
         assert_eq!(o.shots, vec![1000, 2000]);
-        assert_eq!((o.seed, o.preset), (7, Preset::Coffee));
+        assert_eq!(
+            (o.seed, o.preset, o.runs, o.child),
+            (7, Preset::Coffee, 50, false)
+        );
+        assert!(parse(&args("catapult --child --shots 1000"))?.child);
         for bad in [
             "",
             "coffee",
@@ -498,11 +741,28 @@ mod tests {
             "catapult --shots 0",
             "catapult --shots 10,x",
             "catapult --preset catapults",
+            "catapult --runs 0",
             "catapult --quick",
+            "catapult --child --shots 10,20",
         ] {
             assert!(parse(&args(bad)).is_err(), "{bad}");
         }
         Ok(())
+    }
+
+    fn plan(measured: f64, images: Option<f64>) -> PlanRow {
+        PlanRow {
+            steps: 3,
+            goal_operators: false,
+            predicted_closed_loop: 0.9999,
+            predicted_symbolic: 0.9876,
+            predicted_images: images,
+            bound: 0.02,
+            measured,
+            runs: 200,
+            first_seconds: 0.0123,
+            median_seconds: 0.004,
+        }
     }
 
     fn row(shots: usize, symbols: usize, plan: Result<PlanRow, String>) -> Row {
@@ -514,53 +774,95 @@ mod tests {
             symbols,
             operators: 1958,
             domain_bytes: 1_600_000,
+            model_bytes: 2_500_000,
+            load_seconds: 0.05,
             learn_seconds: 4.7,
             stage_seconds: vec![("partition".into(), 1.5), ("preconditions".into(), 3.2)],
             plan,
+            peak_bytes: Some(300_000_000),
             load: Some([1.2, 1.6, 1.5]),
+        }
+    }
+
+    fn setting() -> Setting {
+        Setting {
+            options: Options::default(),
+            profile: "dev",
+            threads: 2,
+            rayon_threads: None,
         }
     }
 
     #[test]
     fn the_report_has_a_row_per_size_and_says_what_is_over() {
-        let setting = Setting {
-            options: Options::default(),
-            profile: "dev",
-            threads: 2,
-            rayon_threads: None,
-        };
         let rows = [
-            row(
-                10_000,
-                20,
-                Ok(PlanRow {
-                    steps: 3,
-                    predicted_success: 0.9876,
-                    first_seconds: 0.0123,
-                    median_seconds: 0.004,
-                }),
-            ),
+            row(10_000, 20, Ok(plan(1.0, Some(0.99)))),
             row(100_000, 52, Err("unreachable".into())),
         ];
-        let md = report_md(&setting, &rows);
-        assert!(md.contains("--shots 10000,30000,100000 --seed 1 --preset catapult"));
+        let md = report_md(&setting(), &rows);
+        assert!(md.contains("--shots 10000,100000,1000000 --seed 1 --preset catapult --runs 200"));
         assert!(md.contains(
-            "| 10,000 | 1,250 | 30 | 20 | 1,958 | 1.6 MB | 4.7 s | 12.30 ms, 4.00 ms | 3 | 0.988 | 1.20, 1.60, 1.50 |"
-        ));
-        assert!(md.contains("| 100,000 | 12,500 | 30 | 52 |"));
+            "| 10,000 | 5.0 s | 4.7 s | 300.0 MB | 30 / 20 / 1,958 | 2.5 MB, 0.05 s | 12.30 ms, 4.00 ms | 3 | 1.000 (200 runs) | 0.990 / 0.988 / 1.000 | 0.020 |"
+        ), "{md}");
+        assert!(md.contains("| 100,000 | 5.0 s | 4.7 s |"));
         assert!(md.contains("no plan: unreachable"));
         assert!(md.contains("- 10,000 shots: within the targets"));
         assert!(md.contains("- 100,000 shots: over: 52 symbols, no plan"));
-        assert!(md.contains("partition 1.50, preconditions 3.20; collection 5.0 s"));
+        assert!(md.contains("partition 1.50, preconditions 3.20; load 1.20, 1.60, 1.50"));
         assert!(md.contains("Profile `dev`, 2 threads"));
 
-        let j = report_json(&setting, &rows);
+        let j = report_json(&setting(), &rows);
         assert_eq!(j["preset"], "catapult");
         assert_eq!(j["rows"][0]["plan"]["steps"], 3);
+        assert_eq!(j["rows"][0]["plan"]["measured_open_loop"], 1.0);
         assert_eq!(j["rows"][0]["within_targets"], true);
         assert_eq!(j["rows"][1]["plan"]["error"], "unreachable");
         assert_eq!(j["rows"][1]["stage_seconds"][1][0], "preconditions");
         assert_eq!(j["targets"]["max_symbols"], 25);
+    }
+
+    #[test]
+    fn each_target_is_checked_where_it_applies() {
+        // A plan that fails, predicted far off, measured below the smaller size's.
+        let r = row(100_000, 20, Ok(plan(0.27, Some(0.9))));
+        assert_eq!(
+            r.over(&[1.0]),
+            [
+                "measured 0.270",
+                "images predict 0.630 off the measured success",
+                "measured below a smaller size's"
+            ]
+        );
+        // Collection and memory count only from 1,000,000 shots; learning gets 120 s beyond
+        // 100,000.
+        let mut big = row(1_000_000, 20, Ok(plan(1.0, Some(1.0))));
+        big.collect_seconds = 397.0;
+        big.peak_bytes = Some(1_200_000_000);
+        big.learn_seconds = 100.0;
+        assert_eq!(big.over(&[]), ["collection 397 s", "peak memory 1200.0 MB"]);
+        let mut small = row(10_000, 20, Ok(plan(1.0, None)));
+        small.collect_seconds = 397.0;
+        small.learn_seconds = 61.0;
+        small.load_seconds = 0.6;
+        assert_eq!(
+            small.over(&[]),
+            [
+                "learning 61.0 s",
+                "model load 0.60 s",
+                "no prediction from the images"
+            ]
+        );
+    }
+
+    #[test]
+    fn a_row_survives_the_trip_between_processes() -> Result<()> {
+        let r = row(10_000, 20, Ok(plan(1.0, Some(0.99))));
+        let back: Row = serde_json::from_value(serde_json::to_value(&r)?)?;
+        assert_eq!(back, r);
+        let e = row(10_000, 20, Err("unreachable".into()));
+        let back: Row = serde_json::from_value(serde_json::to_value(&e)?)?;
+        assert_eq!(back, e);
+        Ok(())
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! Collects the paper's catapult dataset (§IV-A1: θ uniform on [0, 1.57] until 10,000 shots)
-//! through the pamdp-core collector, with a progress bar, and writes it as CSV or MessagePack.
+//! through the pamdp-core collector, with a progress bar, and writes it as CSV or MessagePack,
+//! with `manifest.json` beside it, for `parasym learn catapult.csv --manifest manifest.json`.
 //!
 //! `cargo run -p domains --example catapult_collect -- --out catapult.csv [--seed 0] [--shots 10000]`
 use std::path::PathBuf;
@@ -7,6 +8,7 @@ use std::path::PathBuf;
 use clap::Parser;
 use domains::catapult::{Catapult, CatapultParams};
 use indicatif::{ProgressBar, ProgressStyle};
+use pamdp_core::io::Manifest;
 
 #[derive(Parser, Debug)]
 struct Args {
@@ -39,11 +41,14 @@ fn main() -> anyhow::Result<()> {
     } else {
         pamdp_core::io::write_msgpack(&data, &args.out)?;
     }
+    let manifest = args.out.with_file_name("manifest.json");
+    Manifest::new(data.state_space(), data.skills()).write(&manifest)?;
     let episodes = data.episodes().last().map_or(0, |e| e + 1);
     println!(
-        "{} shots in {episodes} episodes, {secs:.2} s; wrote {}",
+        "{} shots in {episodes} episodes, {secs:.2} s; wrote {} and {}",
         data.len(),
-        args.out.display()
+        args.out.display(),
+        manifest.display()
     );
     Ok(())
 }

@@ -70,6 +70,8 @@ pub struct KdTree {
     nodes: Vec<Node>,
     /// Each node's bounding box: `lo` then `hi`, `2 * dim` values per node.
     bounds: Vec<f64>,
+    /// Each node's lowest input row, so that a nearest search skips a node that can only tie.
+    min_row: Vec<usize>,
 }
 
 /// One node: the tree positions `start..end` it holds, and its children (`NONE` for a leaf).
@@ -135,6 +137,42 @@ fn within_r2(a: &[f64], b: &[f64], r2: f64) -> bool {
     true
 }
 
+/// The smallest scaled squared distance `Σ ((x − q)/s)²` from `q` to the box, summed in index
+/// order, stopping once it passes `bound` (the sum is then returned as it stands, above
+/// `bound`).
+#[inline]
+fn scaled_box_near(q: &[f64], scale: &[f64], lo: &[f64], hi: &[f64], bound: f64) -> f64 {
+    let mut near = 0.0;
+    for (((&x, &s), &l), &h) in q.iter().zip(scale).zip(lo).zip(hi) {
+        let m = if x < l {
+            l - x
+        } else if x > h {
+            h - x
+        } else {
+            continue;
+        };
+        near += (m / s).powi(2);
+        if near > bound {
+            break;
+        }
+    }
+    near
+}
+
+/// `Σₖ ((pₖ − qₖ)/sₖ)²` summed in index order, or `None` once the sum passes `bound` (the terms
+/// are non-negative, so it cannot come back).
+#[inline]
+fn scaled_within(p: &[f64], q: &[f64], scale: &[f64], bound: f64) -> Option<f64> {
+    let mut d = 0.0;
+    for ((&x, &y), &s) in p.iter().zip(q).zip(scale) {
+        d += ((x - y) / s).powi(2);
+        if d > bound {
+            return None;
+        }
+    }
+    Some(d)
+}
+
 impl KdTree {
     /// Builds the tree over the rows of `data`, with at most `leaf_size` points per leaf (but
     /// any number of equal points).
@@ -166,6 +204,7 @@ impl KdTree {
             position_of: Vec::new(),
             nodes: Vec::with_capacity(2 * n.div_ceil(leaf_size)),
             bounds: Vec::with_capacity(4 * dim * n.div_ceil(leaf_size)),
+            min_row: Vec::new(),
         };
         tree.split(data, &mut order, 0, n, NONE, leaf_size.max(1));
         tree.points = Vec::with_capacity(n * dim);
@@ -176,6 +215,11 @@ impl KdTree {
         for (t, &i) in order.iter().enumerate() {
             tree.position_of[i] = t;
         }
+        tree.min_row = tree
+            .nodes
+            .iter()
+            .map(|n| order[n.start..n.end].iter().copied().min().unwrap_or(NONE))
+            .collect();
         tree.row_of = order;
         tree
     }
@@ -267,6 +311,78 @@ impl KdTree {
     pub fn count_within(&self, query: &[f64], eps: f64, cap: usize) -> Result<usize> {
         self.check_query(query, eps)?;
         Ok(self.count(query, eps * eps, cap))
+    }
+
+    /// The row nearest `query` under the scaled squared distance
+    /// `Σₖ ((pₖ − qₖ) / scaleₖ)²` (terms added in index order from 0), with that distance; of
+    /// rows at the same distance, the lowest. The answer is exactly what testing every row in
+    /// that arithmetic gives: a node is skipped only when the nearest corner of its box, in the
+    /// same operations, is already farther than the best row found (see
+    /// [Exactness](self#exactness): the bound is monotone in the same way).
+    ///
+    /// # Errors
+    /// [`PartitionError::DimensionMismatch`] when `query` or `scale` has the wrong length,
+    /// [`PartitionError::NonFinite`] for a NaN or infinite coordinate,
+    /// [`PartitionError::InvalidParameter`] for a scale that is not finite and positive.
+    pub fn nearest_scaled(&self, query: &[f64], scale: &[f64]) -> Result<(usize, f64)> {
+        self.check_query(query, 0.0)?;
+        if scale.len() != self.dim {
+            return Err(PartitionError::DimensionMismatch {
+                what: "kd-tree scale".into(),
+                expected: self.dim,
+                got: scale.len(),
+            });
+        }
+        if let Some(&bad) = scale.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
+            return Err(PartitionError::invalid(
+                "scale",
+                bad,
+                "every scale must be finite and positive",
+            ));
+        }
+        let mut best = (usize::MAX, f64::INFINITY);
+        self.nearest_under(0, query, scale, &mut best);
+        Ok(best)
+    }
+
+    /// Lowers `best` (row, distance) to the nearest point under `node`, nearer child first.
+    fn nearest_under(&self, node: usize, q: &[f64], scale: &[f64], best: &mut (usize, f64)) {
+        let n = self.nodes[node];
+        let (lo, hi) = self.node_box(node);
+        let near = scaled_box_near(q, scale, lo, hi, best.1);
+        // Farther than the best, or at best as near with only higher rows: nothing to gain.
+        if near > best.1 || (near == best.1 && self.min_row[node] >= best.0) {
+            return;
+        }
+        if n.is_leaf() {
+            // A leaf of equal points (its box a single point): its lowest row stands for all.
+            if lo == hi {
+                if let Some(d) = scaled_within(self.point(n.start), q, scale, best.1) {
+                    let row = self.min_row[node];
+                    if d < best.1 || row < best.0 {
+                        *best = (row, d);
+                    }
+                }
+                return;
+            }
+            for t in n.start..n.end {
+                if let Some(d) = scaled_within(self.point(t), q, scale, best.1) {
+                    // `d` is at most the best distance: nearer, or as near and a lower row.
+                    let row = self.row_of[t];
+                    if d < best.1 || row < best.0 {
+                        *best = (row, d);
+                    }
+                }
+            }
+        } else {
+            let (near, other) = if q[n.split_dim] < n.split_value {
+                (n.left, n.right)
+            } else {
+                (n.right, n.left)
+            };
+            self.nearest_under(near, q, scale, best);
+            self.nearest_under(other, q, scale, best);
+        }
     }
 
     fn check_query(&self, query: &[f64], eps: f64) -> Result<()> {
@@ -513,6 +629,79 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// The nearest row by testing every row, in the arithmetic `nearest_scaled` documents.
+    fn brute_nearest(data: &Array2<f64>, q: &[f64], scale: &[f64]) -> (usize, f64) {
+        let mut best = (usize::MAX, f64::INFINITY);
+        for (i, row) in data.outer_iter().enumerate() {
+            let d = row
+                .iter()
+                .zip(q)
+                .zip(scale)
+                .map(|((p, x), s)| ((p - x) / s).powi(2))
+                .sum::<f64>();
+            if d < best.1 {
+                best = (i, d);
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn the_nearest_row_equals_brute_force_ties_included() {
+        for d in 1..=6 {
+            for (k, &grid) in [true, false].iter().enumerate() {
+                let data = random_data(300 + 10 * d as u64 + k as u64, 400, d, grid);
+                let mut r = pamdp_core::rng::rng(d as u64);
+                let scale: Vec<f64> = (0..d).map(|_| r.random_range(0.1..3.0)).collect();
+                for leaf in [1, 4, 32] {
+                    let tree = KdTree::new(data.view(), leaf).unwrap();
+                    for i in 0..60 {
+                        // Data points (distance 0, duplicates on the grid) and points between.
+                        let q: Vec<f64> = if i % 2 == 0 {
+                            data.row(i).to_vec()
+                        } else {
+                            (0..d).map(|_| r.random_range(-1.5..1.5)).collect()
+                        };
+                        let got = tree.nearest_scaled(&q, &scale).unwrap();
+                        let want = brute_nearest(&data, &q, &scale);
+                        assert_eq!(got.0, want.0, "d {d} leaf {leaf} grid {grid}");
+                        assert_eq!(got.1.to_bits(), want.1.to_bits());
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_nearest_query_names_its_bad_input() {
+        let tree = KdTree::new(array![[0.0, 0.0], [1.0, 1.0]].view(), 1).unwrap();
+        assert_eq!(tree.nearest_scaled(&[0.9, 0.8], &[1.0, 1.0]).unwrap().0, 1);
+        assert!(matches!(
+            tree.nearest_scaled(&[0.0], &[1.0, 1.0]),
+            Err(PartitionError::DimensionMismatch {
+                expected: 2,
+                got: 1,
+                ..
+            })
+        ));
+        assert!(matches!(
+            tree.nearest_scaled(&[0.0, 0.0], &[1.0]),
+            Err(PartitionError::DimensionMismatch {
+                expected: 2,
+                got: 1,
+                ..
+            })
+        ));
+        assert!(matches!(
+            tree.nearest_scaled(&[f64::NAN, 0.0], &[1.0, 1.0]),
+            Err(PartitionError::NonFinite { column: 0, .. })
+        ));
+        for bad in [0.0, -1.0, f64::INFINITY, f64::NAN] {
+            let e = tree.nearest_scaled(&[0.0, 0.0], &[1.0, bad]).unwrap_err();
+            assert!(e.to_string().contains("scale"), "{e}");
         }
     }
 

@@ -153,7 +153,7 @@ pub fn plan_steps(
 ) -> Result<bool> {
     use parasym::pipeline::symbols::SymbolIndex;
     let index = SymbolIndex::new(&learned.factors, &learned.groundings);
-    let symbols = |s: &[f64]| -> Vec<usize> { index.describe(&learned.groundings, s) };
+    let symbols = |s: &[f64]| -> Vec<usize> { index.describe(s) };
     let holds = |lits: &[pamdp_core::Literal], have: &[usize]| {
         lits.iter()
             .all(|l| have.contains(&(l.symbol.0 as usize)) == l.positive)

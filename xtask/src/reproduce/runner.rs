@@ -150,18 +150,7 @@ impl<E: Environment> Runs<'_, E> {
         start: &Start,
     ) -> anyhow::Result<Measured> {
         let starts = super::image_starts(self.env, start, self.seed)?;
-        let images = match planned.reach() {
-            None => super::image_open_loop(&learnt.learned, problem, plan, &starts),
-            // The goal symbol has no grounding: the final states are judged by the goal's
-            // predicates, as `parasym plan` judges them.
-            Some(r) => r.learned.image_open_loop_to(
-                problem,
-                plan,
-                Some(&starts),
-                Some(self.goal),
-                &parasym::pipeline::images::ImageParams::default(),
-            ),
-        };
+        let images = image_prediction(&learnt.learned, planned, (problem, plan), &starts);
         let open = |e: &mut E, s| run_open_loop(e, start, plan, self.reached, s);
         let open_loop = success_rate(self.env, self.trials, self.seed ^ 0x0be1, &open)?.0;
         let closed = |e: &mut E, s| {
@@ -184,6 +173,28 @@ impl<E: Environment> Runs<'_, E> {
             open_loop,
             closed_loop,
         })
+    }
+}
+
+/// Equation 2 from the images for `planned`'s plan, carried from `starts`: through the learned
+/// model's images, or, for a plan through goal operators, through the extended model's, with
+/// the final states judged by the goal's predicates (the goal symbol has no grounding), as
+/// `parasym plan` judges them.
+pub fn image_prediction(
+    learned: &Learned,
+    planned: &Planned,
+    (problem, plan): (&Problem, &Plan),
+    starts: &[State],
+) -> Option<ImagePrediction> {
+    match planned.reach() {
+        None => super::image_open_loop(learned, problem, plan, starts),
+        Some(r) => r.learned.image_open_loop_to(
+            problem,
+            plan,
+            Some(starts),
+            Some(&planned.goal),
+            &parasym::pipeline::images::ImageParams::default(),
+        ),
     }
 }
 

@@ -13,7 +13,7 @@ use crate::pipeline::{Error, Learned, Pipeline, Predicate};
 /// The symbols that describe a state: per factor, the symbol with a grounding sample nearest
 /// to the state's values on the factor (see [`SymbolIndex`]).
 pub fn state_symbols(learned: &Learned, state: &[f64]) -> Vec<SymbolId> {
-    SymbolIndex::new(&learned.factors, &learned.groundings).symbols(&learned.groundings, state)
+    SymbolIndex::unindexed(&learned.factors, &learned.groundings).symbols(state)
 }
 
 /// How one run of a plan went.
@@ -97,7 +97,7 @@ pub fn run_closed_loop<E: Environment>(
         if goal(&state) {
             break;
         }
-        let symbols = index.symbols(&learned.groundings, &state);
+        let symbols = index.symbols(&state);
         // As `parasym plan` plans: over the learned symbols, or with goal operators where
         // they cannot say the goal (`Pipeline::plan_goal`).
         let Ok(planned) = pipeline.plan_goal(learned, goal_predicates, Some(&symbols)) else {

@@ -349,7 +349,7 @@ impl Images {
         let situation = |s: &[f64], factors: &[usize]| -> Vec<usize> {
             factors
                 .iter()
-                .map(|&f| index.nearest(&thinned, f, s).unwrap_or(usize::MAX))
+                .map(|&f| index.nearest(f, s).unwrap_or(usize::MAX))
                 .collect()
         };
         // Per step: the kept tries with θ in its range, the factors and variables the step's
@@ -698,7 +698,7 @@ fn literal_holds(
 ) -> bool {
     let nearest = groundings
         .get(l.symbol.index())
-        .and_then(|g| index.nearest(groundings, g.factor, s));
+        .and_then(|g| index.nearest(g.factor, s));
     (nearest == Some(l.symbol.index())) == l.positive
 }
 

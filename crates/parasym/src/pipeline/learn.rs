@@ -108,7 +108,7 @@ impl Learned {
                     .start_states()
                     .into_iter()
                     .filter(|s| {
-                        let mut have = index.symbols(&self.groundings, s);
+                        let mut have = index.symbols(s);
                         have.sort_unstable();
                         have == want
                     })
@@ -524,7 +524,7 @@ pub(crate) fn learn(
             .map(|k| {
                 let s = rows.distinct.row(k).to_vec();
                 (0..factors.len())
-                    .map(|f| thin_index.nearest(&thinned, f, &s).unwrap_or(usize::MAX))
+                    .map(|f| thin_index.nearest(f, &s).unwrap_or(usize::MAX))
                     .collect()
             })
             .collect();
@@ -1571,7 +1571,7 @@ fn start_situations(
     for (j, &row) in starts.iter().enumerate() {
         let state = data.before().row(row).to_vec();
         let mut symbols: Vec<SymbolId> = (0..factors.len())
-            .filter_map(|f| symbol[j][f].or_else(|| index.nearest(groundings, f, &state)))
+            .filter_map(|f| symbol[j][f].or_else(|| index.nearest(f, &state)))
             .map(|s| SymbolId(s as u32))
             .collect();
         symbols.sort();

@@ -308,7 +308,7 @@ fn partition_operators(
                     let s = s.to_vec();
                     relevant
                         .iter()
-                        .filter_map(|&f| index.nearest(symbols, f, &s))
+                        .filter_map(|&f| index.nearest(f, &s))
                         .collect::<Vec<usize>>()
                 })
                 .filter(|pick| pick.len() == relevant.len())

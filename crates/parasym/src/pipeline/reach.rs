@@ -127,7 +127,7 @@ pub fn reach_goal(
             continue;
         }
         let (reads, changes) = skill_factors(learned, id);
-        let situations = situations(&tries, &reads, &index, &thinned);
+        let situations = situations(&tries, &reads, &index);
         for (situation, rows) in situations {
             let hits = rows.iter().filter(|&&i| hit[i]).count();
             if hits < params.min_hits {
@@ -232,13 +232,12 @@ fn situations(
     tries: &[KeptTry],
     factors: &[usize],
     index: &SymbolIndex,
-    symbols: &[SymbolGrounding],
 ) -> std::collections::BTreeMap<Vec<usize>, Vec<usize>> {
     let mut groups: std::collections::BTreeMap<Vec<usize>, Vec<usize>> = Default::default();
     for (i, t) in tries.iter().enumerate() {
         let s: Option<Vec<usize>> = factors
             .iter()
-            .map(|&f| index.nearest(symbols, f, &t.before))
+            .map(|&f| index.nearest(f, &t.before))
             .collect();
         if let Some(s) = s {
             groups.entry(s).or_default().push(i);
@@ -379,7 +378,7 @@ fn failure_outcomes(
     for &i in rows.iter().filter(|&&i| !hit[i] && tries[i].executed) {
         let after: Option<Vec<usize>> = changes
             .iter()
-            .map(|&f| index.nearest(symbols, f, &tries[i].after))
+            .map(|&f| index.nearest(f, &tries[i].after))
             .collect();
         if let Some(a) = after {
             *groups.entry(a).or_default() += tries[i].weight;

@@ -222,16 +222,59 @@ fn views<'a>(sets: &'a [GroundingSet], ids: &[usize]) -> Vec<ArrayView2<'a, f64>
 
 /// Finds, for a state, the symbol of each factor that describes it: the one with a grounding
 /// sample nearest to the state's values on the factor, distances in units of the factor's pooled
-/// standard deviation (so metres and radians weigh alike).
+/// standard deviation (so metres and radians weigh alike); of symbols equally near, the lowest.
+///
+/// [`SymbolIndex::new`] puts each factor's samples into a kd-tree
+/// ([`partition::kd_tree::KdTree::nearest_scaled`]), so a query visits a few leaves instead of
+/// every sample: a model learned from 10⁶ catapult shots holds tens of thousands of samples per
+/// factor and answers 1,000 start states in milliseconds instead of seconds. The tree gives
+/// exactly the answer of testing every sample in the same arithmetic. [`SymbolIndex::unindexed`]
+/// tests every sample, for a caller asking about one state.
 #[derive(Clone, Debug)]
 pub struct SymbolIndex {
-    /// Per factor: its variables, its symbols, and the scale of each variable.
-    factors: Vec<(Vec<usize>, Vec<usize>, Vec<f64>)>,
+    factors: Vec<FactorIndex>,
 }
 
+/// One factor's symbols and their samples.
+#[derive(Clone, Debug)]
+struct FactorIndex {
+    /// The factor's variables.
+    vars: Vec<usize>,
+    /// Its symbols, ascending.
+    ids: Vec<usize>,
+    /// The scale of each variable.
+    scale: Vec<f64>,
+    /// The samples of its symbols, symbol by symbol in `ids`' order, one row each.
+    points: Array2<f64>,
+    /// The symbol of each row of `points`.
+    owner: Vec<usize>,
+    /// A kd-tree over `points`, when built and the samples are finite.
+    tree: Option<partition::kd_tree::KdTree>,
+}
+
+/// Points per kd-tree leaf.
+const LEAF_SIZE: usize = 16;
+
 impl SymbolIndex {
-    /// The index of `symbols` over `factors`.
+    /// The index of `symbols` over `factors`, with a kd-tree per factor.
     pub fn new(factors: &[crate::pipeline::factors::Factor], symbols: &[SymbolGrounding]) -> Self {
+        Self::build(factors, symbols, true)
+    }
+
+    /// The index of `symbols` over `factors` without trees: each query tests every sample,
+    /// cheaper than building the trees when only a few states are asked about.
+    pub fn unindexed(
+        factors: &[crate::pipeline::factors::Factor],
+        symbols: &[SymbolGrounding],
+    ) -> Self {
+        Self::build(factors, symbols, false)
+    }
+
+    fn build(
+        factors: &[crate::pipeline::factors::Factor],
+        symbols: &[SymbolGrounding],
+        trees: bool,
+    ) -> Self {
         let factors = factors
             .iter()
             .enumerate()
@@ -242,44 +285,79 @@ impl SymbolIndex {
                 let parts: Vec<ArrayView2<'_, f64>> =
                     ids.iter().map(|&i| symbols[i].samples.view()).collect();
                 let scale = pooled_moments(&parts).1;
-                (factor.variables.clone(), ids, scale)
+                let dim = factor.variables.len();
+                let rows: usize = parts.iter().map(|p| p.nrows()).sum();
+                let mut flat = Vec::with_capacity(rows * dim);
+                let mut owner = Vec::with_capacity(rows);
+                for (&id, part) in ids.iter().zip(&parts) {
+                    for row in part.outer_iter() {
+                        // A grounding narrower than its factor reads as missing values.
+                        flat.extend((0..dim).map(|c| row.get(c).copied().unwrap_or(f64::NAN)));
+                        owner.push(id);
+                    }
+                }
+                let points = Array2::from_shape_vec((rows, dim), flat)
+                    .unwrap_or_else(|_| Array2::zeros((0, dim)));
+                let tree = (trees && rows > LEAF_SIZE)
+                    .then(|| partition::kd_tree::KdTree::new(points.view(), LEAF_SIZE).ok())
+                    .flatten();
+                FactorIndex {
+                    vars: factor.variables.clone(),
+                    ids,
+                    scale,
+                    points,
+                    owner,
+                    tree,
+                }
             })
             .collect();
         Self { factors }
     }
 
     /// The symbol of factor `f` that describes `state` (a full state), if the factor has any.
-    pub fn nearest(&self, symbols: &[SymbolGrounding], f: usize, state: &[f64]) -> Option<usize> {
-        let (vars, ids, scale) = self.factors.get(f)?;
-        ids.iter()
-            .map(|&i| {
-                let d = symbols[i]
-                    .samples
-                    .outer_iter()
-                    .map(|row| {
-                        row.iter()
-                            .zip(vars)
-                            .zip(scale)
-                            .map(|((x, &v), sc)| ((x - state[v]) / sc).powi(2))
-                            .sum::<f64>()
-                    })
-                    .fold(f64::INFINITY, f64::min);
-                (i, d)
-            })
-            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
-            .map(|(i, _)| i)
+    /// A state with a missing or non-finite value on the factor reads as its first symbol.
+    pub fn nearest(&self, f: usize, state: &[f64]) -> Option<usize> {
+        let fi = self.factors.get(f)?;
+        let first = *fi.ids.first()?;
+        let q: Option<Vec<f64>> = fi
+            .vars
+            .iter()
+            .map(|&v| state.get(v).copied().filter(|x| x.is_finite()))
+            .collect();
+        let Some(q) = q else {
+            return Some(first);
+        };
+        if let Some(tree) = &fi.tree
+            && let Ok((row, _)) = tree.nearest_scaled(&q, &fi.scale)
+        {
+            return fi.owner.get(row).copied();
+        }
+        let mut best = (first, f64::INFINITY);
+        for (row, &owner) in fi.points.outer_iter().zip(&fi.owner) {
+            let d = row
+                .iter()
+                .zip(&q)
+                .zip(&fi.scale)
+                .map(|((x, y), sc)| ((x - y) / sc).powi(2))
+                .sum::<f64>();
+            // Rows come symbol by symbol in ascending order: the first at a distance wins.
+            if d < best.1 {
+                best = (owner, d);
+            }
+        }
+        Some(best.0)
     }
 
     /// The symbols describing `state`, one per factor, in factor order.
-    pub fn describe(&self, symbols: &[SymbolGrounding], state: &[f64]) -> Vec<usize> {
+    pub fn describe(&self, state: &[f64]) -> Vec<usize> {
         (0..self.factors.len())
-            .filter_map(|f| self.nearest(symbols, f, state))
+            .filter_map(|f| self.nearest(f, state))
             .collect()
     }
 
     /// [`SymbolIndex::describe`] as symbol ids, in factor order.
-    pub fn symbols(&self, symbols: &[SymbolGrounding], state: &[f64]) -> Vec<pamdp_core::SymbolId> {
-        self.describe(symbols, state)
+    pub fn symbols(&self, state: &[f64]) -> Vec<pamdp_core::SymbolId> {
+        self.describe(state)
             .into_iter()
             .map(|s| pamdp_core::SymbolId(s as u32))
             .collect()
