@@ -442,6 +442,11 @@ impl<'t> Solution<'t> {
         self.check_size()
     }
 
+    /// Value iteration over every reachable state, by Gauss–Seidel sweeps. Each backup solves
+    /// an action's self-loop exactly (the outcomes that leave the state where it is, as a skill
+    /// that changes nothing gives): V = c + m·V + r has the fixed point (c + r)/(1 − m), the
+    /// value that the plain backup c + Σ P V approaches only geometrically, at rate m per sweep.
+    /// The fixed point, and so the converged values, are the same; the sweeps are fewer.
     fn value_iteration(&mut self) -> Result<()> {
         self.explore_all()?;
         let n = self.graph.len();
@@ -477,9 +482,13 @@ impl<'t> Solution<'t> {
                         }
                         let mut best: f64 = 0.0;
                         for k in self.graph.entries(s) {
-                            let (ps, ss) = self.graph.outcomes(k);
-                            let q: f64 = ps.iter().zip(ss).map(|(a, &t)| a * p[t as usize]).sum();
-                            best = best.max(q);
+                            // The fixed point of p = m·p + r over the action's self-loop (m the
+                            // mass that stays): r / (1 − m), the value repeated tries converge
+                            // to, in one backup instead of many sweeps.
+                            let (stay, rest) = self.split_self(k, s, &p);
+                            if stay < 1.0 {
+                                best = best.max(rest / (1.0 - stay));
+                            }
                         }
                         // Outcome probabilities that sum to 1 in decimal may sum to a little
                         // more in binary; a probability stays in [0, 1].
@@ -512,6 +521,20 @@ impl<'t> Solution<'t> {
         Ok(())
     }
 
+    /// The outcome mass of entry `k` that returns to `s`, and Σ P·v over the other outcomes.
+    fn split_self(&self, k: usize, s: u32, v: &[f64]) -> (f64, f64) {
+        let (ps, ss) = self.graph.outcomes(k);
+        let (mut stay, mut rest) = (0.0, 0.0);
+        for (a, &t) in ps.iter().zip(ss) {
+            if t == s {
+                stay += a;
+            } else {
+                rest += a * v[t as usize];
+            }
+        }
+        (stay, rest)
+    }
+
     /// Gauss–Seidel sweeps of V(s) = min(cap, minₐ c + Σ P V) until the residual is below
     /// `vi_epsilon`; with `allowed`, only those entries count and states with zero goal
     /// probability stay at 0.
@@ -538,13 +561,12 @@ impl<'t> Solution<'t> {
                     if allowed.is_some_and(|a| a.get(k) == Some(&false)) {
                         continue;
                     }
-                    let (ps, ss) = self.graph.outcomes(k);
-                    let q = c + ps
-                        .iter()
-                        .zip(ss)
-                        .map(|(a, &t)| a * self.value[t as usize])
-                        .sum::<f64>();
-                    best = best.min(q);
+                    // As in the first phase: V = c + m·V + r over the self-loop is
+                    // (c + r) / (1 − m); an action that always stays never gets anywhere.
+                    let (stay, rest) = self.split_self(k, s, &self.value);
+                    if stay < 1.0 {
+                        best = best.min((c + rest) / (1.0 - stay));
+                    }
                 }
                 worst = worst.max((best - self.value[s as usize]).abs());
                 self.value[s as usize] = best;

@@ -442,3 +442,77 @@ fn clamp_probability_keeps_the_unit_interval() {
     assert_eq!(clamp_probability(0.25), 0.25);
     assert!(clamp_probability(f64::NAN).is_nan());
 }
+
+/// A chain of `n` links, each action a coin flip between the next state and staying put (a
+/// self-loop) or, with `fall_back`, going back to the start.
+fn coin_chain(n: u32, fall_back: bool) -> Task {
+    let actions = (0..n)
+        .map(|i| {
+            let here = if i == 0 {
+                vec![Lit::neg(0)]
+            } else {
+                vec![Lit::pos(i - 1), Lit::neg(i)]
+            };
+            let miss = if fall_back && i > 0 {
+                Effect::And((0..i).map(Effect::Del).collect())
+            } else {
+                Effect::And(vec![])
+            };
+            action(
+                &format!("(step{i})"),
+                here,
+                Effect::Probabilistic(vec![(0.5, Effect::Add(i)), (0.5, miss)]),
+            )
+        })
+        .collect();
+    Task {
+        name: "chain".into(),
+        domain: "chain".into(),
+        atoms: (0..n).map(|i| format!("(at{i})")).collect(),
+        actions,
+        init: vec![],
+        goal: Condition::Lit(Lit::pos(n - 1)),
+        goal_reward: None,
+        metric: None,
+    }
+}
+
+#[test]
+fn value_iteration_solves_self_loops_in_one_backup() {
+    // 2 expected steps a link, exactly: each backup solves the self-loop, so the sweeps only
+    // carry values back along the chain (one link a sweep, from the start's end), instead of
+    // halving each state's residual about 30 times to reach ε = 1e-9.
+    let n = 40;
+    let p = params(Algorithm::ValueIteration, Heuristic::Zero, Objective::Cost);
+    let task = coin_chain(n, false);
+    let mut sol = solve(&task, &p).unwrap();
+    assert!(
+        (sol.value_s0() - 2.0 * f64::from(n)).abs() < 1e-9,
+        "{}",
+        sol.value_s0()
+    );
+    let stats = sol.stats();
+    assert_eq!(stats.states_seen, n as usize + 1);
+    assert!(stats.iterations <= u64::from(n) + 2, "{stats:?}");
+    assert!((sol.evaluate().expected_cost - 2.0 * f64::from(n)).abs() < 1e-6);
+    let p = params(
+        Algorithm::ValueIteration,
+        Heuristic::Zero,
+        Objective::MaxProb,
+    );
+    assert!((solve(&task, &p).unwrap().value_s0() - 1.0).abs() < 1e-12);
+
+    // A miss back to the start: 2^(n+1) − 2 expected steps for n links, by value iteration
+    // and by LRTDP alike.
+    let back = coin_chain(6, true);
+    let p = params(Algorithm::ValueIteration, Heuristic::Zero, Objective::Cost);
+    let vi = solve(&back, &p).unwrap().value_s0();
+    let lrtdp = solve(
+        &back,
+        &params(Algorithm::Lrtdp, Heuristic::Zero, Objective::Cost),
+    )
+    .unwrap()
+    .value_s0();
+    assert!((vi - 126.0).abs() < 1e-6, "{vi}");
+    assert!((vi - lrtdp).abs() < 0.5, "{vi} {lrtdp}");
+}
