@@ -358,11 +358,13 @@ fn thousands(n: usize) -> String {
     out
 }
 
-/// `1.6 MB`, `812 kB`.
+/// `1.2 GB`, `1.6 MB`, `812 kB`.
 fn bytes(n: u64) -> String {
     #[allow(clippy::cast_precision_loss)]
     let x = n as f64;
-    if x >= 1e6 {
+    if x >= 1e9 {
+        format!("{:.1} GB", x / 1e9)
+    } else if x >= 1e6 {
         format!("{:.1} MB", x / 1e6)
     } else {
         format!("{:.0} kB", x / 1e3)
@@ -839,7 +841,7 @@ mod tests {
         big.collect_seconds = 397.0;
         big.peak_bytes = Some(1_200_000_000);
         big.learn_seconds = 100.0;
-        assert_eq!(big.over(&[]), ["collection 397 s", "peak memory 1200.0 MB"]);
+        assert_eq!(big.over(&[]), ["collection 397 s", "peak memory 1.2 GB"]);
         let mut small = row(10_000, 20, Ok(plan(1.0, None)));
         small.collect_seconds = 397.0;
         small.learn_seconds = 61.0;
@@ -871,6 +873,7 @@ mod tests {
         assert_eq!(thousands(999), "999");
         assert_eq!(bytes(812_345), "812 kB");
         assert_eq!(bytes(7_400_000), "7.4 MB");
+        assert_eq!(bytes(1_000_000_000), "1.0 GB");
         assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
     }
 }
