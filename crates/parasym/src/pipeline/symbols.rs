@@ -224,12 +224,14 @@ fn views<'a>(sets: &'a [GroundingSet], ids: &[usize]) -> Vec<ArrayView2<'a, f64>
 /// sample nearest to the state's values on the factor, distances in units of the factor's pooled
 /// standard deviation (so metres and radians weigh alike); of symbols equally near, the lowest.
 ///
-/// [`SymbolIndex::new`] puts each factor's samples into a kd-tree
-/// ([`partition::kd_tree::KdTree::nearest_scaled`]), so a query visits a few leaves instead of
-/// every sample: a model learned from 10⁶ catapult shots holds tens of thousands of samples per
-/// factor and answers 1,000 start states in milliseconds instead of seconds. The tree gives
-/// exactly the answer of testing every sample in the same arithmetic. [`SymbolIndex::unindexed`]
-/// tests every sample, for a caller asking about one state.
+/// [`SymbolIndex::new`] puts each factor's samples into a search structure, so a query looks at
+/// a few samples instead of every one: a factor of one variable keeps its distinct values sorted
+/// (a binary search, then a walk outwards while the distance does not grow), a factor of more a
+/// kd-tree ([`partition::kd_tree::KdTree::nearest_scaled`]). A model learned from 10⁶ catapult
+/// shots holds about 270,000 samples per factor, and reading the symbols of its 1,000 kept
+/// start states took 9 s by testing every sample. Both structures give exactly the answer of
+/// testing every sample in the same arithmetic, ties included. [`SymbolIndex::unindexed`] tests
+/// every sample, for a caller asking about one state.
 #[derive(Clone, Debug)]
 pub struct SymbolIndex {
     factors: Vec<FactorIndex>,
@@ -248,21 +250,95 @@ struct FactorIndex {
     points: Array2<f64>,
     /// The symbol of each row of `points`.
     owner: Vec<usize>,
-    /// A kd-tree over `points`, when built and the samples are finite.
-    tree: Option<partition::kd_tree::KdTree>,
+    /// A search structure over `points`, when built and the samples are finite.
+    search: Option<Search>,
+}
+
+/// How a factor's nearest sample is found without testing every one.
+#[derive(Clone, Debug)]
+enum Search {
+    /// One variable: the distinct values, ascending, each with the lowest symbol holding it.
+    Sorted(Vec<(f64, usize)>),
+    /// Several: a kd-tree over the samples.
+    Tree(partition::kd_tree::KdTree),
+}
+
+impl Search {
+    fn new(points: &Array2<f64>, owner: &[usize]) -> Option<Self> {
+        if points.iter().any(|x| !x.is_finite()) {
+            return None;
+        }
+        if points.ncols() == 1 {
+            let mut values: Vec<(f64, usize)> = points
+                .column(0)
+                .iter()
+                .copied()
+                .zip(owner.iter().copied())
+                .collect();
+            values.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            // Equal values (bit for bit) keep their lowest symbol, the one a tie goes to.
+            values.dedup_by(|later, first| later.0.to_bits() == first.0.to_bits());
+            return Some(Self::Sorted(values));
+        }
+        partition::kd_tree::KdTree::new(points.view(), LEAF_SIZE)
+            .ok()
+            .map(Self::Tree)
+    }
+
+    /// The symbol nearest `q` (finite, one value per variable) and its distance, ties to the
+    /// lowest symbol: what testing every sample gives.
+    fn nearest(&self, q: &[f64], scale: &[f64], owner: &[usize]) -> Option<usize> {
+        match self {
+            Self::Tree(tree) => {
+                let (row, _) = tree.nearest_scaled(q, scale).ok()?;
+                owner.get(row).copied()
+            }
+            Self::Sorted(values) => {
+                let (x, sc) = (*q.first()?, *scale.first()?);
+                let distance = |v: f64| ((v - x) / sc).powi(2);
+                // The distance only grows away from `x` on either side (rounding is monotone),
+                // so each side is walked until it passes the best; equal distances on the way
+                // are ties, settled by the lower symbol.
+                let start = values.partition_point(|&(v, _)| v < x);
+                let mut best = (f64::INFINITY, usize::MAX);
+                let mut offer = |&(v, s): &(f64, usize)| {
+                    let d = distance(v);
+                    if d > best.0 {
+                        return false;
+                    }
+                    if d < best.0 || s < best.1 {
+                        best = (d, s);
+                    }
+                    true
+                };
+                for v in &values[start..] {
+                    if !offer(v) {
+                        break;
+                    }
+                }
+                for v in values[..start].iter().rev() {
+                    if !offer(v) {
+                        break;
+                    }
+                }
+                (best.1 != usize::MAX).then_some(best.1)
+            }
+        }
+    }
 }
 
 /// Points per kd-tree leaf.
 const LEAF_SIZE: usize = 16;
 
 impl SymbolIndex {
-    /// The index of `symbols` over `factors`, with a kd-tree per factor.
+    /// The index of `symbols` over `factors`, with a search structure per factor (built in
+    /// parallel, one factor a task).
     pub fn new(factors: &[crate::pipeline::factors::Factor], symbols: &[SymbolGrounding]) -> Self {
         Self::build(factors, symbols, true)
     }
 
-    /// The index of `symbols` over `factors` without trees: each query tests every sample,
-    /// cheaper than building the trees when only a few states are asked about.
+    /// The index of `symbols` over `factors` without search structures: each query tests every
+    /// sample, cheaper than building them when only a few states are asked about.
     pub fn unindexed(
         factors: &[crate::pipeline::factors::Factor],
         symbols: &[SymbolGrounding],
@@ -275,8 +351,9 @@ impl SymbolIndex {
         symbols: &[SymbolGrounding],
         trees: bool,
     ) -> Self {
+        use rayon::prelude::*;
         let factors = factors
-            .iter()
+            .par_iter()
             .enumerate()
             .map(|(f, factor)| {
                 let ids: Vec<usize> = (0..symbols.len())
@@ -298,8 +375,8 @@ impl SymbolIndex {
                 }
                 let points = Array2::from_shape_vec((rows, dim), flat)
                     .unwrap_or_else(|_| Array2::zeros((0, dim)));
-                let tree = (trees && rows > LEAF_SIZE)
-                    .then(|| partition::kd_tree::KdTree::new(points.view(), LEAF_SIZE).ok())
+                let search = (trees && rows > LEAF_SIZE)
+                    .then(|| Search::new(&points, &owner))
                     .flatten();
                 FactorIndex {
                     vars: factor.variables.clone(),
@@ -307,7 +384,7 @@ impl SymbolIndex {
                     scale,
                     points,
                     owner,
-                    tree,
+                    search,
                 }
             })
             .collect();
@@ -327,10 +404,10 @@ impl SymbolIndex {
         let Some(q) = q else {
             return Some(first);
         };
-        if let Some(tree) = &fi.tree
-            && let Ok((row, _)) = tree.nearest_scaled(&q, &fi.scale)
+        if let Some(search) = &fi.search
+            && let Some(symbol) = search.nearest(&q, &fi.scale, &fi.owner)
         {
-            return fi.owner.get(row).copied();
+            return Some(symbol);
         }
         let mut best = (first, f64::INFINITY);
         for (row, &owner) in fi.points.outer_iter().zip(&fi.owner) {
@@ -391,6 +468,79 @@ mod tests {
             samples: Array2::from_elem((rows, 1), value),
             source,
         }
+    }
+
+    /// Symbols over a 1-variable factor (variable 0) and a 2-variable one (variables 1 and 2),
+    /// their samples drawn from a coarse grid so that equal samples and equal distances are
+    /// common, several symbols sharing values.
+    fn grid_symbols(seed: u64) -> (Vec<crate::pipeline::factors::Factor>, Vec<SymbolGrounding>) {
+        use rand::RngExt;
+        let mut r = pamdp_core::rng::rng(seed);
+        let factors = vec![
+            crate::pipeline::factors::Factor { variables: vec![0] },
+            crate::pipeline::factors::Factor {
+                variables: vec![1, 2],
+            },
+        ];
+        let symbols = (0..9)
+            .map(|i| {
+                let factor = i % 2;
+                let rows = r.random_range(1..60);
+                let width = factor + 1;
+                let samples = Array2::from_shape_fn((rows, width), |_| {
+                    f64::from(r.random_range(-8..9)) * 0.125
+                });
+                SymbolGrounding {
+                    factor,
+                    samples,
+                    sources: Vec::new(),
+                }
+            })
+            .collect();
+        (factors, symbols)
+    }
+
+    #[test]
+    fn the_indexed_symbols_are_those_of_testing_every_sample() {
+        use rand::RngExt;
+        for seed in 0..20 {
+            let (factors, symbols) = grid_symbols(seed);
+            let fast = SymbolIndex::new(&factors, &symbols);
+            let slow = SymbolIndex::unindexed(&factors, &symbols);
+            let mut r = pamdp_core::rng::rng(1000 + seed);
+            for i in 0..400 {
+                // On the grid (exact ties), between its points, and far outside it.
+                let state: Vec<f64> = (0..3)
+                    .map(|_| match i % 3 {
+                        0 => f64::from(r.random_range(-8..9)) * 0.125,
+                        1 => r.random_range(-1.2..1.2),
+                        _ => r.random_range(-50.0..50.0),
+                    })
+                    .collect();
+                assert_eq!(fast.describe(&state), slow.describe(&state), "seed {seed}");
+            }
+            // A missing or non-finite value reads as the factor's first symbol, both ways.
+            for state in [
+                vec![f64::NAN, 0.0, 0.0],
+                vec![0.0, f64::INFINITY, 0.0],
+                vec![0.0],
+            ] {
+                assert_eq!(fast.describe(&state), slow.describe(&state));
+                assert_eq!(fast.nearest(0, &state), slow.nearest(0, &state));
+            }
+        }
+        // Equal distances on both sides of a value go to the lower symbol.
+        let factors = vec![crate::pipeline::factors::Factor { variables: vec![0] }];
+        let one = |v: &[f64]| SymbolGrounding {
+            factor: 0,
+            samples: Array2::from_shape_vec((v.len(), 1), v.to_vec()).unwrap(),
+            sources: Vec::new(),
+        };
+        let symbols = vec![one(&[2.0; 20]), one(&[0.0; 20])];
+        let index = SymbolIndex::new(&factors, &symbols);
+        assert_eq!(index.nearest(0, &[1.0]), Some(0));
+        assert_eq!(index.nearest(0, &[0.9]), Some(1));
+        assert_eq!(index.nearest(0, &[1.1]), Some(0));
     }
 
     #[test]
