@@ -539,20 +539,14 @@ fn plan_and_run(
     let goal = (1..=3)
         .map(|i| Predicate::parse(&format!("|wall{i}.phi| > {}", catapult::goals::DOWN_PHI)))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut times = Vec::new();
-    let mut planned = None;
-    for _ in 0..PLAN_REPEATS {
-        let p = runner::plan(pipeline, learned, &goal, None);
-        times.push(p.seconds);
-        if p.result.is_err() {
-            planned = Some(p);
-            break;
-        }
-        planned = Some(p);
+    // The first plan, then timed again; a planner error needs no repeats.
+    let planned = runner::plan(pipeline, learned, &goal, None);
+    let mut times = vec![planned.seconds];
+    if planned.result.is_ok() {
+        times.extend(
+            (1..PLAN_REPEATS).map(|_| runner::plan(pipeline, learned, &goal, None).seconds),
+        );
     }
-    let Some(planned) = planned else {
-        bail!("no plan was made");
-    };
     let (problem, plan) = match planned.parts() {
         Ok(x) => x,
         Err(e) => return Ok(Err(e.clone())),

@@ -4,6 +4,7 @@
 //! their grounding sets are merged into a single symbol").
 
 use ndarray::{Array2, ArrayView2, Axis};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::pipeline::{Error, Stage};
@@ -237,59 +238,82 @@ pub struct SymbolIndex {
     factors: Vec<FactorIndex>,
 }
 
-/// One factor's symbols and their samples.
+/// One factor's symbols and how its nearest sample is found.
 #[derive(Clone, Debug)]
 struct FactorIndex {
     /// The factor's variables.
     vars: Vec<usize>,
-    /// Its symbols, ascending.
-    ids: Vec<usize>,
+    /// Its lowest symbol, the one a state with a missing value reads as; `None` without
+    /// symbols.
+    first: Option<usize>,
     /// The scale of each variable.
     scale: Vec<f64>,
-    /// The samples of its symbols, symbol by symbol in `ids`' order, one row each.
-    points: Array2<f64>,
-    /// The symbol of each row of `points`.
-    owner: Vec<usize>,
-    /// A search structure over `points`, when built and the samples are finite.
-    search: Option<Search>,
+    /// How its nearest sample is found.
+    search: Search,
 }
 
-/// How a factor's nearest sample is found without testing every one.
+/// How a factor's nearest sample is found. Each variant holds the samples in the form it
+/// searches; all give the answer of [`Search::Every`].
 #[derive(Clone, Debug)]
 enum Search {
+    /// Every sample is tested: the samples, symbol by symbol in ascending order, one row each,
+    /// and the symbol of each row.
+    Every(Array2<f64>, Vec<usize>),
     /// One variable: the distinct values, ascending, each with the lowest symbol holding it.
     Sorted(Vec<(f64, usize)>),
-    /// Several: a kd-tree over the samples.
-    Tree(partition::kd_tree::KdTree),
+    /// Several: a kd-tree over the samples, and the symbol of each of its rows.
+    Tree(partition::kd_tree::KdTree, Vec<usize>),
 }
 
 impl Search {
-    fn new(points: &Array2<f64>, owner: &[usize]) -> Option<Self> {
-        if points.iter().any(|x| !x.is_finite()) {
-            return None;
+    /// A search over `points` (their symbols `owner`) at `scale`: the sorted values or a
+    /// kd-tree when `indexed`, there are more than a leaf's worth of samples and samples and
+    /// scales are finite (scales positive, as the kd-tree's query needs), else testing every
+    /// one.
+    fn new(points: Array2<f64>, owner: Vec<usize>, scale: &[f64], indexed: bool) -> Self {
+        if !indexed
+            || points.nrows() <= LEAF_SIZE
+            || points.iter().any(|x| !x.is_finite())
+            || scale.iter().any(|s| !(s.is_finite() && *s > 0.0))
+        {
+            return Self::Every(points, owner);
         }
         if points.ncols() == 1 {
-            let mut values: Vec<(f64, usize)> = points
-                .column(0)
-                .iter()
-                .copied()
-                .zip(owner.iter().copied())
-                .collect();
+            let mut values: Vec<(f64, usize)> =
+                points.column(0).iter().copied().zip(owner).collect();
             values.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             // Equal values (bit for bit) keep their lowest symbol, the one a tie goes to.
             values.dedup_by(|later, first| later.0.to_bits() == first.0.to_bits());
-            return Some(Self::Sorted(values));
+            return Self::Sorted(values);
         }
-        partition::kd_tree::KdTree::new(points.view(), LEAF_SIZE)
-            .ok()
-            .map(Self::Tree)
+        match partition::kd_tree::KdTree::new(points.view(), LEAF_SIZE) {
+            Ok(tree) => Self::Tree(tree, owner),
+            Err(_) => Self::Every(points, owner),
+        }
     }
 
-    /// The symbol nearest `q` (finite, one value per variable) and its distance, ties to the
-    /// lowest symbol: what testing every sample gives.
-    fn nearest(&self, q: &[f64], scale: &[f64], owner: &[usize]) -> Option<usize> {
+    /// The symbol nearest `q` (finite, one value per variable), ties to the lowest symbol;
+    /// `None` without samples.
+    fn nearest(&self, q: &[f64], scale: &[f64]) -> Option<usize> {
         match self {
-            Self::Tree(tree) => {
+            Self::Every(points, owner) => {
+                let mut best = (None, f64::INFINITY);
+                for (row, &s) in points.outer_iter().zip(owner) {
+                    let d = row
+                        .iter()
+                        .zip(q)
+                        .zip(scale)
+                        .map(|((x, y), sc)| ((x - y) / sc).powi(2))
+                        .sum::<f64>();
+                    // Rows come symbol by symbol in ascending order: the first at a distance
+                    // wins.
+                    if d < best.1 {
+                        best = (Some(s), d);
+                    }
+                }
+                best.0
+            }
+            Self::Tree(tree, owner) => {
                 let (row, _) = tree.nearest_scaled(q, scale).ok()?;
                 owner.get(row).copied()
             }
@@ -349,9 +373,8 @@ impl SymbolIndex {
     fn build(
         factors: &[crate::pipeline::factors::Factor],
         symbols: &[SymbolGrounding],
-        trees: bool,
+        indexed: bool,
     ) -> Self {
-        use rayon::prelude::*;
         let factors = factors
             .par_iter()
             .enumerate()
@@ -375,16 +398,11 @@ impl SymbolIndex {
                 }
                 let points = Array2::from_shape_vec((rows, dim), flat)
                     .unwrap_or_else(|_| Array2::zeros((0, dim)));
-                let search = (trees && rows > LEAF_SIZE)
-                    .then(|| Search::new(&points, &owner))
-                    .flatten();
                 FactorIndex {
                     vars: factor.variables.clone(),
-                    ids,
+                    first: ids.first().copied(),
+                    search: Search::new(points, owner, &scale, indexed),
                     scale,
-                    points,
-                    owner,
-                    search,
                 }
             })
             .collect();
@@ -395,34 +413,17 @@ impl SymbolIndex {
     /// A state with a missing or non-finite value on the factor reads as its first symbol.
     pub fn nearest(&self, f: usize, state: &[f64]) -> Option<usize> {
         let fi = self.factors.get(f)?;
-        let first = *fi.ids.first()?;
+        let first = fi.first?;
         let q: Option<Vec<f64>> = fi
             .vars
             .iter()
             .map(|&v| state.get(v).copied().filter(|x| x.is_finite()))
             .collect();
-        let Some(q) = q else {
-            return Some(first);
-        };
-        if let Some(search) = &fi.search
-            && let Some(symbol) = search.nearest(&q, &fi.scale, &fi.owner)
-        {
-            return Some(symbol);
-        }
-        let mut best = (first, f64::INFINITY);
-        for (row, &owner) in fi.points.outer_iter().zip(&fi.owner) {
-            let d = row
-                .iter()
-                .zip(&q)
-                .zip(&fi.scale)
-                .map(|((x, y), sc)| ((x - y) / sc).powi(2))
-                .sum::<f64>();
-            // Rows come symbol by symbol in ascending order: the first at a distance wins.
-            if d < best.1 {
-                best = (owner, d);
-            }
-        }
-        Some(best.0)
+        // No samples at all reads as the first symbol too, as every distance is then infinite.
+        Some(
+            q.and_then(|q| fi.search.nearest(&q, &fi.scale))
+                .unwrap_or(first),
+        )
     }
 
     /// The symbols describing `state`, one per factor, in factor order.
