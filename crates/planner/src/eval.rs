@@ -161,8 +161,31 @@ impl Solution<'_> {
         self.most_likely_walk(max_steps)
     }
 
+    /// The path of highest probability (the product of its outcomes' probabilities) from s₀
+    /// to a goal over *every* applicable action of the states from which the goal can be
+    /// reached, not only the policy's: Dijkstra's algorithm on −ln p as in
+    /// [`Solution::most_likely_plan`], within `max_steps` actions, outcomes that leave the
+    /// state unchanged left out. Task action indices; `None` if no goal is reached.
+    ///
+    /// The policy maximises the goal probability with retries, then minimises the expected
+    /// steps, so its most likely path can be a gamble a retry makes good: a shot that topples
+    /// two walls three times in four, where three shots that topple one wall each nearly
+    /// always do. A plan run as printed has no retries; this path is a candidate for it
+    /// ([`crate::SymbolicPlanner`] prints it when it succeeds more often run as printed).
+    pub fn most_probable_path(&mut self, max_steps: usize) -> Option<Vec<u32>> {
+        self.goal_path(max_steps, true).map(|(path, _)| path)
+    }
+
     /// Dijkstra on −ln p over the policy's outcome graph; `None` if no goal is reached.
     fn most_likely_goal_path(&mut self, max_steps: usize) -> Option<Vec<u32>> {
+        self.goal_path(max_steps, false).map(|(path, _)| path)
+    }
+
+    /// Dijkstra on −ln p from s₀ to the nearest goal state, within `max_steps` actions: over
+    /// the greedy policy's choices, or over every applicable action of the states from which
+    /// the goal can be reached (`every_action`). Ties go to the lower state index. The path's
+    /// actions and its −ln p; `None` if no goal is reached.
+    fn goal_path(&mut self, max_steps: usize, every_action: bool) -> Option<(Vec<u32>, f64)> {
         use std::cmp::Reverse;
         use std::collections::{BinaryHeap, HashMap};
 
@@ -185,6 +208,7 @@ impl Solution<'_> {
         let mut heap = BinaryHeap::new();
         best.insert(0, (0.0, 0, 0, u32::MAX));
         heap.push(Reverse((Cost(0.0), 0u32)));
+        let mut moves: Vec<(f64, u32, u32)> = Vec::new();
         while let Some(Reverse((Cost(cost), s))) = heap.pop() {
             let &(c, depth, _, _) = best.get(&s)?;
             if cost > c {
@@ -199,25 +223,47 @@ impl Solution<'_> {
                     t = parent;
                 }
                 plan.reverse();
-                return Some(plan);
+                return Some((plan, cost));
             }
             if depth >= max_steps {
                 continue;
             }
-            let Some(a) = self.greedy_action(s) else {
-                continue;
-            };
-            let Some(k) = self.greedy_entry(s) else {
-                continue;
-            };
-            let (ps, ss) = self.graph.outcomes(k);
-            let moves: Vec<(f64, u32)> = ps
-                .iter()
-                .zip(ss)
-                .filter(|&(&p, &t)| p > 0.0 && t != s)
-                .map(|(&p, &t)| (p, t))
-                .collect();
-            for (p, t) in moves {
+            moves.clear();
+            if every_action {
+                if self
+                    .goal_prob
+                    .as_ref()
+                    .is_some_and(|p| p.get(s as usize).is_none_or(|&q| q <= 0.0))
+                {
+                    continue;
+                }
+                self.graph.expand(s);
+                for k in self.graph.entries(s) {
+                    let a = self.graph.action(k);
+                    let (ps, ss) = self.graph.outcomes(k);
+                    moves.extend(
+                        ps.iter()
+                            .zip(ss)
+                            .filter(|&(&p, &t)| p > 0.0 && t != s)
+                            .map(|(&p, &t)| (p, t, a)),
+                    );
+                }
+            } else {
+                let Some(a) = self.greedy_action(s) else {
+                    continue;
+                };
+                let Some(k) = self.greedy_entry(s) else {
+                    continue;
+                };
+                let (ps, ss) = self.graph.outcomes(k);
+                moves.extend(
+                    ps.iter()
+                        .zip(ss)
+                        .filter(|&(&p, &t)| p > 0.0 && t != s)
+                        .map(|(&p, &t)| (p, t, a)),
+                );
+            }
+            for &(p, t, a) in &moves {
                 let nc = cost - p.ln();
                 let better = best.get(&t).is_none_or(|&(old, _, _, _)| nc < old);
                 if better {

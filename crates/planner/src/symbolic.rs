@@ -84,7 +84,11 @@ pub fn model_task(model: &SymbolicModel, problem: &Problem) -> Result<Task> {
 }
 
 /// The pipeline's planner: exact value iteration for the goal probability, ties broken by
-/// fewest expected steps. The plan is the policy's most likely path.
+/// fewest expected steps. The plan is the policy's most likely path
+/// ([`crate::Solution::most_likely_plan`]), unless the most probable path over every action
+/// ([`crate::Solution::most_probable_path`]) succeeds more often run as printed
+/// ([`SymbolicModel::open_loop_success`], by more than 10⁻⁹); `success_probability` is the
+/// policy's (closed loop, choosing each step again from the symbols reached).
 #[derive(Clone, Debug)]
 pub struct SymbolicPlanner {
     /// Settings; `objective` and `algorithm` are overridden (maxprob, value iteration).
@@ -120,22 +124,38 @@ impl SymbolicPlanner {
         if p <= 0.0 {
             return Err(Error::Unreachable { task: task.name });
         }
-        let steps = sol
-            .most_likely_plan(self.max_steps)
-            .into_iter()
-            .map(|a| {
-                let op = &model.operators[a as usize];
-                PlanStep {
-                    skill: op.skill,
-                    theta_range: op.theta_range.clone(),
-                    operator: op.name.clone(),
+        let as_plan = |actions: Vec<u32>| -> Plan {
+            Plan {
+                steps: actions
+                    .into_iter()
+                    .map(|a| {
+                        let op = &model.operators[a as usize];
+                        PlanStep {
+                            skill: op.skill,
+                            theta_range: op.theta_range.clone(),
+                            operator: op.name.clone(),
+                        }
+                    })
+                    .collect(),
+                success_probability: Probability::clamped(p),
+            }
+        };
+        let policy = as_plan(sol.most_likely_plan(self.max_steps));
+        // The most probable path replaces the policy's only when it succeeds more often run
+        // as printed, by the model's own open-loop reading.
+        let printed = match sol.most_probable_path(self.max_steps).map(as_plan) {
+            Some(other) if other.steps != policy.steps => {
+                let open =
+                    |plan: &Plan| model.open_loop_success(&problem.start, &problem.goal, plan);
+                if open(&other) > open(&policy) + 1e-9 {
+                    other
+                } else {
+                    policy
                 }
-            })
-            .collect();
-        Ok(Plan {
-            steps,
-            success_probability: Probability::clamped(p),
-        })
+            }
+            _ => policy,
+        };
+        Ok(printed)
     }
 }
 

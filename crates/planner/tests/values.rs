@@ -516,3 +516,126 @@ fn value_iteration_solves_self_loops_in_one_backup() {
     assert!((vi - 126.0).abs() < 1e-6, "{vi}");
     assert!((vi - lrtdp).abs() < 0.5, "{vi} {lrtdp}");
 }
+
+/// Atoms: 0 goal, 1 half-way, 2 wrecked (a dead end). `gamble`: 0.75 the goal, else
+/// half-way and wrecked at once, from where `mend` still reaches the goal; `first` and `then`
+/// reach it surely, one after the other.
+fn gamble_or_two_sure_steps() -> Task {
+    Task {
+        name: "gamble".into(),
+        domain: "gamble".into(),
+        atoms: vec!["(goal)".into(), "(half)".into(), "(wrecked)".into()],
+        actions: vec![
+            action(
+                "(gamble)",
+                vec![Lit::neg(0), Lit::neg(1)],
+                Effect::Probabilistic(vec![
+                    (0.75, Effect::Add(0)),
+                    (0.25, Effect::And(vec![Effect::Add(1), Effect::Add(2)])),
+                ]),
+            ),
+            action("(mend)", vec![Lit::pos(2), Lit::neg(0)], Effect::Add(0)),
+            action("(first)", vec![Lit::neg(1), Lit::neg(0)], Effect::Add(1)),
+            action(
+                "(then)",
+                vec![Lit::pos(1), Lit::neg(2), Lit::neg(0)],
+                Effect::Add(0),
+            ),
+        ],
+        init: vec![],
+        goal: Condition::Lit(Lit::pos(0)),
+        goal_reward: None,
+        metric: None,
+    }
+}
+
+#[test]
+fn the_most_probable_path_searches_every_action_not_the_policys_gamble() {
+    // With a step after a miss, the gamble reaches the goal surely in 1.25 expected steps, the
+    // sure pair in 2: the policy gambles, and its most likely path is [gamble], probability
+    // 0.75. Over every action, [first, then] has probability 1.
+    let t = gamble_or_two_sure_steps();
+    let names = |plan: Vec<u32>| -> Vec<String> {
+        plan.iter()
+            .map(|&a| t.actions[a as usize].name.clone())
+            .collect()
+    };
+    for alg in [Algorithm::ValueIteration, Algorithm::Lrtdp] {
+        let mut sol = solve(&t, &params(alg, Heuristic::Zero, Objective::MaxProb)).unwrap();
+        assert!((sol.value_s0() - 1.0).abs() < 1e-9, "{alg:?}");
+        assert_eq!(names(sol.most_likely_plan(10)), ["(gamble)"], "{alg:?}");
+        let path = sol.most_probable_path(10).unwrap();
+        assert_eq!(names(path), ["(first)", "(then)"], "{alg:?}");
+        // Within one step only the gamble reaches the goal.
+        assert_eq!(names(sol.most_probable_path(1).unwrap()), ["(gamble)"]);
+    }
+}
+
+/// The same world as a symbolic model. Symbols: 0 goal, 1 half-way, 2 wrecked, 3 fresh.
+fn gamble_model(gamble_p: f64) -> (SymbolicModel, Problem) {
+    let model = SymbolicModel {
+        name: "m".into(),
+        skills: vec!["shoot".into()],
+        symbols: vec![
+            sym(0, "goal"),
+            sym(1, "half"),
+            sym(2, "wrecked"),
+            sym(3, "fresh"),
+        ],
+        operators: vec![
+            op(
+                "gamble",
+                0,
+                0.0,
+                vec![Literal::pos(SymbolId(3))],
+                vec![
+                    outcome(gamble_p, vec![0], vec![3]),
+                    outcome(1.0 - gamble_p, vec![1, 2], vec![3]),
+                ],
+            ),
+            op(
+                "mend",
+                0,
+                0.2,
+                vec![Literal::pos(SymbolId(2))],
+                vec![outcome(1.0, vec![0], vec![2])],
+            ),
+            op(
+                "first",
+                0,
+                0.4,
+                vec![Literal::pos(SymbolId(3))],
+                vec![outcome(1.0, vec![1], vec![3])],
+            ),
+            op(
+                "then",
+                0,
+                0.6,
+                vec![Literal::pos(SymbolId(1)), Literal::neg(SymbolId(2))],
+                vec![outcome(1.0, vec![0], vec![1])],
+            ),
+        ],
+    };
+    let problem = Problem {
+        name: "p".into(),
+        start: vec![SymbolId(3)],
+        goal: vec![Literal::pos(SymbolId(0))],
+    };
+    (model, problem)
+}
+
+#[test]
+fn the_printed_plan_is_the_one_that_succeeds_more_often_run_as_printed() {
+    let (model, problem) = gamble_model(0.75);
+    let plan = SymbolicPlanner::default().plan(&model, &problem).unwrap();
+    let names: Vec<&str> = plan.steps.iter().map(|s| s.operator.as_str()).collect();
+    assert_eq!(names, ["first", "then"]);
+    assert!((model.open_loop_success(&problem.start, &problem.goal, &plan) - 1.0).abs() < 1e-12);
+    // The policy's own probability, closed loop: the gamble's miss is mended.
+    assert!((plan.success_probability.get() - 1.0).abs() < 1e-9);
+    // A sure gamble ties the pair run as printed and is the policy's choice: it stays.
+    let (sure, problem) = gamble_model(1.0);
+    let plan = SymbolicPlanner::default().plan(&sure, &problem).unwrap();
+    let names: Vec<&str> = plan.steps.iter().map(|s| s.operator.as_str()).collect();
+    assert_eq!(names, ["gamble"]);
+}
