@@ -128,3 +128,22 @@ fn a_chain_without_samples_is_refused() {
     assert!(SituationMerger::chained(0.32, 0).is_err());
     assert!(SituationMerger::chained(f64::NAN, 5).is_err());
 }
+
+#[test]
+fn one_situation_split_by_complete_linkage_is_joined_by_its_pooled_samples() {
+    // A at 0 and B at 0.15 are one group (W₁ 0.15 ≤ ε/2 = 0.16). C at −0.05 is 0.05 from A
+    // but 0.20 from B, so complete linkage starts a second group for it; its samples lie
+    // 0.125 from the first group's pooled ones (half 0.05 away, half 0.20): one situation.
+    let merger = SituationMerger::new(0.32).unwrap();
+    let (a, b, c) = (
+        lying(100, 0.0, 0.1),
+        lying(100, 0.15, 0.1),
+        lying(10, -0.05, 0.1),
+    );
+    let groups = merger.groups(&[a.view(), b.view(), c.view()]).unwrap();
+    assert_eq!(groups, vec![vec![0, 1, 2]]);
+    // Moved to −0.10 it is 0.175 from the pooled group (0.10 and 0.25 away): two symbols.
+    let far = lying(10, -0.10, 0.1);
+    let groups = merger.groups(&[a.view(), b.view(), far.view()]).unwrap();
+    assert_eq!(groups, vec![vec![0, 1], vec![2]]);
+}

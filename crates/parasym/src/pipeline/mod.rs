@@ -163,7 +163,10 @@ impl StageTimes {
 /// the user said states do not differ. A pixel of jitter between two sets of a wall lying in
 /// one place is a pixel, at 100 samples or 100,000; two places one ε apart stay two symbols.
 /// Sets are grouped by complete linkage, in order: each joins the first group every member of
-/// which it matches, so A ~ B and B ~ C do not put A with C when A and C differ.
+/// which it matches, so A ~ B and B ~ C do not put A with C when A and C differ. Then two
+/// groups whose pooled samples match (the same test on the pooled samples) are joined, the
+/// earlier taking the later, until no two match: complete linkage alone can leave one
+/// situation as two groups of nearly one distribution, which no state can be read as apart.
 ///
 /// Why not the paper's test alone (§IV-A2, [`KsMerger`]): a two-sample Kolmogorov–Smirnov
 /// test asks whether two samples come from *exactly* the same distribution, and its power grows
@@ -310,7 +313,52 @@ impl SymbolMerger for SituationMerger {
                 group_of.entry(c).or_insert(g);
             }
         }
-        Ok(groups)
+        self.join_pooled(sets, groups)
+    }
+}
+
+impl SituationMerger {
+    /// The second pass of [`SituationMerger::groups`]: two groups whose pooled samples are one
+    /// situation (every column's W₁ at most ε/2, as for two sets) become one, the earlier
+    /// taking the later, until no two are.
+    ///
+    /// Complete linkage keeps a set out of a group when one member is more than ε/2 from it,
+    /// so one situation can end as two groups with nearly the same distribution: on the
+    /// 10⁶-shot catapult (seed 7) a wall lying flat gave `wall3.y ≈ 0.100 ± 0.006` from 90,039
+    /// samples and `0.100 ± 0.000` from 25,904; this pass joins wall 3's three such pairs
+    /// (27 symbols → 24). A state read by its nearest grounding sample cannot tell such a pair
+    /// apart. Groups one ε apart stay two (their pooled W₁ is about ε), and sets an
+    /// intersection cut tells apart stay apart ([`crate::pipeline::symbols::build_symbols`]).
+    fn join_pooled(
+        &self,
+        sets: &[ndarray::ArrayView2<'_, f64>],
+        mut groups: Vec<Vec<usize>>,
+    ) -> pamdp_core::Result<Vec<Vec<usize>>> {
+        let pool = |g: &[usize]| -> pamdp_core::Result<density::SortedColumns> {
+            let views: Vec<_> = g.iter().map(|&i| sets[i]).collect();
+            let rows = ndarray::concatenate(ndarray::Axis(0), &views)
+                .map_err(|e| pamdp_core::Error::failed("effects", "symbol merging", e))?;
+            density::SortedColumns::new(rows.view())
+                .map_err(|e| pamdp_core::Error::failed("effects", "symbol merging", e))
+        };
+        let mut pooled = groups
+            .iter()
+            .map(|g| pool(g))
+            .collect::<pamdp_core::Result<Vec<_>>>()?;
+        loop {
+            let n = groups.len();
+            let pair = (0..n)
+                .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+                .find(|&(i, j)| self.same(&pooled[i], &pooled[j]));
+            let Some((i, j)) = pair else {
+                return Ok(groups);
+            };
+            let later = groups.remove(j);
+            pooled.remove(j);
+            groups[i].extend(later);
+            groups[i].sort_unstable();
+            pooled[i] = pool(&groups[i])?;
+        }
     }
 }
 
