@@ -340,11 +340,14 @@ impl Images {
             return None;
         }
         let k = params.neighbours.max(1);
-        // Symbols are read as operator building read the data's tries: against at most
-        // THIN_SAMPLES samples of each.
-        let thinned: Vec<SymbolGrounding> =
-            symbols.1.iter().map(|g| g.thinned(THIN_SAMPLES)).collect();
-        let index = SymbolIndex::new(symbols.0, &thinned);
+        // A state's symbol is read against every sample of each symbol (the index finds the
+        // nearest in logarithmic time). Where two symbols of a factor overlap, a reading
+        // against a few samples of each favours the narrower one, whose few samples crowd
+        // where the wider one's are spread out: at 10⁶ catapult shots (seed 3) a plan measured
+        // 1.000 over 200 runs was predicted 0.369 against 64 samples per symbol, and 1.000
+        // against all of them.
+        let groundings: &[SymbolGrounding] = symbols.1;
+        let index = SymbolIndex::new(symbols.0, groundings);
         // A state's symbol on each of `factors`.
         let situation = |s: &[f64], factors: &[usize]| -> Vec<usize> {
             factors
@@ -388,7 +391,7 @@ impl Images {
             vars.dedup();
             let mut factors: Vec<usize> = pre
                 .iter()
-                .filter_map(|l| thinned.get(l.symbol.index()).map(|g| g.factor))
+                .filter_map(|l| groundings.get(l.symbol.index()).map(|g| g.factor))
                 .collect();
             factors.sort_unstable();
             factors.dedup();
@@ -433,7 +436,7 @@ impl Images {
                 groups,
             });
         }
-        let holds = |s: &[f64], l: &Literal| literal_holds(&index, &thinned, s, l);
+        let holds = |s: &[f64], l: &Literal| literal_holds(&index, groundings, s, l);
         let reached = |s: &[f64]| match goal {
             GoalTest::Literals(goal) => goal.iter().all(|l| holds(s, l)),
             GoalTest::Predicates(space, goal) => {

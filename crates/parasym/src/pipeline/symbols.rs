@@ -46,7 +46,7 @@ pub struct SymbolGrounding {
 }
 
 /// The samples per symbol a try's start state is read against when operators are counted
-/// and when a plan is carried through the images ([`SymbolGrounding::thinned`]).
+/// ([`SymbolGrounding::thinned`]); a plan carried through the images reads every sample.
 pub(crate) const THIN_SAMPLES: usize = 64;
 
 impl SymbolGrounding {
