@@ -173,19 +173,19 @@ impl Solution<'_> {
     /// always do. A plan run as printed has no retries; this path is a candidate for it
     /// ([`crate::SymbolicPlanner`] prints it when it succeeds more often run as printed).
     pub fn most_probable_path(&mut self, max_steps: usize) -> Option<Vec<u32>> {
-        self.goal_path(max_steps, true).map(|(path, _)| path)
+        self.goal_path(max_steps, true)
     }
 
     /// Dijkstra on −ln p over the policy's outcome graph; `None` if no goal is reached.
     fn most_likely_goal_path(&mut self, max_steps: usize) -> Option<Vec<u32>> {
-        self.goal_path(max_steps, false).map(|(path, _)| path)
+        self.goal_path(max_steps, false)
     }
 
     /// Dijkstra on −ln p from s₀ to the nearest goal state, within `max_steps` actions: over
     /// the greedy policy's choices, or over every applicable action of the states from which
     /// the goal can be reached (`every_action`). Ties go to the lower state index. The path's
-    /// actions and its −ln p; `None` if no goal is reached.
-    fn goal_path(&mut self, max_steps: usize, every_action: bool) -> Option<(Vec<u32>, f64)> {
+    /// actions; `None` if no goal is reached.
+    fn goal_path(&mut self, max_steps: usize, every_action: bool) -> Option<Vec<u32>> {
         use std::cmp::Reverse;
         use std::collections::{BinaryHeap, HashMap};
 
@@ -223,13 +223,13 @@ impl Solution<'_> {
                     t = parent;
                 }
                 plan.reverse();
-                return Some((plan, cost));
+                return Some(plan);
             }
             if depth >= max_steps {
                 continue;
             }
-            moves.clear();
-            if every_action {
+            // The entries searched from `s`: every applicable action's, or the policy's.
+            let entries = if every_action {
                 if self
                     .goal_prob
                     .as_ref()
@@ -238,23 +238,19 @@ impl Solution<'_> {
                     continue;
                 }
                 self.graph.expand(s);
-                for k in self.graph.entries(s) {
-                    let a = self.graph.action(k);
-                    let (ps, ss) = self.graph.outcomes(k);
-                    moves.extend(
-                        ps.iter()
-                            .zip(ss)
-                            .filter(|&(&p, &t)| p > 0.0 && t != s)
-                            .map(|(&p, &t)| (p, t, a)),
-                    );
-                }
+                self.graph.entries(s)
             } else {
-                let Some(a) = self.greedy_action(s) else {
+                if self.greedy_action(s).is_none() {
                     continue;
-                };
+                }
                 let Some(k) = self.greedy_entry(s) else {
                     continue;
                 };
+                k..k + 1
+            };
+            moves.clear();
+            for k in entries {
+                let a = self.graph.action(k);
                 let (ps, ss) = self.graph.outcomes(k);
                 moves.extend(
                     ps.iter()

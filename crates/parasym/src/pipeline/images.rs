@@ -341,7 +341,7 @@ impl Images {
         }
         let k = params.neighbours.max(1);
         // A state's symbol is read against every sample of each symbol (the index finds the
-        // nearest in logarithmic time). Where two symbols of a factor overlap, a reading
+        // nearest without testing each). Where two symbols of a factor overlap, a reading
         // against a few samples of each favours the narrower one, whose few samples crowd
         // where the wider one's are spread out: at 10⁶ catapult shots (seed 3) a plan measured
         // 1.000 over 200 runs was predicted 0.369 against 64 samples per symbol, and 1.000
