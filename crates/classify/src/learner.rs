@@ -15,7 +15,7 @@ use crate::folds::stratified_folds;
 use crate::grid::{GridParams, grid_with_folds};
 use crate::platt::Sigmoid;
 use crate::scale::Scaler;
-use crate::stability::{StabilityParams, stability_selection};
+use crate::stability::{StabilityParams, stability_selected};
 use crate::svm::{Svm, SvmParams};
 use crate::wrapper::{WrapperParams, wrapper_selection};
 
@@ -438,12 +438,12 @@ impl SvmPreconditionLearner {
                 wrapper_selection(x, y, None, &w, seed)?
             }
             Selection::Stability(sp) => {
-                let st = stability_selection(x, y, sp, seed)?;
-                if st.selected.is_empty() {
-                    tracing::debug!(?st.frequencies, "no variable selected; keeping all");
+                let (selected, resamples) = stability_selected(x, y, sp, seed)?;
+                if selected.is_empty() {
+                    tracing::debug!(resamples, "no variable selected; keeping all");
                     (0..d).collect()
                 } else {
-                    st.selected
+                    selected
                 }
             }
         })

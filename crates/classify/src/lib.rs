@@ -101,6 +101,6 @@ pub use logistic::L1Logistic;
 pub use platt::Sigmoid;
 pub use prob::ProbabilisticSvm;
 pub use scale::Scaler;
-pub use stability::{Stability, StabilityParams, stability_selection};
+pub use stability::{Stability, StabilityParams, stability_selected, stability_selection};
 pub use svm::{ClassWeight, Svm, SvmParams};
 pub use wrapper::{WrapperParams, wrapper_selection};

@@ -105,52 +105,110 @@ pub fn stability_selection(
     params: &StabilityParams,
     seed: u64,
 ) -> Result<Stability> {
-    params.check()?;
-    check_training(x, y, "stability selection data")?;
-    let _span = tracing::info_span!("stability_selection", n = x.nrows(), d = x.ncols()).entered();
-    let z = Scaler::fit(x)?.transform(x)?;
-    let d = z.ncols();
-    let counts: Vec<Vec<bool>> = (0..params.resamples)
-        .into_par_iter()
-        .map(|r| {
-            let mut rng = pamdp_core::rng::task_rng(seed, r as u64);
-            let weights: Vec<f64> = (0..d)
-                .map(|_| {
-                    if rng.random_bool(0.5) {
-                        1.0 - params.scaling
-                    } else {
-                        1.0
-                    }
-                })
-                .collect();
-            let mut rows = Vec::new();
-            let mut ys = Vec::new();
-            for (row, &label) in z.outer_iter().zip(y) {
-                if rng.random_bool(params.sample_fraction) {
-                    rows.extend(row.iter().zip(&weights).map(|(a, w)| a * w));
-                    ys.push(f64::from(u8::from(label)));
-                }
-            }
-            let pos = ys.iter().filter(|&&t| t > 0.5).count();
-            if pos == 0 || pos == ys.len() {
-                return vec![false; d];
-            }
-            let lambda = 1.0 / (params.c * (ys.len() as f64).sqrt());
-            fit_rows(&rows, d, &ys, lambda)
-                .coef
-                .iter()
-                .map(|&b| b != 0.0)
-                .collect()
-        })
+    let (counts, _) = resample_counts(x, y, params, seed, false)?;
+    let frequencies: Vec<f64> = counts
+        .iter()
+        .map(|&c| c as f64 / params.resamples as f64)
         .collect();
-    let frequencies: Vec<f64> = (0..d)
-        .map(|j| counts.iter().filter(|c| c[j]).count() as f64 / params.resamples as f64)
-        .collect();
-    let selected = (0..d)
+    let selected = (0..frequencies.len())
         .filter(|&j| frequencies[j] > params.threshold)
         .collect();
     Ok(Stability {
         frequencies,
         selected,
     })
+}
+
+/// The features [`stability_selection`] selects, exactly, with fewer resamples where it can:
+/// the resamples run in order in parallel batches, and stop once every feature's decision is
+/// settled, that is once neither selecting a feature in every remaining resample nor in none
+/// could move its frequency across the threshold. Each resample draws from its own generator,
+/// so the counts after any batch are those of the full run's first resamples, and the selection
+/// equals the full run's. A feature chosen in nearly every resample or in nearly none is
+/// settled after just over half of them (276 of the paper's 500 at its 0.55 threshold).
+/// Returns the selected features (ascending) and the number of resamples run.
+///
+/// # Errors
+/// As [`stability_selection`].
+pub fn stability_selected(
+    x: ArrayView2<'_, f64>,
+    y: &[bool],
+    params: &StabilityParams,
+    seed: u64,
+) -> Result<(Vec<usize>, usize)> {
+    let (counts, run) = resample_counts(x, y, params, seed, true)?;
+    let selected = (0..counts.len())
+        .filter(|&j| counts[j] as f64 / params.resamples as f64 > params.threshold)
+        .collect();
+    Ok((selected, run))
+}
+
+/// Resamples per batch of [`stability_selected`]: enough to keep both cores busy, few enough
+/// that a settled selection stops soon after.
+const BATCH: usize = 32;
+
+/// Per feature, the number of resamples that selected it, and the number of resamples run: all
+/// of them, or (`settle`) batches until every decision is settled.
+fn resample_counts(
+    x: ArrayView2<'_, f64>,
+    y: &[bool],
+    params: &StabilityParams,
+    seed: u64,
+    settle: bool,
+) -> Result<(Vec<usize>, usize)> {
+    params.check()?;
+    check_training(x, y, "stability selection data")?;
+    let _span = tracing::info_span!("stability_selection", n = x.nrows(), d = x.ncols()).entered();
+    let z = Scaler::fit(x)?.transform(x)?;
+    let d = z.ncols();
+    let resample = |r: usize| -> Vec<bool> {
+        let mut rng = pamdp_core::rng::task_rng(seed, r as u64);
+        let weights: Vec<f64> = (0..d)
+            .map(|_| {
+                if rng.random_bool(0.5) {
+                    1.0 - params.scaling
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        let mut rows = Vec::new();
+        let mut ys = Vec::new();
+        for (row, &label) in z.outer_iter().zip(y) {
+            if rng.random_bool(params.sample_fraction) {
+                rows.extend(row.iter().zip(&weights).map(|(a, w)| a * w));
+                ys.push(f64::from(u8::from(label)));
+            }
+        }
+        let pos = ys.iter().filter(|&&t| t > 0.5).count();
+        if pos == 0 || pos == ys.len() {
+            return vec![false; d];
+        }
+        let lambda = 1.0 / (params.c * (ys.len() as f64).sqrt());
+        fit_rows(&rows, d, &ys, lambda)
+            .coef
+            .iter()
+            .map(|&b| b != 0.0)
+            .collect()
+    };
+    let total = params.resamples;
+    let chosen = |c: usize| c as f64 / total as f64 > params.threshold;
+    let batch = if settle { BATCH } else { total };
+    let mut counts = vec![0usize; d];
+    let mut run = 0;
+    while run < total {
+        let end = (run + batch).min(total);
+        let picks: Vec<Vec<bool>> = (run..end).into_par_iter().map(resample).collect();
+        for p in &picks {
+            for (c, &on) in counts.iter_mut().zip(p) {
+                *c += usize::from(on);
+            }
+        }
+        run = end;
+        let left = total - run;
+        if counts.iter().all(|&c| chosen(c) == chosen(c + left)) {
+            break;
+        }
+    }
+    Ok((counts, run))
 }

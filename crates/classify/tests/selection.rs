@@ -3,7 +3,9 @@
 
 mod common;
 
-use classify::{StabilityParams, WrapperParams, stability_selection, wrapper_selection};
+use classify::{
+    StabilityParams, WrapperParams, stability_selected, stability_selection, wrapper_selection,
+};
 
 /// y depends on x₀ and x₁ only; x₂…x₅ are noise. Stability selection keeps exactly {0, 1}:
 /// the informative features are selected in (nearly) every resample and the noise ones in few.
@@ -24,6 +26,45 @@ fn stability_selection_keeps_informative_and_drops_noise() {
             st.frequencies[j]
         );
     }
+}
+
+/// Stopping once every decision is settled selects what the full run selects, on problems
+/// whose noise features sit near the threshold as well as far from it, at thresholds from 0
+/// to 0.9; on the clear problem it runs just over half the resamples (a feature selected in
+/// every resample is settled once its count exceeds 0.55 of them).
+#[test]
+fn settled_stability_selection_selects_what_the_full_run_selects() {
+    for (n, d, seed) in [(600, 6, 3), (120, 5, 4), (60, 8, 6), (300, 4, 5)] {
+        let (x, y) = common::sparse_problem(n, d, seed);
+        for threshold in [0.0, 0.2, 0.55, 0.9] {
+            let params = StabilityParams {
+                resamples: 100,
+                threshold,
+                ..StabilityParams::default()
+            };
+            let full = stability_selection(x.view(), &y, &params, 11).unwrap();
+            let (selected, run) = stability_selected(x.view(), &y, &params, 11).unwrap();
+            assert_eq!(
+                selected, full.selected,
+                "n {n}, d {d}, threshold {threshold}: frequencies {:?}",
+                full.frequencies
+            );
+            assert!(run <= params.resamples);
+        }
+    }
+    let (x, y) = common::sparse_problem(600, 6, 3);
+    let params = StabilityParams {
+        resamples: 500,
+        ..StabilityParams::default()
+    };
+    let full = stability_selection(x.view(), &y, &params, 11).unwrap();
+    let (selected, run) = stability_selected(x.view(), &y, &params, 11).unwrap();
+    assert_eq!(selected, full.selected);
+    assert!(
+        run < 400,
+        "ran {run} of 500 resamples; frequencies {:?}",
+        full.frequencies
+    );
 }
 
 /// The same seed gives the same frequencies with 1 and 2 threads.

@@ -20,6 +20,8 @@
 use ndarray::{Array2, Axis};
 use pamdp_core::{PartitionOutcome, Probability, SkillData};
 
+use rayon::prelude::*;
+
 use crate::{Clustering, Dbscan, PartitionError, Result};
 
 /// One effect cluster: samples (indices into the [`SkillData`]) with one mask and one cluster of
@@ -240,23 +242,51 @@ impl OptionPartitioner {
 
     /// Step 3, in the order of `partition.py`: each new cluster is compared with every cluster
     /// kept so far, and the shared part of either is split off when only part of it is shared.
+    ///
+    /// The comparisons of one new cluster with the kept ones are independent DBSCAN fits as long
+    /// as the new cluster stays whole, so they run in parallel, a batch of one per thread, and
+    /// are applied in order; when one splits the new cluster, the rest of its batch is
+    /// discarded and compared again with what is left of it. The result is that of the
+    /// sequential order whatever the thread count.
     fn split(&self, data: &SkillData, clusters: Vec<EffectCluster>) -> Result<Vec<EffectCluster>> {
+        let batch = rayon::current_num_threads().max(1);
         let mut kept: Vec<EffectCluster> = Vec::new();
         for mut cluster in clusters {
             let mut new_clusters = Vec::new();
-            for existing in kept.iter_mut() {
-                let (existing_shared, new_shared) =
-                    self.shared_starts(data, &existing.samples, &cluster.samples)?;
-                if is_mixed(&existing_shared) {
-                    let (shared, rest) = divide(existing, &existing_shared);
-                    *existing = rest;
-                    new_clusters.push(shared);
+            let mut next = 0;
+            while next < kept.len() {
+                let end = (next + batch).min(kept.len());
+                let tests: Vec<Option<(Vec<bool>, Vec<bool>)>> = kept[next..end]
+                    .par_iter()
+                    .map(|existing| {
+                        // Start states farther than ε apart share no DBSCAN cluster, and
+                        // neither side is split.
+                        if self.starts_apart(data, &existing.samples, &cluster.samples) {
+                            return Ok(None);
+                        }
+                        self.shared_starts(data, &existing.samples, &cluster.samples)
+                            .map(Some)
+                    })
+                    .collect::<Result<_>>()?;
+                let mut resume = end;
+                for (k, test) in (next..end).zip(tests) {
+                    let Some((existing_shared, new_shared)) = test else {
+                        continue;
+                    };
+                    if is_mixed(&existing_shared) {
+                        let (shared, rest) = divide(&kept[k], &existing_shared);
+                        kept[k] = rest;
+                        new_clusters.push(shared);
+                    }
+                    if is_mixed(&new_shared) {
+                        let (shared, rest) = divide(&cluster, &new_shared);
+                        new_clusters.push(shared);
+                        cluster = rest;
+                        resume = k + 1;
+                        break;
+                    }
                 }
-                if is_mixed(&new_shared) {
-                    let (shared, rest) = divide(&cluster, &new_shared);
-                    new_clusters.push(shared);
-                    cluster = rest;
-                }
+                next = resume;
             }
             new_clusters.push(cluster);
             kept.extend(new_clusters);
@@ -309,39 +339,58 @@ impl OptionPartitioner {
         data: &SkillData,
         clusters: Vec<EffectCluster>,
     ) -> Result<Vec<SubgoalPartition>> {
-        let alone: Vec<usize> = clusters
-            .iter()
-            .map(|c| Ok(self.start_clusters(data, &c.samples, &[])?.n_clusters()))
+        // Each cluster's start states alone, and every pair's together, are independent DBSCAN
+        // fits: they run in parallel, and the unions below follow the pairs' order.
+        let alone: Vec<Clustering> = clusters
+            .par_iter()
+            .map(|c| self.start_clusters(data, &c.samples, &[]))
+            .collect::<Result<_>>()?;
+        let count = |i: usize| alone[i].n_clusters();
+        let pairs: Vec<(usize, usize)> = (0..clusters.len())
+            .flat_map(|i| (i + 1..clusters.len()).map(move |j| (i, j)))
+            .filter(|&(i, j)| count(i) > 0 && count(j) > 0)
+            .collect();
+        // Start states farther than ε apart cluster together as they do alone, into
+        // `count(i) + count(j)` clusters, more than either count: such a pair never merges.
+        let merges: Vec<bool> = pairs
+            .par_iter()
+            .map(|&(i, j)| {
+                if self.starts_apart(data, &clusters[i].samples, &clusters[j].samples) {
+                    return Ok(false);
+                }
+                let together = self
+                    .start_clusters(data, &clusters[i].samples, &clusters[j].samples)?
+                    .n_clusters();
+                Ok(together <= count(i).max(count(j)))
+            })
             .collect::<Result<_>>()?;
         let mut parent: Vec<usize> = (0..clusters.len()).collect();
         let union = |parent: &mut Vec<usize>, i: usize, j: usize| {
             let (ri, rj) = (find(parent, i), find(parent, j));
             parent[ri.max(rj)] = ri.min(rj);
         };
-        for i in 0..clusters.len() {
-            for j in i + 1..clusters.len() {
-                if alone[i] == 0 || alone[j] == 0 {
-                    continue;
-                }
-                let together = self
-                    .start_clusters(data, &clusters[i].samples, &clusters[j].samples)?
-                    .n_clusters();
-                if together <= alone[i].max(alone[j]) {
-                    union(&mut parent, i, j);
-                }
-            }
+        for (&(i, j), _) in pairs.iter().zip(&merges).filter(|(_, m)| **m) {
+            union(&mut parent, i, j);
         }
         // A cluster too small for its start states to form a DBSCAN cluster would pass the test
         // above with every other cluster and chain unrelated partitions together; it joins only
         // the first cluster whose start states take in all of its own.
         for i in 0..clusters.len() {
-            if alone[i] != 0 {
+            if count(i) != 0 {
                 continue;
             }
-            for j in (0..clusters.len()).filter(|&j| j != i && alone[j] > 0) {
-                let (shared, _) =
-                    self.shared_starts(data, &clusters[i].samples, &clusters[j].samples)?;
-                if shared.iter().all(|&s| s) {
+            for j in (0..clusters.len()).filter(|&j| j != i && count(j) > 0) {
+                // Apart, cluster i's start states are all noise together as alone, and
+                // `shared_starts` counts them shared exactly when cluster j has noise too.
+                let taken_in =
+                    if self.starts_apart(data, &clusters[i].samples, &clusters[j].samples) {
+                        alone[j].labels().iter().any(Option::is_none)
+                    } else {
+                        let (shared, _) =
+                            self.shared_starts(data, &clusters[i].samples, &clusters[j].samples)?;
+                        shared.iter().all(|&s| s)
+                    };
+                if taken_in {
                     union(&mut parent, i, j);
                     break;
                 }
@@ -363,6 +412,45 @@ impl OptionPartitioner {
 
     fn start_clusters(&self, data: &SkillData, a: &[usize], b: &[usize]) -> Result<Clustering> {
         self.start.fit(stack_starts(data, a, b).view())
+    }
+
+    /// Whether every start state of `a` lies farther than the start clustering's ε from every
+    /// start state of `b`, shown by their bounding boxes: then no DBSCAN neighbourhood of the
+    /// union crosses between them, and DBSCAN clusters the union exactly as it clusters each
+    /// alone. The box gap is computed as the kd-tree bounds distances (per variable, the
+    /// rounded difference of the facing box sides, squared, added in index order), and
+    /// rounding is monotone, so a gap above ε² bounds the computed distance of every pair
+    /// (`crate::kd_tree`'s exactness argument). Far cheaper than a DBSCAN of the union; most
+    /// pairs of one θ range start in different situations.
+    fn starts_apart(&self, data: &SkillData, a: &[usize], b: &[usize]) -> bool {
+        let bounds = |rows: &[usize]| -> Option<(Vec<f64>, Vec<f64>)> {
+            let (first, rest) = rows.split_first()?;
+            let row = data.before.row(*first);
+            let (mut lo, mut hi) = (row.to_vec(), row.to_vec());
+            for &i in rest {
+                for ((l, h), &x) in lo.iter_mut().zip(hi.iter_mut()).zip(data.before.row(i)) {
+                    *l = l.min(x);
+                    *h = h.max(x);
+                }
+            }
+            Some((lo, hi))
+        };
+        let (Some((alo, ahi)), Some((blo, bhi))) = (bounds(a), bounds(b)) else {
+            return false;
+        };
+        let mut gap2 = 0.0;
+        for v in 0..alo.len() {
+            let g = if blo[v] > ahi[v] {
+                blo[v] - ahi[v]
+            } else if alo[v] > bhi[v] {
+                alo[v] - bhi[v]
+            } else {
+                0.0
+            };
+            gap2 += g * g;
+        }
+        let eps = self.start.params().eps;
+        gap2 > eps * eps
     }
 }
 

@@ -305,3 +305,52 @@ fn changes_count_relative_to_each_variables_spread() {
     assert_eq!(clusters[0].mask, vec![0]);
     assert_eq!(clusters[0].samples.len(), 60);
 }
+
+/// Effects over five start regions, three of them beside one another within ε (so their
+/// comparisons need a DBSCAN of the union) and two far away (decided by their bounding boxes),
+/// with effects shared in part between neighbouring regions and a few stray samples: the
+/// partitions are the same on 1, 2 and 3 threads. On one thread the comparisons of a new
+/// cluster with the kept ones run one at a time in order, the sequential algorithm; on more
+/// they run in batches whose tail is redone after a split.
+#[test]
+fn split_and_merge_is_the_same_on_any_number_of_threads() {
+    let mut r = rng(17);
+    let (mut before, mut after) = (Vec::new(), Vec::new());
+    for i in 0..900 {
+        let region = i % 5;
+        let s = [0.0, 0.25, 0.5, 5.0, 9.0][region] + r.random_range(-0.1..0.1);
+        let e = match (region, i % 4) {
+            (0 | 1, 0) => 10.0,
+            (1 | 2, _) => 20.0,
+            (3, 1 | 2) => 30.0,
+            (_, k) => 40.0 + 10.0 * k as f64,
+        } + r.random_range(-0.1..0.1);
+        before.push(vec![s, 0.0]);
+        after.push(vec![s, e]);
+    }
+    // Strays: starts between the regions, effects of their own.
+    for k in 0..6 {
+        before.push(vec![2.0 + k as f64, 0.0]);
+        after.push(vec![2.0 + k as f64, 10.0 + 3.0 * k as f64]);
+    }
+    let n = before.len();
+    let data = common::skill_data(
+        Array2::zeros((n, 0)),
+        common::matrix(&before, 2),
+        common::matrix(&after, 2),
+    );
+    let op = params().check().unwrap();
+    let all: Vec<usize> = (0..n).collect();
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| op.partition(&data, &all).unwrap())
+    };
+    let one = run(1);
+    assert!(one.len() >= 4, "{} partitions", one.len());
+    assert!(one.iter().any(|p| p.outcomes.len() >= 2));
+    assert_eq!(run(2), one);
+    assert_eq!(run(3), one);
+}

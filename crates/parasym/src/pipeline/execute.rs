@@ -92,7 +92,7 @@ pub fn run_closed_loop<E: Environment>(
     let mut r = rng::rng(seed);
     let mut state = begin(env, start, &mut r)?;
     let mut thetas = Vec::new();
-    let index = SymbolIndex::new(&learned.factors, &learned.groundings);
+    let index = learned.symbol_index();
     for _ in 0..max_steps {
         if goal(&state) {
             break;

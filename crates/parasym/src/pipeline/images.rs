@@ -322,12 +322,14 @@ impl Images {
 
     /// Predicts the open-loop success of `plan` (Equation 2 from the images; module docs):
     /// particles start at `starts` in turn and are carried through every step; the share whose
-    /// final state satisfies `goal` is returned. `None` when `starts` is empty, a start
-    /// state does not have the model's number of variables, or `params.particles` is 0.
+    /// final state satisfies `goal` is returned. A state's symbols are read with `symbols`, the
+    /// index of the model's symbols and their groundings ([`crate::Learned::symbol_index`]).
+    /// `None` when `starts` is empty, a start state does not have the model's number of
+    /// variables, or `params.particles` is 0.
     pub fn open_loop(
         &self,
         model: &SymbolicModel,
-        symbols: (&[crate::pipeline::factors::Factor], &[SymbolGrounding]),
+        symbols: (&SymbolIndex, &[SymbolGrounding]),
         starts: &[State],
         plan: &Plan,
         goal: GoalTest<'_>,
@@ -346,8 +348,7 @@ impl Images {
         // where the wider one's are spread out: at 10⁶ catapult shots (seed 3) a plan measured
         // 1.000 over 200 runs was predicted 0.369 against 64 samples per symbol, and 1.000
         // against all of them.
-        let groundings: &[SymbolGrounding] = symbols.1;
-        let index = SymbolIndex::new(symbols.0, groundings);
+        let (index, groundings) = symbols;
         // A state's symbol on each of `factors`.
         let situation = |s: &[f64], factors: &[usize]| -> Vec<usize> {
             factors
@@ -436,7 +437,7 @@ impl Images {
                 groups,
             });
         }
-        let holds = |s: &[f64], l: &Literal| literal_holds(&index, groundings, s, l);
+        let holds = |s: &[f64], l: &Literal| literal_holds(index, groundings, s, l);
         let reached = |s: &[f64]| match goal {
             GoalTest::Literals(goal) => goal.iter().all(|l| holds(s, l)),
             GoalTest::Predicates(space, goal) => {
@@ -977,13 +978,14 @@ mod tests {
     fn the_image_of_the_step_before_decides_the_next_steps_success() {
         let images = Images::from_dataset(&world(), None, 1);
         let (model, factors, groundings) = model();
+        let index = SymbolIndex::new(&factors, &groundings);
         let goal = [Literal::pos(SymbolId(2))];
         let params = ImageParams::default();
         let predict = |p: &Plan| {
             images
                 .open_loop(
                     &model,
-                    (&factors, &groundings),
+                    (&index, &groundings),
                     &starts(),
                     p,
                     GoalTest::Literals(&goal),
@@ -1010,12 +1012,13 @@ mod tests {
     fn a_prediction_is_the_same_whatever_the_thread_count() {
         let images = Images::from_dataset(&world(), None, 1);
         let (model, factors, groundings) = model();
+        let index = SymbolIndex::new(&factors, &groundings);
         let goal = [Literal::pos(SymbolId(2))];
         let p = plan(&[(1, "reach")]);
         let run = || {
             images.open_loop(
                 &model,
-                (&factors, &groundings),
+                (&index, &groundings),
                 &starts(),
                 &p,
                 GoalTest::Literals(&goal),
@@ -1034,9 +1037,10 @@ mod tests {
     fn no_start_no_prediction_and_an_untried_skill_is_named() {
         let images = Images::from_dataset(&world(), None, 1);
         let (model, factors, groundings) = model();
+        let index = SymbolIndex::new(&factors, &groundings);
         let goal = [Literal::pos(SymbolId(2))];
         let p = plan(&[(1, "reach")]);
-        let symbols = (&factors[..], &groundings[..]);
+        let symbols = (&index, &groundings[..]);
         let params = ImageParams::default();
         assert!(
             images

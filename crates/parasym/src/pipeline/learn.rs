@@ -68,6 +68,15 @@ pub struct PlanBound {
 }
 
 impl Learned {
+    /// The index that reads a state's symbols ([`SymbolIndex`](crate::pipeline::symbols::SymbolIndex)
+    /// over `factors` and `groundings`), built on the first call and kept: at 10⁶ catapult
+    /// shots a model's factors hold about 270,000 samples each, and building the index costs
+    /// more than the plan it serves. It reflects `factors` and `groundings` as they were at the
+    /// first call; a clone builds its own, so change a clone, not a model already asked.
+    pub fn symbol_index(&self) -> &crate::pipeline::symbols::SymbolIndex {
+        self.index.get_or_build(&self.factors, &self.groundings)
+    }
+
     /// Equation 2 from the data's images: `plan`'s open-loop success predicted by carrying
     /// states from `starts` through it ([`crate::pipeline::images`]). Without `starts`, the
     /// data's episode start states whose symbols are `problem.start`. `None` when the model
@@ -102,8 +111,7 @@ impl Learned {
                 let mut want = problem.start.clone();
                 want.sort_unstable();
                 want.dedup();
-                let index =
-                    crate::pipeline::symbols::SymbolIndex::new(&self.factors, &self.groundings);
+                let index = self.symbol_index();
                 kept = images
                     .start_states()
                     .into_iter()
@@ -122,7 +130,7 @@ impl Learned {
         };
         images.open_loop(
             &self.model,
-            (&self.factors, &self.groundings),
+            (self.symbol_index(), &self.groundings),
             starts,
             plan,
             test,
@@ -194,6 +202,10 @@ pub struct Learned {
     pub images: Option<crate::pipeline::images::Images>,
     /// Wall-clock seconds per stage.
     pub stage_seconds: StageTimes,
+    /// The index of `groundings` over `factors`, built on first use ([`Learned::symbol_index`])
+    /// and not saved.
+    #[serde(skip)]
+    index: crate::pipeline::symbols::IndexCache,
 }
 
 /// One situation the data's episodes start in.
@@ -671,6 +683,7 @@ pub(crate) fn learn(
         )),
         resolution: auto.map(|a| a.resolution),
         stage_seconds: times,
+        index: Default::default(),
     };
     Ok((learned, preconditions))
 }

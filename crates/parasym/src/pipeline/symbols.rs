@@ -442,6 +442,44 @@ impl SymbolIndex {
     }
 }
 
+/// A [`SymbolIndex`] built on first use and then kept, for a value that owns the factors and
+/// groundings it indexes ([`crate::Learned`]). It is a cache of what those determine, so it
+/// never makes two values unequal; a clone starts empty, since a clone is often made to be
+/// changed (a model extended with goal symbols).
+#[derive(Default)]
+pub(crate) struct IndexCache(std::sync::OnceLock<SymbolIndex>);
+
+impl Clone for IndexCache {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl IndexCache {
+    /// The index, built from `factors` and `symbols` on the first call.
+    pub(crate) fn get_or_build(
+        &self,
+        factors: &[crate::pipeline::factors::Factor],
+        symbols: &[SymbolGrounding],
+    ) -> &SymbolIndex {
+        self.0.get_or_init(|| SymbolIndex::new(factors, symbols))
+    }
+}
+
+impl PartialEq for IndexCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for IndexCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("IndexCache")
+            .field("built", &self.0.get().is_some())
+            .finish()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
@@ -611,5 +649,26 @@ mod tests {
             build_symbols(&sets, 1, &Lossy, 1, &|_, _| false),
             Err(Error::Model(_))
         ));
+    }
+
+    /// The cache builds its index once, answers as a fresh index does, never makes two values
+    /// unequal, and a clone starts empty.
+    #[test]
+    fn the_index_cache_builds_once_and_a_clone_builds_its_own() {
+        let (factors, symbols) = grid_symbols(5);
+        let cache = IndexCache::default();
+        let first: *const SymbolIndex = cache.get_or_build(&factors, &symbols);
+        let second: *const SymbolIndex = cache.get_or_build(&factors, &[]);
+        assert!(std::ptr::eq(first, second));
+        let fresh = SymbolIndex::new(&factors, &symbols);
+        let state = [0.25, -0.5, 0.375];
+        assert_eq!(
+            cache.get_or_build(&factors, &symbols).symbols(&state),
+            fresh.symbols(&state)
+        );
+        let copy = cache.clone();
+        assert_eq!(format!("{copy:?}"), "IndexCache { built: false }");
+        assert_eq!(format!("{cache:?}"), "IndexCache { built: true }");
+        assert_eq!(copy, cache);
     }
 }
