@@ -124,8 +124,8 @@ pub fn stability_selection(
 /// settled, that is once neither selecting a feature in every remaining resample nor in none
 /// could move its frequency across the threshold. Each resample draws from its own generator,
 /// so the counts after any batch are those of the full run's first resamples, and the selection
-/// equals the full run's. A feature chosen in nearly every resample or in nearly none is
-/// settled after just over half of them (276 of the paper's 500 at its 0.55 threshold).
+/// equals the full run's. At the paper's 500 resamples and 0.55 threshold a feature chosen in
+/// every resample is settled after 276 of them, one chosen in none after 225.
 /// Returns the selected features (ascending) and the number of resamples run.
 ///
 /// # Errors
