@@ -323,7 +323,7 @@ impl Images {
     /// Predicts the open-loop success of `plan` (Equation 2 from the images; module docs):
     /// particles start at `starts` in turn and are carried through every step; the share whose
     /// final state satisfies `goal` is returned. A state's symbols are read with `symbols`, the
-    /// index of the model's symbols and their groundings ([`crate::Learned::symbol_index`]).
+    /// index of the model's symbols and their groundings ([`crate::pipeline::Learned::symbol_index`]).
     /// `None` when `starts` is empty, a start state does not have the model's number of
     /// variables, or `params.particles` is 0.
     pub fn open_loop(

@@ -443,7 +443,7 @@ impl SymbolIndex {
 }
 
 /// A [`SymbolIndex`] built on first use and then kept, for a value that owns the factors and
-/// groundings it indexes ([`crate::Learned`]). It is a cache of what those determine, so it
+/// groundings it indexes ([`crate::pipeline::Learned`]). It is a cache of what those determine, so it
 /// never makes two values unequal; a clone starts empty, since a clone is often made to be
 /// changed (a model extended with goal symbols).
 #[derive(Default)]
