@@ -309,11 +309,11 @@ impl ThetaPartitioner {
         if mask.is_empty() {
             return None;
         }
-        let effect = data.after.select(Axis(1), mask);
         Some(subgoal_test_rows_all(
             data.theta.view(),
             data.before.view(),
-            effect.view(),
+            data.after.view(),
+            mask,
             samples,
             self.params.regression.alpha,
         ))

@@ -414,11 +414,12 @@ pub fn subgoal_test(
     check_inputs(theta, start, effect)?;
     let n = theta.nrows();
     let rows: Vec<usize> = (0..n).collect();
+    let columns: Vec<usize> = (0..effect.ncols()).collect();
     Ok(partial_f(
         |r, c| theta[[r, c]],
         theta.ncols(),
         start,
-        effect,
+        (effect, &columns),
         &rows,
         alpha,
     ))
@@ -432,15 +433,19 @@ pub(crate) fn subgoal_test_rows(
     rows: &[usize],
     alpha: f64,
 ) -> SubgoalTest {
-    partial_f(|r, _| theta[r], 1, start, effect, rows, alpha)
+    let columns: Vec<usize> = (0..effect.ncols()).collect();
+    partial_f(|r, _| theta[r], 1, start, (effect, &columns), rows, alpha)
 }
 
 /// [`subgoal_test`] on the given rows of already checked data, with all of θ's columns (the
-/// restricted model regresses the effect on every θ dimension of a box).
+/// restricted model regresses the effect on every θ dimension of a box), the effect being the
+/// `mask` columns of `after`. Read in place: a copy of the mask's columns would copy every row
+/// of the skill for each outcome (at 10⁶ catapult shots a fifth of the partition stage).
 pub(crate) fn subgoal_test_rows_all(
     theta: ArrayView2<'_, f64>,
     start: ArrayView2<'_, f64>,
-    effect: ArrayView2<'_, f64>,
+    after: ArrayView2<'_, f64>,
+    mask: &[usize],
     rows: &[usize],
     alpha: f64,
 ) -> SubgoalTest {
@@ -448,17 +453,18 @@ pub(crate) fn subgoal_test_rows_all(
         |r, c| theta[[r, c]],
         theta.ncols(),
         start,
-        effect,
+        (after, mask),
         rows,
         alpha,
     )
 }
 
+/// The partial F-test on `rows`; the effect is the given columns of its matrix.
 fn partial_f(
     theta: impl Fn(usize, usize) -> f64,
     theta_cols: usize,
     start: ArrayView2<'_, f64>,
-    effect: ArrayView2<'_, f64>,
+    (effect, columns): (ArrayView2<'_, f64>, &[usize]),
     rows: &[usize],
     alpha: f64,
 ) -> SubgoalTest {
@@ -470,8 +476,9 @@ fn partial_f(
     let extra: Vec<Vec<f64>> = (0..start.ncols())
         .map(|c| rows.iter().map(|&r| start[[r, c]]).collect())
         .collect();
-    let ys: Vec<Vec<f64>> = (0..effect.ncols())
-        .map(|c| rows.iter().map(|&r| effect[[r, c]]).collect())
+    let ys: Vec<Vec<f64>> = columns
+        .iter()
+        .map(|&c| rows.iter().map(|&r| effect[[r, c]]).collect())
         .collect();
     let fit = nested_least_squares(restricted, extra, ys);
     let q = fit.rank_full - fit.rank_restricted;
