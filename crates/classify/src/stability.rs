@@ -110,9 +110,7 @@ pub fn stability_selection(
         .iter()
         .map(|&c| c as f64 / params.resamples as f64)
         .collect();
-    let selected = (0..frequencies.len())
-        .filter(|&j| frequencies[j] > params.threshold)
-        .collect();
+    let selected = selected(&counts, params);
     Ok(Stability {
         frequencies,
         selected,
@@ -137,10 +135,20 @@ pub fn stability_selected(
     seed: u64,
 ) -> Result<(Vec<usize>, usize)> {
     let (counts, run) = resample_counts(x, y, params, seed, true)?;
-    let selected = (0..counts.len())
-        .filter(|&j| counts[j] as f64 / params.resamples as f64 > params.threshold)
-        .collect();
-    Ok((selected, run))
+    Ok((selected(&counts, params), run))
+}
+
+/// Whether a feature selected in `count` of all the resamples is kept: its frequency exceeds
+/// the threshold.
+fn kept(count: usize, params: &StabilityParams) -> bool {
+    count as f64 / params.resamples as f64 > params.threshold
+}
+
+/// The kept features, ascending, from each feature's count over all the resamples.
+fn selected(counts: &[usize], params: &StabilityParams) -> Vec<usize> {
+    (0..counts.len())
+        .filter(|&j| kept(counts[j], params))
+        .collect()
 }
 
 /// Resamples per batch of [`stability_selected`]: enough to keep both cores busy, few enough
@@ -192,7 +200,6 @@ fn resample_counts(
             .collect()
     };
     let total = params.resamples;
-    let chosen = |c: usize| c as f64 / total as f64 > params.threshold;
     let batch = if settle { BATCH } else { total };
     let mut counts = vec![0usize; d];
     let mut run = 0;
@@ -206,7 +213,10 @@ fn resample_counts(
         }
         run = end;
         let left = total - run;
-        if counts.iter().all(|&c| chosen(c) == chosen(c + left)) {
+        if counts
+            .iter()
+            .all(|&c| kept(c, params) == kept(c + left, params))
+        {
             break;
         }
     }

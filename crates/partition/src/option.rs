@@ -250,18 +250,25 @@ impl OptionPartitioner {
     /// sequential order whatever the thread count.
     fn split(&self, data: &SkillData, clusters: Vec<EffectCluster>) -> Result<Vec<EffectCluster>> {
         let batch = rayon::current_num_threads().max(1);
-        let mut kept: Vec<EffectCluster> = Vec::new();
-        for mut cluster in clusters {
+        // Each kept cluster with the bounding box of its start states, made anew when it is
+        // divided.
+        let boxed = |c: EffectCluster| {
+            let b = StartBox::of(data, &c.samples);
+            (c, b)
+        };
+        let mut kept: Vec<(EffectCluster, Option<StartBox>)> = Vec::new();
+        for cluster in clusters {
+            let (mut cluster, mut cluster_box) = boxed(cluster);
             let mut new_clusters = Vec::new();
             let mut next = 0;
             while next < kept.len() {
                 let end = (next + batch).min(kept.len());
                 let tests: Vec<Option<(Vec<bool>, Vec<bool>)>> = kept[next..end]
                     .par_iter()
-                    .map(|existing| {
+                    .map(|(existing, existing_box)| {
                         // Start states farther than ε apart share no DBSCAN cluster, and
                         // neither side is split.
-                        if self.starts_apart(data, &existing.samples, &cluster.samples) {
+                        if self.apart(existing_box, &cluster_box) {
                             return Ok(None);
                         }
                         self.shared_starts(data, &existing.samples, &cluster.samples)
@@ -274,14 +281,14 @@ impl OptionPartitioner {
                         continue;
                     };
                     if is_mixed(&existing_shared) {
-                        let (shared, rest) = divide(&kept[k], &existing_shared);
-                        kept[k] = rest;
+                        let (shared, rest) = divide(&kept[k].0, &existing_shared);
+                        kept[k] = boxed(rest);
                         new_clusters.push(shared);
                     }
                     if is_mixed(&new_shared) {
                         let (shared, rest) = divide(&cluster, &new_shared);
                         new_clusters.push(shared);
-                        cluster = rest;
+                        (cluster, cluster_box) = boxed(rest);
                         resume = k + 1;
                         break;
                     }
@@ -289,9 +296,9 @@ impl OptionPartitioner {
                 next = resume;
             }
             new_clusters.push(cluster);
-            kept.extend(new_clusters);
+            kept.extend(new_clusters.into_iter().map(boxed));
         }
-        Ok(kept)
+        Ok(kept.into_iter().map(|(c, _)| c).collect())
     }
 
     /// Which start states of `a` and of `b` fall in a DBSCAN cluster of their union that both
@@ -345,6 +352,10 @@ impl OptionPartitioner {
             .par_iter()
             .map(|c| self.start_clusters(data, &c.samples, &[]))
             .collect::<Result<_>>()?;
+        let boxes: Vec<Option<StartBox>> = clusters
+            .iter()
+            .map(|c| StartBox::of(data, &c.samples))
+            .collect();
         let count = |i: usize| alone[i].n_clusters();
         let pairs: Vec<(usize, usize)> = (0..clusters.len())
             .flat_map(|i| (i + 1..clusters.len()).map(move |j| (i, j)))
@@ -355,7 +366,7 @@ impl OptionPartitioner {
         let merges: Vec<bool> = pairs
             .par_iter()
             .map(|&(i, j)| {
-                if self.starts_apart(data, &clusters[i].samples, &clusters[j].samples) {
+                if self.apart(&boxes[i], &boxes[j]) {
                     return Ok(false);
                 }
                 let together = self
@@ -382,14 +393,13 @@ impl OptionPartitioner {
             for j in (0..clusters.len()).filter(|&j| j != i && count(j) > 0) {
                 // Apart, cluster i's start states are all noise together as alone, and
                 // `shared_starts` counts them shared exactly when cluster j has noise too.
-                let taken_in =
-                    if self.starts_apart(data, &clusters[i].samples, &clusters[j].samples) {
-                        alone[j].labels().iter().any(Option::is_none)
-                    } else {
-                        let (shared, _) =
-                            self.shared_starts(data, &clusters[i].samples, &clusters[j].samples)?;
-                        shared.iter().all(|&s| s)
-                    };
+                let taken_in = if self.apart(&boxes[i], &boxes[j]) {
+                    alone[j].labels().iter().any(Option::is_none)
+                } else {
+                    let (shared, _) =
+                        self.shared_starts(data, &clusters[i].samples, &clusters[j].samples)?;
+                    shared.iter().all(|&s| s)
+                };
                 if taken_in {
                     union(&mut parent, i, j);
                     break;
@@ -414,43 +424,60 @@ impl OptionPartitioner {
         self.start.fit(stack_starts(data, a, b).view())
     }
 
-    /// Whether every start state of `a` lies farther than the start clustering's ε from every
-    /// start state of `b`, shown by their bounding boxes: then no DBSCAN neighbourhood of the
-    /// union crosses between them, and DBSCAN clusters the union exactly as it clusters each
-    /// alone. The box gap is computed as the kd-tree bounds distances (per variable, the
-    /// rounded difference of the facing box sides, squared, added in index order), and
-    /// rounding is monotone, so a gap above ε² bounds the computed distance of every pair
-    /// (`crate::kd_tree`'s exactness argument). Far cheaper than a DBSCAN of the union; most
-    /// pairs of one θ range start in different situations.
-    fn starts_apart(&self, data: &SkillData, a: &[usize], b: &[usize]) -> bool {
-        let bounds = |rows: &[usize]| -> Option<(Vec<f64>, Vec<f64>)> {
-            let (first, rest) = rows.split_first()?;
-            let row = data.before.row(*first);
-            let (mut lo, mut hi) = (row.to_vec(), row.to_vec());
-            for &i in rest {
-                for ((l, h), &x) in lo.iter_mut().zip(hi.iter_mut()).zip(data.before.row(i)) {
-                    *l = l.min(x);
-                    *h = h.max(x);
-                }
+    /// Whether every start state of one set lies farther than the start clustering's ε from
+    /// every start state of the other, shown by their bounding boxes (`None`, no start states:
+    /// not shown). Then no DBSCAN neighbourhood of the union crosses between them, and DBSCAN
+    /// clusters the union exactly as it clusters each alone. Far cheaper than a DBSCAN of the
+    /// union; most pairs of one θ range start in different situations.
+    fn apart(&self, a: &Option<StartBox>, b: &Option<StartBox>) -> bool {
+        match (a, b) {
+            (Some(a), Some(b)) => {
+                let eps = self.start.params().eps;
+                a.gap2(b) > eps * eps
             }
-            Some((lo, hi))
-        };
-        let (Some((alo, ahi)), Some((blo, bhi))) = (bounds(a), bounds(b)) else {
-            return false;
-        };
+            _ => false,
+        }
+    }
+}
+
+/// The bounding box of a set of start states ([`OptionPartitioner::apart`]).
+struct StartBox {
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+impl StartBox {
+    /// The box of the start states of `rows`; `None` for no rows.
+    fn of(data: &SkillData, rows: &[usize]) -> Option<Self> {
+        let (first, rest) = rows.split_first()?;
+        let row = data.before.row(*first);
+        let (mut lo, mut hi) = (row.to_vec(), row.to_vec());
+        for &i in rest {
+            for ((l, h), &x) in lo.iter_mut().zip(hi.iter_mut()).zip(data.before.row(i)) {
+                *l = l.min(x);
+                *h = h.max(x);
+            }
+        }
+        Some(Self { lo, hi })
+    }
+
+    /// The squared gap between two boxes, computed as the kd-tree bounds distances (per
+    /// variable, the rounded difference of the facing sides, squared, added in index order).
+    /// Rounding is monotone, so no pair of points, one in each box, has a smaller computed
+    /// squared distance (`crate::kd_tree`'s exactness argument).
+    fn gap2(&self, other: &Self) -> f64 {
         let mut gap2 = 0.0;
-        for v in 0..alo.len() {
-            let g = if blo[v] > ahi[v] {
-                blo[v] - ahi[v]
-            } else if alo[v] > bhi[v] {
-                alo[v] - bhi[v]
+        for v in 0..self.lo.len() {
+            let g = if other.lo[v] > self.hi[v] {
+                other.lo[v] - self.hi[v]
+            } else if self.lo[v] > other.hi[v] {
+                self.lo[v] - other.hi[v]
             } else {
                 0.0
             };
             gap2 += g * g;
         }
-        let eps = self.start.params().eps;
-        gap2 > eps * eps
+        gap2
     }
 }
 

@@ -151,8 +151,7 @@ pub fn plan_steps(
     plans: &[PlanFigure<'_>],
     path: &Path,
 ) -> Result<bool> {
-    use parasym::pipeline::symbols::SymbolIndex;
-    let index = SymbolIndex::new(&learned.factors, &learned.groundings);
+    let index = learned.symbol_index();
     let symbols = |s: &[f64]| -> Vec<usize> { index.describe(s) };
     let holds = |lits: &[pamdp_core::Literal], have: &[usize]| {
         lits.iter()
