@@ -105,6 +105,9 @@
 //!
 //! - [`estimate`]: [`Estimate`], the [`Objective`] trait, [`Intersection`].
 //! - [`curve`]: [`SampledCurve`], a curve on a grid with standard errors.
+//! - [`cuts`]: the intersection on a skill's own data: [`PairCut`]s where Inter(o_i, θ, o_j)
+//!   changes ([`cuts::pair_cuts`], [`cuts::pair_boxes`]) and where a rare outcome is likely
+//!   ([`cuts::outcome_cuts`], [`cuts::outcome_boxes`]), with their [`CutParams`].
 //! - [`search`]: [`grid_search`] and [`SearchResult`].
 //! - [`lipschitz`]: [`estimate_lipschitz`] and [`LipschitzEstimate`].
 //! - [`bounds`]: Lemma 1, Theorem 3 and their inverse.
@@ -120,6 +123,7 @@
 pub mod boosted;
 pub mod bounds;
 pub mod curve;
+pub mod cuts;
 pub mod error;
 pub mod estimate;
 pub mod lipschitz;
@@ -132,6 +136,7 @@ pub mod search;
 pub use boosted::{BoostedClassifier, boosted_ranges};
 pub use bounds::{covering_radius, delta_for_error, lemma1_bound, theorem3_bound};
 pub use curve::SampledCurve;
+pub use cuts::{CutParams, Cuts, Initiation, PairCut};
 pub use error::{Error, Result};
 pub use estimate::{Estimate, Intersection, Objective};
 pub use lipschitz::{LipschitzEstimate, estimate_lipschitz};

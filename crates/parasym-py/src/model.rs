@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use parasym::pipeline::intersection::Cuts;
+use parasym::pipeline::Cuts;
 use parasym::pipeline::{Learned, Overrides, Pipeline, Predicate, Preset};
 use parasym::report::{PlanReport, PredictedBy};
 use pyo3::exceptions::PyValueError;

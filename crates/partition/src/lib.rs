@@ -21,6 +21,9 @@
 //!   indices and outcome probabilities. One θ is cut into intervals; θ of two or more
 //!   dimensions into axis-aligned boxes ([`boxes`]: the leaves of a classification tree of the
 //!   effect labels on θ).
+//! - [`cut_pieces`] — partition surgery: a partition cut at θ ranges or boxes found elsewhere
+//!   (the intersection's cuts), each piece with its outcomes restricted to its samples
+//!   ([`pieces`]).
 //!
 //! Every algorithm takes a `Params` struct with the paper's defaults, validated by `check()`.
 //!
@@ -84,6 +87,7 @@ pub mod kd_tree;
 pub mod option;
 pub mod params;
 pub mod partitioner;
+pub mod pieces;
 pub mod regression;
 pub mod resolution;
 
@@ -93,5 +97,6 @@ pub use error::{CoreError, PartitionError, Result};
 pub use option::{EffectCluster, OptionPartitioner, SubgoalPartition};
 pub use params::{CutMethod, DbscanParams, OptionParams, PartitionParams, RegressionParams};
 pub use partitioner::{ThetaPartition, ThetaPartitioner, join_small_ranges};
+pub use pieces::{PieceCut, box_piece, cut_pieces};
 pub use regression::{RegressionClustering, SubgoalTest, ThetaSegment, subgoal_test};
 pub use resolution::{ResolutionParams, resolution};

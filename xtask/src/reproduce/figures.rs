@@ -4,8 +4,8 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use intersect::cuts::knn_mean;
 use parasym::pipeline::Learned;
-use parasym::pipeline::intersection::knn_mean;
 use plotters::prelude::*;
 
 /// Writes `symbols.png` (one histogram panel per symbol and variable) and

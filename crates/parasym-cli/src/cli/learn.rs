@@ -7,7 +7,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::output::{OUTPUTS, OutputFolder};
-use parasym::pipeline::intersection::Cuts;
+use parasym::pipeline::Cuts;
 use parasym::pipeline::{Overrides, Pipeline, Preset};
 
 /// Arguments of `parasym learn`.

@@ -34,10 +34,10 @@ pub struct LearnedPartition {
     /// did): for each, the next partition (`next`, its first piece's index in
     /// [`Learned::partitions`]), the θ range after which it can run, and the acceptances.
     #[serde(default)]
-    pub cut_by: Vec<crate::pipeline::intersection::PairCut>,
+    pub cut_by: Vec<intersect::PairCut>,
     /// K̂ and Δ of the θ search's curve (see [`ThetaChoice::lipschitz`]), or, for a piece the
     /// skill intersection cut whose θ search found nothing to search, of its Inter(θ) curve
-    /// ([`PairCut::lipschitz`](crate::pipeline::intersection::PairCut::lipschitz)); `None`
+    /// ([`PairCut::lipschitz`](intersect::PairCut::lipschitz)); `None`
     /// when nothing was searched.
     #[serde(default)]
     pub theta_lipschitz: Option<(f64, f64)>,
@@ -325,9 +325,9 @@ impl std::fmt::Display for LearnWarning {
 /// A skill's partitions, or `None` when the skill is left out, with what was left out.
 type SkillOutcome = (Option<SkillPartitions>, Vec<LearnWarning>);
 
-struct SkillPartitions {
-    data: SkillData,
-    partitions: Vec<Partition>,
+pub(super) struct SkillPartitions {
+    pub(super) data: SkillData,
+    pub(super) partitions: Vec<Partition>,
 }
 
 pub(crate) fn learn(
@@ -411,7 +411,7 @@ pub(crate) fn learn(
     let t = std::time::Instant::now();
     let (per_skill, flat, preconditions, cut_by) = {
         let _s = tracing::info_span!("intersection").entered();
-        intersection_cuts(pipe, per_skill, &flat, preconditions)?
+        crate::pipeline::cuts::intersection_cuts(pipe, per_skill, &flat, preconditions)?
     };
     timed(Stage::Intersection, &mut times, t);
 
@@ -688,28 +688,6 @@ pub(crate) fn learn(
     Ok((learned, preconditions))
 }
 
-/// Each skill's initiation set ([`intersection::Initiation`]) from its partitions'
-/// preconditions (`preconditions` in `flat` order).
-fn initiations<'a>(
-    per_skill: &[SkillPartitions],
-    flat: &[(usize, usize)],
-    preconditions: &[&'a dyn PreconditionModel],
-) -> Vec<crate::pipeline::intersection::Initiation<'a>> {
-    per_skill
-        .iter()
-        .enumerate()
-        .filter_map(|(k, sp)| {
-            let pre: Vec<&dyn PreconditionModel> = flat
-                .iter()
-                .zip(preconditions)
-                .filter(|((kk, _), _)| *kk == k)
-                .map(|(_, p)| *p)
-                .collect();
-            crate::pipeline::intersection::Initiation::new(&sp.data, pre)
-        })
-        .collect()
-}
-
 /// For each grounding set, which side of each intersection cut its partition lies on: per next
 /// partition o_j that cut a partition, +1 when the set's partition is the piece after which o_j
 /// can run, −1 when it is a piece after which o_j cannot; start sets and partitions no cut made
@@ -717,7 +695,7 @@ fn initiations<'a>(
 /// precondition accepts differently (mean acceptance apart by `min_gain`) are not one symbol;
 /// see the effects stage of `learn`.
 fn cut_sides(
-    cut_by: &[Vec<crate::pipeline::intersection::PairCut>],
+    cut_by: &[Vec<intersect::PairCut>],
     ranges: &[ThetaRange],
     sets: &[GroundingSet],
 ) -> Vec<std::collections::BTreeMap<usize, bool>> {
@@ -744,156 +722,6 @@ fn cut_sides(
             Source::Start => Default::default(),
         })
         .collect()
-}
-
-/// What the intersection cuts leave: the partitions per skill, the flat list, each
-/// partition's precondition (a piece shares its parent's) and the cuts behind each piece.
-type Cut = (
-    Vec<SkillPartitions>,
-    Vec<(usize, usize)>,
-    Vec<std::sync::Arc<dyn PreconditionModel>>,
-    Vec<Vec<crate::pipeline::intersection::PairCut>>,
-);
-
-/// Step 2b: for every partition of a skill with one θ dimension, the ranges of θ after which
-/// another partition's precondition accepts its image ([`intersection::pair_cuts`]) and where
-/// one of its outcomes is likely ([`intersection::outcome_cuts`]); the partition is split at
-/// their ends ([`intersection::split`]). Pieces keep their parent's
-/// precondition: they start where it started.
-fn intersection_cuts(
-    pipe: &Pipeline,
-    mut per_skill: Vec<SkillPartitions>,
-    flat: &[(usize, usize)],
-    preconditions: Vec<std::sync::Arc<dyn PreconditionModel>>,
-) -> Result<Cut, Error> {
-    use crate::pipeline::intersection;
-    let params = &pipe.intersection;
-    params.check()?;
-    let none = || vec![Vec::new(); flat.len()];
-    if !params.enabled && !params.outcomes {
-        return Ok((per_skill, flat.to_vec(), preconditions, none()));
-    }
-    let min_side = pipe.min_partition_samples.max(3);
-    let next: Vec<&dyn PreconditionModel> = preconditions.iter().map(|m| m.as_ref()).collect();
-    // Each skill's initiation set, by the index of its first partition (what a cut names).
-    let inits = initiations(&per_skill, flat, &next);
-    let keyed: Vec<(usize, &intersection::Initiation<'_>)> = inits
-        .iter()
-        .filter_map(|init| {
-            let first = flat
-                .iter()
-                .position(|&(k, _)| per_skill[k].data.skill == init.skill)?;
-            Some((first, init))
-        })
-        .collect();
-    let found: Vec<Vec<intersection::PairCut>> = flat
-        .par_iter()
-        .enumerate()
-        .map(|(i, &(k, p))| {
-            let part = &per_skill[k].partitions[p];
-            let mut changed: Vec<usize> = part
-                .outcomes
-                .iter()
-                .flat_map(|o| o.mask.iter().copied())
-                .collect();
-            changed.sort_unstable();
-            changed.dedup();
-            let mut cuts = if params.enabled {
-                let mut c = intersection::pair_cuts(
-                    &per_skill[k].data,
-                    part,
-                    &changed,
-                    &next,
-                    params,
-                    min_side,
-                )?;
-                c.extend(intersection::pair_boxes(
-                    &per_skill[k].data,
-                    part,
-                    &changed,
-                    &keyed,
-                    params,
-                    min_side,
-                )?);
-                c
-            } else {
-                Vec::new()
-            };
-            cuts.retain(|c| c.next != i);
-            if params.outcomes {
-                cuts.extend(intersection::outcome_cuts(
-                    &per_skill[k].data,
-                    part,
-                    i,
-                    params,
-                    min_side,
-                )?);
-                cuts.extend(intersection::outcome_boxes(
-                    &per_skill[k].data,
-                    part,
-                    i,
-                    params,
-                    min_side,
-                ));
-            }
-            Ok(cuts)
-        })
-        .collect::<Result<_, Error>>()?;
-    if found.iter().all(Vec::is_empty) {
-        return Ok((per_skill, flat.to_vec(), preconditions, none()));
-    }
-    let mut new_flat = Vec::new();
-    let mut new_pre = Vec::new();
-    let mut new_cut_by = Vec::new();
-    // The first piece of each old partition, to name the next partition in `cut_by`.
-    let mut first_piece = vec![0usize; flat.len()];
-    let mut pieces_of: Vec<Vec<Partition>> = Vec::with_capacity(flat.len());
-    for (i, &(k, p)) in flat.iter().enumerate() {
-        let part = &per_skill[k].partitions[p];
-        pieces_of.push(intersection::pieces(
-            &per_skill[k].data,
-            part,
-            &found[i],
-            pipe.min_partition_samples,
-            params.min_tolerance,
-        ));
-    }
-    let mut next_index = 0;
-    for (i, pieces) in pieces_of.iter().enumerate() {
-        first_piece[i] = next_index;
-        next_index += pieces.len();
-    }
-    let mut per_skill_parts: Vec<Vec<Partition>> = vec![Vec::new(); per_skill.len()];
-    for (i, (&(k, _), pieces)) in flat.iter().zip(pieces_of).enumerate() {
-        let cut_by: Vec<intersection::PairCut> = if pieces.len() > 1 {
-            found[i]
-                .iter()
-                .map(|c| intersection::PairCut {
-                    next: first_piece[c.next],
-                    ..c.clone()
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-        if pieces.len() > 1 {
-            tracing::debug!(
-                partition = i,
-                pieces = pieces.len(),
-                "cut by the intersection"
-            );
-        }
-        for piece in pieces {
-            new_flat.push((k, per_skill_parts[k].len()));
-            per_skill_parts[k].push(piece);
-            new_pre.push(preconditions[i].clone());
-            new_cut_by.push(cut_by.clone());
-        }
-    }
-    for (sp, parts) in per_skill.iter_mut().zip(per_skill_parts) {
-        sp.partitions = parts;
-    }
-    Ok((per_skill, new_flat, new_pre, new_cut_by))
 }
 
 fn mean(values: impl Iterator<Item = f64>) -> f64 {

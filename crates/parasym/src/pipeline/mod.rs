@@ -10,11 +10,11 @@
 //! ([`SituationMerger`]; the paper's KS test is [`KsMerger`]), the gradient-boosted θ probability
 //! clustering (`intersect`) and exact maximum-probability planning (`planner`).
 
+mod cuts;
 pub mod execute;
 pub mod factors;
 pub mod goal;
 pub mod images;
-pub mod intersection;
 mod learn;
 pub mod operators;
 pub mod preset;
@@ -34,6 +34,7 @@ pub use self::preset::{Overrides, Preset};
 pub use self::symbols::SymbolGrounding;
 pub use self::theta::{BoostedThetaSearch, ThetaChoice, ThetaSearch};
 pub use density::KsMerger;
+pub use intersect::cuts::{CutParams, Cuts};
 pub use pamdp_core::SymbolMerger;
 
 /// What can go wrong while learning or using a symbolic model.
@@ -405,7 +406,7 @@ pub struct Pipeline {
     /// Chooses each partition's θ range.
     pub theta_search: Box<dyn ThetaSearch>,
     /// The skill intersection's cuts (§III).
-    pub intersection: intersection::IntersectionParams,
+    pub intersection: CutParams,
     /// Builds operators.
     pub operators: OperatorParams,
     /// Plans.
@@ -482,7 +483,7 @@ impl Pipeline {
                     partition::DbscanParams::catapult().min_samples,
                 )?),
                 theta_search: Box::new(BoostedThetaSearch::default()),
-                intersection: intersection::IntersectionParams::default(),
+                intersection: CutParams::default(),
                 operators: OperatorParams::default(),
                 planner: Box::new(planner::SymbolicPlanner::default()),
                 goal_fraction: 0.9,
@@ -697,7 +698,7 @@ impl PipelineBuilder {
     }
 
     /// Replaces the settings of the intersection and outcome cuts (checked when learning).
-    pub fn intersection(mut self, params: intersection::IntersectionParams) -> Self {
+    pub fn intersection(mut self, params: CutParams) -> Self {
         self.pipe.intersection = params;
         self
     }

@@ -138,10 +138,7 @@ impl Preset {
                     .unwrap_or_else(|| self.min_partition_samples()),
             )
             .merger(SituationMerger::chained(dbscan.eps, dbscan.min_samples)?)
-            .intersection(
-                o.cuts
-                    .apply(crate::pipeline::intersection::IntersectionParams::default()),
-            )
+            .intersection(o.cuts.apply(intersect::CutParams::default()))
             .start_clusters(dbscan))
     }
 }
@@ -178,7 +175,7 @@ pub struct Overrides {
     /// Fewer stability-selection resamples and a smaller SVM grid.
     pub fast: bool,
     /// Which θ cuts refine the partitions (default both).
-    pub cuts: crate::pipeline::intersection::Cuts,
+    pub cuts: intersect::Cuts,
 }
 
 #[cfg(test)]
@@ -202,7 +199,7 @@ mod tests {
             min_samples: Some(10),
             min_partition_samples: None,
             fast: true,
-            cuts: crate::pipeline::intersection::Cuts::Outcomes,
+            cuts: intersect::Cuts::Outcomes,
         };
         for p in Preset::ALL {
             let pipe = p.builder(&o)?.seed(1).build()?;

@@ -84,7 +84,7 @@ pub use pamdp_core::SymbolMerger;
 /// set joining the first part none of whose members it is apart from. The learner's `apart`
 /// holds for the effects of two pieces of partitions on opposite sides of one intersection cut
 /// (a next skill can run after the one and not after the other, as measured on the data; see
-/// [`crate::pipeline::intersection`]); `&|_, _| false` trusts the merger.
+/// `intersect::cuts`); `&|_, _| false` trusts the merger.
 ///
 /// # Errors
 /// The merger's errors; [`Error::Model`] if it loses or repeats a set.

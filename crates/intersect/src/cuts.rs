@@ -1,50 +1,93 @@
-//! The skill intersection on the pipeline's path (§III): where a partition's image lands
-//! decides which skill can run next, so its θ range is cut where Inter(o_i, θ, o_j) changes.
+//! The skill intersection on data (§III): where a partition's image lands decides which skill
+//! can run next, so its θ range is cut where Inter(o_i, θ, o_j) changes.
 //!
 //! Definition 3 (Eq. 1): `Inter(o_i, θ, o_j, Z) = ∫ Image(Z, o_i, θ)(s′) P(s′ ∈ I_{o_j}) ds′`,
-//! the probability that o_j can run after o_i(θ). The partitioner cuts Θ where the *effect*
-//! changes; a push that moves a block to x ≈ θ has one effect ("the block moved") over all of Θ,
-//! yet a grasp that needs the block in one place can run after only some of those θ. Theorem 2
-//! says one θ range per pair of skills suffices: the one that maximizes the intersection.
+//! the probability that o_j can run after o_i(θ). A θ-range partitioner cuts Θ where the
+//! *effect* changes; a push that moves a block to x ≈ θ has one effect ("the block moved") over
+//! all of Θ, yet a grasp that needs the block in one place can run after only some of those θ.
+//! Theorem 2 says one θ range per pair of skills suffices: the one that maximizes the
+//! intersection.
 //!
 //! Here the image is the partition's own data: its next states s′_k, each with the θ_k that
-//! produced it. For each partition o_j whose precondition reads a variable o_i changes,
-//! `Inter(θ)` is estimated at θ by the mean of `Pre(o_j, s′_k)` over the samples nearest θ, and
-//! sampled on a grid with [`intersect::grid_search`], which also estimates its Lipschitz constant
-//! K and Lemma 1's bound `√d·K·Δ/2`. The maximal range whose Inter stays within that bound of
-//! the maximum (at least [`IntersectionParams::min_tolerance`]) is where o_i sets o_j up. When
-//! Inter inside it exceeds Inter outside it by at least [`IntersectionParams::min_gain`], its
-//! ends become cuts, and o_i is split there into partitions of its own (each with o_i's
-//! precondition, its outcomes restricted to its samples). The effects of pieces on opposite
-//! sides of a cut are not one symbol, even where a dense chain of samples joins them
-//! ([`crate::pipeline::symbols::build_symbols`]), when o_j's precondition tells them apart
-//! (its mean acceptance over their next states differs by `min_gain`); the same outcome on
-//! both sides, accepted alike, is one situation, whose sides differed in their mix of
-//! outcomes. The operators built from the pieces carry the θ range that makes o_j possible,
-//! and the planner chooses it when o_j is next (Theorem 2: one range per pair of skills).
-//! `model.txt` prints each cut.
+//! produced it. For each next skill's precondition o_j that reads a variable o_i changes,
+//! `Inter(θ)` is estimated at θ by the mean of `Pre(o_j, s′_k)` over the samples nearest θ
+//! ([`knn_mean`]), and sampled on a grid with [`crate::grid_search`], which also estimates its
+//! Lipschitz constant K and Lemma 1's bound `√d·K·Δ/2`. The maximal range whose Inter stays
+//! within that bound of the maximum (at least [`CutParams::min_tolerance`]) is where o_i sets
+//! o_j up ([`pair_cuts`]). When Inter inside it exceeds Inter outside it by at least
+//! [`CutParams::min_gain`], the range is a [`PairCut`]: its ends are where the partition is to
+//! be split (the `partition` crate's `cut_pieces` does the surgery; `parasym` composes the
+//! two). With two or more θ dimensions the range is a box around Definition 4's argmax on
+//! Lemma 1's grid ([`pair_boxes`], through [`crate::high_box`]). A next skill's initiation set
+//! is the union of its partitions' preconditions, read in the contexts it ran in
+//! ([`Initiation`]).
 //!
 //! The same search on the indicator of one of o_i's own outcomes gives the *outcome cuts*
 //! ([`outcome_cuts`]): where a rare outcome happens only inside a window of θ, too few samples
-//! for the θ-range partitioner's split to be significant, the window becomes a piece of its
-//! own, so that a plan needing that outcome has an operator whose range gives it. Every cut
-//! must span [`IntersectionParams::min_width_share`] of the θ the skill's data covers: a
-//! narrower window is the chaos at an outcome's edge, which nothing could aim for.
-//! [`Cuts`] switches either kind off.
+//! for a θ-range partitioner's split to be significant, the window becomes a piece of its own,
+//! so that a plan needing that outcome has an operator whose range gives it. Every cut must
+//! span [`CutParams::min_width_share`] of the θ the skill's data covers: a narrower window is
+//! the chaos at an outcome's edge, which nothing could aim for. For two or more θ dimensions,
+//! outcome cuts are boxes grown from the samples ([`outcome_boxes`]). [`Cuts`] switches either
+//! kind off.
 //!
-//! Pair cuts are made for one θ dimension. For two or more, outcome cuts are boxes grown from
-//! the samples ([`outcome_boxes`]), each added beside its partition as a piece of its own.
+//! Everything here reads only `pamdp-core` types: a [`SkillData`], a [`Partition`] of it and
+//! [`PreconditionModel`]s.
+//!
+//! # Example
+//!
+//! Pushes leave a block at x = θ; a grasp runs when the block lies in [0.4, 0.6]. The cut is
+//! the grasp's window:
+//!
+//! ```
+//! use intersect::cuts::{CutParams, pair_cuts};
+//! use ndarray::{Array1, Array2, ArrayView1};
+//! use pamdp_core::{Partition, PartitionOutcome, PreconditionModel, Probability, SkillData, SkillId, ThetaRange};
+//!
+//! #[derive(Debug)]
+//! struct Zone;
+//! impl PreconditionModel for Zone {
+//!     fn variables(&self) -> &[usize] { &[0] }
+//!     fn probability(&self, s: ArrayView1<'_, f64>) -> f64 {
+//!         if (0.4..=0.6).contains(&s[0]) { 0.95 } else { 0.05 }
+//!     }
+//! }
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let n = 400;
+//! let theta = Array2::from_shape_fn((n, 1), |(i, _)| (i as f64 + 0.5) / n as f64);
+//! let data = SkillData {
+//!     skill: SkillId(0),
+//!     rows: (0..n).collect(),
+//!     episode: vec![0; n],
+//!     after: theta.clone(),
+//!     theta,
+//!     before: Array2::from_elem((n, 1), -1.0),
+//!     reward: Array1::zeros(n),
+//!     executed: vec![true; n],
+//!     noise: Vec::new(),
+//! };
+//! let push = Partition {
+//!     skill: SkillId(0),
+//!     theta_range: ThetaRange::interval(0.0, 1.0)?,
+//!     samples: (0..n).collect(),
+//!     outcomes: vec![PartitionOutcome { samples: (0..n).collect(), mask: vec![0], probability: Probability::ONE }],
+//! };
+//! let cuts = pair_cuts(&data, &push, &[0], &[&Zone], &CutParams::default(), 5)?;
+//! let (a, b) = cuts[0].range;
+//! assert!((a - 0.4).abs() < 0.04 && (b - 0.6).abs() < 0.04);
+//! assert!(cuts[0].inside > 0.9 && cuts[0].outside < 0.1);
+//! # Ok(()) }
+//! ```
 
 use ndarray::Axis;
-use pamdp_core::{
-    Partition, PartitionOutcome, PreconditionModel, Probability, SkillData, ThetaRange,
-};
+use pamdp_core::{Partition, PreconditionModel, SkillData, ThetaRange};
 use serde::{Deserialize, Serialize};
 
-use crate::pipeline::{Error, Stage};
+use crate::{Error, Result};
 
-/// Which θ cuts refine the partitions: [`IntersectionParams::enabled`] (pair cuts) and
-/// [`IntersectionParams::outcomes`] (outcome cuts) by one name, as `parasym learn --cuts` and
+/// Which θ cuts refine the partitions: [`CutParams::enabled`] (pair cuts) and
+/// [`CutParams::outcomes`] (outcome cuts) by one name, as `parasym learn --cuts` and
 /// Python's `learn(cuts=…)` give them.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Cuts {
@@ -74,8 +117,8 @@ impl Cuts {
     }
 
     /// `params` with the cuts this choice makes switched on and the others off.
-    pub fn apply(self, params: IntersectionParams) -> IntersectionParams {
-        IntersectionParams {
+    pub fn apply(self, params: CutParams) -> CutParams {
+        CutParams {
             enabled: matches!(self, Self::Both | Self::Pairs),
             outcomes: matches!(self, Self::Both | Self::Outcomes),
             ..params
@@ -103,7 +146,7 @@ impl std::str::FromStr for Cuts {
 
 /// Settings of the intersection cuts.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct IntersectionParams {
+pub struct CutParams {
     /// Whether partitions are cut where another partition's precondition changes over their
     /// image ([`pair_cuts`]). Default `true`.
     pub enabled: bool,
@@ -143,7 +186,7 @@ fn yes() -> bool {
     true
 }
 
-impl Default for IntersectionParams {
+impl Default for CutParams {
     fn default() -> Self {
         Self {
             enabled: true,
@@ -158,34 +201,52 @@ impl Default for IntersectionParams {
     }
 }
 
-impl IntersectionParams {
+impl CutParams {
     /// Validates the settings.
     ///
     /// # Errors
-    /// [`Error::Params`] naming the bad field.
-    pub fn check(&self) -> Result<(), Error> {
-        let bad = |what: &str, v: String| {
-            Err(Error::Params(format!(
-                "intersection: {what} = {v} is not allowed"
-            )))
+    /// [`Error::InvalidParameter`] naming the first bad field (`intersection.grid_points`, …).
+    pub fn check(&self) -> Result<()> {
+        let bad = |name: &str, value: String, reason: &str| {
+            Err(Error::invalid_parameter(
+                format!("intersection.{name}"),
+                value,
+                reason,
+            ))
         };
         if self.grid_points < 2 {
-            return bad("grid_points", self.grid_points.to_string());
+            return bad(
+                "grid_points",
+                self.grid_points.to_string(),
+                "must be at least 2",
+            );
         }
         if self.neighbours == 0 {
-            return bad("neighbours", "0".into());
+            return bad("neighbours", "0".into(), "must be at least 1");
         }
         if !(0.0..=1.0).contains(&self.min_gain) {
-            return bad("min_gain", self.min_gain.to_string());
+            return bad("min_gain", self.min_gain.to_string(), "must lie in [0, 1]");
         }
         if !(0.0..1.0).contains(&self.min_tolerance) {
-            return bad("min_tolerance", self.min_tolerance.to_string());
+            return bad(
+                "min_tolerance",
+                self.min_tolerance.to_string(),
+                "must lie in [0, 1)",
+            );
         }
         if self.max_samples < 2 {
-            return bad("max_samples", self.max_samples.to_string());
+            return bad(
+                "max_samples",
+                self.max_samples.to_string(),
+                "must be at least 2",
+            );
         }
         if !(0.0..1.0).contains(&self.min_width_share) {
-            return bad("min_width_share", self.min_width_share.to_string());
+            return bad(
+                "min_width_share",
+                self.min_width_share.to_string(),
+                "must lie in [0, 1)",
+            );
         }
         Ok(())
     }
@@ -226,15 +287,15 @@ pub struct PairCut {
 /// can run after this one, when that range tells more than `min_gain` apart.
 ///
 /// # Errors
-/// [`Error::Model`] when the θ search fails (it does not for finite data).
+/// An [`Error`] of the θ search (none for finite data).
 pub fn pair_cuts(
     data: &SkillData,
     part: &Partition,
     changed: &[usize],
     next: &[&dyn PreconditionModel],
-    params: &IntersectionParams,
+    params: &CutParams,
     min_side: usize,
-) -> Result<Vec<PairCut>, Error> {
+) -> Result<Vec<PairCut>> {
     let Some(view) = CutView::new(data, part, params, min_side) else {
         return Ok(Vec::new());
     };
@@ -256,23 +317,23 @@ pub fn pair_cuts(
 /// other skill o_j whose initiation set ([`Initiation`]) reads a variable in `changed` (given
 /// with the index a cut names it by), the box of θ around Definition 4's argmax where
 /// Inter(o_i, θ, o_j) stays high, estimated from the partition's own tries with a
-/// θ-conditional kernel image on Lemma 1's grid ([`intersect::high_box`]), when o_j's mean
+/// θ-conditional kernel image on Lemma 1's grid ([`crate::high_box`]), when o_j's mean
 /// acceptance over the tries inside the box is at
 /// least ½ and exceeds that outside by `min_gain`, the box holds `min_side` tries and spans
 /// `min_width_share` of the θ the skill's data covers in every dimension. Each becomes a piece
-/// beside the partition ([`pieces`]), so that a push whose landing spot decides whether a
+/// beside the partition (the `partition` crate's `cut_pieces`), so that a push whose landing spot decides whether a
 /// grasp can run gets an operator whose θ box puts the block in reach.
 ///
 /// # Errors
-/// [`Error::StageFailed`] when the box search fails (it does not for finite data).
+/// An [`Error`] of the box search (none for finite data).
 pub fn pair_boxes(
     data: &SkillData,
     part: &Partition,
     changed: &[usize],
     next: &[(usize, &Initiation<'_>)],
-    params: &IntersectionParams,
+    params: &CutParams,
     min_side: usize,
-) -> Result<Vec<PairCut>, Error> {
+) -> Result<Vec<PairCut>> {
     let d = part.theta_range.dim();
     if d < 2 || data.theta.ncols() != d || part.samples.len() < 2 * min_side {
         return Ok(Vec::new());
@@ -288,10 +349,10 @@ pub fn pair_boxes(
     let theta = data.theta.select(Axis(0), &rows);
     let after = data.after.select(Axis(0), &rows);
     let span = theta_span(data);
-    let region = intersect::RegionParams {
+    let region = crate::RegionParams {
         neighbours: params.neighbours,
         min_tolerance: params.min_tolerance.max(f64::MIN_POSITIVE),
-        ..intersect::RegionParams::default()
+        ..crate::RegionParams::default()
     };
     let mut cuts = Vec::new();
     for &(j, init) in next {
@@ -306,8 +367,7 @@ pub fn pair_boxes(
         if yes < min_side || accept.len() - yes < min_side {
             continue;
         }
-        let found = intersect::high_box(theta.view(), &accept, &part.theta_range, &region)
-            .map_err(|e| Error::stage_failed(Stage::Intersection, "intersection box", e))?;
+        let found = crate::high_box(theta.view(), &accept, &part.theta_range, &region)?;
         let Some(found) = found else {
             continue;
         };
@@ -458,14 +518,14 @@ fn outcome_of(part: &Partition) -> std::collections::HashMap<usize, usize> {
 /// carries the range its outcome needs.
 ///
 /// # Errors
-/// [`Error::Model`] when the θ search fails (it does not for finite data).
+/// An [`Error`] of the θ search (none for finite data).
 pub fn outcome_cuts(
     data: &SkillData,
     part: &Partition,
     this: usize,
-    params: &IntersectionParams,
+    params: &CutParams,
     min_side: usize,
-) -> Result<Vec<PairCut>, Error> {
+) -> Result<Vec<PairCut>> {
     if part.outcomes.len() < 2 {
         return Ok(Vec::new());
     }
@@ -511,7 +571,7 @@ pub fn outcome_boxes(
     data: &SkillData,
     part: &Partition,
     this: usize,
-    params: &IntersectionParams,
+    params: &CutParams,
     min_side: usize,
 ) -> Vec<PairCut> {
     let d = part.theta_range.dim();
@@ -640,104 +700,6 @@ pub fn outcome_boxes(
     cuts
 }
 
-/// The pieces `cuts` leave of `part`: split at the one-dimensional cuts' ends ([`split`]),
-/// then a piece beside the partition for each box ([`outcome_boxes`]) and for each outcome
-/// range the split had to drop: the piece that holds the range's middle has the outcome less
-/// often than the range did, by more than `min_tolerance` (a window hit 4 times in 8 tries,
-/// with 2 misses on either side, leaves pieces too small on both sides). Pieces beside hold at
-/// least `min_samples` samples. The first piece is `part` itself when no cut split it.
-pub fn pieces(
-    data: &SkillData,
-    part: &Partition,
-    cuts: &[PairCut],
-    min_samples: usize,
-    min_tolerance: f64,
-) -> Vec<Partition> {
-    let ends: Vec<f64> = cuts
-        .iter()
-        .filter(|c| c.theta_box.is_none())
-        .flat_map(|c| [c.range.0, c.range.1])
-        .collect();
-    let mut pieces = if ends.is_empty() {
-        vec![part.clone()]
-    } else {
-        split(data, part, &ends, min_samples)
-    };
-    let share_at = |c: &PairCut, o: usize| {
-        let mid = 0.5 * (c.range.0 + c.range.1);
-        pieces
-            .iter()
-            .find(|p| p.theta_range.dim() == 1 && p.theta_range.contains(&[mid]))
-            .map_or(0.0, |p| {
-                let own: std::collections::HashSet<usize> =
-                    part.outcomes[o].samples.iter().copied().collect();
-                let hits = p.samples.iter().filter(|r| own.contains(r)).count();
-                hits as f64 / p.samples.len().max(1) as f64
-            })
-    };
-    let beside: Vec<Partition> = cuts
-        .iter()
-        .filter_map(|c| {
-            let b = match (&c.theta_box, c.outcome) {
-                (Some(b), _) => b.clone(),
-                (None, Some(o)) if share_at(c, o) + min_tolerance < c.inside => {
-                    ThetaRange::interval(c.range.0, c.range.1).ok()?
-                }
-                _ => return None,
-            };
-            box_piece(data, part, &b).filter(|piece| piece.samples.len() >= min_samples)
-        })
-        .collect();
-    pieces.extend(beside);
-    pieces
-}
-
-/// The piece of `part` inside `theta_box`: its samples there, the outcomes restricted to them
-/// with their shares recomputed, the box as its range. `None` when no sample lies inside.
-pub fn box_piece(data: &SkillData, part: &Partition, theta_box: &ThetaRange) -> Option<Partition> {
-    restrict(part, theta_box.clone(), |r| {
-        theta_box.contains(&data.theta.row(r).to_vec())
-    })
-}
-
-/// The piece of `part` with range `range` holding the samples `inside` accepts: the outcomes
-/// keep their masks, with their samples restricted and their shares recomputed; outcomes with
-/// no sample left are dropped. `None` when no sample is inside.
-fn restrict(
-    part: &Partition,
-    range: ThetaRange,
-    inside: impl Fn(usize) -> bool,
-) -> Option<Partition> {
-    let samples: Vec<usize> = part
-        .samples
-        .iter()
-        .copied()
-        .filter(|&r| inside(r))
-        .collect();
-    if samples.is_empty() {
-        return None;
-    }
-    let n = samples.len() as f64;
-    let outcomes = part
-        .outcomes
-        .iter()
-        .filter_map(|o| {
-            let s: Vec<usize> = o.samples.iter().copied().filter(|&r| inside(r)).collect();
-            (!s.is_empty()).then(|| PartitionOutcome {
-                probability: Probability::clamped(s.len() as f64 / n),
-                samples: s,
-                mask: o.mask.clone(),
-            })
-        })
-        .collect();
-    Some(Partition {
-        skill: part.skill,
-        theta_range: range,
-        samples,
-        outcomes,
-    })
-}
-
 /// A partition's samples sorted by θ (at most `max_samples`, evenly spaced), with the
 /// neighbourhood size and grid spacing of its Inter(θ) searches.
 struct CutView {
@@ -755,7 +717,7 @@ impl CutView {
     fn new(
         data: &SkillData,
         part: &Partition,
-        params: &IntersectionParams,
+        params: &CutParams,
         min_side: usize,
     ) -> Option<Self> {
         if data.theta.ncols() != 1
@@ -799,32 +761,29 @@ impl CutView {
         &self,
         values: &[f64],
         part: &Partition,
-        params: &IntersectionParams,
+        params: &CutParams,
         min_side: usize,
-    ) -> Result<Option<PairCut>, Error> {
+    ) -> Result<Option<PairCut>> {
         let yes = values.iter().filter(|&&a| a >= 0.5).count();
         if yes < min_side || values.len() - yes < min_side {
             return Ok(None);
         }
         let inter = |t: &[f64]| knn_mean(&self.theta, values, t[0], self.neighbours);
-        let search = intersect::grid_search(
+        let search = crate::grid_search(
             &inter,
             &part.theta_range,
-            &intersect::Params {
+            &crate::Params {
                 delta: self.delta,
                 bootstrap: 0,
-                ..intersect::Params::default()
+                ..crate::Params::default()
             },
-        )
-        .map_err(|e| Error::stage_failed(Stage::Intersection, "intersection search", e))?;
+        )?;
         let tolerance = search
             .bound
             .unwrap_or(0.0)
             .max(params.min_tolerance)
             .min(0.5);
-        let ranges = search
-            .ranges(tolerance)
-            .map_err(|e| Error::stage_failed(Stage::Intersection, "intersection ranges", e))?;
+        let ranges = search.ranges(tolerance)?;
         let Some(best) = ranges.first() else {
             return Ok(None);
         };
@@ -871,7 +830,7 @@ impl CutView {
     /// few samples the k-nearest curve peaks between them: three tries that hit a window, each
     /// with an outside try among its four nearest, give a curve whose best range holds none of
     /// them; grown, the range holds the three. (The θ search then keeps the operator's range
-    /// to the θ its piece's tries span: see [`crate::pipeline::BoostedThetaSearch`].)
+    /// to the θ its piece's tries span: see [`crate::BoostedThetaSearch`].)
     fn supported(&self, a: f64, b: f64, values: &[f64], part: &Partition) -> (f64, f64) {
         let n = self.theta.len();
         let yes = |i: usize| values[i] >= 0.5;
@@ -938,45 +897,12 @@ pub fn knn_mean(theta: &[f64], values: &[f64], t: f64, k: usize) -> f64 {
     sum / k as f64
 }
 
-/// Splits `part` at `cuts` (θ values strictly inside its range), dropping cuts as the θ-range
-/// partitioner does ([`partition::join_small_ranges`]) until every piece holds at least
-/// `min_samples` samples. Each piece
-/// keeps the outcomes' masks, with their samples restricted and their shares recomputed;
-/// outcomes with no sample left are dropped. Returns the part unchanged when no cut survives.
-pub fn split(
-    data: &SkillData,
-    part: &Partition,
-    cuts: &[f64],
-    min_samples: usize,
-) -> Vec<Partition> {
-    let (lo, hi) = (part.theta_range.lower()[0], part.theta_range.upper()[0]);
-    let mut cuts: Vec<f64> = cuts.iter().copied().filter(|&c| c > lo && c < hi).collect();
-    cuts.sort_by(f64::total_cmp);
-    cuts.dedup();
-    let theta = |r: usize| data.theta[[r, 0]];
-    let piece_of = |cuts: &[f64], t: f64| cuts.partition_point(|&c| c <= t);
-    let thetas: Vec<f64> = part.samples.iter().map(|&r| theta(r)).collect();
-    let cuts = partition::join_small_ranges(cuts, &thetas, min_samples);
-    if cuts.is_empty() {
-        return vec![part.clone()];
-    }
-    let mut edges = vec![lo];
-    edges.extend(&cuts);
-    edges.push(hi);
-    (0..edges.len() - 1)
-        .filter_map(|k| {
-            let range = ThetaRange::interval(edges[k], edges[k + 1]).ok()?;
-            restrict(part, range, |r| piece_of(&cuts, theta(r)) == k)
-        })
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
     use ndarray::{Array2, ArrayView1};
-    use pamdp_core::SkillId;
+    use pamdp_core::{PartitionOutcome, Probability, SkillId};
 
     /// Grasp runs when the block (variable 0) lies in [0.4, 0.6].
     #[derive(Debug)]
@@ -1026,33 +952,13 @@ mod tests {
     #[test]
     fn the_range_that_sets_the_next_skill_up_is_found() {
         let (data, part) = pushes(400);
-        let cuts = pair_cuts(
-            &data,
-            &part,
-            &[0],
-            &[&Zone],
-            &IntersectionParams::default(),
-            5,
-        )
-        .unwrap();
+        let cuts = pair_cuts(&data, &part, &[0], &[&Zone], &CutParams::default(), 5).unwrap();
         assert_eq!(cuts.len(), 1, "{cuts:?}");
         let (a, b) = cuts[0].range;
         // The zone is [0.4, 0.6]; the range lies inside it up to the smoothing of 10
         // neighbours (0.025 here) and a grid cell (0.01).
         assert!((a - 0.4).abs() < 0.04 && (b - 0.6).abs() < 0.04, "{a} {b}");
         assert!(cuts[0].inside > 0.9 && cuts[0].outside < 0.1, "{cuts:?}");
-        // Split there: three pieces, the middle one the zone.
-        let pieces = split(&data, &part, &[a, b], 20);
-        assert_eq!(pieces.len(), 3);
-        let mid = &pieces[1];
-        assert_eq!(mid.theta_range.lower()[0], a);
-        assert_eq!(mid.theta_range.upper()[0], b);
-        assert_eq!(
-            pieces.iter().map(|p| p.samples.len()).sum::<usize>(),
-            400,
-            "every sample in one piece"
-        );
-        assert_eq!(mid.outcomes[0].probability, Probability::ONE);
     }
 
     /// A lift of 18 tries on an even θ grid over [0, 3]: inside [0.9, 1.6] the object lands
@@ -1116,7 +1022,7 @@ mod tests {
     fn a_rare_outcomes_window_is_cut_out() {
         let (data, part) = lifts();
         assert_eq!(part.outcomes[1].samples.len(), 5);
-        let cuts = outcome_cuts(&data, &part, 7, &IntersectionParams::default(), 3).unwrap();
+        let cuts = outcome_cuts(&data, &part, 7, &CutParams::default(), 3).unwrap();
         // Outcome 1's window, and outcome 0's range (everything but it) both qualify; each
         // cut names the partition itself and its outcome.
         assert!(
@@ -1133,26 +1039,6 @@ mod tests {
         );
         // Inside: the five rare tries; outside none.
         assert!(rare.inside > 0.9 && rare.outside < 0.2, "{rare:?}");
-        // Split there, the window's piece has the rare outcome alone.
-        let ends: Vec<f64> = cuts.iter().flat_map(|c| [c.range.0, c.range.1]).collect();
-        let pieces = split(&data, &part, &ends, 3);
-        let window = pieces
-            .iter()
-            .find(|p| {
-                p.samples
-                    .iter()
-                    .all(|&r| (0.9..=1.6).contains(&data.theta[[r, 0]]))
-            })
-            .unwrap();
-        assert_eq!(window.outcomes.len(), 1);
-        assert!(window.outcomes[0].samples.len() >= 3, "{window:?}");
-        assert!(
-            window.outcomes[0]
-                .samples
-                .iter()
-                .all(|r| (5..=9).contains(r))
-        );
-        assert_eq!(window.outcomes[0].probability, Probability::ONE);
     }
 
     /// 24 tries of a lift on [0, 1.28] whose window [0.553, 0.746] three of them hit, with a
@@ -1166,7 +1052,7 @@ mod tests {
         ];
         let (data, part) = window_tries(&theta, (0.553, 0.746), (0.1186, 1.2653), (3.2, 1.9));
         assert_eq!(part.outcomes[1].samples, vec![8, 9, 10]);
-        let cuts = outcome_cuts(&data, &part, 0, &IntersectionParams::default(), 3).unwrap();
+        let cuts = outcome_cuts(&data, &part, 0, &CutParams::default(), 3).unwrap();
         let rare = cuts.iter().find(|c| c.outcome == Some(1)).unwrap();
         // Halfway to the misses at 0.517 and 0.766.
         let (a, b) = rare.range;
@@ -1175,10 +1061,6 @@ mod tests {
             "{a} {b}"
         );
         assert_eq!((rare.inside, rare.outside), (1.0, 0.0));
-        let pieces = split(&data, &part, &[a, b], 3);
-        assert_eq!(pieces.len(), 3);
-        assert_eq!(pieces[1].samples, vec![8, 9, 10]);
-        assert_eq!(pieces[1].outcomes.len(), 1);
     }
 
     /// A partition of a skill with θ of two dimensions from its tries and outcome labels.
@@ -1237,7 +1119,7 @@ mod tests {
         ];
         let outcome = [0, 0, 0, 0, 0, 0, 1, 1, 0, 1];
         let (data, part) = tries_2d(&theta, &outcome, ([0.0842, 0.8506], [2.0434, 1.8980]));
-        let cuts = outcome_boxes(&data, &part, 4, &IntersectionParams::default(), 3);
+        let cuts = outcome_boxes(&data, &part, 4, &CutParams::default(), 3);
         assert!(
             cuts.iter().all(|c| c.next == 4 && c.theta_box.is_some()),
             "{cuts:?}"
@@ -1247,13 +1129,9 @@ mod tests {
         assert_eq!(b.lower(), &[1.727, 1.226]);
         assert_eq!(b.upper(), &[2.043, 1.898]);
         assert_eq!((hit.inside, hit.outside), (1.0, 0.0));
-        let piece = box_piece(&data, &part, b).unwrap();
-        assert_eq!(piece.samples, vec![6, 7, 9]);
-        assert_eq!(piece.outcomes.len(), 1);
-        assert_eq!(piece.outcomes[0].probability, Probability::ONE);
         // One θ dimension: no boxes (the one-dimensional cuts serve it).
         let (data1, part1) = lifts();
-        assert!(outcome_boxes(&data1, &part1, 0, &IntersectionParams::default(), 3).is_empty());
+        assert!(outcome_boxes(&data1, &part1, 0, &CutParams::default(), 3).is_empty());
     }
 
     /// On random tries with random labels, every box holds only its own outcome's samples, at
@@ -1281,7 +1159,7 @@ mod tests {
                 continue;
             }
             let (data, part) = tries_2d(&theta, &outcome, ([0.0, 0.0], [1.0, 2.0]));
-            for c in outcome_boxes(&data, &part, 0, &IntersectionParams::default(), 3) {
+            for c in outcome_boxes(&data, &part, 0, &CutParams::default(), 3) {
                 made += 1;
                 let o = c.outcome.unwrap();
                 let bx = c.theta_box.unwrap();
@@ -1304,55 +1182,9 @@ mod tests {
         assert!(made > 20, "only {made} boxes");
     }
 
-    /// Eight tries from one state (chain world 11's last push): four hit the window
-    /// [0.084, 0.363], two miss on either side. Split there, both outside pieces would hold 2
-    /// tries, too few, so the split keeps the partition whole; the window becomes a piece
-    /// beside it.
-    #[test]
-    fn a_window_the_split_must_drop_is_a_piece_beside() {
-        let theta = [0.074, 0.077, 0.139, 0.187, 0.289, 0.316, 0.751, 0.825];
-        let (data, part) = window_tries(&theta, (0.084, 0.363), (0.0457, 0.8873), (-2.8, -0.96));
-        let params = IntersectionParams::default();
-        let cuts = outcome_cuts(&data, &part, 0, &params, 3).unwrap();
-        let window = cuts.iter().find(|c| c.outcome == Some(1)).unwrap();
-        // Between the misses and the hits on either side.
-        let (a, b) = window.range;
-        assert!(
-            (0.077..0.139).contains(&a) && (0.316..0.751).contains(&b),
-            "{a} {b}"
-        );
-        assert_eq!(
-            split(&data, &part, &[window.range.0, window.range.1], 3).len(),
-            1
-        );
-        let got = pieces(&data, &part, &cuts, 3, params.min_tolerance);
-        assert_eq!(got[0], part, "the partition stays whole");
-        let beside: Vec<&Partition> = got[1..]
-            .iter()
-            .filter(|p| p.outcomes.len() == 1 && p.samples == vec![2, 3, 4, 5])
-            .collect();
-        assert_eq!(beside.len(), 1, "{got:?}");
-        // A range the split kept gets no piece beside it.
-        let (data, part) = lifts();
-        let cuts = outcome_cuts(&data, &part, 0, &params, 3).unwrap();
-        let got = pieces(&data, &part, &cuts, 3, params.min_tolerance);
-        assert_eq!(
-            got,
-            split(
-                &data,
-                &part,
-                &cuts
-                    .iter()
-                    .flat_map(|c| [c.range.0, c.range.1])
-                    .collect::<Vec<_>>(),
-                3
-            )
-        );
-    }
-
     #[test]
     fn one_outcome_a_well_mixed_one_or_too_few_samples_give_no_outcome_cut() {
-        let params = IntersectionParams::default();
+        let params = CutParams::default();
         // One outcome: nothing to tell apart.
         let (data, part) = pushes(400);
         assert!(
@@ -1382,7 +1214,7 @@ mod tests {
     #[test]
     fn a_precondition_that_reads_nothing_changed_or_never_varies_cuts_nothing() {
         let (data, part) = pushes(400);
-        let params = IntersectionParams::default();
+        let params = CutParams::default();
         // Reads variable 0, but o_i changes variable 1 only.
         assert!(
             pair_cuts(&data, &part, &[1], &[&Zone], &params, 5)
@@ -1414,7 +1246,7 @@ mod tests {
         // not at 0.25.
         let (data, part) = pushes(400);
         let at = |share: f64| {
-            let params = IntersectionParams {
+            let params = CutParams {
                 min_width_share: share,
                 ..Default::default()
             };
@@ -1422,17 +1254,6 @@ mod tests {
         };
         assert_eq!(at(0.1).len(), 1);
         assert!(at(0.25).is_empty());
-    }
-
-    #[test]
-    fn small_pieces_are_joined() {
-        let (data, part) = pushes(100);
-        // A cut leaving 3 samples on the left is dropped; the other stays.
-        let pieces = split(&data, &part, &[0.03, 0.5], 20);
-        assert_eq!(pieces.len(), 2);
-        assert_eq!(pieces[0].samples.len(), 50);
-        // No cut inside the range: the part as it was.
-        assert_eq!(split(&data, &part, &[1.5], 20), vec![part.clone()]);
     }
 
     #[test]
@@ -1444,7 +1265,7 @@ mod tests {
             "Both".parse::<Cuts>(),
             Err("unknown cuts `Both` (both, pairs, outcomes or none)".to_string())
         );
-        let d = IntersectionParams::default();
+        let d = CutParams::default();
         let on = |c: Cuts| (c.apply(d).enabled, c.apply(d).outcomes);
         assert_eq!(on(Cuts::Both), (true, true));
         assert_eq!(on(Cuts::Pairs), (true, false));
@@ -1465,43 +1286,42 @@ mod tests {
     #[test]
     fn bad_settings_are_named() {
         for p in [
-            IntersectionParams {
+            CutParams {
                 grid_points: 1,
                 ..Default::default()
             },
-            IntersectionParams {
+            CutParams {
                 neighbours: 0,
                 ..Default::default()
             },
-            IntersectionParams {
+            CutParams {
                 min_gain: 1.5,
                 ..Default::default()
             },
-            IntersectionParams {
+            CutParams {
                 min_tolerance: f64::NAN,
                 ..Default::default()
             },
-            IntersectionParams {
+            CutParams {
                 max_samples: 1,
                 ..Default::default()
             },
-            IntersectionParams {
+            CutParams {
                 min_width_share: 1.0,
                 ..Default::default()
             },
-            IntersectionParams {
+            CutParams {
                 min_width_share: -0.1,
                 ..Default::default()
             },
         ] {
             match p.check() {
-                Err(Error::Params(m)) => {
-                    let field = m.split(" = ").next().unwrap_or_default();
-                    assert!(field.starts_with("intersection: "), "{m}");
+                Err(Error::InvalidParameter { name, .. }) => {
+                    assert!(name.starts_with("intersection."), "{name}");
                 }
                 other => panic!("{p:?}: {other:?}"),
             }
         }
-        assert!(IntersectionParams::default().check().is_ok());
+        assert!(CutParams::default().check().is_ok());
     }
 }
