@@ -27,6 +27,10 @@
 //!   [`PreconditionLearner`](pamdp_core::PreconditionLearner) and returns a
 //!   [`PreconditionClassifier`], a serde model whose `variables()` are the selected state
 //!   variables and which reloads to bit-identical predictions.
+//! - [`fit_partition`] ([`partition_fit`]): a partition's precondition from its skill's data,
+//!   with any `PreconditionLearner`: positives, negatives drawn by group ([`fair_shares`]), and
+//!   the check that the model accepts little but the partition's own start states, with refits
+//!   (hard negatives, or the variable that tells them apart kept) until it does.
 //!
 //! Fallbacks, each documented where it happens and tested: a partition with one class only
 //! (it ran from every state seen) or a single sample of a class gives a constant model with
@@ -78,6 +82,7 @@ pub mod folds;
 pub mod grid;
 pub mod learner;
 pub mod logistic;
+pub mod partition_fit;
 pub mod platt;
 pub mod prob;
 pub mod scale;
@@ -98,6 +103,7 @@ pub use grid::{GridParams, GridPoint, GridSearch, Scoring, grid_search};
 pub use kernel::rbf;
 pub use learner::{Params, PreconditionClassifier, Selection, SvmPreconditionLearner};
 pub use logistic::L1Logistic;
+pub use partition_fit::{fair_shares, fit_partition};
 pub use platt::Sigmoid;
 pub use prob::ProbabilisticSvm;
 pub use scale::Scaler;

@@ -640,3 +640,73 @@ impl DatasetBuilder {
         }
     }
 }
+
+/// The rows of a matrix with each distinct row once, and which distinct row each row is. Many
+/// tries share a start state (every option that could not run at a decision records the same
+/// one), so a model read on the distinct rows is evaluated once per distinct state. Rows are
+/// the same when their values are bit for bit equal; distinct rows keep their first
+/// occurrence's order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DistinctRows {
+    distinct: Array2<f64>,
+    of_row: Vec<usize>,
+}
+
+impl DistinctRows {
+    /// The distinct rows of `rows`.
+    pub fn new(rows: ArrayView2<'_, f64>) -> Self {
+        let mut seen: std::collections::HashMap<Vec<u64>, usize> = Default::default();
+        let mut keep = Vec::new();
+        let of_row = rows
+            .outer_iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let key: Vec<u64> = r.iter().map(|x| x.to_bits()).collect();
+                *seen.entry(key).or_insert_with(|| {
+                    keep.push(i);
+                    keep.len() - 1
+                })
+            })
+            .collect();
+        Self {
+            distinct: rows.select(Axis(0), &keep),
+            of_row,
+        }
+    }
+
+    /// Each distinct row once, in the order of first occurrence.
+    pub fn distinct(&self) -> ArrayView2<'_, f64> {
+        self.distinct.view()
+    }
+
+    /// For each row of the matrix, the index of its row in [`DistinctRows::distinct`].
+    pub fn of_row(&self) -> &[usize] {
+        &self.of_row
+    }
+
+    /// `per_distinct` (one value per distinct row) spread back over every row of the matrix.
+    pub fn spread<T: Clone>(&self, per_distinct: &[T]) -> Vec<T> {
+        self.of_row
+            .iter()
+            .map(|&k| per_distinct[k].clone())
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod distinct_tests {
+    use super::DistinctRows;
+    use ndarray::array;
+
+    #[test]
+    fn repeated_rows_are_kept_once_in_first_order() {
+        let m = array![[1.0, 2.0], [0.0, 0.0], [1.0, 2.0], [-0.0, 0.0], [0.0, 0.0]];
+        let d = DistinctRows::new(m.view());
+        // −0.0 and 0.0 differ bit for bit.
+        assert_eq!(d.distinct(), array![[1.0, 2.0], [0.0, 0.0], [-0.0, 0.0]]);
+        assert_eq!(d.of_row(), &[0, 1, 0, 2, 1]);
+        assert_eq!(d.spread(&['a', 'b', 'c']), vec!['a', 'b', 'a', 'c', 'b']);
+        let empty = ndarray::Array2::<f64>::zeros((0, 3));
+        assert_eq!(DistinctRows::new(empty.view()).of_row(), &[] as &[usize]);
+    }
+}

@@ -75,7 +75,7 @@ pub mod symbolic;
 pub mod task;
 
 pub use collect::{CollectParams, Progress, collect, run_episode};
-pub use dataset::{Dataset, DatasetBuilder, SkillData, Transition, effect_mask};
+pub use dataset::{Dataset, DatasetBuilder, DistinctRows, SkillData, Transition, effect_mask};
 pub use env::{Environment, Step};
 pub use error::{Error, Result};
 pub use skill::{Skill, SkillId, skill_by_name};

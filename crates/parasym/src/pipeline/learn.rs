@@ -1,6 +1,6 @@
 //! The learning stages, in the paper's order (`Pipeline::learn`).
 
-use ndarray::{Array2, Axis};
+use ndarray::Axis;
 use pamdp_core::{
     Dataset, Partition, Partitioner, PreconditionModel, SkillData, SkillId, SymbolId, SymbolKind,
     SymbolicModel, ThetaRange,
@@ -394,7 +394,19 @@ pub(crate) fn learn(
         flat.par_iter()
             .enumerate()
             .map(|(i, &(k, p))| {
-                let model = learn_precondition(pipe, &per_skill[k], p, i);
+                let sp = &per_skill[k];
+                let seed = pamdp_core::rng::task_seed(pipe.seed, 1_000_000 + i as u64);
+                let model = classify::fit_partition(
+                    pipe.precondition.as_ref(),
+                    &sp.data,
+                    &sp.partitions,
+                    p,
+                    pipe.min_partition_samples,
+                    seed,
+                )
+                .map_err(|e| {
+                    Error::stage_failed(Stage::Preconditions, format!("partition {i}"), e)
+                });
                 let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                 pipe.report("preconditions (partitions)", n, flat.len());
                 model
@@ -530,17 +542,17 @@ pub(crate) fn learn(
         let befores: Vec<_> = per_skill.iter().map(|sp| sp.data.before.view()).collect();
         let all = ndarray::concatenate(Axis(0), &befores)
             .map_err(|e| Error::stage_failed(Stage::Operators, "pooling the start states", e))?;
-        let rows = DistinctRows::new(all.view());
-        let described: Vec<Vec<usize>> = (0..rows.distinct.nrows())
+        let rows = pamdp_core::DistinctRows::new(all.view());
+        let described: Vec<Vec<usize>> = (0..rows.distinct().nrows())
             .into_par_iter()
             .map(|k| {
-                let s = rows.distinct.row(k).to_vec();
+                let s = rows.distinct().row(k).to_vec();
                 (0..factors.len())
                     .map(|f| thin_index.nearest(f, &s).unwrap_or(usize::MAX))
                     .collect()
             })
             .collect();
-        let mut of_row = rows.of_row.iter();
+        let mut of_row = rows.of_row().iter();
         per_skill
             .iter()
             .map(|sp| {
@@ -850,361 +862,6 @@ fn partition_skill(
     ))
 }
 
-/// Positives: the partition's start states. Negatives: start states of the skill's samples whose
-/// θ lies in the partition's θ range but that belong to another partition (the precondition does
-/// not depend on θ, §III, so within the range the start state alone decides), and start states
-/// where the skill could not run.
-///
-/// When the learner uses at most so many rows per class
-/// ([`pamdp_core::PreconditionLearner::max_rows_per_class`]), the negatives are chosen by
-/// [`fair_shares`] over their groups (each sibling partition, the executions in no partition,
-/// the states where the skill could not run) rather than uniformly: a sibling that differs from
-/// this partition in one variable only (the Treasure Game's key pickup, 39 samples, beside 3,354
-/// plain moves left from the same column on another floor, among 16,000 states where the move
-/// could not run) would otherwise be subsampled away, feature selection would drop the variable
-/// that tells them apart, and the operator would fire where the sibling's outcome happens.
-fn learn_precondition(
-    pipe: &Pipeline,
-    sp: &SkillPartitions,
-    p: usize,
-    index: usize,
-) -> Result<Box<dyn PreconditionModel>, Error> {
-    let part = &sp.partitions[p];
-    // The group of each sample: 0 could not run, 1 ran in no partition, 2 + q partition q.
-    let mut group = vec![1usize; sp.data.len()];
-    for (q, other) in sp.partitions.iter().enumerate() {
-        for &i in &other.samples {
-            group[i] = 2 + q;
-        }
-    }
-    for (i, g) in group.iter_mut().enumerate() {
-        if !sp.data.executed[i] {
-            *g = 0;
-        }
-    }
-    let negatives: Vec<usize> = (0..sp.data.len())
-        .filter(|&i| {
-            group[i] != 2 + p
-                && (!sp.data.executed[i]
-                    || part.theta_range.contains(&sp.data.theta.row(i).to_vec()))
-        })
-        .collect();
-    let seed = pamdp_core::rng::task_seed(pipe.seed, 1_000_000 + index as u64);
-    let budget = pipe.precondition.max_rows_per_class();
-    let groups: Vec<usize> = negatives.iter().map(|&i| group[i]).collect();
-    let chosen: Vec<usize> = match budget {
-        Some(max) if negatives.len() > max => {
-            fair_shares(&groups, max, pamdp_core::rng::task_seed(seed, 7))
-        }
-        _ => (0..negatives.len()).collect(),
-    };
-    // The negatives the check reads: all of them, or a fair share of CHECK_FACTOR times the
-    // training budget, each weighted by its group's size over its group's share, so that the
-    // check's counts estimate those over every negative.
-    let check: Vec<usize> = match budget.map(|b| b.saturating_mul(CHECK_FACTOR)) {
-        Some(max) if negatives.len() > max => {
-            fair_shares(&groups, max, pamdp_core::rng::task_seed(seed, 13))
-        }
-        _ => (0..negatives.len()).collect(),
-    };
-    let weights: Vec<f64> = {
-        let mut size: std::collections::BTreeMap<usize, (usize, usize)> = Default::default();
-        for &g in &groups {
-            size.entry(g).or_default().0 += 1;
-        }
-        for &k in &check {
-            size.entry(groups[k]).or_default().1 += 1;
-        }
-        check
-            .iter()
-            .map(|&k| {
-                let (all, taken) = size[&groups[k]];
-                all as f64 / taken as f64
-            })
-            .collect()
-    };
-    let pos = sp.data.before.select(Axis(0), &part.samples);
-    let all_neg: Array2<f64> = sp.data.before.select(Axis(0), &negatives);
-    let failed = |e: pamdp_core::Error| {
-        Error::stage_failed(Stage::Preconditions, format!("partition {index}"), e)
-    };
-    let check_neg: Array2<f64> = all_neg.select(Axis(0), &check);
-    let (pos_rows, neg_rows) = (
-        DistinctRows::new(pos.view()),
-        DistinctRows::new(check_neg.view()),
-    );
-    // `exactly`: the variables are `keep` and nothing else (a refit on an earlier fit's rows,
-    // whose selection would only repeat that fit's).
-    let fit = |keep: Vec<usize>, chosen: Vec<usize>, exactly: bool| {
-        let neg = all_neg.select(Axis(0), &chosen);
-        let model = if exactly {
-            pipe.precondition
-                .learn_on(pos.view(), neg.view(), &keep, seed)
-        } else if keep.is_empty() {
-            pipe.precondition.learn(pos.view(), neg.view(), seed)
-        } else {
-            pipe.precondition
-                .learn_keeping(pos.view(), neg.view(), &keep, seed)
-        }
-        .map_err(failed)?;
-        let acceptance = Acceptance::of(model.as_ref(), &pos_rows, &neg_rows, &weights);
-        Ok::<_, Error>(Fit {
-            model,
-            acceptance,
-            keep,
-            chosen,
-        })
-    };
-    let mut current = fit(Vec::new(), chosen, false)?;
-    // The check (§III asks I_o to hold exactly where o runs): over the check's share of the
-    // negatives (far more than the training subsample), weighted, the states the model
-    // accepts; while too many are not the partition's own,
-    // refit with them among the negatives (hard negatives), or with the variable that tells
-    // them apart kept, whichever decides better.
-    for _ in 0..MAX_REFITS {
-        let now = &current.acceptance;
-        if now.decides(pipe.min_partition_samples) {
-            break;
-        }
-        let mut best: Option<Fit<'_>> = None;
-        let hard =
-            now.with_hard_negatives(&check, &current.chosen, budget.unwrap_or(usize::MAX), seed);
-        if hard != current.chosen {
-            best = Some(fit(current.keep.clone(), hard, false)?);
-        }
-        let read = current.model.variables();
-        if let Some(v) = now.deciding_variable(read, pos.view(), check_neg.view()) {
-            // The same rows as the current fit: its selection chose within `read`.
-            let mut more = read.to_vec();
-            more.push(v);
-            more.sort_unstable();
-            more.dedup();
-            let candidate = fit(more, current.chosen.clone(), true)?;
-            if best
-                .as_ref()
-                .is_none_or(|b| candidate.acceptance.precision() > b.acceptance.precision())
-            {
-                best = Some(candidate);
-            }
-        }
-        match best {
-            Some(b) if b.acceptance.precision() > current.acceptance.precision() => {
-                tracing::debug!(
-                    partition = index,
-                    before = current.acceptance.precision(),
-                    after = b.acceptance.precision(),
-                    variables = ?b.model.variables(),
-                    "precondition refitted"
-                );
-                current = b;
-            }
-            _ => break,
-        }
-    }
-    Ok(current.model)
-}
-
-/// One fit of a precondition in [`learn_precondition`]: the model, what it accepts, the
-/// variables it had to keep and the negatives it was trained on.
-struct Fit<'w> {
-    model: Box<dyn PreconditionModel>,
-    acceptance: Acceptance<'w>,
-    keep: Vec<usize>,
-    chosen: Vec<usize>,
-}
-
-/// The check of [`learn_precondition`] reads at most this many times the learner's training
-/// budget of negatives (a fair share of each group, weighted).
-const CHECK_FACTOR: usize = 8;
-
-/// At most this many refits of one precondition by the check of [`learn_precondition`].
-const MAX_REFITS: usize = 4;
-
-/// Below this share of accepted states that are the partition's own, a precondition does not
-/// decide (see [`Acceptance::decides`]).
-const MIN_PRECISION: f64 = 0.9;
-
-/// The rows of a matrix with each distinct row once (many tries share a start state: every
-/// option that could not run at a decision records the same one), so a model is evaluated
-/// once per distinct state.
-struct DistinctRows {
-    distinct: Array2<f64>,
-    of_row: Vec<usize>,
-}
-
-impl DistinctRows {
-    fn new(rows: ndarray::ArrayView2<'_, f64>) -> Self {
-        let mut seen: std::collections::HashMap<Vec<u64>, usize> = Default::default();
-        let mut keep = Vec::new();
-        let of_row = rows
-            .outer_iter()
-            .enumerate()
-            .map(|(i, r)| {
-                let key: Vec<u64> = r.iter().map(|x| x.to_bits()).collect();
-                *seen.entry(key).or_insert_with(|| {
-                    keep.push(i);
-                    keep.len() - 1
-                })
-            })
-            .collect();
-        Self {
-            distinct: rows.select(Axis(0), &keep),
-            of_row,
-        }
-    }
-
-    /// Whether `model` accepts each row (probability at least ½).
-    fn accepted(&self, model: &dyn PreconditionModel) -> Vec<bool> {
-        let p = model.probabilities(self.distinct.view());
-        self.of_row.iter().map(|&k| p[k] >= 0.5).collect()
-    }
-}
-
-/// Which states a precondition model accepts (probability at least ½): the partition's own
-/// start states and the negatives.
-struct Acceptance<'w> {
-    /// Accepted positives.
-    true_pos: usize,
-    /// Whether each negative the check reads is accepted.
-    false_pos: Vec<bool>,
-    /// How many negatives each of them stands for.
-    weight: &'w [f64],
-}
-
-impl<'w> Acceptance<'w> {
-    fn of(
-        model: &dyn PreconditionModel,
-        pos: &DistinctRows,
-        neg: &DistinctRows,
-        weight: &'w [f64],
-    ) -> Self {
-        Self {
-            true_pos: pos.accepted(model).into_iter().filter(|&a| a).count(),
-            false_pos: neg.accepted(model),
-            weight,
-        }
-    }
-
-    /// `chosen` (indices of negatives) with the accepted negatives among them (the check's
-    /// rows are the negatives `check` names): up to half of `budget` accepted ones (drawn by a
-    /// generator seeded with `seed` when there are more), the rest of the budget filled from
-    /// `chosen`'s own at random; in ascending order.
-    fn with_hard_negatives(
-        &self,
-        check: &[usize],
-        chosen: &[usize],
-        budget: usize,
-        seed: u64,
-    ) -> Vec<usize> {
-        use rand::seq::SliceRandom;
-        let mut hard: Vec<usize> = (0..self.false_pos.len())
-            .filter(|&i| self.false_pos[i])
-            .map(|i| check[i])
-            .collect();
-        let mut r = pamdp_core::rng::rng(pamdp_core::rng::task_seed(seed, 11));
-        hard.shuffle(&mut r);
-        hard.truncate(budget / 2);
-        let mut out: std::collections::BTreeSet<usize> = hard.into_iter().collect();
-        let mut rest = chosen.to_vec();
-        rest.shuffle(&mut r);
-        for i in rest {
-            if out.len() >= budget {
-                break;
-            }
-            out.insert(i);
-        }
-        out.into_iter().collect()
-    }
-
-    /// The accepted negatives, weighted: an estimate of how many of all the negatives the
-    /// model accepts.
-    fn false_positives(&self) -> f64 {
-        self.false_pos
-            .iter()
-            .zip(self.weight)
-            .filter(|(a, _)| **a)
-            .map(|(_, w)| w)
-            .sum()
-    }
-
-    /// The share of accepted states that are the partition's own.
-    fn precision(&self) -> f64 {
-        let (tp, fp) = (self.true_pos as f64, self.false_positives());
-        if tp + fp == 0.0 {
-            return 0.0;
-        }
-        tp / (tp + fp)
-    }
-
-    /// A precondition decides when fewer than `min_count` negatives are accepted, or when at
-    /// least [`MIN_PRECISION`] of the accepted states are the partition's own. Otherwise the
-    /// operator would fire, in a plan, in situations where the skill does something else or
-    /// nothing (a Treasure Game `interact` whose precondition read the row and a handle but
-    /// not the column: predicted 1.000, measured 0.00).
-    fn decides(&self, min_count: usize) -> bool {
-        self.false_positives() < min_count.max(1) as f64 || self.precision() >= MIN_PRECISION
-    }
-
-    /// The variable the model does not read on which most accepted negatives lie outside the
-    /// range of the partition's own start states (their 1st to 99th percentile), when that is
-    /// at least half of them: the variable that tells the two apart.
-    fn deciding_variable(
-        &self,
-        read: &[usize],
-        pos: ndarray::ArrayView2<'_, f64>,
-        neg: ndarray::ArrayView2<'_, f64>,
-    ) -> Option<usize> {
-        let accepted: Vec<usize> = (0..neg.nrows()).filter(|&i| self.false_pos[i]).collect();
-        let mut best: Option<(usize, usize)> = None;
-        for v in (0..pos.ncols()).filter(|v| !read.contains(v)) {
-            let mut col: Vec<f64> = pos.column(v).to_vec();
-            col.sort_by(f64::total_cmp);
-            let n = col.len();
-            let (lo, hi) = (col[n / 100], col[(n - 1) - n / 100]);
-            let outside = accepted
-                .iter()
-                .filter(|&&i| !(lo..=hi).contains(&neg[[i, v]]))
-                .count();
-            if best.is_none_or(|(_, b)| outside > b) {
-                best = Some((v, outside));
-            }
-        }
-        best.filter(|&(_, outside)| 2 * outside >= accepted.len())
-            .map(|(v, _)| v)
-    }
-}
-
-/// At most `budget` of the items `0..groups.len()`, `groups[k]` naming item k's group: every
-/// group gets an equal share, a group smaller than its share gives all its items and the rest
-/// goes to the others (water filling), and within a group the items are drawn without
-/// replacement by a generator seeded with `seed`. The chosen items come back in ascending
-/// order, so the result depends on the seed only, never on the thread count.
-pub(crate) fn fair_shares(groups: &[usize], budget: usize, seed: u64) -> Vec<usize> {
-    use rand::seq::SliceRandom;
-    let mut members: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
-    for (k, &g) in groups.iter().enumerate() {
-        members.entry(g).or_default().push(k);
-    }
-    let mut sizes: Vec<(usize, usize)> = members.iter().map(|(&g, m)| (m.len(), g)).collect();
-    sizes.sort_unstable();
-    let mut share = std::collections::BTreeMap::new();
-    let mut left = budget;
-    for (n, (size, g)) in sizes.iter().enumerate() {
-        let take = (*size).min(left / (sizes.len() - n));
-        share.insert(*g, take);
-        left -= take;
-    }
-    let mut rng = pamdp_core::rng::rng(seed);
-    let mut chosen = Vec::with_capacity(budget);
-    for (g, mut m) in members {
-        m.shuffle(&mut rng);
-        m.truncate(share[&g]);
-        chosen.extend(m);
-    }
-    chosen.sort_unstable();
-    chosen
-}
-
 /// The grounding sets: per factor, the start states (the first state of every episode) cut into
 /// DBSCAN clusters (noise left out; all of them when all are noise), then every outcome's next
 /// states on each factor it changes.
@@ -1444,39 +1101,4 @@ fn describe(g: &SymbolGrounding, factor: &Factor, space: &pamdp_core::StateSpace
         })
         .collect();
     format!("{} (from {} samples)", parts.join(", "), g.samples.nrows())
-}
-
-#[cfg(test)]
-mod fair_share_tests {
-    use super::fair_shares;
-
-    #[test]
-    fn a_small_group_gives_all_and_the_rest_is_shared_equally() {
-        // Groups of 1,000, 39 and 5,000 items, 500 to choose: 39 + 230 + 231.
-        let groups: Vec<usize> = (0..6039)
-            .map(|k| match k {
-                0..1000 => 0,
-                1000..1039 => 1,
-                _ => 2,
-            })
-            .collect();
-        let chosen = fair_shares(&groups, 500, 7);
-        assert_eq!(chosen.len(), 500);
-        assert!(
-            chosen.windows(2).all(|w| w[0] < w[1]),
-            "ascending, no repeats"
-        );
-        let count = |g: usize| chosen.iter().filter(|&&k| groups[k] == g).count();
-        assert_eq!(count(1), 39);
-        assert_eq!(count(0) + count(2), 461);
-        assert!(count(0).abs_diff(count(2)) <= 1);
-        assert_eq!(fair_shares(&groups, 500, 7), chosen, "the seed decides");
-    }
-
-    #[test]
-    fn a_budget_above_the_total_takes_everything() {
-        let groups = [3, 3, 1, 2, 2, 2];
-        assert_eq!(fair_shares(&groups, 10, 1), vec![0, 1, 2, 3, 4, 5]);
-        assert!(fair_shares(&groups, 0, 1).is_empty());
-    }
 }
