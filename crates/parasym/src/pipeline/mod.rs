@@ -10,7 +10,6 @@
 //! ([`SituationMerger`]; the paper's KS test is [`KsMerger`]), the gradient-boosted θ probability
 //! clustering (`intersect`) and exact maximum-probability planning (`planner`).
 
-mod cuts;
 pub mod execute;
 pub mod factors;
 pub mod goal;
@@ -518,7 +517,7 @@ impl Pipeline {
     pub fn learn(&self, data: &Dataset) -> Result<Learned, Error> {
         self.operators.check()?;
         let _span = tracing::info_span!("learn", transitions = data.len()).entered();
-        Ok(learn::learn(self, data)?.0)
+        learn::learn(self, data)
     }
 
     /// Plans for a conjunction of goal predicates from the given start symbols (the data's

@@ -9,7 +9,8 @@ use pamdp_core::{Partition, PreconditionModel};
 use partition::PieceCut;
 use rayon::prelude::*;
 
-use crate::pipeline::learn::SkillPartitions;
+use super::partition::{Partitioned, SkillPartitions};
+use super::preconditions::Preconditioned;
 use crate::pipeline::{Error, Pipeline, Stage};
 
 /// A partition's cuts as the pieces they leave: a one-dimensional range splits at its ends (an
@@ -50,14 +51,13 @@ fn initiations<'a>(
         .collect()
 }
 
-/// What the intersection cuts leave: the partitions per skill, the flat list, each
-/// partition's precondition (a piece shares its parent's) and the cuts behind each piece.
-pub(super) type Cut = (
-    Vec<SkillPartitions>,
-    Vec<(usize, usize)>,
-    Vec<std::sync::Arc<dyn PreconditionModel>>,
-    Vec<Vec<PairCut>>,
-);
+/// What the intersection cuts leave: the partitions, each partition's precondition (a piece
+/// shares its parent's) and the cuts behind each piece.
+pub(crate) struct CutPartitions {
+    pub(crate) parts: Partitioned,
+    pub(crate) preconditions: Vec<std::sync::Arc<dyn PreconditionModel>>,
+    pub(crate) cut_by: Vec<Vec<PairCut>>,
+}
 
 /// Step 2b: for every partition of a skill with one θ dimension, the ranges of θ after which
 /// another partition's precondition accepts its image ([`cuts::pair_cuts`], and for two or more
@@ -67,16 +67,33 @@ pub(super) type Cut = (
 /// started.
 pub(super) fn intersection_cuts(
     pipe: &Pipeline,
-    mut per_skill: Vec<SkillPartitions>,
-    flat: &[(usize, usize)],
-    preconditions: Vec<std::sync::Arc<dyn PreconditionModel>>,
-) -> Result<Cut, Error> {
+    pre: Preconditioned,
+) -> Result<CutPartitions, Error> {
+    let _s = tracing::info_span!("intersection").entered();
+    let Preconditioned {
+        parts,
+        preconditions,
+    } = pre;
     let params = &pipe.intersection;
+    let uncut = |parts: Partitioned, preconditions| {
+        let cut_by = vec![Vec::new(); parts.len()];
+        CutPartitions {
+            parts,
+            preconditions,
+            cut_by,
+        }
+    };
     params.check().map_err(|e| Error::Params(e.to_string()))?;
-    let none = || vec![Vec::new(); flat.len()];
     if !params.enabled && !params.outcomes {
-        return Ok((per_skill, flat.to_vec(), preconditions, none()));
+        return Ok(uncut(parts, preconditions));
     }
+    let flat: Vec<(usize, usize)> = (0..parts.len()).map(|i| parts.place(i)).collect();
+    let flat = flat.as_slice();
+    let Partitioned {
+        skills: mut per_skill,
+        warnings,
+        ..
+    } = parts;
     let min_side = pipe.min_partition_samples.max(3);
     let next: Vec<&dyn PreconditionModel> = preconditions.iter().map(|m| m.as_ref()).collect();
     // Each skill's initiation set, by the index of its first partition (what a cut names).
@@ -139,9 +156,8 @@ pub(super) fn intersection_cuts(
         .collect::<Result<_, intersect::Error>>()
         .map_err(|e| Error::stage_failed(Stage::Intersection, "intersection search", e))?;
     if found.iter().all(Vec::is_empty) {
-        return Ok((per_skill, flat.to_vec(), preconditions, none()));
+        return Ok(uncut(Partitioned::new(per_skill, warnings), preconditions));
     }
-    let mut new_flat = Vec::new();
     let mut new_pre = Vec::new();
     let mut new_cut_by = Vec::new();
     // The first piece of each old partition, to name the next partition in `cut_by`.
@@ -183,7 +199,6 @@ pub(super) fn intersection_cuts(
             );
         }
         for piece in pieces {
-            new_flat.push((k, per_skill_parts[k].len()));
             per_skill_parts[k].push(piece);
             new_pre.push(preconditions[i].clone());
             new_cut_by.push(cut_by.clone());
@@ -192,7 +207,13 @@ pub(super) fn intersection_cuts(
     for (sp, parts) in per_skill.iter_mut().zip(per_skill_parts) {
         sp.partitions = parts;
     }
-    Ok((per_skill, new_flat, new_pre, new_cut_by))
+    // Pieces follow their parents in skill order, so the numbering of `Partitioned::new` is
+    // the order they were pushed in.
+    Ok(CutPartitions {
+        parts: Partitioned::new(per_skill, warnings),
+        preconditions: new_pre,
+        cut_by: new_cut_by,
+    })
 }
 
 #[cfg(test)]

@@ -1,0 +1,422 @@
+//! What `learn` gives: the [`Learned`] model and what it reports, and its assembly from the
+//! stages' results.
+
+use pamdp_core::{Operator, Partition, SymbolId, SymbolKind, SymbolicModel, ThetaRange};
+use serde::{Deserialize, Serialize};
+
+use super::cuts::CutPartitions;
+use super::effects::{Effects, start_situations};
+use super::partition::Setup;
+use crate::pipeline::factors::Factor;
+use crate::pipeline::symbols::SymbolGrounding;
+use crate::pipeline::theta::ThetaChoice;
+use crate::pipeline::{Pipeline, StageTimes};
+
+/// A partition with where it came from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LearnedPartition {
+    /// The partition (sample indices into its skill's [`SkillData`]).
+    pub partition: Partition,
+    /// The θ range its operators carry after the θ search (inside the partition's range).
+    pub theta_range: ThetaRange,
+    /// The θ search's curve over the partition's range: (θ, P(main outcome | θ)) per grid
+    /// point; empty for an unparameterized skill.
+    pub theta_curve: Vec<(Vec<f64>, f64)>,
+    /// The probability the θ search reports for the chosen range.
+    pub range_probability: f64,
+    /// The intersection searches that cut the partition this one came from (empty when none
+    /// did): for each, the next partition (`next`, its first piece's index in
+    /// [`Learned::partitions`]), the θ range after which it can run, and the acceptances.
+    #[serde(default)]
+    pub cut_by: Vec<intersect::PairCut>,
+    /// K̂ and Δ of the θ search's curve (see [`ThetaChoice::lipschitz`]), or, for a piece the
+    /// skill intersection cut whose θ search found nothing to search, of its Inter(θ) curve
+    /// ([`PairCut::lipschitz`](intersect::PairCut::lipschitz)); `None`
+    /// when nothing was searched.
+    #[serde(default)]
+    pub theta_lipschitz: Option<(f64, f64)>,
+}
+
+/// Lemma 1's bound on one step of a plan: how far below the best the θ choice of its
+/// operator's partition may be.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StepBound {
+    /// The θ dimension d.
+    pub dim: usize,
+    /// K̂ and Δ of the partition's θ curve; `None` when no θ was searched (an unparameterized
+    /// skill, or a range whose every θ behaves alike), and then the bound is 0.
+    pub lipschitz: Option<(f64, f64)>,
+    /// `√d·K·Δ/2`.
+    pub bound: f64,
+}
+
+/// Theorem 3's bound for a plan: the sum over its steps of Lemma 1's bound, `Σ √d·K_i·Δ_i/2`
+/// (`n·√d·K·Δ/2` when every step shares K and Δ), on how far the plan's success may lie below
+/// that of the skill-optimal plan (Definition 4) for the θ choices made on the grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlanBound {
+    /// Per step.
+    pub steps: Vec<StepBound>,
+    /// The sum, capped at 1 (a probability cannot be further off).
+    pub total: f64,
+}
+
+impl Learned {
+    /// The index that reads a state's symbols ([`SymbolIndex`](crate::pipeline::symbols::SymbolIndex)
+    /// over `factors` and `groundings`), built on the first call and kept: at 10⁶ catapult
+    /// shots a model's factors hold about 270,000 samples each, and building the index costs
+    /// more than the plan it serves. It reflects `factors` and `groundings` as they were at the
+    /// first call; a clone builds its own, so change a clone, not a model already asked.
+    pub fn symbol_index(&self) -> &crate::pipeline::symbols::SymbolIndex {
+        self.index.get_or_build(&self.factors, &self.groundings)
+    }
+
+    /// Equation 2 from the data's images: `plan`'s open-loop success predicted by carrying
+    /// states from `starts` through it ([`crate::pipeline::images`]). Without `starts`, the
+    /// data's episode start states whose symbols are `problem.start`. `None` when the model
+    /// keeps no images (a file written before they were kept) or no start state is known.
+    pub fn image_open_loop(
+        &self,
+        problem: &pamdp_core::Problem,
+        plan: &pamdp_core::Plan,
+        starts: Option<&[pamdp_core::State]>,
+        params: &crate::pipeline::images::ImageParams,
+    ) -> Option<crate::pipeline::images::ImagePrediction> {
+        self.image_open_loop_to(problem, plan, starts, None, params)
+    }
+
+    /// [`Learned::image_open_loop`], with the final states judged by the goal's predicates
+    /// (`goal`, when given) rather than by `problem.goal`'s symbols: what a run in the world is
+    /// judged by, and what a goal the model's symbols cannot say needs
+    /// ([`crate::pipeline::reach`]).
+    pub fn image_open_loop_to(
+        &self,
+        problem: &pamdp_core::Problem,
+        plan: &pamdp_core::Plan,
+        starts: Option<&[pamdp_core::State]>,
+        goal: Option<&[crate::pipeline::Predicate]>,
+        params: &crate::pipeline::images::ImageParams,
+    ) -> Option<crate::pipeline::images::ImagePrediction> {
+        let images = self.images.as_ref()?;
+        let kept;
+        let starts = match starts {
+            Some(s) => s,
+            None => {
+                let mut want = problem.start.clone();
+                want.sort_unstable();
+                want.dedup();
+                let index = self.symbol_index();
+                kept = images
+                    .start_states()
+                    .into_iter()
+                    .filter(|s| {
+                        let mut have = index.symbols(s);
+                        have.sort_unstable();
+                        have == want
+                    })
+                    .collect::<Vec<_>>();
+                &kept
+            }
+        };
+        let test = match goal {
+            Some(g) => crate::pipeline::images::GoalTest::Predicates(&self.state_space, g),
+            None => crate::pipeline::images::GoalTest::Literals(&problem.goal),
+        };
+        images.open_loop(
+            &self.model,
+            (self.symbol_index(), &self.groundings),
+            starts,
+            plan,
+            test,
+            params,
+        )
+    }
+
+    /// Theorem 3's bound for `plan`, from the θ curves of its operators' partitions.
+    pub fn plan_bound(&self, plan: &pamdp_core::Plan) -> PlanBound {
+        let steps: Vec<StepBound> = plan
+            .steps
+            .iter()
+            .map(|step| {
+                let lipschitz = self
+                    .model
+                    .operator(&step.operator)
+                    .and_then(|o| o.partitions.first())
+                    .and_then(|&p| self.partitions.get(p as usize))
+                    .and_then(|p| p.theta_lipschitz);
+                let dim = step.theta_range.dim();
+                let bound = lipschitz
+                    .and_then(|(k, delta)| intersect::lemma1_bound(dim.max(1), k, delta).ok())
+                    .unwrap_or(0.0);
+                StepBound {
+                    dim,
+                    lipschitz,
+                    bound,
+                }
+            })
+            .collect();
+        let total = steps.iter().map(|s| s.bound).sum::<f64>().min(1.0);
+        PlanBound { steps, total }
+    }
+}
+
+/// Everything learned from a dataset: the symbolic model and what grounds it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Learned {
+    /// The symbolic model (symbols and operators).
+    pub model: SymbolicModel,
+    /// The state space the symbols ground in.
+    pub state_space: pamdp_core::StateSpace,
+    /// The skills.
+    pub skills: Vec<pamdp_core::Skill>,
+    /// The factors symbols are defined over.
+    pub factors: Vec<Factor>,
+    /// The grounding samples of each symbol, indexed by [`SymbolId`].
+    pub groundings: Vec<SymbolGrounding>,
+    /// The partitions, in the order operators refer to them.
+    pub partitions: Vec<LearnedPartition>,
+    /// The symbols of the data's most common start situation: what a plan starts from when
+    /// no start is given. Never the union of several situations, whose symbols may exclude
+    /// each other.
+    pub start_symbols: Vec<SymbolId>,
+    /// Every start situation of the data's episodes (the symbols of each episode's first
+    /// state), most common first; [`Learned::start_symbols`] is the first.
+    #[serde(default)]
+    pub start_situations: Vec<StartSituation>,
+    /// What the data could not support and was left out, in the order found.
+    #[serde(default)]
+    pub warnings: Vec<LearnWarning>,
+    /// The clustering scale of each state variable, in its own units, when it was chosen
+    /// from the data ([`crate::pipeline::AutoScale`]); `None` when the settings gave it.
+    #[serde(default)]
+    pub resolution: Option<Vec<f64>>,
+    /// The data's tries, kept to predict a plan's open-loop success from the images
+    /// ([`Learned::image_open_loop`]); `None` in model files written before they were kept.
+    #[serde(default)]
+    pub images: Option<crate::pipeline::images::Images>,
+    /// Wall-clock seconds per stage.
+    pub stage_seconds: StageTimes,
+    /// The index of `groundings` over `factors`, built on first use ([`Learned::symbol_index`])
+    /// and not saved.
+    #[serde(skip)]
+    index: crate::pipeline::symbols::IndexCache,
+}
+
+/// One situation the data's episodes start in.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StartSituation {
+    /// Its symbols, one per factor, ascending.
+    pub symbols: Vec<SymbolId>,
+    /// How many episodes start in it.
+    pub episodes: usize,
+}
+
+/// Something the data could not support, so the model leaves it out. `parasym learn` prints
+/// each, and `model.txt` lists them: nothing is dropped silently.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub enum LearnWarning {
+    /// A skill never ran (every row of it has `executed = false`, or it has no rows).
+    SkillNeverRan {
+        /// The skill's name.
+        skill: String,
+        /// Its rows in the data.
+        rows: usize,
+    },
+    /// A skill ran, but its data could not be partitioned (too few executions, every effect
+    /// DBSCAN noise), so it is left out.
+    SkillLeftOut {
+        /// The skill's name.
+        skill: String,
+        /// How often it ran.
+        executed: usize,
+        /// The partitioner's reason.
+        reason: String,
+    },
+    /// Executions of a skill whose effect DBSCAN called noise: they belong to no partition.
+    EffectNoise {
+        /// The skill's name.
+        skill: String,
+        /// Executions left out as noise.
+        samples: usize,
+        /// How often it ran.
+        executed: usize,
+    },
+    /// Partitions with fewer samples than `min_partition_samples`, left out of the model.
+    SmallPartitions {
+        /// The skill's name.
+        skill: String,
+        /// How many partitions were left out.
+        partitions: usize,
+        /// Their samples in all.
+        samples: usize,
+        /// The smallest partition kept.
+        min_samples: usize,
+    },
+    /// A skill ran but changed nothing (every partition's outcome leaves the state as it was),
+    /// so no operator needs it.
+    NoEffect {
+        /// The skill's name.
+        skill: String,
+    },
+    /// Every partition of a skill was left out, so no operator uses it.
+    NoPartitionLeft {
+        /// The skill's name.
+        skill: String,
+    },
+}
+
+impl std::fmt::Display for LearnWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::SkillNeverRan { skill, rows } => write!(
+                f,
+                "skill `{skill}` never ran ({rows} row(s), none executed): left out of the model"
+            ),
+            Self::SkillLeftOut {
+                skill,
+                executed,
+                reason,
+            } => write!(
+                f,
+                "skill `{skill}` ran {executed} time(s) but is left out of the model: {reason}"
+            ),
+            Self::EffectNoise {
+                skill,
+                samples,
+                executed,
+            } => write!(
+                f,
+                "skill `{skill}`: {samples} of {executed} execution(s) have effects that DBSCAN \
+                 calls noise (a smaller min-samples or a larger ε keeps rarer effects)"
+            ),
+            Self::SmallPartitions {
+                skill,
+                partitions,
+                samples,
+                min_samples,
+            } => write!(
+                f,
+                "skill `{skill}`: {partitions} partition(s) with {samples} sample(s) in all are \
+                 smaller than min-partition-samples = {min_samples}: left out"
+            ),
+            Self::NoEffect { skill } => {
+                write!(
+                    f,
+                    "skill `{skill}` changed nothing, so no operator needs it"
+                )
+            }
+            Self::NoPartitionLeft { skill } => {
+                write!(
+                    f,
+                    "skill `{skill}`: no partition is left, so no operator uses it"
+                )
+            }
+        }
+    }
+}
+
+/// The stages' results as one [`Learned`]: the start situations, the symbols in the
+/// variables' own units, each partition with its θ search and cuts, and the images of the data
+/// in its own units.
+pub(super) fn assemble(
+    pipe: &Pipeline,
+    setup: Setup<'_>,
+    cut: &CutPartitions,
+    effects: Effects,
+    searched: Vec<ThetaChoice>,
+    operators: Vec<Operator>,
+    stage_seconds: StageTimes,
+) -> Learned {
+    let data = setup.data();
+    let start_situations = start_situations(data, &effects);
+    let Effects {
+        factors,
+        mut groundings,
+        ..
+    } = effects;
+    // Everything after this speaks the variables' own units.
+    if let Some(resolution) = setup.resolution() {
+        for g in &mut groundings {
+            for (mut col, &v) in g
+                .samples
+                .columns_mut()
+                .into_iter()
+                .zip(&factors[g.factor].variables)
+            {
+                col.mapv_inplace(|x| x * resolution[v]);
+            }
+        }
+    }
+    let symbols = groundings
+        .iter()
+        .enumerate()
+        .map(|(i, g)| pamdp_core::Symbol {
+            id: SymbolId(i as u32),
+            name: format!("symbol_{i}"),
+            kind: SymbolKind::Distributional,
+            variables: factors[g.factor].variables.clone(),
+            description: describe(g, &factors[g.factor], data.state_space()),
+        })
+        .collect();
+    let start_symbols = start_situations
+        .first()
+        .map(|s| s.symbols.clone())
+        .unwrap_or_default();
+    let model = SymbolicModel {
+        name: pipe.name.clone(),
+        skills: data.skills().iter().map(|s| s.name.clone()).collect(),
+        symbols,
+        operators,
+    };
+    let partitions = (0..cut.parts.len())
+        .zip(searched)
+        .map(|(i, searched)| LearnedPartition {
+            partition: cut.parts.part(i).clone(),
+            theta_range: searched.range,
+            theta_curve: searched.curve,
+            range_probability: searched.probability,
+            cut_by: cut.cut_by[i].clone(),
+            // A piece cut by the intersection took its range from the Inter(θ) search, whose
+            // K and Δ bound it; otherwise the θ search's curve does.
+            theta_lipschitz: searched
+                .lipschitz
+                .or_else(|| cut.cut_by[i].iter().find_map(|c| c.lipschitz)),
+        })
+        .collect();
+    Learned {
+        model,
+        state_space: data.state_space().clone(),
+        skills: data.skills().to_vec(),
+        factors,
+        groundings,
+        partitions,
+        start_symbols,
+        start_situations,
+        warnings: cut.parts.warnings.clone(),
+        images: Some(crate::pipeline::images::Images::from_dataset(
+            setup.original,
+            setup.resolution(),
+            pipe.seed,
+        )),
+        resolution: setup.auto.map(|a| a.resolution),
+        stage_seconds,
+        index: Default::default(),
+    }
+}
+
+/// Words for a symbol: each variable's mean ± standard deviation.
+fn describe(g: &SymbolGrounding, factor: &Factor, space: &pamdp_core::StateSpace) -> String {
+    let parts: Vec<String> = factor
+        .variables
+        .iter()
+        .enumerate()
+        .map(|(c, &v)| {
+            let col = g.samples.column(c);
+            let m = col.mean().unwrap_or(0.0);
+            let sd = col.std(0.0);
+            format!("{} ≈ {m:.3} ± {sd:.3}", space.names()[v])
+        })
+        .collect();
+    format!("{} (from {} samples)", parts.join(", "), g.samples.nrows())
+}

@@ -1,0 +1,371 @@
+//! Stage 0 and 1 of `learn`: the clustering scale, and each skill's data cut into θ ranges ×
+//! effect clusters (§II-B, Definitions 5–6).
+
+use pamdp_core::{Dataset, Partition, Partitioner, SkillData, SkillId, SymbolMerger};
+use rayon::prelude::*;
+
+use super::model::LearnWarning;
+use crate::pipeline::{AutoScale, Error, Pipeline, SituationMerger, Stage};
+
+/// What every stage reads of the data and the settings: the data in clustering units (the
+/// data itself, or scaled by the resolution chosen from it), the partitioner, the merger and
+/// the start-state DBSCAN for that unit.
+pub(super) struct Setup<'a> {
+    pipe: &'a Pipeline,
+    /// The data in its own units, for the images a plan's prediction is carried through.
+    pub(super) original: &'a Dataset,
+    pub(super) auto: Option<ScaleStages>,
+    pub(super) start_clusters: partition::Dbscan,
+}
+
+impl<'a> Setup<'a> {
+    /// Stage 0, the clustering scale: as set, or chosen per variable from the data.
+    pub(super) fn new(pipe: &'a Pipeline, data: &'a Dataset) -> Result<Self, Error> {
+        if data.is_empty() {
+            return Err(Error::Core(pamdp_core::Error::Empty("the dataset".into())));
+        }
+        if let Some(why) = pamdp_core::audit::cannot_learn(data) {
+            return Err(Error::Model(format!(
+                "the dataset cannot give a model: {why}"
+            )));
+        }
+        let auto = pipe
+            .auto_scale
+            .as_ref()
+            .map(|a| ScaleStages::from_data(a, data))
+            .transpose()?;
+        let start_clusters = match &auto {
+            Some(a) => a.start,
+            None => pipe
+                .start_clusters
+                .check()
+                .map_err(|e| Error::Params(format!("start_clusters: {e}")))?,
+        };
+        Ok(Self {
+            pipe,
+            original: data,
+            auto,
+            start_clusters,
+        })
+    }
+
+    /// The data the stages read: in clustering units when the scale was chosen from it.
+    pub(super) fn data(&self) -> &Dataset {
+        self.auto.as_ref().map_or(self.original, |a| &a.data)
+    }
+
+    /// The partitioner for the scale.
+    fn partitioner(&self) -> &dyn Partitioner {
+        match &self.auto {
+            Some(a) => &a.partitioner,
+            None => self.pipe.partitioner.as_ref(),
+        }
+    }
+
+    /// The symbol merger for the scale.
+    pub(super) fn merger(&self) -> &dyn SymbolMerger {
+        match &self.auto {
+            Some(a) => &a.merger,
+            None => self.pipe.merger.as_ref(),
+        }
+    }
+
+    /// The resolution chosen from the data, when it was.
+    pub(super) fn resolution(&self) -> Option<&[f64]> {
+        self.auto.as_ref().map(|a| a.resolution.as_slice())
+    }
+}
+
+/// The partitions of every skill kept, and the warnings about what was left out. Partition
+/// `i` of the model is the `i`-th in skill order, then partition order within a skill.
+pub(crate) struct Partitioned {
+    pub(crate) skills: Vec<SkillPartitions>,
+    /// Per partition of the model, its skill (index into `skills`) and its index there.
+    flat: Vec<(usize, usize)>,
+    pub(super) warnings: Vec<LearnWarning>,
+}
+
+impl Partitioned {
+    /// The partitions `skills` holds, numbered in skill order.
+    pub(crate) fn new(skills: Vec<SkillPartitions>, warnings: Vec<LearnWarning>) -> Self {
+        let flat = skills
+            .iter()
+            .enumerate()
+            .flat_map(|(k, sp)| (0..sp.partitions.len()).map(move |p| (k, p)))
+            .collect();
+        Self {
+            skills,
+            flat,
+            warnings,
+        }
+    }
+
+    /// The number of partitions.
+    pub(crate) fn len(&self) -> usize {
+        self.flat.len()
+    }
+
+    /// Partition `i`.
+    pub(crate) fn part(&self, i: usize) -> &Partition {
+        let (k, p) = self.flat[i];
+        &self.skills[k].partitions[p]
+    }
+
+    /// The data of partition `i`'s skill.
+    pub(crate) fn data(&self, i: usize) -> &SkillData {
+        &self.skills[self.flat[i].0].data
+    }
+
+    /// The skill (index into `skills`) of partition `i` and its index among the skill's.
+    pub(crate) fn place(&self, i: usize) -> (usize, usize) {
+        self.flat[i]
+    }
+}
+
+/// Stage 1: every skill partitioned ([`partition_skills`]); an error naming each skill's
+/// reason when none kept a partition.
+pub(super) fn partition(setup: &Setup<'_>) -> Result<Partitioned, Error> {
+    let _s = tracing::info_span!("partition").entered();
+    let (skills, warnings) = partition_skills(
+        setup.pipe,
+        setup.partitioner(),
+        setup.auto.as_ref(),
+        setup.data(),
+    )?;
+    for w in &warnings {
+        tracing::warn!("{w}");
+    }
+    if skills.is_empty() {
+        return Err(no_partition(&warnings));
+    }
+    Ok(Partitioned::new(skills, warnings))
+}
+
+/// A skill's partitions, or `None` when the skill is left out, with what was left out.
+type SkillOutcome = (Option<SkillPartitions>, Vec<LearnWarning>);
+
+/// One skill's data and its partitions.
+pub(crate) struct SkillPartitions {
+    pub(crate) data: SkillData,
+    pub(crate) partitions: Vec<Partition>,
+}
+
+/// The error when no skill kept a partition: the dataset cannot give a model, and the
+/// warnings say why for each skill.
+fn no_partition(warnings: &[LearnWarning]) -> Error {
+    let why: Vec<String> = warnings.iter().map(ToString::to_string).collect();
+    Error::Model(format!(
+        "the dataset cannot give a model: no skill has an effect seen often enough to learn ({})",
+        pamdp_core::io::clip_to(&why.join("; "), 600)
+    ))
+}
+
+/// Partitions every skill that the data supports, in skill order; each skill it cannot
+/// support (never ran, too few executions, every effect noise) is left out with a warning
+/// instead of failing the whole model. A θ of any dimension is partitioned: one θ into
+/// intervals, two or more into boxes (Definition 5's Θ_o ⊂ ℝ^m).
+fn partition_skills(
+    pipe: &Pipeline,
+    partitioner: &dyn Partitioner,
+    auto: Option<&ScaleStages>,
+    data: &Dataset,
+) -> Result<(Vec<SkillPartitions>, Vec<LearnWarning>), Error> {
+    let per: Vec<Result<SkillOutcome, Error>> = (0..data.skills().len())
+        .into_par_iter()
+        .map(|k| partition_skill(pipe, partitioner, auto, data, k))
+        .collect();
+    let mut kept = Vec::new();
+    let mut warnings = Vec::new();
+    for r in per {
+        let (sp, w) = r?;
+        kept.extend(sp);
+        warnings.extend(w);
+    }
+    Ok((kept, warnings))
+}
+
+fn partition_skill(
+    pipe: &Pipeline,
+    partitioner: &dyn Partitioner,
+    auto: Option<&ScaleStages>,
+    data: &Dataset,
+    k: usize,
+) -> Result<SkillOutcome, Error> {
+    let id = SkillId(k as u32);
+    let sd = data.skill_data(id)?;
+    let skill = data.skills()[k].name.clone();
+    let executed = sd.executed.iter().filter(|&&e| e).count();
+    if executed == 0 {
+        let rows = sd.len();
+        return Ok((None, vec![LearnWarning::SkillNeverRan { skill, rows }]));
+    }
+    // With a scale chosen from the data, a rarely run skill gets a smaller DBSCAN minimum.
+    let rare = auto.and_then(|a| a.for_rare_skill(executed));
+    let partitioner: &dyn Partitioner = match &rare {
+        Some(p) => p,
+        None => partitioner,
+    };
+    let mut partitions = match partitioner.partition(&sd) {
+        Ok(p) => p,
+        // What the data cannot support leaves the skill out; bad settings or bad data stay
+        // errors.
+        Err(
+            e @ (pamdp_core::Error::Stage { .. }
+            | pamdp_core::Error::Unsupported(_)
+            | pamdp_core::Error::Empty(_)),
+        ) => {
+            let reason = e.to_string();
+            return Ok((
+                None,
+                vec![LearnWarning::SkillLeftOut {
+                    skill,
+                    executed,
+                    reason,
+                }],
+            ));
+        }
+        Err(e) => {
+            return Err(Error::stage_failed(
+                Stage::Partition,
+                format!("skill `{skill}`"),
+                e,
+            ));
+        }
+    };
+    let mut warnings = Vec::new();
+    let count = |ps: &[Partition]| ps.iter().map(|p| p.samples.len()).sum::<usize>();
+    let in_partitions = count(&partitions);
+    if in_partitions < executed {
+        warnings.push(LearnWarning::EffectNoise {
+            skill: skill.clone(),
+            samples: executed - in_partitions,
+            executed,
+        });
+    }
+    // A partition whose every outcome changes nothing needs no operator.
+    partitions.retain(|p| p.outcomes.iter().any(|o| !o.mask.is_empty()));
+    if partitions.is_empty() {
+        warnings.push(LearnWarning::NoEffect { skill });
+        return Ok((None, warnings));
+    }
+    let (before, before_samples) = (partitions.len(), count(&partitions));
+    partitions.retain(|p| p.samples.len() >= pipe.min_partition_samples);
+    if partitions.len() < before {
+        warnings.push(LearnWarning::SmallPartitions {
+            skill: skill.clone(),
+            partitions: before - partitions.len(),
+            samples: before_samples - count(&partitions),
+            min_samples: pipe.min_partition_samples,
+        });
+    }
+    if partitions.is_empty() {
+        warnings.push(LearnWarning::NoPartitionLeft { skill });
+        return Ok((None, warnings));
+    }
+    Ok((
+        Some(SkillPartitions {
+            data: sd,
+            partitions,
+        }),
+        warnings,
+    ))
+}
+
+/// The stages that depend on the clustering scale, built for a scale chosen from the data:
+/// the data in units of each variable's resolution, and DBSCAN (ε = 1) and symbol merging at
+/// that unit.
+pub(super) struct ScaleStages {
+    pub(super) data: Dataset,
+    partitioner: partition::ThetaPartitioner,
+    /// The DBSCAN min samples the partitioner uses.
+    min_samples: usize,
+    merger: SituationMerger,
+    start: partition::Dbscan,
+    pub(super) resolution: Vec<f64>,
+}
+
+impl ScaleStages {
+    /// Each variable's resolution by [`partition::resolution()`] over its values in every next
+    /// state of an execution and every episode's first state. A variable without situations
+    /// (continuous, or constant) gets four times its range, so that it never splits a cluster
+    /// (1 when it never varies).
+    fn from_data(a: &AutoScale, data: &Dataset) -> Result<Self, Error> {
+        let params = |e: partition::PartitionError| Error::Params(format!("auto scale: {e}"));
+        let rule = partition::ResolutionParams {
+            min_side: a.min_samples,
+            ..a.rule
+        };
+        let executed: Vec<usize> = (0..data.len()).filter(|&i| data.executed()[i]).collect();
+        let starts = data.episode_starts();
+        let resolution = (0..data.state_space().dim())
+            .map(|v| {
+                let values: Vec<f64> = executed
+                    .iter()
+                    .map(|&i| data.after()[[i, v]])
+                    .chain(starts.iter().map(|&i| data.before()[[i, v]]))
+                    .collect();
+                let r = partition::resolution(&values, &rule).map_err(params)?;
+                let (lo, hi) = values
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+                        (l.min(x), h.max(x))
+                    });
+                let range = hi - lo;
+                Ok(r.unwrap_or(if range > 0.0 { 4.0 * range } else { 1.0 }))
+            })
+            .collect::<Result<Vec<f64>, Error>>()?;
+        let inverse: Vec<f64> = resolution.iter().map(|r| 1.0 / r).collect();
+        let unit = partition::DbscanParams {
+            eps: 1.0,
+            min_samples: a.min_samples,
+        };
+        let partitioner = Self::partitioner(a.min_samples).map_err(params)?;
+        Ok(Self {
+            data: data.with_scaled_states(&inverse)?,
+            partitioner,
+            min_samples: a.min_samples,
+            merger: SituationMerger::chained(1.0, a.min_samples)?,
+            start: unit.check().map_err(params)?,
+            resolution,
+        })
+    }
+}
+
+impl ScaleStages {
+    /// The partitioner at the unit scale with DBSCAN minimum `min_samples`.
+    fn partitioner(
+        min_samples: usize,
+    ) -> Result<partition::ThetaPartitioner, partition::PartitionError> {
+        let unit = partition::DbscanParams {
+            eps: 1.0,
+            min_samples,
+        };
+        partition::PartitionParams {
+            smoothing: 2,
+            min_run: min_samples.max(3),
+            min_range_samples: min_samples,
+            ..partition::PartitionParams::with_option(partition::OptionParams {
+                effect: unit,
+                start: unit,
+                mask_tolerance: 1e-3,
+                noise_sigmas: partition::params::DEFAULT_NOISE_SIGMAS,
+            })
+        }
+        .check()
+    }
+
+    /// For a skill that ran `executed` times, fewer than ten times the DBSCAN minimum: a
+    /// partitioner whose minimum is a tenth of its executions, at least [`RARE_MIN_SAMPLES`],
+    /// so that an outcome seen in a tenth of a rarely run skill's executions is an effect, not
+    /// noise (the last skill of a chain of four, run 16 times, reaches its goal in 4 of them).
+    /// `None` for a skill that ran often enough.
+    fn for_rare_skill(&self, executed: usize) -> Option<partition::ThetaPartitioner> {
+        let min = executed.div_ceil(10).max(RARE_MIN_SAMPLES);
+        (min < self.min_samples)
+            .then(|| Self::partitioner(min).ok())
+            .flatten()
+    }
+}
+
+/// The least DBSCAN minimum [`ScaleStages::for_rare_skill`] goes down to.
+const RARE_MIN_SAMPLES: usize = 3;
