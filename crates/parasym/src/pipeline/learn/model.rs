@@ -15,7 +15,7 @@ use crate::pipeline::{Pipeline, StageTimes};
 /// A partition with where it came from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LearnedPartition {
-    /// The partition (sample indices into its skill's [`SkillData`]).
+    /// The partition (sample indices into its skill's [`pamdp_core::SkillData`]).
     pub partition: Partition,
     /// The θ range its operators carry after the θ search (inside the partition's range).
     pub theta_range: ThetaRange,
