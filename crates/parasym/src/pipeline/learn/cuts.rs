@@ -59,10 +59,10 @@ pub(crate) struct CutPartitions {
     pub(crate) cut_by: Vec<Vec<PairCut>>,
 }
 
-/// Step 2b: for every partition of a skill with one θ dimension, the ranges of θ after which
-/// another partition's precondition accepts its image ([`cuts::pair_cuts`], and for two or more
-/// θ dimensions [`cuts::pair_boxes`]) and where one of its outcomes is likely
-/// ([`cuts::outcome_cuts`], [`cuts::outcome_boxes`]); the partition is cut into pieces there
+/// Step 2b: for every partition, the ranges of θ after which another partition's precondition
+/// accepts its image ([`cuts::pair_cuts`], and for two or more θ dimensions
+/// [`cuts::pair_boxes`]) and where one of its outcomes is likely ([`cuts::outcome_cuts`],
+/// [`cuts::outcome_boxes`]); the partition is cut into pieces there
 /// ([`partition::cut_pieces`]). Pieces keep their parent's precondition: they start where it
 /// started.
 pub(super) fn intersection_cuts(
@@ -70,48 +70,44 @@ pub(super) fn intersection_cuts(
     pre: Preconditioned,
 ) -> Result<CutPartitions, Error> {
     let _s = tracing::info_span!("intersection").entered();
-    let Preconditioned {
-        parts,
-        preconditions,
-    } = pre;
     let params = &pipe.intersection;
-    let uncut = |parts: Partitioned, preconditions| {
-        let cut_by = vec![Vec::new(); parts.len()];
-        CutPartitions {
-            parts,
-            preconditions,
-            cut_by,
-        }
-    };
     params.check().map_err(|e| Error::Params(e.to_string()))?;
-    if !params.enabled && !params.outcomes {
-        return Ok(uncut(parts, preconditions));
+    let found = if params.enabled || params.outcomes {
+        find_cuts(pipe, &pre)?
+    } else {
+        Vec::new()
+    };
+    if found.iter().all(Vec::is_empty) {
+        let cut_by = vec![Vec::new(); pre.parts.len()];
+        return Ok(CutPartitions {
+            parts: pre.parts,
+            preconditions: pre.preconditions,
+            cut_by,
+        });
     }
+    Ok(apply_cuts(pipe, pre, &found))
+}
+
+/// The cuts of each partition, in parallel. A cut names its next partition by the index of
+/// the first partition of that partition's skill.
+fn find_cuts(pipe: &Pipeline, pre: &Preconditioned) -> Result<Vec<Vec<PairCut>>, Error> {
+    let (params, parts) = (&pipe.intersection, &pre.parts);
     let flat: Vec<(usize, usize)> = (0..parts.len()).map(|i| parts.place(i)).collect();
-    let flat = flat.as_slice();
-    let Partitioned {
-        skills: mut per_skill,
-        warnings,
-        ..
-    } = parts;
     let min_side = pipe.min_partition_samples.max(3);
-    let next: Vec<&dyn PreconditionModel> = preconditions.iter().map(|m| m.as_ref()).collect();
+    let next: Vec<&dyn PreconditionModel> = pre.preconditions.iter().map(|m| m.as_ref()).collect();
     // Each skill's initiation set, by the index of its first partition (what a cut names).
-    let inits = initiations(&per_skill, flat, &next);
+    let inits = initiations(&parts.skills, &flat, &next);
     let keyed: Vec<(usize, &Initiation<'_>)> = inits
         .iter()
         .filter_map(|init| {
-            let first = flat
-                .iter()
-                .position(|&(k, _)| per_skill[k].data.skill == init.skill)?;
+            let first = (0..parts.len()).position(|i| parts.data(i).skill == init.skill)?;
             Some((first, init))
         })
         .collect();
-    let found: Vec<Vec<PairCut>> = flat
-        .par_iter()
-        .enumerate()
-        .map(|(i, &(k, p))| {
-            let part = &per_skill[k].partitions[p];
+    (0..parts.len())
+        .into_par_iter()
+        .map(|i| {
+            let (data, part) = (parts.data(i), parts.part(i));
             let mut changed: Vec<usize> = part
                 .outcomes
                 .iter()
@@ -119,68 +115,60 @@ pub(super) fn intersection_cuts(
                 .collect();
             changed.sort_unstable();
             changed.dedup();
-            let mut cuts = if params.enabled {
-                let mut c =
-                    cuts::pair_cuts(&per_skill[k].data, part, &changed, &next, params, min_side)?;
-                c.extend(cuts::pair_boxes(
-                    &per_skill[k].data,
-                    part,
-                    &changed,
-                    &keyed,
-                    params,
-                    min_side,
-                )?);
-                c
-            } else {
-                Vec::new()
-            };
-            cuts.retain(|c| c.next != i);
-            if params.outcomes {
-                cuts.extend(cuts::outcome_cuts(
-                    &per_skill[k].data,
-                    part,
-                    i,
-                    params,
-                    min_side,
-                )?);
-                cuts.extend(cuts::outcome_boxes(
-                    &per_skill[k].data,
-                    part,
-                    i,
-                    params,
-                    min_side,
-                ));
+            let mut found = Vec::new();
+            if params.enabled {
+                found = cuts::pair_cuts(data, part, &changed, &next, params, min_side)?;
+                let boxes = cuts::pair_boxes(data, part, &changed, &keyed, params, min_side)?;
+                found.extend(boxes);
             }
-            Ok(cuts)
+            found.retain(|c| c.next != i);
+            if params.outcomes {
+                found.extend(cuts::outcome_cuts(data, part, i, params, min_side)?);
+                found.extend(cuts::outcome_boxes(data, part, i, params, min_side));
+            }
+            Ok(found)
         })
         .collect::<Result<_, intersect::Error>>()
-        .map_err(|e| Error::stage_failed(Stage::Intersection, "intersection search", e))?;
-    if found.iter().all(Vec::is_empty) {
-        return Ok(uncut(Partitioned::new(per_skill, warnings), preconditions));
-    }
-    let mut new_pre = Vec::new();
-    let mut new_cut_by = Vec::new();
+        .map_err(|e| Error::stage_failed(Stage::Intersection, "intersection search", e))
+}
+
+/// Every partition cut into its pieces at its cuts `found`. Each piece keeps its parent's
+/// precondition and, when the parent was cut, its cuts, each naming its next partition by that
+/// partition's first piece.
+fn apply_cuts(pipe: &Pipeline, pre: Preconditioned, found: &[Vec<PairCut>]) -> CutPartitions {
+    let Preconditioned {
+        parts,
+        preconditions,
+    } = pre;
+    let pieces_of: Vec<Vec<Partition>> = (0..parts.len())
+        .map(|i| {
+            partition::cut_pieces(
+                parts.data(i),
+                parts.part(i),
+                &piece_cuts(&found[i]),
+                pipe.min_partition_samples,
+                pipe.intersection.min_tolerance,
+            )
+        })
+        .collect();
     // The first piece of each old partition, to name the next partition in `cut_by`.
-    let mut first_piece = vec![0usize; flat.len()];
-    let mut pieces_of: Vec<Vec<Partition>> = Vec::with_capacity(flat.len());
-    for (i, &(k, p)) in flat.iter().enumerate() {
-        let part = &per_skill[k].partitions[p];
-        pieces_of.push(partition::cut_pieces(
-            &per_skill[k].data,
-            part,
-            &piece_cuts(&found[i]),
-            pipe.min_partition_samples,
-            params.min_tolerance,
-        ));
-    }
-    let mut next_index = 0;
-    for (i, pieces) in pieces_of.iter().enumerate() {
-        first_piece[i] = next_index;
-        next_index += pieces.len();
-    }
-    let mut per_skill_parts: Vec<Vec<Partition>> = vec![Vec::new(); per_skill.len()];
-    for (i, (&(k, _), pieces)) in flat.iter().zip(pieces_of).enumerate() {
+    let first_piece: Vec<usize> = pieces_of
+        .iter()
+        .scan(0, |next, pieces| {
+            let first = *next;
+            *next += pieces.len();
+            Some(first)
+        })
+        .collect();
+    let (mut new_pre, mut new_cut_by) = (Vec::new(), Vec::new());
+    let mut per_skill_parts: Vec<Vec<Partition>> = vec![Vec::new(); parts.skills.len()];
+    for (i, pieces) in pieces_of.into_iter().enumerate() {
         let cut_by: Vec<PairCut> = if pieces.len() > 1 {
+            tracing::debug!(
+                partition = i,
+                pieces = pieces.len(),
+                "cut by the intersection"
+            );
             found[i]
                 .iter()
                 .map(|c| PairCut {
@@ -191,29 +179,27 @@ pub(super) fn intersection_cuts(
         } else {
             Vec::new()
         };
-        if pieces.len() > 1 {
-            tracing::debug!(
-                partition = i,
-                pieces = pieces.len(),
-                "cut by the intersection"
-            );
-        }
         for piece in pieces {
-            per_skill_parts[k].push(piece);
+            per_skill_parts[parts.place(i).0].push(piece);
             new_pre.push(preconditions[i].clone());
             new_cut_by.push(cut_by.clone());
         }
     }
-    for (sp, parts) in per_skill.iter_mut().zip(per_skill_parts) {
-        sp.partitions = parts;
+    let Partitioned {
+        skills: mut per_skill,
+        warnings,
+        ..
+    } = parts;
+    for (sp, pieces) in per_skill.iter_mut().zip(per_skill_parts) {
+        sp.partitions = pieces;
     }
     // Pieces follow their parents in skill order, so the numbering of `Partitioned::new` is
     // the order they were pushed in.
-    Ok(CutPartitions {
+    CutPartitions {
         parts: Partitioned::new(per_skill, warnings),
         preconditions: new_pre,
         cut_by: new_cut_by,
-    })
+    }
 }
 
 #[cfg(test)]
