@@ -377,6 +377,13 @@ pub struct AutoScale {
     pub min_samples: usize,
     /// The gap rule's other settings.
     pub rule: partition::ResolutionParams,
+    /// Merge symbols with the pipeline's own [`Pipeline::merger`], on grounding sets in the
+    /// scale's units (each variable divided by its resolution), instead of a
+    /// [`SituationMerger`] at the unit scale. [`PipelineBuilder::merger`] after
+    /// [`PipelineBuilder::auto_scale`] sets it: the paper's KS test ([`KsMerger`]), which no
+    /// per-variable scale changes, then merges the symbols. Default `false`.
+    #[serde(default)]
+    pub own_merger: bool,
 }
 
 impl Default for AutoScale {
@@ -384,6 +391,7 @@ impl Default for AutoScale {
         Self {
             min_samples: 5,
             rule: partition::ResolutionParams::default(),
+            own_merger: false,
         }
     }
 }
@@ -450,6 +458,9 @@ impl std::fmt::Debug for Pipeline {
 /// Builds a [`Pipeline`], starting from the paper's settings.
 pub struct PipelineBuilder {
     pipe: Pipeline,
+    /// The stages set after [`PipelineBuilder::auto_scale`] that the scale would replace:
+    /// [`PipelineBuilder::build`] refuses them.
+    after_scale: Vec<&'static str>,
 }
 
 impl std::fmt::Debug for PipelineBuilder {
@@ -492,6 +503,7 @@ impl Pipeline {
                 seed: 0,
                 progress: None,
             },
+            after_scale: Vec::new(),
         })
     }
 
@@ -678,9 +690,13 @@ impl PipelineBuilder {
         self
     }
 
-    /// Replaces the partitioner.
+    /// Replaces the partitioner. After [`PipelineBuilder::auto_scale`], whose scale replaces
+    /// the partitioner, [`PipelineBuilder::build`] refuses it: set one of the two.
     pub fn partitioner(mut self, p: impl Partitioner + 'static) -> Self {
         self.pipe.partitioner = Box::new(p);
+        if self.pipe.auto_scale.is_some() {
+            self.after_scale.push("partitioner");
+        }
         self
     }
 
@@ -690,9 +706,14 @@ impl PipelineBuilder {
         self
     }
 
-    /// Replaces the symbol merger.
+    /// Replaces the symbol merger. After [`PipelineBuilder::auto_scale`] the scale keeps this
+    /// merger ([`AutoScale::own_merger`]), which then reads grounding sets in the scale's
+    /// units; before it, the scale replaces it.
     pub fn merger(mut self, m: impl SymbolMerger + 'static) -> Self {
         self.pipe.merger = Box::new(m);
+        if let Some(a) = &mut self.pipe.auto_scale {
+            a.own_merger = true;
+        }
         self
     }
 
@@ -737,9 +758,14 @@ impl PipelineBuilder {
         self
     }
 
-    /// Sets the DBSCAN that clusters start states (see [`Pipeline::start_clusters`]).
+    /// Sets the DBSCAN that clusters start states (see [`Pipeline::start_clusters`]). After
+    /// [`PipelineBuilder::auto_scale`], whose scale replaces it, [`PipelineBuilder::build`]
+    /// refuses it: set one of the two.
     pub fn start_clusters(mut self, p: partition::DbscanParams) -> Self {
         self.pipe.start_clusters = p;
+        if self.pipe.auto_scale.is_some() {
+            self.after_scale.push("start_clusters");
+        }
         self
     }
 
@@ -764,7 +790,10 @@ impl PipelineBuilder {
     }
 
     /// Chooses the clustering scale from the data (see [`AutoScale`]), replacing the DBSCAN
-    /// settings of the partitioner, the start states and the symbol merger.
+    /// settings of the partitioner, the start states and the symbol merger set before it. Set
+    /// after it, a partitioner or start clustering is refused by [`PipelineBuilder::build`]
+    /// (the scale would silently replace it), and a merger is kept
+    /// ([`AutoScale::own_merger`]).
     ///
     /// # Errors
     /// [`Error::Params`] for a `min_samples` of 0 or bad rule settings.
@@ -778,6 +807,7 @@ impl PipelineBuilder {
             .check()
             .map_err(|e| Error::Params(format!("auto scale: {e}")))?;
         self.pipe.auto_scale = Some(a);
+        self.after_scale.clear();
         Ok(self)
     }
 
@@ -790,8 +820,15 @@ impl PipelineBuilder {
     /// The pipeline, with its settings checked.
     ///
     /// # Errors
-    /// [`Error::Params`] for bad operator settings or goal fraction.
+    /// [`Error::Params`] for bad operator settings or goal fraction, or for a partitioner or
+    /// start clustering set after [`PipelineBuilder::auto_scale`].
     pub fn build(self) -> Result<Pipeline, Error> {
+        if let Some(stage) = self.after_scale.first() {
+            return Err(Error::Params(format!(
+                "`{stage}` was set after `auto_scale`, whose scale chosen from the data replaces \
+                 it; set one of the two (or set `auto_scale` last)"
+            )));
+        }
         self.pipe.operators.check()?;
         self.pipe
             .start_clusters

@@ -124,13 +124,7 @@ impl Preset {
         if self == Self::Coffee {
             builder = builder.coffee()?;
         }
-        if self == Self::Auto && o.eps.is_none() {
-            builder = builder.auto_scale(AutoScale {
-                min_samples: o.min_samples.unwrap_or(5),
-                ..AutoScale::default()
-            })?;
-        }
-        Ok(builder
+        builder = builder
             .partitioner(partitioner)
             .precondition(precondition)
             .min_partition_samples(
@@ -139,7 +133,15 @@ impl Preset {
             )
             .merger(SituationMerger::chained(dbscan.eps, dbscan.min_samples)?)
             .intersection(o.cuts.apply(intersect::CutParams::default()))
-            .start_clusters(dbscan))
+            .start_clusters(dbscan);
+        // Last: the scale replaces the partitioner, merger and start clustering set above.
+        if self == Self::Auto && o.eps.is_none() {
+            builder = builder.auto_scale(AutoScale {
+                min_samples: o.min_samples.unwrap_or(5),
+                ..AutoScale::default()
+            })?;
+        }
+        Ok(builder)
     }
 }
 

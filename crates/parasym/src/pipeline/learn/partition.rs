@@ -64,9 +64,9 @@ impl<'a> Setup<'a> {
 
     /// The symbol merger for the scale.
     pub(super) fn merger(&self) -> &dyn SymbolMerger {
-        match &self.auto {
-            Some(a) => &a.merger,
-            None => self.pipe.merger.as_ref(),
+        match (&self.auto, &self.pipe.auto_scale) {
+            (Some(a), Some(scale)) if !scale.own_merger => &a.merger,
+            _ => self.pipe.merger.as_ref(),
         }
     }
 
