@@ -318,6 +318,31 @@ impl PartitionParams {
         }
     }
 
+    /// The setting for data in units of each variable's resolution ([`crate::resolution()`]),
+    /// where one unit is half the narrowest gap between two situations: DBSCAN ε = 1 with
+    /// `min_samples` for effects and start states, a change threshold of 10⁻³ units beyond
+    /// [`DEFAULT_NOISE_SIGMAS`] times the sensor noise, and θ ranges that hold `min_samples`
+    /// samples (runs of at least `max(min_samples, 3)` after smoothing over 2). A rare effect
+    /// seen `min_samples` times keeps its own partition. `parasym`'s clustering scale chosen
+    /// from the data partitions with it.
+    pub fn unit_scale(min_samples: usize) -> Self {
+        let unit = DbscanParams {
+            eps: 1.0,
+            min_samples,
+        };
+        Self {
+            smoothing: 2,
+            min_run: min_samples.max(3),
+            min_range_samples: min_samples,
+            ..Self::with_option(OptionParams {
+                effect: unit,
+                start: unit,
+                mask_tolerance: 1e-3,
+                noise_sigmas: DEFAULT_NOISE_SIGMAS,
+            })
+        }
+    }
+
     /// Default cutting thresholds around the given option-partitioning parameters.
     pub fn with_option(option: OptionParams) -> Self {
         Self {
@@ -360,5 +385,24 @@ impl PartitionParams {
         Ok(crate::ThetaPartitioner::from_checked(
             *self, option, regression,
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_unit_scale_clusters_at_one_unit_and_keeps_small_ranges() {
+        let p = PartitionParams::unit_scale(5);
+        assert_eq!(p.option.effect.eps, 1.0);
+        assert_eq!(p.option.start, p.option.effect);
+        assert_eq!(p.option.effect.min_samples, 5);
+        assert_eq!((p.smoothing, p.min_run, p.min_range_samples), (2, 5, 5));
+        assert_eq!(p.option.noise_sigmas, DEFAULT_NOISE_SIGMAS);
+        assert!(p.check().is_ok());
+        // Runs never shorter than 3, whatever the minimum.
+        assert_eq!(PartitionParams::unit_scale(1).min_run, 3);
+        assert!(PartitionParams::unit_scale(0).check().is_err());
     }
 }

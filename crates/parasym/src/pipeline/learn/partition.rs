@@ -332,26 +332,12 @@ impl ScaleStages {
 }
 
 impl ScaleStages {
-    /// The partitioner at the unit scale with DBSCAN minimum `min_samples`.
+    /// The partitioner at the unit scale with DBSCAN minimum `min_samples`
+    /// ([`partition::PartitionParams::unit_scale`]).
     fn partitioner(
         min_samples: usize,
     ) -> Result<partition::ThetaPartitioner, partition::PartitionError> {
-        let unit = partition::DbscanParams {
-            eps: 1.0,
-            min_samples,
-        };
-        partition::PartitionParams {
-            smoothing: 2,
-            min_run: min_samples.max(3),
-            min_range_samples: min_samples,
-            ..partition::PartitionParams::with_option(partition::OptionParams {
-                effect: unit,
-                start: unit,
-                mask_tolerance: 1e-3,
-                noise_sigmas: partition::params::DEFAULT_NOISE_SIGMAS,
-            })
-        }
-        .check()
+        partition::PartitionParams::unit_scale(min_samples).check()
     }
 
     /// For a skill that ran `executed` times, fewer than ten times the DBSCAN minimum: a
