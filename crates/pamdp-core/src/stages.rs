@@ -3,8 +3,7 @@
 //!
 //! ```text
 //! Dataset ──Partitioner──▶ Partition ──PreconditionLearner──▶ PreconditionModel (conditional symbols)
-//!                                    ──EffectLearner────────▶ EffectModel       (distributional symbols)
-//! grounding sets ──SymbolMerger──▶ symbols
+//! grounding sets (each outcome's next states) ──SymbolMerger──▶ symbols (distributional)
 //! Partition ──ThetaSearch──▶ ThetaChoice (the operators' θ range)
 //! ImageModel + PreconditionModel ──intersect──▶ Inter(o_i, θ, o_j, Z)
 //! SymbolicModel + Problem ──Planner──▶ Plan
@@ -13,7 +12,10 @@
 //! Implementations: `partition::ThetaPartitioner` ([`Partitioner`]),
 //! `classify::SvmPreconditionLearner` ([`PreconditionLearner`]), `density::KsMerger` (the
 //! paper's [`SymbolMerger`]), `intersect::BoostedThetaSearch` ([`ThetaSearch`]) and
-//! `planner`'s planners ([`Planner`]).
+//! `planner`'s planners ([`Planner`]). [`EffectLearner`] and [`EffectModel`] (a density per
+//! outcome, `density::KdeEffectLearner`) and [`ImageModel`] / [`StateDistribution`] (for
+//! `intersect::Intersection`) are for use outside `parasym`'s `Pipeline`, whose stages do not
+//! call them (`docs/architecture.md`).
 
 use ndarray::{Array1, ArrayView1, ArrayView2};
 use rand::Rng;

@@ -8,7 +8,8 @@
 //! 2. learn a **precondition** classifier per partition — the conditional symbols (`classify`);
 //! 3. turn each partition's **effects** and the start states (clustered per factor by DBSCAN)
 //!    into grounding sets over factors, and **merge** alike sets into distributional symbols
-//!    with KS tests (§IV-A2; `density`);
+//!    (§IV-A2): one symbol per situation at the clustering scale by default
+//!    ([`pipeline::SituationMerger`]), or by the paper's KS test (`density::KsMerger`);
 //! 4. **search θ**: the range where a partition's effect is most likely (§III; `intersect`);
 //! 5. build probabilistic **operators** (§IV-A3), drop those under 0.25, write PPDDL (`ppddl`);
 //! 6. **plan** for a goal over named state variables (`planner`), predict the plan's open-loop

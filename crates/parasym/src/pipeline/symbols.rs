@@ -1,7 +1,10 @@
 //! Symbols from grounding sets: each partition outcome's next states on a factor, and the start
-//! states on a factor, are candidate distributional symbols (§II-B); sets that a two-sample test
-//! cannot tell apart become one symbol (§IV-A2: "If they are not [significantly different],
-//! their grounding sets are merged into a single symbol").
+//! states on a factor, are candidate distributional symbols (§II-B); sets the pipeline's
+//! [`pamdp_core::SymbolMerger`] groups become one symbol (§IV-A2: "If they are not
+//! [significantly different], their grounding sets are merged into a single symbol"). The
+//! default merger groups the sets that lie in one situation at the clustering scale
+//! ([`crate::pipeline::SituationMerger`]); the paper's two-sample KS test is
+//! `density::KsMerger`.
 
 use ndarray::{Array2, ArrayView2, Axis};
 use rayon::prelude::*;
