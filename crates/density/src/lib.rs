@@ -10,7 +10,13 @@
 //!
 //! Symbols are merged as in §IV-A2: two effect distributions over the same variables are one
 //! symbol when a two-sample Kolmogorov–Smirnov test ([`ks_2samp`]) finds no dimension
-//! significantly different (Bonferroni-corrected); [`merge_groups`] returns the groups.
+//! significantly different (Bonferroni-corrected); [`merge_groups`] returns the groups, and
+//! [`KsMerger`] is that rule as pamdp-core's [`SymbolMerger`](pamdp_core::SymbolMerger). The KS
+//! test's power grows with the sample size, so on thousands of nearly deterministic samples it
+//! splits one situation into many; [`SituationMerger`], `parasym`'s default, groups sets whose
+//! first Wasserstein distance ([`wasserstein_1d`]) on every variable is at most half the
+//! clustering resolution, and joins sets a dense chain of samples connects (a
+//! [`Clusterer`](pamdp_core::Clusterer), such as `partition::Dbscan`).
 //!
 //! [`KdeEffectLearner`] implements pamdp-core's [`EffectLearner`](pamdp_core::EffectLearner);
 //! its models ([`EffectDensity`]) are serde types.
@@ -50,6 +56,7 @@ mod ks;
 mod learner;
 mod merge;
 mod params;
+mod situation;
 mod wasserstein;
 
 pub use conditional::{ConditionalKde, ConditionalSelection};
@@ -61,4 +68,5 @@ pub use ks::{KsMethod, KsResult, ks_2samp};
 pub use learner::{DensityModel, EffectDensity, KdeEffectLearner};
 pub use merge::{Comparison, KsMerger, compare, merge_groups};
 pub use params::{ConditionalKdeParams, KdeParams, MergeParams, logspace, root_two_grid};
+pub use situation::SituationMerger;
 pub use wasserstein::{SortedColumns, wasserstein_1d};

@@ -81,8 +81,8 @@ pub use error::{Error, Result};
 pub use skill::{Skill, SkillId, skill_by_name};
 pub use space::{Grid, ParameterSpace, Probability, State, StateSpace, ThetaRange};
 pub use stages::{
-    EffectLearner, EffectModel, ImageModel, Partition, PartitionOutcome, Partitioner, Planner,
-    PreconditionLearner, PreconditionModel, StateDistribution, SymbolMerger, ThetaChoice,
+    Clusterer, EffectLearner, EffectModel, ImageModel, Partition, PartitionOutcome, Partitioner,
+    Planner, PreconditionLearner, PreconditionModel, StateDistribution, SymbolMerger, ThetaChoice,
     ThetaSearch,
 };
 pub use symbolic::{

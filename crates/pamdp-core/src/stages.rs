@@ -218,6 +218,17 @@ pub trait Planner: Send + Sync {
     fn plan(&self, model: &SymbolicModel, problem: &Problem) -> Result<Plan>;
 }
 
+/// A clustering of rows by density (DBSCAN is one): each row's cluster, or `None` for a row
+/// no cluster holds (noise). A symbol merger uses one to join grounding sets that a dense
+/// chain of samples connects; `partition::Dbscan` implements it.
+pub trait Clusterer: Send + Sync + std::fmt::Debug {
+    /// The cluster of each row of `rows`, numbered from 0.
+    ///
+    /// # Errors
+    /// Implementation-specific (non-finite values, say).
+    fn clusters(&self, rows: ArrayView2<'_, f64>) -> Result<Vec<Option<usize>>>;
+}
+
 /// Decides which grounding sets over one factor describe the same distribution (§IV-A2: the
 /// effect sets of different partitions that are one symbol).
 pub trait SymbolMerger: Send + Sync {

@@ -2,7 +2,7 @@
 #![allow(clippy::unwrap_used)]
 
 use ndarray::Array2;
-use parasym::pipeline::{KsMerger, SituationMerger, SymbolMerger};
+use parasym::pipeline::{KsMerger, SituationMerger, SymbolMerger, situation_merger};
 
 /// `n` samples of a wall lying at (y, φ) = (0.3, 1.571) with a jitter of about a pixel (±1 mm,
 /// ±1 mrad, a low-discrepancy sequence), shifted by `dy` in y.
@@ -82,7 +82,7 @@ fn a_chain_of_landing_places_is_one_symbol() {
         .map(|k| strip(100, 4.9 + 0.1 * k as f64, 5.0 + 0.1 * k as f64))
         .collect();
     let views: Vec<_> = sets.iter().map(|s| s.view()).collect();
-    let chained = SituationMerger::chained(0.32, 100).unwrap();
+    let chained = situation_merger(0.32, 100).unwrap();
     assert_eq!(
         chained.groups(&views).unwrap(),
         vec![(0..8).collect::<Vec<_>>()]
@@ -94,7 +94,7 @@ fn a_chain_of_landing_places_is_one_symbol() {
 
 #[test]
 fn the_chain_needs_density_and_keeps_places_a_scale_apart() {
-    let chained = SituationMerger::chained(0.32, 10).unwrap();
+    let chained = situation_merger(0.32, 10).unwrap();
     // Two places one ε apart, nothing between them: two symbols.
     let here = lying(1_000, 0.0, 0.0);
     let there = lying(1_000, 0.32, 0.5);
@@ -125,8 +125,8 @@ fn the_chain_needs_density_and_keeps_places_a_scale_apart() {
 
 #[test]
 fn a_chain_without_samples_is_refused() {
-    assert!(SituationMerger::chained(0.32, 0).is_err());
-    assert!(SituationMerger::chained(f64::NAN, 5).is_err());
+    assert!(situation_merger(0.32, 0).is_err());
+    assert!(situation_merger(f64::NAN, 5).is_err());
 }
 
 #[test]

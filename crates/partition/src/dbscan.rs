@@ -48,6 +48,13 @@ pub struct Dbscan {
     params: DbscanParams,
 }
 
+impl pamdp_core::Clusterer for Dbscan {
+    /// [`Dbscan::fit`]'s labels.
+    fn clusters(&self, rows: ArrayView2<'_, f64>) -> pamdp_core::Result<Vec<Option<usize>>> {
+        Ok(self.fit(rows)?.labels().to_vec())
+    }
+}
+
 /// The result of a DBSCAN fit.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Clustering {
@@ -252,6 +259,16 @@ mod tests {
         assert_eq!(c.labels(), &[Some(0), Some(0), Some(0), None]);
         assert_eq!(c.n_clusters(), 1);
         assert_eq!(c.noise(), vec![3]);
+        // As pamdp-core's Clusterer: the same labels; bad data is an error.
+        let d = DbscanParams {
+            eps: 0.15,
+            min_samples: 3,
+        }
+        .check()
+        .unwrap();
+        let clusterer: &dyn pamdp_core::Clusterer = &d;
+        assert_eq!(clusterer.clusters(data.view()).unwrap(), c.labels());
+        assert!(clusterer.clusters(array![[f64::NAN]].view()).is_err());
     }
 
     #[test]

@@ -32,7 +32,7 @@ pub use self::operators::OperatorParams;
 pub use self::preset::{Overrides, Preset};
 pub use self::symbols::SymbolGrounding;
 pub use self::theta::{BoostedThetaSearch, ThetaChoice, ThetaSearch};
-pub use density::KsMerger;
+pub use density::{KsMerger, SituationMerger};
 pub use intersect::cuts::{CutParams, Cuts};
 pub use pamdp_core::SymbolMerger;
 
@@ -153,215 +153,6 @@ impl StageTimes {
     }
 }
 
-/// One situation, one symbol: grounding sets whose distributions coincide at the clustering
-/// resolution are one symbol, whatever the sample size.
-///
-/// Two sets are the same situation when, on every variable of their factor, the first
-/// Wasserstein distance between their samples ([`density::wasserstein_1d`], the area between
-/// the two empirical distribution functions, in the variable's units) is at most half the
-/// resolution ε — the DBSCAN radius the partitions were clustered with, the scale below which
-/// the user said states do not differ. A pixel of jitter between two sets of a wall lying in
-/// one place is a pixel, at 100 samples or 100,000; two places one ε apart stay two symbols.
-/// Sets are grouped by complete linkage, in order: each joins the first group every member of
-/// which it matches, so A ~ B and B ~ C do not put A with C when A and C differ. Then two
-/// groups whose pooled samples match (the same test on the pooled samples) are joined, the
-/// earlier taking the later, until no two match: complete linkage alone can leave one
-/// situation as two groups of nearly one distribution, which no state can be read as apart.
-///
-/// Why not the paper's test alone (§IV-A2, [`KsMerger`]): a two-sample Kolmogorov–Smirnov
-/// test asks whether two samples come from *exactly* the same distribution, and its power grows
-/// with the sample size. On thousands of nearly deterministic samples it finds a difference of
-/// a pixel or two significant: the catapult at 10,000 shots gave 52 symbols (the paper: 16),
-/// at 100,000 shots 290, one physical situation (a wall lying at one place) split into several
-/// symbols that no operator links, so the model grows with the data instead of with the world.
-/// The JAIR authors' code merges by overlap (means within 0.1 and ranges overlapping in every
-/// dimension, on normalized states); this rule is the same idea with a distance that is
-/// defined for any pair of distributions and tied to the user's own clustering scale.
-///
-/// With [`SituationMerger::chained`], sets are also one situation when a dense chain of samples
-/// joins them: all sets of the factor are pooled and clustered by DBSCAN at radius ε/2 with the
-/// clustering's `min_samples`, and sets most of whose samples fall in one cluster are one
-/// symbol. A wall knocked down lands where θ sent it, and the landing places of neighbouring θ
-/// ranges form one continuous strip; each range's set alone is narrow and lies more than ε/2
-/// from the next range's, so without the chain the strip becomes one symbol per θ range, and
-/// more data (more, narrower ranges) gives more symbols. The chain needs density at half the
-/// clustering scale, so two places one ε apart, with nothing between them, stay two symbols.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SituationMerger {
-    /// The resolution ε, in the state variables' units (the partitions' DBSCAN radius).
-    pub resolution: f64,
-    /// The samples a DBSCAN neighbourhood of radius ε/2 must hold for a chain of samples to
-    /// join sets; `None` joins sets by their distance alone.
-    pub chain_min_samples: Option<usize>,
-}
-
-impl SituationMerger {
-    /// The merger at resolution ε.
-    ///
-    /// # Errors
-    /// [`Error::Params`] unless ε is finite and positive.
-    pub fn new(resolution: f64) -> Result<Self, Error> {
-        if !(resolution.is_finite() && resolution > 0.0) {
-            return Err(Error::Params(format!(
-                "symbol resolution = {resolution} is not finite and positive"
-            )));
-        }
-        Ok(Self {
-            resolution,
-            chain_min_samples: None,
-        })
-    }
-
-    /// The merger at resolution ε that also joins sets a dense chain of samples connects
-    /// (DBSCAN at radius ε/2 with `min_samples`, the clustering's own).
-    ///
-    /// # Errors
-    /// [`Error::Params`] unless ε is finite and positive and `min_samples` at least 1.
-    pub fn chained(resolution: f64, min_samples: usize) -> Result<Self, Error> {
-        if min_samples == 0 {
-            return Err(Error::Params(
-                "symbol chain min_samples = 0: a neighbourhood holds at least its point".into(),
-            ));
-        }
-        Ok(Self {
-            chain_min_samples: Some(min_samples),
-            ..Self::new(resolution)?
-        })
-    }
-
-    /// For each set, the cluster of the pooled DBSCAN at radius ε/2 that holds more than half
-    /// of its samples, if any (all `None` without chaining).
-    fn homes(
-        &self,
-        sets: &[ndarray::ArrayView2<'_, f64>],
-    ) -> pamdp_core::Result<Vec<Option<usize>>> {
-        let Some(min_samples) = self.chain_min_samples else {
-            return Ok(vec![None; sets.len()]);
-        };
-        let rows: usize = sets.iter().map(|s| s.nrows()).sum();
-        let cols = sets.first().map_or(0, |s| s.ncols());
-        if rows == 0 || cols == 0 || sets.len() < 2 {
-            return Ok(vec![None; sets.len()]);
-        }
-        let mut pool = ndarray::Array2::zeros((rows, cols));
-        let mut at = 0;
-        for s in sets {
-            pool.slice_mut(ndarray::s![at..at + s.nrows(), ..])
-                .assign(s);
-            at += s.nrows();
-        }
-        let clustering = partition::DbscanParams {
-            eps: self.resolution / 2.0,
-            min_samples,
-        }
-        .check()
-        .and_then(|d| d.fit(pool.view()))
-        .map_err(|e| pamdp_core::Error::failed("effects", "symbol merging", e))?;
-        let labels = clustering.labels();
-        let mut at = 0;
-        Ok(sets
-            .iter()
-            .map(|s| {
-                let mine = &labels[at..at + s.nrows()];
-                at += s.nrows();
-                let mut counts: std::collections::BTreeMap<usize, usize> = Default::default();
-                for l in mine.iter().flatten() {
-                    *counts.entry(*l).or_default() += 1;
-                }
-                counts
-                    .into_iter()
-                    .find(|&(_, c)| 2 * c > s.nrows())
-                    .map(|(l, _)| l)
-            })
-            .collect())
-    }
-
-    /// Whether two sets are one situation: every column's W₁ at most ε/2.
-    fn same(&self, a: &density::SortedColumns, b: &density::SortedColumns) -> bool {
-        (0..a.ncols()).all(|c| a.distance(b, c).is_some_and(|d| d <= self.resolution / 2.0))
-    }
-}
-
-impl SymbolMerger for SituationMerger {
-    fn groups(&self, sets: &[ndarray::ArrayView2<'_, f64>]) -> pamdp_core::Result<Vec<Vec<usize>>> {
-        let sorted = sets
-            .iter()
-            .map(|s| density::SortedColumns::new(*s))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| pamdp_core::Error::failed("effects", "symbol merging", e))?;
-        let homes = self.homes(sets)?;
-        let mut groups: Vec<Vec<usize>> = Vec::new();
-        // The group each pooled cluster's sets went into.
-        let mut group_of: std::collections::BTreeMap<usize, usize> = Default::default();
-        for (i, set) in sorted.iter().enumerate() {
-            let chained = homes[i].and_then(|c| group_of.get(&c).copied());
-            let g = match chained.or_else(|| {
-                groups
-                    .iter()
-                    .position(|g| g.iter().all(|&j| self.same(set, &sorted[j])))
-            }) {
-                Some(g) => {
-                    groups[g].push(i);
-                    g
-                }
-                None => {
-                    groups.push(vec![i]);
-                    groups.len() - 1
-                }
-            };
-            if let Some(c) = homes[i] {
-                group_of.entry(c).or_insert(g);
-            }
-        }
-        self.join_pooled(sets, groups)
-    }
-}
-
-impl SituationMerger {
-    /// The second pass of [`SituationMerger::groups`]: two groups whose pooled samples are one
-    /// situation (every column's W₁ at most ε/2, as for two sets) become one, the earlier
-    /// taking the later, until no two are.
-    ///
-    /// Complete linkage keeps a set out of a group when one member is more than ε/2 from it,
-    /// so one situation can end as two groups with nearly the same distribution: on the
-    /// 10⁶-shot catapult (seed 7) a wall lying flat gave `wall3.y ≈ 0.100 ± 0.006` from 90,039
-    /// samples and `0.100 ± 0.000` from 25,904; this pass joins wall 3's three such pairs
-    /// (27 symbols → 24). A state read by its nearest grounding sample cannot tell such a pair
-    /// apart. Groups one ε apart stay two (their pooled W₁ is about ε), and sets an
-    /// intersection cut tells apart stay apart ([`crate::pipeline::symbols::build_symbols`]).
-    fn join_pooled(
-        &self,
-        sets: &[ndarray::ArrayView2<'_, f64>],
-        mut groups: Vec<Vec<usize>>,
-    ) -> pamdp_core::Result<Vec<Vec<usize>>> {
-        let pool = |g: &[usize]| -> pamdp_core::Result<density::SortedColumns> {
-            let views: Vec<_> = g.iter().map(|&i| sets[i]).collect();
-            let rows = ndarray::concatenate(ndarray::Axis(0), &views)
-                .map_err(|e| pamdp_core::Error::failed("effects", "symbol merging", e))?;
-            density::SortedColumns::new(rows.view())
-                .map_err(|e| pamdp_core::Error::failed("effects", "symbol merging", e))
-        };
-        let mut pooled = groups
-            .iter()
-            .map(|g| pool(g))
-            .collect::<pamdp_core::Result<Vec<_>>>()?;
-        loop {
-            let n = groups.len();
-            let pair = (0..n)
-                .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
-                .find(|&(i, j)| self.same(&pooled[i], &pooled[j]));
-            let Some((i, j)) = pair else {
-                return Ok(groups);
-            };
-            let later = groups.remove(j);
-            pooled.remove(j);
-            groups[i].extend(later);
-            groups[i].sort_unstable();
-            pooled[i] = pool(&groups[i])?;
-        }
-    }
-}
-
 /// The clustering scale chosen from the data, for datasets of one's own: each state variable's
 /// resolution comes from the gaps between its values ([`partition::resolution()`]: half the
 /// narrowest gap between two situations the variable takes), the data is clustered in those
@@ -394,6 +185,27 @@ impl Default for AutoScale {
             own_merger: false,
         }
     }
+}
+
+/// The pipeline's symbol merger at resolution ε ([`SituationMerger::chained`]): sets within ε/2
+/// in W₁ are one symbol, and so are sets a dense chain of samples joins, the chain found by
+/// DBSCAN at radius ε/2 with the partitions' `min_samples`.
+///
+/// # Errors
+/// [`Error::Params`] unless ε is finite and positive and `min_samples` at least 1.
+pub fn situation_merger(resolution: f64, min_samples: usize) -> Result<SituationMerger, Error> {
+    if min_samples == 0 {
+        return Err(Error::Params(
+            "symbol chain min_samples = 0: a neighbourhood holds at least its point".into(),
+        ));
+    }
+    let chain = partition::DbscanParams {
+        eps: resolution / 2.0,
+        min_samples,
+    }
+    .check()
+    .map_err(|e| Error::Params(format!("symbol chain: {e}")))?;
+    SituationMerger::chained(resolution, chain).map_err(|e| Error::Params(e.to_string()))
 }
 
 /// Called as learning proceeds: the stage (or sub-task) and how far it got. Called from worker
@@ -488,7 +300,7 @@ impl Pipeline {
                 name: "parasym".into(),
                 partitioner: Box::new(partitioner),
                 precondition: Box::new(precondition),
-                merger: Box::new(SituationMerger::chained(
+                merger: Box::new(situation_merger(
                     partition::DbscanParams::catapult().eps,
                     partition::DbscanParams::catapult().min_samples,
                 )?),
@@ -650,7 +462,7 @@ impl PipelineBuilder {
                 ..BoostedThetaSearch::default()
             })
             .min_partition_samples(5)
-            .merger(SituationMerger::chained(
+            .merger(situation_merger(
                 partition::DbscanParams::coffee().eps,
                 partition::DbscanParams::coffee().min_samples,
             )?)
@@ -680,7 +492,7 @@ impl PipelineBuilder {
         .map_err(|e| Error::Params(format!("partition: {e}")))?;
         Ok(self
             .partitioner(partitioner)
-            .merger(SituationMerger::chained(p.eps, p.min_samples)?)
+            .merger(situation_merger(p.eps, p.min_samples)?)
             .start_clusters(p))
     }
 

@@ -2,7 +2,7 @@
 //! ([`Overrides`]): one place where `parasym learn` and the Python package's `learn` build
 //! their pipeline, so the same options give the same model from both.
 
-use super::{AutoScale, Error, Pipeline, PipelineBuilder, SituationMerger};
+use super::{AutoScale, Error, Pipeline, PipelineBuilder};
 
 /// The settings a learning run starts from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -131,7 +131,7 @@ impl Preset {
                 o.min_partition_samples
                     .unwrap_or_else(|| self.min_partition_samples()),
             )
-            .merger(SituationMerger::chained(dbscan.eps, dbscan.min_samples)?)
+            .merger(super::situation_merger(dbscan.eps, dbscan.min_samples)?)
             .intersection(o.cuts.apply(intersect::CutParams::default()))
             .start_clusters(dbscan);
         // Last: the scale replaces the partitioner, merger and start clustering set above.

@@ -324,7 +324,7 @@ impl ScaleStages {
             data: data.with_scaled_states(&inverse)?,
             partitioner,
             min_samples: a.min_samples,
-            merger: SituationMerger::chained(1.0, a.min_samples)?,
+            merger: crate::pipeline::situation_merger(1.0, a.min_samples)?,
             start: unit.check().map_err(params)?,
             resolution,
         })
