@@ -194,78 +194,157 @@ fn partition_operators(
     params: &OperatorParams,
     seed: u64,
 ) -> Result<Vec<Operator>, Error> {
-    let mut relevant: Vec<usize> = p
-        .precondition
-        .variables()
-        .iter()
-        .filter_map(|&v| factor_of(factors, v))
-        .collect();
-    relevant.sort_unstable();
-    relevant.dedup();
-    let choices: Vec<Vec<usize>> = relevant
-        .iter()
-        .map(|&f| {
-            (0..symbols.len())
-                .filter(|&s| symbols[s].factor == f)
-                .collect()
-        })
-        .collect();
-    let changed: Vec<Vec<usize>> = p
-        .outcomes
-        .iter()
-        .map(|o| {
-            o.symbols
-                .iter()
-                .map(|s| symbols[s.index()].factor)
-                .collect()
-        })
-        .collect();
-    // Per combination of the relevant factors' symbols: (own, tries) in the data.
-    let mut seen_tries: std::collections::HashMap<Vec<usize>, (usize, usize)> =
-        std::collections::HashMap::new();
-    for t in &p.tries {
-        let key: Vec<usize> = relevant
-            .iter()
-            .map(|&f| p.tried_symbols[t.start][f])
-            .collect();
-        let e = seen_tries.entry(key).or_default();
-        e.0 += usize::from(t.own());
-        e.1 += 1;
-    }
-    // Per factor, the symbols the partition's own start states show.
-    let mut own_symbols: Vec<std::collections::BTreeSet<usize>> =
-        vec![Default::default(); factors.len()];
-    for t in p.tries.iter().filter(|t| t.own()) {
-        for (f, seen) in own_symbols.iter_mut().enumerate() {
-            seen.insert(p.tried_symbols[t.start][f]);
+    let g = Grounding::of(p, factors, symbols);
+    let combos = combinations(p, factors, symbols, &g, params);
+    let mut accepted: Vec<Accepted> = Vec::new();
+    for (c, pick) in &combos {
+        let (c, pick) = (*c, pick.as_slice());
+        let q = precondition_probability(
+            p,
+            factors,
+            symbols,
+            &g.relevant,
+            pick,
+            params.samples,
+            rng::task_seed(seed, (p.index as u64) << 32 | c as u64),
+        );
+        let contradicted = g.seen_tries.get(pick).is_some_and(|&(own, n)| {
+            let w = params.prior_tries;
+            w.is_finite() && (own as f64 + w * q) / (n as f64 + w) < params.min_probability
+        });
+        if q >= params.min_probability && !contradicted {
+            accepted.push(Accepted {
+                first: c,
+                pick: pick.iter().map(|&s| Some(s)).collect(),
+                q: vec![q],
+            });
         }
     }
-    // On a factor the classifier reads, only those symbols: away from them the classifier
-    // answers with its prior, not with evidence (an RBF SVM's decision value far from every
-    // support vector is its intercept), so no combination is grounded in a symbol the
-    // partition never started in.
-    let started_in: Vec<&std::collections::BTreeSet<usize>> =
-        relevant.iter().map(|&f| &own_symbols[f]).collect();
-    // On a factor the classifier does not read, a partition whose every start state shows one
-    // symbol has only been seen to run there: its operators require that symbol rather than
-    // claim the skill works the same in situations the data never showed (the make-coffee
-    // cup placed after the button was pressed: the data never placed a cup after a press, so it
-    // cannot show that placing resets the switch).
-    let only_seen: Vec<usize> = (0..factors.len())
-        .filter(|f| !relevant.contains(f))
-        .filter_map(|f| match own_symbols[f].iter().collect::<Vec<_>>()[..] {
-            [&s] if s != usize::MAX => Some(s),
-            _ => None,
+    let sizes: Vec<usize> = g.choices.iter().map(Vec::len).collect();
+    Ok(merge_dont_cares(accepted, &sizes, params.merge_tolerance)
+        .into_iter()
+        .filter_map(|a| operator_of(p, &g, symbols, &a, params))
+        .collect())
+}
+
+/// What a partition's operators are grounded in: the factors its precondition reads, their
+/// symbols, the factors each outcome changes, the data's tries per symbol combination, and the
+/// symbols of the factors it does not read that it was only seen to start in.
+struct Grounding {
+    /// The factors the precondition reads.
+    relevant: Vec<usize>,
+    /// Per relevant factor, its symbols.
+    choices: Vec<Vec<usize>>,
+    /// Per outcome, the factors it changes.
+    changed: Vec<Vec<usize>>,
+    /// Per combination of the relevant factors' symbols: (own, tries) in the data.
+    seen_tries: std::collections::HashMap<Vec<usize>, (usize, usize)>,
+    /// Per relevant factor, the symbols the partition's own start states show.
+    started_in: Vec<std::collections::BTreeSet<usize>>,
+    /// On the factors the classifier does not read, the one symbol each where every own start
+    /// state lies.
+    only_seen: Vec<usize>,
+}
+
+impl Grounding {
+    fn of(p: &PartitionInput<'_>, factors: &[Factor], symbols: &[SymbolGrounding]) -> Self {
+        let mut relevant: Vec<usize> = p
+            .precondition
+            .variables()
+            .iter()
+            .filter_map(|&v| factor_of(factors, v))
+            .collect();
+        relevant.sort_unstable();
+        relevant.dedup();
+        let choices: Vec<Vec<usize>> = relevant
+            .iter()
+            .map(|&f| {
+                (0..symbols.len())
+                    .filter(|&s| symbols[s].factor == f)
+                    .collect()
+            })
+            .collect();
+        let changed: Vec<Vec<usize>> = p
+            .outcomes
+            .iter()
+            .map(|o| {
+                o.symbols
+                    .iter()
+                    .map(|s| symbols[s.index()].factor)
+                    .collect()
+            })
+            .collect();
+        let mut seen_tries: std::collections::HashMap<Vec<usize>, (usize, usize)> =
+            std::collections::HashMap::new();
+        for t in &p.tries {
+            let key: Vec<usize> = relevant
+                .iter()
+                .map(|&f| p.tried_symbols[t.start][f])
+                .collect();
+            let e = seen_tries.entry(key).or_default();
+            e.0 += usize::from(t.own());
+            e.1 += 1;
+        }
+        // Per factor, the symbols the partition's own start states show.
+        let mut own_symbols: Vec<std::collections::BTreeSet<usize>> =
+            vec![Default::default(); factors.len()];
+        for t in p.tries.iter().filter(|t| t.own()) {
+            for (f, seen) in own_symbols.iter_mut().enumerate() {
+                seen.insert(p.tried_symbols[t.start][f]);
+            }
+        }
+        // On a factor the classifier does not read, a partition whose every start state shows
+        // one symbol has only been seen to run there: its operators require that symbol rather
+        // than claim the skill works the same in situations the data never showed (the
+        // make-coffee cup placed after the button was pressed: the data never placed a cup
+        // after a press, so it cannot show that placing resets the switch).
+        let only_seen: Vec<usize> = (0..factors.len())
+            .filter(|f| !relevant.contains(f))
+            .filter_map(|f| match own_symbols[f].iter().collect::<Vec<_>>()[..] {
+                [&s] if s != usize::MAX => Some(s),
+                _ => None,
+            })
+            .collect();
+        // On a factor the classifier reads, only those symbols: away from them the classifier
+        // answers with its prior, not with evidence (an RBF SVM's decision value far from
+        // every support vector is its intercept), so no combination is grounded in a symbol
+        // the partition never started in.
+        let started_in = relevant.iter().map(|&f| own_symbols[f].clone()).collect();
+        Self {
+            relevant,
+            choices,
+            changed,
+            seen_tries,
+            started_in,
+            only_seen,
+        }
+    }
+
+    /// The index of a combination in the product of every symbol of every relevant factor
+    /// (which names the operator).
+    fn index_of(&self, pick: &[usize]) -> usize {
+        pick.iter().zip(&self.choices).fold(0, |c, (s, ch)| {
+            c * ch.len() + ch.iter().position(|x| x == s).unwrap_or(0)
         })
-        .collect();
-    // The combinations to try, each with its index in the product of every symbol of every
-    // relevant factor (which names the operator): the product of the symbols the partition
-    // started in, in full, when it has at most `max_combinations`; otherwise every distinct
-    // combination its start states show (all of them, not a sample). Either way, each is
-    // on symbols the partition started in.
-    let support: Vec<Vec<usize>> = choices
+    }
+}
+
+/// The combinations to try, each with its index in the product of every symbol of every
+/// relevant factor ([`Grounding::index_of`]): the product of the symbols the partition started
+/// in, in full, when it has at most `max_combinations`; otherwise every distinct combination
+/// its start states show (all of them, not a sample). Either way, each is on symbols the
+/// partition started in. Sorted by index.
+fn combinations(
+    p: &PartitionInput<'_>,
+    factors: &[Factor],
+    symbols: &[SymbolGrounding],
+    g: &Grounding,
+    params: &OperatorParams,
+) -> Vec<(usize, Vec<usize>)> {
+    let support: Vec<Vec<usize>> = g
+        .choices
         .iter()
-        .zip(&started_in)
+        .zip(&g.started_in)
         .map(|(ch, seen)| {
             ch.iter()
                 .copied()
@@ -273,11 +352,6 @@ fn partition_operators(
                 .collect()
         })
         .collect();
-    let index_of = |pick: &[usize]| -> usize {
-        pick.iter().zip(&choices).fold(0, |c, (s, ch)| {
-            c * ch.len() + ch.iter().position(|x| x == s).unwrap_or(0)
-        })
-    };
     let product: usize = support
         .iter()
         .try_fold(1usize, |n, ch| n.checked_mul(ch.len()))
@@ -291,7 +365,7 @@ fn partition_operators(
                     pick[d] = ch[k % ch.len()];
                     k /= ch.len();
                 }
-                (index_of(&pick), pick)
+                (g.index_of(&pick), pick)
             })
             .collect()
     } else {
@@ -300,108 +374,101 @@ fn partition_operators(
             product,
             "too many symbol combinations; trying those the start states show"
         );
-        let mut seen: Vec<Vec<usize>> = if p.tries.is_empty() {
-            let index = SymbolIndex::new(factors, symbols);
-            p.start_states
-                .outer_iter()
-                .map(|s| {
-                    let s = s.to_vec();
-                    relevant
-                        .iter()
-                        .filter_map(|&f| index.nearest(f, &s))
-                        .collect::<Vec<usize>>()
-                })
-                .filter(|pick| pick.len() == relevant.len())
-                .collect()
-        } else {
-            p.tries
-                .iter()
-                .filter(|t| t.own())
-                .map(|t| {
-                    relevant
-                        .iter()
-                        .map(|&f| p.tried_symbols[t.start][f])
-                        .collect()
-                })
-                .filter(|pick: &Vec<usize>| pick.iter().all(|&s| s != usize::MAX))
-                .collect()
-        };
+        let mut seen = shown_combinations(p, factors, symbols, &g.relevant);
         seen.sort();
         seen.dedup();
         seen.into_iter()
-            .map(|pick| (index_of(&pick), pick))
+            .map(|pick| (g.index_of(&pick), pick))
             .collect()
     };
     combos.sort();
-    let mut accepted: Vec<Accepted> = Vec::new();
-    for (c, pick) in &combos {
-        let (c, pick) = (*c, pick.as_slice());
-        let q = precondition_probability(
-            p,
-            factors,
-            symbols,
-            &relevant,
-            pick,
-            params.samples,
-            rng::task_seed(seed, (p.index as u64) << 32 | c as u64),
-        );
-        let contradicted = seen_tries.get(pick).is_some_and(|&(own, n)| {
-            let w = params.prior_tries;
-            w.is_finite() && (own as f64 + w * q) / (n as f64 + w) < params.min_probability
-        });
-        if q >= params.min_probability && !contradicted {
-            accepted.push(Accepted {
-                first: c,
-                pick: pick.iter().map(|&s| Some(s)).collect(),
-                q: vec![q],
-            });
-        }
-    }
-    let sizes: Vec<usize> = choices.iter().map(Vec::len).collect();
-    let accepted = merge_dont_cares(accepted, &sizes, params.merge_tolerance);
-    let mut ops = Vec::new();
-    for a in accepted {
-        let q = a.q.iter().sum::<f64>() / a.q.len() as f64;
-        let (probabilities, tries) =
-            outcome_probabilities(p, &relevant, &a.pick, &only_seen, q, params);
-        let outcomes = p
-            .outcomes
-            .iter()
-            .zip(&changed)
-            .zip(&probabilities)
-            .filter(|((o, _), pk)| !o.symbols.is_empty() && **pk > 0.0)
-            .map(|((o, fs), &pk)| Outcome {
-                probability: Probability::clamped(pk),
-                add: o.symbols.clone(),
-                delete: (0..symbols.len())
-                    .filter(|&s| {
-                        fs.contains(&symbols[s].factor) && !o.symbols.contains(&SymbolId(s as u32))
-                    })
-                    .map(|s| SymbolId(s as u32))
-                    .collect(),
-                reward: o.reward,
+    combos
+}
+
+/// The combinations of the relevant factors' symbols the partition's own start states show:
+/// from its tries when known, otherwise read from its start states.
+fn shown_combinations(
+    p: &PartitionInput<'_>,
+    factors: &[Factor],
+    symbols: &[SymbolGrounding],
+    relevant: &[usize],
+) -> Vec<Vec<usize>> {
+    if p.tries.is_empty() {
+        let index = SymbolIndex::new(factors, symbols);
+        p.start_states
+            .outer_iter()
+            .map(|s| {
+                let s = s.to_vec();
+                relevant
+                    .iter()
+                    .filter_map(|&f| index.nearest(f, &s))
+                    .collect::<Vec<usize>>()
             })
-            .collect::<Vec<_>>();
-        if outcomes.is_empty() {
-            continue;
-        }
-        ops.push(Operator {
-            name: format!("p{}-c{}", p.index, a.first),
-            skill: p.skill,
-            theta_range: p.theta_range.clone(),
-            precondition: a
-                .pick
-                .iter()
-                .flatten()
-                .chain(&only_seen)
-                .map(|&s| Literal::pos(SymbolId(s as u32)))
-                .collect(),
-            outcomes,
-            partitions: vec![p.index as u32],
-            tries: u32::try_from(tries).unwrap_or(u32::MAX),
-        });
+            .filter(|pick| pick.len() == relevant.len())
+            .collect()
+    } else {
+        p.tries
+            .iter()
+            .filter(|t| t.own())
+            .map(|t| {
+                relevant
+                    .iter()
+                    .map(|&f| p.tried_symbols[t.start][f])
+                    .collect()
+            })
+            .filter(|pick: &Vec<usize>| pick.iter().all(|&s| s != usize::MAX))
+            .collect()
     }
-    Ok(ops)
+}
+
+/// The operator of one accepted (merged) combination, `None` when none of its outcomes adds a
+/// symbol with a positive probability.
+fn operator_of(
+    p: &PartitionInput<'_>,
+    g: &Grounding,
+    symbols: &[SymbolGrounding],
+    a: &Accepted,
+    params: &OperatorParams,
+) -> Option<Operator> {
+    let q = a.q.iter().sum::<f64>() / a.q.len() as f64;
+    let (probabilities, tries) =
+        outcome_probabilities(p, &g.relevant, &a.pick, &g.only_seen, q, params);
+    let outcomes = p
+        .outcomes
+        .iter()
+        .zip(&g.changed)
+        .zip(&probabilities)
+        .filter(|((o, _), pk)| !o.symbols.is_empty() && **pk > 0.0)
+        .map(|((o, fs), &pk)| Outcome {
+            probability: Probability::clamped(pk),
+            add: o.symbols.clone(),
+            delete: (0..symbols.len())
+                .filter(|&s| {
+                    fs.contains(&symbols[s].factor) && !o.symbols.contains(&SymbolId(s as u32))
+                })
+                .map(|s| SymbolId(s as u32))
+                .collect(),
+            reward: o.reward,
+        })
+        .collect::<Vec<_>>();
+    if outcomes.is_empty() {
+        return None;
+    }
+    Some(Operator {
+        name: format!("p{}-c{}", p.index, a.first),
+        skill: p.skill,
+        theta_range: p.theta_range.clone(),
+        precondition: a
+            .pick
+            .iter()
+            .flatten()
+            .chain(&g.only_seen)
+            .map(|&s| Literal::pos(SymbolId(s as u32)))
+            .collect(),
+        outcomes,
+        partitions: vec![p.index as u32],
+        tries: u32::try_from(tries).unwrap_or(u32::MAX),
+    })
 }
 
 /// The probability of each of the partition's outcomes when the operator runs as a plan runs
