@@ -337,16 +337,7 @@ pub(super) fn assemble(
     } = effects;
     // Everything after this speaks the variables' own units.
     if let Some(resolution) = setup.resolution() {
-        for g in &mut groundings {
-            for (mut col, &v) in g
-                .samples
-                .columns_mut()
-                .into_iter()
-                .zip(&factors[g.factor].variables)
-            {
-                col.mapv_inplace(|x| x * resolution[v]);
-            }
-        }
+        in_units(&mut groundings, &factors, resolution);
     }
     let symbols = groundings
         .iter()
@@ -402,6 +393,21 @@ pub(super) fn assemble(
         resolution: setup.auto.map(|a| a.resolution),
         stage_seconds,
         index: Default::default(),
+    }
+}
+
+/// The groundings' samples back in the variables' own units: each variable times its
+/// resolution.
+fn in_units(groundings: &mut [SymbolGrounding], factors: &[Factor], resolution: &[f64]) {
+    for g in groundings {
+        for (mut col, &v) in g
+            .samples
+            .columns_mut()
+            .into_iter()
+            .zip(&factors[g.factor].variables)
+        {
+            col.mapv_inplace(|x| x * resolution[v]);
+        }
     }
 }
 

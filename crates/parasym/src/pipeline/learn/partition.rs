@@ -205,7 +205,7 @@ fn partition_skill(
         Some(p) => p,
         None => partitioner,
     };
-    let mut partitions = match partitioner.partition(&sd) {
+    let partitions = match partitioner.partition(&sd) {
         Ok(p) => p,
         // What the data cannot support leaves the skill out; bad settings or bad data stay
         // errors.
@@ -232,6 +232,28 @@ fn partition_skill(
             ));
         }
     };
+    let (partitions, warnings) = keep(pipe, skill, executed, partitions);
+    if partitions.is_empty() {
+        return Ok((None, warnings));
+    }
+    Ok((
+        Some(SkillPartitions {
+            data: sd,
+            partitions,
+        }),
+        warnings,
+    ))
+}
+
+/// The partitions of a skill that ran `executed` times worth an operator: those with an effect
+/// and at least the pipeline's least partition size, with a warning for what was left out (the
+/// executions no partition holds, partitions too small, no partition left). Empty when none is.
+fn keep(
+    pipe: &Pipeline,
+    skill: String,
+    executed: usize,
+    mut partitions: Vec<Partition>,
+) -> (Vec<Partition>, Vec<LearnWarning>) {
     let mut warnings = Vec::new();
     let count = |ps: &[Partition]| ps.iter().map(|p| p.samples.len()).sum::<usize>();
     let in_partitions = count(&partitions);
@@ -246,7 +268,7 @@ fn partition_skill(
     partitions.retain(|p| p.outcomes.iter().any(|o| !o.mask.is_empty()));
     if partitions.is_empty() {
         warnings.push(LearnWarning::NoEffect { skill });
-        return Ok((None, warnings));
+        return (partitions, warnings);
     }
     let (before, before_samples) = (partitions.len(), count(&partitions));
     partitions.retain(|p| p.samples.len() >= pipe.min_partition_samples);
@@ -260,15 +282,8 @@ fn partition_skill(
     }
     if partitions.is_empty() {
         warnings.push(LearnWarning::NoPartitionLeft { skill });
-        return Ok((None, warnings));
     }
-    Ok((
-        Some(SkillPartitions {
-            data: sd,
-            partitions,
-        }),
-        warnings,
-    ))
+    (partitions, warnings)
 }
 
 /// The stages that depend on the clustering scale, built for a scale chosen from the data:
