@@ -62,6 +62,19 @@ impl StateStore {
     fn slot(&self, s: &[u64]) -> (usize, Option<u32>) {
         let mask = self.table.len() - 1;
         let mut i = hash(s) as usize & mask;
+        if let [w] = *s {
+            // One word (tasks of at most 64 atoms): compared as a number.
+            loop {
+                let id = self.table[i];
+                if id == EMPTY {
+                    return (i, None);
+                }
+                if self.arena[id as usize] == w {
+                    return (i, Some(id));
+                }
+                i = (i + 1) & mask;
+            }
+        }
         loop {
             let id = self.table[i];
             if id == EMPTY {

@@ -33,9 +33,9 @@ fn lit(model: &SymbolicModel, l: &Literal) -> Result<Lit> {
 pub fn model_task(model: &SymbolicModel, problem: &Problem) -> Result<Task> {
     let mut actions = Vec::with_capacity(model.operators.len());
     for op in &model.operators {
-        let mut branches = Vec::new();
+        let mut branches = Vec::with_capacity(op.outcomes.len());
         for o in &op.outcomes {
-            let mut parts = Vec::new();
+            let mut parts = Vec::with_capacity(o.add.len() + o.delete.len() + 1);
             for &s in &o.add {
                 parts.push(Effect::Add(atom(model, s)?));
             }
