@@ -20,6 +20,12 @@ pub fn clamp_probability(p: f64) -> f64 {
     p.clamp(0.0, 1.0)
 }
 
+/// The largest `f32` at most `x`.
+fn round_down(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) > x { f.next_down() } else { f }
+}
+
 /// Counters of one solve.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Stats {
@@ -447,6 +453,10 @@ impl<'t> Solution<'t> {
     /// that changes nothing gives): V = c + m·V + r has the fixed point (c + r)/(1 − m), the
     /// value that the plain backup c + Σ P V approaches only geometrically, at rate m per sweep.
     /// The fixed point, and so the converged values, are the same; the sweeps are fewer.
+    ///
+    /// A state's backup stops at the first entry that settles it: a goal probability of 1 (no
+    /// entry can raise a maximum clamped to 1) or a cost of c (no entry's backup is below c).
+    /// Every value is the one backing up all entries gives, bit for bit.
     fn value_iteration(&mut self) -> Result<()> {
         self.explore_all()?;
         let n = self.graph.len();
@@ -488,6 +498,11 @@ impl<'t> Solution<'t> {
                             let (stay, rest) = self.split_self(k, s, &p);
                             if stay < 1.0 {
                                 best = best.max(rest / (1.0 - stay));
+                            }
+                            // The best is clamped to 1 below, and the maximum only grows: the
+                            // other entries cannot change it.
+                            if best >= 1.0 {
+                                break;
                             }
                         }
                         // Outcome probabilities that sum to 1 in decimal may sum to a little
@@ -538,8 +553,17 @@ impl<'t> Solution<'t> {
     /// Gauss–Seidel sweeps of V(s) = min(cap, minₐ c + Σ P V) until the residual is below
     /// `vi_epsilon`; with `allowed`, only those entries count and states with zero goal
     /// probability stay at 0.
+    ///
+    /// The values start at or below the fixed point (0, and the cap at dead ends) and so only
+    /// grow, sweep by sweep; every rounded step of a backup is monotone in the values, so an
+    /// entry's backup is never below one computed before. Each entry's last backup is kept
+    /// (rounded down to `f32`) as a bound: an entry whose bound is at least the minimum found
+    /// so far cannot lower it and is not backed up again. A state's last best entry goes
+    /// first. The values are those of backing up every entry, bit for bit.
     fn sweeps(&mut self, c: f64, cap: f64, allowed: Option<&[bool]>) {
         let n = self.graph.len() as u32;
+        let mut bound = vec![f32::NEG_INFINITY; self.graph.entry_count()];
+        let mut lead = vec![usize::MAX; n as usize];
         loop {
             self.iterations += 1;
             let mut worst: f64 = 0.0;
@@ -557,15 +581,33 @@ impl<'t> Solution<'t> {
                     continue;
                 }
                 let mut best = cap;
-                for k in entries {
-                    if allowed.is_some_and(|a| a.get(k) == Some(&false)) {
+                let first = Some(lead[s as usize]).filter(|k| entries.contains(k));
+                let order = first
+                    .into_iter()
+                    .chain(entries.filter(|&k| Some(k) != first));
+                for k in order {
+                    if allowed.is_some_and(|a| a.get(k) == Some(&false))
+                        || f64::from(bound[k]) >= best
+                    {
                         continue;
                     }
                     // As in the first phase: V = c + m·V + r over the self-loop is
                     // (c + r) / (1 − m); an action that always stays never gets anywhere.
                     let (stay, rest) = self.split_self(k, s, &self.value);
                     if stay < 1.0 {
-                        best = best.min((c + rest) / (1.0 - stay));
+                        let q = (c + rest) / (1.0 - stay);
+                        bound[k] = round_down(q);
+                        if q < best {
+                            best = q;
+                            lead[s as usize] = k;
+                        }
+                    } else {
+                        bound[k] = f32::INFINITY;
+                    }
+                    // No backup is below c: with c + rest ≥ c and 0 < 1 − stay ≤ 1, the
+                    // rounded quotient is at least c too, so the minimum cannot fall further.
+                    if best <= c {
+                        break;
                     }
                 }
                 worst = worst.max((best - self.value[s as usize]).abs());
@@ -574,6 +616,183 @@ impl<'t> Solution<'t> {
             if worst <= self.params.vi_epsilon || self.iterations > 1_000_000 {
                 break;
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use pamdp_core::task::{Action, Condition, Effect, Lit};
+    use proptest::prelude::*;
+
+    /// The value iteration of [`Solution::value_iteration`] backing up every entry of every
+    /// state: the goal probabilities, then the costs.
+    fn plain(task: &Task, params: &Params) -> (Vec<f64>, Vec<f64>) {
+        let sol = solve(
+            task,
+            &Params {
+                objective: Objective::Cost,
+                ..params.clone()
+            },
+        )
+        .unwrap();
+        let n = sol.graph.len();
+        let mut p: Vec<f64> = (0..n as u32)
+            .map(|s| if sol.graph.is_goal(s) { 1.0 } else { 0.0 })
+            .collect();
+        loop {
+            let mut worst: f64 = 0.0;
+            for s in 0..n as u32 {
+                if sol.graph.is_goal(s) {
+                    continue;
+                }
+                let mut best: f64 = 0.0;
+                for k in sol.graph.entries(s) {
+                    let (stay, rest) = sol.split_self(k, s, &p);
+                    if stay < 1.0 {
+                        best = best.max(rest / (1.0 - stay));
+                    }
+                }
+                let best = clamp_probability(best);
+                worst = worst.max(best - p[s as usize]);
+                p[s as usize] = best;
+            }
+            if worst <= params.vi_epsilon {
+                break;
+            }
+        }
+        let tol = params.vi_epsilon * 10.0;
+        let mut allowed = vec![false; sol.graph.entry_count()];
+        for s in 0..n as u32 {
+            for k in sol.graph.entries(s) {
+                let (ps, ss) = sol.graph.outcomes(k);
+                let q: f64 = ps.iter().zip(ss).map(|(a, &t)| a * p[t as usize]).sum();
+                allowed[k] = q >= p[s as usize] - tol;
+            }
+        }
+        let mut v = vec![0.0; n];
+        for _ in 0..1_000_000 {
+            let mut worst: f64 = 0.0;
+            for s in 0..n as u32 {
+                let entries = sol.graph.entries(s);
+                if sol.graph.is_goal(s) || entries.is_empty() || p[s as usize] <= 0.0 {
+                    continue;
+                }
+                let mut best = PHASE2_CAP;
+                for k in entries.filter(|&k| allowed[k]) {
+                    let (stay, rest) = sol.split_self(k, s, &v);
+                    if stay < 1.0 {
+                        best = best.min((1.0 + rest) / (1.0 - stay));
+                    }
+                }
+                worst = worst.max((best - v[s as usize]).abs());
+                v[s as usize] = best;
+            }
+            if worst <= params.vi_epsilon {
+                break;
+            }
+        }
+        (p, v)
+    }
+
+    /// The cost objective's value iteration backing up every entry of every state.
+    fn plain_cost(task: &Task, params: &Params) -> Vec<f64> {
+        let sol = solve(task, params).unwrap();
+        let n = sol.graph.len();
+        let cap = params.dead_end;
+        let mut v: Vec<f64> = (0..n as u32)
+            .map(|s| {
+                if !sol.graph.is_goal(s) && sol.graph.entries(s).is_empty() {
+                    cap
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        for _ in 0..1_000_000 {
+            let mut worst: f64 = 0.0;
+            for s in 0..n as u32 {
+                let entries = sol.graph.entries(s);
+                if sol.graph.is_goal(s) || entries.is_empty() {
+                    continue;
+                }
+                let mut best = cap;
+                for k in entries {
+                    let (stay, rest) = sol.split_self(k, s, &v);
+                    if stay < 1.0 {
+                        best = best.min((1.0 + rest) / (1.0 - stay));
+                    }
+                }
+                worst = worst.max((best - v[s as usize]).abs());
+                v[s as usize] = best;
+            }
+            if worst <= params.vi_epsilon {
+                break;
+            }
+        }
+        v
+    }
+
+    fn arb_task() -> impl Strategy<Value = Task> {
+        let atoms = 5u32;
+        let lit = (0..atoms, any::<bool>()).prop_map(|(atom, positive)| Lit { atom, positive });
+        let literal = (0..atoms, any::<bool>())
+            .prop_map(|(a, add)| if add { Effect::Add(a) } else { Effect::Del(a) });
+        let branch = prop::collection::vec(literal, 0..3).prop_map(Effect::And);
+        // Some actions reach the goal for sure, so that backups stop at 1 and at c.
+        let effect = prop::collection::vec((1u32..6, branch), 1..4).prop_map(|bs| {
+            let total: u32 = bs.iter().map(|(w, _)| w).sum::<u32>();
+            Effect::Probabilistic(
+                bs.into_iter()
+                    .map(|(w, e)| (f64::from(w) / f64::from(total), e))
+                    .collect(),
+            )
+        });
+        let action = (prop::collection::vec(lit, 0..3), effect);
+        prop::collection::vec(action, 1..8).prop_map(move |actions| Task {
+            name: "random".into(),
+            domain: "random".into(),
+            atoms: (0..atoms).map(|i| format!("(a{i})")).collect(),
+            actions: actions
+                .into_iter()
+                .enumerate()
+                .map(|(i, (precondition, effect))| Action {
+                    name: format!("(act{i})"),
+                    precondition,
+                    effect,
+                })
+                .collect(),
+            init: vec![],
+            goal: Condition::And(vec![
+                Condition::Lit(Lit::pos(0)),
+                Condition::Lit(Lit::neg(1)),
+            ]),
+            goal_reward: None,
+            metric: None,
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// Stopping a backup at the entry that settles it, and skipping entries whose last
+        /// backup is no lower than the best so far, change no value.
+        #[test]
+        fn settled_backups_give_the_values_of_full_ones(task in arb_task()) {
+            let params = Params {
+                objective: Objective::MaxProb,
+                algorithm: Algorithm::ValueIteration,
+                ..Params::default()
+            };
+            let sol = solve(&task, &params).unwrap();
+            let (p, v) = plain(&task, &params);
+            let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(sol.goal_prob.as_deref().unwrap()), bits(&p));
+            prop_assert_eq!(bits(&sol.value), bits(&v));
+            let cost = Params { objective: Objective::Cost, ..params };
+            prop_assert_eq!(bits(&solve(&task, &cost).unwrap().value), bits(&plain_cost(&task, &cost)));
         }
     }
 }
