@@ -224,11 +224,22 @@ pub fn goal_literals(
             .collect();
         let satisfies = |s: usize| {
             let g = &symbols[s].samples;
-            let ok = g
-                .outer_iter()
-                .filter(|row| preds.iter().all(|(c, p)| p.holds(row[*c])))
-                .count();
-            g.nrows() > 0 && ok as f64 >= min_fraction * g.nrows() as f64
+            let need = min_fraction * g.nrows() as f64;
+            g.nrows() > 0
+                && match g.as_slice() {
+                    Some(rows) if g.ncols() > 0 => reaches(
+                        rows.chunks_exact(g.ncols())
+                            .map(|row| preds.iter().all(|(c, p)| p.holds(row[*c]))),
+                        g.nrows(),
+                        need,
+                    ),
+                    _ => reaches(
+                        g.outer_iter()
+                            .map(|row| preds.iter().all(|(c, p)| p.holds(row[*c]))),
+                        g.nrows(),
+                        need,
+                    ),
+                }
         };
         let (good, bad): (Vec<usize>, Vec<usize>) = ids.iter().partition(|&&s| satisfies(s));
         if good.is_empty() {
@@ -245,6 +256,23 @@ pub fn goal_literals(
         }
     }
     Ok(literals)
+}
+
+/// Whether at least `need` of the `n` flags of `oks` are true, as `count as f64 >= need`: the
+/// count stops as soon as it reaches `need`, or as soon as the flags left cannot bring it there.
+fn reaches(oks: impl Iterator<Item = bool>, n: usize, need: f64) -> bool {
+    let mut ok = 0usize;
+    for (i, holds) in oks.enumerate() {
+        if holds {
+            ok += 1;
+            if ok as f64 >= need {
+                return true;
+            }
+        } else if ((ok + n.saturating_sub(i + 1)) as f64) < need {
+            return false;
+        }
+    }
+    ok as f64 >= need
 }
 
 #[cfg(test)]
@@ -306,6 +334,33 @@ mod tests {
                 "x".repeat(40)
             )
         );
+    }
+
+    /// Stopping the count early gives the answer of counting every flag.
+    #[test]
+    fn counting_stops_early_with_the_full_counts_answer() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        for n in 0..40 {
+            for _ in 0..20 {
+                let flags: Vec<bool> = (0..n)
+                    .map(|_| {
+                        x ^= x << 13;
+                        x ^= x >> 7;
+                        x ^= x << 17;
+                        !x.is_multiple_of(3)
+                    })
+                    .collect();
+                let count = flags.iter().filter(|&&f| f).count();
+                for fraction in [0.0, 0.1, 0.5, 0.9, 0.95, 1.0] {
+                    let need = fraction * n as f64;
+                    assert_eq!(
+                        reaches(flags.iter().copied(), n, need),
+                        count as f64 >= need,
+                        "{flags:?} {fraction}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
