@@ -196,24 +196,30 @@ pub fn build_symbols(
 }
 
 /// Per-column mean and pooled standard deviation (floored at 10⁻⁶) of the rows of several
-/// matrices with the same columns.
+/// matrices with the same columns. Each column is summed on its own, its values in row order.
 fn pooled_moments(parts: &[ArrayView2<'_, f64>]) -> (Vec<f64>, Vec<f64>) {
     let cols = parts.first().map_or(0, |p| p.ncols());
     let n = parts.iter().map(|p| p.nrows()).sum::<usize>().max(1) as f64;
-    let mut mean = vec![0.0; cols];
-    for row in parts.iter().flat_map(|p| p.outer_iter()) {
-        for (m, x) in mean.iter_mut().zip(row.iter()) {
-            *m += x;
+    // Adds f(x) over column `c` of every part, in order.
+    let sum = |c: usize, f: &dyn Fn(f64) -> f64| {
+        let mut total = 0.0;
+        for p in parts {
+            let column = p.column(c);
+            match column.as_slice() {
+                Some(xs) => xs.iter().for_each(|&x| total += f(x)),
+                None => column.iter().for_each(|&x| total += f(x)),
+            }
         }
-    }
-    mean.iter_mut().for_each(|m| *m /= n);
-    let mut ss = vec![0.0; cols];
-    for row in parts.iter().flat_map(|p| p.outer_iter()) {
-        for ((s, x), m) in ss.iter_mut().zip(row.iter()).zip(&mean) {
-            *s += (x - m).powi(2);
-        }
-    }
-    let scale = ss.into_iter().map(|s| (s / n).sqrt().max(1e-6)).collect();
+        total
+    };
+    let mean: Vec<f64> = (0..cols).map(|c| sum(c, &|x| x) / n).collect();
+    let scale = (0..cols)
+        .map(|c| {
+            let m = mean[c];
+            let ss = sum(c, &|x| (x - m).powi(2));
+            (ss / n).sqrt().max(1e-6)
+        })
+        .collect();
     (mean, scale)
 }
 
@@ -279,12 +285,7 @@ impl Search {
             return Self::Every(points, owner);
         }
         if points.ncols() == 1 {
-            let mut values: Vec<(f64, usize)> =
-                points.column(0).iter().copied().zip(owner).collect();
-            values.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            // Equal values (bit for bit) keep their lowest symbol, the one a tie goes to.
-            values.dedup_by(|later, first| later.0.to_bits() == first.0.to_bits());
-            return Self::Sorted(values);
+            return Self::Sorted(distinct_values(points.column(0), &owner));
         }
         match partition::kd_tree::KdTree::new(points.view(), LEAF_SIZE) {
             Ok(tree) => Self::Tree(tree, owner),
@@ -353,6 +354,76 @@ impl Search {
 
 /// Points per kd-tree leaf.
 const LEAF_SIZE: usize = 16;
+
+/// The bits of `x` as a number that orders as [`f64::total_cmp`] orders the values: a negative
+/// value's bits all flipped, a positive value's sign bit set.
+fn total_order_key(x: f64) -> u64 {
+    let bits = x.to_bits();
+    if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | 1 << 63
+    }
+}
+
+/// The value whose [`total_order_key`] is `key`.
+fn from_total_order_key(key: u64) -> f64 {
+    f64::from_bits(if key >> 63 == 1 {
+        key & !(1 << 63)
+    } else {
+        !key
+    })
+}
+
+/// The distinct values of `values`, ascending in [`f64::total_cmp`]'s order, each with the
+/// lowest of the symbols (`owner`) holding it.
+///
+/// The values come symbol by symbol: each symbol's run is sorted and deduplicated on its own
+/// (plain numbers, [`total_order_key`]) and the runs merged, which costs a fraction of sorting
+/// (value, symbol) pairs. Values in more than [`MERGED_RUNS`] runs are sorted as pairs.
+fn distinct_values(values: ndarray::ArrayView1<'_, f64>, owner: &[usize]) -> Vec<(f64, usize)> {
+    let mut runs: Vec<(usize, Vec<u64>)> = Vec::new();
+    for (&x, &s) in values.iter().zip(owner) {
+        match runs.last_mut() {
+            Some((t, keys)) if *t == s => keys.push(total_order_key(x)),
+            _ => runs.push((s, vec![total_order_key(x)])),
+        }
+    }
+    let mut out: Vec<(f64, usize)> = Vec::new();
+    // A value met again keeps the lowest symbol.
+    let mut push = |key: u64, s: usize| match out.last_mut() {
+        Some(last) if total_order_key(last.0) == key => last.1 = last.1.min(s),
+        _ => out.push((from_total_order_key(key), s)),
+    };
+    if runs.len() > MERGED_RUNS {
+        let mut pairs: Vec<(u64, usize)> = values
+            .iter()
+            .map(|&x| total_order_key(x))
+            .zip(owner.iter().copied())
+            .collect();
+        pairs.sort_unstable();
+        pairs.into_iter().for_each(|(key, s)| push(key, s));
+        return out;
+    }
+    for (_, keys) in &mut runs {
+        keys.sort_unstable();
+        keys.dedup();
+    }
+    let mut at = vec![0usize; runs.len()];
+    loop {
+        // The run with the smallest next key, the lowest symbol among equal keys.
+        let next = (0..runs.len())
+            .filter_map(|r| runs[r].1.get(at[r]).map(|&key| (key, runs[r].0, r)))
+            .min();
+        let Some((key, s, r)) = next else { break };
+        push(key, s);
+        at[r] += 1;
+    }
+    out
+}
+
+/// The most runs of one symbol's values [`distinct_values`] merges.
+const MERGED_RUNS: usize = 16;
 
 impl SymbolIndex {
     /// The index of `symbols` over `factors`, with a search structure per factor (built in
@@ -537,6 +608,101 @@ mod tests {
             })
             .collect();
         (factors, symbols)
+    }
+
+    /// Summing column by column gives the moments of summing row by row, bit for bit.
+    #[test]
+    fn moments_by_column_are_those_by_row() {
+        use rand::RngExt;
+        let mut r = pamdp_core::rng::rng(9);
+        for cols in 1..4 {
+            let parts: Vec<Array2<f64>> = (0..4)
+                .map(|_| {
+                    let rows = r.random_range(0..50);
+                    Array2::from_shape_fn((rows, cols), |_| r.random_range(-3.0..7.0))
+                })
+                .collect();
+            // A part whose rows are not contiguous in memory.
+            let wide = Array2::from_shape_fn((20, 2 * cols), |_| r.random_range(-1.0..1.0));
+            let mut views: Vec<ArrayView2<'_, f64>> = parts.iter().map(|p| p.view()).collect();
+            views.push(wide.slice(ndarray::s![.., ..;2]));
+            let n = views.iter().map(|p| p.nrows()).sum::<usize>() as f64;
+            let mut mean = vec![0.0; cols];
+            for row in views.iter().flat_map(|p| p.outer_iter()) {
+                for (m, x) in mean.iter_mut().zip(row.iter()) {
+                    *m += x;
+                }
+            }
+            mean.iter_mut().for_each(|m| *m /= n);
+            let mut ss = vec![0.0; cols];
+            for row in views.iter().flat_map(|p| p.outer_iter()) {
+                for ((s, x), m) in ss.iter_mut().zip(row.iter()).zip(&mean) {
+                    *s += (x - m).powi(2);
+                }
+            }
+            let scale: Vec<f64> = ss.iter().map(|s| (s / n).sqrt().max(1e-6)).collect();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let (m, sc) = pooled_moments(&views);
+            assert_eq!((bits(&m), bits(&sc)), (bits(&mean), bits(&scale)));
+        }
+    }
+
+    /// The distinct values come in `f64::total_cmp`'s order (negative zero before zero,
+    /// infinities at the ends), each with its lowest symbol, whether the symbols come in runs
+    /// (merged) or interleaved (sorted as pairs), as sorting every (value, symbol) pair gives;
+    /// the keys read back.
+    #[test]
+    fn distinct_values_are_those_of_sorting_every_pair() {
+        use rand::RngExt;
+        let mut r = pamdp_core::rng::rng(5);
+        let special = [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MAX,
+            f64::MIN,
+            1.0,
+            -1.0,
+        ];
+        for runs in [1, 3, 40] {
+            let n = 3000;
+            let values: Vec<f64> = (0..n)
+                .map(|i| match i % 4 {
+                    0 => special[r.random_range(0..special.len())],
+                    1 => f64::from(r.random_range(-20..20)) * 0.25,
+                    2 => r.random_range(-1e6..1e6),
+                    _ => r.random_range(-1e-300..1e-300),
+                })
+                .collect();
+            // Symbols in runs, ascending, some repeated out of order when there are many.
+            let owner: Vec<usize> = (0..n)
+                .map(|i| {
+                    if runs > MERGED_RUNS {
+                        (i * 7) % runs
+                    } else {
+                        i * runs / n
+                    }
+                })
+                .collect();
+            let got = distinct_values(ndarray::ArrayView1::from(&values), &owner);
+            let mut want: Vec<(f64, usize)> = values.iter().copied().zip(owner).collect();
+            want.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            want.dedup_by(|later, first| later.0.to_bits() == first.0.to_bits());
+            let bits =
+                |v: &[(f64, usize)]| v.iter().map(|&(x, s)| (x.to_bits(), s)).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "{runs} runs");
+        }
+        for x in special {
+            assert_eq!(
+                from_total_order_key(total_order_key(x)).to_bits(),
+                x.to_bits()
+            );
+        }
     }
 
     #[test]
