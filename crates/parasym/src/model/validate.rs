@@ -6,6 +6,12 @@ use pamdp_core::{SymbolId, ThetaRange};
 
 use crate::pipeline::Learned;
 
+/// Whether every item of `items` is in `of`, both ascending: one walk through both.
+fn is_sorted_subset<T: Ord>(items: &[T], of: &[T]) -> bool {
+    let mut rest = of.iter();
+    items.iter().all(|x| rest.by_ref().any(|y| y == x))
+}
+
 /// How far above 1 an operator's outcome probabilities may sum by rounding.
 pub const PROBABILITY_ROUNDING: f64 = 1e-9;
 
@@ -132,10 +138,22 @@ pub fn validate(learned: &Learned, file: &str) -> Result<(), pamdp_core::Error> 
                 s.parameters.dim()
             )));
         }
-        let mut samples = p.samples.clone();
-        samples.sort_unstable();
+        // The partition's samples in order (as learning writes them; sorted here otherwise),
+        // so that an outcome's are checked by one walk when they are in order too.
+        let sorted;
+        let samples = if p.samples.is_sorted() {
+            &p.samples
+        } else {
+            let mut s = p.samples.clone();
+            s.sort_unstable();
+            sorted = s;
+            &sorted
+        };
         for (k, o) in p.outcomes.iter().enumerate() {
             variables(&format!("{what}, outcome {k}"), &o.mask)?;
+            if o.samples.is_sorted() && is_sorted_subset(&o.samples, samples) {
+                continue;
+            }
             if let Some(x) = o.samples.iter().find(|x| samples.binary_search(x).is_err()) {
                 return Err(bad(format!(
                     "{what}, outcome {k} holds sample {x}, which is not among the partition's \
@@ -194,4 +212,22 @@ pub fn validate(learned: &Learned, file: &str) -> Result<(), pamdp_core::Error> 
         })?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sorted_subset_is_found_by_one_walk() {
+        let of = [1, 3, 4, 8, 9];
+        assert!(is_sorted_subset(&[], &of));
+        assert!(is_sorted_subset(&[1, 4, 9], &of));
+        assert!(is_sorted_subset(&of, &of));
+        assert!(!is_sorted_subset(&[2], &of));
+        assert!(!is_sorted_subset(&[4, 10], &of));
+        // A repeat is not found twice: the slower check then decides.
+        assert!(!is_sorted_subset(&[3, 3], &of));
+        assert!(!is_sorted_subset(&[1], &[]));
+    }
 }
