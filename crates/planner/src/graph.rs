@@ -75,22 +75,28 @@ pub struct Graph<'t> {
     mask_succ: Vec<u32>,
     mask_stamp: Vec<u32>,
     /// The successors met so far of the action being expanded, an open-addressing table of
-    /// [`SEEN`] slots: (stamp, state, position in `next_ids`), a slot in use where it holds
-    /// that action's stamp.
-    seen: Vec<(u32, u32, u32)>,
-    /// Per distinct successor of the action being expanded (at most [`MAX_FLAT`]): its state,
-    /// its probability, its precomputed index in `prob_values` (`NONE` once two outcomes were
-    /// summed into it) and its first outcome.
-    next_ids: Vec<u32>,
-    next_probs: Vec<f64>,
-    next_prob_ids: Vec<u32>,
-    next_firsts: Vec<u32>,
+    /// [`SEEN`] slots: (stamp, state, position in `nexts`), a slot in use where it holds that
+    /// action's stamp.
+    seen: Box<[(u32, u32, u32); SEEN]>,
+    /// The distinct successors of the action being expanded (at most [`MAX_FLAT`]).
+    nexts: Box<[Next; MAX_FLAT]>,
     /// Per outcome `o`: the last sum of probabilities whose first outcome was `o`, as bits,
     /// and its index in `prob_values`. An action's outcomes merge alike in many states, so
     /// this answers most sums without a lookup in `prob_index`.
     sum_ids: Vec<(u64, u32)>,
     /// The stamp of the current expansion (masks) and action (successors); 0 is never used.
     stamp: u32,
+}
+
+/// One distinct successor of an action being expanded: its state, its probability, its
+/// precomputed index in `prob_values` (`NONE` once two outcomes were summed into it) and its
+/// first outcome.
+#[derive(Clone, Copy, Debug, Default)]
+struct Next {
+    id: u32,
+    p: f64,
+    pid: u32,
+    first: u32,
 }
 
 /// A hasher for the bit patterns of `f64` keys: one multiply and shift, no per-process key.
@@ -437,11 +443,8 @@ impl<'t> Graph<'t> {
             mask_words,
             mask_succ: vec![0; masks],
             mask_stamp: vec![0; masks],
-            seen: vec![(0, 0, 0); SEEN],
-            next_ids: vec![0; MAX_FLAT],
-            next_probs: vec![0.0; MAX_FLAT],
-            next_prob_ids: vec![0; MAX_FLAT],
-            next_firsts: vec![0; MAX_FLAT],
+            seen: Box::new([(0, 0, 0); SEEN]),
+            nexts: Box::new([Next::default(); MAX_FLAT]),
             sum_ids: Vec::new(),
             stamp: 0,
         };
@@ -530,10 +533,7 @@ impl<'t> Graph<'t> {
             mask_succ,
             mask_stamp,
             seen,
-            next_ids,
-            next_probs,
-            next_prob_ids,
-            next_firsts,
+            nexts,
             sum_ids,
             stamp,
         } = self;
@@ -578,7 +578,7 @@ impl<'t> Graph<'t> {
         }
         // A stamp for `mask_stamp` and `seen`; when the counter wraps, both are cleared
         // so that no old stamp can match.
-        let mut fresh = |mask_stamp: &mut Vec<u32>, seen: &mut Vec<(u32, u32, u32)>| {
+        let mut fresh = |mask_stamp: &mut Vec<u32>, seen: &mut [(u32, u32, u32); SEEN]| {
             if *stamp == u32::MAX {
                 mask_stamp.fill(0);
                 seen.fill((0, 0, 0));
@@ -591,88 +591,79 @@ impl<'t> Graph<'t> {
         for &a in applicable.iter() {
             let ai = a as usize;
             if flat_ok[ai] {
-                // State-independent outcomes. First the successor of each mask not met yet in
-                // this state (deletes, then adds), in outcome order.
-                let r = flat_start[ai] as usize..flat_start[ai + 1] as usize;
-                for &m in &flat_masks[r.clone()] {
-                    let m = m as usize;
-                    if mask_stamp[m] == state_stamp {
-                        continue;
-                    }
-                    next.copy_from_slice(state);
-                    for w in &mask_words[mask_start[m] as usize..mask_start[m + 1] as usize] {
-                        let i = w.at as usize;
-                        next[i] = (state[i] & !w.clear) | w.set;
-                    }
-                    let (id, new) = store.insert(next);
-                    if new {
-                        goal.push(task.is_goal(next));
-                        expansion.push(NONE);
-                    }
-                    mask_stamp[m] = state_stamp;
-                    mask_succ[m] = id;
-                }
-                // Then the distinct successors, in order of first occurrence, written straight
-                // into the cache; a successor that two outcomes reach gets its summed
+                // State-independent outcomes: each mask's successor once per state (deletes,
+                // then adds), in outcome order; the distinct successors in order of first
+                // occurrence, a successor that two outcomes reach given its summed
                 // probability's index once all are summed.
                 let action_stamp = fresh(mask_stamp, seen);
-                let (ids, ps, pids, firsts) = (
-                    &mut next_ids[..],
-                    &mut next_probs[..],
-                    &mut next_prob_ids[..],
-                    &mut next_firsts[..],
-                );
-                let (mask_succ, seen) = (&mask_succ[..], &mut seen[..]);
-                let mut n = 0;
-                let mut merged = false;
+                let r = flat_start[ai] as usize..flat_start[ai + 1] as usize;
                 let outcomes = flat_probs[r.clone()]
                     .iter()
                     .zip(&flat_masks[r.clone()])
                     .zip(&flat_prob_ids[r.clone()]);
+                let mut n = 0;
+                let mut merged = false;
                 for (o, ((&p, &m), &pid)) in r.zip(outcomes) {
-                    let id = mask_succ[m as usize];
+                    let m = m as usize;
+                    let id = if mask_stamp[m] == state_stamp {
+                        mask_succ[m]
+                    } else {
+                        next.copy_from_slice(state);
+                        for w in &mask_words[mask_start[m] as usize..mask_start[m + 1] as usize] {
+                            let i = w.at as usize;
+                            next[i] = (state[i] & !w.clear) | w.set;
+                        }
+                        let (id, new) = store.insert(next);
+                        if new {
+                            goal.push(task.is_goal(next));
+                            expansion.push(NONE);
+                        }
+                        mask_stamp[m] = state_stamp;
+                        mask_succ[m] = id;
+                        id
+                    };
                     let mut slot = (id.wrapping_mul(0x9e37_79b1) >> (32 - SEEN_BITS)) as usize;
                     loop {
                         let (stamp, at, j) = seen[slot];
                         if stamp != action_stamp {
                             seen[slot] = (action_stamp, id, n as u32);
-                            ids[n] = id;
-                            ps[n] = p;
-                            pids[n] = pid;
-                            firsts[n] = o as u32;
+                            nexts[n % MAX_FLAT] = Next {
+                                id,
+                                p,
+                                pid,
+                                first: o as u32,
+                            };
                             n += 1;
                             break;
                         }
                         if at == id {
-                            ps[j as usize] += p;
-                            pids[j as usize] = NONE;
+                            let e = &mut nexts[j as usize % MAX_FLAT];
+                            e.p += p;
+                            e.pid = NONE;
                             merged = true;
                             break;
                         }
-                        slot = (slot + 1) & (SEEN - 1);
+                        slot = (slot + 1) % SEEN;
                     }
                 }
-                if n == 1 && ids[0] == s {
+                if n == 1 && nexts[0].id == s {
                     continue;
                 }
+                let nexts = &mut nexts[..n];
                 if merged {
-                    for j in 0..n {
-                        if pids[j] != NONE {
-                            continue;
-                        }
-                        let (p, first) = (ps[j], firsts[j] as usize);
-                        let (bits, known) = sum_ids[first];
-                        pids[j] = if known != NONE && bits == p.to_bits() {
+                    for e in nexts.iter_mut().filter(|e| e.pid == NONE) {
+                        let (bits, known) = sum_ids[e.first as usize];
+                        e.pid = if known != NONE && bits == e.p.to_bits() {
                             known
                         } else {
-                            let pid = intern_probability(prob_values, prob_index, p);
-                            sum_ids[first] = (p.to_bits(), pid);
+                            let pid = intern_probability(prob_values, prob_index, e.p);
+                            sum_ids[e.first as usize] = (e.p.to_bits(), pid);
                             pid
                         };
                     }
                 }
-                succs.extend_from_slice(&ids[..n]);
-                probs.extend_from_slice(&pids[..n]);
+                succs.extend(nexts.iter().map(|e| e.id));
+                probs.extend(nexts.iter().map(|e| e.pid));
                 acts.push(a);
             } else {
                 let succ = task.successors(&task.actions[ai], state);
@@ -754,7 +745,8 @@ impl<'t> Graph<'t> {
             + self.succs.capacity() * 4
             + self.expansion.capacity() * 4
             + self.goal.capacity()
-            + self.seen.capacity() * 12
+            + SEEN * 12
+            + MAX_FLAT * size_of::<Next>()
             + self.sum_ids.capacity() * 16
     }
 }

@@ -12,6 +12,7 @@ pub struct StateStore {
 
 const EMPTY: u32 = u32::MAX;
 
+#[inline]
 fn hash(s: &[u64]) -> u64 {
     let mut h: u64 = 0x9e37_79b9_7f4a_7c15;
     for &w in s {
@@ -62,19 +63,6 @@ impl StateStore {
     fn slot(&self, s: &[u64]) -> (usize, Option<u32>) {
         let mask = self.table.len() - 1;
         let mut i = hash(s) as usize & mask;
-        if let [w] = *s {
-            // One word (tasks of at most 64 atoms): compared as a number.
-            loop {
-                let id = self.table[i];
-                if id == EMPTY {
-                    return (i, None);
-                }
-                if self.arena[id as usize] == w {
-                    return (i, Some(id));
-                }
-                i = (i + 1) & mask;
-            }
-        }
         loop {
             let id = self.table[i];
             if id == EMPTY {
@@ -93,12 +81,34 @@ impl StateStore {
     }
 
     /// The id of `s`, inserting it if new; the flag says whether it was new.
+    #[inline]
     pub fn insert(&mut self, s: &[u64]) -> (u32, bool) {
         debug_assert_eq!(s.len(), self.words);
+        if let [w] = *s {
+            // One word: the probe inline, comparing numbers.
+            let mask = self.table.len() - 1;
+            let mut i = hash(s) as usize & mask;
+            loop {
+                let id = self.table[i];
+                if id == EMPTY {
+                    break;
+                }
+                if self.arena[id as usize] == w {
+                    return (id, false);
+                }
+                i = (i + 1) & mask;
+            }
+            return self.add(i, s);
+        }
         let (slot, found) = self.slot(s);
         if let Some(id) = found {
             return (id, false);
         }
+        self.add(slot, s)
+    }
+
+    /// Stores new state `s` in table slot `slot` (empty); its id, and `true`.
+    fn add(&mut self, slot: usize, s: &[u64]) -> (u32, bool) {
         let id = self.len as u32;
         self.arena.extend_from_slice(s);
         self.table[slot] = id;
@@ -143,5 +153,20 @@ mod tests {
         }
         assert_eq!(st.find(&[1, 1]), None);
         assert_eq!(st.get(42), &[42, 294]);
+    }
+
+    /// States of one word take the inline probe; the same ids and lookups.
+    #[test]
+    fn one_word_states() {
+        let mut st = StateStore::new(1);
+        for i in 0..5000u64 {
+            assert_eq!(st.insert(&[i * 0x9e37]), (i as u32, true));
+        }
+        for i in 0..5000u64 {
+            assert_eq!(st.insert(&[i * 0x9e37]), (i as u32, false));
+            assert_eq!(st.find(&[i * 0x9e37]), Some(i as u32));
+        }
+        assert_eq!(st.find(&[1]), None);
+        assert_eq!((st.len(), st.get(7)), (5000, &[7 * 0x9e37][..]));
     }
 }
