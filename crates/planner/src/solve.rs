@@ -455,8 +455,10 @@ impl<'t> Solution<'t> {
     /// The fixed point, and so the converged values, are the same; the sweeps are fewer.
     ///
     /// A state's backup stops at the first entry that settles it: a goal probability of 1 (no
-    /// entry can raise a maximum clamped to 1) or a cost of c (no entry's backup is below c).
-    /// Every value is the one backing up all entries gives, bit for bit.
+    /// entry can raise a maximum clamped to 1) or a cost of c (no entry's backup is below c);
+    /// the entry that gave the last best goes first, and a state at probability 1 is not
+    /// backed up again (values only grow). Every value is the one backing up all entries
+    /// gives, bit for bit.
     fn value_iteration(&mut self) -> Result<()> {
         self.explore_all()?;
         let n = self.graph.len();
@@ -483,21 +485,31 @@ impl<'t> Solution<'t> {
                 let mut p: Vec<f64> = (0..n as u32)
                     .map(|s| if self.graph.is_goal(s) { 1.0 } else { 0.0 })
                     .collect();
+                // The entry that gave each state its last maximum, backed up first.
+                let mut lead = vec![usize::MAX; n];
                 loop {
                     self.iterations += 1;
                     let mut worst: f64 = 0.0;
                     for s in 0..n as u32 {
-                        if self.graph.is_goal(s) {
+                        // The probabilities only grow, sweep by sweep, and every rounded step
+                        // of a backup is monotone in them: a state at 1 stays at 1.
+                        if self.graph.is_goal(s) || p[s as usize] == 1.0 {
                             continue;
                         }
                         let mut best: f64 = 0.0;
-                        for k in self.graph.entries(s) {
+                        let entries = self.graph.entries(s);
+                        let first = Some(lead[s as usize]).filter(|k| entries.contains(k));
+                        let order = first
+                            .into_iter()
+                            .chain(entries.filter(|&k| Some(k) != first));
+                        for k in order {
                             // The fixed point of p = m·p + r over the action's self-loop (m the
                             // mass that stays): r / (1 − m), the value repeated tries converge
                             // to, in one backup instead of many sweeps.
                             let (stay, rest) = self.split_self(k, s, &p);
-                            if stay < 1.0 {
-                                best = best.max(rest / (1.0 - stay));
+                            if stay < 1.0 && rest / (1.0 - stay) > best {
+                                best = rest / (1.0 - stay);
+                                lead[s as usize] = k;
                             }
                             // The best is clamped to 1 below, and the maximum only grows: the
                             // other entries cannot change it.
