@@ -461,11 +461,18 @@ impl SymbolIndex {
                 let mut flat = Vec::with_capacity(rows * dim);
                 let mut owner = Vec::with_capacity(rows);
                 for (&id, part) in ids.iter().zip(&parts) {
-                    for row in part.outer_iter() {
-                        // A grounding narrower than its factor reads as missing values.
-                        flat.extend((0..dim).map(|c| row.get(c).copied().unwrap_or(f64::NAN)));
-                        owner.push(id);
+                    match part.as_slice() {
+                        Some(rows) if part.ncols() == dim => flat.extend_from_slice(rows),
+                        _ => {
+                            for row in part.outer_iter() {
+                                // A grounding narrower than its factor reads as missing values.
+                                flat.extend(
+                                    (0..dim).map(|c| row.get(c).copied().unwrap_or(f64::NAN)),
+                                );
+                            }
+                        }
                     }
+                    owner.extend(std::iter::repeat_n(id, part.nrows()));
                 }
                 let points = Array2::from_shape_vec((rows, dim), flat)
                     .unwrap_or_else(|_| Array2::zeros((0, dim)));
@@ -485,14 +492,23 @@ impl SymbolIndex {
     pub fn nearest(&self, f: usize, state: &[f64]) -> Option<usize> {
         let fi = self.factors.get(f)?;
         let first = fi.first?;
-        let q: Option<Vec<f64>> = fi
-            .vars
-            .iter()
-            .map(|&v| state.get(v).copied().filter(|x| x.is_finite()))
-            .collect();
+        let value = |v: &usize| state.get(*v).copied().filter(|x| x.is_finite());
+        // The query on the stack for a factor of a few variables.
+        let mut few = [0.0; 4];
+        let many: Vec<f64>;
+        let q: Option<&[f64]> = if fi.vars.len() <= few.len() {
+            fi.vars
+                .iter()
+                .zip(&mut few)
+                .try_for_each(|(v, q)| value(v).map(|x| *q = x))
+                .map(|()| &few[..fi.vars.len()])
+        } else {
+            many = fi.vars.iter().map_while(value).collect();
+            (many.len() == fi.vars.len()).then_some(&many[..])
+        };
         // No samples at all reads as the first symbol too, as every distance is then infinite.
         Some(
-            q.and_then(|q| fi.search.nearest(&q, &fi.scale))
+            q.and_then(|q| fi.search.nearest(q, &fi.scale))
                 .unwrap_or(first),
         )
     }
@@ -746,6 +762,32 @@ mod tests {
         assert_eq!(index.nearest(0, &[1.0]), Some(0));
         assert_eq!(index.nearest(0, &[0.9]), Some(1));
         assert_eq!(index.nearest(0, &[1.1]), Some(0));
+    }
+
+    /// A factor of more variables than the query's stack buffer holds reads alike, missing
+    /// values included.
+    #[test]
+    fn wide_factors_read_their_nearest_symbol() {
+        let factors = vec![crate::pipeline::factors::Factor {
+            variables: (0..6).collect(),
+        }];
+        let at = |x: f64| SymbolGrounding {
+            factor: 0,
+            samples: Array2::from_shape_fn((30, 6), |(i, c)| x + 0.01 * (i + c) as f64),
+            sources: Vec::new(),
+        };
+        let symbols = vec![at(0.0), at(5.0)];
+        for index in [
+            SymbolIndex::new(&factors, &symbols),
+            SymbolIndex::unindexed(&factors, &symbols),
+        ] {
+            assert_eq!(index.nearest(0, &[4.9; 6]), Some(1));
+            assert_eq!(index.nearest(0, &[0.2; 6]), Some(0));
+            let mut missing = [4.9; 6];
+            missing[5] = f64::NAN;
+            assert_eq!(index.nearest(0, &missing), Some(0));
+            assert_eq!(index.nearest(0, &[4.9; 5]), Some(0));
+        }
     }
 
     #[test]
