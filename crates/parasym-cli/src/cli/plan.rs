@@ -65,9 +65,11 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
         }
         None => None,
     };
+    // The model's symbol index, which the images' prediction reads states with too: built
+    // once.
     let start = start_state
         .as_ref()
-        .map(|s| parasym::pipeline::execute::state_symbols(&learned, s));
+        .map(|s| learned.symbol_index().symbols(s));
     let t = Instant::now();
     let planned = match pipe.plan_goal(&learned, &goal, start.as_deref()) {
         Err(parasym::pipeline::Error::Core(pamdp_core::Error::Unreachable { .. })) => {
@@ -180,14 +182,14 @@ fn outside_data(learned: &parasym::pipeline::Learned, state: &[f64]) -> Vec<Stri
     let mut out = Vec::new();
     for (f, factor) in learned.factors.iter().enumerate() {
         for (col, &v) in factor.variables.iter().enumerate() {
-            let (lo, hi) = learned
-                .groundings
-                .iter()
-                .filter(|g| g.factor == f)
-                .flat_map(|g| g.samples.column(col).to_vec())
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-                    (lo.min(x), hi.max(x))
-                });
+            let (lo, hi) = learned.groundings.iter().filter(|g| g.factor == f).fold(
+                (f64::INFINITY, f64::NEG_INFINITY),
+                |range, g| {
+                    g.samples
+                        .column(col)
+                        .fold(range, |(lo, hi), &x| (lo.min(x), hi.max(x)))
+                },
+            );
             let (Some(&x), Some(name)) = (state.get(v), names.get(v)) else {
                 continue;
             };
