@@ -284,13 +284,36 @@ impl Search {
         {
             return Self::Every(points, owner);
         }
-        if points.ncols() == 1 {
-            return Self::Sorted(distinct_values(points.column(0), &owner));
-        }
         match partition::kd_tree::KdTree::new(points.view(), LEAF_SIZE) {
             Ok(tree) => Self::Tree(tree, owner),
             Err(_) => Self::Every(points, owner),
         }
+    }
+
+    /// For a factor of one variable, the sorted values straight from the groundings' first
+    /// columns (`parts`, of the symbols `ids`), the search [`Search::new`] would make of them:
+    /// when `indexed`, there are more than a leaf's worth of samples, and samples and scale are
+    /// finite (the scale positive). `None` otherwise.
+    fn sorted(
+        ids: &[usize],
+        parts: &[ArrayView2<'_, f64>],
+        dim: usize,
+        scale: &[f64],
+        indexed: bool,
+    ) -> Option<Self> {
+        let rows: usize = parts.iter().map(|p| p.nrows()).sum();
+        let usable = indexed
+            && dim == 1
+            && rows > LEAF_SIZE
+            && parts
+                .iter()
+                .all(|p| p.ncols() >= 1 && p.column(0).iter().all(|x| x.is_finite()))
+            && scale.iter().all(|s| s.is_finite() && *s > 0.0);
+        usable.then(|| {
+            Self::Sorted(distinct_values(
+                ids.iter().zip(parts).map(|(&id, p)| (id, p.column(0))),
+            ))
+        })
     }
 
     /// The symbol nearest `q` (finite, one value per variable), ties to the lowest symbol;
@@ -375,20 +398,16 @@ fn from_total_order_key(key: u64) -> f64 {
     })
 }
 
-/// The distinct values of `values`, ascending in [`f64::total_cmp`]'s order, each with the
-/// lowest of the symbols (`owner`) holding it.
+/// The distinct values of `runs` (each a symbol and values it holds), ascending in
+/// [`f64::total_cmp`]'s order, each with the lowest of the symbols holding it.
 ///
-/// The values come symbol by symbol: each symbol's run is sorted and deduplicated on its own
-/// (plain numbers, [`total_order_key`]) and the runs merged, which costs a fraction of sorting
-/// (value, symbol) pairs. Values in more than [`MERGED_RUNS`] runs are sorted as pairs.
-fn distinct_values(values: ndarray::ArrayView1<'_, f64>, owner: &[usize]) -> Vec<(f64, usize)> {
-    let mut runs: Vec<(usize, Vec<u64>)> = Vec::new();
-    for (&x, &s) in values.iter().zip(owner) {
-        match runs.last_mut() {
-            Some((t, keys)) if *t == s => keys.push(total_order_key(x)),
-            _ => runs.push((s, vec![total_order_key(x)])),
-        }
-    }
+/// Each run is sorted and deduplicated on its own (plain numbers, [`total_order_key`]) and the
+/// runs merged, which costs a fraction of sorting (value, symbol) pairs. More than
+/// [`MERGED_RUNS`] runs are sorted as pairs.
+fn distinct_values<'a>(
+    runs: impl Iterator<Item = (usize, ndarray::ArrayView1<'a, f64>)>,
+) -> Vec<(f64, usize)> {
+    let runs: Vec<(usize, ndarray::ArrayView1<'a, f64>)> = runs.collect();
     let mut out: Vec<(f64, usize)> = Vec::new();
     // A value met again keeps the lowest symbol.
     let mut push = |key: u64, s: usize| match out.last_mut() {
@@ -396,19 +415,23 @@ fn distinct_values(values: ndarray::ArrayView1<'_, f64>, owner: &[usize]) -> Vec
         _ => out.push((from_total_order_key(key), s)),
     };
     if runs.len() > MERGED_RUNS {
-        let mut pairs: Vec<(u64, usize)> = values
+        let mut pairs: Vec<(u64, usize)> = runs
             .iter()
-            .map(|&x| total_order_key(x))
-            .zip(owner.iter().copied())
+            .flat_map(|(s, values)| values.iter().map(|&x| (total_order_key(x), *s)))
             .collect();
         pairs.sort_unstable();
         pairs.into_iter().for_each(|(key, s)| push(key, s));
         return out;
     }
-    for (_, keys) in &mut runs {
-        keys.sort_unstable();
-        keys.dedup();
-    }
+    let runs: Vec<(usize, Vec<u64>)> = runs
+        .iter()
+        .map(|(s, values)| {
+            let mut keys: Vec<u64> = values.iter().map(|&x| total_order_key(x)).collect();
+            keys.sort_unstable();
+            keys.dedup();
+            (*s, keys)
+        })
+        .collect();
     let mut at = vec![0usize; runs.len()];
     loop {
         // The run with the smallest next key, the lowest symbol among equal keys.
@@ -457,6 +480,14 @@ impl SymbolIndex {
                     ids.iter().map(|&i| symbols[i].samples.view()).collect();
                 let scale = pooled_moments(&parts).1;
                 let dim = factor.variables.len();
+                if let Some(search) = Search::sorted(&ids, &parts, dim, &scale, indexed) {
+                    return FactorIndex {
+                        vars: factor.variables.clone(),
+                        first: ids.first().copied(),
+                        search,
+                        scale,
+                    };
+                }
                 let rows: usize = parts.iter().map(|p| p.nrows()).sum();
                 let mut flat = Vec::with_capacity(rows * dim);
                 let mut owner = Vec::with_capacity(rows);
@@ -695,7 +726,7 @@ mod tests {
                     _ => r.random_range(-1e-300..1e-300),
                 })
                 .collect();
-            // Symbols in runs, ascending, some repeated out of order when there are many.
+            // Symbols in runs, ascending, or when there are many, repeated out of order.
             let owner: Vec<usize> = (0..n)
                 .map(|i| {
                     if runs > MERGED_RUNS {
@@ -705,7 +736,13 @@ mod tests {
                     }
                 })
                 .collect();
-            let got = distinct_values(ndarray::ArrayView1::from(&values), &owner);
+            let mut cuts: Vec<usize> = (1..n).filter(|&i| owner[i] != owner[i - 1]).collect();
+            cuts.insert(0, 0);
+            cuts.push(n);
+            let got = distinct_values(
+                cuts.windows(2)
+                    .map(|w| (owner[w[0]], ndarray::ArrayView1::from(&values[w[0]..w[1]]))),
+            );
             let mut want: Vec<(f64, usize)> = values.iter().copied().zip(owner).collect();
             want.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             want.dedup_by(|later, first| later.0.to_bits() == first.0.to_bits());
