@@ -266,7 +266,7 @@ enum Search {
     /// and the symbol of each row.
     Every(Array2<f64>, Vec<usize>),
     /// One variable: the distinct values, ascending, each with the lowest symbol holding it.
-    Sorted(Vec<(f64, usize)>),
+    Sorted(SortedValues),
     /// Several: a kd-tree over the samples, and the symbol of each of its rows.
     Tree(partition::kd_tree::KdTree, Vec<usize>),
 }
@@ -310,9 +310,9 @@ impl Search {
                 .all(|p| p.ncols() >= 1 && p.column(0).iter().all(|x| x.is_finite()))
             && scale.iter().all(|s| s.is_finite() && *s > 0.0);
         usable.then(|| {
-            Self::Sorted(distinct_values(
+            Self::Sorted(SortedValues::new(distinct_values(
                 ids.iter().zip(parts).map(|(&id, p)| (id, p.column(0))),
-            ))
+            )))
         })
     }
 
@@ -341,15 +341,17 @@ impl Search {
                 let (row, _) = tree.nearest_scaled(q, scale).ok()?;
                 owner.get(row).copied()
             }
-            Self::Sorted(values) => {
+            Self::Sorted(sorted) => {
                 let (x, sc) = (*q.first()?, *scale.first()?);
                 let distance = |v: f64| ((v - x) / sc).powi(2);
                 // The distance only grows away from `x` on either side (rounding is monotone),
                 // so each side is walked until it passes the best; equal distances on the way
                 // are ties, settled by the lower symbol.
-                let start = values.partition_point(|&(v, _)| v < x);
+                let (values, symbols) = (&sorted.values, &sorted.symbols);
+                let start = sorted.first_not_below(x);
                 let mut best = (f64::INFINITY, usize::MAX);
-                let mut offer = |&(v, s): &(f64, usize)| {
+                let mut offer = |i: usize| {
+                    let (v, s) = (values[i], symbols[i]);
                     let d = distance(v);
                     if d > best.0 {
                         return false;
@@ -359,13 +361,13 @@ impl Search {
                     }
                     true
                 };
-                for v in &values[start..] {
-                    if !offer(v) {
+                for i in start..values.len() {
+                    if !offer(i) {
                         break;
                     }
                 }
-                for v in values[..start].iter().rev() {
-                    if !offer(v) {
+                for i in (0..start).rev() {
+                    if !offer(i) {
                         break;
                     }
                 }
@@ -377,6 +379,45 @@ impl Search {
 
 /// Points per kd-tree leaf.
 const LEAF_SIZE: usize = 16;
+
+/// A one-variable factor's distinct values, ascending, and the lowest symbol holding each, with
+/// every [`FENCE_STRIDE`]-th value kept apart: a search looks through the few fence values, in
+/// cache, and then one stretch of values, instead of binary-searching a few megabytes.
+#[derive(Clone, Debug)]
+struct SortedValues {
+    values: Vec<f64>,
+    symbols: Vec<usize>,
+    fence: Vec<f64>,
+}
+
+/// Values per stretch between two fence values of [`SortedValues`].
+const FENCE_STRIDE: usize = 64;
+
+impl SortedValues {
+    fn new(pairs: Vec<(f64, usize)>) -> Self {
+        let (values, symbols): (Vec<f64>, Vec<usize>) = pairs.into_iter().unzip();
+        let fence = values.iter().step_by(FENCE_STRIDE).copied().collect();
+        Self {
+            values,
+            symbols,
+            fence,
+        }
+    }
+
+    /// The first position whose value is not below `x` (`values.partition_point(|v| v < x)`).
+    fn first_not_below(&self, x: f64) -> usize {
+        // Stretch j - 1 holds a value below `x` at its start; stretch j starts at one that is
+        // not.
+        let j = self.fence.partition_point(|&v| v < x);
+        let lo = if j == 0 {
+            0
+        } else {
+            (j - 1) * FENCE_STRIDE + 1
+        };
+        let hi = (j * FENCE_STRIDE).min(self.values.len());
+        lo + self.values[lo..hi.max(lo)].partition_point(|&v| v < x)
+    }
+}
 
 /// The bits of `x` as a number that orders as [`f64::total_cmp`] orders the values: a negative
 /// value's bits all flipped, a positive value's sign bit set.
@@ -691,6 +732,28 @@ mod tests {
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             let (m, sc) = pooled_moments(&views);
             assert_eq!((bits(&m), bits(&sc)), (bits(&mean), bits(&scale)));
+        }
+    }
+
+    /// The fenced search finds the position a binary search over every value finds.
+    #[test]
+    fn fenced_search_finds_the_first_value_not_below() {
+        use rand::RngExt;
+        let mut r = pamdp_core::rng::rng(3);
+        for n in [0, 1, 2, 63, 64, 65, 128, 129, 1000] {
+            let mut values: Vec<f64> = (0..n)
+                .map(|_| f64::from(r.random_range(-50..50)) * 0.5)
+                .collect();
+            values.sort_by(f64::total_cmp);
+            values.dedup();
+            let sorted = SortedValues::new(values.iter().map(|&v| (v, 0)).collect());
+            for x in (-60..60).map(|i| f64::from(i) * 0.25) {
+                assert_eq!(
+                    sorted.first_not_below(x),
+                    values.partition_point(|&v| v < x),
+                    "{n} values, x = {x}"
+                );
+            }
         }
     }
 
