@@ -269,7 +269,7 @@ enum Search {
     /// and the symbol of each row.
     Every(Array2<f64>, Vec<usize>),
     /// One variable: the distinct values, ascending, each with the lowest symbol holding it.
-    Sorted(Vec<(f64, usize)>),
+    Sorted(SortedValues),
     /// Several: a kd-tree over the samples, and the symbol of each of its rows.
     Tree(partition::kd_tree::KdTree, Vec<usize>),
 }
@@ -287,13 +287,36 @@ impl Search {
         {
             return Self::Every(points, owner);
         }
-        if points.ncols() == 1 {
-            return Self::Sorted(distinct_values(points.column(0), &owner));
-        }
         match partition::kd_tree::KdTree::new(points.view(), LEAF_SIZE) {
             Ok(tree) => Self::Tree(tree, owner),
             Err(_) => Self::Every(points, owner),
         }
+    }
+
+    /// For a factor of one variable, the sorted values straight from the groundings' first
+    /// columns (`parts`, of the symbols `ids`), the search [`Search::new`] would make of them:
+    /// when `indexed`, there are more than a leaf's worth of samples, and samples and scale are
+    /// finite (the scale positive). `None` otherwise.
+    fn sorted(
+        ids: &[usize],
+        parts: &[ArrayView2<'_, f64>],
+        dim: usize,
+        scale: &[f64],
+        indexed: bool,
+    ) -> Option<Self> {
+        let rows: usize = parts.iter().map(|p| p.nrows()).sum();
+        let usable = indexed
+            && dim == 1
+            && rows > LEAF_SIZE
+            && parts
+                .iter()
+                .all(|p| p.ncols() >= 1 && p.column(0).iter().all(|x| x.is_finite()))
+            && scale.iter().all(|s| s.is_finite() && *s > 0.0);
+        usable.then(|| {
+            Self::Sorted(SortedValues::new(distinct_values(
+                ids.iter().zip(parts).map(|(&id, p)| (id, p.column(0))),
+            )))
+        })
     }
 
     /// The symbol nearest `q` (finite, one value per variable), ties to the lowest symbol;
@@ -321,15 +344,17 @@ impl Search {
                 let (row, _) = tree.nearest_scaled(q, scale).ok()?;
                 owner.get(row).copied()
             }
-            Self::Sorted(values) => {
+            Self::Sorted(sorted) => {
                 let (x, sc) = (*q.first()?, *scale.first()?);
                 let distance = |v: f64| ((v - x) / sc).powi(2);
                 // The distance only grows away from `x` on either side (rounding is monotone),
                 // so each side is walked until it passes the best; equal distances on the way
                 // are ties, settled by the lower symbol.
-                let start = values.partition_point(|&(v, _)| v < x);
+                let (values, symbols) = (&sorted.values, &sorted.symbols);
+                let start = sorted.first_not_below(x);
                 let mut best = (f64::INFINITY, usize::MAX);
-                let mut offer = |&(v, s): &(f64, usize)| {
+                let mut offer = |i: usize| {
+                    let (v, s) = (values[i], symbols[i]);
                     let d = distance(v);
                     if d > best.0 {
                         return false;
@@ -339,13 +364,13 @@ impl Search {
                     }
                     true
                 };
-                for v in &values[start..] {
-                    if !offer(v) {
+                for i in start..values.len() {
+                    if !offer(i) {
                         break;
                     }
                 }
-                for v in values[..start].iter().rev() {
-                    if !offer(v) {
+                for i in (0..start).rev() {
+                    if !offer(i) {
                         break;
                     }
                 }
@@ -357,6 +382,45 @@ impl Search {
 
 /// Points per kd-tree leaf.
 const LEAF_SIZE: usize = 16;
+
+/// A one-variable factor's distinct values, ascending, and the lowest symbol holding each, with
+/// every [`FENCE_STRIDE`]-th value kept apart: a search looks through the few fence values, in
+/// cache, and then one stretch of values, instead of binary-searching a few megabytes.
+#[derive(Clone, Debug)]
+struct SortedValues {
+    values: Vec<f64>,
+    symbols: Vec<usize>,
+    fence: Vec<f64>,
+}
+
+/// Values per stretch between two fence values of [`SortedValues`].
+const FENCE_STRIDE: usize = 64;
+
+impl SortedValues {
+    fn new(pairs: Vec<(f64, usize)>) -> Self {
+        let (values, symbols): (Vec<f64>, Vec<usize>) = pairs.into_iter().unzip();
+        let fence = values.iter().step_by(FENCE_STRIDE).copied().collect();
+        Self {
+            values,
+            symbols,
+            fence,
+        }
+    }
+
+    /// The first position whose value is not below `x` (`values.partition_point(|v| v < x)`).
+    fn first_not_below(&self, x: f64) -> usize {
+        // Stretch j - 1 holds a value below `x` at its start; stretch j starts at one that is
+        // not.
+        let j = self.fence.partition_point(|&v| v < x);
+        let lo = if j == 0 {
+            0
+        } else {
+            (j - 1) * FENCE_STRIDE + 1
+        };
+        let hi = (j * FENCE_STRIDE).min(self.values.len());
+        lo + self.values[lo..hi.max(lo)].partition_point(|&v| v < x)
+    }
+}
 
 /// The bits of `x` as a number that orders as [`f64::total_cmp`] orders the values: a negative
 /// value's bits all flipped, a positive value's sign bit set.
@@ -378,20 +442,16 @@ fn from_total_order_key(key: u64) -> f64 {
     })
 }
 
-/// The distinct values of `values`, ascending in [`f64::total_cmp`]'s order, each with the
-/// lowest of the symbols (`owner`) holding it.
+/// The distinct values of `runs` (each a symbol and values it holds), ascending in
+/// [`f64::total_cmp`]'s order, each with the lowest of the symbols holding it.
 ///
-/// The values come symbol by symbol: each symbol's run is sorted and deduplicated on its own
-/// (plain numbers, [`total_order_key`]) and the runs merged, which costs a fraction of sorting
-/// (value, symbol) pairs. Values in more than [`MERGED_RUNS`] runs are sorted as pairs.
-fn distinct_values(values: ndarray::ArrayView1<'_, f64>, owner: &[usize]) -> Vec<(f64, usize)> {
-    let mut runs: Vec<(usize, Vec<u64>)> = Vec::new();
-    for (&x, &s) in values.iter().zip(owner) {
-        match runs.last_mut() {
-            Some((t, keys)) if *t == s => keys.push(total_order_key(x)),
-            _ => runs.push((s, vec![total_order_key(x)])),
-        }
-    }
+/// Each run is sorted and deduplicated on its own (plain numbers, [`total_order_key`]) and the
+/// runs merged, which costs a fraction of sorting (value, symbol) pairs. More than
+/// [`MERGED_RUNS`] runs are sorted as pairs.
+fn distinct_values<'a>(
+    runs: impl Iterator<Item = (usize, ndarray::ArrayView1<'a, f64>)>,
+) -> Vec<(f64, usize)> {
+    let runs: Vec<(usize, ndarray::ArrayView1<'a, f64>)> = runs.collect();
     let mut out: Vec<(f64, usize)> = Vec::new();
     // A value met again keeps the lowest symbol.
     let mut push = |key: u64, s: usize| match out.last_mut() {
@@ -399,19 +459,23 @@ fn distinct_values(values: ndarray::ArrayView1<'_, f64>, owner: &[usize]) -> Vec
         _ => out.push((from_total_order_key(key), s)),
     };
     if runs.len() > MERGED_RUNS {
-        let mut pairs: Vec<(u64, usize)> = values
+        let mut pairs: Vec<(u64, usize)> = runs
             .iter()
-            .map(|&x| total_order_key(x))
-            .zip(owner.iter().copied())
+            .flat_map(|(s, values)| values.iter().map(|&x| (total_order_key(x), *s)))
             .collect();
         pairs.sort_unstable();
         pairs.into_iter().for_each(|(key, s)| push(key, s));
         return out;
     }
-    for (_, keys) in &mut runs {
-        keys.sort_unstable();
-        keys.dedup();
-    }
+    let runs: Vec<(usize, Vec<u64>)> = runs
+        .iter()
+        .map(|(s, values)| {
+            let mut keys: Vec<u64> = values.iter().map(|&x| total_order_key(x)).collect();
+            keys.sort_unstable();
+            keys.dedup();
+            (*s, keys)
+        })
+        .collect();
     let mut at = vec![0usize; runs.len()];
     loop {
         // The run with the smallest next key, the lowest symbol among equal keys.
@@ -460,15 +524,30 @@ impl SymbolIndex {
                     ids.iter().map(|&i| symbols[i].samples.view()).collect();
                 let scale = pooled_moments(&parts).1;
                 let dim = factor.variables.len();
+                if let Some(search) = Search::sorted(&ids, &parts, dim, &scale, indexed) {
+                    return FactorIndex {
+                        vars: factor.variables.clone(),
+                        first: ids.first().copied(),
+                        search,
+                        scale,
+                    };
+                }
                 let rows: usize = parts.iter().map(|p| p.nrows()).sum();
                 let mut flat = Vec::with_capacity(rows * dim);
                 let mut owner = Vec::with_capacity(rows);
                 for (&id, part) in ids.iter().zip(&parts) {
-                    for row in part.outer_iter() {
-                        // A grounding narrower than its factor reads as missing values.
-                        flat.extend((0..dim).map(|c| row.get(c).copied().unwrap_or(f64::NAN)));
-                        owner.push(id);
+                    match part.as_slice() {
+                        Some(rows) if part.ncols() == dim => flat.extend_from_slice(rows),
+                        _ => {
+                            for row in part.outer_iter() {
+                                // A grounding narrower than its factor reads as missing values.
+                                flat.extend(
+                                    (0..dim).map(|c| row.get(c).copied().unwrap_or(f64::NAN)),
+                                );
+                            }
+                        }
                     }
+                    owner.extend(std::iter::repeat_n(id, part.nrows()));
                 }
                 let points = Array2::from_shape_vec((rows, dim), flat)
                     .unwrap_or_else(|_| Array2::zeros((0, dim)));
@@ -488,14 +567,23 @@ impl SymbolIndex {
     pub fn nearest(&self, f: usize, state: &[f64]) -> Option<usize> {
         let fi = self.factors.get(f)?;
         let first = fi.first?;
-        let q: Option<Vec<f64>> = fi
-            .vars
-            .iter()
-            .map(|&v| state.get(v).copied().filter(|x| x.is_finite()))
-            .collect();
+        let value = |v: &usize| state.get(*v).copied().filter(|x| x.is_finite());
+        // The query on the stack for a factor of a few variables.
+        let mut few = [0.0; 4];
+        let many: Vec<f64>;
+        let q: Option<&[f64]> = if fi.vars.len() <= few.len() {
+            fi.vars
+                .iter()
+                .zip(&mut few)
+                .try_for_each(|(v, q)| value(v).map(|x| *q = x))
+                .map(|()| &few[..fi.vars.len()])
+        } else {
+            many = fi.vars.iter().map_while(value).collect();
+            (many.len() == fi.vars.len()).then_some(&many[..])
+        };
         // No samples at all reads as the first symbol too, as every distance is then infinite.
         Some(
-            q.and_then(|q| fi.search.nearest(&q, &fi.scale))
+            q.and_then(|q| fi.search.nearest(q, &fi.scale))
                 .unwrap_or(first),
         )
     }
@@ -650,6 +738,28 @@ mod tests {
         }
     }
 
+    /// The fenced search finds the position a binary search over every value finds.
+    #[test]
+    fn fenced_search_finds_the_first_value_not_below() {
+        use rand::RngExt;
+        let mut r = pamdp_core::rng::rng(3);
+        for n in [0, 1, 2, 63, 64, 65, 128, 129, 1000] {
+            let mut values: Vec<f64> = (0..n)
+                .map(|_| f64::from(r.random_range(-50..50)) * 0.5)
+                .collect();
+            values.sort_by(f64::total_cmp);
+            values.dedup();
+            let sorted = SortedValues::new(values.iter().map(|&v| (v, 0)).collect());
+            for x in (-60..60).map(|i| f64::from(i) * 0.25) {
+                assert_eq!(
+                    sorted.first_not_below(x),
+                    values.partition_point(|&v| v < x),
+                    "{n} values, x = {x}"
+                );
+            }
+        }
+    }
+
     /// The distinct values come in `f64::total_cmp`'s order (negative zero before zero,
     /// infinities at the ends), each with its lowest symbol, whether the symbols come in runs
     /// (merged) or interleaved (sorted as pairs), as sorting every (value, symbol) pair gives;
@@ -682,7 +792,7 @@ mod tests {
                     _ => r.random_range(-1e-300..1e-300),
                 })
                 .collect();
-            // Symbols in runs, ascending, some repeated out of order when there are many.
+            // Symbols in runs, ascending, or when there are many, repeated out of order.
             let owner: Vec<usize> = (0..n)
                 .map(|i| {
                     if runs > MERGED_RUNS {
@@ -692,7 +802,13 @@ mod tests {
                     }
                 })
                 .collect();
-            let got = distinct_values(ndarray::ArrayView1::from(&values), &owner);
+            let mut cuts: Vec<usize> = (1..n).filter(|&i| owner[i] != owner[i - 1]).collect();
+            cuts.insert(0, 0);
+            cuts.push(n);
+            let got = distinct_values(
+                cuts.windows(2)
+                    .map(|w| (owner[w[0]], ndarray::ArrayView1::from(&values[w[0]..w[1]]))),
+            );
             let mut want: Vec<(f64, usize)> = values.iter().copied().zip(owner).collect();
             want.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             want.dedup_by(|later, first| later.0.to_bits() == first.0.to_bits());
@@ -749,6 +865,32 @@ mod tests {
         assert_eq!(index.nearest(0, &[1.0]), Some(0));
         assert_eq!(index.nearest(0, &[0.9]), Some(1));
         assert_eq!(index.nearest(0, &[1.1]), Some(0));
+    }
+
+    /// A factor of more variables than the query's stack buffer holds reads alike, missing
+    /// values included.
+    #[test]
+    fn wide_factors_read_their_nearest_symbol() {
+        let factors = vec![crate::pipeline::factors::Factor {
+            variables: (0..6).collect(),
+        }];
+        let at = |x: f64| SymbolGrounding {
+            factor: 0,
+            samples: Array2::from_shape_fn((30, 6), |(i, c)| x + 0.01 * (i + c) as f64),
+            sources: Vec::new(),
+        };
+        let symbols = vec![at(0.0), at(5.0)];
+        for index in [
+            SymbolIndex::new(&factors, &symbols),
+            SymbolIndex::unindexed(&factors, &symbols),
+        ] {
+            assert_eq!(index.nearest(0, &[4.9; 6]), Some(1));
+            assert_eq!(index.nearest(0, &[0.2; 6]), Some(0));
+            let mut missing = [4.9; 6];
+            missing[5] = f64::NAN;
+            assert_eq!(index.nearest(0, &missing), Some(0));
+            assert_eq!(index.nearest(0, &[4.9; 5]), Some(0));
+        }
     }
 
     #[test]
