@@ -8,7 +8,7 @@
 //!   variable (over `s` and `s′` of all rows), where the spread is 1.4826 × the median absolute
 //!   deviation (MAD: the standard deviation of normal data), and fewer than
 //!   [`AuditParams::neighbours`] readings of the variable (itself included) lie within that
-//!   distance of it. A rare effect seen a few times stays; one wild reading (a sensor's 10⁶
+//!   distance of it. A rare effect seen twice stays; one wild reading (a sensor's 10⁶
 //!   among values near 5) does not. When more than half the readings share one value (the MAD
 //!   is 0), the spread is that of the readings that differ from it. The rows holding outliers
 //!   are [`Audit::outlier_rows`]; the caller leaves them out ([`without_rows`]).
@@ -27,7 +27,9 @@ pub struct AuditParams {
     /// outlier (default 20).
     pub spreads: f64,
     /// ... and is one when fewer than this many readings of the variable, itself included,
-    /// lie within that many spreads of it (default 3).
+    /// lie within that many spreads of it (default 2: no other reading does). Two rows that
+    /// land in the same far place are a rare effect seen twice (a goal reached twice in
+    /// 20,000 random transitions), not a sensor's glitch, which does not repeat its value.
     pub neighbours: usize,
     /// At most this many instances of one kind of warning are named; the rest are counted
     /// (default 5).
@@ -38,7 +40,7 @@ impl Default for AuditParams {
     fn default() -> Self {
         Self {
             spreads: 20.0,
-            neighbours: 3,
+            neighbours: 2,
             listed: 5,
         }
     }
@@ -497,10 +499,12 @@ mod tests {
                 )
             })
             .collect();
-        // A rare effect, four times.
+        // A rare effect, four times, and another twice.
         for k in 0..4 {
             rows[10 + k].3 = 40.0 + 0.01 * k as f64;
         }
+        rows[200].3 = -30.0;
+        rows[250].3 = -30.02;
         rows[100].3 = 1e6;
         let a = audit(&data(&rows), &AuditParams::default());
         assert_eq!(a.outlier_rows, vec![100]);

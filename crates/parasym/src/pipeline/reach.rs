@@ -15,8 +15,11 @@
 //! 1. a try *reaches* the goal when it ran from a state outside the goal region and left the
 //!    world inside it (the goal's predicates read on the states' own values);
 //! 2. a skill's tries are grouped by their start state's symbols on the factors its operators'
-//!    preconditions read (its *situations*); a situation with at least
-//!    [`ReachParams::min_hits`] tries that reach the goal is a candidate;
+//!    preconditions read (its *situations*); a skill without an operator (its precondition
+//!    said in no symbols) is read on the factors where every run of it started in one symbol,
+//!    so that where it ran is a situation apart from where it could not. A situation with at
+//!    least [`ReachParams::min_hits`] tries that reach the goal (default 2: a goal reached by
+//!    2 of 20,000 random transitions is still a goal the data shows) is a candidate;
 //! 3. for a skill with θ, Inter(θ) = the share of the situation's tries (from outside the
 //!    goal) that reach it, as a kernel mean over θ, and the box around its argmax where it
 //!    stays high, on Lemma 1's grid ([`intersect::high_box`]); without θ, all its tries.
@@ -51,7 +54,7 @@ use crate::pipeline::{Error, Learned, LearnedPartition, Predicate};
 pub struct ReachParams {
     /// The θ box search (its ε is Lemma 1's target for the last step).
     pub region: intersect::RegionParams,
-    /// A situation needs at least this many tries that reached the goal. Default 3.
+    /// A situation needs at least this many tries that reached the goal. Default 2.
     pub min_hits: usize,
     /// Operators whose probability of reaching the goal is below this are left out (the
     /// paper's 0.25).
@@ -62,7 +65,7 @@ impl Default for ReachParams {
     fn default() -> Self {
         Self {
             region: intersect::RegionParams::default(),
-            min_hits: 3,
+            min_hits: 2,
             min_probability: 0.25,
         }
     }
@@ -126,7 +129,10 @@ pub fn reach_goal(
         if hit.iter().filter(|&&h| h).count() < params.min_hits {
             continue;
         }
-        let (reads, changes) = skill_factors(learned, id);
+        let (mut reads, changes) = skill_factors(learned, id);
+        if !learned.model.operators.iter().any(|o| o.skill == id) {
+            reads = shared_factors(&tries, learned.factors.len(), &index);
+        }
         let situations = situations(&tries, &reads, &index);
         for (situation, rows) in situations {
             let hits = rows.iter().filter(|&&i| hit[i]).count();
@@ -225,6 +231,23 @@ fn skill_factors(learned: &Learned, id: SkillId) -> (Vec<usize>, Vec<usize>) {
         v.dedup();
     }
     (reads, changes)
+}
+
+/// For a skill without an operator (its precondition is said in no symbols), the factors on
+/// which every try that ran started in one symbol: where it ran is then a situation of its
+/// own, apart from the many tries where it could not run, and a factor on which its runs
+/// differ (a distractor) is not read.
+fn shared_factors(tries: &[KeptTry], n_factors: usize, index: &SymbolIndex) -> Vec<usize> {
+    (0..n_factors)
+        .filter(|&f| {
+            let mut ran = tries
+                .iter()
+                .filter(|t| t.executed)
+                .map(|t| index.nearest(f, &t.before));
+            ran.next()
+                .is_some_and(|first| first.is_some() && ran.all(|s| s == first))
+        })
+        .collect()
 }
 
 /// The tries grouped by their start state's symbols on `factors` (ascending by situation).
