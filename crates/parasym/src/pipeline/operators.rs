@@ -164,7 +164,37 @@ impl Try {
     }
 }
 
-/// Builds the operators of every partition, in partition order, then combination order.
+/// The operators of every partition, and the partitions that got none though an outcome of
+/// theirs changes a symbol.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BuiltOperators {
+    /// The operators, in partition order, then combination order.
+    pub operators: Vec<Operator>,
+    /// The partitions whose outcomes matter (one adds a symbol) but that have no operator, in
+    /// partition order, with why.
+    pub unbuilt: Vec<Unbuilt>,
+}
+
+/// A partition whose outcomes matter but that has no operator: no combination of the symbols
+/// it started in satisfies its precondition often enough (§II-B's p = ∫ Pre(o, s) Z(s) ds
+/// below `min_probability`), or those that do were vetoed by the data's tries there
+/// ([`OperatorParams::prior_tries`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unbuilt {
+    /// The partition's index.
+    pub partition: usize,
+    /// The highest precondition probability of a combination tried (0 when none was).
+    pub best: f64,
+    /// That combination: one symbol per factor the precondition reads (empty when none was
+    /// tried).
+    pub symbols: Vec<SymbolId>,
+    /// Combinations the classifier accepted (at least `min_probability`) that the data's tries
+    /// vetoed.
+    pub vetoed: usize,
+}
+
+/// Builds the operators of every partition, in partition order, then combination order, and
+/// names the partitions left without one ([`BuiltOperators::unbuilt`]).
 ///
 /// # Errors
 /// [`Error::Params`] for bad `params`.
@@ -174,15 +204,17 @@ pub fn build_operators(
     symbols: &[SymbolGrounding],
     params: &OperatorParams,
     seed: u64,
-) -> Result<Vec<Operator>, Error> {
+) -> Result<BuiltOperators, Error> {
     params.check()?;
-    let per: Vec<Result<Vec<Operator>, Error>> = partitions
+    let per: Vec<Result<BuiltOperators, Error>> = partitions
         .par_iter()
         .map(|p| partition_operators(p, factors, symbols, params, seed))
         .collect();
-    let mut out = Vec::new();
-    for ops in per {
-        out.extend(ops?);
+    let mut out = BuiltOperators::default();
+    for built in per {
+        let built = built?;
+        out.operators.extend(built.operators);
+        out.unbuilt.extend(built.unbuilt);
     }
     Ok(out)
 }
@@ -193,10 +225,12 @@ fn partition_operators(
     symbols: &[SymbolGrounding],
     params: &OperatorParams,
     seed: u64,
-) -> Result<Vec<Operator>, Error> {
+) -> Result<BuiltOperators, Error> {
     let g = Grounding::of(p, factors, symbols);
     let combos = combinations(p, factors, symbols, &g, params);
     let mut accepted: Vec<Accepted> = Vec::new();
+    let mut best: Option<(f64, &[usize])> = None;
+    let mut vetoed = 0;
     for (c, pick) in &combos {
         let (c, pick) = (*c, pick.as_slice());
         let q = precondition_probability(
@@ -208,6 +242,9 @@ fn partition_operators(
             params.samples,
             rng::task_seed(seed, (p.index as u64) << 32 | c as u64),
         );
+        if best.is_none_or(|(b, _)| q > b) {
+            best = Some((q, pick));
+        }
         let contradicted = g.seen_tries.get(pick).is_some_and(|&(own, n)| {
             let w = params.prior_tries;
             w.is_finite() && (own as f64 + w * q) / (n as f64 + w) < params.min_probability
@@ -218,13 +255,30 @@ fn partition_operators(
                 pick: pick.iter().map(|&s| Some(s)).collect(),
                 q: vec![q],
             });
+        } else if q >= params.min_probability {
+            vetoed += 1;
         }
     }
     let sizes: Vec<usize> = g.choices.iter().map(Vec::len).collect();
-    Ok(merge_dont_cares(accepted, &sizes, params.merge_tolerance)
+    let operators: Vec<Operator> = merge_dont_cares(accepted, &sizes, params.merge_tolerance)
         .into_iter()
         .filter_map(|a| operator_of(p, &g, symbols, &a, params))
-        .collect())
+        .collect();
+    // A partition none of whose outcomes adds a symbol needs no operator.
+    let matters = p.outcomes.iter().any(|o| !o.symbols.is_empty());
+    let unbuilt = (operators.is_empty() && matters).then(|| {
+        let (best, pick) = best.unwrap_or((0.0, &[]));
+        Unbuilt {
+            partition: p.index,
+            best,
+            symbols: pick.iter().map(|&s| SymbolId(s as u32)).collect(),
+            vetoed,
+        }
+    });
+    Ok(BuiltOperators {
+        operators,
+        unbuilt: unbuilt.into_iter().collect(),
+    })
 }
 
 /// What a partition's operators are grounded in: the factors its precondition reads, their
@@ -717,7 +771,9 @@ mod tests {
             tries.extend(std::iter::repeat_n(try_at(1, true), own_at_2));
             tries.extend(std::iter::repeat_n(try_at(1, false), n));
             let input = tried_partition(&pre, array![[0.05, 0.0]], &tried, tries);
-            build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1).unwrap()
+            build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1)
+                .unwrap()
+                .operators
         };
         let pre_of = |ops: &[Operator]| {
             assert_eq!(ops.len(), 1, "{ops:?}");
@@ -775,8 +831,9 @@ mod tests {
                 },
             ],
         };
-        let ops =
-            build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 9).unwrap();
+        let ops = build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 9)
+            .unwrap()
+            .operators;
         // Only the combination with x≈0 passes the classifier.
         assert_eq!(ops.len(), 1);
         let op = &ops[0];
@@ -802,7 +859,8 @@ mod tests {
             &OperatorParams::default(),
             1,
         )
-        .unwrap();
+        .unwrap()
+        .operators;
         // All four combinations are accepted alike: neither factor matters, so one operator
         // with no precondition stands for them.
         assert_eq!(all.len(), 1);
@@ -811,7 +869,9 @@ mod tests {
             max_combinations: 2,
             ..Default::default()
         };
-        let seen = build_operators(&[input], &factors, &symbols, &params, 1).unwrap();
+        let seen = build_operators(&[input], &factors, &symbols, &params, 1)
+            .unwrap()
+            .operators;
         assert_eq!(seen.len(), 1);
         assert_eq!(
             seen[0].precondition,
@@ -835,7 +895,9 @@ mod tests {
                 max_combinations,
                 ..Default::default()
             };
-            build_operators(&[input], &factors, &symbols, &params, 1).unwrap()
+            build_operators(&[input], &factors, &symbols, &params, 1)
+                .unwrap()
+                .operators
         };
         // Within the cap the four combinations of the symbols it started in are tried, all are
         // accepted alike, and one operator reads neither factor.
@@ -872,8 +934,9 @@ mod tests {
         tries.extend([at(0, false, true); 2]);
         tries.extend([at(0, true, false); 5]);
         let input = tried_partition(&pre, array![[0.05, 0.0]], &tried, tries);
-        let ops =
-            build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1).unwrap();
+        let ops = build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1)
+            .unwrap()
+            .operators;
         assert_eq!(ops.len(), 1, "{ops:?}");
         // (10 + 1 · q · share) / (12 + 1) with q = 1 and share = 1.
         let p = ops[0].outcomes[0].probability.get();
@@ -887,7 +950,9 @@ mod tests {
         };
         let tries = vec![at(0, true, true), at(0, false, true)];
         let input = tried_partition(&pre, array![[0.05, 0.0]], &tried, tries);
-        let ops = build_operators(&[input], &factors, &symbols, &trusting, 1).unwrap();
+        let ops = build_operators(&[input], &factors, &symbols, &trusting, 1)
+            .unwrap()
+            .operators;
         assert_eq!(ops[0].outcomes[0].probability.get(), 1.0);
         assert_eq!(ops[0].tries, 0, "nothing counted");
         for bad in [0.0, -1.0, f64::NAN] {
@@ -930,12 +995,78 @@ mod tests {
             tried_symbols: &[],
             tries: vec![],
         };
-        let ops =
-            build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1).unwrap();
+        let ops = build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1)
+            .unwrap()
+            .operators;
         assert_eq!(ops.len(), 1);
         assert_eq!(ops[0].precondition, vec![Literal::pos(SymbolId(0))]);
         assert_eq!(ops[0].name, "p0-c0");
         assert_eq!(ops[0].outcomes[0].probability.get(), 1.0);
+    }
+
+    /// Pre(s) = 1 when variable 0 lies in [0.45, 0.55]: a spot inside a spread symbol.
+    #[derive(Debug)]
+    struct Spot;
+    impl PreconditionModel for Spot {
+        fn variables(&self) -> &[usize] {
+            &[0]
+        }
+        fn probability(&self, s: ArrayView1<'_, f64>) -> f64 {
+            f64::from(u8::from((0.45..=0.55).contains(&s[0])))
+        }
+    }
+
+    #[test]
+    fn a_partition_that_matters_without_an_operator_is_named_with_why() {
+        let factors = vec![Factor { variables: vec![0] }, Factor { variables: vec![1] }];
+        // x ≈ 0.0, 0.1, …, 0.9 (one symbol over the spread), x ≈ 2, y ≈ 0.
+        let spread = ndarray::Array2::from_shape_fn((10, 1), |(i, _)| 0.1 * i as f64);
+        let symbols = vec![
+            SymbolGrounding {
+                factor: 0,
+                samples: spread,
+                sources: vec![],
+            },
+            SymbolGrounding {
+                factor: 0,
+                samples: array![[2.0], [2.1]],
+                sources: vec![],
+            },
+            SymbolGrounding {
+                factor: 1,
+                samples: array![[0.0], [0.1]],
+                sources: vec![],
+            },
+        ];
+        let tried: Vec<Vec<usize>> = vec![vec![0, 2]];
+        // The skill runs only on the spot, one sample in ten of its symbol: q ≈ 0.1 < 0.25.
+        let input = tried_partition(&Spot, array![[0.5, 0.0]], &tried, vec![try_at(0, true); 4]);
+        let built =
+            build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1).unwrap();
+        assert!(built.operators.is_empty());
+        assert_eq!(built.unbuilt.len(), 1, "{:?}", built.unbuilt);
+        let u = &built.unbuilt[0];
+        assert_eq!((u.partition, u.vetoed), (0, 0));
+        assert_eq!(u.symbols, vec![SymbolId(0)]);
+        assert!(u.best > 0.0 && u.best < 0.25, "{}", u.best);
+
+        // The classifier accepts x ≈ 0 everywhere, but of 41 tries there only one ran into the
+        // partition: (1 + 5·1) / (41 + 5) = 0.13 < 0.25, vetoed.
+        let mut tries = vec![try_at(0, true)];
+        tries.extend(std::iter::repeat_n(try_at(0, false), 40));
+        let input = tried_partition(&Always(&[0]), array![[0.05, 0.0]], &tried, tries);
+        let built =
+            build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1).unwrap();
+        assert!(built.operators.is_empty());
+        assert_eq!(built.unbuilt.len(), 1);
+        assert_eq!((built.unbuilt[0].best, built.unbuilt[0].vetoed), (1.0, 1));
+
+        // A partition none of whose outcomes adds a symbol needs no operator: not named.
+        let mut input = tried_partition(&Spot, array![[0.5, 0.0]], &tried, vec![try_at(0, true)]);
+        input.outcomes[0].symbols.clear();
+        let built =
+            build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1).unwrap();
+        assert!(built.operators.is_empty() && built.unbuilt.is_empty());
     }
 
     #[test]

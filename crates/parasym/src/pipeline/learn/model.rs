@@ -1,11 +1,12 @@
 //! What `learn` gives: the [`Learned`] model and what it reports, and its assembly from the
 //! stages' results.
 
-use pamdp_core::{Operator, Partition, SymbolId, SymbolKind, SymbolicModel, ThetaRange};
+use pamdp_core::{Partition, SymbolId, SymbolKind, SymbolicModel, ThetaRange};
 use serde::{Deserialize, Serialize};
 
 use super::cuts::CutPartitions;
 use super::effects::{Effects, start_situations};
+use super::operator_stage::Operators;
 use super::partition::Setup;
 use crate::pipeline::factors::Factor;
 use crate::pipeline::symbols::SymbolGrounding;
@@ -213,7 +214,7 @@ pub struct StartSituation {
 
 /// Something the data could not support, so the model leaves it out. `parasym learn` prints
 /// each, and `model.txt` lists them: nothing is dropped silently.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub enum LearnWarning {
     /// A skill never ran (every row of it has `executed = false`, or it has no rows).
@@ -264,6 +265,26 @@ pub enum LearnWarning {
         /// The skill's name.
         skill: String,
     },
+    /// Partitions of a skill whose outcomes change a symbol but that have no operator: no
+    /// combination of the symbols they started in satisfies their precondition with at least
+    /// `min_probability` (the symbols are coarser than the region where the skill can run), or
+    /// the data's tries vetoed those that do.
+    NoOperator {
+        /// The skill's name.
+        skill: String,
+        /// The partitions, by index.
+        partitions: Vec<usize>,
+        /// Their samples in all.
+        samples: usize,
+        /// The highest precondition probability of a symbol combination tried for any of them.
+        best: f64,
+        /// That combination's symbols (empty when none was tried).
+        symbols: Vec<String>,
+        /// The operator building's `min_probability`.
+        min_probability: f64,
+        /// Combinations the classifier accepted that the data's tries vetoed, over all of them.
+        vetoed: usize,
+    },
 }
 
 impl std::fmt::Display for LearnWarning {
@@ -312,6 +333,46 @@ impl std::fmt::Display for LearnWarning {
                     "skill `{skill}`: no partition is left, so no operator uses it"
                 )
             }
+            Self::NoOperator {
+                skill,
+                partitions,
+                samples,
+                best,
+                symbols,
+                min_probability,
+                vetoed,
+            } => {
+                let list: Vec<String> = partitions.iter().map(ToString::to_string).collect();
+                write!(
+                    f,
+                    "skill `{skill}`: no operator for {} partition(s) with {samples} sample(s) \
+                     (partition {}): ",
+                    partitions.len(),
+                    list.join(", ")
+                )?;
+                if symbols.is_empty() {
+                    write!(f, "no symbol combination they started in was found")
+                } else if *best < *min_probability {
+                    write!(
+                        f,
+                        "no symbol combination they started in satisfies their precondition \
+                         with probability {min_probability} or more (the best, {}, with {best:.3}), \
+                         so the symbols are coarser than where the skill can run",
+                        symbols.join(" and ")
+                    )
+                } else if *vetoed > 0 {
+                    write!(
+                        f,
+                        "the data's tries vetoed the {vetoed} symbol combination(s) their \
+                         precondition accepts (the skill seldom had these outcomes there)"
+                    )
+                } else {
+                    write!(
+                        f,
+                        "none of their outcomes has a try in the operators' θ range"
+                    )
+                }
+            }
         }
     }
 }
@@ -325,9 +386,13 @@ pub(super) fn assemble(
     cut: &CutPartitions,
     effects: Effects,
     searched: Vec<ThetaChoice>,
-    operators: Vec<Operator>,
+    operators: Operators,
     stage_seconds: StageTimes,
 ) -> Learned {
+    let Operators {
+        operators,
+        warnings: unbuilt,
+    } = operators;
     let data = setup.data();
     let start_situations = start_situations(data, &effects);
     let Effects {
@@ -384,7 +449,7 @@ pub(super) fn assemble(
         partitions,
         start_symbols,
         start_situations,
-        warnings: cut.parts.warnings.clone(),
+        warnings: cut.parts.warnings.iter().cloned().chain(unbuilt).collect(),
         images: Some(crate::pipeline::images::Images::from_dataset(
             setup.original,
             setup.resolution(),
@@ -425,4 +490,37 @@ fn describe(g: &SymbolGrounding, factor: &Factor, space: &pamdp_core::StateSpace
         })
         .collect();
     format!("{} (from {} samples)", parts.join(", "), g.samples.nrows())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::LearnWarning;
+
+    #[test]
+    fn a_skill_without_operators_says_why() {
+        let w = |best: f64, symbols: &[&str], vetoed: usize| {
+            LearnWarning::NoOperator {
+                skill: "Grasp".into(),
+                partitions: vec![14, 15],
+                samples: 147,
+                best,
+                symbols: symbols.iter().map(ToString::to_string).collect(),
+                min_probability: 0.25,
+                vetoed,
+            }
+            .to_string()
+        };
+        assert_eq!(
+            w(0.123, &["symbol_0", "symbol_3"], 0),
+            "skill `Grasp`: no operator for 2 partition(s) with 147 sample(s) (partition 14, \
+             15): no symbol combination they started in satisfies their precondition with \
+             probability 0.25 or more (the best, symbol_0 and symbol_3, with 0.123), so the \
+             symbols are coarser than where the skill can run"
+        );
+        assert!(w(0.9, &["symbol_0"], 2).ends_with(
+            "the data's tries vetoed the 2 symbol combination(s) their precondition \
+                 accepts (the skill seldom had these outcomes there)"
+        ));
+        assert!(w(0.0, &[], 0).ends_with("no symbol combination they started in was found"));
+    }
 }

@@ -7,8 +7,9 @@ use rayon::prelude::*;
 
 use super::cuts::CutPartitions;
 use super::effects::Effects;
+use super::model::LearnWarning;
 use super::partition::SkillPartitions;
-use crate::pipeline::operators::{OutcomeSymbols, PartitionInput, Try, build_operators};
+use crate::pipeline::operators::{OutcomeSymbols, PartitionInput, Try, Unbuilt, build_operators};
 use crate::pipeline::symbols::{Source, SymbolGrounding, SymbolIndex, THIN_SAMPLES};
 use crate::pipeline::theta::ThetaChoice;
 use crate::pipeline::{Error, Pipeline, Stage};
@@ -28,15 +29,23 @@ pub(super) fn theta_search(
     Ok(found)
 }
 
+/// The operators, and a warning per skill whose partitions that matter got none.
+pub(crate) struct Operators {
+    pub(crate) operators: Vec<Operator>,
+    pub(crate) warnings: Vec<LearnWarning>,
+}
+
 /// Stage 5: the operators of every partition ([`build_operators`]), each checked against the
-/// data's tries of its skill in the symbol combinations it is grounded in.
+/// data's tries of its skill in the symbol combinations it is grounded in; a partition whose
+/// outcomes change a symbol but that gets no operator is named in a
+/// [`LearnWarning::NoOperator`] of its skill, with why.
 pub(super) fn operators(
     pipe: &Pipeline,
     data: &Dataset,
     cut: &CutPartitions,
     effects: &Effects,
     searched: &[ThetaChoice],
-) -> Result<Vec<Operator>, Error> {
+) -> Result<Operators, Error> {
     let mut set_of_outcome = std::collections::HashMap::new();
     for (i, s) in effects.sets.iter().enumerate() {
         if let Source::Effect { partition, outcome } = s.source {
@@ -87,13 +96,63 @@ pub(super) fn operators(
         })
         .collect();
     let _s = tracing::info_span!("operators").entered();
-    build_operators(
+    let built = build_operators(
         &inputs,
         &effects.factors,
         &effects.groundings,
         &pipe.operators,
         pipe.seed,
-    )
+    )?;
+    let warnings = unbuilt_warnings(data, cut, &built.unbuilt, pipe.operators.min_probability);
+    Ok(Operators {
+        operators: built.operators,
+        warnings,
+    })
+}
+
+/// One [`LearnWarning::NoOperator`] per skill with partitions left without an operator, in
+/// skill order: its partitions, their samples, and the best combination over all of them.
+fn unbuilt_warnings(
+    data: &Dataset,
+    cut: &CutPartitions,
+    unbuilt: &[Unbuilt],
+    min_probability: f64,
+) -> Vec<LearnWarning> {
+    let mut per_skill: std::collections::BTreeMap<usize, Vec<&Unbuilt>> = Default::default();
+    for u in unbuilt {
+        per_skill
+            .entry(cut.parts.place(u.partition).0)
+            .or_default()
+            .push(u);
+    }
+    per_skill
+        .into_iter()
+        .map(|(k, list)| {
+            let best = list
+                .iter()
+                .copied()
+                .reduce(|a, b| if b.best > a.best { b } else { a });
+            LearnWarning::NoOperator {
+                skill: data.skills()[cut.parts.skills[k].data.skill.0 as usize]
+                    .name
+                    .clone(),
+                partitions: list.iter().map(|u| u.partition).collect(),
+                samples: list
+                    .iter()
+                    .map(|u| cut.parts.part(u.partition).samples.len())
+                    .sum(),
+                best: best.map_or(0.0, |u| u.best),
+                symbols: best.map_or_else(Vec::new, |u| {
+                    u.symbols
+                        .iter()
+                        .map(|s| format!("symbol_{}", s.0))
+                        .collect()
+                }),
+                min_probability,
+                vetoed: list.iter().map(|u| u.vetoed).sum(),
+            }
+        })
+        .collect()
 }
 
 /// The tries of a partition's skill that bear on it: those with θ in its searched range, those
