@@ -183,10 +183,10 @@ pub struct BuiltOperators {
 pub struct Unbuilt {
     /// The partition's index.
     pub partition: usize,
-    /// The highest precondition probability of a combination tried (0 when none was).
-    pub best: f64,
+    /// The highest precondition probability of a combination tried, `None` when none was.
+    pub best: Option<f64>,
     /// That combination: one symbol per factor the precondition reads (empty when none was
-    /// tried).
+    /// tried, or when the precondition reads no factor).
     pub symbols: Vec<SymbolId>,
     /// Combinations the classifier accepted (at least `min_probability`) that the data's tries
     /// vetoed.
@@ -266,14 +266,13 @@ fn partition_operators(
         .collect();
     // A partition none of whose outcomes adds a symbol needs no operator.
     let matters = p.outcomes.iter().any(|o| !o.symbols.is_empty());
-    let unbuilt = (operators.is_empty() && matters).then(|| {
-        let (best, pick) = best.unwrap_or((0.0, &[]));
-        Unbuilt {
-            partition: p.index,
-            best,
-            symbols: pick.iter().map(|&s| SymbolId(s as u32)).collect(),
-            vetoed,
-        }
+    let unbuilt = (operators.is_empty() && matters).then(|| Unbuilt {
+        partition: p.index,
+        best: best.map(|(q, _)| q),
+        symbols: best.map_or_else(Vec::new, |(_, pick)| {
+            pick.iter().map(|&s| SymbolId(s as u32)).collect()
+        }),
+        vetoed,
     });
     Ok(BuiltOperators {
         operators,
@@ -1048,7 +1047,7 @@ mod tests {
         let u = &built.unbuilt[0];
         assert_eq!((u.partition, u.vetoed), (0, 0));
         assert_eq!(u.symbols, vec![SymbolId(0)]);
-        assert!(u.best > 0.0 && u.best < 0.25, "{}", u.best);
+        assert!(u.best.is_some_and(|b| b > 0.0 && b < 0.25), "{:?}", u.best);
 
         // The classifier accepts x ≈ 0 everywhere, but of 41 tries there only one ran into the
         // partition: (1 + 5·1) / (41 + 5) = 0.13 < 0.25, vetoed.
@@ -1059,7 +1058,10 @@ mod tests {
             build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1).unwrap();
         assert!(built.operators.is_empty());
         assert_eq!(built.unbuilt.len(), 1);
-        assert_eq!((built.unbuilt[0].best, built.unbuilt[0].vetoed), (1.0, 1));
+        assert_eq!(
+            (built.unbuilt[0].best, built.unbuilt[0].vetoed),
+            (Some(1.0), 1)
+        );
 
         // A partition none of whose outcomes adds a symbol needs no operator: not named.
         let mut input = tried_partition(&Spot, array![[0.5, 0.0]], &tried, vec![try_at(0, true)]);

@@ -276,9 +276,11 @@ pub enum LearnWarning {
         partitions: Vec<usize>,
         /// Their samples in all.
         samples: usize,
-        /// The highest precondition probability of a symbol combination tried for any of them.
-        best: f64,
-        /// That combination's symbols (empty when none was tried).
+        /// The highest precondition probability of a symbol combination tried for any of them,
+        /// `None` when none was tried.
+        best: Option<f64>,
+        /// That combination's symbols (empty when none was tried, or when their precondition
+        /// reads no factor).
         symbols: Vec<String>,
         /// The operator building's `min_probability`.
         min_probability: f64,
@@ -350,27 +352,29 @@ impl std::fmt::Display for LearnWarning {
                     partitions.len(),
                     list.join(", ")
                 )?;
-                if symbols.is_empty() {
-                    write!(f, "no symbol combination they started in was found")
-                } else if *best < *min_probability {
-                    write!(
+                let at = if symbols.is_empty() {
+                    "at the episodes' mean start state".to_string()
+                } else {
+                    symbols.join(" and ")
+                };
+                match best {
+                    None => write!(f, "no symbol combination they started in was found"),
+                    Some(best) if best < min_probability => write!(
                         f,
                         "no symbol combination they started in satisfies their precondition \
-                         with probability {min_probability} or more (the best, {}, with {best:.3}), \
-                         so the symbols are coarser than where the skill can run",
-                        symbols.join(" and ")
-                    )
-                } else if *vetoed > 0 {
-                    write!(
+                         with probability {min_probability} or more (the best, {at}, with \
+                         {best:.3}), so the symbols are coarser than where the skill can run"
+                    ),
+                    Some(_) if *vetoed > 0 => write!(
                         f,
                         "the data's tries vetoed the {vetoed} symbol combination(s) their \
                          precondition accepts (the skill seldom had these outcomes there)"
-                    )
-                } else {
-                    write!(
+                    ),
+                    Some(_) => write!(
                         f,
-                        "none of their outcomes has a try in the operators' θ range"
-                    )
+                        "in the symbol combinations their precondition accepts, none of their \
+                         outcomes has a positive probability"
+                    ),
                 }
             }
         }
@@ -498,7 +502,7 @@ mod tests {
 
     #[test]
     fn a_skill_without_operators_says_why() {
-        let w = |best: f64, symbols: &[&str], vetoed: usize| {
+        let w = |best: Option<f64>, symbols: &[&str], vetoed: usize| {
             LearnWarning::NoOperator {
                 skill: "Grasp".into(),
                 partitions: vec![14, 15],
@@ -511,16 +515,25 @@ mod tests {
             .to_string()
         };
         assert_eq!(
-            w(0.123, &["symbol_0", "symbol_3"], 0),
+            w(Some(0.123), &["symbol_0", "symbol_3"], 0),
             "skill `Grasp`: no operator for 2 partition(s) with 147 sample(s) (partition 14, \
              15): no symbol combination they started in satisfies their precondition with \
              probability 0.25 or more (the best, symbol_0 and symbol_3, with 0.123), so the \
              symbols are coarser than where the skill can run"
         );
-        assert!(w(0.9, &["symbol_0"], 2).ends_with(
+        assert!(w(Some(0.9), &["symbol_0"], 2).ends_with(
             "the data's tries vetoed the 2 symbol combination(s) their precondition \
                  accepts (the skill seldom had these outcomes there)"
         ));
-        assert!(w(0.0, &[], 0).ends_with("no symbol combination they started in was found"));
+        assert!(w(None, &[], 0).ends_with("no symbol combination they started in was found"));
+        // A precondition that reads no factor is estimated at the mean start state.
+        assert!(
+            w(Some(0.1), &[], 0)
+                .contains("(the best, at the episodes' mean start state, with 0.100)")
+        );
+        assert!(
+            w(Some(0.5), &["symbol_1"], 0)
+                .ends_with("none of their outcomes has a positive probability")
+        );
     }
 }

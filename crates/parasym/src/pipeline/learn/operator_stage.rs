@@ -128,12 +128,13 @@ fn unbuilt_warnings(
     per_skill
         .into_iter()
         .map(|(k, list)| {
+            // The per-skill lists are never empty; the first of equal bests is kept.
             let best = list
                 .iter()
-                .copied()
-                .reduce(|a, b| if b.best > a.best { b } else { a });
+                .skip(1)
+                .fold(list[0], |a, &b| if b.best > a.best { b } else { a });
             LearnWarning::NoOperator {
-                skill: data.skills()[cut.parts.skills[k].data.skill.0 as usize]
+                skill: data.skills()[cut.parts.skills[k].data.skill.index()]
                     .name
                     .clone(),
                 partitions: list.iter().map(|u| u.partition).collect(),
@@ -141,13 +142,12 @@ fn unbuilt_warnings(
                     .iter()
                     .map(|u| cut.parts.part(u.partition).samples.len())
                     .sum(),
-                best: best.map_or(0.0, |u| u.best),
-                symbols: best.map_or_else(Vec::new, |u| {
-                    u.symbols
-                        .iter()
-                        .map(|s| format!("symbol_{}", s.0))
-                        .collect()
-                }),
+                best: best.best,
+                symbols: best
+                    .symbols
+                    .iter()
+                    .map(|s| format!("symbol_{}", s.0))
+                    .collect(),
                 min_probability,
                 vetoed: list.iter().map(|u| u.vetoed).sum(),
             }
