@@ -755,6 +755,7 @@ impl<'t> Graph<'t> {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
+    use crate::test_tasks::random_task;
     use pamdp_core::task::{Action, Condition, Lit};
     use proptest::prelude::*;
 
@@ -923,23 +924,8 @@ mod tests {
                     prop::collection::vec(prop::sample::select(pool.clone()), 0..4),
                     arb_lit(pool),
                 )
-                    .prop_map(move |(actions, init, goal)| Task {
-                        name: "random".into(),
-                        domain: "random".into(),
-                        atoms: (0..atoms).map(|i| format!("(a{i})")).collect(),
-                        actions: actions
-                            .into_iter()
-                            .enumerate()
-                            .map(|(i, (precondition, effect))| Action {
-                                name: format!("(act{i})"),
-                                precondition,
-                                effect,
-                            })
-                            .collect(),
-                        init,
-                        goal: Condition::Lit(goal),
-                        goal_reward: None,
-                        metric: None,
+                    .prop_map(move |(actions, init, goal)| {
+                        random_task(atoms, actions, init, Condition::Lit(goal))
                     })
             })
     }

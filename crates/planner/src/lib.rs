@@ -51,6 +51,8 @@ pub mod report;
 pub mod solve;
 pub mod store;
 pub mod symbolic;
+#[cfg(test)]
+mod test_tasks;
 
 pub use error::{Error, Result};
 pub use eval::{Evaluation, Simulation};

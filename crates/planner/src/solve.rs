@@ -636,7 +636,8 @@ impl<'t> Solution<'t> {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
-    use pamdp_core::task::{Action, Condition, Effect, Lit};
+    use crate::test_tasks::random_task;
+    use pamdp_core::task::{Condition, Effect, Lit};
     use proptest::prelude::*;
 
     /// The value iteration of [`Solution::value_iteration`] backing up every entry of every
@@ -763,26 +764,16 @@ mod tests {
             )
         });
         let action = (prop::collection::vec(lit, 0..3), effect);
-        prop::collection::vec(action, 1..8).prop_map(move |actions| Task {
-            name: "random".into(),
-            domain: "random".into(),
-            atoms: (0..atoms).map(|i| format!("(a{i})")).collect(),
-            actions: actions
-                .into_iter()
-                .enumerate()
-                .map(|(i, (precondition, effect))| Action {
-                    name: format!("(act{i})"),
-                    precondition,
-                    effect,
-                })
-                .collect(),
-            init: vec![],
-            goal: Condition::And(vec![
-                Condition::Lit(Lit::pos(0)),
-                Condition::Lit(Lit::neg(1)),
-            ]),
-            goal_reward: None,
-            metric: None,
+        prop::collection::vec(action, 1..8).prop_map(move |actions| {
+            random_task(
+                atoms,
+                actions,
+                vec![],
+                Condition::And(vec![
+                    Condition::Lit(Lit::pos(0)),
+                    Condition::Lit(Lit::neg(1)),
+                ]),
+            )
         })
     }
 
