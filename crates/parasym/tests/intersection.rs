@@ -110,11 +110,12 @@ fn measure(plan: &pamdp_core::Plan, runs: usize) -> f64 {
 fn the_next_skills_precondition_chooses_the_push() {
     let data = dataset(3);
     let goal = [Predicate::parse("block.held > 0.5").unwrap()];
-    let learn = |intersection: bool| {
+    let learn = |intersection: bool, cells: bool| {
         let mut pipe = Preset::Auto
             .builder(&Overrides::default())
             .unwrap()
             .name("push-grasp")
+            .initiation_cells(cells.then(partition::CellParams::default))
             .seed(1)
             .build()
             .unwrap();
@@ -123,7 +124,7 @@ fn the_next_skills_precondition_chooses_the_push() {
         let plan = pipe.plan(&learned, &goal, None).map(|(_, p)| p);
         (learned, plan)
     };
-    let (learned, plan) = learn(true);
+    let (learned, plan) = learn(true, true);
     let plan = plan.unwrap();
     let push = &plan.steps[0];
     assert_eq!(learned.model.skills[push.skill.index()], "push", "{plan:?}");
@@ -134,9 +135,15 @@ fn the_next_skills_precondition_chooses_the_push() {
     // The cut is recorded: the push partition that sets the grasp up says so.
     assert!(learned.partitions.iter().any(|p| !p.cut_by.is_empty()));
 
+    // The grasp's initiation cell alone (the block's x cut at [0.4, 0.6], so the pushes that
+    // land there are an outcome and a symbol of their own) tells it too.
+    let (_, cells_only) = learn(false, true);
+    let m = measure(&cells_only.unwrap(), 300);
+    assert!(m >= 0.95, "the cells alone {m}");
+
     // The outcome alone ("the block moved", over all of Θ) cannot tell: either no plan, or a
     // push over the whole range that sets the grasp up a fifth of the time.
-    let (_, without) = learn(false);
+    let (_, without) = learn(false, false);
     if let Ok(plan) = without {
         let m = measure(&plan, 300);
         assert!(m < 0.5 && m < with, "without the intersection {m}");
@@ -178,10 +185,15 @@ fn a_plans_bound_is_lemma_1_summed_over_its_steps() {
             for w in curve.windows(2) {
                 k = k.max((w[1].1 - w[0].1).abs() / (w[1].0[0] - w[0].0[0]));
             }
+            // K is the curve's largest slope; Δ is the grid's spacing, which Lemma 1's Δ from
+            // ε bounds (a range n·Δ wide is sampled at n points, a little closer together).
             let (got_k, got_delta) = b.lipschitz.unwrap();
             assert!((got_k - k).abs() < 1e-9 * k.max(1.0), "K {got_k} vs {k}");
-            assert!((got_delta - delta).abs() < 1e-9, "Δ {got_delta} vs {delta}");
-            k * delta / 2.0
+            assert!(
+                delta <= got_delta + 1e-12 && got_delta - delta <= 0.05 * got_delta,
+                "Δ {got_delta} vs the spacing {delta}"
+            );
+            got_k * got_delta / 2.0
         } else if let Some(((k, delta), cut_bound)) = cut {
             assert_eq!(b.lipschitz, Some((k, delta)));
             assert!((cut_bound - k * delta / 2.0).abs() < 1e-9);

@@ -25,6 +25,10 @@
 //!   (the intersection's cuts), each piece with its outcomes restricted to its samples
 //!   ([`pieces`]).
 //!
+//! - [`Cells`] — where each skill's initiation set ends on each variable, from the states
+//!   where it ran and failed ([`initiation_thresholds`]), and [`refine_outcomes`], which splits
+//!   an outcome whose next states straddle such a bound ([`cells`]).
+//!
 //! Every algorithm takes a `Params` struct with the paper's defaults, validated by `check()`.
 //!
 //! # Example
@@ -80,6 +84,7 @@
 #![deny(missing_docs)]
 
 pub mod boxes;
+pub mod cells;
 pub mod data;
 pub mod dbscan;
 pub mod error;
@@ -91,6 +96,7 @@ pub mod pieces;
 pub mod regression;
 pub mod resolution;
 
+pub use cells::{CellParams, Cells, initiation_thresholds, refine_outcomes};
 pub use data::check_skill_data;
 pub use dbscan::{Clustering, Dbscan};
 pub use error::{CoreError, PartitionError, Result};

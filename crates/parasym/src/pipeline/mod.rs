@@ -247,6 +247,12 @@ pub struct Pipeline {
     /// the DBSCAN settings of the partitioner, the start clustering and the symbol merger (see
     /// [`AutoScale`]).
     pub auto_scale: Option<AutoScale>,
+    /// Where each skill's initiation set ends on each variable, outcomes whose next states
+    /// straddle the bound are split and their symbols kept apart
+    /// ([`partition::cells`]): the spot where a skill can run, inside a continuous spread of
+    /// another skill's effect, becomes a symbol. `None` keeps every outcome whole. Default
+    /// [`partition::CellParams::default`].
+    pub initiation_cells: Option<partition::CellParams>,
     /// Base seed of every stochastic stage.
     pub seed: u64,
     /// Progress reports, if wanted.
@@ -262,6 +268,7 @@ impl std::fmt::Debug for Pipeline {
             .field("min_partition_samples", &self.min_partition_samples)
             .field("start_clusters", &self.start_clusters)
             .field("auto_scale", &self.auto_scale)
+            .field("initiation_cells", &self.initiation_cells)
             .field("seed", &self.seed)
             .finish_non_exhaustive()
     }
@@ -312,6 +319,7 @@ impl Pipeline {
                 min_partition_samples: 20,
                 start_clusters: partition::DbscanParams::catapult(),
                 auto_scale: None,
+                initiation_cells: Some(partition::CellParams::default()),
                 seed: 0,
                 progress: None,
             },
@@ -623,6 +631,13 @@ impl PipelineBuilder {
         Ok(self)
     }
 
+    /// Sets the initiation cells' rule ([`Pipeline::initiation_cells`]); `None` keeps every
+    /// outcome whole.
+    pub fn initiation_cells(mut self, cells: Option<partition::CellParams>) -> Self {
+        self.pipe.initiation_cells = cells;
+        self
+    }
+
     /// Sets the base seed.
     pub fn seed(mut self, seed: u64) -> Self {
         self.pipe.seed = seed;
@@ -642,6 +657,10 @@ impl PipelineBuilder {
             )));
         }
         self.pipe.operators.check()?;
+        if let Some(c) = &self.pipe.initiation_cells {
+            c.check()
+                .map_err(|e| Error::Params(format!("initiation_cells: {e}")))?;
+        }
         self.pipe
             .start_clusters
             .check()

@@ -36,7 +36,8 @@
 //!    that could not run changes nothing;
 //! 5. the goal becomes one new symbol, `goal`, that only these operators add, and the plan is
 //!    made for it. Operators under [`ReachParams::min_probability`] (the paper's 0.25) are
-//!    left out.
+//!    left out, and so are those whose lower bound is under it: a goal operator resting on
+//!    one or two held-out tries says too little to plan on.
 //!
 //! The model returned is the learned one with the symbol and the operators added; it is made
 //! for one goal and not saved. [`Pipeline::plan_goal`](crate::pipeline::Pipeline::plan_goal)
@@ -57,7 +58,9 @@ pub struct ReachParams {
     /// A situation needs at least this many tries that reached the goal. Default 2.
     pub min_hits: usize,
     /// Operators whose probability of reaching the goal is below this are left out (the
-    /// paper's 0.25).
+    /// paper's 0.25), and so are those whose lower confidence bound ([`lower_bound`]: the
+    /// posterior mean less two standard errors over the tries it rests on) is: a box one
+    /// held-out try supports, (1 + ½)/(1 + 1) = 0.75, has a lower bound of 0.14.
     pub min_probability: f64,
 }
 
@@ -142,7 +145,7 @@ pub fn reach_goal(
             let Some(reached) = reach_in(&tries, &hit, &rows, &skill.parameters, params)? else {
                 continue;
             };
-            if reached.probability < params.min_probability {
+            if reached.probability.min(reached.lower) < params.min_probability {
                 continue;
             }
             let name = format!("g{k}-{}", added.len());
@@ -277,6 +280,8 @@ struct Reached {
     /// The data's tries the probability rests on (the judging fold's, for a skill with θ).
     tries: f64,
     probability: f64,
+    /// [`lower_bound`] of `probability` over `tries`.
+    lower: f64,
     /// Lemma 1's K̂ and Δ (in units of the range's width) of the θ search.
     lipschitz: Option<(f64, f64)>,
 }
@@ -298,6 +303,7 @@ fn reach_in(
                 rows: rows.to_vec(),
                 tries: weight,
                 probability,
+                lower: lower_bound(probability, weight),
                 lipschitz: None,
             }),
         );
@@ -343,7 +349,7 @@ fn reach_in(
         };
         // The fold whose box the other fold judges best, by a lower confidence bound: a box
         // that few held-out tries support is not preferred for its luck.
-        let lower = probability - 2.0 * (probability * (1.0 - probability) / (weight + 1.0)).sqrt();
+        let lower = lower_bound(probability, weight);
         if best.as_ref().is_none_or(|(b, _)| lower > *b) {
             let mut inside = in_box(rows);
             inside.sort_unstable();
@@ -354,12 +360,18 @@ fn reach_in(
                     rows: inside,
                     tries: weight,
                     probability,
+                    lower,
                     lipschitz: Some((found.lipschitz, found.delta)),
                 },
             ));
         }
     }
     Ok(best.map(|(_, r)| r))
+}
+
+/// A lower confidence bound of a posterior mean `p` over `weight` tries: `p − 2·√(p(1 − p)/(weight + 1))`.
+fn lower_bound(p: f64, weight: f64) -> f64 {
+    p - 2.0 * (p * (1.0 - p) / (weight + 1.0)).sqrt()
 }
 
 /// The posterior mean of reaching the goal over the tries `rows` (each kept try counted for

@@ -80,7 +80,8 @@ pub use pamdp_core::SymbolMerger;
 /// samples finds no difference from anything, so such a set would join every group and chain
 /// distinct distributions into one. Each joins instead the group of its factor whose mean is
 /// nearest (in units of the factor's pooled standard deviation); only when a factor has no
-/// larger set are its small sets merged among themselves.
+/// larger set are its small sets merged among themselves. A small set never joins a group
+/// holding a set it is apart from; with no other group left, it starts one.
 ///
 /// Sets that `apart(a, b)` says a precondition tells apart (indices into `sets`) are never one
 /// symbol, whatever the merger says: a group of the merger is split by complete linkage, each
@@ -156,13 +157,14 @@ pub fn build_symbols(
         group_sets.sort();
         if tested.len() < members.len() {
             let scale = pooled_moments(&views(sets, &members)).1;
-            let means: Vec<Vec<f64>> = group_sets
+            let mut means: Vec<Vec<f64>> = group_sets
                 .iter()
                 .map(|g| pooled_moments(&views(sets, g)).0)
                 .collect();
             for &i in &small {
                 let m = pooled_moments(&views(sets, &[i])).0;
                 let nearest = (0..group_sets.len())
+                    .filter(|&k| group_sets[k].iter().all(|&j| !apart(i, j)))
                     .map(|k| {
                         let d: f64 = m
                             .iter()
@@ -174,8 +176,12 @@ pub fn build_symbols(
                     })
                     .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
                     .map(|(k, _)| k);
-                if let Some(k) = nearest {
-                    group_sets[k].push(i);
+                match nearest {
+                    Some(k) => group_sets[k].push(i),
+                    None => {
+                        group_sets.push(vec![i]);
+                        means.push(m);
+                    }
                 }
             }
         }

@@ -188,6 +188,7 @@ fn apply_cuts(pipe: &Pipeline, pre: Preconditioned, found: &[Vec<PairCut>]) -> C
     let Partitioned {
         skills: mut per_skill,
         warnings,
+        cells,
         ..
     } = parts;
     for (sp, pieces) in per_skill.iter_mut().zip(per_skill_parts) {
@@ -195,8 +196,10 @@ fn apply_cuts(pipe: &Pipeline, pre: Preconditioned, found: &[Vec<PairCut>]) -> C
     }
     // Pieces follow their parents in skill order, so the numbering of `Partitioned::new` is
     // the order they were pushed in.
+    let mut parts = Partitioned::new(per_skill, warnings);
+    parts.cells = cells;
     CutPartitions {
-        parts: Partitioned::new(per_skill, warnings),
+        parts,
         preconditions: new_pre,
         cut_by: new_cut_by,
     }

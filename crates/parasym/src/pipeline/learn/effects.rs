@@ -30,8 +30,9 @@ pub(crate) struct Effects {
 }
 
 /// Stage 3: the factors of the partitions' effect masks, the grounding sets, and the symbols
-/// the setup's merger makes of them. Two effect sets on opposite sides of one intersection cut
-/// that the cut's next precondition tells apart ([`cut_sides`], [`apart`]) stay two symbols.
+/// the setup's merger makes of them. Two sets in different initiation cells of their factor
+/// ([`set_cells`]) stay two symbols, and so do two effect sets on opposite sides of one
+/// intersection cut that the cut's next precondition tells apart ([`cut_sides`], [`apart`]).
 pub(super) fn symbols(
     pipe: &Pipeline,
     setup: &Setup<'_>,
@@ -44,8 +45,9 @@ pub(super) fn symbols(
         .collect();
     let factors = factors(data.state_space().dim(), &masks);
     let starts = data.episode_starts();
-    let (sets, start_members) =
-        grounding_sets(data, parts, &factors, &setup.start_clusters, &starts)?;
+    let (sets, start_members) = grounding_sets(data, parts, &factors, setup, &starts)?;
+    let cell_of = set_cells(&parts.cells, &factors, &sets);
+    let unit = setup.cluster_unit();
     let _s = tracing::info_span!("effects", sets = sets.len()).entered();
     let ranges: Vec<ThetaRange> = (0..parts.len())
         .map(|i| parts.part(i).theta_range.clone())
@@ -53,7 +55,9 @@ pub(super) fn symbols(
     let sides = cut_sides(&cut.cut_by, &ranges, &sets);
     let accepted = acceptance(cut, &sets, &sides);
     let min_gain = pipe.intersection.min_gain;
-    let apart = |a: usize, b: usize| apart(&sides, &accepted, min_gain, a, b);
+    let apart = |a: usize, b: usize| {
+        cell_of[a].apart(&cell_of[b], unit) || apart(&sides, &accepted, min_gain, a, b)
+    };
     let (groundings, of_set) = build_symbols(
         &sets,
         factors.len(),
@@ -99,6 +103,57 @@ fn acceptance(
                 })
                 .collect(),
             Source::Start => Default::default(),
+        })
+        .collect()
+}
+
+/// A grounding set's place among the initiation cells ([`partition::Cells`]): per variable of
+/// its factor that has a bound, the cell most of its samples lie in (of equally many, the
+/// lowest) and the range of its values there.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct SetCells(Vec<(usize, f64, f64)>);
+
+impl SetCells {
+    /// Whether two sets of one factor lie in different cells of a variable on which, taken
+    /// together, they spread wider than `unit` (the clustering scale): a bound inside what the
+    /// clustering calls one situation does not part its sets.
+    fn apart(&self, other: &SetCells, unit: f64) -> bool {
+        self.0
+            .iter()
+            .zip(&other.0)
+            .any(|(&(ca, la, ha), &(cb, lb, hb))| ca != cb && ha.max(hb) - la.min(lb) > unit)
+    }
+}
+
+/// Each set's [`SetCells`]. A refined outcome's set lies wholly in one cell; a start set is
+/// split by cell when it is made ([`grounding_sets`]).
+fn set_cells(cells: &partition::Cells, factors: &[Factor], sets: &[GroundingSet]) -> Vec<SetCells> {
+    sets.iter()
+        .map(|set| {
+            let vars = &factors[set.factor].variables;
+            SetCells(
+                (0..vars.len())
+                    .filter(|&c| !cells.thresholds(vars[c]).is_empty())
+                    .map(|c| {
+                        let column = set.samples.column(c);
+                        let mut counts: std::collections::BTreeMap<usize, usize> =
+                            Default::default();
+                        for &x in column {
+                            *counts.entry(cells.cell(vars[c], x)).or_default() += 1;
+                        }
+                        let cell = counts
+                            .into_iter()
+                            .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
+                            .map_or(0, |(k, _)| k);
+                        let (lo, hi) = column
+                            .iter()
+                            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+                                (l.min(x), h.max(x))
+                            });
+                        (cell, lo, hi)
+                    })
+                    .collect(),
+            )
         })
         .collect()
 }
@@ -157,13 +212,13 @@ fn cut_sides(
 }
 
 /// The grounding sets: per factor, the start states (the first state of every episode) cut into
-/// DBSCAN clusters (noise left out; all of them when all are noise), then every outcome's next
-/// states on each factor it changes.
+/// DBSCAN clusters (noise left out; all of them when all are noise), each split by initiation
+/// cell ([`by_cell`]), then every outcome's next states on each factor it changes.
 fn grounding_sets(
     data: &Dataset,
     parts: &Partitioned,
     factors: &[Factor],
-    start_clusters: &partition::Dbscan,
+    setup: &Setup<'_>,
     starts: &[usize],
 ) -> Result<(Vec<GroundingSet>, Vec<Vec<usize>>), Error> {
     let mut sets = Vec::new();
@@ -176,7 +231,7 @@ fn grounding_sets(
         if rows.nrows() == 0 {
             continue;
         }
-        let clustering = start_clusters.fit(rows.view()).map_err(|e| {
+        let clustering = setup.start_clusters.fit(rows.view()).map_err(|e| {
             Error::stage_failed(
                 Stage::Effects,
                 format!(
@@ -186,17 +241,12 @@ fn grounding_sets(
                 e,
             )
         })?;
-        let clusters = clustering.clusters();
+        let mut clusters = clustering.clusters();
         if clusters.is_empty() {
-            members_of.push((0..rows.nrows()).collect());
-            sets.push(GroundingSet {
-                factor: f,
-                samples: rows,
-                source: Source::Start,
-            });
-            continue;
+            clusters = vec![(0..rows.nrows()).collect()];
         }
-        for members in clusters {
+        let unit = setup.cluster_unit();
+        for members in by_cell(&parts.cells, &factor.variables, &rows, clusters, unit) {
             members_of.push(members.clone());
             sets.push(GroundingSet {
                 factor: f,
@@ -235,6 +285,46 @@ fn grounding_sets(
         }
     }
     Ok((sets, members_of))
+}
+
+/// `clusters` (row indices into `rows`, a factor's values) each split by the initiation cell of
+/// its rows on the factor's `variables` that have a bound and on which the cluster spreads
+/// wider than `unit`, parts in order of their first row.
+fn by_cell(
+    cells: &partition::Cells,
+    variables: &[usize],
+    rows: &ndarray::Array2<f64>,
+    clusters: Vec<Vec<usize>>,
+    unit: f64,
+) -> Vec<Vec<usize>> {
+    let mut out = Vec::new();
+    for members in clusters {
+        let cut: Vec<usize> = (0..variables.len())
+            .filter(|&c| {
+                !cells.thresholds(variables[c]).is_empty()
+                    && partition::cells::spread(members.iter().map(|&r| rows[[r, c]])) > unit
+            })
+            .collect();
+        if cut.is_empty() {
+            out.push(members);
+            continue;
+        }
+        let key = |r: usize| -> Vec<usize> {
+            cut.iter()
+                .map(|&c| cells.cell(variables[c], rows[[r, c]]))
+                .collect()
+        };
+        let mut parts: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+        for r in members {
+            let k = key(r);
+            match parts.iter_mut().find(|(pk, _)| *pk == k) {
+                Some((_, m)) => m.push(r),
+                None => parts.push((k, vec![r])),
+            }
+        }
+        out.extend(parts.into_iter().map(|(_, m)| m));
+    }
+    out
 }
 
 /// The situations the episodes start in: per episode, the symbol of each factor holding its

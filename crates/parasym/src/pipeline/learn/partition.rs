@@ -70,6 +70,17 @@ impl<'a> Setup<'a> {
         }
     }
 
+    /// The clustering scale in the units of [`Setup::data`]: 1 when it was chosen from the
+    /// data (the data is then in its units), else the start-state DBSCAN's ε. A bound of an
+    /// initiation set cuts only spreads wider than it ([`partition::refine_outcomes`]).
+    pub(super) fn cluster_unit(&self) -> f64 {
+        if self.auto.is_some() {
+            1.0
+        } else {
+            self.start_clusters.params().eps
+        }
+    }
+
     /// The resolution chosen from the data, when it was.
     pub(super) fn resolution(&self) -> Option<&[f64]> {
         self.auto.as_ref().map(|a| a.resolution.as_slice())
@@ -83,6 +94,8 @@ pub(crate) struct Partitioned {
     /// Per partition of the model, its skill (index into `skills`) and its index there.
     flat: Vec<(usize, usize)>,
     pub(super) warnings: Vec<LearnWarning>,
+    /// Where the skills' initiation sets end (no cut when the rule is off).
+    pub(crate) cells: partition::Cells,
 }
 
 impl Partitioned {
@@ -97,6 +110,7 @@ impl Partitioned {
             skills,
             flat,
             warnings,
+            cells: partition::Cells::default(),
         }
     }
 
@@ -122,15 +136,30 @@ impl Partitioned {
     }
 }
 
-/// Stage 1: every skill partitioned ([`partition_skills`]); an error naming each skill's
-/// reason when none kept a partition.
+/// Stage 1: every skill partitioned ([`partition_skills`]), and each outcome whose next states
+/// straddle a bound of some skill's initiation set split at it ([`partition::refine_outcomes`]
+/// with the data's [`partition::Cells`], when [`Pipeline::initiation_cells`] is set); an error
+/// naming each skill's reason when none kept a partition.
 pub(super) fn partition(setup: &Setup<'_>) -> Result<Partitioned, Error> {
     let _s = tracing::info_span!("partition").entered();
-    let (skills, warnings) = partition_skills(
+    let data = setup.data();
+    let per_skill = (0..data.skills().len())
+        .into_par_iter()
+        .map(|k| data.skill_data(SkillId(k as u32)))
+        .collect::<Result<Vec<SkillData>, _>>()?;
+    let cells = match &setup.pipe.initiation_cells {
+        Some(params) => {
+            partition::Cells::of_skills(data.state_space().dim(), &per_skill, params)
+                .map_err(|e| Error::stage_failed(Stage::Partition, "initiation cells", e))?
+        }
+        None => partition::Cells::none(data.state_space().dim()),
+    };
+    let (mut skills, warnings) = partition_skills(
         setup.pipe,
         setup.partitioner(),
         setup.auto.as_ref(),
-        setup.data(),
+        data,
+        per_skill,
     )?;
     for w in &warnings {
         tracing::warn!("{w}");
@@ -138,7 +167,20 @@ pub(super) fn partition(setup: &Setup<'_>) -> Result<Partitioned, Error> {
     if skills.is_empty() {
         return Err(no_partition(&warnings));
     }
-    Ok(Partitioned::new(skills, warnings))
+    if !cells.is_empty() {
+        let (min, unit) = (setup.pipe.min_partition_samples, setup.cluster_unit());
+        for sp in &mut skills {
+            let refined: Vec<Partition> = sp
+                .partitions
+                .iter()
+                .map(|p| partition::refine_outcomes(&sp.data, p, &cells, min, unit))
+                .collect();
+            sp.partitions = refined;
+        }
+    }
+    let mut parts = Partitioned::new(skills, warnings);
+    parts.cells = cells;
+    Ok(parts)
 }
 
 /// A skill's partitions, or `None` when the skill is left out, with what was left out.
@@ -169,10 +211,12 @@ fn partition_skills(
     partitioner: &dyn Partitioner,
     auto: Option<&ScaleStages>,
     data: &Dataset,
+    per_skill: Vec<SkillData>,
 ) -> Result<(Vec<SkillPartitions>, Vec<LearnWarning>), Error> {
-    let per: Vec<Result<SkillOutcome, Error>> = (0..data.skills().len())
+    let per: Vec<Result<SkillOutcome, Error>> = per_skill
         .into_par_iter()
-        .map(|k| partition_skill(pipe, partitioner, auto, data, k))
+        .enumerate()
+        .map(|(k, sd)| partition_skill(pipe, partitioner, auto, data, k, sd))
         .collect();
     let mut kept = Vec::new();
     let mut warnings = Vec::new();
@@ -190,9 +234,8 @@ fn partition_skill(
     auto: Option<&ScaleStages>,
     data: &Dataset,
     k: usize,
+    sd: SkillData,
 ) -> Result<SkillOutcome, Error> {
-    let id = SkillId(k as u32);
-    let sd = data.skill_data(id)?;
     let skill = data.skills()[k].name.clone();
     let executed = sd.executed.iter().filter(|&&e| e).count();
     if executed == 0 {
