@@ -189,70 +189,108 @@ fn widening(sigmas: f64, sigma: f64, at: f64) -> f64 {
     (sigmas * sigma).max(1e-9 * at.abs().max(1.0))
 }
 
-/// Where a skill's initiation set ends, per state variable, as thresholds of [`Cells`]: for
-/// variable v, the least value of v over the start states where the skill ran, minus the
-/// widening (a value at or above it lies inside), and the greatest plus the widening (a value
-/// at or above it lies beyond), each kept only when at least `min_misses` tries that failed lie
-/// beyond it on v and within the runs' widened bounds on every other variable: the failures
-/// that v alone explains. A disk of reach gives the bounds of its enclosing box on both of
-/// its variables; a skill that runs anywhere gives none.
+/// Where a skill's initiation set ends, per state variable, as thresholds of [`Cells`]: the
+/// bounds of [`RunRegion::of_skill`], a lower bound as the least value inside, an upper one as
+/// the least value beyond.
 ///
 /// # Errors
 /// Bad `params`.
 pub fn initiation_thresholds(data: &SkillData, params: &CellParams) -> Result<Vec<Vec<f64>>> {
-    let params = params.check()?;
-    let dim = data.before.ncols();
-    let mut out = vec![Vec::new(); dim];
-    let runs: Vec<usize> = (0..data.len()).filter(|&i| data.executed[i]).collect();
-    let fails: Vec<usize> = (0..data.len()).filter(|&i| !data.executed[i]).collect();
-    if runs.len() < params.min_misses || fails.len() < params.min_misses {
-        return Ok(out);
-    }
-    let bounds: Vec<(f64, f64)> = (0..dim)
-        .map(|v| {
-            let (lo, hi) = runs
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &i| {
-                    let x = data.before[[i, v]];
-                    (l.min(x), h.max(x))
-                });
-            let sigma = data.noise.get(v).copied().unwrap_or(0.0);
-            (
-                lo - widening(params.noise_sigmas, sigma, lo),
-                hi + widening(params.noise_sigmas, sigma, hi),
-            )
-        })
-        .collect();
-    // Per variable, the failures beyond each bound that no other variable explains.
-    let mut below = vec![0usize; dim];
-    let mut above = vec![0usize; dim];
-    for &i in &fails {
-        let mut outside = None;
-        let mut count = 0;
-        for (v, &(lo, hi)) in bounds.iter().enumerate() {
-            let x = data.before[[i, v]];
-            if x < lo || x >= hi {
-                count += 1;
-                outside = Some((v, x < lo));
+    Ok(RunRegion::of_skill(data, params)?
+        .bounds
+        .into_iter()
+        .map(|(lo, hi)| lo.into_iter().chain(hi).collect())
+        .collect())
+}
+
+/// The box of states where a skill was seen to run, on the variables its failures say it
+/// depends on: per state variable, a lower bound (a value at or above it lies inside) and an
+/// upper bound (a value at or above it lies beyond), each `None` where nothing bounds it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunRegion {
+    /// Per state variable, (lower, upper).
+    pub bounds: Vec<(Option<f64>, Option<f64>)>,
+}
+
+impl RunRegion {
+    /// The region of the skill whose tries are `data`: for variable v, the least value of v
+    /// over the start states where the skill ran, minus the widening, and the greatest plus
+    /// the widening (`noise_sigmas`·σ, at least 10⁻⁹ of the bound's magnitude), each kept only
+    /// when at least `min_misses` tries that failed lie beyond it on v and within the runs'
+    /// widened bounds on every other variable: the failures that v alone explains. A disk of
+    /// reach gives the bounds of its enclosing box on both of its variables; a skill that runs
+    /// anywhere gives none.
+    ///
+    /// # Errors
+    /// Bad `params`.
+    pub fn of_skill(data: &SkillData, params: &CellParams) -> Result<Self> {
+        let params = params.check()?;
+        let dim = data.before.ncols();
+        let mut out = vec![(None, None); dim];
+        let runs: Vec<usize> = (0..data.len()).filter(|&i| data.executed[i]).collect();
+        let fails: Vec<usize> = (0..data.len()).filter(|&i| !data.executed[i]).collect();
+        if runs.len() < params.min_misses || fails.len() < params.min_misses {
+            return Ok(Self { bounds: out });
+        }
+        let bounds: Vec<(f64, f64)> = (0..dim)
+            .map(|v| {
+                let (lo, hi) =
+                    runs.iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &i| {
+                            let x = data.before[[i, v]];
+                            (l.min(x), h.max(x))
+                        });
+                let sigma = data.noise.get(v).copied().unwrap_or(0.0);
+                (
+                    lo - widening(params.noise_sigmas, sigma, lo),
+                    hi + widening(params.noise_sigmas, sigma, hi),
+                )
+            })
+            .collect();
+        // Per variable, the failures beyond each bound that no other variable explains.
+        let mut below = vec![0usize; dim];
+        let mut above = vec![0usize; dim];
+        for &i in &fails {
+            let mut outside = None;
+            let mut count = 0;
+            for (v, &(lo, hi)) in bounds.iter().enumerate() {
+                let x = data.before[[i, v]];
+                if x < lo || x >= hi {
+                    count += 1;
+                    outside = Some((v, x < lo));
+                }
+            }
+            if let (1, Some((v, low))) = (count, outside) {
+                if low {
+                    below[v] += 1;
+                } else {
+                    above[v] += 1;
+                }
             }
         }
-        if let (1, Some((v, low))) = (count, outside) {
-            if low {
-                below[v] += 1;
-            } else {
-                above[v] += 1;
+        for v in 0..dim {
+            if below[v] >= params.min_misses {
+                out[v].0 = Some(bounds[v].0);
+            }
+            if above[v] >= params.min_misses {
+                out[v].1 = Some(bounds[v].1);
             }
         }
+        Ok(Self { bounds: out })
     }
-    for v in 0..dim {
-        if below[v] >= params.min_misses {
-            out[v].push(bounds[v].0);
-        }
-        if above[v] >= params.min_misses {
-            out[v].push(bounds[v].1);
-        }
+
+    /// Whether no variable is bounded (the skill runs anywhere the data went).
+    pub fn is_unbounded(&self) -> bool {
+        self.bounds.iter().all(|b| b.0.is_none() && b.1.is_none())
     }
-    Ok(out)
+
+    /// Whether `state` lies inside every bound.
+    pub fn contains(&self, state: &[f64]) -> bool {
+        self.bounds
+            .iter()
+            .zip(state)
+            .all(|(&(lo, hi), &x)| lo.is_none_or(|l| x >= l) && hi.is_none_or(|h| x < h))
+    }
 }
 
 /// `part` with each outcome whose next states fall into more than one cell of `cells` (on the
@@ -368,6 +406,14 @@ mod tests {
         assert!((t[1][1] - 0.20).abs() < 0.011 + 0.003, "{:?}", t[1]);
         // A variable the skill does not depend on (constant here) is not cut.
         assert!(t[2].is_empty());
+        let region = RunRegion::of_skill(&data, &CellParams::default()).unwrap();
+        assert!(region.contains(&[0.22, 0.12, 0.5]));
+        assert!(
+            region.contains(&[0.16, 0.06, 9.0]),
+            "a corner of the box, any third value"
+        );
+        assert!(!region.contains(&[0.10, 0.12, 0.5]));
+        assert!(!region.contains(&[0.22, 0.25, 0.5]));
         let cells = Cells::of_skills(3, [&data], &CellParams::default()).unwrap();
         assert_eq!(cells.cell(0, 0.0), 0);
         assert_eq!(cells.cell(0, 0.22), 1);

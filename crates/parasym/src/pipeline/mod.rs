@@ -18,6 +18,7 @@ mod learn;
 pub mod operators;
 pub mod preset;
 pub mod reach;
+pub mod subgoal;
 pub mod symbols;
 pub mod theta;
 
@@ -253,6 +254,11 @@ pub struct Pipeline {
     /// another skill's effect, becomes a symbol. `None` keeps every outcome whole. Default
     /// [`partition::CellParams::default`].
     pub initiation_cells: Option<partition::CellParams>,
+    /// When set (and [`Pipeline::initiation_cells`] is), the operators that set up each skill
+    /// whose initiation set the data bounds are added to the model ([`subgoal`]: Inter(o_i, θ,
+    /// o_j, Z) over θ of any dimension, with its θ box on Lemma 1's grid). Default
+    /// [`reach::ReachParams::default`].
+    pub subgoal_operators: Option<reach::ReachParams>,
     /// Base seed of every stochastic stage.
     pub seed: u64,
     /// Progress reports, if wanted.
@@ -269,6 +275,7 @@ impl std::fmt::Debug for Pipeline {
             .field("start_clusters", &self.start_clusters)
             .field("auto_scale", &self.auto_scale)
             .field("initiation_cells", &self.initiation_cells)
+            .field("subgoal_operators", &self.subgoal_operators)
             .field("seed", &self.seed)
             .finish_non_exhaustive()
     }
@@ -320,6 +327,7 @@ impl Pipeline {
                 start_clusters: partition::DbscanParams::catapult(),
                 auto_scale: None,
                 initiation_cells: Some(partition::CellParams::default()),
+                subgoal_operators: Some(reach::ReachParams::default()),
                 seed: 0,
                 progress: None,
             },
@@ -635,6 +643,13 @@ impl PipelineBuilder {
     /// outcome whole.
     pub fn initiation_cells(mut self, cells: Option<partition::CellParams>) -> Self {
         self.pipe.initiation_cells = cells;
+        self
+    }
+
+    /// Sets the subgoal operators' settings ([`Pipeline::subgoal_operators`]); `None` adds
+    /// none.
+    pub fn subgoal_operators(mut self, params: Option<reach::ReachParams>) -> Self {
+        self.pipe.subgoal_operators = params;
         self
     }
 

@@ -58,7 +58,7 @@ pub struct ReachParams {
     /// A situation needs at least this many tries that reached the goal. Default 2.
     pub min_hits: usize,
     /// Operators whose probability of reaching the goal is below this are left out (the
-    /// paper's 0.25), and so are those whose lower confidence bound ([`lower_bound`]: the
+    /// paper's 0.25), and so are those whose lower confidence bound (the
     /// posterior mean less two standard errors over the tries it rests on) is: a box one
     /// held-out try supports, (1 + ½)/(1 + 1) = 0.75, has a lower bound of 0.14.
     pub min_probability: f64,
@@ -217,7 +217,7 @@ pub fn reach_goal(
 
 /// The factors skill `id`'s operators read in their preconditions, and those their outcomes
 /// change (each ascending).
-fn skill_factors(learned: &Learned, id: SkillId) -> (Vec<usize>, Vec<usize>) {
+pub(crate) fn skill_factors(learned: &Learned, id: SkillId) -> (Vec<usize>, Vec<usize>) {
     let factor = |s: &SymbolId| learned.groundings.get(s.index()).map(|g| g.factor);
     let mut reads = Vec::new();
     let mut changes = Vec::new();
@@ -254,7 +254,7 @@ fn shared_factors(tries: &[KeptTry], n_factors: usize, index: &SymbolIndex) -> V
 }
 
 /// The tries grouped by their start state's symbols on `factors` (ascending by situation).
-fn situations(
+pub(crate) fn situations(
     tries: &[KeptTry],
     factors: &[usize],
     index: &SymbolIndex,
@@ -273,21 +273,21 @@ fn situations(
 }
 
 /// Where a situation's tries reach the goal.
-struct Reached {
-    range: pamdp_core::ThetaRange,
+pub(crate) struct Reached {
+    pub(crate) range: pamdp_core::ThetaRange,
     /// The tries inside it (of both folds).
-    rows: Vec<usize>,
+    pub(crate) rows: Vec<usize>,
     /// The data's tries the probability rests on (the judging fold's, for a skill with θ).
-    tries: f64,
-    probability: f64,
+    pub(crate) tries: f64,
+    pub(crate) probability: f64,
     /// [`lower_bound`] of `probability` over `tries`.
-    lower: f64,
+    pub(crate) lower: f64,
     /// Lemma 1's K̂ and Δ (in units of the range's width) of the θ search.
-    lipschitz: Option<(f64, f64)>,
+    pub(crate) lipschitz: Option<(f64, f64)>,
 }
 
 /// Step 3–4 of the module docs for the tries `rows` of one situation.
-fn reach_in(
+pub(crate) fn reach_in(
     tries: &[KeptTry],
     hit: &[bool],
     rows: &[usize],
@@ -391,7 +391,7 @@ fn estimate(tries: &[KeptTry], hit: &[bool], rows: &[usize]) -> Option<(f64, f64
 /// of symbols on `changes` after them, an outcome adding those symbols and deleting the
 /// factors' others, its probability its share of `rest`. Tries that could not run change
 /// nothing and give no outcome.
-fn failure_outcomes(
+pub(crate) fn failure_outcomes(
     tries: &[KeptTry],
     hit: &[bool],
     rows: &[usize],

@@ -67,13 +67,31 @@ pub(crate) fn learn(pipe: &Pipeline, data: &Dataset) -> Result<Learned, Error> {
     let operators = clock.run(Stage::Operators, || {
         operator_stage::operators(pipe, setup.data(), &cut, &effects, &searched)
     })?;
-    Ok(model::assemble(
-        pipe,
-        setup,
-        &cut,
-        effects,
-        searched,
-        operators,
-        clock.times,
-    ))
+    let regions = run_regions(pipe, setup.original)?;
+    let learned = model::assemble(pipe, setup, &cut, effects, searched, operators, clock.times);
+    match (&pipe.subgoal_operators, regions) {
+        (Some(params), Some(regions)) => {
+            crate::pipeline::subgoal::add_subgoal_operators(learned, &regions, params)
+        }
+        _ => Ok(learned),
+    }
+}
+
+/// Each skill's run region in the data's own units ([`::partition::RunRegion`]), when the
+/// initiation cells and the subgoal operators are on.
+fn run_regions(
+    pipe: &Pipeline,
+    data: &Dataset,
+) -> Result<Option<Vec<::partition::RunRegion>>, Error> {
+    let (Some(cells), Some(_)) = (&pipe.initiation_cells, &pipe.subgoal_operators) else {
+        return Ok(None);
+    };
+    (0..data.skills().len())
+        .map(|k| {
+            let sd = data.skill_data(pamdp_core::SkillId(k as u32))?;
+            ::partition::RunRegion::of_skill(&sd, cells)
+                .map_err(|e| Error::stage_failed(Stage::Operators, "run regions", e))
+        })
+        .collect::<Result<Vec<_>, Error>>()
+        .map(Some)
 }
