@@ -2,9 +2,10 @@
 //! every length matches, so that planning with and describing a loaded model cannot fail on it.
 
 use pamdp_core::io::{check_spaces, check_theta_range, clip};
-use pamdp_core::{SymbolId, ThetaRange};
+use pamdp_core::{Operator, Skill, SymbolId, ThetaRange};
 
-use crate::pipeline::Learned;
+use crate::pipeline::factors::Factor;
+use crate::pipeline::{Learned, LearnedPartition, SymbolGrounding};
 
 /// Whether every item of `items` is in `of`, both ascending: one walk through both.
 fn is_sorted_subset<T: Ord>(items: &[T], of: &[T]) -> bool {
@@ -26,22 +27,73 @@ pub const PROBABILITY_ROUNDING: f64 = 1e-9;
 /// # Errors
 /// [`pamdp_core::Error::Format`] naming `file` and the first entry at fault.
 pub fn validate(learned: &Learned, file: &str) -> Result<(), pamdp_core::Error> {
-    let bad = |message: String| pamdp_core::Error::Format {
-        file: file.into(),
-        message,
-    };
     check_spaces(file, &learned.state_space, &learned.skills)?;
-    let n = learned.state_space.dim();
-    let skills = &learned.skills;
     let model = &learned.model;
-    let symbols = model.symbols.len();
-    if model.skills.len() != skills.len()
-        || model.skills.iter().zip(skills).any(|(a, b)| *a != b.name)
-    {
-        return Err(bad(format!(
+    let checks = Checks {
+        file,
+        n: learned.state_space.dim(),
+        skills: &learned.skills,
+        symbols: model.symbols.len(),
+    };
+    checks.skill_names(&model.skills)?;
+    for (i, s) in model.symbols.iter().enumerate() {
+        if s.id.index() != i {
+            return Err(checks.bad(format!("symbol {i} carries the id {}", s.id.0)));
+        }
+        checks.variables(&format!("symbol {i} (`{}`)", clip(&s.name)), &s.variables)?;
+    }
+    for (f, factor) in learned.factors.iter().enumerate() {
+        checks.variables(&format!("factor {f}"), &factor.variables)?;
+    }
+    checks.groundings(&learned.groundings, &learned.factors)?;
+    for (i, lp) in learned.partitions.iter().enumerate() {
+        checks.partition(i, lp)?;
+    }
+    for (i, op) in model.operators.iter().enumerate() {
+        checks.operator(i, op, learned.partitions.len())?;
+    }
+    for &s in &learned.start_symbols {
+        checks.symbol("the start state", s)?;
+    }
+    if let Some(images) = &learned.images {
+        let dims: Vec<usize> = checks.skills.iter().map(|s| s.parameters.dim()).collect();
+        images.check(checks.n, &dims).map_err(|m| {
+            checks.bad(format!(
+                "the images (the data's tries a plan is carried through): {m}"
+            ))
+        })?;
+    }
+    Ok(())
+}
+
+/// What a model's entries are checked against: the file named in errors, the number of state
+/// variables, the skills and the number of symbols.
+struct Checks<'a> {
+    file: &'a str,
+    n: usize,
+    skills: &'a [Skill],
+    symbols: usize,
+}
+
+impl Checks<'_> {
+    /// The format error naming the file, with `message`.
+    fn bad(&self, message: String) -> pamdp_core::Error {
+        pamdp_core::Error::Format {
+            file: self.file.into(),
+            message,
+        }
+    }
+
+    /// Whether the symbolic model names the skills, in order.
+    fn skill_names(&self, names: &[String]) -> Result<(), pamdp_core::Error> {
+        let skills = self.skills;
+        if names.len() == skills.len() && names.iter().zip(skills).all(|(a, b)| *a == b.name) {
+            return Ok(());
+        }
+        Err(self.bad(format!(
             "the symbolic model names {} skill(s) [{}], the model file has {} [{}]",
-            model.skills.len(),
-            clip(&model.skills.join(", ")),
+            names.len(),
+            clip(&names.join(", ")),
             skills.len(),
             clip(
                 &skills
@@ -50,88 +102,106 @@ pub fn validate(learned: &Learned, file: &str) -> Result<(), pamdp_core::Error> 
                     .collect::<Vec<_>>()
                     .join(", ")
             )
-        )));
+        )))
     }
-    let variables = |what: &str, vars: &[usize]| match vars.iter().find(|&&v| v >= n) {
-        Some(v) => Err(bad(format!(
-            "{what} speaks of state variable {v}, but the state has {n} variable(s)"
-        ))),
-        None => Ok(()),
-    };
-    let symbol = |what: &str, s: SymbolId| {
+
+    /// Whether every state variable `what` speaks of is one of the state's.
+    fn variables(&self, what: &str, vars: &[usize]) -> Result<(), pamdp_core::Error> {
+        let n = self.n;
+        match vars.iter().find(|&&v| v >= n) {
+            Some(v) => Err(self.bad(format!(
+                "{what} speaks of state variable {v}, but the state has {n} variable(s)"
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    /// Whether the symbol `what` names is one of the model's.
+    fn symbol(&self, what: &str, s: SymbolId) -> Result<(), pamdp_core::Error> {
+        let symbols = self.symbols;
         if s.index() < symbols {
             Ok(())
         } else {
-            Err(bad(format!(
+            Err(self.bad(format!(
                 "{what} names symbol {}, but the model has {symbols} symbol(s)",
                 s.0
             )))
         }
-    };
-    let skill = |what: &str, s: pamdp_core::SkillId| {
-        skills.get(s.index()).ok_or_else(|| {
-            bad(format!(
+    }
+
+    /// The skill `what` runs, when it is one of the model's.
+    fn skill(&self, what: &str, s: pamdp_core::SkillId) -> Result<&Skill, pamdp_core::Error> {
+        self.skills.get(s.index()).ok_or_else(|| {
+            self.bad(format!(
                 "{what} runs skill {}, but the model has {} skill(s)",
                 s.0,
-                skills.len()
+                self.skills.len()
             ))
         })
-    };
-    let range = |what: &str, r: &ThetaRange, skill: &pamdp_core::Skill| {
+    }
+
+    /// Whether `r` is a θ range of `skill`'s parameters ([`check_theta_range`]).
+    fn range(&self, what: &str, r: &ThetaRange, skill: &Skill) -> Result<(), pamdp_core::Error> {
         check_theta_range(r, &skill.parameters)
-            .map_err(|m| bad(format!("{what} (skill `{}`): {m}", clip(&skill.name))))
-    };
-    for (i, s) in model.symbols.iter().enumerate() {
-        if s.id.index() != i {
-            return Err(bad(format!("symbol {i} carries the id {}", s.id.0)));
-        }
-        variables(&format!("symbol {i} (`{}`)", clip(&s.name)), &s.variables)?;
+            .map_err(|m| self.bad(format!("{what} (skill `{}`): {m}", clip(&skill.name))))
     }
-    for (f, factor) in learned.factors.iter().enumerate() {
-        variables(&format!("factor {f}"), &factor.variables)?;
-    }
-    if learned.groundings.len() != symbols {
-        return Err(bad(format!(
-            "{} grounding(s) for {symbols} symbol(s)",
-            learned.groundings.len()
-        )));
-    }
-    for (i, g) in learned.groundings.iter().enumerate() {
-        let factor = learned.factors.get(g.factor).ok_or_else(|| {
-            bad(format!(
-                "the grounding of symbol {i} is over factor {}, but the model has {} factor(s)",
-                g.factor,
-                learned.factors.len()
-            ))
-        })?;
-        if g.samples.ncols() != factor.variables.len() {
-            return Err(bad(format!(
-                "the grounding of symbol {i} has {} column(s), but its factor {} has {} \
-                 variable(s)",
-                g.samples.ncols(),
-                g.factor,
-                factor.variables.len()
+
+    /// Whether there is one grounding per symbol, each over a known factor, as wide as the
+    /// factor, with finite samples.
+    fn groundings(
+        &self,
+        groundings: &[SymbolGrounding],
+        factors: &[Factor],
+    ) -> Result<(), pamdp_core::Error> {
+        let symbols = self.symbols;
+        if groundings.len() != symbols {
+            return Err(self.bad(format!(
+                "{} grounding(s) for {symbols} symbol(s)",
+                groundings.len()
             )));
         }
-        if let Some(v) = g.samples.iter().find(|v| !v.is_finite()) {
-            return Err(bad(format!(
-                "the grounding of symbol {i} holds the non-finite value {v}"
-            )));
+        for (i, g) in groundings.iter().enumerate() {
+            let factor = factors.get(g.factor).ok_or_else(|| {
+                self.bad(format!(
+                    "the grounding of symbol {i} is over factor {}, but the model has {} \
+                     factor(s)",
+                    g.factor,
+                    factors.len()
+                ))
+            })?;
+            if g.samples.ncols() != factor.variables.len() {
+                return Err(self.bad(format!(
+                    "the grounding of symbol {i} has {} column(s), but its factor {} has {} \
+                     variable(s)",
+                    g.samples.ncols(),
+                    g.factor,
+                    factor.variables.len()
+                )));
+            }
+            if let Some(v) = g.samples.iter().find(|v| !v.is_finite()) {
+                return Err(self.bad(format!(
+                    "the grounding of symbol {i} holds the non-finite value {v}"
+                )));
+            }
         }
+        Ok(())
     }
-    let partitions = learned.partitions.len();
-    for (i, lp) in learned.partitions.iter().enumerate() {
+
+    /// Whether partition `i` runs a known skill, its θ ranges and θ curve fit the skill's
+    /// parameters, and each outcome speaks of state variables and holds samples among the
+    /// partition's.
+    fn partition(&self, i: usize, lp: &LearnedPartition) -> Result<(), pamdp_core::Error> {
         let p = &lp.partition;
         let what = format!("partition {i}");
-        let s = skill(&what, p.skill)?;
-        range(&what, &p.theta_range, s)?;
-        range(&format!("{what}'s searched range"), &lp.theta_range, s)?;
+        let s = self.skill(&what, p.skill)?;
+        self.range(&what, &p.theta_range, s)?;
+        self.range(&format!("{what}'s searched range"), &lp.theta_range, s)?;
         if let Some((theta, _)) = lp
             .theta_curve
             .iter()
             .find(|(t, y)| t.len() != s.parameters.dim() || !y.is_finite())
         {
-            return Err(bad(format!(
+            return Err(self.bad(format!(
                 "{what}'s θ curve has a point of {} dimension(s) or a non-finite value; the \
                  skill has {}",
                 theta.len(),
@@ -150,33 +220,44 @@ pub fn validate(learned: &Learned, file: &str) -> Result<(), pamdp_core::Error> 
             &sorted
         };
         for (k, o) in p.outcomes.iter().enumerate() {
-            variables(&format!("{what}, outcome {k}"), &o.mask)?;
+            self.variables(&format!("{what}, outcome {k}"), &o.mask)?;
             if o.samples.is_sorted() && is_sorted_subset(&o.samples, samples) {
                 continue;
             }
             if let Some(x) = o.samples.iter().find(|x| samples.binary_search(x).is_err()) {
-                return Err(bad(format!(
+                return Err(self.bad(format!(
                     "{what}, outcome {k} holds sample {x}, which is not among the partition's \
                      {} sample(s)",
                     p.samples.len()
                 )));
             }
         }
+        Ok(())
     }
-    for (i, op) in model.operators.iter().enumerate() {
+
+    /// Whether operator `i` runs a known skill over a θ range of its parameters, names known
+    /// symbols, has finite rewards and outcome probabilities that sum to at most 1 (within
+    /// [`PROBABILITY_ROUNDING`]), and was built from partitions among the model's
+    /// `partitions`.
+    fn operator(
+        &self,
+        i: usize,
+        op: &Operator,
+        partitions: usize,
+    ) -> Result<(), pamdp_core::Error> {
         let what = format!("operator {i} (`{}`)", clip(&op.name));
-        let s = skill(&what, op.skill)?;
-        range(&what, &op.theta_range, s)?;
+        let s = self.skill(&what, op.skill)?;
+        self.range(&what, &op.theta_range, s)?;
         for l in &op.precondition {
-            symbol(&format!("{what}'s precondition"), l.symbol)?;
+            self.symbol(&format!("{what}'s precondition"), l.symbol)?;
         }
         for (k, o) in op.outcomes.iter().enumerate() {
             let w = format!("{what}, outcome {k}");
             for &x in o.add.iter().chain(&o.delete) {
-                symbol(&w, x)?;
+                self.symbol(&w, x)?;
             }
             if !o.reward.is_finite() {
-                return Err(bad(format!("{w} has the reward {}", o.reward)));
+                return Err(self.bad(format!("{w} has the reward {}", o.reward)));
             }
         }
         // Each probability is in [0, 1] (the type refuses others when decoding); their sum
@@ -188,30 +269,19 @@ pub fn validate(learned: &Learned, file: &str) -> Result<(), pamdp_core::Error> 
                 .iter()
                 .map(|o| o.probability.get().to_string())
                 .collect();
-            return Err(bad(format!(
+            return Err(self.bad(format!(
                 "{what}'s outcome probabilities sum to {total} ({}), more than 1",
                 clip(&each.join(" + "))
             )));
         }
         if let Some(p) = op.partitions.iter().find(|&&p| p as usize >= partitions) {
-            return Err(bad(format!(
+            return Err(self.bad(format!(
                 "{what} was built from partition {p}, but the model has {partitions} \
                  partition(s)"
             )));
         }
+        Ok(())
     }
-    for &s in &learned.start_symbols {
-        symbol("the start state", s)?;
-    }
-    if let Some(images) = &learned.images {
-        let dims: Vec<usize> = skills.iter().map(|s| s.parameters.dim()).collect();
-        images.check(n, &dims).map_err(|m| {
-            bad(format!(
-                "the images (the data's tries a plan is carried through): {m}"
-            ))
-        })?;
-    }
-    Ok(())
 }
 
 #[cfg(test)]
