@@ -82,6 +82,44 @@ struct SkillTries {
 }
 
 impl SkillTries {
+    /// The kept tries of skill `k` of `data`: at most [`MAX_TRIES_PER_KIND`] of each kind
+    /// (executed, not executed), subsampled with `r`, in data order; each try's changes are
+    /// those beyond `floor` (per variable).
+    fn keep(data: &Dataset, k: usize, floor: &[f64], r: &mut pamdp_core::rng::SeedRng) -> Self {
+        let (before, theta) = (data.before(), data.theta());
+        let of_skill = |ran: bool| -> Vec<usize> {
+            (0..data.len())
+                .filter(|&i| data.skill_ids()[i].index() == k && data.executed()[i] == ran)
+                .collect()
+        };
+        let (ran, w_ran) = subsample(of_skill(true), MAX_TRIES_PER_KIND, r);
+        let (not, w_not) = subsample(of_skill(false), MAX_TRIES_PER_KIND, r);
+        let mut rows: Vec<usize> = ran.into_iter().chain(not).collect();
+        rows.sort_unstable();
+        let executed: Vec<bool> = rows.iter().map(|&i| data.executed()[i]).collect();
+        let changes: Vec<Vec<(u32, f32)>> =
+            rows.iter().map(|&i| try_changes(data, i, floor)).collect();
+        let theta_dim = data.skills()[k].parameters.dim();
+        SkillTries {
+            theta_dim,
+            before: flat_rows(before, &rows),
+            changes,
+            theta: rows
+                .iter()
+                .flat_map(|&i| {
+                    theta
+                        .row(i)
+                        .iter()
+                        .take(theta_dim)
+                        .copied()
+                        .collect::<Vec<_>>()
+                })
+                .collect(),
+            executed,
+            weight: [w_ran, w_not],
+        }
+    }
+
     fn len(&self) -> usize {
         self.executed.len()
     }
@@ -89,6 +127,19 @@ impl SkillTries {
     /// How many of the data's tries try `i` stands for.
     fn weight_of(&self, i: usize) -> f64 {
         self.weight[usize::from(!self.executed[i])]
+    }
+
+    /// The tries with θ in `range` (every try when the range has no dimensions, or not as
+    /// many as the skill's θ).
+    fn in_range(&self, range: &pamdp_core::ThetaRange) -> Vec<usize> {
+        let d = self.theta_dim;
+        (0..self.len())
+            .filter(|&i| {
+                range.dim() == 0
+                    || range.dim() != d
+                    || range.contains(&self.theta[i * d..(i + 1) * d])
+            })
+            .collect()
     }
 }
 
@@ -146,18 +197,8 @@ impl Images {
     /// `resolution` is the clustering scale of each variable when chosen from the data.
     pub fn from_dataset(data: &Dataset, resolution: Option<&[f64]>, seed: u64) -> Self {
         let before = data.before();
-        let after = data.after();
-        let theta = data.theta();
         let variables = before.ncols();
-        let scale: Vec<f64> = match resolution {
-            Some(r) if r.len() == variables => r
-                .iter()
-                .map(|&x| if x.is_finite() && x > 0.0 { x } else { 1.0 })
-                .collect(),
-            _ => (0..variables)
-                .map(|v| spread(before.column(v).iter().copied()))
-                .collect(),
-        };
+        let scale = distance_scale(before, resolution);
         // A change within the sensor's noise is a reading error, not the try's effect: it is
         // not copied (partition's effect masks draw the same line).
         let floor: Vec<f64> = data
@@ -166,70 +207,11 @@ impl Images {
             .map(|&sigma| partition::params::DEFAULT_NOISE_SIGMAS * sigma)
             .collect();
         let mut r = pamdp_core::rng::task_rng(seed, 0x1_4a6e);
-        let mut keep = |rows: Vec<usize>, max: usize| -> (Vec<usize>, f64) {
-            let n = rows.len();
-            if n <= max {
-                return (rows, 1.0);
-            }
-            let mut rows = rows;
-            // A partial Fisher–Yates shuffle, then the kept rows in data order.
-            for i in 0..max {
-                let j = r.random_range(i..n);
-                rows.swap(i, j);
-            }
-            rows.truncate(max);
-            rows.sort_unstable();
-            (rows, n as f64 / max as f64)
-        };
         let skills = (0..data.skills().len())
-            .map(|k| {
-                let of_skill = |ran: bool| -> Vec<usize> {
-                    (0..data.len())
-                        .filter(|&i| data.skill_ids()[i].index() == k && data.executed()[i] == ran)
-                        .collect()
-                };
-                let (ran, w_ran) = keep(of_skill(true), MAX_TRIES_PER_KIND);
-                let (not, w_not) = keep(of_skill(false), MAX_TRIES_PER_KIND);
-                let mut rows: Vec<usize> = ran.into_iter().chain(not).collect();
-                rows.sort_unstable();
-                let executed: Vec<bool> = rows.iter().map(|&i| data.executed()[i]).collect();
-                let changes: Vec<Vec<(u32, f32)>> = rows
-                    .iter()
-                    .map(|&i| {
-                        if !data.executed()[i] {
-                            return Vec::new();
-                        }
-                        let (b, a) = (before.row(i), after.row(i));
-                        (0..variables)
-                            .filter(|&v| {
-                                (a[v] - b[v]).abs() > floor[v] || (floor[v] == 0.0 && a[v] != b[v])
-                            })
-                            .map(|v| (v as u32, a[v] as f32))
-                            .collect()
-                    })
-                    .collect();
-                SkillTries {
-                    theta_dim: data.skills()[k].parameters.dim(),
-                    before: flat_rows(before, &rows),
-                    changes,
-                    theta: rows
-                        .iter()
-                        .flat_map(|&i| {
-                            theta
-                                .row(i)
-                                .iter()
-                                .take(data.skills()[k].parameters.dim())
-                                .copied()
-                                .collect::<Vec<_>>()
-                        })
-                        .collect(),
-                    executed,
-                    weight: [w_ran, w_not],
-                }
-            })
+            .map(|k| SkillTries::keep(data, k, &floor, &mut r))
             .collect();
         let first: Vec<usize> = (0..data.len()).filter(|&i| data.steps()[i] == 0).collect();
-        let (first, _) = keep(first, MAX_START_STATES);
+        let (first, _) = subsample(first, MAX_START_STATES, &mut r);
         let starts = flat_rows(before, &first);
         Self {
             variables,
@@ -341,7 +323,6 @@ impl Images {
         {
             return None;
         }
-        let k = params.neighbours.max(1);
         // A state's symbol is read against every sample of each symbol (the index finds the
         // nearest without testing each). Where two symbols of a factor overlap, a reading
         // against a few samples of each favours the narrower one, whose few samples crowd
@@ -349,15 +330,54 @@ impl Images {
         // 1.000 over 200 runs was predicted 0.369 against 64 samples per symbol, and 1.000
         // against all of them.
         let (index, groundings) = symbols;
-        // A state's symbol on each of `factors`.
-        let situation = |s: &[f64], factors: &[usize]| -> Vec<usize> {
-            factors
-                .iter()
-                .map(|&f| index.nearest(f, s).unwrap_or(usize::MAX))
-                .collect()
+        let (steps, untried_steps) = self.plan_steps(model, symbols, plan);
+        // What must hold after each step for the plan to go on: the next step's operator's
+        // precondition, and the goal after the last.
+        let next_needs: Vec<Option<&[Literal]>> = (0..plan.steps.len())
+            .map(|n| {
+                plan.steps
+                    .get(n + 1)
+                    .map(|next| precondition(model, &next.operator))
+            })
+            .collect();
+        let carry = Carry {
+            index,
+            groundings,
+            steps,
+            next_needs,
+            goal,
+            k: params.neighbours.max(1),
         };
-        // Per step: the kept tries with θ in its range, the factors and variables the step's
-        // operator's precondition reads, and each candidate's symbols on those factors.
+        let finals: Vec<(bool, Vec<bool>)> = (0..params.particles)
+            .into_par_iter()
+            .map(|i| {
+                let mut r = pamdp_core::rng::task_rng(params.seed, i as u64);
+                carry.particle(starts[i % starts.len()].clone(), &mut r)
+            })
+            .collect();
+        let n = finals.len() as f64;
+        let success = finals.iter().filter(|(ok, _)| *ok).count() as f64 / n;
+        let per_step = (0..carry.steps.len())
+            .map(|j| finals.iter().filter(|(_, on)| on[j]).count() as f64 / n)
+            .collect();
+        Some(ImagePrediction {
+            success,
+            particles: params.particles,
+            per_step,
+            untried_steps,
+        })
+    }
+
+    /// Each step of `plan`'s candidates (the kept tries of its skill with θ in its range, with
+    /// what its operator's precondition reads; see [`Step`]), and the steps whose skill has no
+    /// such try.
+    fn plan_steps(
+        &self,
+        model: &SymbolicModel,
+        symbols: (&SymbolIndex, &[SymbolGrounding]),
+        plan: &Plan,
+    ) -> (Vec<Step<'_>>, Vec<usize>) {
+        let (index, groundings) = symbols;
         let mut untried_steps = Vec::new();
         let mut steps: Vec<Step<'_>> = Vec::with_capacity(plan.steps.len());
         let mut read_tries: std::collections::BTreeMap<(usize, Vec<usize>), Vec<Vec<usize>>> =
@@ -368,128 +388,90 @@ impl Images {
                 steps.push(Step::none(&EMPTY));
                 continue;
             };
-            let d = tries.theta_dim;
-            let rows: Vec<usize> = (0..tries.len())
-                .filter(|&i| {
-                    step.theta_range.dim() == 0
-                        || step.theta_range.dim() != d
-                        || step.theta_range.contains(&tries.theta[i * d..(i + 1) * d])
-                })
-                .collect();
+            let rows = tries.in_range(&step.theta_range);
             if rows.is_empty() {
                 untried_steps.push(n);
             }
-            let pre = model
-                .operator(&step.operator)
-                .map_or(&[][..], |o| o.precondition.as_slice());
-            let mut vars: Vec<usize> = pre
-                .iter()
-                .filter_map(|l| model.symbols.get(l.symbol.index()))
-                .flat_map(|s| s.variables.iter().copied())
-                .filter(|&v| v < self.variables)
-                .collect();
-            vars.sort_unstable();
-            vars.dedup();
-            let mut factors: Vec<usize> = pre
-                .iter()
-                .filter_map(|l| groundings.get(l.symbol.index()).map(|g| g.factor))
-                .collect();
-            factors.sort_unstable();
-            factors.dedup();
-            let v = self.variables;
+            let pre = precondition(model, &step.operator);
+            let vars = self.variables_read(model, pre);
+            let factors = factors_read(groundings, pre);
             // Every try's situation on these factors, once per skill and factor set (steps
             // of one skill often read the same factors).
             let all = read_tries
                 .entry((step.skill.index(), factors.clone()))
-                .or_insert_with(|| {
-                    (0..tries.len())
-                        .into_par_iter()
-                        .map(|i| {
-                            let b: Vec<f64> = tries.before[i * v..(i + 1) * v]
-                                .iter()
-                                .map(|&x| f64::from(x))
-                                .collect();
-                            situation(&b, &factors)
-                        })
-                        .collect()
-                });
-            let mut groups: std::collections::BTreeMap<Vec<usize>, Vec<usize>> =
-                std::collections::BTreeMap::new();
-            for (c, &i) in rows.iter().enumerate() {
-                groups.entry(all[i].clone()).or_default().push(c);
-            }
-            // The candidates' start states on `vars`, in distance units, row-major.
-            let at: Vec<f64> = rows
-                .iter()
-                .flat_map(|&i| {
-                    vars.iter()
-                        .map(move |&j| f64::from(tries.before[i * v + j]) / self.scale[j])
-                })
-                .collect();
-            let scale: Vec<f64> = vars.iter().map(|&j| self.scale[j]).collect();
-            steps.push(Step {
-                tries,
-                rows,
-                vars,
-                scale,
-                at,
-                factors,
-                groups,
-            });
+                .or_insert_with(|| self.situations(index, tries, &factors));
+            steps.push(self.step(tries, rows, vars, factors, all));
         }
-        let holds = |s: &[f64], l: &Literal| literal_holds(index, groundings, s, l);
-        let reached = |s: &[f64]| match goal {
-            GoalTest::Literals(goal) => goal.iter().all(|l| holds(s, l)),
-            GoalTest::Predicates(space, goal) => {
-                goal.iter().all(|p| p.holds_in(space, s).unwrap_or(false))
-            }
-        };
-        // What must hold after each step for the plan to go on: the next step's operator's
-        // precondition, and the goal after the last.
-        let next_needs: Vec<Option<&[Literal]>> = (0..plan.steps.len())
-            .map(|n| {
-                plan.steps.get(n + 1).map(|next| {
-                    model
-                        .operator(&next.operator)
-                        .map_or(&[][..], |o| o.precondition.as_slice())
-                })
-            })
+        (steps, untried_steps)
+    }
+
+    /// The state variables `pre`'s symbols are over (among the images' `variables`), ascending.
+    fn variables_read(&self, model: &SymbolicModel, pre: &[Literal]) -> Vec<usize> {
+        let mut vars: Vec<usize> = pre
+            .iter()
+            .filter_map(|l| model.symbols.get(l.symbol.index()))
+            .flat_map(|s| s.variables.iter().copied())
+            .filter(|&v| v < self.variables)
             .collect();
-        let finals: Vec<(bool, Vec<bool>)> = (0..params.particles)
+        vars.sort_unstable();
+        vars.dedup();
+        vars
+    }
+
+    /// Each of `tries`' situations: the symbols its start state reads as on each of `factors`.
+    fn situations(
+        &self,
+        index: &SymbolIndex,
+        tries: &SkillTries,
+        factors: &[usize],
+    ) -> Vec<Vec<usize>> {
+        let v = self.variables;
+        (0..tries.len())
             .into_par_iter()
             .map(|i| {
-                let mut r = pamdp_core::rng::task_rng(params.seed, i as u64);
-                let mut s: Vec<f64> = starts[i % starts.len()].clone();
-                let mut on_path = Vec::with_capacity(steps.len());
-                let mut going = true;
-                for (n, step) in steps.iter().enumerate() {
-                    let here = situation(&s, &step.factors);
-                    if let Some(pick) = step.draw(&s, &here, k, &mut r) {
-                        for &(j, a) in &step.tries.changes[pick] {
-                            s[j as usize] = f64::from(a);
-                        }
-                    }
-                    going = going
-                        && match next_needs[n] {
-                            Some(needs) => needs.iter().all(|l| holds(&s, l)),
-                            None => reached(&s),
-                        };
-                    on_path.push(going);
-                }
-                (reached(&s), on_path)
+                let b: Vec<f64> = tries.before[i * v..(i + 1) * v]
+                    .iter()
+                    .map(|&x| f64::from(x))
+                    .collect();
+                situation(index, &b, factors)
+            })
+            .collect()
+    }
+
+    /// The step whose candidates are `rows` of `tries`, near each other on `vars` and grouped
+    /// by their situations on `factors` (`situations`, per try of `tries`).
+    fn step<'a>(
+        &self,
+        tries: &'a SkillTries,
+        rows: Vec<usize>,
+        vars: Vec<usize>,
+        factors: Vec<usize>,
+        situations: &[Vec<usize>],
+    ) -> Step<'a> {
+        let v = self.variables;
+        let mut groups: std::collections::BTreeMap<Vec<usize>, Vec<usize>> =
+            std::collections::BTreeMap::new();
+        for (c, &i) in rows.iter().enumerate() {
+            groups.entry(situations[i].clone()).or_default().push(c);
+        }
+        // The candidates' start states on `vars`, in distance units, row-major.
+        let at: Vec<f64> = rows
+            .iter()
+            .flat_map(|&i| {
+                vars.iter()
+                    .map(move |&j| f64::from(tries.before[i * v + j]) / self.scale[j])
             })
             .collect();
-        let n = finals.len() as f64;
-        let success = finals.iter().filter(|(ok, _)| *ok).count() as f64 / n;
-        let per_step = (0..steps.len())
-            .map(|j| finals.iter().filter(|(_, on)| on[j]).count() as f64 / n)
-            .collect();
-        Some(ImagePrediction {
-            success,
-            particles: params.particles,
-            per_step,
-            untried_steps,
-        })
+        let scale: Vec<f64> = vars.iter().map(|&j| self.scale[j]).collect();
+        Step {
+            tries,
+            rows,
+            vars,
+            scale,
+            at,
+            factors,
+            groups,
+        }
     }
 }
 
@@ -733,6 +715,83 @@ fn pick_near<R: rand::Rng + ?Sized>(
     Some(pick)
 }
 
+/// Per variable, the length one distance unit is: its entry of `resolution` (1 where that is
+/// not finite and positive) when `resolution` has one per variable, otherwise the variable's
+/// [`spread`] over `before`.
+fn distance_scale(before: ndarray::ArrayView2<'_, f64>, resolution: Option<&[f64]>) -> Vec<f64> {
+    let variables = before.ncols();
+    match resolution {
+        Some(r) if r.len() == variables => r
+            .iter()
+            .map(|&x| if x.is_finite() && x > 0.0 { x } else { 1.0 })
+            .collect(),
+        _ => (0..variables)
+            .map(|v| spread(before.column(v).iter().copied()))
+            .collect(),
+    }
+}
+
+/// At most `max` of `rows`, drawn with `r` and kept in data order, and how many of `rows`
+/// each kept one stands for (1 when all are kept).
+fn subsample(
+    mut rows: Vec<usize>,
+    max: usize,
+    r: &mut pamdp_core::rng::SeedRng,
+) -> (Vec<usize>, f64) {
+    let n = rows.len();
+    if n <= max {
+        return (rows, 1.0);
+    }
+    // A partial Fisher–Yates shuffle, then the kept rows in data order.
+    for i in 0..max {
+        let j = r.random_range(i..n);
+        rows.swap(i, j);
+    }
+    rows.truncate(max);
+    rows.sort_unstable();
+    (rows, n as f64 / max as f64)
+}
+
+/// The variables try `i` of `data` changed beyond `floor` (any change where the floor is 0)
+/// and their next values; none when the skill did not run.
+fn try_changes(data: &Dataset, i: usize, floor: &[f64]) -> Vec<(u32, f32)> {
+    if !data.executed()[i] {
+        return Vec::new();
+    }
+    let (before, after) = (data.before(), data.after());
+    let (b, a) = (before.row(i), after.row(i));
+    (0..b.len())
+        .filter(|&v| (a[v] - b[v]).abs() > floor[v] || (floor[v] == 0.0 && a[v] != b[v]))
+        .map(|v| (v as u32, a[v] as f32))
+        .collect()
+}
+
+/// The precondition of `model`'s operator `name` (none when the model has no such operator).
+fn precondition<'m>(model: &'m SymbolicModel, name: &str) -> &'m [Literal] {
+    model
+        .operator(name)
+        .map_or(&[][..], |o| o.precondition.as_slice())
+}
+
+/// The factors `pre`'s symbols are grounded over, ascending.
+fn factors_read(groundings: &[SymbolGrounding], pre: &[Literal]) -> Vec<usize> {
+    let mut factors: Vec<usize> = pre
+        .iter()
+        .filter_map(|l| groundings.get(l.symbol.index()).map(|g| g.factor))
+        .collect();
+    factors.sort_unstable();
+    factors.dedup();
+    factors
+}
+
+/// State `s`'s symbol on each of `factors` (`usize::MAX` where it reads as none).
+fn situation(index: &SymbolIndex, s: &[f64], factors: &[usize]) -> Vec<usize> {
+    factors
+        .iter()
+        .map(|&f| index.nearest(f, s).unwrap_or(usize::MAX))
+        .collect()
+}
+
 fn flat_rows(m: ndarray::ArrayView2<'_, f64>, rows: &[usize]) -> Vec<f32> {
     rows.iter()
         .flat_map(|&i| m.row(i).iter().map(|&x| x as f32).collect::<Vec<_>>())
@@ -827,6 +886,59 @@ impl<'a> Step<'a> {
         };
         let pick = pick_near(near, k, |c| self.tries.weight_of(self.rows[c]), r)?;
         Some(self.rows[pick])
+    }
+}
+
+/// A plan made ready for particles to be carried through it: its steps' candidates, what must
+/// hold after each step for the plan to go on (the next step's precondition, `None` after the
+/// last: the goal), how a state's symbols and the goal are read, and how many nearest tries a
+/// draw is among.
+struct Carry<'a> {
+    index: &'a SymbolIndex,
+    groundings: &'a [SymbolGrounding],
+    steps: Vec<Step<'a>>,
+    next_needs: Vec<Option<&'a [Literal]>>,
+    goal: GoalTest<'a>,
+    k: usize,
+}
+
+impl Carry<'_> {
+    /// Whether literal `l` holds in state `s`.
+    fn holds(&self, s: &[f64], l: &Literal) -> bool {
+        literal_holds(self.index, self.groundings, s, l)
+    }
+
+    /// Whether state `s` satisfies the goal.
+    fn reached(&self, s: &[f64]) -> bool {
+        match self.goal {
+            GoalTest::Literals(goal) => goal.iter().all(|l| self.holds(s, l)),
+            GoalTest::Predicates(space, goal) => {
+                goal.iter().all(|p| p.holds_in(space, s).unwrap_or(false))
+            }
+        }
+    }
+
+    /// Carries one particle from `s` through every step, drawing with `r`: whether its final
+    /// state satisfies the goal, and per step whether it and each step before left a state
+    /// that satisfies what must hold next.
+    fn particle(&self, mut s: State, r: &mut pamdp_core::rng::SeedRng) -> (bool, Vec<bool>) {
+        let mut on_path = Vec::with_capacity(self.steps.len());
+        let mut going = true;
+        for (n, step) in self.steps.iter().enumerate() {
+            let here = situation(self.index, &s, &step.factors);
+            if let Some(pick) = step.draw(&s, &here, self.k, r) {
+                for &(j, a) in &step.tries.changes[pick] {
+                    s[j as usize] = f64::from(a);
+                }
+            }
+            going = going
+                && match self.next_needs[n] {
+                    Some(needs) => needs.iter().all(|l| self.holds(&s, l)),
+                    None => self.reached(&s),
+                };
+            on_path.push(going);
+        }
+        (self.reached(&s), on_path)
     }
 }
 
