@@ -111,10 +111,17 @@ pub fn reach_goal(
         .iter()
         .map(|g| g.thinned(THIN_SAMPLES))
         .collect();
-    let index = SymbolIndex::new(&learned.factors, &thinned);
-    let goal_id = SymbolId(learned.model.symbols.len() as u32);
-    let mut extended = learned.clone();
-    let mut added = Vec::new();
+    let reach = GoalReach {
+        learned,
+        index: SymbolIndex::new(&learned.factors, &thinned),
+        thinned,
+        goal_id: SymbolId(learned.model.symbols.len() as u32),
+        params,
+    };
+    let mut extended = Extended {
+        learned: learned.clone(),
+        added: Vec::new(),
+    };
     for (k, skill) in learned.skills.iter().enumerate() {
         let id = SkillId(k as u32);
         let tries: Vec<KeptTry> = images
@@ -126,90 +133,157 @@ pub fn reach_goal(
             .iter()
             .map(|t| t.executed && inside(&t.after))
             .collect();
+        reach.skill_operators(id, &skill.parameters, &tries, &hit, &mut extended)?;
+    }
+    let Extended {
+        learned: mut extended,
+        added,
+    } = extended;
+    if added.is_empty() {
+        return Ok(None);
+    }
+    extended
+        .model
+        .symbols
+        .push(goal_symbol(&learned.state_space, goal, reach.goal_id));
+    Ok(Some(GoalModel {
+        learned: extended,
+        goal: vec![Literal::pos(reach.goal_id)],
+        operators: added,
+    }))
+}
+
+/// What the operators that reach the goal are found with: the learned model, its groundings
+/// thinned to [`THIN_SAMPLES`] and their index, the goal symbol's id, and the settings.
+struct GoalReach<'a> {
+    learned: &'a Learned,
+    thinned: Vec<SymbolGrounding>,
+    index: SymbolIndex,
+    goal_id: SymbolId,
+    params: &'a ReachParams,
+}
+
+impl GoalReach<'_> {
+    /// Adds to `extended` an operator per situation of skill `id` (θ in `parameters`) that
+    /// reaches the goal (module docs, steps 2–4), from its `tries` from outside the goal and
+    /// whether each reached it (`hit`).
+    ///
+    /// # Errors
+    /// [`Error::StageFailed`] when the θ box search fails.
+    fn skill_operators(
+        &self,
+        id: SkillId,
+        parameters: &pamdp_core::ParameterSpace,
+        tries: &[KeptTry],
+        hit: &[bool],
+        extended: &mut Extended,
+    ) -> Result<(), Error> {
+        let (learned, params) = (self.learned, self.params);
         if hit.iter().filter(|&&h| h).count() < params.min_hits {
-            continue;
+            return Ok(());
         }
         let (mut reads, changes) = skill_factors(learned, id);
         if !learned.model.operators.iter().any(|o| o.skill == id) {
-            reads = shared_factors(&tries, learned.factors.len(), &index);
+            reads = shared_factors(tries, learned.factors.len(), &self.index);
         }
-        let situations = situations(&tries, &reads, &index);
-        for (situation, rows) in situations {
+        for (situation, rows) in situations(tries, &reads, &self.index) {
             let hits = rows.iter().filter(|&&i| hit[i]).count();
             if hits < params.min_hits {
                 continue;
             }
-            let Some(reached) = reach_in(&tries, &hit, &rows, &skill.parameters, params)? else {
+            let Some(reached) = reach_in(tries, hit, &rows, parameters, params)? else {
                 continue;
             };
             if reached.probability < params.min_probability {
                 continue;
             }
-            let name = format!("g{k}-{}", added.len());
             let failures = failure_outcomes(
-                &tries,
-                &hit,
+                tries,
+                hit,
                 &reached.rows,
                 &changes,
-                &index,
-                &thinned,
+                &self.index,
+                &self.thinned,
                 1.0 - reached.probability,
             );
-            let mut outcomes = vec![Outcome {
-                probability: Probability::clamped(reached.probability),
-                add: vec![goal_id],
-                delete: Vec::new(),
-                reward: 0.0,
-            }];
-            outcomes.extend(failures);
-            extended.partitions.push(LearnedPartition {
-                partition: pamdp_core::Partition {
-                    skill: id,
-                    theta_range: reached.range.clone(),
-                    samples: Vec::new(),
-                    outcomes: Vec::new(),
-                },
-                theta_range: reached.range.clone(),
-                theta_curve: Vec::new(),
-                range_probability: reached.probability,
-                cut_by: Vec::new(),
-                theta_lipschitz: reached.lipschitz,
-            });
-            extended.model.operators.push(Operator {
-                name: name.clone(),
-                skill: id,
-                theta_range: reached.range,
-                precondition: situation
-                    .iter()
-                    .map(|&s| Literal::pos(SymbolId(s as u32)))
-                    .collect(),
-                outcomes,
-                partitions: vec![(extended.partitions.len() - 1) as u32],
-                tries: reached.tries.round() as u32,
-            });
-            added.push(name);
+            extended.add(id, &situation, reached, failures, self.goal_id);
         }
+        Ok(())
     }
-    if added.is_empty() {
-        return Ok(None);
+}
+
+/// The learned model being extended for one goal, and the names of the operators added to it.
+struct Extended {
+    learned: Learned,
+    added: Vec<String>,
+}
+
+impl Extended {
+    /// Adds the operator `g{skill}-{n}` (`n` counting the operators added) that runs `skill`
+    /// from `situation` (its symbols) with θ in `reached`'s range, adds the goal symbol
+    /// `goal_id` with `reached`'s probability and otherwise gives the `failures`, and the
+    /// partition it is built from.
+    fn add(
+        &mut self,
+        skill: SkillId,
+        situation: &[usize],
+        reached: Reached,
+        failures: Vec<Outcome>,
+        goal_id: SymbolId,
+    ) {
+        let name = format!("g{}-{}", skill.0, self.added.len());
+        let mut outcomes = vec![Outcome {
+            probability: Probability::clamped(reached.probability),
+            add: vec![goal_id],
+            delete: Vec::new(),
+            reward: 0.0,
+        }];
+        outcomes.extend(failures);
+        let extended = &mut self.learned;
+        extended.partitions.push(LearnedPartition {
+            partition: pamdp_core::Partition {
+                skill,
+                theta_range: reached.range.clone(),
+                samples: Vec::new(),
+                outcomes: Vec::new(),
+            },
+            theta_range: reached.range.clone(),
+            theta_curve: Vec::new(),
+            range_probability: reached.probability,
+            cut_by: Vec::new(),
+            theta_lipschitz: reached.lipschitz,
+        });
+        extended.model.operators.push(Operator {
+            name: name.clone(),
+            skill,
+            theta_range: reached.range,
+            precondition: situation
+                .iter()
+                .map(|&s| Literal::pos(SymbolId(s as u32)))
+                .collect(),
+            outcomes,
+            partitions: vec![(extended.partitions.len() - 1) as u32],
+            tries: reached.tries.round() as u32,
+        });
+        self.added.push(name);
     }
+}
+
+/// The goal's symbol, `id`: over the state variables `goal`'s predicates read, described by
+/// them.
+fn goal_symbol(space: &pamdp_core::StateSpace, goal: &[Predicate], id: SymbolId) -> Symbol {
     let variables: Vec<usize> = goal
         .iter()
-        .filter_map(|p| learned.state_space.index(&p.variable).ok())
+        .filter_map(|p| space.index(&p.variable).ok())
         .collect();
     let words: Vec<String> = goal.iter().map(ToString::to_string).collect();
-    extended.model.symbols.push(Symbol {
-        id: goal_id,
-        name: format!("symbol_{}", goal_id.0),
+    Symbol {
+        id,
+        name: format!("symbol_{}", id.0),
         kind: SymbolKind::Conditional,
         variables,
         description: format!("the goal: {}", words.join(" and ")),
-    });
-    Ok(Some(GoalModel {
-        learned: extended,
-        goal: vec![Literal::pos(goal_id)],
-        operators: added,
-    }))
+    }
 }
 
 /// The factors skill `id`'s operators read in their preconditions, and those their outcomes
