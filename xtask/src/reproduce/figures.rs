@@ -6,6 +6,8 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use intersect::cuts::knn_mean;
 use parasym::pipeline::Learned;
+use parasym::pipeline::symbols::SymbolIndex;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// Writes `symbols.png` (one histogram panel per symbol and variable) and
@@ -152,66 +154,9 @@ pub fn plan_steps(
     path: &Path,
 ) -> Result<bool> {
     let index = learned.symbol_index();
-    let symbols = |s: &[f64]| -> Vec<usize> { index.describe(s) };
-    let holds = |lits: &[pamdp_core::Literal], have: &[usize]| {
-        lits.iter()
-            .all(|l| have.contains(&(l.symbol.0 as usize)) == l.positive)
-    };
-    struct Panel {
-        caption: String,
-        bounds: (f64, f64),
-        range: (f64, f64),
-        points: Vec<(f64, f64)>,
-    }
     let mut panels = Vec::new();
     for fig in plans {
-        let steps = &fig.plan.steps;
-        for (i, step) in steps.iter().enumerate() {
-            if step.theta_range.dim() != 1 {
-                continue;
-            }
-            let Some(op) = learned.model.operator(&step.operator) else {
-                continue;
-            };
-            let next = steps
-                .get(i + 1)
-                .and_then(|n| learned.model.operator(&n.operator));
-            let sd = data.skill_data(step.skill)?;
-            let mut points = Vec::new();
-            for r in 0..sd.len() {
-                let before = sd.before.row(r).to_vec();
-                if !sd.executed[r] || !holds(&op.precondition, &symbols(&before)) {
-                    continue;
-                }
-                let after = sd.after.row(r).to_vec();
-                let value = match next {
-                    Some(n) => holds(&n.precondition, &symbols(&after)),
-                    None => (fig.goal)(&after),
-                };
-                points.push((sd.theta[[r, 0]], f64::from(u8::from(value))));
-            }
-            if points.is_empty() {
-                continue;
-            }
-            points.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let space = &learned.skills[step.skill.index()].parameters;
-            let bounds = (space.bounds().lower()[0], space.bounds().upper()[0]);
-            let then = match next {
-                Some(_) => format!("step {} can run", i + 2),
-                None => "goal holds".to_string(),
-            };
-            panels.push(Panel {
-                caption: format!(
-                    "{}, step {}: {}; P({then} | θ)",
-                    fig.name,
-                    i + 1,
-                    step.operator
-                ),
-                bounds,
-                range: (step.theta_range.lower()[0], step.theta_range.upper()[0]),
-                points,
-            });
-        }
+        panels.extend(step_panels(learned, data, index, fig)?);
     }
     if panels.is_empty() {
         return Ok(false);
@@ -220,42 +165,143 @@ pub fn plan_steps(
     root.fill(&WHITE)?;
     let areas = root.split_evenly((panels.len(), 1));
     for (area, panel) in areas.iter().zip(&panels) {
-        let (lo, hi) = (panel.bounds.0, panel.bounds.1.max(panel.bounds.0 + 1e-6));
-        let mut chart = ChartBuilder::on(area)
-            .caption(&panel.caption, ("sans-serif", 14))
-            .margin(8)
-            .x_label_area_size(24)
-            .y_label_area_size(34)
-            .build_cartesian_2d(lo..hi, -0.05..1.05)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc("θ")
-            .x_labels(8)
-            .y_labels(3)
-            .label_style(("sans-serif", 11))
-            .draw()?;
-        chart.draw_series(std::iter::once(Rectangle::new(
-            [(panel.range.0, -0.05), (panel.range.1, 1.05)],
-            GREEN.mix(0.2).filled(),
-        )))?;
-        chart.draw_series(
-            panel
-                .points
-                .iter()
-                .map(|&(t, v)| Circle::new((t, v), 1, BLUE.mix(0.3).filled())),
-        )?;
-        let (theta, values): (Vec<f64>, Vec<f64>) = panel.points.iter().copied().unzip();
-        let k = (theta.len() / 10).clamp(3, 15).min(theta.len());
-        let curve = (0..=300).map(|g| {
-            let t = lo + (hi - lo) * g as f64 / 300.0;
-            (t, knn_mean(&theta, &values, t, k))
-        });
-        chart.draw_series(LineSeries::new(curve, RED.stroke_width(2)))?;
+        draw_step_panel(area, panel)?;
     }
     root.present()
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(true)
+}
+
+/// A drawing area of a bitmap figure.
+type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+
+/// One panel of [`plan_steps`]: one step of a plan.
+struct StepPanel {
+    caption: String,
+    /// The skill's whole Θ.
+    bounds: (f64, f64),
+    /// The step's θ range.
+    range: (f64, f64),
+    /// Per execution from the step's situation, by θ: θ, and 1 where what must hold next
+    /// held after it, 0 where it did not.
+    points: Vec<(f64, f64)>,
+}
+
+/// The panels of `fig`'s steps: each step with one θ whose operator the model has and from
+/// whose situation the data holds executions; `index` reads a state's symbols.
+fn step_panels(
+    learned: &Learned,
+    data: &pamdp_core::Dataset,
+    index: &SymbolIndex,
+    fig: &PlanFigure<'_>,
+) -> Result<Vec<StepPanel>> {
+    let mut panels = Vec::new();
+    let steps = &fig.plan.steps;
+    for (i, step) in steps.iter().enumerate() {
+        if step.theta_range.dim() != 1 {
+            continue;
+        }
+        let Some(op) = learned.model.operator(&step.operator) else {
+            continue;
+        };
+        let next = steps
+            .get(i + 1)
+            .and_then(|n| learned.model.operator(&n.operator));
+        let sd = data.skill_data(step.skill)?;
+        let points = step_points(&sd, index, &op.precondition, next, fig.goal);
+        if points.is_empty() {
+            continue;
+        }
+        let space = &learned.skills[step.skill.index()].parameters;
+        let bounds = (space.bounds().lower()[0], space.bounds().upper()[0]);
+        let then = match next {
+            Some(_) => format!("step {} can run", i + 2),
+            None => "goal holds".to_string(),
+        };
+        panels.push(StepPanel {
+            caption: format!(
+                "{}, step {}: {}; P({then} | θ)",
+                fig.name,
+                i + 1,
+                step.operator
+            ),
+            bounds,
+            range: (step.theta_range.lower()[0], step.theta_range.upper()[0]),
+            points,
+        });
+    }
+    Ok(panels)
+}
+
+/// The executions in `sd` from states whose symbols (read with `index`) satisfy `pre`, by θ:
+/// each one's θ, and 1 where `next`'s precondition (without `next`, `goal`) held after it, 0
+/// where it did not.
+fn step_points(
+    sd: &pamdp_core::SkillData,
+    index: &SymbolIndex,
+    pre: &[pamdp_core::Literal],
+    next: Option<&pamdp_core::Operator>,
+    goal: &(dyn Fn(&pamdp_core::State) -> bool + Sync),
+) -> Vec<(f64, f64)> {
+    let mut points = Vec::new();
+    for r in 0..sd.len() {
+        let before = sd.before.row(r).to_vec();
+        if !sd.executed[r] || !literals_hold(pre, &index.describe(&before)) {
+            continue;
+        }
+        let after = sd.after.row(r).to_vec();
+        let value = match next {
+            Some(n) => literals_hold(&n.precondition, &index.describe(&after)),
+            None => goal(&after),
+        };
+        points.push((sd.theta[[r, 0]], f64::from(u8::from(value))));
+    }
+    points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    points
+}
+
+/// Whether every literal of `lits` holds among the symbols `have`.
+fn literals_hold(lits: &[pamdp_core::Literal], have: &[usize]) -> bool {
+    lits.iter()
+        .all(|l| have.contains(&(l.symbol.0 as usize)) == l.positive)
+}
+
+/// Draws one panel of [`plan_steps`] into `area`: the step's θ range shaded, each execution as
+/// a dot, and the mean of the executions nearest each θ as a curve.
+fn draw_step_panel(area: &Area<'_>, panel: &StepPanel) -> Result<()> {
+    let (lo, hi) = (panel.bounds.0, panel.bounds.1.max(panel.bounds.0 + 1e-6));
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.caption, ("sans-serif", 14))
+        .margin(8)
+        .x_label_area_size(24)
+        .y_label_area_size(34)
+        .build_cartesian_2d(lo..hi, -0.05..1.05)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("θ")
+        .x_labels(8)
+        .y_labels(3)
+        .label_style(("sans-serif", 11))
+        .draw()?;
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [(panel.range.0, -0.05), (panel.range.1, 1.05)],
+        GREEN.mix(0.2).filled(),
+    )))?;
+    chart.draw_series(
+        panel
+            .points
+            .iter()
+            .map(|&(t, v)| Circle::new((t, v), 1, BLUE.mix(0.3).filled())),
+    )?;
+    let (theta, values): (Vec<f64>, Vec<f64>) = panel.points.iter().copied().unzip();
+    let k = (theta.len() / 10).clamp(3, 15).min(theta.len());
+    let curve = (0..=300).map(|g| {
+        let t = lo + (hi - lo) * g as f64 / 300.0;
+        (t, knn_mean(&theta, &values, t, k))
+    });
+    chart.draw_series(LineSeries::new(curve, RED.stroke_width(2)))?;
+    Ok(())
 }
 
 /// Pictures of a plan's shots, like the paper's Figure 4: one panel per step, the scene before
@@ -284,57 +330,69 @@ pub fn plan_shots(
             .unwrap_or(0.0);
         let trace = env.shoot_traced(theta)?;
         thetas.push(theta);
-        let mut chart = ChartBuilder::on(panel)
-            .caption(
-                format!(
-                    "{}: shootAtAngle(θ = {theta:.3}), θ range {}",
-                    step.operator, step.theta_range
-                ),
-                ("sans-serif", 16),
-            )
-            .margin(8)
-            .build_cartesian_2d(-1.0f64..17.0, -0.5f64..8.5)?;
-        chart.draw_series(std::iter::once(Rectangle::new(
-            [(-1.0, -0.5), (17.0, 0.0)],
-            RGBColor(120, 170, 90).filled(),
-        )))?;
-        for (scene, alpha) in [(&trace.before, 0.2), (&trace.after, 1.0)] {
-            let boxes = scene
-                .walls
-                .iter()
-                .map(|w| {
-                    (
-                        w,
-                        params.wall_width,
-                        params.wall_height,
-                        RGBColor(150, 100, 50),
-                    )
-                })
-                .chain(scene.obstacles.iter().map(|o| {
-                    (
-                        o,
-                        params.obstacle_width,
-                        params.obstacle_height,
-                        RGBColor(90, 90, 110),
-                    )
-                }));
-            for (pose, w, h, colour) in boxes {
-                let pts: Vec<(f64, f64)> =
-                    pose.corners(w, h).iter().map(|c| (c[0], c[1])).collect();
-                chart.draw_series(std::iter::once(Polygon::new(
-                    pts,
-                    colour.mix(alpha).filled(),
-                )))?;
-            }
-        }
-        chart.draw_series(LineSeries::new(
-            trace.ball.iter().map(|c| (c[0], c[1])),
-            RGBColor(200, 30, 30).stroke_width(2),
-        ))?;
+        draw_shot(panel, params, step, theta, &trace)?;
     }
     root.present()
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(thetas)
+}
+
+/// Draws one panel of [`plan_shots`] into `panel`: the ground, the scene before `step`'s shot
+/// at `theta` (`trace`) faint and after it solid, and the ball's path.
+fn draw_shot(
+    panel: &Area<'_>,
+    params: &domains::catapult::CatapultParams,
+    step: &pamdp_core::PlanStep,
+    theta: f64,
+    trace: &domains::catapult::ShotTrace,
+) -> Result<()> {
+    let mut chart = ChartBuilder::on(panel)
+        .caption(
+            format!(
+                "{}: shootAtAngle(θ = {theta:.3}), θ range {}",
+                step.operator, step.theta_range
+            ),
+            ("sans-serif", 16),
+        )
+        .margin(8)
+        .build_cartesian_2d(-1.0f64..17.0, -0.5f64..8.5)?;
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [(-1.0, -0.5), (17.0, 0.0)],
+        RGBColor(120, 170, 90).filled(),
+    )))?;
+    for (scene, alpha) in [(&trace.before, 0.2), (&trace.after, 1.0)] {
+        let boxes = scene
+            .walls
+            .iter()
+            .map(|w| {
+                (
+                    w,
+                    params.wall_width,
+                    params.wall_height,
+                    RGBColor(150, 100, 50),
+                )
+            })
+            .chain(scene.obstacles.iter().map(|o| {
+                (
+                    o,
+                    params.obstacle_width,
+                    params.obstacle_height,
+                    RGBColor(90, 90, 110),
+                )
+            }));
+        for (pose, w, h, colour) in boxes {
+            let pts: Vec<(f64, f64)> = pose.corners(w, h).iter().map(|c| (c[0], c[1])).collect();
+            chart.draw_series(std::iter::once(Polygon::new(
+                pts,
+                colour.mix(alpha).filled(),
+            )))?;
+        }
+    }
+    chart.draw_series(LineSeries::new(
+        trace.ball.iter().map(|c| (c[0], c[1])),
+        RGBColor(200, 30, 30).stroke_width(2),
+    ))?;
+    Ok(())
 }
 
 /// Writes the make-coffee cup-position symbols (the paper's Figure 6): each symbol over the
