@@ -8,6 +8,7 @@ use intersect::cuts::knn_mean;
 use parasym::pipeline::Learned;
 use parasym::pipeline::symbols::SymbolIndex;
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 /// Writes `symbols.png` (one histogram panel per symbol and variable) and
@@ -38,22 +39,8 @@ fn symbols(learned: &Learned, path: &Path) -> Result<()> {
         let g = &learned.groundings[s];
         let var = learned.factors[g.factor].variables[c];
         let values: Vec<f64> = g.samples.column(c).to_vec();
-        let (lo, hi) = values
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                (a.min(v), b.max(v))
-            });
-        let (lo, hi) = if hi - lo < 1e-6 {
-            (lo - 0.05, hi + 0.05)
-        } else {
-            (lo, hi)
-        };
         let bins = 30usize;
-        let mut counts = vec![0u32; bins];
-        for v in &values {
-            let k = (((v - lo) / (hi - lo)) * bins as f64).floor() as isize;
-            counts[k.clamp(0, bins as isize - 1) as usize] += 1;
-        }
+        let ((lo, hi), counts) = histogram(&values, bins);
         let top = counts.iter().copied().max().unwrap_or(1).max(1);
         let caption = format!(
             "{}: {}",
@@ -82,6 +69,28 @@ fn symbols(learned: &Learned, path: &Path) -> Result<()> {
     root.present()
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
+}
+
+/// The histogram of `values` over `bins` equal bins: its range (the values' own, widened by
+/// 0.05 each side when narrower than 1e-6) and each bin's count (the largest value counted in
+/// the last bin).
+fn histogram(values: &[f64], bins: usize) -> ((f64, f64), Vec<u32>) {
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let (lo, hi) = if hi - lo < 1e-6 {
+        (lo - 0.05, hi + 0.05)
+    } else {
+        (lo, hi)
+    };
+    let mut counts = vec![0u32; bins];
+    for v in values {
+        let k = (((v - lo) / (hi - lo)) * bins as f64).floor() as isize;
+        counts[k.clamp(0, bins as isize - 1) as usize] += 1;
+    }
+    ((lo, hi), counts)
 }
 
 fn theta_curves(learned: &Learned, path: &Path) -> Result<bool> {
@@ -400,23 +409,10 @@ fn draw_shot(
 /// one colour per symbol. Returns `false`, writing nothing,
 /// when no factor holds both variables.
 pub fn cup_symbols(learned: &Learned, path: &Path) -> Result<bool> {
-    let names = learned.state_space.names();
-    let find = |n: &str| names.iter().position(|v| v == n);
-    let (Some(x), Some(y)) = (find("cup.x"), find("cup.y")) else {
+    let Some(cup) = CupFactor::find(learned) else {
         return Ok(false);
     };
-    let Some(factor) = learned
-        .factors
-        .iter()
-        .position(|f| f.variables.contains(&x) && f.variables.contains(&y))
-    else {
-        return Ok(false);
-    };
-    let vars = &learned.factors[factor].variables;
-    let (cx, cy) = (
-        vars.iter().position(|&v| v == x).unwrap_or(0),
-        vars.iter().position(|&v| v == y).unwrap_or(0),
-    );
+    let (factor, cx, cy) = (cup.factor, cup.cx, cup.cy);
     let root = BitMapBackend::new(path, (800, 640)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
@@ -470,6 +466,34 @@ pub fn cup_symbols(learned: &Learned, path: &Path) -> Result<bool> {
     Ok(true)
 }
 
+/// The factor [`cup_symbols`] draws: the first that holds both `cup.x` and `cup.y`, and the
+/// columns of the two among its variables.
+struct CupFactor {
+    factor: usize,
+    cx: usize,
+    cy: usize,
+}
+
+impl CupFactor {
+    /// The first factor of `learned` that holds both `cup.x` and `cup.y`; `None` when the
+    /// state has no such variables or no factor holds both.
+    fn find(learned: &Learned) -> Option<Self> {
+        let names = learned.state_space.names();
+        let find = |n: &str| names.iter().position(|v| v == n);
+        let (x, y) = (find("cup.x")?, find("cup.y")?);
+        let factor = learned
+            .factors
+            .iter()
+            .position(|f| f.variables.contains(&x) && f.variables.contains(&y))?;
+        let vars = &learned.factors[factor].variables;
+        Some(Self {
+            factor,
+            cx: vars.iter().position(|&v| v == x).unwrap_or(0),
+            cy: vars.iter().position(|&v| v == y).unwrap_or(0),
+        })
+    }
+}
+
 /// Writes the θ ranges of a task's parameterized skills (`theta-ranges.png` for the make-coffee
 /// task): one panel per skill with a one-dimensional θ and a window in `windows`; in it, one row
 /// per partition of the skill, its samples' θ as points (filled where the partition's main
@@ -495,76 +519,105 @@ pub fn theta_ranges(
     root.fill(&WHITE)?;
     let panels = root.split_evenly((skills.len(), 1));
     for (panel, &(k, window)) in panels.iter().zip(&skills) {
-        let skill = &learned.skills[k];
         let sd = data.skill_data(pamdp_core::SkillId(k as u32))?;
-        let (ids, parts): (Vec<usize>, Vec<&parasym::pipeline::LearnedPartition>) = learned
-            .partitions
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| p.partition.skill.index() == k)
-            .unzip();
-        let label = |y: &f64| {
-            let row = y.round();
-            if row >= 0.0 && (row as usize) < ids.len() {
-                format!("partition {}", ids[row as usize])
-            } else {
-                String::new()
-            }
-        };
-        let bounds = skill.parameters.bounds();
-        let (lo, hi) = (bounds.lower()[0], bounds.upper()[0]);
-        let rows = parts.len().max(1) as f64;
-        let mut chart = ChartBuilder::on(panel)
-            .caption(
-                format!(
-                    "{}: trials' θ per partition, operator ranges (bars), true window [{}, {}] (shaded)",
-                    skill.name, window[0], window[1]
-                ),
-                ("sans-serif", 15),
-            )
-            .margin(8)
-            .x_label_area_size(26)
-            .y_label_area_size(80)
-            .build_cartesian_2d(lo..hi, -0.6..rows - 0.4)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .y_labels(parts.len().max(1))
-            .y_label_formatter(&label)
-            .x_desc("θ")
-            .label_style(("sans-serif", 11))
-            .draw()?;
-        chart.draw_series(std::iter::once(Rectangle::new(
-            [(window[0], -0.6), (window[1], rows - 0.4)],
-            GREEN.mix(0.15).filled(),
-        )))?;
-        for (row, p) in parts.iter().enumerate() {
-            let y = row as f64;
-            let main = p
-                .partition
-                .outcomes
-                .iter()
-                .max_by(|a, b| a.probability.get().total_cmp(&b.probability.get()));
-            let hit: std::collections::HashSet<usize> = main
-                .map(|o| o.samples.iter().copied().collect())
-                .unwrap_or_default();
-            let colour = Palette99::pick(row);
-            chart.draw_series(p.partition.samples.iter().map(|&i| {
-                let style = if hit.contains(&i) {
-                    colour.filled()
-                } else {
-                    colour.stroke_width(1)
-                };
-                Circle::new((sd.theta[[i, 0]], y + 0.15), 4, style)
-            }))?;
-            let r = &p.theta_range;
-            chart.draw_series(std::iter::once(Rectangle::new(
-                [(r.lower()[0], y - 0.25), (r.upper()[0], y - 0.1)],
-                colour.mix(0.8).filled(),
-            )))?;
-        }
+        draw_skill_ranges(panel, learned, k, &sd, window)?;
     }
     root.present()
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(true)
+}
+
+/// A chart over f64 × f64 in a bitmap figure.
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draws skill `k`'s panel of [`theta_ranges`] into `panel`: its true θ `window` shaded and one
+/// row per partition of the skill ([`draw_partition_row`]); `sd` is the skill's data.
+fn draw_skill_ranges(
+    panel: &Area<'_>,
+    learned: &Learned,
+    k: usize,
+    sd: &pamdp_core::SkillData,
+    window: [f64; 2],
+) -> Result<()> {
+    let skill = &learned.skills[k];
+    let (ids, parts): (Vec<usize>, Vec<&parasym::pipeline::LearnedPartition>) = learned
+        .partitions
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.partition.skill.index() == k)
+        .unzip();
+    let label = |y: &f64| {
+        let row = y.round();
+        if row >= 0.0 && (row as usize) < ids.len() {
+            format!("partition {}", ids[row as usize])
+        } else {
+            String::new()
+        }
+    };
+    let bounds = skill.parameters.bounds();
+    let (lo, hi) = (bounds.lower()[0], bounds.upper()[0]);
+    let rows = parts.len().max(1) as f64;
+    let mut chart = ChartBuilder::on(panel)
+        .caption(
+            format!(
+                "{}: trials' θ per partition, operator ranges (bars), true window [{}, {}] (shaded)",
+                skill.name, window[0], window[1]
+            ),
+            ("sans-serif", 15),
+        )
+        .margin(8)
+        .x_label_area_size(26)
+        .y_label_area_size(80)
+        .build_cartesian_2d(lo..hi, -0.6..rows - 0.4)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .y_labels(parts.len().max(1))
+        .y_label_formatter(&label)
+        .x_desc("θ")
+        .label_style(("sans-serif", 11))
+        .draw()?;
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [(window[0], -0.6), (window[1], rows - 0.4)],
+        GREEN.mix(0.15).filled(),
+    )))?;
+    for (row, p) in parts.iter().enumerate() {
+        draw_partition_row(&mut chart, row, p, sd)?;
+    }
+    Ok(())
+}
+
+/// Draws partition `p` as row `row` of a [`theta_ranges`] panel: its samples' θ (from `sd`) as
+/// points, filled where its main effect happened, and the range its operators carry as a bar.
+fn draw_partition_row(
+    chart: &mut Chart<'_, '_>,
+    row: usize,
+    p: &parasym::pipeline::LearnedPartition,
+    sd: &pamdp_core::SkillData,
+) -> Result<()> {
+    let y = row as f64;
+    let main = p
+        .partition
+        .outcomes
+        .iter()
+        .max_by(|a, b| a.probability.get().total_cmp(&b.probability.get()));
+    let hit: std::collections::HashSet<usize> = main
+        .map(|o| o.samples.iter().copied().collect())
+        .unwrap_or_default();
+    let colour = Palette99::pick(row);
+    chart.draw_series(p.partition.samples.iter().map(|&i| {
+        let style = if hit.contains(&i) {
+            colour.filled()
+        } else {
+            colour.stroke_width(1)
+        };
+        Circle::new((sd.theta[[i, 0]], y + 0.15), 4, style)
+    }))?;
+    let r = &p.theta_range;
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [(r.lower()[0], y - 0.25), (r.upper()[0], y - 0.1)],
+        colour.mix(0.8).filled(),
+    )))?;
+    Ok(())
 }
