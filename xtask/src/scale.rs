@@ -132,22 +132,7 @@ pub fn parse(args: &[String]) -> Result<Options> {
             .map(String::as_str)
             .with_context(|| format!("{flag} needs a value\n{USAGE}"));
         match flag {
-            "--shots" => {
-                let v = value?;
-                opts.shots = v
-                    .split(',')
-                    .map(|s| {
-                        s.trim()
-                            .replace('_', "")
-                            .parse::<usize>()
-                            .ok()
-                            .filter(|&n| n > 0)
-                    })
-                    .collect::<Option<Vec<_>>>()
-                    .with_context(|| {
-                        format!("--shots {v}: not positive whole numbers, comma-separated")
-                    })?;
-            }
+            "--shots" => opts.shots = parse_shots(value?)?,
             "--seed" => {
                 let v = value?;
                 opts.seed = v
@@ -174,6 +159,21 @@ pub fn parse(args: &[String]) -> Result<Options> {
         );
     }
     Ok(opts)
+}
+
+/// The shot counts of `--shots`: positive whole numbers, comma-separated (an `_` in them is
+/// ignored, as in `1_000_000`).
+fn parse_shots(v: &str) -> Result<Vec<usize>> {
+    v.split(',')
+        .map(|s| {
+            s.trim()
+                .replace('_', "")
+                .parse::<usize>()
+                .ok()
+                .filter(|&n| n > 0)
+        })
+        .collect::<Option<Vec<_>>>()
+        .with_context(|| format!("--shots {v}: not positive whole numbers, comma-separated"))
 }
 
 /// The plan for "all walls down" at one size, its predictions and its runs.
@@ -374,8 +374,53 @@ fn bytes(n: u64) -> String {
 /// The report in Markdown: the setting, one table row per size, the stage times, and what
 /// each size misses of its targets.
 pub fn report_md(setting: &Setting, rows: &[Row]) -> String {
+    let mut md = setting_md(setting);
+    md.push_str(
+        "| shots | collect | learn | peak memory | partitions / symbols / operators | model, load | plan (first, median of 5) | steps | measured, open loop | predicted: images / symbols / closed loop | Theorem 3 bound |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            md,
+            "| {} | {:.1} s | {:.1} s | {} | {} / {} / {} | {}, {:.2} s | {} |",
+            thousands(r.shots),
+            r.collect_seconds,
+            r.learn_seconds,
+            r.peak_bytes.map_or_else(|| "–".into(), bytes),
+            r.partitions,
+            r.symbols,
+            thousands(r.operators),
+            bytes(r.model_bytes),
+            r.load_seconds,
+            plan_cells(&r.plan),
+        );
+    }
+    md.push_str("\nStages (s) and the load average when learning started:\n\n");
+    for r in rows {
+        let stages: Vec<String> = r
+            .stage_seconds
+            .iter()
+            .map(|(s, t)| format!("{s} {t:.2}"))
+            .collect();
+        let _ = writeln!(
+            md,
+            "- {} shots: {}; load {}",
+            thousands(r.shots),
+            stages.join(", "),
+            r.load.map_or_else(
+                || "–".into(),
+                |l| format!("{:.2}, {:.2}, {:.2}", l[0], l[1], l[2])
+            ),
+        );
+    }
+    md.push_str(&targets_md(rows));
+    md
+}
+
+/// The report's opening: its title, the command and what it measures, and where it ran.
+fn setting_md(setting: &Setting) -> String {
     let o = &setting.options;
-    let mut md = format!(
+    format!(
         "# Catapult at scale\n\n`cargo xtask scale catapult --shots {} --seed {} --preset {} \
          --runs {}`: the paper's collection, `--preset {}` learning (seed {}), the model saved \
          and loaded back, and a plan for all walls down (`|wallN.phi| > 1.2`, N = 1, 2, 3) from \
@@ -397,64 +442,38 @@ pub fn report_md(setting: &Setting, rows: &[Row]) -> String {
             .rayon_threads
             .as_ref()
             .map_or_else(String::new, |t| format!(", RAYON_NUM_THREADS={t}")),
-    );
-    md.push_str(
-        "| shots | collect | learn | peak memory | partitions / symbols / operators | model, load | plan (first, median of 5) | steps | measured, open loop | predicted: images / symbols / closed loop | Theorem 3 bound |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|\n",
-    );
-    for r in rows {
-        let plan = match &r.plan {
-            Ok(p) => format!(
-                "{:.2} ms, {:.2} ms | {}{} | {:.3} ({} runs) | {} / {:.3} / {:.3} | {:.3}",
-                p.first_seconds * 1e3,
-                p.median_seconds * 1e3,
-                p.steps,
-                if p.goal_operators {
-                    " (goal operators)"
-                } else {
-                    ""
-                },
-                p.measured,
-                p.runs,
-                runner::fmt_or_dash(p.predicted_images, 3),
-                p.predicted_symbolic,
-                p.predicted_closed_loop,
-                p.bound,
-            ),
-            Err(e) => format!("no plan: {e} | – | – | – | –"),
-        };
-        let _ = writeln!(
-            md,
-            "| {} | {:.1} s | {:.1} s | {} | {} / {} / {} | {}, {:.2} s | {plan} |",
-            thousands(r.shots),
-            r.collect_seconds,
-            r.learn_seconds,
-            r.peak_bytes.map_or_else(|| "–".into(), bytes),
-            r.partitions,
-            r.symbols,
-            thousands(r.operators),
-            bytes(r.model_bytes),
-            r.load_seconds,
-        );
+    )
+}
+
+/// A size's plan columns of the report's table: plan times, steps, measured success,
+/// predictions and bound, or why there is no plan.
+fn plan_cells(plan: &Result<PlanRow, String>) -> String {
+    match plan {
+        Ok(p) => format!(
+            "{:.2} ms, {:.2} ms | {}{} | {:.3} ({} runs) | {} / {:.3} / {:.3} | {:.3}",
+            p.first_seconds * 1e3,
+            p.median_seconds * 1e3,
+            p.steps,
+            if p.goal_operators {
+                " (goal operators)"
+            } else {
+                ""
+            },
+            p.measured,
+            p.runs,
+            runner::fmt_or_dash(p.predicted_images, 3),
+            p.predicted_symbolic,
+            p.predicted_closed_loop,
+            p.bound,
+        ),
+        Err(e) => format!("no plan: {e} | – | – | – | –"),
     }
-    md.push_str("\nStages (s) and the load average when learning started:\n\n");
-    for r in rows {
-        let stages: Vec<String> = r
-            .stage_seconds
-            .iter()
-            .map(|(s, t)| format!("{s} {t:.2}"))
-            .collect();
-        let _ = writeln!(
-            md,
-            "- {} shots: {}; load {}",
-            thousands(r.shots),
-            stages.join(", "),
-            r.load.map_or_else(
-                || "–".into(),
-                |l| format!("{:.2}, {:.2}, {:.2}", l[0], l[1], l[2])
-            ),
-        );
-    }
+}
+
+/// The report's closing: the targets, and per size whether it is within them or what it is
+/// over.
+fn targets_md(rows: &[Row]) -> String {
+    let mut md = String::new();
     let _ = write!(
         md,
         "\nTargets: at most {MAX_SYMBOLS} symbols; measured open-loop success at least \
