@@ -595,19 +595,74 @@ fn plan_and_run(
     }))
 }
 
-/// Measures one shot count, writing its files into `dir`.
-fn measure(opts: &Options, shots: usize, dir: &Path) -> Result<Row> {
-    let env = Catapult::new(CatapultParams::default())?;
+/// The data collected at one size, how long collecting took and how many episodes it took.
+struct Collected {
+    data: pamdp_core::Dataset,
+    seconds: f64,
+    episodes: usize,
+}
+
+/// Collects the paper's dataset of `shots` shots in `env`, with `opts.seed`.
+fn collect_shots(env: &Catapult, opts: &Options, shots: usize) -> Result<Collected> {
     let mut params = env.paper_collect_params(opts.seed);
     params.transitions = shots;
     eprintln!("{shots} shots: collecting …");
     let t = Instant::now();
-    let data = collect(&env, &params, &|_| {})?;
-    let collect_seconds = t.elapsed().as_secs_f64();
+    let data = collect(env, &params, &|_| {})?;
+    let seconds = t.elapsed().as_secs_f64();
     let episodes = data
         .episodes()
         .last()
         .map_or(0, |&e| usize::try_from(e + 1).unwrap_or(usize::MAX));
+    Ok(Collected {
+        data,
+        seconds,
+        episodes,
+    })
+}
+
+/// What a size's learned model leaves once saved: its PPDDL domain's size, the saved model's
+/// path and size, its partition count and its stages' seconds.
+struct Saved {
+    domain_bytes: usize,
+    model_path: PathBuf,
+    model_bytes: u64,
+    partitions: usize,
+    stage_seconds: Vec<(String, f64)>,
+}
+
+/// Writes `learned`'s `domain.pddl` and `model.msgpack` into `dir`.
+fn save_model(learned: &parasym::pipeline::Learned, dir: &Path) -> Result<Saved> {
+    let domain = ppddl::write_domain(&learned.model)?;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    write(&dir.join("domain.pddl"), &domain)?;
+    let model_path = dir.join("model.msgpack");
+    parasym::model::save(learned, &model_path)?;
+    let model_bytes = std::fs::metadata(&model_path)
+        .with_context(|| format!("reading {}", model_path.display()))?
+        .len();
+    Ok(Saved {
+        domain_bytes: domain.len(),
+        model_path,
+        model_bytes,
+        partitions: learned.partitions.len(),
+        stage_seconds: learned
+            .stage_seconds
+            .0
+            .iter()
+            .map(|(stage, s)| (stage.to_string(), *s))
+            .collect(),
+    })
+}
+
+/// Measures one shot count, writing its files into `dir`.
+fn measure(opts: &Options, shots: usize, dir: &Path) -> Result<Row> {
+    let env = Catapult::new(CatapultParams::default())?;
+    let Collected {
+        data,
+        seconds: collect_seconds,
+        episodes,
+    } = collect_shots(&env, opts, shots)?;
 
     eprintln!("{shots} shots: learning with --preset {} …", opts.preset);
     let pipeline = opts
@@ -621,26 +676,12 @@ fn measure(opts: &Options, shots: usize, dir: &Path) -> Result<Row> {
     let learned = pipeline.learn(&data)?;
     let learn_seconds = t.elapsed().as_secs_f64();
     drop(data);
-    let domain = ppddl::write_domain(&learned.model)?;
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    write(&dir.join("domain.pddl"), &domain)?;
-    let model_path = dir.join("model.msgpack");
-    parasym::model::save(&learned, &model_path)?;
-    let model_bytes = std::fs::metadata(&model_path)
-        .with_context(|| format!("reading {}", model_path.display()))?
-        .len();
-    let partitions = learned.partitions.len();
-    let stage_seconds = learned
-        .stage_seconds
-        .0
-        .iter()
-        .map(|(stage, s)| (stage.to_string(), *s))
-        .collect();
+    let saved = save_model(&learned, dir)?;
     drop(learned);
 
     // Plan from the saved model, as `parasym plan` does.
     let t = Instant::now();
-    let learned = parasym::model::load(&model_path)?;
+    let learned = parasym::model::load(&saved.model_path)?;
     let load_seconds = t.elapsed().as_secs_f64();
     eprintln!(
         "{shots} shots: planning and running the plan {} times …",
@@ -651,14 +692,14 @@ fn measure(opts: &Options, shots: usize, dir: &Path) -> Result<Row> {
         shots,
         episodes,
         collect_seconds,
-        partitions,
+        partitions: saved.partitions,
         symbols: learned.model.symbols.len(),
         operators: learned.model.operators.len(),
-        domain_bytes: domain.len(),
-        model_bytes,
+        domain_bytes: saved.domain_bytes,
+        model_bytes: saved.model_bytes,
         load_seconds,
         learn_seconds,
-        stage_seconds,
+        stage_seconds: saved.stage_seconds,
         plan,
         peak_bytes: peak_memory(),
         load,
