@@ -76,17 +76,43 @@ pub fn run(args: &[String]) -> Result<()> {
         return Ok(());
     }
     let with_vi = args.iter().any(|a| a == "--vi");
-    let epsilon = match args.iter().position(|a| a == "--epsilon") {
+    let epsilon = epsilon(args)?;
+    println!("LRTDP, cost objective, epsilon {epsilon}");
+    if args.iter().any(|a| a == "--roundtrip") {
+        roundtrip(&dir)?;
+    }
+    print_header();
+    let mut misses = Vec::new();
+    for r in reference(&dir)? {
+        let speedup = bench_one(&dir, &r, epsilon, with_vi)?;
+        if r.seconds.is_some_and(|s| s > 0.1) && speedup.is_some_and(|x| x < 2.0) {
+            misses.push(format!("{} ({})", r.instance, r.heuristic));
+        }
+    }
+    if misses.is_empty() {
+        println!("every problem the reference took over 0.1 s on: at least 2x faster");
+    } else {
+        println!(
+            "under 2x faster than the reference (which took over 0.1 s): {}",
+            misses.join(", ")
+        );
+    }
+    Ok(())
+}
+
+/// The ε given with `--epsilon`, else the planner's default.
+fn epsilon(args: &[String]) -> Result<f64> {
+    Ok(match args.iter().position(|a| a == "--epsilon") {
         Some(i) => args
             .get(i + 1)
             .and_then(|e| e.parse::<f64>().ok())
             .context("--epsilon needs a number")?,
         None => Params::default().epsilon,
-    };
-    println!("LRTDP, cost objective, epsilon {epsilon}");
-    if args.iter().any(|a| a == "--roundtrip") {
-        roundtrip(&dir)?;
-    }
+    })
+}
+
+/// Prints the table's column names.
+fn print_header() {
     println!(
         "{:<40} {:<7} {:>10} {:>10} {:>10} {:>9} {:>9} {:>7} {:>8} {:>8} {:>6} {:>6}",
         "instance",
@@ -102,65 +128,74 @@ pub fn run(args: &[String]) -> Result<()> {
         "B/st",
         "B/all"
     );
-    let mut misses = Vec::new();
-    for r in reference(&dir)? {
-        let path = dir.join(&r.instance);
-        let (d, p) = ppddl::load(&path, None)?;
-        let task = ppddl::ground(&d, &p)?;
-        let heuristic: Heuristic = r.heuristic.parse().map_err(anyhow::Error::msg)?;
-        let params = Params {
-            heuristic,
-            epsilon,
-            ..Params::default()
-        };
-        let origin = Instant::now();
-        let t = cpu_seconds(origin);
-        let sol = planner::solve(&task, &params)?;
-        let cpu = cpu_seconds(origin) - t;
-        // The scheduler's counter advances in ticks: short solves are timed by the wall clock.
-        let wall = origin.elapsed().as_secs_f64();
-        let secs = if cpu > 0.05 { cpu } else { wall };
-        let stats = sol.stats();
-        let vi = if with_vi && r.heuristic == "zero" && !r.instance.contains("p04") {
-            let params = Params {
-                algorithm: Algorithm::ValueIteration,
-                objective: Objective::Cost,
-                max_states: 3_000_000,
-                ..Params::default()
-            };
-            planner::solve(&task, &params).ok().map(|s| s.value_s0())
-        } else {
-            None
-        };
-        let speedup = r.seconds.map(|s| s / secs);
-        println!(
-            "{:<40} {:<7} {:>10.4} {:>10} {:>10} {:>9.4} {:>9} {:>7} {:>8} {:>8} {:>6.1} {:>6.0}",
-            r.instance,
-            r.heuristic,
-            sol.value_s0(),
-            fmt(r.value, 4),
-            fmt(vi, 4),
-            secs,
-            fmt(r.seconds, 4),
-            fmt(speedup, 1),
-            stats.states_seen,
-            r.states.map_or_else(|| "-".into(), |s| s.to_string()),
-            stats.bytes_per_state,
-            stats.total_bytes_per_state,
-        );
-        if r.seconds.is_some_and(|s| s > 0.1) && speedup.is_some_and(|x| x < 2.0) {
-            misses.push(format!("{} ({})", r.instance, r.heuristic));
-        }
-    }
-    if misses.is_empty() {
-        println!("every problem the reference took over 0.1 s on: at least 2x faster");
+}
+
+/// Solves the reference's problem `r` (under `dir`) with LRTDP at `epsilon` and, with
+/// `with_vi`, by value iteration too (for the zero heuristic, except the p04 problems), prints
+/// its table line, and returns how many times faster than the reference's time the solve was
+/// (`None` where the reference has no time).
+fn bench_one(dir: &Path, r: &Row, epsilon: f64, with_vi: bool) -> Result<Option<f64>> {
+    let path = dir.join(&r.instance);
+    let (d, p) = ppddl::load(&path, None)?;
+    let task = ppddl::ground(&d, &p)?;
+    let heuristic: Heuristic = r.heuristic.parse().map_err(anyhow::Error::msg)?;
+    let params = Params {
+        heuristic,
+        epsilon,
+        ..Params::default()
+    };
+    let (sol, secs) = timed_solve(&task, &params)?;
+    let stats = sol.stats();
+    let vi = if with_vi && r.heuristic == "zero" && !r.instance.contains("p04") {
+        value_iteration(&task)
     } else {
-        println!(
-            "under 2x faster than the reference (which took over 0.1 s): {}",
-            misses.join(", ")
-        );
-    }
-    Ok(())
+        None
+    };
+    let speedup = r.seconds.map(|s| s / secs);
+    println!(
+        "{:<40} {:<7} {:>10.4} {:>10} {:>10} {:>9.4} {:>9} {:>7} {:>8} {:>8} {:>6.1} {:>6.0}",
+        r.instance,
+        r.heuristic,
+        sol.value_s0(),
+        fmt(r.value, 4),
+        fmt(vi, 4),
+        secs,
+        fmt(r.seconds, 4),
+        fmt(speedup, 1),
+        stats.states_seen,
+        r.states.map_or_else(|| "-".into(), |s| s.to_string()),
+        stats.bytes_per_state,
+        stats.total_bytes_per_state,
+    );
+    Ok(speedup)
+}
+
+/// Solves `task` with `params`: the solution, and the solve's CPU seconds (its wall seconds
+/// when under 0.05 CPU seconds: the scheduler's counter advances in ticks).
+fn timed_solve<'t>(
+    task: &'t pamdp_core::Task,
+    params: &Params,
+) -> Result<(planner::Solution<'t>, f64)> {
+    let origin = Instant::now();
+    let t = cpu_seconds(origin);
+    let sol = planner::solve(task, params)?;
+    let cpu = cpu_seconds(origin) - t;
+    // The scheduler's counter advances in ticks: short solves are timed by the wall clock.
+    let wall = origin.elapsed().as_secs_f64();
+    let secs = if cpu > 0.05 { cpu } else { wall };
+    Ok((sol, secs))
+}
+
+/// The value of `task`'s start state by value iteration (exact; cost objective, at most
+/// 3,000,000 states), `None` where it fails.
+fn value_iteration(task: &pamdp_core::Task) -> Option<f64> {
+    let params = Params {
+        algorithm: Algorithm::ValueIteration,
+        objective: Objective::Cost,
+        max_states: 3_000_000,
+        ..Params::default()
+    };
+    planner::solve(task, &params).ok().map(|s| s.value_s0())
 }
 
 fn roundtrip(dir: &Path) -> Result<()> {
