@@ -370,17 +370,7 @@ pub(crate) fn reach_in(
 ) -> Result<Option<Reached>, Error> {
     let d = space.dim();
     if d == 0 {
-        // Nothing is chosen, so the tries' own share is an honest estimate.
-        return Ok(
-            estimate(tries, hit, rows).map(|(probability, weight)| Reached {
-                range: pamdp_core::ThetaRange::empty(),
-                rows: rows.to_vec(),
-                tries: weight,
-                probability,
-                lower: lower_bound(probability, weight),
-                lipschitz: None,
-            }),
-        );
+        return Ok(unparameterized(tries, hit, rows));
     }
     // Two folds of the situation's tries, alternately: the box found on one is judged by the
     // other, whose tries took no part in choosing it.
@@ -441,6 +431,19 @@ pub(crate) fn reach_in(
         }
     }
     Ok(best.map(|(_, r)| r))
+}
+
+/// What a skill without θ reaches from the tries `rows`: nothing is chosen, so the tries' own
+/// share is an honest estimate.
+fn unparameterized(tries: &[KeptTry], hit: &[bool], rows: &[usize]) -> Option<Reached> {
+    estimate(tries, hit, rows).map(|(probability, weight)| Reached {
+        range: pamdp_core::ThetaRange::empty(),
+        rows: rows.to_vec(),
+        tries: weight,
+        probability,
+        lower: lower_bound(probability, weight),
+        lipschitz: None,
+    })
 }
 
 /// A lower confidence bound of a posterior mean `p` over `weight` tries: `p − 2·√(p(1 − p)/(weight + 1))`.

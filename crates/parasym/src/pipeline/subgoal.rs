@@ -28,7 +28,9 @@ use pamdp_core::{Literal, Operator, Outcome, Probability, SkillId, SymbolId};
 use rayon::prelude::*;
 
 use crate::pipeline::images::KeptTry;
-use crate::pipeline::reach::{ReachParams, failure_outcomes, reach_in, situations, skill_factors};
+use crate::pipeline::reach::{
+    ReachParams, Reached, failure_outcomes, reach_in, situations, skill_factors,
+};
 use crate::pipeline::symbols::{SymbolGrounding, SymbolIndex, THIN_SAMPLES};
 use crate::pipeline::{Error, Learned, LearnedPartition};
 
@@ -156,34 +158,47 @@ fn pair_operators(
         if outcomes.is_empty() {
             continue;
         }
-        let partition = LearnedPartition {
-            partition: pamdp_core::Partition {
-                skill: id,
-                theta_range: reached.range.clone(),
-                samples: Vec::new(),
-                outcomes: Vec::new(),
-            },
-            theta_range: reached.range.clone(),
-            theta_curve: Vec::new(),
-            range_probability: reached.probability,
-            cut_by: Vec::new(),
-            theta_lipschitz: reached.lipschitz,
-        };
-        let operator = Operator {
-            name: format!("s{i}-{j}"),
-            skill: id,
-            theta_range: reached.range,
-            precondition: situation
-                .iter()
-                .map(|&s| Literal::pos(SymbolId(s as u32)))
-                .collect(),
-            outcomes,
-            partitions: Vec::new(),
-            tries: reached.tries.round() as u32,
-        };
+        let (partition, operator) = as_operator(id, j, &situation, reached, outcomes);
         found.push((partition, operator));
     }
     Ok(found)
+}
+
+/// The operator (named `s<i>-<j>`, the caller numbers it) of skill `id` over the box `reached`
+/// from `situation`, and the partition that holds its box.
+fn as_operator(
+    id: SkillId,
+    j: usize,
+    situation: &[usize],
+    reached: Reached,
+    outcomes: Vec<Outcome>,
+) -> (LearnedPartition, Operator) {
+    let partition = LearnedPartition {
+        partition: pamdp_core::Partition {
+            skill: id,
+            theta_range: reached.range.clone(),
+            samples: Vec::new(),
+            outcomes: Vec::new(),
+        },
+        theta_range: reached.range.clone(),
+        theta_curve: Vec::new(),
+        range_probability: reached.probability,
+        cut_by: Vec::new(),
+        theta_lipschitz: reached.lipschitz,
+    };
+    let operator = Operator {
+        name: format!("s{}-{j}", id.0),
+        skill: id,
+        theta_range: reached.range,
+        precondition: situation
+            .iter()
+            .map(|&s| Literal::pos(SymbolId(s as u32)))
+            .collect(),
+        outcomes,
+        partitions: Vec::new(),
+        tries: reached.tries.round() as u32,
+    };
+    (partition, operator)
 }
 
 /// The outcomes of the tries of `rows` that set the next skill up (`hit`): per distinct tuple

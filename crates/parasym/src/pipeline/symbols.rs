@@ -114,76 +114,13 @@ pub fn build_symbols(
         } else {
             large
         };
-        let mut groups = merger.groups(&views(sets, &tested))?;
-        for g in &mut groups {
-            g.sort_unstable();
-        }
-        groups.sort();
-        let mut seen = vec![false; tested.len()];
-        let mut group_sets: Vec<Vec<usize>> = Vec::new();
-        for g in groups {
-            let mut ids = Vec::new();
-            for j in g {
-                if j >= tested.len() || std::mem::replace(&mut seen[j], true) {
-                    return Err(Error::Model(format!(
-                        "the symbol merger returned set {j} twice or out of range"
-                    )));
-                }
-                ids.push(tested[j]);
-            }
-            group_sets.push(ids);
-        }
-        if seen.iter().any(|s| !s) {
-            return Err(Error::Model(
-                "the symbol merger left a grounding set out".into(),
-            ));
-        }
-        let mut group_sets: Vec<Vec<usize>> = group_sets
+        let mut group_sets: Vec<Vec<usize>> = merged_groups(sets, &tested, merger)?
             .into_iter()
-            .flat_map(|g| {
-                let mut parts: Vec<Vec<usize>> = Vec::new();
-                for i in g {
-                    match parts
-                        .iter_mut()
-                        .find(|part| part.iter().all(|&j| !apart(i, j)))
-                    {
-                        Some(part) => part.push(i),
-                        None => parts.push(vec![i]),
-                    }
-                }
-                parts
-            })
+            .flat_map(|g| split_apart(g, apart))
             .collect();
         group_sets.sort();
         if tested.len() < members.len() {
-            let scale = pooled_moments(&views(sets, &members)).1;
-            let mut means: Vec<Vec<f64>> = group_sets
-                .iter()
-                .map(|g| pooled_moments(&views(sets, g)).0)
-                .collect();
-            for &i in &small {
-                let m = pooled_moments(&views(sets, &[i])).0;
-                let nearest = (0..group_sets.len())
-                    .filter(|&k| group_sets[k].iter().all(|&j| !apart(i, j)))
-                    .map(|k| {
-                        let d: f64 = m
-                            .iter()
-                            .zip(&means[k])
-                            .zip(&scale)
-                            .map(|((a, b), s)| ((a - b) / s).powi(2))
-                            .sum();
-                        (k, d)
-                    })
-                    .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
-                    .map(|(k, _)| k);
-                match nearest {
-                    Some(k) => group_sets[k].push(i),
-                    None => {
-                        group_sets.push(vec![i]);
-                        means.push(m);
-                    }
-                }
-            }
+            join_nearest(sets, &members, &small, &mut group_sets, apart);
         }
         for mut g in group_sets {
             g.sort_unstable();
@@ -202,6 +139,102 @@ pub fn build_symbols(
         }
     }
     Ok((symbols, of_set))
+}
+
+/// The merger's groups of the sets `tested` (indices into `sets`), each sorted, in order of
+/// their first set.
+///
+/// # Errors
+/// The merger's errors; [`Error::Model`] if it loses or repeats a set.
+fn merged_groups(
+    sets: &[GroundingSet],
+    tested: &[usize],
+    merger: &dyn SymbolMerger,
+) -> Result<Vec<Vec<usize>>, Error> {
+    let mut groups = merger.groups(&views(sets, tested))?;
+    for g in &mut groups {
+        g.sort_unstable();
+    }
+    groups.sort();
+    let mut seen = vec![false; tested.len()];
+    let mut out = Vec::with_capacity(groups.len());
+    for g in groups {
+        let mut ids = Vec::with_capacity(g.len());
+        for j in g {
+            if j >= tested.len() || std::mem::replace(&mut seen[j], true) {
+                return Err(Error::Model(format!(
+                    "the symbol merger returned set {j} twice or out of range"
+                )));
+            }
+            ids.push(tested[j]);
+        }
+        out.push(ids);
+    }
+    if seen.iter().any(|s| !s) {
+        return Err(Error::Model(
+            "the symbol merger left a grounding set out".into(),
+        ));
+    }
+    Ok(out)
+}
+
+/// A group split by complete linkage on `apart`: each set joins the first part none of whose
+/// members it is apart from.
+fn split_apart(
+    group: Vec<usize>,
+    apart: &(dyn Fn(usize, usize) -> bool + Sync),
+) -> Vec<Vec<usize>> {
+    let mut parts: Vec<Vec<usize>> = Vec::new();
+    for i in group {
+        match parts
+            .iter_mut()
+            .find(|part| part.iter().all(|&j| !apart(i, j)))
+        {
+            Some(part) => part.push(i),
+            None => parts.push(vec![i]),
+        }
+    }
+    parts
+}
+
+/// Each of the `small` sets joins the group whose mean is nearest its own (in units of the
+/// pooled standard deviation of the factor's sets `members`) among the groups holding no set
+/// it is apart from; with none left, it starts a group.
+fn join_nearest(
+    sets: &[GroundingSet],
+    members: &[usize],
+    small: &[usize],
+    group_sets: &mut Vec<Vec<usize>>,
+    apart: &(dyn Fn(usize, usize) -> bool + Sync),
+) {
+    let scale = pooled_moments(&views(sets, members)).1;
+    let mut means: Vec<Vec<f64>> = group_sets
+        .iter()
+        .map(|g| pooled_moments(&views(sets, g)).0)
+        .collect();
+    for &i in small {
+        let m = pooled_moments(&views(sets, &[i])).0;
+        let nearest = (0..group_sets.len())
+            .filter(|&k| group_sets[k].iter().all(|&j| !apart(i, j)))
+            .map(|k| {
+                let d: f64 = m
+                    .iter()
+                    .zip(&means[k])
+                    .zip(&scale)
+                    .map(|((a, b), s)| ((a - b) / s).powi(2))
+                    .sum();
+                (k, d)
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+            .map(|(k, _)| k);
+        match nearest {
+            Some(k) => group_sets[k].push(i),
+            None => {
+                group_sets.push(vec![i]);
+                means.push(m);
+            }
+        }
+    }
 }
 
 /// Per-column mean and pooled standard deviation (floored at 10⁻⁶) of the rows of several

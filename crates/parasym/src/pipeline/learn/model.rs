@@ -352,32 +352,43 @@ impl std::fmt::Display for LearnWarning {
                     partitions.len(),
                     list.join(", ")
                 )?;
-                let at = if symbols.is_empty() {
-                    "at the episodes' mean start state".to_string()
-                } else {
-                    symbols.join(" and ")
-                };
-                match best {
-                    None => write!(f, "no symbol combination they started in was found"),
-                    Some(best) if best < min_probability => write!(
-                        f,
-                        "no symbol combination they started in satisfies their precondition \
-                         with probability {min_probability} or more (the best, {at}, with \
-                         {best:.3}), so the symbols are coarser than where the skill can run"
-                    ),
-                    Some(_) if *vetoed > 0 => write!(
-                        f,
-                        "the data's tries vetoed the {vetoed} symbol combination(s) their \
-                         precondition accepts (the skill seldom had these outcomes there)"
-                    ),
-                    Some(_) => write!(
-                        f,
-                        "in the symbol combinations their precondition accepts, none of their \
-                         outcomes has a positive probability"
-                    ),
-                }
+                no_operator_why(f, *best, symbols, *min_probability, *vetoed)
             }
         }
+    }
+}
+
+/// Why a [`LearnWarning::NoOperator`]'s partitions got no operator.
+fn no_operator_why(
+    f: &mut std::fmt::Formatter<'_>,
+    best: Option<f64>,
+    symbols: &[String],
+    min_probability: f64,
+    vetoed: usize,
+) -> std::fmt::Result {
+    let at = if symbols.is_empty() {
+        "at the episodes' mean start state".to_string()
+    } else {
+        symbols.join(" and ")
+    };
+    match best {
+        None => write!(f, "no symbol combination they started in was found"),
+        Some(best) if best < min_probability => write!(
+            f,
+            "no symbol combination they started in satisfies their precondition with \
+             probability {min_probability} or more (the best, {at}, with {best:.3}), so the \
+             symbols are coarser than where the skill can run"
+        ),
+        Some(_) if vetoed > 0 => write!(
+            f,
+            "the data's tries vetoed the {vetoed} symbol combination(s) their precondition \
+             accepts (the skill seldom had these outcomes there)"
+        ),
+        Some(_) => write!(
+            f,
+            "in the symbol combinations their precondition accepts, none of their outcomes \
+             has a positive probability"
+        ),
     }
 }
 
