@@ -234,12 +234,7 @@ impl RunRegion {
         }
         let bounds: Vec<(f64, f64)> = (0..dim)
             .map(|v| {
-                let (lo, hi) =
-                    runs.iter()
-                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &i| {
-                            let x = data.before[[i, v]];
-                            (l.min(x), h.max(x))
-                        });
+                let (lo, hi) = value_range(runs.iter().map(|&i| data.before[[i, v]]));
                 let sigma = data.noise.get(v).copied().unwrap_or(0.0);
                 (
                     lo - widening(params.noise_sigmas, sigma, lo),
@@ -349,13 +344,18 @@ pub fn refine_outcomes(
     }
 }
 
-/// The width of the range of `values` (0 for none).
-pub fn spread(values: impl IntoIterator<Item = f64>) -> f64 {
-    let (lo, hi) = values
+/// The least and greatest of `values`: (∞, −∞) for none.
+pub fn value_range(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    values
         .into_iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| {
             (l.min(x), h.max(x))
-        });
+        })
+}
+
+/// The width of the range of `values` (0 for none).
+pub fn spread(values: impl IntoIterator<Item = f64>) -> f64 {
+    let (lo, hi) = value_range(values);
     if hi >= lo { hi - lo } else { 0.0 }
 }
 
@@ -365,6 +365,27 @@ mod tests {
     use super::*;
     use ndarray::{Array1, Array2};
     use pamdp_core::{SkillId, ThetaRange};
+
+    /// One skill's tries (no θ) from `before` to `after`.
+    fn skill_data(
+        before: Array2<f64>,
+        after: Array2<f64>,
+        executed: Vec<bool>,
+        noise: Vec<f64>,
+    ) -> SkillData {
+        let n = before.nrows();
+        SkillData {
+            skill: SkillId(0),
+            rows: (0..n).collect(),
+            episode: vec![0; n],
+            theta: Array2::zeros((n, 0)),
+            before,
+            after,
+            reward: Array1::zeros(n),
+            executed,
+            noise,
+        }
+    }
 
     /// A skill over (x, y) that runs inside the disk of radius 0.08 around (0.22, 0.12),
     /// tried on a grid over the table.
@@ -380,17 +401,7 @@ mod tests {
         }
         let n = executed.len();
         let before = Array2::from_shape_vec((n, 3), before).unwrap();
-        SkillData {
-            skill: SkillId(0),
-            rows: (0..n).collect(),
-            episode: vec![0; n],
-            theta: Array2::zeros((n, 0)),
-            after: before.clone(),
-            before,
-            reward: Array1::zeros(n),
-            executed,
-            noise: vec![0.001, 0.001, 0.0],
-        }
+        skill_data(before.clone(), before, executed, vec![0.001, 0.001, 0.0])
     }
 
     #[test]
@@ -447,17 +458,8 @@ mod tests {
             .collect();
         let n = xs.len();
         let before = Array2::from_shape_vec((n, 1), xs.clone()).unwrap();
-        let data = SkillData {
-            skill: SkillId(0),
-            rows: (0..n).collect(),
-            episode: vec![0; n],
-            theta: Array2::zeros((n, 0)),
-            after: before.clone(),
-            before,
-            reward: Array1::zeros(n),
-            executed: xs.iter().map(|&x| x == 1.0).collect(),
-            noise: Vec::new(),
-        };
+        let executed = xs.iter().map(|&x| x == 1.0).collect();
+        let data = skill_data(before.clone(), before, executed, Vec::new());
         let cells = Cells::of_skills(1, [&data], &CellParams::default()).unwrap();
         assert_eq!(cells.thresholds(0).len(), 2);
         assert_eq!(cells.cell(0, 1.0), 1);
@@ -469,17 +471,7 @@ mod tests {
     fn an_outcome_across_a_cut_becomes_one_outcome_per_cell() {
         let n = 30;
         let after = Array2::from_shape_fn((n, 2), |(i, c)| if c == 0 { i as f64 } else { 7.0 });
-        let data = SkillData {
-            skill: SkillId(0),
-            rows: (0..n).collect(),
-            episode: vec![0; n],
-            theta: Array2::zeros((n, 1)),
-            before: Array2::zeros((n, 2)),
-            after,
-            reward: Array1::zeros(n),
-            executed: vec![true; n],
-            noise: Vec::new(),
-        };
+        let data = skill_data(Array2::zeros((n, 2)), after, vec![true; n], Vec::new());
         let part = Partition {
             skill: SkillId(0),
             theta_range: ThetaRange::interval(0.0, 1.0).unwrap(),

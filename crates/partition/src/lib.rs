@@ -96,7 +96,9 @@ pub mod pieces;
 pub mod regression;
 pub mod resolution;
 
-pub use cells::{CellParams, Cells, RunRegion, initiation_thresholds, refine_outcomes};
+pub use cells::{
+    CellParams, Cells, RunRegion, initiation_thresholds, refine_outcomes, spread, value_range,
+};
 pub use data::check_skill_data;
 pub use dbscan::{Clustering, Dbscan};
 pub use error::{CoreError, PartitionError, Result};

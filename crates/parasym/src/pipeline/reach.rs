@@ -182,24 +182,13 @@ impl GoalReach<'_> {
         extended: &mut Extended,
     ) -> Result<(), Error> {
         let (learned, params) = (self.learned, self.params);
-        if hit.iter().filter(|&&h| h).count() < params.min_hits {
-            return Ok(());
-        }
         let (mut reads, changes) = skill_factors(learned, id);
         if !learned.model.operators.iter().any(|o| o.skill == id) {
             reads = shared_factors(tries, learned.factors.len(), &self.index);
         }
-        for (situation, rows) in situations(tries, &reads, &self.index) {
-            let hits = rows.iter().filter(|&&i| hit[i]).count();
-            if hits < params.min_hits {
-                continue;
-            }
-            let Some(reached) = reach_in(tries, hit, &rows, parameters, params)? else {
-                continue;
-            };
-            if reached.probability.min(reached.lower) < params.min_probability {
-                continue;
-            }
+        for (situation, reached) in
+            situation_boxes(tries, hit, &reads, &self.index, parameters, params)?
+        {
             let failures = failure_outcomes(
                 tries,
                 hit,
@@ -242,32 +231,12 @@ impl Extended {
             reward: 0.0,
         }];
         outcomes.extend(failures);
+        let (partition, mut operator) =
+            reached.into_operator(skill, name.clone(), situation, outcomes);
         let extended = &mut self.learned;
-        extended.partitions.push(LearnedPartition {
-            partition: pamdp_core::Partition {
-                skill,
-                theta_range: reached.range.clone(),
-                samples: Vec::new(),
-                outcomes: Vec::new(),
-            },
-            theta_range: reached.range.clone(),
-            theta_curve: Vec::new(),
-            range_probability: reached.probability,
-            cut_by: Vec::new(),
-            theta_lipschitz: reached.lipschitz,
-        });
-        extended.model.operators.push(Operator {
-            name: name.clone(),
-            skill,
-            theta_range: reached.range,
-            precondition: situation
-                .iter()
-                .map(|&s| Literal::pos(SymbolId(s as u32)))
-                .collect(),
-            outcomes,
-            partitions: vec![(extended.partitions.len() - 1) as u32],
-            tries: reached.tries.round() as u32,
-        });
+        extended.partitions.push(partition);
+        operator.partitions = vec![(extended.partitions.len() - 1) as u32];
+        extended.model.operators.push(operator);
         self.added.push(name);
     }
 }
@@ -328,7 +297,7 @@ fn shared_factors(tries: &[KeptTry], n_factors: usize, index: &SymbolIndex) -> V
 }
 
 /// The tries grouped by their start state's symbols on `factors` (ascending by situation).
-pub(crate) fn situations(
+fn situations(
     tries: &[KeptTry],
     factors: &[usize],
     index: &SymbolIndex,
@@ -360,8 +329,84 @@ pub(crate) struct Reached {
     pub(crate) lipschitz: Option<(f64, f64)>,
 }
 
+impl Reached {
+    /// The operator `name` that runs `skill` from `situation` (its symbols) with θ in the box,
+    /// with `outcomes`, and the partition that holds the box (no samples: its tries come from
+    /// many partitions). The operator's `partitions` is left for the caller to set to that
+    /// partition's index.
+    pub(crate) fn into_operator(
+        self,
+        skill: SkillId,
+        name: String,
+        situation: &[usize],
+        outcomes: Vec<Outcome>,
+    ) -> (LearnedPartition, Operator) {
+        let partition = LearnedPartition {
+            partition: pamdp_core::Partition {
+                skill,
+                theta_range: self.range.clone(),
+                samples: Vec::new(),
+                outcomes: Vec::new(),
+            },
+            theta_range: self.range.clone(),
+            theta_curve: Vec::new(),
+            range_probability: self.probability,
+            cut_by: Vec::new(),
+            theta_lipschitz: self.lipschitz,
+        };
+        let operator = Operator {
+            name,
+            skill,
+            theta_range: self.range,
+            precondition: situation
+                .iter()
+                .map(|&s| Literal::pos(SymbolId(s as u32)))
+                .collect(),
+            outcomes,
+            partitions: Vec::new(),
+            tries: self.tries.round() as u32,
+        };
+        (partition, operator)
+    }
+}
+
+/// Steps 2–4 of the module docs for one skill (θ in `parameters`): its `tries` grouped by
+/// their start symbols on the factors `reads`, and for each situation with at least
+/// [`ReachParams::min_hits`] tries that hit (`hit`) the θ box [`reach_in`] finds, when its
+/// held-out lower bound reaches [`ReachParams::min_probability`] (the bound never exceeds
+/// the mean). Empty when fewer tries hit in all.
+///
+/// # Errors
+/// [`Error::StageFailed`] when the θ box search fails.
+pub(crate) fn situation_boxes(
+    tries: &[KeptTry],
+    hit: &[bool],
+    reads: &[usize],
+    index: &SymbolIndex,
+    parameters: &pamdp_core::ParameterSpace,
+    params: &ReachParams,
+) -> Result<Vec<(Vec<usize>, Reached)>, Error> {
+    let mut out = Vec::new();
+    if hit.iter().filter(|&&h| h).count() < params.min_hits {
+        return Ok(out);
+    }
+    for (situation, rows) in situations(tries, reads, index) {
+        if rows.iter().filter(|&&i| hit[i]).count() < params.min_hits {
+            continue;
+        }
+        let Some(reached) = reach_in(tries, hit, &rows, parameters, params)? else {
+            continue;
+        };
+        if reached.lower < params.min_probability {
+            continue;
+        }
+        out.push((situation, reached));
+    }
+    Ok(out)
+}
+
 /// Step 3–4 of the module docs for the tries `rows` of one situation.
-pub(crate) fn reach_in(
+fn reach_in(
     tries: &[KeptTry],
     hit: &[bool],
     rows: &[usize],
@@ -486,8 +531,30 @@ pub(crate) fn failure_outcomes(
         .filter(|&&i| !hit[i])
         .map(|&i| tries[i].weight)
         .sum::<f64>();
+    let executed_misses = rows
+        .iter()
+        .copied()
+        .filter(|&i| !hit[i] && tries[i].executed);
+    symbol_groups(tries, executed_misses, changes, index)
+        .into_iter()
+        .map(|(add, w)| {
+            let share = rest * w / failed.max(f64::MIN_POSITIVE);
+            outcome_adding(add, changes, symbols, share)
+        })
+        .collect()
+}
+
+/// The tries `rows` grouped by the symbols, on each factor of `changes`, of the state they
+/// left: per tuple (ascending), the tries' weight. A try some factor of which no symbol
+/// describes is left out.
+pub(crate) fn symbol_groups(
+    tries: &[KeptTry],
+    rows: impl Iterator<Item = usize>,
+    changes: &[usize],
+    index: &SymbolIndex,
+) -> std::collections::BTreeMap<Vec<usize>, f64> {
     let mut groups: std::collections::BTreeMap<Vec<usize>, f64> = Default::default();
-    for &i in rows.iter().filter(|&&i| !hit[i] && tries[i].executed) {
+    for i in rows {
         let after: Option<Vec<usize>> = changes
             .iter()
             .map(|&f| index.nearest(f, &tries[i].after))
@@ -497,18 +564,23 @@ pub(crate) fn failure_outcomes(
         }
     }
     groups
-        .into_iter()
-        .map(|(add, w)| {
-            let delete = (0..symbols.len())
-                .filter(|&s| changes.contains(&symbols[s].factor) && !add.contains(&s))
-                .map(|s| SymbolId(s as u32))
-                .collect();
-            Outcome {
-                probability: Probability::clamped(rest * w / failed.max(f64::MIN_POSITIVE)),
-                add: add.into_iter().map(|s| SymbolId(s as u32)).collect(),
-                delete,
-                reward: 0.0,
-            }
-        })
-        .collect()
+}
+
+/// The outcome, with `probability`, that adds the symbols `add` and deletes every other symbol
+/// of the factors `changes`.
+pub(crate) fn outcome_adding(
+    add: Vec<usize>,
+    changes: &[usize],
+    symbols: &[SymbolGrounding],
+    probability: f64,
+) -> Outcome {
+    Outcome {
+        probability: Probability::clamped(probability),
+        delete: (0..symbols.len())
+            .filter(|&s| changes.contains(&symbols[s].factor) && !add.contains(&s))
+            .map(|s| SymbolId(s as u32))
+            .collect(),
+        add: add.into_iter().map(|s| SymbolId(s as u32)).collect(),
+        reward: 0.0,
+    }
 }

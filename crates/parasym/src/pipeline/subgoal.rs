@@ -24,12 +24,12 @@
 //! The operators are added to the learned model, with a [`LearnedPartition`] each that holds
 //! the box (no samples: the box's tries come from many partitions).
 
-use pamdp_core::{Literal, Operator, Outcome, Probability, SkillId, SymbolId};
+use pamdp_core::{Operator, Outcome, Probability, SkillId};
 use rayon::prelude::*;
 
 use crate::pipeline::images::KeptTry;
 use crate::pipeline::reach::{
-    ReachParams, Reached, failure_outcomes, reach_in, situations, skill_factors,
+    ReachParams, failure_outcomes, outcome_adding, situation_boxes, skill_factors, symbol_groups,
 };
 use crate::pipeline::symbols::{SymbolGrounding, SymbolIndex, THIN_SAMPLES};
 use crate::pipeline::{Error, Learned, LearnedPartition};
@@ -123,19 +123,9 @@ fn pair_operators(
         .map(|t| t.executed && region.contains(&t.after))
         .collect();
     let mut found = Vec::new();
-    if hit.iter().filter(|&&h| h).count() < params.min_hits {
-        return Ok(found);
-    }
-    for (situation, rows) in situations(&tries, &reads, index) {
-        if rows.iter().filter(|&&r| hit[r]).count() < params.min_hits {
-            continue;
-        }
-        let Some(reached) = reach_in(&tries, &hit, &rows, &skill.parameters, params)? else {
-            continue;
-        };
-        if reached.probability.min(reached.lower) < params.min_probability {
-            continue;
-        }
+    for (situation, reached) in
+        situation_boxes(&tries, &hit, &reads, index, &skill.parameters, params)?
+    {
         let mut outcomes = success_outcomes(
             &tries,
             &hit,
@@ -158,47 +148,9 @@ fn pair_operators(
         if outcomes.is_empty() {
             continue;
         }
-        let (partition, operator) = as_operator(id, j, &situation, reached, outcomes);
-        found.push((partition, operator));
+        found.push(reached.into_operator(id, format!("s{i}-{j}"), &situation, outcomes));
     }
     Ok(found)
-}
-
-/// The operator (named `s<i>-<j>`, the caller numbers it) of skill `id` over the box `reached`
-/// from `situation`, and the partition that holds its box.
-fn as_operator(
-    id: SkillId,
-    j: usize,
-    situation: &[usize],
-    reached: Reached,
-    outcomes: Vec<Outcome>,
-) -> (LearnedPartition, Operator) {
-    let partition = LearnedPartition {
-        partition: pamdp_core::Partition {
-            skill: id,
-            theta_range: reached.range.clone(),
-            samples: Vec::new(),
-            outcomes: Vec::new(),
-        },
-        theta_range: reached.range.clone(),
-        theta_curve: Vec::new(),
-        range_probability: reached.probability,
-        cut_by: Vec::new(),
-        theta_lipschitz: reached.lipschitz,
-    };
-    let operator = Operator {
-        name: format!("s{}-{j}", id.0),
-        skill: id,
-        theta_range: reached.range,
-        precondition: situation
-            .iter()
-            .map(|&s| Literal::pos(SymbolId(s as u32)))
-            .collect(),
-        outcomes,
-        partitions: Vec::new(),
-        tries: reached.tries.round() as u32,
-    };
-    (partition, operator)
 }
 
 /// The outcomes of the tries of `rows` that set the next skill up (`hit`): per distinct tuple
@@ -213,28 +165,18 @@ fn success_outcomes(
     symbols: &[SymbolGrounding],
     probability: f64,
 ) -> Vec<Outcome> {
-    let mut groups: std::collections::BTreeMap<Vec<usize>, f64> = Default::default();
-    let mut total = 0.0;
-    for &r in rows.iter().filter(|&&r| hit[r]) {
-        let after: Option<Vec<usize>> = changes
-            .iter()
-            .map(|&f| index.nearest(f, &tries[r].after))
-            .collect();
-        if let Some(a) = after {
-            *groups.entry(a).or_default() += tries[r].weight;
-            total += tries[r].weight;
-        }
-    }
+    let groups = symbol_groups(
+        tries,
+        rows.iter().copied().filter(|&r| hit[r]),
+        changes,
+        index,
+    );
+    let total: f64 = groups.values().sum();
     groups
         .into_iter()
-        .map(|(add, w)| Outcome {
-            probability: Probability::clamped(probability * w / total.max(f64::MIN_POSITIVE)),
-            delete: (0..symbols.len())
-                .filter(|&s| changes.contains(&symbols[s].factor) && !add.contains(&s))
-                .map(|s| SymbolId(s as u32))
-                .collect(),
-            add: add.into_iter().map(|s| SymbolId(s as u32)).collect(),
-            reward: 0.0,
+        .map(|(add, w)| {
+            let share = probability * w / total.max(f64::MIN_POSITIVE);
+            outcome_adding(add, changes, symbols, share)
         })
         .collect()
 }

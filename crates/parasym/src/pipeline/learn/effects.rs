@@ -145,11 +145,7 @@ fn set_cells(cells: &partition::Cells, factors: &[Factor], sets: &[GroundingSet]
                             .into_iter()
                             .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
                             .map_or(0, |(k, _)| k);
-                        let (lo, hi) = column
-                            .iter()
-                            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
-                                (l.min(x), h.max(x))
-                            });
+                        let (lo, hi) = partition::cells::value_range(column.iter().copied());
                         (cell, lo, hi)
                     })
                     .collect(),

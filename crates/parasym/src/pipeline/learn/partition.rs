@@ -363,12 +363,7 @@ impl ScaleStages {
                     .chain(starts.iter().map(|&i| data.before()[[i, v]]))
                     .collect();
                 let r = partition::resolution(&values, &rule).map_err(params)?;
-                let (lo, hi) = values
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
-                        (l.min(x), h.max(x))
-                    });
-                let range = hi - lo;
+                let range = ::partition::cells::spread(values.iter().copied());
                 Ok(r.unwrap_or(if range > 0.0 { 4.0 * range } else { 1.0 }))
             })
             .collect::<Result<Vec<f64>, Error>>()?;
