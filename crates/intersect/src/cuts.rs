@@ -176,6 +176,15 @@ pub struct CutParams {
     /// on its two sides apart: 19 → 30 symbols and 277 → 1,877 operators without this rule).
     #[serde(default = "min_width_share")]
     pub min_width_share: f64,
+    /// Lemma 1's ε for the boxes of two or more θ dimensions ([`pair_boxes`]): their grid is
+    /// fine enough that its maximum lies within ε of Inter's ([`crate::RegionParams::epsilon`]).
+    /// Default 0.01.
+    #[serde(default = "epsilon")]
+    pub epsilon: f64,
+}
+
+fn epsilon() -> f64 {
+    crate::RegionParams::default().epsilon
 }
 
 fn min_width_share() -> f64 {
@@ -197,6 +206,7 @@ impl Default for CutParams {
             min_tolerance: 0.1,
             max_samples: 500,
             min_width_share: min_width_share(),
+            epsilon: epsilon(),
         }
     }
 }
@@ -241,6 +251,9 @@ impl CutParams {
                 "must be at least 2",
             );
         }
+        if !(self.epsilon > 0.0 && self.epsilon <= 1.0) {
+            return bad("epsilon", self.epsilon.to_string(), "must lie in (0, 1]");
+        }
         if !(0.0..1.0).contains(&self.min_width_share) {
             return bad(
                 "min_width_share",
@@ -280,6 +293,79 @@ pub struct PairCut {
     /// box; `range` then holds its bounds on the first dimension.
     #[serde(default)]
     pub theta_box: Option<ThetaRange>,
+    /// Whether the box was found on the partition's searching half of the tries and judged on
+    /// its judging half ([`judges`]): `inside` and `outside` are then the judging half's, and
+    /// whatever is estimated of the box's piece afterwards (its operators' outcome
+    /// probabilities) must count the judging half alone, since the searching half is pure by
+    /// construction. A box ([`pair_boxes`], [`outcome_boxes`]) of a partition with
+    /// [`SPLIT_SIDES`] × `min_side` tries or more is, unless too few judging tries fell inside
+    /// it to tell either way; then (and for smaller partitions) the box is searched and judged
+    /// on all the tries, and this is `false`. One-dimensional cuts are never held out.
+    #[serde(default)]
+    pub held_out: bool,
+}
+
+/// Whether a try (a row of its skill's data) belongs to the judging half of a box search
+/// ([`PairCut::held_out`]): the odd rows. The even rows are searched. A box is the best of many
+/// candidates on the tries it was grown from (a box grown to hold only one outcome holds
+/// nothing else by construction, and 6 tries that all succeeded inside a box chosen to hold
+/// successes say little), so its success is estimated on tries the search never saw. The
+/// split is by row, the same for every partition and stage, so that a row searched once is
+/// never the judge of that search.
+pub fn judges(row: usize) -> bool {
+    row % 2 == 1
+}
+
+/// The tries a box is searched on and those it is judged by: the two halves of a partition's
+/// tries ([`judges`]) when it has at least [`SPLIT_SIDES`] × `min_side` of them; otherwise all
+/// of them for both (too few to find a box on one half and judge it on the other: a window
+/// that 3 of 10 tries hit would be neither).
+struct Split {
+    search: Vec<usize>,
+    judge: Vec<usize>,
+    held_out: bool,
+    /// The least count of tries on each side of the searching half (and inside the box among
+    /// the judging half): ⌈`min_side` / 2⌉ when split, `min_side` otherwise.
+    side: usize,
+}
+
+/// A partition holds at least this many times `min_side` tries for its boxes to be searched
+/// on one half of them and judged on the other ([`PairCut::held_out`]).
+pub const SPLIT_SIDES: usize = 4;
+
+impl Split {
+    fn of(rows: Vec<usize>, min_side: usize) -> Self {
+        if rows.len() >= SPLIT_SIDES * min_side {
+            let (search, judge) = rows.iter().partition(|&&r| !judges(r));
+            Self {
+                search,
+                judge,
+                held_out: true,
+                side: min_side.div_ceil(2),
+            }
+        } else {
+            Self::whole(rows, min_side)
+        }
+    }
+
+    /// All of `rows` for both searching and judging.
+    fn whole(rows: Vec<usize>, min_side: usize) -> Self {
+        Self {
+            search: rows.clone(),
+            judge: rows,
+            held_out: false,
+            side: min_side,
+        }
+    }
+
+    /// The tries of both halves together: `searched` + `judged` when split, else `searched`.
+    fn total(&self, searched: usize, judged: usize) -> usize {
+        if self.held_out {
+            searched + judged
+        } else {
+            searched
+        }
+    }
 }
 
 /// The intersection cuts of one partition of a skill with one θ dimension: for each candidate
@@ -316,13 +402,16 @@ pub fn pair_cuts(
 /// The intersection cuts of one partition of a skill with two or more θ dimensions: for each
 /// other skill o_j whose initiation set ([`Initiation`]) reads a variable in `changed` (given
 /// with the index a cut names it by), the box of θ around Definition 4's argmax where
-/// Inter(o_i, θ, o_j) stays high, estimated from the partition's own tries with a
-/// θ-conditional kernel image on Lemma 1's grid ([`crate::high_box`]), when o_j's mean
-/// acceptance over the tries inside the box is at
-/// least ½ and exceeds that outside by `min_gain`, the box holds `min_side` tries and spans
-/// `min_width_share` of the θ the skill's data covers in every dimension. Each becomes a piece
-/// beside the partition (the `partition` crate's `cut_pieces`), so that a push whose landing spot decides whether a
-/// grasp can run gets an operator whose θ box puts the block in reach.
+/// Inter(o_i, θ, o_j) stays high, estimated with a θ-conditional kernel image on Lemma 1's
+/// grid ([`crate::high_box`]) from the searching half of the partition's tries ([`judges`];
+/// all of them when it has fewer than [`SPLIT_SIDES`] × `min_side`). It is kept when, over the
+/// judging half, o_j's mean acceptance inside the box is at least ½ and exceeds that outside
+/// by `min_gain`, the box holds `min_side` tries (a half of them judging ones) and spans
+/// `min_width_share` of the θ the skill's data covers in every dimension. Judging tries that
+/// refute the box drop it; too few of them inside it to tell (a window a handful of tries
+/// hit) leave the search to all the tries, as for a small partition ([`PairCut::held_out`]). Each becomes a piece beside the partition (the `partition` crate's
+/// `cut_pieces`), so that a push whose landing spot decides whether a grasp can run gets an
+/// operator whose θ box puts the block in reach.
 ///
 /// # Errors
 /// An [`Error`] of the box search (none for finite data).
@@ -338,62 +427,131 @@ pub fn pair_boxes(
     if d < 2 || data.theta.ncols() != d || part.samples.len() < 2 * min_side {
         return Ok(Vec::new());
     }
-    let rows: Vec<usize> = if part.samples.len() > params.max_samples {
-        let m = part.samples.len();
-        (0..params.max_samples)
-            .map(|k| part.samples[k * m / params.max_samples])
-            .collect()
-    } else {
-        part.samples.clone()
-    };
-    let theta = data.theta.select(Axis(0), &rows);
-    let after = data.after.select(Axis(0), &rows);
+    let rows = evenly(&part.samples, params.max_samples);
+    let split = Split::of(rows.clone(), min_side);
+    let whole = split.held_out.then(|| Split::whole(rows, min_side));
     let span = theta_span(data);
-    let region = crate::RegionParams {
-        neighbours: params.neighbours,
-        min_tolerance: params.min_tolerance.max(f64::MIN_POSITIVE),
-        ..crate::RegionParams::default()
-    };
     let mut cuts = Vec::new();
     for &(j, init) in next {
         if init.skill == part.skill || !init.reads(changed) {
             continue;
         }
-        let accept: Vec<f64> = after
-            .outer_iter()
-            .map(|s| init.accept(s, changed).clamp(0.0, 1.0))
-            .collect();
-        let yes = accept.iter().filter(|&&a| a >= 0.5).count();
-        if yes < min_side || accept.len() - yes < min_side {
-            continue;
-        }
-        let found = crate::high_box(theta.view(), &accept, &part.theta_range, &region)?;
-        let Some(found) = found else {
-            continue;
+        let accept = |rows: &[usize]| -> Vec<f64> {
+            rows.iter()
+                .map(|&r| init.accept(data.after.row(r), changed).clamp(0.0, 1.0))
+                .collect()
         };
-        let b = &found.theta_box;
-        let wide = (0..d).all(|k| b.upper()[k] - b.lower()[k] >= params.min_width_share * span[k]);
-        if !wide
-            || found.tries_inside < min_side
-            || found.tries_outside < min_side
-            || found.inside < 0.5
-            || found.inside - found.outside < params.min_gain
-        {
-            continue;
+        let find = |split: &Split| pair_box(data, part, split, &accept, &span, params, min_side);
+        let verdict = match find(&split)? {
+            // Too few judging tries to tell: the box of all of them, judged by them.
+            Verdict::Unjudged => match &whole {
+                Some(w) => find(w)?,
+                None => Verdict::Unjudged,
+            },
+            v => v,
+        };
+        if let Verdict::Kept(cut) = verdict {
+            cuts.push(PairCut { next: j, ..cut });
         }
-        cuts.push(PairCut {
-            next: j,
-            range: (b.lower()[0], b.upper()[0]),
-            inside: found.inside,
-            outside: found.outside,
-            m_tilde: found.m_tilde,
-            bound: Some(found.bound),
-            lipschitz: Some((found.lipschitz, found.delta)),
-            outcome: None,
-            theta_box: Some(found.theta_box),
-        });
     }
     Ok(cuts)
+}
+
+/// The box of [`pair_boxes`] over `split`, with `accept` the next skill's acceptance of the
+/// next states of rows; its cut names no next partition yet.
+fn pair_box(
+    data: &SkillData,
+    part: &Partition,
+    split: &Split,
+    accept: &dyn Fn(&[usize]) -> Vec<f64>,
+    span: &[f64],
+    params: &CutParams,
+    min_side: usize,
+) -> Result<Verdict> {
+    let (search, judge, side) = (&split.search, &split.judge, split.side);
+    let d = part.theta_range.dim();
+    let region = crate::RegionParams {
+        neighbours: params.neighbours,
+        min_tolerance: params.min_tolerance.max(f64::MIN_POSITIVE),
+        epsilon: params.epsilon,
+        ..crate::RegionParams::default()
+    };
+    let searched = accept(search);
+    let yes = searched.iter().filter(|&&a| a >= 0.5).count();
+    if yes < side || searched.len() - yes < side {
+        return Ok(Verdict::Unjudged);
+    }
+    let theta = data.theta.select(Axis(0), search);
+    let Some(found) = crate::high_box(theta.view(), &searched, &part.theta_range, &region)? else {
+        return Ok(Verdict::Unjudged);
+    };
+    let b = &found.theta_box;
+    let judged = Judged::of(data, judge, b, &accept(judge));
+    let wide = (0..d).all(|k| b.upper()[k] - b.lower()[k] >= params.min_width_share * span[k]);
+    if !wide
+        || split.total(found.tries_inside, judged.tries_inside) < min_side
+        || judged.tries_inside < side
+        || split.total(found.tries_outside, judged.tries_outside) < min_side
+    {
+        return Ok(Verdict::Unjudged);
+    }
+    if judged.inside < 0.5 || judged.inside - judged.outside < params.min_gain {
+        return Ok(Verdict::Contradicted);
+    }
+    Ok(Verdict::Kept(PairCut {
+        next: 0,
+        range: (b.lower()[0], b.upper()[0]),
+        inside: judged.inside,
+        outside: judged.outside,
+        m_tilde: found.m_tilde,
+        bound: Some(found.bound),
+        lipschitz: Some((found.lipschitz, found.delta)),
+        outcome: None,
+        theta_box: Some(found.theta_box),
+        held_out: split.held_out,
+    }))
+}
+
+/// At most `max` of `rows`, evenly spaced in their order (all of them when there are fewer).
+fn evenly(rows: &[usize], max: usize) -> Vec<usize> {
+    let m = rows.len();
+    if m > max {
+        (0..max).map(|k| rows[k * m / max]).collect()
+    } else {
+        rows.to_vec()
+    }
+}
+
+/// A box judged on tries it was not found on: the mean value of those inside and outside it.
+struct Judged {
+    inside: f64,
+    outside: f64,
+    tries_inside: usize,
+    tries_outside: usize,
+}
+
+impl Judged {
+    /// The judgement of `theta_box` by `rows` of `data`, with `values` (one per row).
+    fn of(data: &SkillData, rows: &[usize], theta_box: &ThetaRange, values: &[f64]) -> Self {
+        let (mut sum_in, mut n_in, mut sum_out, mut n_out) = (0.0, 0usize, 0.0, 0usize);
+        for (&r, &v) in rows.iter().zip(values) {
+            let t = data.theta.row(r);
+            let inside =
+                (0..t.len()).all(|k| theta_box.lower()[k] <= t[k] && t[k] <= theta_box.upper()[k]);
+            if inside {
+                (sum_in, n_in) = (sum_in + v, n_in + 1);
+            } else {
+                (sum_out, n_out) = (sum_out + v, n_out + 1);
+            }
+        }
+        let mean = |s: f64, n: usize| if n == 0 { 0.0 } else { s / n as f64 };
+        Self {
+            inside: mean(sum_in, n_in),
+            outside: mean(sum_out, n_out),
+            tries_inside: n_in,
+            tries_outside: n_out,
+        }
+    }
 }
 
 /// The θ the skill's data covers, per dimension (max − min).
@@ -552,10 +710,14 @@ pub fn outcome_cuts(
 }
 
 /// The outcome cuts of one partition of a skill with two or more θ dimensions: for each of
-/// its outcomes, a box of θ where only that outcome happened, when it holds at least
-/// `min_side` of the outcome's samples, spans at least `min_width_share` of the θ the skill's
-/// data covers in every dimension, and the outcome's share outside it is at least `min_gain`
-/// below 1 (its share inside). `next` is `this`.
+/// its outcomes, a box of θ where only that outcome happened among the searching half of the
+/// partition's tries ([`judges`]; all of them when it has fewer than [`SPLIT_SIDES`] ×
+/// `min_side`), kept when the judging half confirms it: the outcome's share
+/// of the judging tries inside the box is at least ½ and exceeds its share outside by
+/// `min_gain`. The box must hold `min_side` tries (a half of them judging ones) and span
+/// `min_width_share` of the θ the skill's data covers in every dimension. Judging tries that
+/// refute the box drop it; too few of them inside it to tell leave the search to all the
+/// tries, as for a small partition ([`PairCut::held_out`]). `next` is `this`.
 ///
 /// Without a grid in several dimensions the box is grown from the samples themselves. θ is
 /// read in units of the partition's range per dimension. The seed is the outcome's sample
@@ -563,10 +725,12 @@ pub fn outcome_cuts(
 /// one-dimensional cuts; ties to the first); the outcome's other samples are then taken
 /// nearest first, each one that the box can grow to hold without holding a sample of another
 /// outcome. The box is the bounding box of what it took. A window that a rare outcome was seen
-/// in a few times (a 2-D lift whose target 3 of its 10 tries hit) becomes an operator of its
-/// own, as in one dimension; unlike a one-dimensional cut the box does not split the
+/// in a few times (a 2-D lift whose target a third of its tries hit) becomes an operator of
+/// its own, as in one dimension; unlike a one-dimensional cut the box does not split the
 /// partition: its piece is added beside it (an operator samples θ from its range, and both
-/// ranges are right about what that gives).
+/// ranges are right about what that gives). A box pure by construction says nothing of its
+/// own success: on a 2-D push, a box grown around 6 tries that all left the block in reach
+/// was chosen over a held-out one and its plan measured 0.60, predicted 0.91.
 pub fn outcome_boxes(
     data: &SkillData,
     part: &Partition,
@@ -581,123 +745,183 @@ pub fn outcome_boxes(
     if part.samples.len() < 2 * min_side {
         return Vec::new();
     }
-    // At most `max_samples`, evenly spaced in the partition's order.
-    let rows: Vec<usize> = if part.samples.len() > params.max_samples {
-        let m = part.samples.len();
-        (0..params.max_samples)
-            .map(|k| part.samples[k * m / params.max_samples])
-            .collect()
-    } else {
-        part.samples.clone()
+    let rows = evenly(&part.samples, params.max_samples);
+    let split = Split::of(rows.clone(), min_side);
+    let whole = split.held_out.then(|| Split::whole(rows, min_side));
+    let ctx = BoxContext {
+        data,
+        part,
+        outcome_of: outcome_of(part),
+        span: theta_span(data),
+        params,
+        min_side,
     };
-    let n = rows.len();
-    let (lo, hi) = (part.theta_range.lower(), part.theta_range.upper());
-    let unit: Vec<Vec<f64>> = rows
-        .iter()
-        .map(|&r| {
-            (0..d)
-                .map(|k| {
-                    let w = hi[k] - lo[k];
-                    if w > 0.0 {
-                        (data.theta[[r, k]] - lo[k]) / w
-                    } else {
-                        0.0
-                    }
-                })
-                .collect()
+    (0..part.outcomes.len())
+        .filter_map(|o| match ctx.outcome_box(o, &split) {
+            Verdict::Kept(cut) => Some(PairCut { next: this, ..cut }),
+            Verdict::Contradicted => None,
+            // Too few judging tries to tell: the box of all of them, judged by them.
+            Verdict::Unjudged => match whole.as_ref().map(|w| ctx.outcome_box(o, w)) {
+                Some(Verdict::Kept(cut)) => Some(PairCut { next: this, ..cut }),
+                _ => None,
+            },
         })
-        .collect();
-    let dist =
-        |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum() };
-    // The θ the skill's data covers, per dimension, for the width rule.
-    let span = theta_span(data);
-    let neighbours = params.neighbours.max(1).min((n / 5).max(1));
-    let outcome_of = outcome_of(part);
-    let mut cuts = Vec::new();
-    for o in 0..part.outcomes.len() {
-        let is_o: Vec<bool> = rows.iter().map(|r| outcome_of.get(r) == Some(&o)).collect();
-        let positives: Vec<usize> = (0..n).filter(|&i| is_o[i]).collect();
-        if positives.len() < min_side || n - positives.len() < min_side {
-            continue;
+        .collect()
+}
+
+/// What the judging half says of a box found on the searching half.
+enum Verdict {
+    /// It confirms it.
+    Kept(PairCut),
+    /// It holds enough tries inside the box to judge, and they refute it.
+    Contradicted,
+    /// No box was found, or too few judging tries lie inside it to tell.
+    Unjudged,
+}
+
+/// What an outcome box search reads.
+struct BoxContext<'a> {
+    data: &'a SkillData,
+    part: &'a Partition,
+    outcome_of: std::collections::HashMap<usize, usize>,
+    span: Vec<f64>,
+    params: &'a CutParams,
+    min_side: usize,
+}
+
+impl BoxContext<'_> {
+    /// The box of outcome `o` over `split` ([`outcome_boxes`]); its cut names no next
+    /// partition yet.
+    fn outcome_box(&self, o: usize, split: &Split) -> Verdict {
+        let (data, params, min_side) = (self.data, self.params, self.min_side);
+        let (search, judge, side) = (&split.search, &split.judge, split.side);
+        let d = self.part.theta_range.dim();
+        let n = search.len();
+        let (lo, hi) = (self.part.theta_range.lower(), self.part.theta_range.upper());
+        let unit: Vec<Vec<f64>> = search
+            .iter()
+            .map(|&r| {
+                (0..d)
+                    .map(|k| {
+                        let w = hi[k] - lo[k];
+                        if w > 0.0 {
+                            (data.theta[[r, k]] - lo[k]) / w
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let is_o: Vec<bool> = search
+            .iter()
+            .map(|r| self.outcome_of.get(r) == Some(&o))
+            .collect();
+        let positives = is_o.iter().filter(|&&b| b).count();
+        if positives < side || n - positives < side {
+            return Verdict::Unjudged;
         }
-        // The seed: most of the outcome among its nearest samples.
-        let mut order: Vec<usize> = (0..n).collect();
-        let mut best = (0usize, usize::MAX);
-        for &i in &positives {
-            order.sort_by(|&a, &b| {
-                dist(&unit[i], &unit[a])
-                    .total_cmp(&dist(&unit[i], &unit[b]))
-                    .then(a.cmp(&b))
-            });
-            let hits = order
-                .iter()
-                .take(neighbours + 1)
-                .filter(|&&j| is_o[j])
-                .count();
-            if best.1 == usize::MAX || hits > best.0 {
-                best = (hits, i);
-            }
-        }
-        let seed = best.1;
-        let mut lower = unit[seed].clone();
-        let mut upper = unit[seed].clone();
-        let mut candidates: Vec<usize> = positives.iter().copied().filter(|&i| i != seed).collect();
-        candidates.sort_by(|&a, &b| {
-            dist(&unit[seed], &unit[a])
-                .total_cmp(&dist(&unit[seed], &unit[b]))
-                .then(a.cmp(&b))
-        });
-        for c in candidates {
-            let (l, u): (Vec<f64>, Vec<f64>) = (0..d)
-                .map(|k| (lower[k].min(unit[c][k]), upper[k].max(unit[c][k])))
-                .unzip();
-            let holds_other = (0..n)
-                .any(|j| !is_o[j] && (0..d).all(|k| l[k] <= unit[j][k] && unit[j][k] <= u[k]));
-            if !holds_other {
-                lower = l;
-                upper = u;
-            }
-        }
+        let neighbours = params.neighbours.max(1).min((n / 5).max(1));
+        let Some((lower, upper)) = pure_box(&unit, &is_o, neighbours) else {
+            return Verdict::Unjudged;
+        };
         let inside: Vec<usize> = (0..n)
             .filter(|&j| (0..d).all(|k| lower[k] <= unit[j][k] && unit[j][k] <= upper[k]))
             .collect();
-        if inside.len() < min_side || n - inside.len() < min_side {
-            continue;
-        }
         let (bl, bu): (Vec<f64>, Vec<f64>) = (0..d)
             .map(|k| {
-                let th = |j: usize| data.theta[[rows[j], k]];
-                let a = inside.iter().map(|&j| th(j)).fold(f64::INFINITY, f64::min);
-                let b = inside
-                    .iter()
-                    .map(|&j| th(j))
-                    .fold(f64::NEG_INFINITY, f64::max);
-                (a, b)
+                let th = inside.iter().map(|&j| data.theta[[search[j], k]]);
+                let a = th.clone().fold(f64::INFINITY, f64::min);
+                (a, th.fold(f64::NEG_INFINITY, f64::max))
             })
             .unzip();
-        if (0..d).any(|k| bu[k] - bl[k] < params.min_width_share * span[k]) {
-            continue;
-        }
-        let outside = (positives.len() - inside.len()) as f64 / (n - inside.len()) as f64;
-        if 1.0 - outside < params.min_gain {
-            continue;
+        if (0..d).any(|k| bu[k] - bl[k] < params.min_width_share * self.span[k]) {
+            return Verdict::Unjudged;
         }
         let Ok(theta_box) = ThetaRange::new(bl.clone(), bu.clone()) else {
-            continue;
+            return Verdict::Unjudged;
         };
-        cuts.push(PairCut {
-            next: this,
+        let is_o_judged: Vec<f64> = judge
+            .iter()
+            .map(|r| f64::from(u8::from(self.outcome_of.get(r) == Some(&o))))
+            .collect();
+        let judged = Judged::of(data, judge, &theta_box, &is_o_judged);
+        if split.total(inside.len(), judged.tries_inside) < min_side
+            || judged.tries_inside < side
+            || split.total(n - inside.len(), judged.tries_outside) < min_side
+        {
+            return Verdict::Unjudged;
+        }
+        if judged.inside < 0.5 || judged.inside - judged.outside < params.min_gain {
+            return Verdict::Contradicted;
+        }
+        Verdict::Kept(PairCut {
+            next: 0,
             range: (bl[0], bu[0]),
-            inside: 1.0,
-            outside,
+            inside: judged.inside,
+            outside: judged.outside,
             m_tilde: 1.0,
             bound: None,
             lipschitz: None,
             outcome: Some(o),
             theta_box: Some(theta_box),
-        });
+            held_out: split.held_out,
+        })
     }
-    cuts
+}
+
+/// The box grown from the samples at `unit` (θ in units of the range) that holds only
+/// samples with `is_o`: seeded at the one with the most of them among its `neighbours`
+/// nearest, then taking the others nearest first whenever the grown box stays pure
+/// ([`outcome_boxes`]). Its lower and upper corners; `None` when no sample has `is_o`.
+fn pure_box(unit: &[Vec<f64>], is_o: &[bool], neighbours: usize) -> Option<(Vec<f64>, Vec<f64>)> {
+    let n = unit.len();
+    let d = unit.first()?.len();
+    let dist =
+        |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum() };
+    let positives: Vec<usize> = (0..n).filter(|&i| is_o[i]).collect();
+    // The seed: most of the outcome among its nearest samples.
+    let mut order: Vec<usize> = (0..n).collect();
+    let mut best = (0usize, usize::MAX);
+    for &i in &positives {
+        order.sort_by(|&a, &b| {
+            dist(&unit[i], &unit[a])
+                .total_cmp(&dist(&unit[i], &unit[b]))
+                .then(a.cmp(&b))
+        });
+        let hits = order
+            .iter()
+            .take(neighbours + 1)
+            .filter(|&&j| is_o[j])
+            .count();
+        if best.1 == usize::MAX || hits > best.0 {
+            best = (hits, i);
+        }
+    }
+    if best.1 == usize::MAX {
+        return None;
+    }
+    let seed = best.1;
+    let mut lower = unit[seed].clone();
+    let mut upper = unit[seed].clone();
+    let mut candidates: Vec<usize> = positives.iter().copied().filter(|&i| i != seed).collect();
+    candidates.sort_by(|&a, &b| {
+        dist(&unit[seed], &unit[a])
+            .total_cmp(&dist(&unit[seed], &unit[b]))
+            .then(a.cmp(&b))
+    });
+    for c in candidates {
+        let (l, u): (Vec<f64>, Vec<f64>) = (0..d)
+            .map(|k| (lower[k].min(unit[c][k]), upper[k].max(unit[c][k])))
+            .unzip();
+        let holds_other =
+            (0..n).any(|j| !is_o[j] && (0..d).all(|k| l[k] <= unit[j][k] && unit[j][k] <= u[k]));
+        if !holds_other {
+            lower = l;
+            upper = u;
+        }
+    }
+    Some((lower, upper))
 }
 
 /// A partition's samples sorted by θ (at most `max_samples`, evenly spaced), with the
@@ -816,6 +1040,7 @@ impl CutView {
                 lipschitz: search.lipschitz_constant.map(|k| (k, search.delta)),
                 outcome: None,
                 theta_box: None,
+                held_out: false,
             }),
         )
     }
@@ -1101,10 +1326,54 @@ mod tests {
         (data, part)
     }
 
-    /// Ten tries of a 2-D lift (chain world 105's last skill), three of which hit its window
-    /// [1.486, 2.594] × [1.024, 1.954]: the box of the three holds no miss and becomes a piece.
+    /// A 12 × 12 grid of tries of a 2-D lift over [0, 2]², whose target the tries inside
+    /// [1.0, 1.6] × [0.8, 1.4] hit.
+    fn lift_grid(hit: impl Fn(usize, [f64; 2]) -> bool) -> (SkillData, Partition) {
+        let theta: Vec<[f64; 2]> = (0..144)
+            .map(|i| [(i % 12) as f64 / 11.0 * 2.0, (i / 12) as f64 / 11.0 * 2.0])
+            .collect();
+        let outcome: Vec<usize> = theta
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| usize::from(hit(i, t)))
+            .collect();
+        tries_2d(&theta, &outcome, ([0.0, 0.0], [2.0, 2.0]))
+    }
+
+    fn in_window(t: [f64; 2]) -> bool {
+        (1.0..=1.6).contains(&t[0]) && (0.8..=1.4).contains(&t[1])
+    }
+
+    /// The window's box is grown from the even tries and confirmed by the odd ones: every
+    /// judging try inside it hit, none outside.
     #[test]
-    fn a_2d_window_marked_by_three_tries_becomes_a_box() {
+    fn a_2d_window_becomes_a_box_the_other_half_confirms() {
+        let (data, part) = lift_grid(|_, t| in_window(t));
+        let cuts = outcome_boxes(&data, &part, 4, &CutParams::default(), 3);
+        assert!(
+            cuts.iter()
+                .all(|c| c.next == 4 && c.theta_box.is_some() && c.held_out),
+            "{cuts:?}"
+        );
+        let hit = cuts.iter().find(|c| c.outcome == Some(1)).unwrap();
+        let b = hit.theta_box.as_ref().unwrap();
+        assert!(b.lower()[0] >= 1.0 && b.upper()[0] <= 1.6, "{b:?}");
+        assert!(b.lower()[1] >= 0.8 && b.upper()[1] <= 1.4, "{b:?}");
+        assert_eq!((hit.inside, hit.outside), (1.0, 0.0));
+        // One θ dimension: no boxes (the one-dimensional cuts serve it).
+        let (data1, part1) = lifts();
+        assert!(outcome_boxes(&data1, &part1, 0, &CutParams::default(), 3).is_empty());
+    }
+
+    /// A box that is pure on the searching half but that the judging half contradicts (inside
+    /// the window only the even tries hit) is no cut. Ten tries (chain world 105's last lift,
+    /// 3 of which hit its window [1.486, 2.594] × [1.024, 1.954]) are too few to split: the box
+    /// of the three is grown and judged on all ten, and says so.
+    #[test]
+    fn a_box_the_judging_half_contradicts_is_no_cut() {
+        let (data, part) = lift_grid(|i, t| in_window(t) && !judges(i));
+        let cuts = outcome_boxes(&data, &part, 0, &CutParams::default(), 3);
+        assert!(cuts.iter().all(|c| c.outcome != Some(1)), "{cuts:?}");
         let theta = [
             [0.084, 0.957],
             [0.355, 1.206],
@@ -1120,29 +1389,25 @@ mod tests {
         let outcome = [0, 0, 0, 0, 0, 0, 1, 1, 0, 1];
         let (data, part) = tries_2d(&theta, &outcome, ([0.0842, 0.8506], [2.0434, 1.8980]));
         let cuts = outcome_boxes(&data, &part, 4, &CutParams::default(), 3);
-        assert!(
-            cuts.iter().all(|c| c.next == 4 && c.theta_box.is_some()),
-            "{cuts:?}"
-        );
         let hit = cuts.iter().find(|c| c.outcome == Some(1)).unwrap();
         let b = hit.theta_box.as_ref().unwrap();
         assert_eq!(b.lower(), &[1.727, 1.226]);
         assert_eq!(b.upper(), &[2.043, 1.898]);
-        assert_eq!((hit.inside, hit.outside), (1.0, 0.0));
-        // One θ dimension: no boxes (the one-dimensional cuts serve it).
-        let (data1, part1) = lifts();
-        assert!(outcome_boxes(&data1, &part1, 0, &CutParams::default(), 3).is_empty());
+        assert_eq!((hit.inside, hit.outside, hit.held_out), (1.0, 0.0, false));
     }
 
-    /// On random tries with random labels, every box holds only its own outcome's samples, at
-    /// least `min_side` of them, and is the bounding box of the samples it holds.
+    /// On random tries with random labels, every box holds only its own outcome's searching
+    /// tries, at least a half of `min_side` judging ones and `min_side` in all; its bounds are
+    /// those of the searching tries inside; its outcome's share among the judging tries inside
+    /// is at least ½ and what it reports. A box not held out was searched and judged on all.
     #[test]
     fn boxes_hold_only_their_own_outcome() {
         use rand::RngExt;
         let mut r = pamdp_core::rng::rng(3);
-        let mut made = 0;
+        let (mut made, mut held_out) = (0, 0);
         for case in 0..60 {
-            let n = r.random_range(8..80);
+            // From 24 tries the halves are searched and judged apart (`SPLIT_SIDES` × 3).
+            let n = r.random_range(24..160);
             let theta: Vec<[f64; 2]> = (0..n)
                 .map(|_| [r.random_range(0.0..1.0), r.random_range(0.0..2.0)])
                 .collect();
@@ -1161,17 +1426,38 @@ mod tests {
             let (data, part) = tries_2d(&theta, &outcome, ([0.0, 0.0], [1.0, 2.0]));
             for c in outcome_boxes(&data, &part, 0, &CutParams::default(), 3) {
                 made += 1;
+                held_out += usize::from(c.held_out);
                 let o = c.outcome.unwrap();
                 let bx = c.theta_box.unwrap();
                 let held: Vec<usize> = (0..n).filter(|&i| bx.contains(&theta[i])).collect();
-                assert!(held.len() >= 3, "case {case}: {held:?}");
-                assert!(held.iter().all(|&i| outcome[i] == o), "case {case}: {bx:?}");
+                // Unless held out, the box was searched and judged on every try.
+                let (judging, searched): (Vec<usize>, Vec<usize>) =
+                    held.iter().partition(|&&i| judges(i) || !c.held_out);
+                let searched = if c.held_out {
+                    searched
+                } else {
+                    judging.clone()
+                };
+                assert!(
+                    held.len() >= 3 && judging.len() >= 2,
+                    "case {case}: {held:?}"
+                );
+                assert!(
+                    searched.iter().all(|&i| outcome[i] == o),
+                    "case {case}: {bx:?}"
+                );
+                let share = judging.iter().filter(|&&i| outcome[i] == o).count() as f64
+                    / judging.len() as f64;
+                assert!(
+                    share >= 0.5 && (share - c.inside).abs() < 1e-12,
+                    "case {case}"
+                );
                 for (k, (&l, &u)) in bx.lower().iter().zip(bx.upper()).enumerate() {
-                    let lo = held
+                    let lo = searched
                         .iter()
                         .map(|&i| theta[i][k])
                         .fold(f64::INFINITY, f64::min);
-                    let hi = held
+                    let hi = searched
                         .iter()
                         .map(|&i| theta[i][k])
                         .fold(f64::NEG_INFINITY, f64::max);
@@ -1179,7 +1465,10 @@ mod tests {
                 }
             }
         }
-        assert!(made > 20, "only {made} boxes");
+        assert!(
+            made > 20 && held_out > 10,
+            "only {made} boxes, {held_out} held out"
+        );
     }
 
     #[test]

@@ -143,5 +143,5 @@ pub use lipschitz::{LipschitzEstimate, estimate_lipschitz};
 pub use params::{BoostParams, Params};
 pub use partition_search::{BoostedThetaSearch, MAX_GRID_POINTS};
 pub use ranges::{ScoredRange, ranges_above, tolerance_ranges};
-pub use region::{HighBox, KernelInter, RegionParams, high_box};
+pub use region::{HighBox, KernelInter, Lemma1Grid, RegionParams, high_box, lemma1_grid};
 pub use search::{SearchResult, grid_search};

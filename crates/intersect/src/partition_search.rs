@@ -19,8 +19,17 @@ fn failed(e: impl std::error::Error + Send + Sync + 'static) -> pamdp_core::Erro
 pub struct BoostedThetaSearch {
     /// The booster's settings (100 trees, α = 1).
     pub boost: crate::BoostParams,
-    /// Grid spacing Δ of the sampled curve.
+    /// The widest grid spacing Δ of the sampled curve (default 0.005, in θ's units); Lemma 1
+    /// may ask for a finer one ([`BoostedThetaSearch::lemma1`]).
     pub delta: f64,
+    /// Lemma 1's grid (§III): the booster's curve is a step function, whose largest slope is
+    /// a jump over Δ whatever Δ is, so Theorem 3 would bound nothing with it. K̂ is read
+    /// instead from the kernel estimate of the same P(main outcome | θ) ([`crate::lemma1_grid`]),
+    /// and the curve is sampled at the Δ that bounds the grid maximum's error by
+    /// [`RegionParams::epsilon`](crate::RegionParams::epsilon) (default 0.01 per step), when
+    /// that is finer than `delta`. The choice reports that K̂ and Δ (per unit of the range's
+    /// narrowest width), so a plan's Theorem 3 bound is at most its steps times ε.
+    pub lemma1: crate::RegionParams,
     /// Narrow the chosen range, per θ dimension, to the span of the θ values inside it at
     /// which the main outcome was observed. Between the last θ where the effect was seen and
     /// the first where it was not, the data do not say which way the skill goes; a cut placed
@@ -39,6 +48,7 @@ impl Default for BoostedThetaSearch {
                 ..Default::default()
             },
             delta: 0.005,
+            lemma1: crate::RegionParams::default(),
             trim_to_samples: true,
         }
     }
@@ -145,7 +155,18 @@ impl BoostedThetaSearch {
             });
         }
         let theta = data.theta.select(Axis(0), &partition.samples);
-        let delta = grid_spacing(self.delta, &range);
+        // Lemma 1 on the kernel estimate of the same curve: its K̂, and the Δ that bounds the
+        // grid maximum's error by ε, in units of the range's narrowest width.
+        let values: Vec<f64> = labels.iter().map(|&l| f64::from(u8::from(l))).collect();
+        let lemma1 =
+            crate::lemma1_grid(theta.view(), &values, &range, &self.lemma1).map_err(failed)?;
+        let narrowest = range
+            .lower()
+            .iter()
+            .zip(range.upper())
+            .map(|(l, u)| u - l)
+            .fold(f64::INFINITY, f64::min);
+        let delta = grid_spacing(self.delta.min(lemma1.delta * narrowest), &range);
         let (model, ranges) =
             crate::boosted_ranges(theta.view(), &labels, &range, delta, &self.boost)
                 .map_err(failed)?;
@@ -156,9 +177,7 @@ impl BoostedThetaSearch {
             .zip(curve.values())
             .map(|(t, &v)| (t.to_vec(), v))
             .collect();
-        let lipschitz = crate::estimate_lipschitz(&curve, 1, 0, 0)
-            .ok()
-            .map(|e| (e.k, delta));
+        let lipschitz = Some((lemma1.lipschitz, delta / narrowest));
         match ranges
             .into_iter()
             .max_by(|a, b| (a.mean * a.points as f64).total_cmp(&(b.mean * b.points as f64)))

@@ -319,27 +319,8 @@ pub fn high_box(
 ) -> Result<Option<HighBox>> {
     params.check()?;
     let inter = KernelInter::new(theta, values, range, params.neighbours)?;
-    let d = inter.dim;
-    let sqrt_d = (d as f64).sqrt();
-    // Pilot at half the kernel's width (no finer than the grid budget allows), then Lemma 1
-    // inverted with a tenth to spare, twice at most: a finer grid can see a steeper slope.
-    let finest = finest_spacing(d, params.max_grid_points);
-    let mut grid = UnitGrid::sample(&inter, (0.5 * inter.h).max(finest));
-    let mut grid_points = grid.values.len();
-    let mut lipschitz = grid.max_slope();
-    for _ in 0..2 {
-        if lipschitz <= 0.0 {
-            break;
-        }
-        let wanted = (0.9 * 2.0 * params.epsilon / (sqrt_d * lipschitz)).max(finest);
-        if wanted >= grid.delta {
-            break;
-        }
-        grid = UnitGrid::sample(&inter, wanted);
-        grid_points += grid.values.len();
-        lipschitz = lipschitz.max(grid.max_slope());
-    }
-    let bound = sqrt_d * lipschitz * grid.delta / 2.0;
+    let (grid, lipschitz, grid_points) = lemma1_sample(&inter, params);
+    let bound = (inter.dim as f64).sqrt() * lipschitz * grid.delta / 2.0;
     let tolerance = params.min_tolerance.max(bound);
     let best = grid.argmax();
     let m_tilde = grid.values[best];
@@ -383,6 +364,87 @@ pub fn high_box(
         tolerance,
         grid_points,
     }))
+}
+
+/// Inter on Lemma 1's grid for [`RegionParams::epsilon`]: a pilot at half the kernel's width
+/// (no finer than the grid budget allows) gives K̂, then Lemma 1 inverted, with a tenth to
+/// spare, gives the spacing `Δ = 2ε/(√d·K̂)`, resampled twice at most (a finer grid can see a
+/// steeper slope). The grid, K̂ (per unit of the range's width) and the points sampled.
+fn lemma1_sample(inter: &KernelInter, params: &RegionParams) -> (UnitGrid, f64, usize) {
+    let d = inter.dim;
+    let sqrt_d = (d as f64).sqrt();
+    let finest = finest_spacing(d, params.max_grid_points);
+    let mut grid = UnitGrid::sample(inter, (0.5 * inter.h).max(finest));
+    let mut grid_points = grid.values.len();
+    let mut lipschitz = grid.max_slope();
+    for _ in 0..2 {
+        if lipschitz <= 0.0 {
+            break;
+        }
+        let wanted = (0.9 * 2.0 * params.epsilon / (sqrt_d * lipschitz)).max(finest);
+        if wanted >= grid.delta {
+            break;
+        }
+        grid = UnitGrid::sample(inter, wanted);
+        grid_points += grid.values.len();
+        lipschitz = lipschitz.max(grid.max_slope());
+    }
+    (grid, lipschitz, grid_points)
+}
+
+/// Lemma 1's grid for a curve: K̂ of the kernel estimate of Inter and the spacing Δ that
+/// bounds its grid maximum's error by ε ([`lemma1_grid`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Lemma1Grid {
+    /// K̂, the largest slope of the sampled kernel curve, per unit of the range's width.
+    pub lipschitz: f64,
+    /// Δ, the grid's spacing, in units of the range's width.
+    pub delta: f64,
+    /// Lemma 1's bound `√d·K̂·Δ/2`: at most ε unless the grid budget stopped short.
+    pub bound: f64,
+}
+
+/// K̂ and Lemma 1's Δ for the curve whose values at the tries at `theta` are `values`:
+/// the [`KernelInter`] over them sampled on the grid [`high_box`] samples
+/// ([`RegionParams::epsilon`], [`RegionParams::max_grid_points`]). A search that maximizes
+/// another estimate of the same curve (a booster's step function, whose slope is a jump over
+/// Δ whatever Δ is, so that Lemma 1 would bound nothing) samples it at this Δ and reports
+/// this K̂, so that its Theorem 3 bound is ε's.
+///
+/// # Errors
+/// As [`KernelInter::new`], and [`Error::InvalidParameter`] for bad `params`.
+///
+/// # Example
+///
+/// ```
+/// use intersect::{RegionParams, lemma1_grid};
+/// use ndarray::Array2;
+/// use pamdp_core::ThetaRange;
+///
+/// // A step at θ = 0.5 seen by 400 tries: the kernel smooths it over a few h.
+/// let theta = Array2::from_shape_fn((400, 1), |(i, _)| (i as f64 + 0.5) / 400.0);
+/// let values: Vec<f64> = theta.iter().map(|&t| f64::from(u8::from(t > 0.5))).collect();
+/// let range = ThetaRange::interval(0.0, 1.0)?;
+/// for eps in [0.05, 0.01] {
+///     let grid = lemma1_grid(theta.view(), &values, &range, &RegionParams { epsilon: eps, ..RegionParams::default() })?;
+///     assert!(grid.bound <= eps && grid.lipschitz > 1.0, "{grid:?}");
+/// }
+/// # Ok::<(), intersect::Error>(())
+/// ```
+pub fn lemma1_grid(
+    theta: ArrayView2<'_, f64>,
+    values: &[f64],
+    range: &ThetaRange,
+    params: &RegionParams,
+) -> Result<Lemma1Grid> {
+    params.check()?;
+    let inter = KernelInter::new(theta, values, range, params.neighbours)?;
+    let (grid, lipschitz, _) = lemma1_sample(&inter, params);
+    Ok(Lemma1Grid {
+        lipschitz,
+        delta: grid.delta,
+        bound: (inter.dim as f64).sqrt() * lipschitz * grid.delta / 2.0,
+    })
 }
 
 /// The finest spacing of a unit-cube grid of at most `max_points` points in `d` dimensions.

@@ -381,7 +381,9 @@ impl Model {
 /// `preset` is `"auto"` (the default, also for None: each variable's clustering scale chosen
 /// from the gaps between its values), `"catapult"` or `"coffee"` (the paper's settings), as
 /// `parasym learn --preset`; `eps`, `min_samples`, `min_partition_samples` and `fast` override
-/// it; `cuts` is `"both"`, `"pairs"`, `"outcomes"` or `"none"`, as `parasym learn --cuts`. The GIL is released while learning runs;
+/// it; `cuts` is `"both"`, `"pairs"`, `"outcomes"` or `"none"`, as `parasym learn --cuts`;
+/// `theta_eps` is Lemma 1's ε (default 0.01), as `parasym learn --theta-eps`. The GIL is
+/// released while learning runs;
 /// `progress(stage, done, total)`, if given, is called with the GIL held, from worker threads.
 /// An exception it raises is raised by `learn` once learning ends.
 ///
@@ -394,7 +396,7 @@ impl Model {
 /// (no executed row, a single one, no state variables, …), `ModelError` when a stage fails.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (dataset, preset = None, eps = None, min_samples = None, min_partition_samples = None, fast = false, name = "learned".to_string(), seed = 0, progress = None, cuts = "both", keep_outliers = false))]
+#[pyo3(signature = (dataset, preset = None, eps = None, min_samples = None, min_partition_samples = None, fast = false, name = "learned".to_string(), seed = 0, progress = None, cuts = "both", keep_outliers = false, theta_eps = None))]
 pub fn learn(
     py: Python<'_>,
     dataset: &Bound<'_, Dataset>,
@@ -408,6 +410,7 @@ pub fn learn(
     progress: Option<Py<PyAny>>,
     cuts: &str,
     keep_outliers: bool,
+    theta_eps: Option<f64>,
 ) -> PyResult<Model> {
     let preset = match preset {
         None => Preset::default(),
@@ -422,6 +425,7 @@ pub fn learn(
             min_partition_samples,
             fast,
             cuts,
+            theta_epsilon: theta_eps,
         },
         name,
         seed,
@@ -578,6 +582,7 @@ mod tests {
                     min_partition_samples: None,
                     fast: true,
                     cuts: Cuts::Pairs,
+                    theta_epsilon: None,
                 },
                 name: "t".into(),
                 seed: 1,

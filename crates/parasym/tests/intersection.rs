@@ -151,9 +151,10 @@ fn the_next_skills_precondition_chooses_the_push() {
 }
 
 /// Theorem 3's bound of a plan is Lemma 1's `√d·K·Δ/2` summed over its steps. K and Δ come
-/// from the θ curve the step's partition keeps (K the largest slope between neighbouring
-/// points, Δ their spacing: computed here by hand), or, for a piece the intersection cut,
-/// from its Inter(θ) search, whose own bound is then the step's.
+/// from the θ search of the step's partition (K̂ of the kernel estimate of its curve, Δ the
+/// spacing its curve was sampled at, read here from the curve: K̂·Δ/2 ≤ ε), from the Inter(θ)
+/// search of a piece the intersection cut (whose own bound is then the step's), or from the
+/// box search of a goal or subgoal operator.
 #[test]
 fn a_plans_bound_is_lemma_1_summed_over_its_steps() {
     let data = dataset(3);
@@ -181,23 +182,33 @@ fn a_plans_bound_is_lemma_1_summed_over_its_steps() {
             .iter()
             .find_map(|c| Some((c.lipschitz?, c.bound?)));
         let expected = if curve.len() >= 2 {
-            let (mut k, delta) = (0.0_f64, curve[1].0[0] - curve[0].0[0]);
-            for w in curve.windows(2) {
-                k = k.max((w[1].1 - w[0].1).abs() / (w[1].0[0] - w[0].0[0]));
-            }
-            // K is the curve's largest slope; Δ is the grid's spacing, which Lemma 1's Δ from
-            // ε bounds (a range n·Δ wide is sampled at n points, a little closer together).
+            // K̂ is the kernel estimate's largest slope, per unit of the range's width; Δ is
+            // the curve's grid spacing in those units, set from ε = 0.01 by Lemma 1 (a range
+            // n·Δ wide is sampled at n points, a little closer together), so K̂·Δ/2 ≤ ε.
             let (got_k, got_delta) = b.lipschitz.unwrap();
-            assert!((got_k - k).abs() < 1e-9 * k.max(1.0), "K {got_k} vs {k}");
+            let range = &part.partition.theta_range;
+            let width = range.upper()[0] - range.lower()[0];
+            let spacing = (curve[1].0[0] - curve[0].0[0]) / width;
             assert!(
-                delta <= got_delta + 1e-12 && got_delta - delta <= 0.05 * got_delta,
-                "Δ {got_delta} vs the spacing {delta}"
+                spacing <= got_delta + 1e-12 && got_delta - spacing <= 0.05 * got_delta,
+                "Δ {got_delta} vs the spacing {spacing}"
+            );
+            assert!(
+                got_k > 0.0 && got_k * got_delta / 2.0 <= 0.01 + 1e-12,
+                "K {got_k}"
             );
             got_k * got_delta / 2.0
         } else if let Some(((k, delta), cut_bound)) = cut {
             assert_eq!(b.lipschitz, Some((k, delta)));
             assert!((cut_bound - k * delta / 2.0).abs() < 1e-9);
             cut_bound
+        } else if let Some((k, delta)) = part.theta_lipschitz {
+            // A goal or subgoal operator's partition: its θ box came from Inter on Lemma 1's
+            // grid for ε = 0.01 ([`intersect::high_box`]).
+            assert_eq!(b.lipschitz, Some((k, delta)), "{}", step.operator);
+            let bound = intersect::lemma1_bound(b.dim.max(1), k, delta).unwrap();
+            assert!(bound <= 0.01 + 1e-12, "{}: {bound}", step.operator);
+            bound
         } else {
             assert_eq!(b.lipschitz, None, "{}", step.operator);
             0.0
@@ -213,4 +224,51 @@ fn a_plans_bound_is_lemma_1_summed_over_its_steps() {
     // The push's range came from a search, so at least its step is bounded.
     assert!(bounded > 0, "no step of {plan:?} bounded");
     assert!((bound.total - by_hand.min(1.0)).abs() < 1e-9);
+}
+
+/// Lemma 1's ε sets the grid: with a smaller ε every bounded step's Theorem 3 bound is at
+/// most that ε, so the plan's bound shrinks with it. An ε outside (0, 1] is refused by name,
+/// and so is one given beside a θ search of one's own.
+#[test]
+fn the_bound_shrinks_with_epsilon() {
+    let data = dataset(3);
+    let goal = [Predicate::parse("block.held > 0.5").unwrap()];
+    let bound = |eps: f64| {
+        let o = Overrides {
+            theta_epsilon: Some(eps),
+            ..Overrides::default()
+        };
+        let pipe = Preset::Auto.builder(&o).unwrap().seed(1).build().unwrap();
+        let learned = pipe.learn(&data).unwrap();
+        assert_eq!(learned.theta_epsilon, eps);
+        let (_, plan) = pipe.plan(&learned, &goal, None).unwrap();
+        let b = learned.plan_bound(&plan);
+        assert!(b.steps.iter().any(|s| s.lipschitz.is_some()), "{plan:?}");
+        for s in &b.steps {
+            assert!(
+                s.bound <= eps + 1e-12,
+                "step bound {} over ε = {eps}",
+                s.bound
+            );
+        }
+        b.total
+    };
+    let (coarse, fine) = (bound(0.05), bound(0.002));
+    assert!(fine < coarse, "ε 0.002 gives {fine}, ε 0.05 gives {coarse}");
+    for bad in [0.0, -0.1, 1.5, f64::NAN] {
+        let o = Overrides {
+            theta_epsilon: Some(bad),
+            ..Overrides::default()
+        };
+        let err = Preset::Auto.builder(&o).unwrap().build().unwrap_err();
+        assert!(err.to_string().contains("theta_epsilon"), "{err}");
+    }
+    let own = Preset::Auto
+        .builder(&Overrides::default())
+        .unwrap()
+        .theta_search(intersect::BoostedThetaSearch::default())
+        .theta_epsilon(0.05)
+        .build()
+        .unwrap_err();
+    assert!(own.to_string().contains("theta_search"), "{own}");
 }

@@ -60,4 +60,4 @@ pub use heuristic::Heuristic;
 pub use params::{Algorithm, Objective, Params};
 pub use report::Report;
 pub use solve::{Solution, Stats, clamp_probability, solve};
-pub use symbolic::{SymbolicPlanner, model_task};
+pub use symbolic::{SymbolicPlanner, cautious_model, model_task, wilson_lower};

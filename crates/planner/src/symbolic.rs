@@ -84,17 +84,31 @@ pub fn model_task(model: &SymbolicModel, problem: &Problem) -> Result<Task> {
 }
 
 /// The pipeline's planner: exact value iteration for the goal probability, ties broken by
-/// fewest expected steps. The plan is the policy's most likely path
-/// ([`crate::Solution::most_likely_plan`]), unless the most probable path over every action
-/// ([`crate::Solution::most_probable_path`]) succeeds more often run as printed
-/// ([`SymbolicModel::open_loop_success`], by more than 10⁻⁹); `success_probability` is the
-/// policy's (closed loop, choosing each step again from the symbols reached).
+/// fewest expected steps; `success_probability` is the policy's (closed loop, choosing each
+/// step again from the symbols reached).
+///
+/// The plan printed is one of four candidates: the policy's most likely path
+/// ([`crate::Solution::most_likely_plan`]) and the most probable path over every action
+/// ([`crate::Solution::most_probable_path`]), each found on the model and on its *cautious*
+/// reading ([`cautious_model`]: every outcome's probability lowered to the Wilson lower bound
+/// at `confidence` standard errors over the operator's [`Operator::tries`]). The candidate
+/// that succeeds most often run as printed by the cautious reading
+/// ([`SymbolicModel::open_loop_success`], by more than 10⁻⁹ over the earlier ones) is
+/// printed. So confidence counts: among many operators estimated from a few tries, the best
+/// looking is the luckiest (the winner's curse), and a step of 0.995 from 3 tries reads 0.74
+/// beside 0.990 for one of 0.994 from 648. `confidence` 0 prints the policy's path unless the
+/// most probable path succeeds more often by the model itself.
+///
+/// [`Operator::tries`]: pamdp_core::Operator::tries
 #[derive(Clone, Debug)]
 pub struct SymbolicPlanner {
     /// Settings; `objective` and `algorithm` are overridden (maxprob, value iteration).
     pub params: Params,
     /// The longest plan returned (default 1000).
     pub max_steps: usize,
+    /// z of the Wilson lower bound the printed plan is chosen by (default 1; 0 switches the
+    /// cautious reading off).
+    pub confidence: f64,
 }
 
 impl Default for SymbolicPlanner {
@@ -102,8 +116,43 @@ impl Default for SymbolicPlanner {
         Self {
             params: Params::default(),
             max_steps: 1000,
+            confidence: 1.0,
         }
     }
+}
+
+/// The Wilson score lower bound of a probability `p` estimated from `n` tries, at `z`
+/// standard errors: `(p + z²/2n − z·√(p(1 − p)/n + z²/4n²)) / (1 + z²/n)`. `p` itself for
+/// `n` = 0 (nothing counted) or `z` = 0.
+///
+/// ```
+/// // 3 tries at 0.995 and 648 at 0.994: the second is surer.
+/// let (few, many) = (planner::wilson_lower(0.995, 3, 1.0), planner::wilson_lower(0.994, 648, 1.0));
+/// assert!((few - 0.7426).abs() < 1e-3 && (many - 0.9901).abs() < 1e-3 && few < many);
+/// ```
+pub fn wilson_lower(p: f64, n: u32, z: f64) -> f64 {
+    if n == 0 || z <= 0.0 {
+        return p;
+    }
+    let (p, n) = (p.clamp(0.0, 1.0), f64::from(n));
+    let z2 = z * z;
+    let centre = p + z2 / (2.0 * n);
+    let spread = z * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+    ((centre - spread) / (1.0 + z2 / n)).clamp(0.0, p)
+}
+
+/// The model with every outcome's probability lowered to its Wilson lower bound
+/// ([`wilson_lower`]) over the operator's tries at `z`; the mass taken off is the chance that
+/// nothing happens (PPDDL's reading of outcomes that sum to less than 1). Operators with no
+/// tries counted keep their probabilities.
+pub fn cautious_model(model: &SymbolicModel, z: f64) -> SymbolicModel {
+    let mut cautious = model.clone();
+    for op in &mut cautious.operators {
+        for o in &mut op.outcomes {
+            o.probability = Probability::clamped(wilson_lower(o.probability.get(), op.tries, z));
+        }
+    }
+    cautious
 }
 
 impl SymbolicPlanner {
@@ -113,22 +162,34 @@ impl SymbolicPlanner {
     /// [`Error::Model`] for a malformed model, [`Error::Unreachable`] when no plan reaches the
     /// goal, and the errors of [`solve()`].
     pub fn plan_task(&self, model: &SymbolicModel, problem: &Problem) -> Result<Plan> {
-        let task = model_task(model, problem)?;
         let params = Params {
             objective: Objective::MaxProb,
             algorithm: Algorithm::ValueIteration,
             ..self.params.clone()
         };
+        let task = model_task(model, problem)?;
         let mut sol = solve(&task, &params)?;
         let p = sol.value_s0();
         if p <= 0.0 {
             return Err(Error::Unreachable { task: task.name });
         }
-        let as_plan = |actions: Vec<u32>| -> Plan {
+        let mut candidates = vec![sol.most_likely_plan(self.max_steps)];
+        candidates.extend(sol.most_probable_path(self.max_steps));
+        let cautious = (self.confidence > 0.0).then(|| cautious_model(model, self.confidence));
+        if let Some(cautious) = &cautious {
+            let cautious_task = model_task(cautious, problem)?;
+            let mut sol = solve(&cautious_task, &params)?;
+            if sol.value_s0() > 0.0 {
+                candidates.push(sol.most_likely_plan(self.max_steps));
+                candidates.extend(sol.most_probable_path(self.max_steps));
+            }
+        }
+        let judge = cautious.as_ref().unwrap_or(model);
+        let as_plan = |actions: &[u32]| -> Plan {
             Plan {
                 steps: actions
-                    .into_iter()
-                    .map(|a| {
+                    .iter()
+                    .map(|&a| {
                         let op = &model.operators[a as usize];
                         PlanStep {
                             skill: op.skill,
@@ -140,22 +201,16 @@ impl SymbolicPlanner {
                 success_probability: Probability::clamped(p),
             }
         };
-        let policy = as_plan(sol.most_likely_plan(self.max_steps));
-        // The most probable path replaces the policy's only when it succeeds more often run
-        // as printed, by the model's own open-loop reading.
-        let printed = match sol.most_probable_path(self.max_steps).map(as_plan) {
-            Some(other) if other.steps != policy.steps => {
-                let open =
-                    |plan: &Plan| model.open_loop_success(&problem.start, &problem.goal, plan);
-                if open(&other) > open(&policy) + 1e-9 {
-                    other
-                } else {
-                    policy
-                }
+        // The first candidate that succeeds more often run as printed than every earlier one.
+        let mut best: Option<(Plan, f64)> = None;
+        for actions in &candidates {
+            let plan = as_plan(actions);
+            let open = judge.open_loop_success(&problem.start, &problem.goal, &plan);
+            if best.as_ref().is_none_or(|(_, b)| open > b + 1e-9) {
+                best = Some((plan, open));
             }
-            _ => policy,
-        };
-        Ok(printed)
+        }
+        Ok(best.map(|(plan, _)| plan).unwrap_or_else(|| as_plan(&[])))
     }
 }
 

@@ -53,6 +53,11 @@ pub struct LearnArgs {
     /// `outcomes` (where one of the partition's own outcomes is likely) or `none`.
     #[arg(long, value_parser = cuts_parser(), default_value_t = Cuts::Both)]
     pub cuts: Cuts,
+    /// Lemma 1's ε (docs/guide.md, "Noise, ε and the bound"): every θ curve is sampled finely
+    /// enough that its grid maximum lies within ε of the curve's, so each plan step's Theorem 3
+    /// bound is at most ε. In (0, 1]. Default 0.01.
+    #[arg(long)]
+    pub theta_eps: Option<f64>,
     /// The domain's name in PPDDL.
     #[arg(long, default_value = "learned")]
     pub name: String,
@@ -81,6 +86,7 @@ pub fn pipeline(args: &LearnArgs) -> anyhow::Result<Pipeline> {
         min_partition_samples: args.min_partition_samples,
         fast: args.fast,
         cuts: args.cuts,
+        theta_epsilon: args.theta_eps,
     };
     Ok(args
         .preset

@@ -137,6 +137,7 @@ def learn(
     progress: Optional[Callable[[str, int, int], Any]] = None,
     cuts: Literal["both", "pairs", "outcomes", "none"] = "both",
     keep_outliers: bool = False,
+    theta_eps: Optional[float] = None,
 ) -> Model: ...
 
 def solve(

@@ -259,6 +259,12 @@ pub struct Pipeline {
     /// o_j, Z) over θ of any dimension, with its θ box on Lemma 1's grid). Default
     /// [`reach::ReachParams::default`].
     pub subgoal_operators: Option<reach::ReachParams>,
+    /// Lemma 1's ε (§III): every θ search samples its curve on a grid fine enough that the
+    /// grid's maximum lies within ε of the curve's (the built-in θ-range search, the boxes of
+    /// two or more θ dimensions, the goal and subgoal operators), so a plan of n steps lies
+    /// within n·ε of the best θ on its curves (Theorem 3, [`Learned::plan_bound`]). Default
+    /// 0.01; set with [`PipelineBuilder::theta_epsilon`].
+    pub theta_epsilon: f64,
     /// Base seed of every stochastic stage.
     pub seed: u64,
     /// Progress reports, if wanted.
@@ -276,6 +282,7 @@ impl std::fmt::Debug for Pipeline {
             .field("auto_scale", &self.auto_scale)
             .field("initiation_cells", &self.initiation_cells)
             .field("subgoal_operators", &self.subgoal_operators)
+            .field("theta_epsilon", &self.theta_epsilon)
             .field("seed", &self.seed)
             .finish_non_exhaustive()
     }
@@ -287,6 +294,12 @@ pub struct PipelineBuilder {
     /// The stages set after [`PipelineBuilder::auto_scale`] that the scale would replace:
     /// [`PipelineBuilder::build`] refuses them.
     after_scale: Vec<&'static str>,
+    /// The widest grid spacing of the built-in θ search ([`BoostedThetaSearch::delta`]).
+    theta_delta: f64,
+    /// Whether [`PipelineBuilder::theta_search`] replaced the built-in θ search.
+    own_theta_search: bool,
+    /// Whether [`PipelineBuilder::theta_epsilon`] was called.
+    epsilon_set: bool,
 }
 
 impl std::fmt::Debug for PipelineBuilder {
@@ -328,10 +341,14 @@ impl Pipeline {
                 auto_scale: None,
                 initiation_cells: Some(partition::CellParams::default()),
                 subgoal_operators: Some(reach::ReachParams::default()),
+                theta_epsilon: intersect::RegionParams::default().epsilon,
                 seed: 0,
                 progress: None,
             },
             after_scale: Vec::new(),
+            theta_delta: BoostedThetaSearch::default().delta,
+            own_theta_search: false,
+            epsilon_set: false,
         })
     }
 
@@ -415,8 +432,8 @@ impl Pipeline {
             }
             Err(e) => e,
         };
-        let Ok(Some(reach)) = reach::reach_goal(learned, goal, &reach::ReachParams::default())
-        else {
+        let params = reach::ReachParams::default().with_epsilon(learned.theta_epsilon);
+        let Ok(Some(reach)) = reach::reach_goal(learned, goal, &params) else {
             return Err(first);
         };
         let problem = Problem {
@@ -473,10 +490,7 @@ impl PipelineBuilder {
             .name("coffee")
             .partitioner(partitioner)
             .precondition(precondition)
-            .theta_search(BoostedThetaSearch {
-                delta: 0.25,
-                ..BoostedThetaSearch::default()
-            })
+            .theta_delta(0.25)
             .min_partition_samples(5)
             .merger(situation_merger(
                 partition::DbscanParams::coffee().eps,
@@ -551,9 +565,27 @@ impl PipelineBuilder {
         self
     }
 
-    /// Replaces the θ search.
+    /// Replaces the θ search (then [`PipelineBuilder::theta_epsilon`] is refused: a search of
+    /// one's own keeps its own grid).
     pub fn theta_search(mut self, t: impl ThetaSearch + 'static) -> Self {
         self.pipe.theta_search = Box::new(t);
+        self.own_theta_search = true;
+        self
+    }
+
+    /// The built-in θ search's widest grid spacing (default 0.005, in θ's units).
+    fn theta_delta(mut self, delta: f64) -> Self {
+        self.theta_delta = delta;
+        self
+    }
+
+    /// Sets Lemma 1's ε ([`Pipeline::theta_epsilon`], default 0.01) for the built-in θ search,
+    /// the boxes ([`CutParams::epsilon`]) and the goal and subgoal operators: a smaller ε
+    /// samples every θ curve more finely, so each step's Theorem 3 bound is at most ε.
+    /// Checked by [`PipelineBuilder::build`]: ε must lie in (0, 1].
+    pub fn theta_epsilon(mut self, epsilon: f64) -> Self {
+        self.pipe.theta_epsilon = epsilon;
+        self.epsilon_set = true;
         self
     }
 
@@ -671,21 +703,58 @@ impl PipelineBuilder {
                  it; set one of the two (or set `auto_scale` last)"
             )));
         }
-        self.pipe.operators.check()?;
-        if let Some(c) = &self.pipe.initiation_cells {
+        let pipe = self.with_theta_epsilon()?;
+        pipe.operators.check()?;
+        if let Some(c) = &pipe.initiation_cells {
             c.check()
                 .map_err(|e| Error::Params(format!("initiation_cells: {e}")))?;
         }
-        self.pipe
-            .start_clusters
+        pipe.start_clusters
             .check()
             .map_err(|e| Error::Params(format!("start_clusters: {e}")))?;
-        if !(self.pipe.goal_fraction > 0.0 && self.pipe.goal_fraction <= 1.0) {
+        if !(pipe.goal_fraction > 0.0 && pipe.goal_fraction <= 1.0) {
             return Err(Error::Params(format!(
                 "goal_fraction = {} is not in (0, 1]",
-                self.pipe.goal_fraction
+                pipe.goal_fraction
             )));
         }
-        Ok(self.pipe)
+        Ok(pipe)
+    }
+
+    /// The pipeline with Lemma 1's ε checked and given to the stages it reaches: the built-in
+    /// θ search (made here, with its grid spacing), and, when it was set, the boxes and the
+    /// subgoal operators.
+    fn with_theta_epsilon(self) -> Result<Pipeline, Error> {
+        let mut pipe = self.pipe;
+        let eps = pipe.theta_epsilon;
+        if !(eps > 0.0 && eps <= 1.0) {
+            return Err(Error::Params(format!(
+                "theta_epsilon = {eps} is not in (0, 1]"
+            )));
+        }
+        if self.epsilon_set {
+            if self.own_theta_search {
+                return Err(Error::Params(
+                    "theta_epsilon reaches the built-in θ search only, and `theta_search` \
+                     replaced it; set the grid of your own search instead"
+                        .into(),
+                ));
+            }
+            pipe.intersection.epsilon = eps;
+            if let Some(r) = &mut pipe.subgoal_operators {
+                r.region.epsilon = eps;
+            }
+        }
+        if !self.own_theta_search {
+            pipe.theta_search = Box::new(BoostedThetaSearch {
+                delta: self.theta_delta,
+                lemma1: intersect::RegionParams {
+                    epsilon: eps,
+                    ..intersect::RegionParams::default()
+                },
+                ..BoostedThetaSearch::default()
+            });
+        }
+        Ok(pipe)
     }
 }

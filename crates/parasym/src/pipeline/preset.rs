@@ -134,6 +134,9 @@ impl Preset {
             .merger(super::situation_merger(dbscan.eps, dbscan.min_samples)?)
             .intersection(o.cuts.apply(intersect::CutParams::default()))
             .start_clusters(dbscan);
+        if let Some(eps) = o.theta_epsilon {
+            builder = builder.theta_epsilon(eps);
+        }
         // Last: the scale replaces the partitioner, merger and start clustering set above.
         if self == Self::Auto && o.eps.is_none() {
             builder = builder.auto_scale(AutoScale {
@@ -178,6 +181,8 @@ pub struct Overrides {
     pub fast: bool,
     /// Which θ cuts refine the partitions (default both).
     pub cuts: intersect::Cuts,
+    /// Lemma 1's ε ([`PipelineBuilder::theta_epsilon`]); `None` keeps 0.01.
+    pub theta_epsilon: Option<f64>,
 }
 
 #[cfg(test)]
@@ -202,11 +207,15 @@ mod tests {
             min_partition_samples: None,
             fast: true,
             cuts: intersect::Cuts::Outcomes,
+            theta_epsilon: Some(0.05),
         };
         for p in Preset::ALL {
             let pipe = p.builder(&o)?.seed(1).build()?;
             assert_eq!(pipe.seed, 1);
             assert!(!pipe.intersection.enabled && pipe.intersection.outcomes);
+            assert_eq!(pipe.theta_epsilon, 0.05);
+            assert_eq!(pipe.intersection.epsilon, 0.05);
+            assert_eq!(pipe.subgoal_operators.map(|r| r.region.epsilon), Some(0.05));
             assert_eq!(pipe.start_clusters.eps, 0.3);
             assert_eq!(pipe.start_clusters.min_samples, 10);
             assert_eq!(pipe.min_partition_samples, p.min_partition_samples());

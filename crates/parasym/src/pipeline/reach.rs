@@ -74,6 +74,19 @@ impl Default for ReachParams {
     }
 }
 
+impl ReachParams {
+    /// These settings with Lemma 1's ε for the box search ([`intersect::RegionParams::epsilon`]).
+    pub fn with_epsilon(self, epsilon: f64) -> Self {
+        Self {
+            region: intersect::RegionParams {
+                epsilon,
+                ..self.region
+            },
+            ..self
+        }
+    }
+}
+
 /// A model extended for one goal: the learned model with the goal's symbol and the operators
 /// that reach it.
 #[derive(Clone, Debug, PartialEq)]

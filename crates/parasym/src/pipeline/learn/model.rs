@@ -197,6 +197,11 @@ pub struct Learned {
     pub images: Option<crate::pipeline::images::Images>,
     /// Wall-clock seconds per stage.
     pub stage_seconds: StageTimes,
+    /// Lemma 1's ε the model was learned with ([`crate::pipeline::Pipeline::theta_epsilon`]); the goal
+    /// operators a plan adds search their θ boxes with it too. 0.01 in model files written
+    /// before it was kept (the default then and now).
+    #[serde(default = "default_theta_epsilon")]
+    pub theta_epsilon: f64,
     /// The index of `groundings` over `factors`, built on first use ([`Learned::symbol_index`])
     /// and not saved.
     #[serde(skip)]
@@ -472,8 +477,13 @@ pub(super) fn assemble(
         )),
         resolution: setup.auto.map(|a| a.resolution),
         stage_seconds,
+        theta_epsilon: pipe.theta_epsilon,
         index: Default::default(),
     }
+}
+
+fn default_theta_epsilon() -> f64 {
+    intersect::RegionParams::default().epsilon
 }
 
 /// The groundings' samples back in the variables' own units: each variable times its

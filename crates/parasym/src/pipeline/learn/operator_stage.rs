@@ -71,6 +71,10 @@ pub(super) fn operators(
             let sp = &cut.parts.skills[k];
             let part = cut.parts.part(i);
             let starts = sp.data.before.select(Axis(0), &part.samples);
+            // A piece whose θ box was found on half the tries is judged by the other half.
+            let held_out = cut.cut_by[i]
+                .iter()
+                .any(|c| c.held_out && c.theta_box.as_ref() == Some(&part.theta_range));
             PartitionInput {
                 index: i,
                 skill: sp.data.skill,
@@ -81,7 +85,7 @@ pub(super) fn operators(
                     .slice(ndarray::s![..starts.nrows().min(64), ..])
                     .to_owned(),
                 tried_symbols: &tried_symbols[k],
-                tries: tries(sp, part, &searched[i]),
+                tries: tries(sp, part, &searched[i], held_out),
                 outcomes: part
                     .outcomes
                     .iter()
@@ -157,7 +161,14 @@ fn unbuilt_warnings(
 
 /// The tries of a partition's skill that bear on it: those with θ in its searched range, those
 /// where the skill could not run, and its own samples, each with its outcome in the partition.
-fn tries(sp: &SkillPartitions, part: &pamdp_core::Partition, searched: &ThetaChoice) -> Vec<Try> {
+/// For a piece whose θ box was found on the searching half of the tries (`held_out`,
+/// [`intersect::PairCut::held_out`]), only the judging half's ([`intersect::cuts::judges`]).
+fn tries(
+    sp: &SkillPartitions,
+    part: &pamdp_core::Partition,
+    searched: &ThetaChoice,
+    held_out: bool,
+) -> Vec<Try> {
     let mut outcome_of: Vec<Option<usize>> = vec![None; sp.data.len()];
     for (o, out) in part.outcomes.iter().enumerate() {
         for &j in &out.samples {
@@ -165,6 +176,7 @@ fn tries(sp: &SkillPartitions, part: &pamdp_core::Partition, searched: &ThetaCho
         }
     }
     (0..sp.data.len())
+        .filter(|&j| !held_out || intersect::cuts::judges(j))
         .filter_map(|j| {
             let in_range =
                 !sp.data.executed[j] || searched.range.contains(&sp.data.theta.row(j).to_vec());
