@@ -18,6 +18,9 @@
 //! clustering resolution, and joins sets a dense chain of samples connects (a
 //! [`Clusterer`](pamdp_core::Clusterer), such as `partition::Dbscan`).
 //!
+//! A distributional symbol is over one factor, a group of state variables that exactly the
+//! same outcomes change ([`factors`]).
+//!
 //! [`KdeEffectLearner`] implements pamdp-core's [`EffectLearner`](pamdp_core::EffectLearner);
 //! its models ([`EffectDensity`]) are serde types.
 //!
@@ -50,6 +53,7 @@ mod conditional;
 mod cv;
 mod data;
 mod error;
+pub mod factors;
 mod kde;
 pub mod kernel;
 mod ks;

@@ -11,7 +11,6 @@
 //! clustering (`intersect`) and exact maximum-probability planning (`planner`).
 
 pub mod execute;
-pub mod factors;
 pub mod goal;
 pub mod images;
 mod learn;
@@ -33,6 +32,7 @@ pub use self::operators::OperatorParams;
 pub use self::preset::{Overrides, Preset};
 pub use self::symbols::SymbolGrounding;
 pub use self::theta::{BoostedThetaSearch, ThetaChoice, ThetaSearch};
+pub use density::factors;
 pub use density::{KsMerger, SituationMerger};
 pub use intersect::cuts::{CutParams, Cuts};
 pub use pamdp_core::SymbolMerger;

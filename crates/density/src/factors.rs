@@ -2,6 +2,12 @@
 //! Lozano-Pérez 2018, §4.2). A symbol is defined over one factor, so an effect that changes
 //! several independent factors is described by one symbol per factor — the paper's Figure 2
 //! shows this: wall 1's x is one symbol, its (y, φ) another.
+//!
+//! Factors live in `density` rather than in `pamdp-core` because they are the domain of a
+//! distributional symbol: they are found from the partitions' effect masks and used by the
+//! symbols built on them and by the images read through those symbols. `pamdp-core`'s types
+//! name a symbol's variables ([`pamdp_core::Symbol::variables`]) without needing to know how
+//! they were grouped, and no other concept crate groups variables.
 
 use serde::{Deserialize, Serialize};
 
