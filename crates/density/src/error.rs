@@ -1,4 +1,5 @@
-//! The one error type of `density`.
+//! The error types of `density`: [`DensityError`] for the densities, the tests and the
+//! mergers, [`SymbolError`] for building symbols from grounding sets.
 
 /// Everything that can go wrong in `density`; each variant names the input at fault.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -101,4 +102,28 @@ impl From<DensityError> for pamdp_core::Error {
             other => pamdp_core::Error::stage("effect", other),
         }
     }
+}
+
+/// What can go wrong while building symbols from grounding sets
+/// ([`build_symbols`](crate::symbols::build_symbols)).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SymbolError {
+    /// The symbol merger failed.
+    #[error(transparent)]
+    Merger(#[from] pamdp_core::Error),
+    /// The symbol merger put a set (an index into the sets it was given) into two groups, or
+    /// returned an index it was not given.
+    #[error("the symbol merger returned set {set} twice or out of range")]
+    SetRepeated {
+        /// The index returned.
+        set: usize,
+    },
+    /// The symbol merger put a set into no group.
+    #[error("the symbol merger left a grounding set out")]
+    SetLost,
+    /// A symbol's grounding sets could not be pooled into one matrix (their numbers of
+    /// variables differ).
+    #[error("pooling a symbol's samples")]
+    Pooling(#[source] ndarray::ShapeError),
 }

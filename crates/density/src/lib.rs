@@ -19,7 +19,12 @@
 //! [`Clusterer`](pamdp_core::Clusterer), such as `partition::Dbscan`).
 //!
 //! A distributional symbol is over one factor, a group of state variables that exactly the
-//! same outcomes change ([`factors`]).
+//! same outcomes change ([`factors`]). The symbols themselves come from grounding sets
+//! ([`symbols`]): each partition outcome's next states on a factor, and the episodes' start
+//! states on a factor, are candidates, and [`symbols::build_symbols`] makes one
+//! [`symbols::SymbolGrounding`] of each group a merger returns (its errors are
+//! [`SymbolError`]). [`symbols::SymbolIndex`] reads a state's symbols: on each factor, the one
+//! with a grounding sample nearest the state, found with `partition`'s kd-tree.
 //!
 //! [`KdeEffectLearner`] implements pamdp-core's [`EffectLearner`](pamdp_core::EffectLearner);
 //! its models ([`EffectDensity`]) are serde types.
@@ -61,12 +66,13 @@ mod learner;
 mod merge;
 mod params;
 mod situation;
+pub mod symbols;
 mod wasserstein;
 
 pub use conditional::{ConditionalKde, ConditionalSelection};
 pub use cv::kfold;
 pub use data::Scaler;
-pub use error::{DensityError, Result};
+pub use error::{DensityError, Result, SymbolError};
 pub use kde::{BandwidthSelection, Kde};
 pub use ks::{KsMethod, KsResult, ks_2samp};
 pub use learner::{DensityModel, EffectDensity, KdeEffectLearner};

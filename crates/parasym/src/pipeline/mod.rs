@@ -18,7 +18,6 @@ pub mod operators;
 pub mod preset;
 pub mod reach;
 pub mod subgoal;
-pub mod symbols;
 pub mod theta;
 
 use pamdp_core::{Dataset, Partitioner, Plan, Planner, PreconditionLearner, Problem, SymbolId};
@@ -32,8 +31,8 @@ pub use self::operators::OperatorParams;
 pub use self::preset::{Overrides, Preset};
 pub use self::symbols::SymbolGrounding;
 pub use self::theta::{BoostedThetaSearch, ThetaChoice, ThetaSearch};
-pub use density::factors;
 pub use density::{KsMerger, SituationMerger};
+pub use density::{factors, symbols};
 pub use intersect::cuts::{CutParams, Cuts};
 pub use pamdp_core::SymbolMerger;
 
@@ -66,6 +65,24 @@ pub enum Error {
         #[source]
         source: Box<dyn std::error::Error + Send + Sync + 'static>,
     },
+}
+
+/// Building symbols fails as it did as a stage of `learn`: the merger's error as itself, a
+/// merger that loses or repeats a set as [`Error::Model`], and samples that cannot be pooled as
+/// the effects stage's failure.
+impl From<density::SymbolError> for Error {
+    fn from(e: density::SymbolError) -> Self {
+        match e {
+            density::SymbolError::Merger(e) => Self::Core(e),
+            density::SymbolError::Pooling(e) => {
+                Self::stage_failed(Stage::Effects, "pooling a symbol's samples", e)
+            }
+            e @ (density::SymbolError::SetRepeated { .. } | density::SymbolError::SetLost) => {
+                Self::Model(e.to_string())
+            }
+            e => Self::stage_failed(Stage::Effects, "building symbols", e),
+        }
+    }
 }
 
 impl Error {
@@ -687,5 +704,46 @@ impl PipelineBuilder {
             )));
         }
         Ok(self.pipe)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// A failure to build symbols reads as it did when the stage built them itself.
+    #[test]
+    fn symbol_errors_keep_their_messages() {
+        let lost = Error::from(density::SymbolError::SetLost);
+        assert!(matches!(lost, Error::Model(_)));
+        assert_eq!(
+            lost.chain(),
+            "model: the symbol merger left a grounding set out"
+        );
+        let repeated = Error::from(density::SymbolError::SetRepeated { set: 3 });
+        assert_eq!(
+            repeated.chain(),
+            "model: the symbol merger returned set 3 twice or out of range"
+        );
+        let merger = Error::from(density::SymbolError::Merger(pamdp_core::Error::Empty(
+            "sets".into(),
+        )));
+        assert!(matches!(merger, Error::Core(pamdp_core::Error::Empty(_))));
+        let a = ndarray::Array2::<f64>::zeros((1, 1));
+        let b = ndarray::Array2::<f64>::zeros((1, 2));
+        let shape = ndarray::concatenate(ndarray::Axis(0), &[a.view(), b.view()]).unwrap_err();
+        let pooling = Error::from(density::SymbolError::Pooling(shape.clone()));
+        assert!(matches!(
+            pooling,
+            Error::StageFailed {
+                stage: Stage::Effects,
+                ..
+            }
+        ));
+        assert_eq!(
+            pooling.chain(),
+            Error::stage_failed(Stage::Effects, "pooling a symbol's samples", shape).chain()
+        );
     }
 }

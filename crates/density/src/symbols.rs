@@ -3,14 +3,19 @@
 //! [`pamdp_core::SymbolMerger`] groups become one symbol (§IV-A2: "If they are not
 //! [significantly different], their grounding sets are merged into a single symbol"). The
 //! default merger groups the sets that lie in one situation at the clustering scale
-//! ([`crate::pipeline::SituationMerger`]); the paper's two-sample KS test is
-//! `density::KsMerger`.
+//! ([`SituationMerger`](crate::SituationMerger)); the paper's two-sample KS test is
+//! [`KsMerger`](crate::KsMerger).
+//!
+//! A state reads as the symbol of each factor with a grounding sample nearest it
+//! ([`SymbolIndex`]); that is how an operator's precondition, a goal and a particle carried
+//! through the data's images are read in symbols.
 
 use ndarray::{Array2, ArrayView2, Axis};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::pipeline::{Error, Stage};
+use crate::SymbolError;
+use crate::factors::Factor;
 
 /// Where a grounding set came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -50,13 +55,13 @@ pub struct SymbolGrounding {
 
 /// The samples per symbol a try's start state is read against when operators are counted
 /// ([`SymbolGrounding::thinned`]); a plan carried through the images reads every sample.
-pub(crate) const THIN_SAMPLES: usize = 64;
+pub const THIN_SAMPLES: usize = 64;
 
 impl SymbolGrounding {
     /// The grounding with at most `max` of its samples (every k-th row, in order): reading a
     /// state's symbol from it is as good for the sets a DBSCAN scale separates, and costs
     /// `max` rows however many samples the data gave.
-    pub(crate) fn thinned(&self, max: usize) -> SymbolGrounding {
+    pub fn thinned(&self, max: usize) -> SymbolGrounding {
         let n = self.samples.nrows();
         if n <= max {
             return self.clone();
@@ -91,14 +96,16 @@ pub use pamdp_core::SymbolMerger;
 /// `intersect::cuts`); `&|_, _| false` trusts the merger.
 ///
 /// # Errors
-/// The merger's errors; [`Error::Model`] if it loses or repeats a set.
+/// [`SymbolError::Merger`] with the merger's error; [`SymbolError::SetRepeated`] or
+/// [`SymbolError::SetLost`] if it repeats or loses a set; [`SymbolError::Pooling`] if a
+/// group's sets do not have the same number of variables.
 pub fn build_symbols(
     sets: &[GroundingSet],
     n_factors: usize,
     merger: &dyn SymbolMerger,
     min_samples: usize,
     apart: &(dyn Fn(usize, usize) -> bool + Sync),
-) -> Result<(Vec<SymbolGrounding>, Vec<usize>), Error> {
+) -> Result<(Vec<SymbolGrounding>, Vec<usize>), SymbolError> {
     let mut symbols = Vec::new();
     let mut of_set = vec![usize::MAX; sets.len()];
     for f in 0..n_factors {
@@ -125,9 +132,7 @@ pub fn build_symbols(
         for mut g in group_sets {
             g.sort_unstable();
             let parts = views(sets, &g);
-            let samples = ndarray::concatenate(Axis(0), &parts).map_err(|e| {
-                Error::stage_failed(Stage::Effects, "pooling a symbol's samples", e)
-            })?;
+            let samples = ndarray::concatenate(Axis(0), &parts).map_err(SymbolError::Pooling)?;
             for &i in &g {
                 of_set[i] = symbols.len();
             }
@@ -145,12 +150,12 @@ pub fn build_symbols(
 /// their first set.
 ///
 /// # Errors
-/// The merger's errors; [`Error::Model`] if it loses or repeats a set.
+/// As [`build_symbols`], but for pooling.
 fn merged_groups(
     sets: &[GroundingSet],
     tested: &[usize],
     merger: &dyn SymbolMerger,
-) -> Result<Vec<Vec<usize>>, Error> {
+) -> Result<Vec<Vec<usize>>, SymbolError> {
     let mut groups = merger.groups(&views(sets, tested))?;
     for g in &mut groups {
         g.sort_unstable();
@@ -162,18 +167,14 @@ fn merged_groups(
         let mut ids = Vec::with_capacity(g.len());
         for j in g {
             if j >= tested.len() || std::mem::replace(&mut seen[j], true) {
-                return Err(Error::Model(format!(
-                    "the symbol merger returned set {j} twice or out of range"
-                )));
+                return Err(SymbolError::SetRepeated { set: j });
             }
             ids.push(tested[j]);
         }
         out.push(ids);
     }
     if seen.iter().any(|s| !s) {
-        return Err(Error::Model(
-            "the symbol merger left a grounding set out".into(),
-        ));
+        return Err(SymbolError::SetLost);
     }
     Ok(out)
 }
@@ -534,24 +535,17 @@ const MERGED_RUNS: usize = 16;
 impl SymbolIndex {
     /// The index of `symbols` over `factors`, with a search structure per factor (built in
     /// parallel, one factor a task).
-    pub fn new(factors: &[crate::pipeline::factors::Factor], symbols: &[SymbolGrounding]) -> Self {
+    pub fn new(factors: &[Factor], symbols: &[SymbolGrounding]) -> Self {
         Self::build(factors, symbols, true)
     }
 
     /// The index of `symbols` over `factors` without search structures: each query tests every
     /// sample, cheaper than building them when only a few states are asked about.
-    pub fn unindexed(
-        factors: &[crate::pipeline::factors::Factor],
-        symbols: &[SymbolGrounding],
-    ) -> Self {
+    pub fn unindexed(factors: &[Factor], symbols: &[SymbolGrounding]) -> Self {
         Self::build(factors, symbols, false)
     }
 
-    fn build(
-        factors: &[crate::pipeline::factors::Factor],
-        symbols: &[SymbolGrounding],
-        indexed: bool,
-    ) -> Self {
+    fn build(factors: &[Factor], symbols: &[SymbolGrounding], indexed: bool) -> Self {
         let factors = factors
             .par_iter()
             .enumerate()
@@ -644,11 +638,11 @@ impl SymbolIndex {
 }
 
 /// A [`SymbolIndex`] built on first use and then kept, for a value that owns the factors and
-/// groundings it indexes ([`crate::pipeline::Learned`]). It is a cache of what those determine, so it
+/// groundings it indexes (`parasym::pipeline::Learned`). It is a cache of what those determine, so it
 /// never makes two values unequal; a clone starts empty, since a clone is often made to be
 /// changed (a model extended with goal symbols).
 #[derive(Default)]
-pub(crate) struct IndexCache(std::sync::OnceLock<SymbolIndex>);
+pub struct IndexCache(std::sync::OnceLock<SymbolIndex>);
 
 impl Clone for IndexCache {
     fn clone(&self) -> Self {
@@ -658,11 +652,7 @@ impl Clone for IndexCache {
 
 impl IndexCache {
     /// The index, built from `factors` and `symbols` on the first call.
-    pub(crate) fn get_or_build(
-        &self,
-        factors: &[crate::pipeline::factors::Factor],
-        symbols: &[SymbolGrounding],
-    ) -> &SymbolIndex {
+    pub fn get_or_build(&self, factors: &[Factor], symbols: &[SymbolGrounding]) -> &SymbolIndex {
         self.0.get_or_init(|| SymbolIndex::new(factors, symbols))
     }
 }
@@ -713,12 +703,12 @@ mod tests {
     /// Symbols over a 1-variable factor (variable 0) and a 2-variable one (variables 1 and 2),
     /// their samples drawn from a coarse grid so that equal samples and equal distances are
     /// common, several symbols sharing values.
-    fn grid_symbols(seed: u64) -> (Vec<crate::pipeline::factors::Factor>, Vec<SymbolGrounding>) {
+    fn grid_symbols(seed: u64) -> (Vec<Factor>, Vec<SymbolGrounding>) {
         use rand::RngExt;
         let mut r = pamdp_core::rng::rng(seed);
         let factors = vec![
-            crate::pipeline::factors::Factor { variables: vec![0] },
-            crate::pipeline::factors::Factor {
+            Factor { variables: vec![0] },
+            Factor {
                 variables: vec![1, 2],
             },
         ];
@@ -893,7 +883,7 @@ mod tests {
             }
         }
         // Equal distances on both sides of a value go to the lower symbol.
-        let factors = vec![crate::pipeline::factors::Factor { variables: vec![0] }];
+        let factors = vec![Factor { variables: vec![0] }];
         let one = |v: &[f64]| SymbolGrounding {
             factor: 0,
             samples: Array2::from_shape_vec((v.len(), 1), v.to_vec()).unwrap(),
@@ -910,7 +900,7 @@ mod tests {
     /// values included.
     #[test]
     fn wide_factors_read_their_nearest_symbol() {
-        let factors = vec![crate::pipeline::factors::Factor {
+        let factors = vec![Factor {
             variables: (0..6).collect(),
         }];
         let at = |x: f64| SymbolGrounding {
@@ -997,7 +987,7 @@ mod tests {
         let sets = vec![set(0, 1.0, 3, Source::Start), set(0, 2.0, 3, Source::Start)];
         assert!(matches!(
             build_symbols(&sets, 1, &Lossy, 1, &|_, _| false),
-            Err(Error::Model(_))
+            Err(SymbolError::SetLost)
         ));
     }
 
