@@ -5,7 +5,8 @@
 //!
 //! Factors live in `density` rather than in `pamdp-core` because they are the domain of a
 //! distributional symbol: they are found from the partitions' effect masks and used by the
-//! symbols built on them and by the images read through those symbols. `pamdp-core`'s types
+//! symbols built on them ([`crate::symbols`]) and by the images read through those symbols
+//! ([`crate::images`]). `pamdp-core`'s types
 //! name a symbol's variables ([`pamdp_core::Symbol::variables`]) without needing to know how
 //! they were grouped, and no other concept crate groups variables.
 

@@ -26,6 +26,15 @@
 //! [`SymbolError`]). [`symbols::SymbolIndex`] reads a state's symbols: on each factor, the one
 //! with a grounding sample nearest the state, found with `partition`'s kd-tree.
 //!
+//! The learner predicts from the data's own tries rather than from a kernel density ([`images`]):
+//! [`images::Images`] keeps each skill's tries, and a state and θ give the next state of one of
+//! the k tries that started nearest — a k-nearest-neighbour estimate of P(s′ | s, θ) whose draws
+//! are states the world was seen in. [`images::Images::open_loop`] carries particles through a
+//! plan with it (the paper's Equation 2 over the images of Definition 2), and
+//! [`images::SkillImage`] and [`images::StartStates`] are the same tries as pamdp-core's
+//! [`ImageModel`](pamdp_core::ImageModel) and [`StateDistribution`](pamdp_core::StateDistribution),
+//! so that `intersect` can estimate Inter on the data.
+//!
 //! [`KdeEffectLearner`] implements pamdp-core's [`EffectLearner`](pamdp_core::EffectLearner);
 //! its models ([`EffectDensity`]) are serde types.
 //!
@@ -59,6 +68,7 @@ mod cv;
 mod data;
 mod error;
 pub mod factors;
+pub mod images;
 mod kde;
 pub mod kernel;
 mod ks;

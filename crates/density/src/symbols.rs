@@ -8,7 +8,7 @@
 //!
 //! A state reads as the symbol of each factor with a grounding sample nearest it
 //! ([`SymbolIndex`]); that is how an operator's precondition, a goal and a particle carried
-//! through the data's images are read in symbols.
+//! through the data's images ([`crate::images`]) are read in symbols.
 
 use ndarray::{Array2, ArrayView2, Axis};
 use rayon::prelude::*;

@@ -12,7 +12,6 @@
 
 pub mod execute;
 pub mod goal;
-pub mod images;
 mod learn;
 pub mod operators;
 pub mod preset;
@@ -32,7 +31,7 @@ pub use self::preset::{Overrides, Preset};
 pub use self::symbols::SymbolGrounding;
 pub use self::theta::{BoostedThetaSearch, ThetaChoice, ThetaSearch};
 pub use density::{KsMerger, SituationMerger};
-pub use density::{factors, symbols};
+pub use density::{factors, images, symbols};
 pub use intersect::cuts::{CutParams, Cuts};
 pub use pamdp_core::SymbolMerger;
 

@@ -119,8 +119,16 @@ impl Learned {
                 &kept
             }
         };
+        // The goal's predicates, each read on the state's values.
+        let holds;
         let test = match goal {
-            Some(g) => crate::pipeline::images::GoalTest::Predicates(&self.state_space, g),
+            Some(g) => {
+                holds = |s: &[f64]| {
+                    g.iter()
+                        .all(|p| p.holds_in(&self.state_space, s).unwrap_or(false))
+                };
+                crate::pipeline::images::GoalTest::State(&holds)
+            }
             None => crate::pipeline::images::GoalTest::Literals(&problem.goal),
         };
         images.open_loop(

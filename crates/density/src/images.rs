@@ -20,7 +20,7 @@
 //! six times their sensor noise, `pamdp_core::Dataset::change_noise`, as effect masks count a
 //! change) take its next values; the others keep `s`'s (the effect replaces its mask, as an option's subgoal
 //! effect does), and a try where the skill could not run leaves `s` as it is. A draw is thus a
-//! state the world was seen in, not one blurred by a kernel: `density::ConditionalKde` would
+//! state the world was seen in, not one blurred by a kernel: [`ConditionalKde`](crate::ConditionalKde) would
 //! add Gaussian noise to a player who lands on a floor or a wall that falls flat, and a
 //! blurred state can read as another symbol. Particles drawn from the start
 //! states are carried through every step, and the share that ends in the goal's symbols is the
@@ -39,7 +39,8 @@ use rand::RngExt;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::pipeline::symbols::{SymbolGrounding, SymbolIndex, THIN_SAMPLES};
+use crate::factors::Factor;
+use crate::symbols::{SymbolGrounding, SymbolIndex, THIN_SAMPLES};
 
 /// The most tries kept per skill and kind (executed, not executed); a bigger dataset is
 /// subsampled (seeded), each kept try standing for the tries of its kind it was drawn from.
@@ -165,13 +166,22 @@ impl Default for ImageParams {
 }
 
 /// What a prediction from the images counts as reaching the goal.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy)]
 pub enum GoalTest<'a> {
     /// The goal's literals, a state's symbols read as the nearest grounding of each factor.
     Literals(&'a [Literal]),
-    /// The goal's predicates, read on the state's own values: what a run in the world is
-    /// judged by.
-    Predicates(&'a pamdp_core::StateSpace, &'a [crate::pipeline::Predicate]),
+    /// A test of the state's own values (the goal's predicates, say, each read on the state):
+    /// what a run in the world is judged by. It is called from worker threads.
+    State(&'a (dyn Fn(&[f64]) -> bool + Sync)),
+}
+
+impl std::fmt::Debug for GoalTest<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Literals(goal) => f.debug_tuple("Literals").field(goal).finish(),
+            Self::State(_) => f.debug_tuple("State").finish_non_exhaustive(),
+        }
+    }
 }
 
 /// A plan's open-loop success predicted from the data's images.
@@ -227,7 +237,7 @@ impl Images {
     ///
     /// # Errors
     /// A sentence naming the first entry at fault.
-    pub(crate) fn check(&self, variables: usize, theta_dims: &[usize]) -> Result<(), String> {
+    pub fn check(&self, variables: usize, theta_dims: &[usize]) -> Result<(), String> {
         if self.variables != variables {
             return Err(format!(
                 "they keep states of {} variable(s), the model's state has {variables}",
@@ -305,7 +315,7 @@ impl Images {
     /// Predicts the open-loop success of `plan` (Equation 2 from the images; module docs):
     /// particles start at `starts` in turn and are carried through every step; the share whose
     /// final state satisfies `goal` is returned. A state's symbols are read with `symbols`, the
-    /// index of the model's symbols and their groundings ([`crate::pipeline::Learned::symbol_index`]).
+    /// index of the model's symbols and their groundings (`parasym::pipeline::Learned::symbol_index`).
     /// `None` when `starts` is empty, a start state does not have the model's number of
     /// variables, or `params.particles` is 0.
     pub fn open_loop(
@@ -548,7 +558,7 @@ impl Images {
 /// state variable in units of its scale, each θ dimension in units of its standard deviation
 /// over the tries — drawn with probability proportional to the tries each stands for; the
 /// variables that try changed take its next values, the others keep s's. A k-nearest-neighbour
-/// conditional density of s′ given (s, θ), so [`intersect::Intersection`] can estimate
+/// conditional density of s′ given (s, θ), so `intersect::Intersection` can estimate
 /// Inter(o_i, θ, o_j, Z) on the data itself. A state without the model's number of variables
 /// comes back unchanged.
 #[derive(Clone, Debug)]
@@ -610,7 +620,7 @@ impl pamdp_core::StateDistribution for StartStates {
 
 /// An operator's precondition (or a goal) read through the symbols, as a
 /// [`pamdp_core::PreconditionModel`]: 1 where the state's symbols satisfy every literal, else
-/// 0. With [`SkillImage`] and [`StartStates`] it is the `o_j` of [`intersect::Intersection`].
+/// 0. With [`SkillImage`] and [`StartStates`] it is the `o_j` of `intersect::Intersection`.
 #[derive(Clone, Debug)]
 pub struct SymbolicPrecondition {
     literals: Vec<Literal>,
@@ -621,12 +631,8 @@ pub struct SymbolicPrecondition {
 
 impl SymbolicPrecondition {
     /// The conjunction `literals` over the symbols of `factors` and `groundings` (a
-    /// [`crate::pipeline::Learned`]'s), read against at most 64 samples of each symbol.
-    pub fn new(
-        literals: &[Literal],
-        factors: &[crate::pipeline::factors::Factor],
-        groundings: &[SymbolGrounding],
-    ) -> Self {
+    /// `parasym::pipeline::Learned`'s), read against at most 64 samples of each symbol.
+    pub fn new(literals: &[Literal], factors: &[Factor], groundings: &[SymbolGrounding]) -> Self {
         let groundings: Vec<SymbolGrounding> =
             groundings.iter().map(|g| g.thinned(THIN_SAMPLES)).collect();
         let mut variables: Vec<usize> = literals
@@ -912,9 +918,7 @@ impl Carry<'_> {
     fn reached(&self, s: &[f64]) -> bool {
         match self.goal {
             GoalTest::Literals(goal) => goal.iter().all(|l| self.holds(s, l)),
-            GoalTest::Predicates(space, goal) => {
-                goal.iter().all(|p| p.holds_in(space, s).unwrap_or(false))
-            }
+            GoalTest::State(holds) => holds(s),
         }
     }
 
@@ -946,7 +950,6 @@ impl Carry<'_> {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
-    use crate::pipeline::factors::Factor;
     use pamdp_core::{
         Operator, Outcome, ParameterSpace, PlanStep, Probability, Skill, SkillId, StateSpace,
         Symbol, SymbolId, SymbolKind, ThetaRange, Transition,
