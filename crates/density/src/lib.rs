@@ -18,6 +18,23 @@
 //! clustering resolution, and joins sets a dense chain of samples connects (a
 //! [`Clusterer`](pamdp_core::Clusterer), such as `partition::Dbscan`).
 //!
+//! A distributional symbol is over one factor, a group of state variables that exactly the
+//! same outcomes change ([`factors`]). The symbols themselves come from grounding sets
+//! ([`symbols`]): each partition outcome's next states on a factor, and the episodes' start
+//! states on a factor, are candidates, and [`symbols::build_symbols`] makes one
+//! [`symbols::SymbolGrounding`] of each group a merger returns (its errors are
+//! [`SymbolError`]). [`symbols::SymbolIndex`] reads a state's symbols: on each factor, the one
+//! with a grounding sample nearest the state, found with `partition`'s kd-tree.
+//!
+//! The learner predicts from the data's own tries rather than from a kernel density ([`images`]):
+//! [`images::Images`] keeps each skill's tries, and a state and θ give the next state of one of
+//! the k tries that started nearest — a k-nearest-neighbour estimate of P(s′ | s, θ) whose draws
+//! are states the world was seen in. [`images::Images::open_loop`] carries particles through a
+//! plan with it (the paper's Equation 2 over the images of Definition 2), and
+//! [`images::SkillImage`] and [`images::StartStates`] are the same tries as pamdp-core's
+//! [`ImageModel`](pamdp_core::ImageModel) and [`StateDistribution`](pamdp_core::StateDistribution),
+//! so that `intersect` can estimate Inter on the data.
+//!
 //! [`KdeEffectLearner`] implements pamdp-core's [`EffectLearner`](pamdp_core::EffectLearner);
 //! its models ([`EffectDensity`]) are serde types.
 //!
@@ -50,6 +67,8 @@ mod conditional;
 mod cv;
 mod data;
 mod error;
+pub mod factors;
+pub mod images;
 mod kde;
 pub mod kernel;
 mod ks;
@@ -57,12 +76,13 @@ mod learner;
 mod merge;
 mod params;
 mod situation;
+pub mod symbols;
 mod wasserstein;
 
 pub use conditional::{ConditionalKde, ConditionalSelection};
 pub use cv::kfold;
 pub use data::Scaler;
-pub use error::{DensityError, Result};
+pub use error::{DensityError, Result, SymbolError};
 pub use kde::{BandwidthSelection, Kde};
 pub use ks::{KsMethod, KsResult, ks_2samp};
 pub use learner::{DensityModel, EffectDensity, KdeEffectLearner};
