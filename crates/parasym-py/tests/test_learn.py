@@ -78,6 +78,18 @@ def test_goal_and_model_errors_are_typed(catapult_model, tmp_path):
         parasym.learn(parasym.collect(CatapultEnv(), 10), preset="catapults")
     with pytest.raises(ValueError, match="unknown cuts `some`"):
         parasym.learn(parasym.collect(CatapultEnv(), 10), cuts="some")
+    with pytest.raises(ValueError, match="theta_epsilon = 0 is not in"):
+        parasym.learn(parasym.collect(CatapultEnv(), 10), theta_eps=0.0)
+
+
+def test_the_bound_follows_theta_eps(catapult_model):
+    """Lemma 1's ε sets each searched step's grid, so no step's Theorem 3 bound exceeds it."""
+    data, _ = catapult_model
+    goal = ["|wall1.phi| > 1.2", "|wall2.phi| > 1.2", "|wall3.phi| > 1.2"]
+    for eps in (0.05, 0.002):
+        model = parasym.learn(data, preset="catapult", seed=1, theta_eps=eps)
+        plan = model.plan(goal)
+        assert 0.0 <= plan.theorem3_bound <= len(plan) * eps + 1e-12
 
 
 def test_plan_from_a_given_start_state(catapult_model):
