@@ -115,6 +115,10 @@
 //! - [`region`]: [`KernelInter`], Inter over a d-dimensional Θ from a skill's own tries
 //!   (a θ-conditional kernel image), and [`high_box`], the box around Definition 4's argmax
 //!   where it is high, on Lemma 1's grid for a target ε.
+//! - [`situations`]: Inter(o_i, θ, o_j, Z) per situation Z from a skill's own tries that
+//!   reach a target or not ([`situations::Tries`]), and each situation's θ box around
+//!   Definition 4's argmax, found on half the tries and judged by the other half
+//!   ([`situations::situation_boxes`], [`situations::Reached`]).
 //! - [`boosted`]: [`BoostedClassifier`] and [`boosted_ranges`], the paper's gradient-boosted
 //!   θ probability clustering.
 //! - [`params`]: [`Params`] and [`BoostParams`], each with `check()`.
@@ -132,6 +136,7 @@ pub mod partition_search;
 pub mod ranges;
 pub mod region;
 pub mod search;
+pub mod situations;
 
 pub use boosted::{BoostedClassifier, boosted_ranges};
 pub use bounds::{covering_radius, delta_for_error, lemma1_bound, theorem3_bound};
