@@ -27,7 +27,9 @@
 //!    half, both ways round, and the box whose held-out tries give the higher lower bound
 //!    (mean − 2 standard errors) is kept: a box chosen where a few tries happened to succeed
 //!    would otherwise be judged by the very tries that chose it, and an outcome that happens
-//!    half the time anywhere in a window would be predicted at its luckiest spot's 0.7–0.8;
+//!    half the time anywhere in a window would be predicted at its luckiest spot's 0.7–0.8
+//!    (steps 3–4 are [`intersect::situations`]' estimator; this module groups the tries into
+//!    situations and makes operators of its boxes);
 //! 4. the operator's probability of reaching the goal is the posterior mean of the held-out
 //!    tries inside the box under Jeffreys' prior, `(hits + ½) / (tries + 1)`, each kept try
 //!    weighted for the data's tries it stands for: a box that three tries support says less
@@ -43,6 +45,7 @@
 //! for one goal and not saved. [`Pipeline::plan_goal`](crate::pipeline::Pipeline::plan_goal)
 //! turns to it when the symbols cannot say the goal or no plan reaches it.
 
+use intersect::situations::{Reached, SituationParams, Tries};
 use pamdp_core::{Literal, Operator, Outcome, Probability, SkillId, Symbol, SymbolId, SymbolKind};
 use serde::{Deserialize, Serialize};
 
@@ -75,6 +78,15 @@ impl Default for ReachParams {
 }
 
 impl ReachParams {
+    /// The per-situation search's settings ([`intersect::situations::SituationParams`]).
+    pub(crate) fn situations(&self) -> SituationParams {
+        SituationParams {
+            region: self.region,
+            min_hits: self.min_hits,
+            min_probability: self.min_probability,
+        }
+    }
+
     /// These settings with Lemma 1's ε for the box search ([`intersect::RegionParams::epsilon`]).
     pub fn with_epsilon(self, epsilon: f64) -> Self {
         Self {
@@ -245,7 +257,7 @@ impl Extended {
         }];
         outcomes.extend(failures);
         let (partition, mut operator) =
-            reached.into_operator(skill, name.clone(), situation, outcomes);
+            into_operator(reached, skill, name.clone(), situation, outcomes);
         let extended = &mut self.learned;
         extended.partitions.push(partition);
         operator.partitions = vec![(extended.partitions.len() - 1) as u32];
@@ -328,66 +340,50 @@ fn situations(
     groups
 }
 
-/// Where a situation's tries reach the goal.
-pub(crate) struct Reached {
-    pub(crate) range: pamdp_core::ThetaRange,
-    /// The tries inside it (of both folds).
-    pub(crate) rows: Vec<usize>,
-    /// The data's tries the probability rests on (the judging fold's, for a skill with θ).
-    pub(crate) tries: f64,
-    pub(crate) probability: f64,
-    /// [`lower_bound`] of `probability` over `tries`.
-    pub(crate) lower: f64,
-    /// Lemma 1's K̂ and Δ (in units of the range's width) of the θ search.
-    pub(crate) lipschitz: Option<(f64, f64)>,
-}
-
-impl Reached {
-    /// The operator `name` that runs `skill` from `situation` (its symbols) with θ in the box,
-    /// with `outcomes`, and the partition that holds the box (no samples: its tries come from
-    /// many partitions). The operator's `partitions` is left for the caller to set to that
-    /// partition's index.
-    pub(crate) fn into_operator(
-        self,
-        skill: SkillId,
-        name: String,
-        situation: &[usize],
-        outcomes: Vec<Outcome>,
-    ) -> (LearnedPartition, Operator) {
-        let partition = LearnedPartition {
-            partition: pamdp_core::Partition {
-                skill,
-                theta_range: self.range.clone(),
-                samples: Vec::new(),
-                outcomes: Vec::new(),
-            },
-            theta_range: self.range.clone(),
-            theta_curve: Vec::new(),
-            range_probability: self.probability,
-            cut_by: Vec::new(),
-            theta_lipschitz: self.lipschitz,
-        };
-        let operator = Operator {
-            name,
+/// The operator `name` that runs `skill` from `situation` (its symbols) with θ in `reached`'s
+/// box, with `outcomes`, and the partition that holds the box (no samples: its tries come from
+/// many partitions). The operator's `partitions` is left for the caller to set to that
+/// partition's index.
+pub(crate) fn into_operator(
+    reached: Reached,
+    skill: SkillId,
+    name: String,
+    situation: &[usize],
+    outcomes: Vec<Outcome>,
+) -> (LearnedPartition, Operator) {
+    let partition = LearnedPartition {
+        partition: pamdp_core::Partition {
             skill,
-            theta_range: self.range,
-            precondition: situation
-                .iter()
-                .map(|&s| Literal::pos(SymbolId(s as u32)))
-                .collect(),
-            outcomes,
-            partitions: Vec::new(),
-            tries: self.tries.round() as u32,
-        };
-        (partition, operator)
-    }
+            theta_range: reached.range.clone(),
+            samples: Vec::new(),
+            outcomes: Vec::new(),
+        },
+        theta_range: reached.range.clone(),
+        theta_curve: Vec::new(),
+        range_probability: reached.probability,
+        cut_by: Vec::new(),
+        theta_lipschitz: reached.lipschitz,
+    };
+    let operator = Operator {
+        name,
+        skill,
+        theta_range: reached.range,
+        precondition: situation
+            .iter()
+            .map(|&s| Literal::pos(SymbolId(s as u32)))
+            .collect(),
+        outcomes,
+        partitions: Vec::new(),
+        tries: reached.tries.round() as u32,
+    };
+    (partition, operator)
 }
 
 /// Steps 2–4 of the module docs for one skill (θ in `parameters`): its `tries` grouped by
 /// their start symbols on the factors `reads`, and for each situation with at least
-/// [`ReachParams::min_hits`] tries that hit (`hit`) the θ box [`reach_in`] finds, when its
-/// held-out lower bound reaches [`ReachParams::min_probability`] (the bound never exceeds
-/// the mean). Empty when fewer tries hit in all.
+/// [`ReachParams::min_hits`] tries that hit (`hit`) the θ box
+/// [`intersect::situations::reach_in`] finds, when its held-out lower bound reaches
+/// [`ReachParams::min_probability`] ([`intersect::situations::situation_boxes`]).
 ///
 /// # Errors
 /// [`Error::StageFailed`] when the θ box search fails.
@@ -399,127 +395,23 @@ pub(crate) fn situation_boxes(
     parameters: &pamdp_core::ParameterSpace,
     params: &ReachParams,
 ) -> Result<Vec<(Vec<usize>, Reached)>, Error> {
-    let mut out = Vec::new();
-    if hit.iter().filter(|&&h| h).count() < params.min_hits {
-        return Ok(out);
-    }
-    for (situation, rows) in situations(tries, reads, index) {
-        if rows.iter().filter(|&&i| hit[i]).count() < params.min_hits {
-            continue;
+    let theta: Vec<&[f64]> = tries.iter().map(|t| t.theta.as_slice()).collect();
+    let weight: Vec<f64> = tries.iter().map(|t| t.weight).collect();
+    let search = || -> intersect::Result<Vec<(Vec<usize>, Reached)>> {
+        let data = Tries::new(&theta, &weight, hit)?;
+        if data.hits() < params.min_hits {
+            return Ok(Vec::new());
         }
-        let Some(reached) = reach_in(tries, hit, &rows, parameters, params)? else {
-            continue;
-        };
-        if reached.lower < params.min_probability {
-            continue;
-        }
-        out.push((situation, reached));
-    }
-    Ok(out)
-}
-
-/// Step 3–4 of the module docs for the tries `rows` of one situation.
-fn reach_in(
-    tries: &[KeptTry],
-    hit: &[bool],
-    rows: &[usize],
-    space: &pamdp_core::ParameterSpace,
-    params: &ReachParams,
-) -> Result<Option<Reached>, Error> {
-    let d = space.dim();
-    if d == 0 {
-        return Ok(unparameterized(tries, hit, rows));
-    }
-    // Two folds of the situation's tries, alternately: the box found on one is judged by the
-    // other, whose tries took no part in choosing it.
-    let folds: [Vec<usize>; 2] = [
-        rows.iter().copied().step_by(2).collect(),
-        rows.iter().copied().skip(1).step_by(2).collect(),
-    ];
-    let mut best: Option<(f64, Reached)> = None;
-    for (chosen, judge) in [(&folds[0], &folds[1]), (&folds[1], &folds[0])] {
-        if chosen.is_empty() || judge.is_empty() {
-            continue;
-        }
-        let theta = ndarray::Array2::from_shape_fn((chosen.len(), d), |(r, k)| {
-            tries[chosen[r]].theta.get(k).copied().unwrap_or(0.0)
-        });
-        let values: Vec<f64> = chosen
-            .iter()
-            .map(|&i| f64::from(u8::from(hit[i])))
-            .collect();
-        let found = intersect::high_box(theta.view(), &values, space.bounds(), &params.region)
-            .map_err(|e| {
-                Error::stage_failed(
-                    crate::pipeline::Stage::ThetaSearch,
-                    "the θ box that reaches the goal",
-                    e,
-                )
-            })?;
-        let Some(found) = found else {
-            continue;
-        };
-        let in_box = |fold: &[usize]| -> Vec<usize> {
-            fold.iter()
-                .copied()
-                .filter(|&i| found.theta_box.contains(&tries[i].theta))
-                .collect()
-        };
-        let judged = in_box(judge);
-        let Some((probability, weight)) = estimate(tries, hit, &judged) else {
-            continue;
-        };
-        // The fold whose box the other fold judges best, by a lower confidence bound: a box
-        // that few held-out tries support is not preferred for its luck.
-        let lower = lower_bound(probability, weight);
-        if best.as_ref().is_none_or(|(b, _)| lower > *b) {
-            let mut inside = in_box(rows);
-            inside.sort_unstable();
-            best = Some((
-                lower,
-                Reached {
-                    range: found.theta_box.clone(),
-                    rows: inside,
-                    tries: weight,
-                    probability,
-                    lower,
-                    lipschitz: Some((found.lipschitz, found.delta)),
-                },
-            ));
-        }
-    }
-    Ok(best.map(|(_, r)| r))
-}
-
-/// What a skill without θ reaches from the tries `rows`: nothing is chosen, so the tries' own
-/// share is an honest estimate.
-fn unparameterized(tries: &[KeptTry], hit: &[bool], rows: &[usize]) -> Option<Reached> {
-    estimate(tries, hit, rows).map(|(probability, weight)| Reached {
-        range: pamdp_core::ThetaRange::empty(),
-        rows: rows.to_vec(),
-        tries: weight,
-        probability,
-        lower: lower_bound(probability, weight),
-        lipschitz: None,
+        let groups = situations(tries, reads, index);
+        intersect::situations::situation_boxes(&data, groups, parameters, &params.situations())
+    };
+    search().map_err(|e| {
+        Error::stage_failed(
+            crate::pipeline::Stage::ThetaSearch,
+            "the θ box that reaches the goal",
+            e,
+        )
     })
-}
-
-/// A lower confidence bound of a posterior mean `p` over `weight` tries: `p − 2·√(p(1 − p)/(weight + 1))`.
-fn lower_bound(p: f64, weight: f64) -> f64 {
-    p - 2.0 * (p * (1.0 - p) / (weight + 1.0)).sqrt()
-}
-
-/// The posterior mean of reaching the goal over the tries `rows` (each kept try counted for
-/// the tries it stands for) under Jeffreys' prior, `(hits + ½)/(tries + 1)`, and the tries'
-/// weight; `None` for no weight.
-fn estimate(tries: &[KeptTry], hit: &[bool], rows: &[usize]) -> Option<(f64, f64)> {
-    let weight: f64 = rows.iter().map(|&i| tries[i].weight).sum();
-    let hits: f64 = rows
-        .iter()
-        .filter(|&&i| hit[i])
-        .map(|&i| tries[i].weight)
-        .sum();
-    (weight > 0.0).then(|| ((hits + 0.5) / (weight + 1.0), weight))
 }
 
 /// Where the tries of `rows` that did not reach the goal left the world: per distinct tuple

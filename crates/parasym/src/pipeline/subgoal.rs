@@ -14,7 +14,7 @@
 //! 2. Inter(θ) is the share of Z's tries that set o_j up, as a kernel mean over θ, and the θ
 //!    box around its argmax (Definition 4) where it stays high is found on Lemma 1's grid
 //!    ([`intersect::high_box`]), on one half of the tries and judged by the other, as for
-//!    goal operators ([`crate::pipeline::reach`]);
+//!    goal operators ([`crate::pipeline::reach`], by [`intersect::situations`]);
 //! 3. a box whose held-out posterior mean, and its lower bound (mean less two standard errors),
 //!    reach [`ReachParams::min_probability`] becomes an operator `s<i>-<j>-<n>`: o_i over the
 //!    box, precondition Z, one outcome per tuple of symbols (on the factors o_i's operators
@@ -29,7 +29,8 @@ use rayon::prelude::*;
 
 use crate::pipeline::images::KeptTry;
 use crate::pipeline::reach::{
-    ReachParams, failure_outcomes, outcome_adding, situation_boxes, skill_factors, symbol_groups,
+    ReachParams, failure_outcomes, into_operator, outcome_adding, situation_boxes, skill_factors,
+    symbol_groups,
 };
 use crate::pipeline::symbols::{SymbolGrounding, SymbolIndex, THIN_SAMPLES};
 use crate::pipeline::{Error, Learned, LearnedPartition};
@@ -148,7 +149,13 @@ fn pair_operators(
         if outcomes.is_empty() {
             continue;
         }
-        found.push(reached.into_operator(id, format!("s{i}-{j}"), &situation, outcomes));
+        found.push(into_operator(
+            reached,
+            id,
+            format!("s{i}-{j}"),
+            &situation,
+            outcomes,
+        ));
     }
     Ok(found)
 }
