@@ -306,6 +306,7 @@ pub fn estimate(tries: &Tries<'_>, rows: &[usize]) -> Option<(f64, f64)> {
 
 #[cfg(test)]
 mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)]
     use super::*;
 
     fn space1() -> ParameterSpace {
