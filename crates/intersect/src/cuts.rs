@@ -84,6 +84,7 @@ use ndarray::Axis;
 use pamdp_core::{Partition, PreconditionModel, SkillData, ThetaRange};
 use serde::{Deserialize, Serialize};
 
+use crate::region::BoxMeans;
 use crate::{Error, Result};
 
 /// Which θ cuts refine the partitions: [`CutParams::enabled`] (pair cuts) and
@@ -442,15 +443,7 @@ pub fn pair_boxes(
                 .collect()
         };
         let find = |split: &Split| pair_box(data, part, split, &accept, &span, params, min_side);
-        let verdict = match find(&split)? {
-            // Too few judging tries to tell: the box of all of them, judged by them.
-            Verdict::Unjudged => match &whole {
-                Some(w) => find(w)?,
-                None => Verdict::Unjudged,
-            },
-            v => v,
-        };
-        if let Verdict::Kept(cut) = verdict {
+        if let Some(cut) = kept_or_whole(&split, whole.as_ref(), find)? {
             cuts.push(PairCut { next: j, ..cut });
         }
     }
@@ -486,7 +479,7 @@ fn pair_box(
         return Ok(Verdict::Unjudged);
     };
     let b = &found.theta_box;
-    let judged = Judged::of(data, judge, b, &accept(judge));
+    let judged = judge_box(data, judge, b, &accept(judge));
     let wide = (0..d).all(|k| b.upper()[k] - b.lower()[k] >= params.min_width_share * span[k]);
     if !wide
         || split.total(found.tries_inside, judged.tries_inside) < min_side
@@ -522,36 +515,27 @@ fn evenly(rows: &[usize], max: usize) -> Vec<usize> {
     }
 }
 
-/// A box judged on tries it was not found on: the mean value of those inside and outside it.
-struct Judged {
-    inside: f64,
-    outside: f64,
-    tries_inside: usize,
-    tries_outside: usize,
+/// A box judged by `rows` of `data` (tries it may not have been found on), with `values` one
+/// per row: the means inside and outside it.
+fn judge_box(data: &SkillData, rows: &[usize], theta_box: &ThetaRange, values: &[f64]) -> BoxMeans {
+    BoxMeans::of(rows.iter().map(|&r| data.theta.row(r)), values, theta_box)
 }
 
-impl Judged {
-    /// The judgement of `theta_box` by `rows` of `data`, with `values` (one per row).
-    fn of(data: &SkillData, rows: &[usize], theta_box: &ThetaRange, values: &[f64]) -> Self {
-        let (mut sum_in, mut n_in, mut sum_out, mut n_out) = (0.0, 0usize, 0.0, 0usize);
-        for (&r, &v) in rows.iter().zip(values) {
-            let t = data.theta.row(r);
-            let inside =
-                (0..t.len()).all(|k| theta_box.lower()[k] <= t[k] && t[k] <= theta_box.upper()[k]);
-            if inside {
-                (sum_in, n_in) = (sum_in + v, n_in + 1);
-            } else {
-                (sum_out, n_out) = (sum_out + v, n_out + 1);
-            }
-        }
-        let mean = |s: f64, n: usize| if n == 0 { 0.0 } else { s / n as f64 };
-        Self {
-            inside: mean(sum_in, n_in),
-            outside: mean(sum_out, n_out),
-            tries_inside: n_in,
-            tries_outside: n_out,
-        }
-    }
+/// A box search's verdict on `split`, and when the judging half was too thin to tell, on all
+/// the tries (`whole`, which is `None` when `split` was not split): the cut kept, if any.
+fn kept_or_whole<E>(
+    split: &Split,
+    whole: Option<&Split>,
+    find: impl Fn(&Split) -> std::result::Result<Verdict, E>,
+) -> std::result::Result<Option<PairCut>, E> {
+    let verdict = match (find(split)?, whole) {
+        (Verdict::Unjudged, Some(w)) => find(w)?,
+        (v, _) => v,
+    };
+    Ok(match verdict {
+        Verdict::Kept(cut) => Some(cut),
+        Verdict::Contradicted | Verdict::Unjudged => None,
+    })
 }
 
 /// The θ the skill's data covers, per dimension (max − min).
@@ -757,14 +741,10 @@ pub fn outcome_boxes(
         min_side,
     };
     (0..part.outcomes.len())
-        .filter_map(|o| match ctx.outcome_box(o, &split) {
-            Verdict::Kept(cut) => Some(PairCut { next: this, ..cut }),
-            Verdict::Contradicted => None,
-            // Too few judging tries to tell: the box of all of them, judged by them.
-            Verdict::Unjudged => match whole.as_ref().map(|w| ctx.outcome_box(o, w)) {
-                Some(Verdict::Kept(cut)) => Some(PairCut { next: this, ..cut }),
-                _ => None,
-            },
+        .filter_map(|o| {
+            let find = |split: &Split| Ok::<_, std::convert::Infallible>(ctx.outcome_box(o, split));
+            let cut = kept_or_whole(&split, whole.as_ref(), find).unwrap_or_else(|n| match n {})?;
+            Some(PairCut { next: this, ..cut })
         })
         .collect()
 }
@@ -845,7 +825,7 @@ impl BoxContext<'_> {
             .iter()
             .map(|r| f64::from(u8::from(self.outcome_of.get(r) == Some(&o))))
             .collect();
-        let judged = Judged::of(data, judge, &theta_box, &is_o_judged);
+        let judged = judge_box(data, judge, &theta_box, &is_o_judged);
         if split.total(inside.len(), judged.tries_inside) < min_side
             || judged.tries_inside < side
             || split.total(n - inside.len(), judged.tries_outside) < min_side

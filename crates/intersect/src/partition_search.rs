@@ -160,12 +160,7 @@ impl BoostedThetaSearch {
         let values: Vec<f64> = labels.iter().map(|&l| f64::from(u8::from(l))).collect();
         let lemma1 =
             crate::lemma1_grid(theta.view(), &values, &range, &self.lemma1).map_err(failed)?;
-        let narrowest = range
-            .lower()
-            .iter()
-            .zip(range.upper())
-            .map(|(l, u)| u - l)
-            .fold(f64::INFINITY, f64::min);
+        let narrowest = widths(&range).into_iter().fold(f64::INFINITY, f64::min);
         let delta = grid_spacing(self.delta.min(lemma1.delta * narrowest), &range);
         let (model, ranges) =
             crate::boosted_ranges(theta.view(), &labels, &range, delta, &self.boost)
@@ -204,16 +199,21 @@ impl BoostedThetaSearch {
 /// ⌊`MAX_GRID_POINTS`^{1/m}⌋ points (200 per dimension at m = 2, 34 at m = 3).
 pub const MAX_GRID_POINTS: usize = 40_000;
 
-/// The grid spacing for a search over `range`: `delta`, no wider than the range; with two or
-/// more θ dimensions, widened so the grid has at most [`MAX_GRID_POINTS`] points. One θ
-/// dimension keeps `delta` (no wider than the range) as it is.
-fn grid_spacing(delta: f64, range: &ThetaRange) -> f64 {
-    let widths: Vec<f64> = range
+/// The width of `range` in each dimension.
+fn widths(range: &ThetaRange) -> Vec<f64> {
+    range
         .lower()
         .iter()
         .zip(range.upper())
         .map(|(l, u)| u - l)
-        .collect();
+        .collect()
+}
+
+/// The grid spacing for a search over `range`: `delta`, no wider than the range; with two or
+/// more θ dimensions, widened so the grid has at most [`MAX_GRID_POINTS`] points. One θ
+/// dimension keeps `delta` (no wider than the range) as it is.
+fn grid_spacing(delta: f64, range: &ThetaRange) -> f64 {
+    let widths = widths(range);
     match widths[..] {
         [] => delta,
         [w] => delta.min(w).max(1e-9),

@@ -333,37 +333,60 @@ pub fn high_box(
     };
     let theta_box = ThetaRange::new(to_theta(&lo), to_theta(&hi))?;
     let argmax = to_theta(&grid.strides.multi(best));
-    let (mut sum_in, mut n_in, mut sum_out, mut n_out) = (0.0, 0usize, 0.0, 0usize);
-    for (row, &v) in theta.outer_iter().zip(values) {
-        if theta_box.contains(&row.to_vec()) {
-            sum_in += v;
-            n_in += 1;
-        } else {
-            sum_out += v;
-            n_out += 1;
-        }
-    }
-    if n_in == 0 {
+    let means = BoxMeans::of(theta.outer_iter(), values, &theta_box);
+    if means.tries_inside == 0 {
         return Ok(None);
     }
     Ok(Some(HighBox {
         theta_box,
         argmax,
         m_tilde,
-        inside: sum_in / n_in as f64,
-        outside: if n_out > 0 {
-            sum_out / n_out as f64
-        } else {
-            0.0
-        },
-        tries_inside: n_in,
-        tries_outside: n_out,
+        inside: means.inside,
+        outside: means.outside,
+        tries_inside: means.tries_inside,
+        tries_outside: means.tries_outside,
         lipschitz,
         delta: grid.delta,
         bound,
         tolerance,
         grid_points,
     }))
+}
+
+/// The mean value of the tries inside a θ box and of those outside it (0 for a side with no
+/// try), with their counts: how [`high_box`] reports its box, and how the intersection cuts
+/// judge a box on tries it was not found on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct BoxMeans {
+    pub(crate) inside: f64,
+    pub(crate) outside: f64,
+    pub(crate) tries_inside: usize,
+    pub(crate) tries_outside: usize,
+}
+
+impl BoxMeans {
+    /// The means over the tries at `theta` (one row each) with `values`, split by `theta_box`.
+    pub(crate) fn of<'a>(
+        theta: impl IntoIterator<Item = ndarray::ArrayView1<'a, f64>>,
+        values: &[f64],
+        theta_box: &ThetaRange,
+    ) -> Self {
+        let (mut sum_in, mut n_in, mut sum_out, mut n_out) = (0.0, 0usize, 0.0, 0usize);
+        for (row, &v) in theta.into_iter().zip(values) {
+            if theta_box.contains(&row.to_vec()) {
+                (sum_in, n_in) = (sum_in + v, n_in + 1);
+            } else {
+                (sum_out, n_out) = (sum_out + v, n_out + 1);
+            }
+        }
+        let mean = |s: f64, n: usize| if n == 0 { 0.0 } else { s / n as f64 };
+        Self {
+            inside: mean(sum_in, n_in),
+            outside: mean(sum_out, n_out),
+            tries_inside: n_in,
+            tries_outside: n_out,
+        }
+    }
 }
 
 /// Inter on Lemma 1's grid for [`RegionParams::epsilon`]: a pilot at half the kernel's width

@@ -201,16 +201,22 @@ impl SymbolicPlanner {
                 success_probability: Probability::clamped(p),
             }
         };
-        // The first candidate that succeeds more often run as printed than every earlier one.
-        let mut best: Option<(Plan, f64)> = None;
-        for actions in &candidates {
+        // The first candidate that succeeds more often run as printed than every earlier one
+        // (the policy's path, always first, unless another beats it).
+        let open = |plan: &Plan| judge.open_loop_success(&problem.start, &problem.goal, plan);
+        let mut best = as_plan(&candidates[0]);
+        let mut best_open = open(&best);
+        for (k, actions) in candidates.iter().enumerate().skip(1) {
+            if candidates[..k].contains(actions) {
+                continue;
+            }
             let plan = as_plan(actions);
-            let open = judge.open_loop_success(&problem.start, &problem.goal, &plan);
-            if best.as_ref().is_none_or(|(_, b)| open > b + 1e-9) {
-                best = Some((plan, open));
+            let reads = open(&plan);
+            if reads > best_open + 1e-9 {
+                (best, best_open) = (plan, reads);
             }
         }
-        Ok(best.map(|(plan, _)| plan).unwrap_or_else(|| as_plan(&[])))
+        Ok(best)
     }
 }
 
