@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use planner::{Algorithm, Heuristic, Objective, Params};
+use planner::{Algorithm, Heuristic, PlanObjective, PlannerParams};
 
 struct Row {
     instance: String,
@@ -107,7 +107,7 @@ fn epsilon(args: &[String]) -> Result<f64> {
             .get(i + 1)
             .and_then(|e| e.parse::<f64>().ok())
             .context("--epsilon needs a number")?,
-        None => Params::default().epsilon,
+        None => PlannerParams::default().epsilon,
     })
 }
 
@@ -139,10 +139,10 @@ fn bench_one(dir: &Path, r: &Row, epsilon: f64, with_vi: bool) -> Result<Option<
     let (d, p) = ppddl::load(&path, None)?;
     let task = ppddl::ground(&d, &p)?;
     let heuristic: Heuristic = r.heuristic.parse().map_err(anyhow::Error::msg)?;
-    let params = Params {
+    let params = PlannerParams {
         heuristic,
         epsilon,
-        ..Params::default()
+        ..PlannerParams::default()
     };
     let (sol, secs) = timed_solve(&task, &params)?;
     let stats = sol.stats();
@@ -174,7 +174,7 @@ fn bench_one(dir: &Path, r: &Row, epsilon: f64, with_vi: bool) -> Result<Option<
 /// when under 0.05 CPU seconds: the scheduler's counter advances in ticks).
 fn timed_solve<'t>(
     task: &'t pamdp_core::Task,
-    params: &Params,
+    params: &PlannerParams,
 ) -> Result<(planner::Solution<'t>, f64)> {
     let origin = Instant::now();
     let t = cpu_seconds(origin);
@@ -189,11 +189,11 @@ fn timed_solve<'t>(
 /// The value of `task`'s start state by value iteration (exact; cost objective, at most
 /// 3,000,000 states), `None` where it fails.
 fn value_iteration(task: &pamdp_core::Task) -> Option<f64> {
-    let params = Params {
+    let params = PlannerParams {
         algorithm: Algorithm::ValueIteration,
-        objective: Objective::Cost,
+        objective: PlanObjective::Cost,
         max_states: 3_000_000,
-        ..Params::default()
+        ..PlannerParams::default()
     };
     planner::solve(task, &params).ok().map(|s| s.value_s0())
 }

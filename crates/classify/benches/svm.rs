@@ -12,7 +12,7 @@ use std::hint::black_box;
 use std::io::Write;
 use std::time::Instant;
 
-use classify::{ClassWeight, GridParams, ProbabilisticSvm, Svm, SvmParams, grid_search};
+use classify::{ClassWeight, GridParams, ProbabilisticSvm, Svm, SvmParams, svm_grid_search};
 use criterion::{Criterion, criterion_group};
 use ndarray::Array2;
 use rand::RngExt;
@@ -56,7 +56,7 @@ fn benches(c: &mut Criterion) {
         b.iter(|| model.predict_proba(black_box(xt.view())).unwrap())
     });
     g.bench_function("grid_8x8x3", |b| {
-        b.iter(|| grid_search(black_box(x.view()), &y, &grid_params(), 0).unwrap())
+        b.iter(|| svm_grid_search(black_box(x.view()), &y, &grid_params(), 0).unwrap())
     });
     g.finish();
 }
@@ -143,7 +143,9 @@ fn compare() {
         }
         black_box(s)
     });
-    let (grid_t, gs) = median(2, || grid_search(x.view(), &y, &grid_params(), 0).unwrap());
+    let (grid_t, gs) = median(2, || {
+        svm_grid_search(x.view(), &y, &grid_params(), 0).unwrap()
+    });
     let best = gs.best_point();
     let best_model = Svm::fit(
         x.view(),

@@ -1,5 +1,5 @@
 //! Times the whole precondition learner on 5,000 × 9 input with two informative variables,
-//! with `Params::default()` and `Params::fast()`:
+//! with `SvmLearnerParams::default()` and `SvmLearnerParams::fast()`:
 //!
 //! ```text
 //! cargo run -p classify --example learner_time
@@ -9,13 +9,16 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use classify::{Params, SvmPreconditionLearner};
+use classify::{SvmLearnerParams, SvmPreconditionLearner};
 use pamdp_core::PreconditionModel;
 
 fn main() {
     let (x, y) = common::sparse_problem(5000, 9, 1);
     let (pos, neg) = common::split(&x, &y);
-    for (name, params) in [("default", Params::default()), ("fast", Params::fast())] {
+    for (name, params) in [
+        ("default", SvmLearnerParams::default()),
+        ("fast", SvmLearnerParams::fast()),
+    ] {
         let t = std::time::Instant::now();
         let model = SvmPreconditionLearner::new(params)
             .unwrap()

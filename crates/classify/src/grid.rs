@@ -134,7 +134,7 @@ impl GridSearch {
 /// # Errors
 /// Bad parameters or data as [`crate::Svm::fit`]; [`ClassifyError::TooFewSamples`] when a class
 /// has fewer samples than folds.
-pub fn grid_search(
+pub fn svm_grid_search(
     x: ArrayView2<'_, f64>,
     y: &[bool],
     params: &GridParams,

@@ -37,7 +37,7 @@ pub enum Selection {
 
 /// Hyperparameters of [`SvmPreconditionLearner`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Params {
+pub struct SvmLearnerParams {
     /// Feature selection. Default stability selection with the paper's 500 resamples and 55 %.
     pub selection: Selection,
     /// The (C, γ) grid and the fits. Default 8 C × 8 γ × 3 folds, class-balanced.
@@ -49,7 +49,7 @@ pub struct Params {
     pub max_per_class: usize,
 }
 
-impl Default for Params {
+impl Default for SvmLearnerParams {
     fn default() -> Self {
         Self {
             selection: Selection::Stability(StabilityParams::default()),
@@ -59,7 +59,7 @@ impl Default for Params {
     }
 }
 
-impl Params {
+impl SvmLearnerParams {
     /// The paper's make-coffee setting (§IV-B2): the 4 variables of largest ANOVA F, otherwise
     /// the defaults (8 C × 8 γ × 3-fold grid, at most 500 rows per class).
     pub fn coffee() -> Self {
@@ -237,21 +237,21 @@ impl PreconditionModel for PreconditionClassifier {
 /// The precondition learner: an RBF SVM with Platt probabilities after feature selection.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SvmPreconditionLearner {
-    params: Params,
+    params: SvmLearnerParams,
 }
 
 impl SvmPreconditionLearner {
     /// A learner with checked parameters.
     ///
     /// # Errors
-    /// [`ClassifyError::InvalidParameter`] from [`Params::check`].
-    pub fn new(params: Params) -> Result<Self> {
+    /// [`ClassifyError::InvalidParameter`] from [`SvmLearnerParams::check`].
+    pub fn new(params: SvmLearnerParams) -> Result<Self> {
         params.check()?;
         Ok(Self { params })
     }
 
     /// The parameters.
-    pub fn params(&self) -> &Params {
+    pub fn params(&self) -> &SvmLearnerParams {
         &self.params
     }
 

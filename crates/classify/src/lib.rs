@@ -15,7 +15,7 @@
 //! - [`Sigmoid`]: Platt's P(y = 1 | f) = 1/(1 + exp(A f + B)) by the Newton method with
 //!   backtracking of Lin, Lin & Weng (2007) — LIBSVM's `sigmoid_train`, equal to 1e-9.
 //! - [`ProbabilisticSvm`]: an SVM plus a sigmoid fitted on cross-validated decision values.
-//! - [`grid_search`]: (C, γ) by stratified k-fold CV ([`stratified_folds`]), in parallel with
+//! - [`svm_grid_search`]: (C, γ) by stratified k-fold CV ([`stratified_folds`]), in parallel with
 //!   rayon, seeded, independent of the thread count; one kernel matrix per γ is shared by every
 //!   C and fold, its rows computed when first read.
 //! - [`Scaler`]: standardisation fitted on the training data and stored in the model.
@@ -51,7 +51,7 @@
 //! not, through pamdp-core's trait:
 //!
 //! ```
-//! use classify::{Params, Selection, SvmPreconditionLearner};
+//! use classify::{SvmLearnerParams, Selection, SvmPreconditionLearner};
 //! use ndarray::Array2;
 //! use pamdp_core::{PreconditionLearner, PreconditionModel};
 //!
@@ -66,7 +66,7 @@
 //! let neg: Vec<usize> = (0..400).filter(|&i| !inside(x.row(i))).collect();
 //! let (pos, neg) = (x.select(ndarray::Axis(0), &pos), x.select(ndarray::Axis(0), &neg));
 //!
-//! let learner = SvmPreconditionLearner::new(Params::fast())?;
+//! let learner = SvmPreconditionLearner::new(SvmLearnerParams::fast())?;
 //! let pre = learner.learn(pos.view(), neg.view(), 7)?;
 //! assert_eq!(pre.variables(), &[0, 1]); // the noise variable is not selected
 //! assert!(pre.probability(ndarray::array![1.0, 0.5, 5.0].view()) > 0.9);
@@ -99,9 +99,9 @@ mod smo;
 pub use anova::{anova_top_k, f_classif};
 pub use error::{ClassifyError, Result};
 pub use folds::stratified_folds;
-pub use grid::{GridParams, GridPoint, GridSearch, Scoring, grid_search};
+pub use grid::{GridParams, GridPoint, GridSearch, Scoring, svm_grid_search};
 pub use kernel::rbf;
-pub use learner::{Params, PreconditionClassifier, Selection, SvmPreconditionLearner};
+pub use learner::{PreconditionClassifier, Selection, SvmLearnerParams, SvmPreconditionLearner};
 pub use logistic::L1Logistic;
 pub use partition_fit::{fair_shares, fit_partition};
 pub use platt::Sigmoid;

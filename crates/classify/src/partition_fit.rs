@@ -20,7 +20,7 @@
 //!
 //! ```
 //! use classify::partition_fit::fit_partition;
-//! use classify::{Params, SvmPreconditionLearner};
+//! use classify::{SvmLearnerParams, SvmPreconditionLearner};
 //! use ndarray::{Array1, Array2, array};
 //! use pamdp_core::{Partition, PartitionOutcome, Probability, SkillData, SkillId, ThetaRange};
 //!
@@ -47,7 +47,7 @@
 //!     outcomes: vec![PartitionOutcome { samples, mask: vec![0], probability: Probability::ONE }],
 //! };
 //! let parts = [side((0..40).collect()), side((40..80).collect())];
-//! let learner = SvmPreconditionLearner::new(Params::default())?;
+//! let learner = SvmPreconditionLearner::new(SvmLearnerParams::default())?;
 //! let left = fit_partition(&learner, &data, &parts, 0, 3, 7)?;
 //! assert!(left.variables().contains(&0));
 //! assert!(left.probability(array![-0.8, 0.5].view()) > 0.5);

@@ -3,7 +3,7 @@
 
 mod common;
 
-use classify::{Params, PreconditionClassifier, Selection, SvmPreconditionLearner};
+use classify::{PreconditionClassifier, Selection, SvmLearnerParams, SvmPreconditionLearner};
 use ndarray::{Array2, array};
 use pamdp_core::PreconditionModel;
 use rand::RngExt;
@@ -30,7 +30,7 @@ fn batch_probabilities_equal_the_per_state_ones() {
     // A model that reads variables 0 and 1 of five, so the batch must gather them.
     let (x, y) = common::sparse_problem(600, 5, 4);
     let (pos, neg) = common::split(&x, &y);
-    let m = SvmPreconditionLearner::new(Params::fast())
+    let m = SvmPreconditionLearner::new(SvmLearnerParams::fast())
         .unwrap()
         .fit(pos.view(), neg.view(), 3)
         .unwrap();
@@ -62,9 +62,9 @@ fn batch_probabilities_equal_the_per_state_ones() {
 fn batch_probabilities_do_not_depend_on_the_thread_count() {
     let (x, y) = common::calibration_data(400, 1);
     let (pos, neg) = common::split(&x, &y);
-    let params = Params {
+    let params = SvmLearnerParams {
         selection: Selection::All,
-        ..Params::fast()
+        ..SvmLearnerParams::fast()
     };
     let m = SvmPreconditionLearner::new(params)
         .unwrap()
@@ -91,7 +91,7 @@ fn batch_probabilities_do_not_depend_on_the_thread_count() {
 fn a_constant_model_gives_its_probability_for_every_row() {
     let pos = array![[0.0, 0.0]];
     let neg = array![[1.0, 1.0], [2.0, 2.0]];
-    let m = SvmPreconditionLearner::new(Params::fast())
+    let m = SvmPreconditionLearner::new(SvmLearnerParams::fast())
         .unwrap()
         .fit(pos.view(), neg.view(), 1)
         .unwrap();

@@ -5,8 +5,8 @@ mod common;
 
 use classify::{
     ClassWeight, ClassifyError, GridParams, L1Logistic, ProbabilisticSvm, Scaler, Sigmoid,
-    StabilityParams, Svm, SvmParams, WrapperParams, anova_top_k, f_classif, grid_search,
-    stability_selection, stratified_folds, wrapper_selection,
+    StabilityParams, Svm, SvmParams, WrapperParams, anova_top_k, f_classif, stability_selection,
+    stratified_folds, svm_grid_search, wrapper_selection,
 };
 use ndarray::{Array2, array};
 
@@ -56,7 +56,7 @@ fn nan_is_a_typed_error_everywhere() {
     assert!(nan_at(Scaler::fit(x.view()).unwrap_err()));
     assert!(nan_at(f_classif(x.view(), &y).unwrap_err()));
     assert!(nan_at(
-        grid_search(x.view(), &y, &GridParams::default(), 0).unwrap_err()
+        svm_grid_search(x.view(), &y, &GridParams::default(), 0).unwrap_err()
     ));
     let ok = array![[0.0, 1.0], [1.0, 0.0]];
     let m = Svm::fit(ok.view(), &[true, false], &SvmParams::default()).unwrap();
@@ -88,7 +88,7 @@ fn fewer_samples_than_folds_is_a_typed_error() {
         Err(ClassifyError::TooFewSamples { .. })
     ));
     assert!(matches!(
-        grid_search(x.view(), &y, &GridParams::default(), 0),
+        svm_grid_search(x.view(), &y, &GridParams::default(), 0),
         Err(ClassifyError::TooFewSamples { .. })
     ));
 }
@@ -267,7 +267,7 @@ fn grid_search_is_thread_count_independent() {
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| grid_search(x.view(), &y, &params, 4).unwrap())
+            .install(|| svm_grid_search(x.view(), &y, &params, 4).unwrap())
     };
     let (a, b) = (run(1), run(2));
     assert_eq!(a, b);
@@ -296,7 +296,8 @@ fn sigmoid_is_monotone_and_bounded() {
 fn a_kept_variable_past_the_state_is_a_typed_error() {
     let pos = array![[0.0, 1.0], [0.1, 1.1], [0.2, 0.9]];
     let neg = array![[2.0, 1.0], [2.1, 1.1], [1.9, 0.9]];
-    let learner = classify::SvmPreconditionLearner::new(classify::Params::fast()).unwrap();
+    let learner =
+        classify::SvmPreconditionLearner::new(classify::SvmLearnerParams::fast()).unwrap();
     let err = learner
         .fit_keeping(pos.view(), neg.view(), &[0, 2], 0)
         .unwrap_err();
@@ -315,7 +316,8 @@ fn a_kept_variable_past_the_state_is_a_typed_error() {
 fn fitting_on_no_variable_or_one_past_the_state_is_a_typed_error() {
     let pos = array![[0.0, 1.0], [0.1, 1.1], [0.2, 0.9]];
     let neg = array![[2.0, 1.0], [2.1, 1.1], [1.9, 0.9]];
-    let learner = classify::SvmPreconditionLearner::new(classify::Params::fast()).unwrap();
+    let learner =
+        classify::SvmPreconditionLearner::new(classify::SvmLearnerParams::fast()).unwrap();
     for bad in [&[][..], &[0, 2][..]] {
         let err = learner.fit_on(pos.view(), neg.view(), bad, 0).unwrap_err();
         assert!(

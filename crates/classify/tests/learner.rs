@@ -4,15 +4,16 @@
 mod common;
 
 use classify::{
-    GridParams, Params, PreconditionClassifier, Selection, StabilityParams, SvmPreconditionLearner,
+    GridParams, PreconditionClassifier, Selection, StabilityParams, SvmLearnerParams,
+    SvmPreconditionLearner,
 };
 use ndarray::{Array2, Axis, concatenate};
 use pamdp_core::{PreconditionLearner, PreconditionModel};
 
-fn fast_all() -> Params {
-    Params {
+fn fast_all() -> SvmLearnerParams {
+    SvmLearnerParams {
         selection: Selection::All,
-        ..Params::fast()
+        ..SvmLearnerParams::fast()
     }
 }
 
@@ -25,7 +26,7 @@ fn fast_all() -> Params {
 fn brier_score_within_ten_percent_of_bayes() {
     let (x, y) = common::calibration_data(2000, 1);
     let (pos, neg) = common::split(&x, &y);
-    let params = Params {
+    let params = SvmLearnerParams {
         max_per_class: 2000,
         ..fast_all()
     };
@@ -48,7 +49,7 @@ fn brier_score_within_ten_percent_of_bayes() {
 fn learner_selects_informative_variables() {
     let (x, y) = common::sparse_problem(800, 5, 4);
     let (pos, neg) = common::split(&x, &y);
-    let learner = SvmPreconditionLearner::new(Params::fast()).unwrap();
+    let learner = SvmPreconditionLearner::new(SvmLearnerParams::fast()).unwrap();
     let model = learner.learn(pos.view(), neg.view(), 3).unwrap();
     assert_eq!(model.variables(), &[0, 1]);
     // Well inside each class, probabilities are on the right side of 1/2.
@@ -61,9 +62,9 @@ fn learner_selects_informative_variables() {
 fn learner_with_anova_keeps_k_variables() {
     let (x, y) = common::sparse_problem(400, 6, 6);
     let (pos, neg) = common::split(&x, &y);
-    let params = Params {
+    let params = SvmLearnerParams {
         selection: Selection::AnovaTopK { k: 2 },
-        ..Params::fast()
+        ..SvmLearnerParams::fast()
     };
     let model = SvmPreconditionLearner::new(params)
         .unwrap()
@@ -111,7 +112,7 @@ fn model_reloads_to_identical_predictions() {
 fn learner_is_thread_count_independent() {
     let (x, y) = common::sparse_problem(300, 3, 12);
     let (pos, neg) = common::split(&x, &y);
-    let learner = SvmPreconditionLearner::new(Params::fast()).unwrap();
+    let learner = SvmPreconditionLearner::new(SvmLearnerParams::fast()).unwrap();
     let run = |threads| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -143,10 +144,10 @@ fn fewer_samples_than_folds_lowers_the_folds() {
     let (x, y) = common::calibration_data(200, 4);
     let (pos, neg) = common::split(&x, &y);
     let two = pos.select(Axis(0), &[0, 1]);
-    let params = Params {
+    let params = SvmLearnerParams {
         grid: GridParams {
             folds: 5,
-            ..Params::fast().grid
+            ..SvmLearnerParams::fast().grid
         },
         ..fast_all()
     };
@@ -241,41 +242,41 @@ fn short_state_is_an_error() {
 #[test]
 fn bad_params_are_refused() {
     let bad = [
-        Params {
+        SvmLearnerParams {
             max_per_class: 1,
-            ..Params::default()
+            ..SvmLearnerParams::default()
         },
-        Params {
+        SvmLearnerParams {
             selection: Selection::AnovaTopK { k: 0 },
-            ..Params::default()
+            ..SvmLearnerParams::default()
         },
-        Params {
+        SvmLearnerParams {
             selection: Selection::Stability(StabilityParams {
                 threshold: 1.5,
                 ..StabilityParams::default()
             }),
-            ..Params::default()
+            ..SvmLearnerParams::default()
         },
-        Params {
+        SvmLearnerParams {
             grid: GridParams {
                 cs: vec![],
                 ..GridParams::default()
             },
-            ..Params::default()
+            ..SvmLearnerParams::default()
         },
-        Params {
+        SvmLearnerParams {
             grid: GridParams {
                 gammas: vec![-1.0],
                 ..GridParams::default()
             },
-            ..Params::default()
+            ..SvmLearnerParams::default()
         },
-        Params {
+        SvmLearnerParams {
             grid: GridParams {
                 folds: 1,
                 ..GridParams::default()
             },
-            ..Params::default()
+            ..SvmLearnerParams::default()
         },
     ];
     for p in bad {
@@ -287,9 +288,14 @@ fn bad_params_are_refused() {
             "{p:?}"
         );
     }
-    assert!(Params::default().check().is_ok() && Params::fast().check().is_ok());
-    assert!(Params::coffee().check().is_ok());
-    assert_eq!(Params::coffee().selection, Selection::AnovaTopK { k: 4 });
+    assert!(
+        SvmLearnerParams::default().check().is_ok() && SvmLearnerParams::fast().check().is_ok()
+    );
+    assert!(SvmLearnerParams::coffee().check().is_ok());
+    assert_eq!(
+        SvmLearnerParams::coffee().selection,
+        Selection::AnovaTopK { k: 4 }
+    );
 }
 
 /// A disc-shaped precondition has no linear signal, so stability selection keeps nothing; the
@@ -298,7 +304,7 @@ fn bad_params_are_refused() {
 fn no_linear_signal_keeps_every_variable() {
     let (x, y) = common::calibration_data(800, 13);
     let (pos, neg) = common::split(&x, &y);
-    let m = SvmPreconditionLearner::new(Params::fast())
+    let m = SvmPreconditionLearner::new(SvmLearnerParams::fast())
         .unwrap()
         .fit(pos.view(), neg.view(), 3)
         .unwrap();

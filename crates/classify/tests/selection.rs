@@ -153,7 +153,8 @@ fn fit_on_a_superset_of_the_selection_equals_fit_keeping() {
         ndarray::Axis(0),
         &(0..240).filter(|&i| !y[i]).collect::<Vec<_>>(),
     );
-    let learner = classify::SvmPreconditionLearner::new(classify::Params::fast()).unwrap();
+    let learner =
+        classify::SvmPreconditionLearner::new(classify::SvmLearnerParams::fast()).unwrap();
     let first = learner.fit(pos.view(), neg.view(), 4).unwrap();
     let read = first.variables().to_vec();
     assert_eq!(read, vec![0, 1]);

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::cv::{complement_rows, kfold};
 use crate::data::{check_point, checked_rows};
 use crate::kernel::{cutoff_sq, log_norm, sq_dist, sum_exp_neg};
-use crate::{ConditionalKdeParams, DensityError, Result, Scaler};
+use crate::{ConditionalKdeParams, DensityError, Result, Standardizer};
 
 /// The outcome of the (h_θ, h_s) grid search.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -46,8 +46,8 @@ pub struct ConditionalSelection {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "ConditionalKdeFile")]
 pub struct ConditionalKde {
-    theta_scaler: Scaler,
-    effect_scaler: Scaler,
+    theta_scaler: Standardizer,
+    effect_scaler: Standardizer,
     /// Standardized θ, row-major.
     theta: Vec<f64>,
     /// Standardized s′, row-major.
@@ -61,8 +61,8 @@ pub struct ConditionalKde {
 /// The serialized form of [`ConditionalKde`], checked before it becomes one.
 #[derive(Deserialize)]
 struct ConditionalKdeFile {
-    theta_scaler: Scaler,
-    effect_scaler: Scaler,
+    theta_scaler: Standardizer,
+    effect_scaler: Standardizer,
     theta: Vec<f64>,
     effect: Vec<f64>,
     theta_dim: usize,
@@ -101,6 +101,15 @@ impl TryFrom<ConditionalKdeFile> for ConditionalKde {
             effect_bandwidth: f.effect_bandwidth,
         })
     }
+}
+
+/// The first index whose cumulative weight in `cdf` exceeds u·Σw, u uniform on [0, 1) (one
+/// uniform from `rng`, then a binary search).
+fn pick<R: Rng + ?Sized>(cdf: &[f64], rng: &mut R) -> usize {
+    let total = cdf.last().copied().unwrap_or(0.0);
+    let u = rng.random::<f64>() * total;
+    cdf.partition_point(|&c| c <= u)
+        .min(cdf.len().saturating_sub(1))
 }
 
 fn check_pair(
@@ -144,7 +153,7 @@ impl ConditionalKde {
 
     /// Scores every (h_θ, h_s) pair of the grids by the mean over folds of the total held-out
     /// log p(s′ | θ) and picks the best (ties to the larger bandwidths). Degenerate s′ variables
-    /// (constant ones, see [`Scaler`]) are left out of the score, as in
+    /// (constant ones, see [`Standardizer`]) are left out of the score, as in
     /// [`crate::Kde::select_bandwidth`]; a constant θ makes every h_θ score the same, and the
     /// largest wins. With n < k samples (n ≥ 2), leave-one-out is used.
     ///
@@ -168,8 +177,8 @@ impl ConditionalKde {
         }
         let _span = tracing::debug_span!("conditional_kde_bandwidths", n).entered();
         let (sd, td) = (effect.ncols(), theta.ncols());
-        let ss = Scaler::fit(&s, sd, params.min_scale);
-        let ts = Scaler::fit(&t, td, params.min_scale);
+        let ss = Standardizer::fit(&s, sd, params.min_scale);
+        let ts = Standardizer::fit(&t, td, params.min_scale);
         ss.forward_rows(&mut s);
         ts.forward_rows(&mut t);
         let active: Vec<usize> = (0..sd).filter(|&j| !ss.degenerate[j]).collect();
@@ -235,8 +244,8 @@ impl ConditionalKde {
         crate::params::check_common(2, params.min_scale, params.tolerance)?;
         let (mut s, mut t) = check_pair(effect, theta)?;
         let (sd, td) = (effect.ncols(), theta.ncols());
-        let effect_scaler = Scaler::fit(&s, sd, params.min_scale);
-        let theta_scaler = Scaler::fit(&t, td, params.min_scale);
+        let effect_scaler = Standardizer::fit(&s, sd, params.min_scale);
+        let theta_scaler = Standardizer::fit(&t, td, params.min_scale);
         effect_scaler.forward_rows(&mut s);
         theta_scaler.forward_rows(&mut t);
         Ok(Self {
@@ -277,7 +286,7 @@ impl ConditionalKde {
     }
 
     /// The standardization of θ and of s′.
-    pub fn scalers(&self) -> (&Scaler, &Scaler) {
+    pub fn scalers(&self) -> (&Standardizer, &Standardizer) {
         (&self.theta_scaler, &self.effect_scaler)
     }
 
@@ -356,14 +365,25 @@ impl ConditionalKde {
         w
     }
 
+    /// The index of one training sample drawn with probability w_i ∝ K_{h_θ}(t − t_i), the
+    /// first half of [`ConditionalKde::sample`]. The θ-kernel image of a plan
+    /// ([`crate::images::ImageKind::ThetaKernel`]) applies the drawn sample's own changes.
+    pub(crate) fn draw_index<R: Rng + ?Sized>(&self, theta: &[f64], rng: &mut R) -> usize {
+        pick(&self.component_cdf(theta), rng)
+    }
+
+    /// The standard deviation of the kernel noise on s′ variable `j`, in original units:
+    /// h_s σ_j.
+    pub(crate) fn effect_noise(&self, j: usize) -> f64 {
+        self.effect_bandwidth * self.effect_scaler.scale[j]
+    }
+
     /// One draw given the component CDF of θ: a training index i with probability w_i / Σw
     /// (the first i whose cumulative sum exceeds u·Σw, by binary search), then z_i plus
     /// N(0, h_s² I), in original units, written into `out` (`effect_dim` values). One uniform
     /// and then `effect_dim` normals per draw.
     fn draw_component<R: Rng + ?Sized>(&self, cdf: &[f64], rng: &mut R, out: &mut [f64]) {
-        let total = cdf.last().copied().unwrap_or(0.0);
-        let u = rng.random::<f64>() * total;
-        let i = cdf.partition_point(|&c| c <= u).min(cdf.len() - 1);
+        let i = pick(cdf, rng);
         let d = self.effect_dim;
         for (o, &v) in out.iter_mut().zip(&self.effect[i * d..(i + 1) * d]) {
             *o = v + self.effect_bandwidth * rng.sample::<f64, _>(StandardNormal);

@@ -81,12 +81,12 @@ pub(crate) fn check_point(x: &[f64], dim: usize, what: &str) -> Result<()> {
 /// floored at a minimum scale: a variable that never changes (a wall lying flat always has the
 /// same height) has σ = 0, and dividing by it is undefined. Such a variable gets σ = `min_scale`,
 /// so its kernel is a narrow Gaussian of width `h · min_scale` in original units instead of an
-/// error. Variables floored this way are *degenerate* (see [`Scaler::degenerate`]).
+/// error. Variables floored this way are *degenerate* (see [`Standardizer::degenerate`]).
 ///
 /// A density in standardized units turns into one in original units by the Jacobian of the map:
 /// p_x(x) = p_z(z) · ∏_j 1/σ_j, i.e. log p_x(x) = log p_z(z) − Σ_j log σ_j.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Scaler {
+pub struct Standardizer {
     /// μ_j, per variable.
     pub mean: Vec<f64>,
     /// σ_j, per variable (after the floor).
@@ -95,7 +95,7 @@ pub struct Scaler {
     pub degenerate: Vec<bool>,
 }
 
-impl Scaler {
+impl Standardizer {
     /// Checks a scaler read from a file: `dim` variables, finite means, finite positive scales.
     pub(crate) fn validate(&self, dim: usize, what: &str) -> Result<()> {
         for (name, len) in [

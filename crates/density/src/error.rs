@@ -1,5 +1,6 @@
 //! The error types of `density`: [`DensityError`] for the densities, the tests and the
-//! mergers, [`SymbolError`] for building symbols from grounding sets.
+//! mergers, [`SymbolError`] for building symbols from grounding sets, [`OperatorError`] for
+//! building operators from the symbols.
 
 /// Everything that can go wrong in `density`; each variant names the input at fault.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -126,4 +127,15 @@ pub enum SymbolError {
     /// variables differ).
     #[error("pooling a symbol's samples")]
     Pooling(#[source] ndarray::ShapeError),
+}
+
+/// What can go wrong while building operators from the symbols
+/// ([`build_operators`](crate::operators::build_operators)).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum OperatorError {
+    /// A setting of [`OperatorParams`](crate::operators::OperatorParams) is out of its domain;
+    /// the message names it.
+    #[error("{0}")]
+    Params(String),
 }

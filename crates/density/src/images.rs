@@ -16,11 +16,12 @@
 //! step (skill, θ range) give the next state of one of the `k` tries of the skill with θ in
 //! the range that started in `s`'s symbols on the factors the step's operator's precondition
 //! reads (all such tries when none did) and, among those, nearest `s` on the precondition's
-//! variables (each in units of its clustering scale). The variables that try changed (beyond
+//! variables and on those the plan's earlier steps move (the variables of the symbols their
+//! operators add or delete; each in units of its clustering scale). The variables that try changed (beyond
 //! six times their sensor noise, `pamdp_core::Dataset::change_noise`, as effect masks count a
 //! change) take its next values; the others keep `s`'s (the effect replaces its mask, as an option's subgoal
 //! effect does), and a try where the skill could not run leaves `s` as it is. A draw is thus a
-//! state the world was seen in, not one blurred by a kernel: [`ConditionalKde`](crate::ConditionalKde) would
+//! state the world was seen in, not one blurred by a kernel: [`ConditionalKde`] would
 //! add Gaussian noise to a player who lands on a floor or a wall that falls flat, and a
 //! blurred state can read as another symbol. Particles drawn from the start
 //! states are carried through every step, and the share that ends in the goal's symbols is the
@@ -36,9 +37,11 @@
 
 use pamdp_core::{Dataset, Literal, Plan, SkillId, State, SymbolicModel};
 use rand::RngExt;
+use rand_distr::StandardNormal;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::ConditionalKde;
 use crate::factors::Factor;
 use crate::symbols::{SymbolGrounding, SymbolIndex, THIN_SAMPLES};
 
@@ -153,7 +156,40 @@ pub struct ImageParams {
     pub neighbours: usize,
     /// Seed of the draws: particle `i` draws from `task_rng(seed, i)`.
     pub seed: u64,
+    /// The conditional density a step's next state is drawn from (default
+    /// [`ImageKind::Nearest`]).
+    #[serde(default)]
+    pub kind: ImageKind,
 }
+
+/// The conditional density P(s′ | s, o, θ) a plan step's next state is drawn from.
+///
+/// Both draw among the same candidates: the kept tries of the step's skill with θ in its
+/// range that started in the particle's situation (its symbols on the factors the step's
+/// precondition reads; all candidates when none did). They differ in what decides among them.
+/// The default was chosen by calibration, |predicted − measured| of the plans `parasym plan`
+/// prints, over the chain worlds, the MuJoCo tasks and the catapult (`docs/guide.md`,
+/// "Images").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ImageKind {
+    /// One of the `k` candidates that started nearest the particle (module docs): the next
+    /// state depends on where in its situation the particle is, and is a state the world was
+    /// seen in.
+    #[default]
+    Nearest,
+    /// The paper's θ-conditional image under the parameterized subgoal property (Definition 2):
+    /// within a situation s′ depends on θ alone. θ is drawn uniformly from the step's range
+    /// (as a plan runs), a candidate with probability ∝ K_{h_θ}(θ − θ_i) by the
+    /// [`ConditionalKde`] of the situation's candidates (bandwidths by
+    /// its cross-validation on at most [`KERNEL_FIT_TRIES`] of them), and that candidate's
+    /// changes are applied with the kernel's N(0, h_s² σ_j²) added to each changed variable j.
+    ThetaKernel,
+}
+
+/// The most candidates of a situation [`ImageKind::ThetaKernel`] chooses its bandwidths on
+/// (a seeded subsample; the kernel then sums over all of them).
+pub const KERNEL_FIT_TRIES: usize = 300;
 
 impl Default for ImageParams {
     fn default() -> Self {
@@ -161,6 +197,7 @@ impl Default for ImageParams {
             particles: 1_000,
             neighbours: 10,
             seed: 0x1_4a6e,
+            kind: ImageKind::Nearest,
         }
     }
 }
@@ -340,7 +377,13 @@ impl Images {
         // 1.000 over 200 runs was predicted 0.369 against 64 samples per symbol, and 1.000
         // against all of them.
         let (index, groundings) = symbols;
-        let (steps, untried_steps) = self.plan_steps(model, symbols, plan);
+        let (mut steps, untried_steps) = self.plan_steps(model, symbols, plan);
+        if params.kind == ImageKind::ThetaKernel {
+            for (n, (step, planned)) in steps.iter_mut().zip(&plan.steps).enumerate() {
+                step.kernels =
+                    Kernels::fit(step, &planned.theta_range, self.variables, params.seed, n);
+            }
+        }
         // What must hold after each step for the plan to go on: the next step's operator's
         // precondition, and the goal after the last.
         let next_needs: Vec<Option<&[Literal]>> = (0..plan.steps.len())
@@ -392,6 +435,14 @@ impl Images {
         let mut steps: Vec<Step<'_>> = Vec::with_capacity(plan.steps.len());
         let mut read_tries: std::collections::BTreeMap<(usize, Vec<usize>), Vec<Vec<usize>>> =
             std::collections::BTreeMap::new();
+        // The variables the steps so far move (those of the symbols their operators add or
+        // delete): where they left them can decide the next step, whatever its precondition
+        // reads. After the catapult's first two shots walls 1 and 2 lie down, as the third
+        // shot's precondition asks, and where they lie decides whether the ball reaches wall 3:
+        // over seed 1's 10,000 shots, the third shot from walls 1 and 2 down topples wall 3 in
+        // 41 of 60 tries, and in 199 of 200 runs of the plan; nearest on wall 3's variables alone
+        // the images predicted 0.903, nearest on these too 1.000.
+        let mut moved: Vec<usize> = Vec::new();
         for (n, step) in plan.steps.iter().enumerate() {
             let Some(tries) = self.skills.get(step.skill.index()) else {
                 untried_steps.push(n);
@@ -403,7 +454,11 @@ impl Images {
                 untried_steps.push(n);
             }
             let pre = precondition(model, &step.operator);
-            let vars = self.variables_read(model, pre);
+            let mut vars = self.variables_read(model, pre);
+            vars.extend(moved.iter().copied());
+            vars.sort_unstable();
+            vars.dedup();
+            moved.extend(self.variables_moved(model, &step.operator));
             let factors = factors_read(groundings, pre);
             // Every try's situation on these factors, once per skill and factor set (steps
             // of one skill often read the same factors).
@@ -415,11 +470,33 @@ impl Images {
         (steps, untried_steps)
     }
 
+    /// The state variables of the symbols operator `name` adds or deletes (among the images'
+    /// `variables`), ascending.
+    fn variables_moved(&self, model: &SymbolicModel, name: &str) -> Vec<usize> {
+        let Some(op) = model.operator(name) else {
+            return Vec::new();
+        };
+        self.variables_of(
+            model,
+            op.outcomes
+                .iter()
+                .flat_map(|o| o.add.iter().chain(&o.delete)),
+        )
+    }
+
     /// The state variables `pre`'s symbols are over (among the images' `variables`), ascending.
     fn variables_read(&self, model: &SymbolicModel, pre: &[Literal]) -> Vec<usize> {
-        let mut vars: Vec<usize> = pre
-            .iter()
-            .filter_map(|l| model.symbols.get(l.symbol.index()))
+        self.variables_of(model, pre.iter().map(|l| &l.symbol))
+    }
+
+    /// The state variables `symbols` are over (among the images' `variables`), ascending.
+    fn variables_of<'m>(
+        &self,
+        model: &SymbolicModel,
+        symbols: impl Iterator<Item = &'m pamdp_core::SymbolId>,
+    ) -> Vec<usize> {
+        let mut vars: Vec<usize> = symbols
+            .filter_map(|id| model.symbols.get(id.index()))
             .flat_map(|s| s.variables.iter().copied())
             .filter(|&v| v < self.variables)
             .collect();
@@ -481,6 +558,7 @@ impl Images {
             at,
             factors,
             groups,
+            kernels: None,
         }
     }
 }
@@ -829,6 +907,8 @@ struct Step<'a> {
     factors: Vec<usize>,
     /// The candidates (indices into `rows`) by their symbols on `factors`.
     groups: std::collections::BTreeMap<Vec<usize>, Vec<usize>>,
+    /// [`ImageKind::ThetaKernel`]'s densities; `None` for [`ImageKind::Nearest`].
+    kernels: Option<Kernels>,
 }
 
 impl<'a> Step<'a> {
@@ -841,6 +921,28 @@ impl<'a> Step<'a> {
             at: Vec::new(),
             factors: Vec::new(),
             groups: std::collections::BTreeMap::new(),
+            kernels: None,
+        }
+    }
+
+    /// Moves `s` to its next state: the changes of a candidate drawn by the step's image kind
+    /// (with the kernel's noise for [`ImageKind::ThetaKernel`]); `s` stays where the draw has no
+    /// candidate or the candidate did not run.
+    fn advance(&self, s: &mut State, here: &[usize], k: usize, r: &mut pamdp_core::rng::SeedRng) {
+        if let Some(kernels) = &self.kernels
+            && let Some(kde) = kernels.of(here)
+        {
+            let pick = kde.draw(self.tries, &self.rows, &kernels.theta_box, r);
+            for &(j, a) in &self.tries.changes[pick] {
+                let noise = kde.noise(j as usize);
+                s[j as usize] = f64::from(a) + noise * r.sample::<f64, _>(StandardNormal);
+            }
+            return;
+        }
+        if let Some(pick) = self.draw(s, here, k, r) {
+            for &(j, a) in &self.tries.changes[pick] {
+                s[j as usize] = f64::from(a);
+            }
         }
     }
 
@@ -895,6 +997,176 @@ impl<'a> Step<'a> {
     }
 }
 
+/// [`ImageKind::ThetaKernel`]'s densities of one step: a [`ConditionalKde`] per situation of
+/// its candidates, and one of all of them for a particle in a situation none started in.
+struct Kernels {
+    /// Where θ is drawn from, uniformly: the step's range, or the candidates' θ hull when the
+    /// range does not have the skill's dimensions.
+    theta_box: pamdp_core::ThetaRange,
+    by_situation: std::collections::BTreeMap<Vec<usize>, SituationKernel>,
+    all: Option<SituationKernel>,
+}
+
+impl Kernels {
+    /// The densities of step `n`, `step`, whose planned range is `range`, over states of
+    /// `variables` variables; `None` without candidates. The bandwidths are chosen on
+    /// subsamples drawn from `task_seed(seed, n)`.
+    fn fit(
+        step: &Step<'_>,
+        range: &pamdp_core::ThetaRange,
+        variables: usize,
+        seed: u64,
+        n: usize,
+    ) -> Option<Self> {
+        if step.rows.is_empty() {
+            return None;
+        }
+        let d = step.tries.theta_dim;
+        let theta_of = |c: usize| &step.tries.theta[step.rows[c] * d..(step.rows[c] + 1) * d];
+        let theta_box = if range.dim() == d {
+            range.clone()
+        } else {
+            let mut lo = vec![f64::INFINITY; d];
+            let mut hi = vec![f64::NEG_INFINITY; d];
+            for c in 0..step.rows.len() {
+                for (k, &t) in theta_of(c).iter().enumerate() {
+                    lo[k] = lo[k].min(t);
+                    hi[k] = hi[k].max(t);
+                }
+            }
+            pamdp_core::ThetaRange::new(lo, hi).ok()?
+        };
+        let seed = pamdp_core::rng::task_seed(seed, 0x6b_6465 + n as u64);
+        let by_situation = step
+            .groups
+            .iter()
+            .filter_map(|(g, members)| {
+                SituationKernel::fit(step, members.clone(), variables, seed).map(|k| (g.clone(), k))
+            })
+            .collect();
+        let all = SituationKernel::fit(step, (0..step.rows.len()).collect(), variables, seed);
+        Some(Self {
+            theta_box,
+            by_situation,
+            all,
+        })
+    }
+
+    /// The density of the candidates that started in situation `here` (all candidates' when
+    /// none did); `None` where it could not be fitted (fewer than 2 candidates, or none that
+    /// changed a variable), and the step draws as [`ImageKind::Nearest`].
+    fn of(&self, here: &[usize]) -> Option<&SituationKernel> {
+        self.by_situation.get(here).or(self.all.as_ref())
+    }
+}
+
+/// The θ-conditional KDE of one situation's candidates: s′ on the variables any of them
+/// changed, given θ.
+struct SituationKernel {
+    kde: ConditionalKde,
+    /// Indices into the step's `rows`, in the KDE's sample order.
+    members: Vec<usize>,
+    /// The KDE's s′ variables, ascending.
+    variables: Vec<usize>,
+    /// The largest weight of a member (the tries it stands for), for the rejection step.
+    max_weight: f64,
+}
+
+impl SituationKernel {
+    /// The density of `members` (indices into `step`'s `rows`), states of `v` variables;
+    /// `None` for fewer than 2 members, none that changed a variable, or a fit that fails.
+    fn fit(step: &Step<'_>, members: Vec<usize>, v: usize, seed: u64) -> Option<Self> {
+        let tries = step.tries;
+        let mut variables: Vec<usize> = members
+            .iter()
+            .flat_map(|&c| tries.changes[step.rows[c]].iter().map(|&(j, _)| j as usize))
+            .collect();
+        variables.sort_unstable();
+        variables.dedup();
+        if members.len() < 2 || variables.is_empty() {
+            return None;
+        }
+        let d = tries.theta_dim;
+        let effect = ndarray::Array2::from_shape_fn((members.len(), variables.len()), |(m, k)| {
+            let i = step.rows[members[m]];
+            let j = variables[k];
+            let next = tries.changes[i].iter().find(|&&(w, _)| w as usize == j);
+            f64::from(next.map_or(tries.before[i * v + j], |&(_, a)| a))
+        });
+        // A skill without θ: one constant θ column, so the θ kernel weighs every try alike.
+        let theta = ndarray::Array2::from_shape_fn((members.len(), d.max(1)), |(m, k)| {
+            if d == 0 {
+                0.0
+            } else {
+                tries.theta[step.rows[members[m]] * d + k]
+            }
+        });
+        let params = crate::ConditionalKdeParams::default();
+        let mut r = pamdp_core::rng::rng(seed);
+        let (fit_rows, _) = subsample((0..members.len()).collect(), KERNEL_FIT_TRIES, &mut r);
+        let pick = |a: &ndarray::Array2<f64>| a.select(ndarray::Axis(0), &fit_rows);
+        let chosen = ConditionalKde::select_bandwidths(
+            pick(&effect).view(),
+            pick(&theta).view(),
+            &params,
+            seed,
+        )
+        .ok()?;
+        let kde = ConditionalKde::with_bandwidths(
+            effect.view(),
+            theta.view(),
+            chosen.theta_bandwidth,
+            chosen.effect_bandwidth,
+            &params,
+        )
+        .ok()?;
+        let max_weight = members
+            .iter()
+            .map(|&c| tries.weight_of(step.rows[c]))
+            .fold(0.0, f64::max);
+        Some(Self {
+            kde,
+            members,
+            variables,
+            max_weight,
+        })
+    }
+
+    /// A try (an index into `tries`) drawn for θ uniform in `theta_box`: a member with
+    /// probability ∝ K_{h_θ}(θ − θ_i) × the tries it stands for (the kernel's draw, accepted
+    /// with probability weight / largest weight, at most 64 times).
+    fn draw(
+        &self,
+        tries: &SkillTries,
+        rows: &[usize],
+        theta_box: &pamdp_core::ThetaRange,
+        r: &mut pamdp_core::rng::SeedRng,
+    ) -> usize {
+        // A skill without θ: the KDE's one constant θ column.
+        let theta = if theta_box.dim() == 0 {
+            vec![0.0]
+        } else {
+            theta_box.sample(r)
+        };
+        let mut pick = 0;
+        for _ in 0..64 {
+            pick = self.members[self.kde.draw_index(&theta, r)];
+            if r.random::<f64>() * self.max_weight <= tries.weight_of(rows[pick]) {
+                break;
+            }
+        }
+        rows[pick]
+    }
+
+    /// The kernel noise's standard deviation on state variable `j` (0 for a variable outside
+    /// the density's).
+    fn noise(&self, j: usize) -> f64 {
+        self.variables
+            .binary_search(&j)
+            .map_or(0.0, |k| self.kde.effect_noise(k))
+    }
+}
+
 /// A plan made ready for particles to be carried through it: its steps' candidates, what must
 /// hold after each step for the plan to go on (the next step's precondition, `None` after the
 /// last: the goal), how a state's symbols and the goal are read, and how many nearest tries a
@@ -930,11 +1202,7 @@ impl Carry<'_> {
         let mut going = true;
         for (n, step) in self.steps.iter().enumerate() {
             let here = situation(self.index, &s, &step.factors);
-            if let Some(pick) = step.draw(&s, &here, self.k, r) {
-                for &(j, a) in &step.tries.changes[pick] {
-                    s[j as usize] = f64::from(a);
-                }
-            }
+            step.advance(&mut s, &here, self.k, r);
             going = going
                 && match self.next_needs[n] {
                     Some(needs) => needs.iter().all(|l| self.holds(&s, l)),
@@ -1121,6 +1389,100 @@ mod tests {
         let p = predict(&plan(&[(1, "reach")]));
         assert!((p.success - 0.6).abs() < 0.06, "{p:?}");
         assert!(p.untried_steps.is_empty());
+    }
+
+    /// The θ-conditional kernel image draws by θ alone within a situation: after `place`, x
+    /// lies where reaching always wins, but the one symbol of x holds the reaches from
+    /// everywhere, so the kernel predicts the average of the data's reaches (half of them
+    /// placed first, all winning; half from anywhere, 0.6 winning: 0.8), where the nearest
+    /// tries say 1.
+    #[test]
+    fn the_kernel_image_reads_the_situation_not_the_start_within_it() {
+        let images = Images::from_dataset(&world(), None, 1);
+        let (model, factors, groundings) = model();
+        let index = SymbolIndex::new(&factors, &groundings);
+        let goal = [Literal::pos(SymbolId(2))];
+        let kernel = ImageParams {
+            kind: ImageKind::ThetaKernel,
+            ..ImageParams::default()
+        };
+        let placed = plan(&[(0, "place"), (1, "reach")]);
+        let p = images
+            .open_loop(
+                &model,
+                (&index, &groundings),
+                &starts(),
+                &placed,
+                GoalTest::Literals(&goal),
+                &kernel,
+            )
+            .unwrap();
+        assert!((p.success - 0.8).abs() < 0.05, "{p:?}");
+        assert!(p.untried_steps.is_empty());
+    }
+
+    /// A throw lands at x′ = θ (plus 0.01 noise): the kernel image of a range draws θ in it and
+    /// the tries thrown near that θ, so a range beyond ½ lands beyond ½ and one below lands
+    /// below, with the kernel's noise no wider than the data's spread allows.
+    #[test]
+    fn the_kernel_image_follows_theta() {
+        let mut r = pamdp_core::rng::rng(9);
+        let ts: Vec<Transition> = (0..400u64)
+            .map(|episode| {
+                let theta: f64 = r.random();
+                Transition {
+                    episode,
+                    step: 0,
+                    skill: SkillId(0),
+                    theta: vec![theta],
+                    before: vec![0.0],
+                    after: vec![theta + 0.01 * (r.random::<f64>() - 0.5)],
+                    reward: -1.0,
+                    executed: true,
+                }
+            })
+            .collect();
+        let skills =
+            vec![Skill::new("throw", ParameterSpace::new([("theta", 0.0, 1.0)]).unwrap()).unwrap()];
+        let data = Dataset::from_transitions(StateSpace::new(["x"]).unwrap(), skills, &ts).unwrap();
+        let images = Images::from_dataset(&data, None, 1);
+        let model = SymbolicModel {
+            name: "throw".into(),
+            skills: vec!["throw".into()],
+            symbols: vec![],
+            operators: vec![],
+        };
+        let index = SymbolIndex::new(&[], &[]);
+        let beyond = |s: &[f64]| s[0] > 0.5;
+        let kernel = ImageParams {
+            kind: ImageKind::ThetaKernel,
+            ..ImageParams::default()
+        };
+        let predict = |lo: f64, hi: f64| {
+            let p = Plan {
+                steps: vec![PlanStep {
+                    skill: SkillId(0),
+                    theta_range: ThetaRange::new(vec![lo], vec![hi]).unwrap(),
+                    operator: "throw".into(),
+                }],
+                success_probability: Probability::ONE,
+            };
+            images
+                .open_loop(
+                    &model,
+                    (&index, &[]),
+                    &[vec![0.0]],
+                    &p,
+                    GoalTest::State(&beyond),
+                    &kernel,
+                )
+                .unwrap()
+                .success
+        };
+        assert!(predict(0.6, 1.0) >= 0.97, "{}", predict(0.6, 1.0));
+        assert!(predict(0.0, 0.4) <= 0.03, "{}", predict(0.0, 0.4));
+        let half = predict(0.3, 0.7);
+        assert!((half - 0.5).abs() < 0.08, "{half}");
     }
 
     #[test]

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::cv::{best, kde_cv_scores, kfold};
 use crate::data::{check_point, checked_rows};
 use crate::kernel::{cutoff_sq, log_norm, log_sum_from_sq, sq_dists_into};
-use crate::{DensityError, KdeParams, Result, Scaler};
+use crate::{DensityError, KdeParams, Result, Standardizer};
 
 /// The outcome of a bandwidth search.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -32,7 +32,7 @@ pub struct BandwidthSelection {
 /// p(x) = ∏_j 1/σ_j · (1/n) Σ_i N(z; z_i, h² I),   z = (x − μ) / σ
 /// ```
 ///
-/// with the bandwidth h in standardized units and σ from [`Scaler`]. With standardization off
+/// with the bandwidth h in standardized units and σ from [`Standardizer`]. With standardization off
 /// (μ = 0, σ = 1) this is exactly scikit-learn's `KernelDensity(kernel="gaussian",
 /// bandwidth=h)`.
 ///
@@ -41,7 +41,7 @@ pub struct BandwidthSelection {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "KdeFile")]
 pub struct Kde {
-    scaler: Scaler,
+    scaler: Standardizer,
     /// Standardized samples, row-major.
     points: Vec<f64>,
     dim: usize,
@@ -70,7 +70,7 @@ impl Kde {
     /// k folds (as scikit-learn's `GridSearchCV` scores `KernelDensity`) and picks the best;
     /// ties go to the larger bandwidth.
     ///
-    /// Degenerate variables (see [`Scaler`]) are left out of the score: a constant variable
+    /// Degenerate variables (see [`Standardizer`]) are left out of the score: a constant variable
     /// adds −log h to every held-out log-density, which would always favour the smallest
     /// bandwidth. If every variable is degenerate, all scores are 0 and the largest bandwidth
     /// wins. With n < k samples (n ≥ 2), leave-one-out (k = n) is used.
@@ -172,7 +172,7 @@ impl Kde {
     }
 
     /// The standardization used.
-    pub fn scaler(&self) -> &Scaler {
+    pub fn scaler(&self) -> &Standardizer {
         &self.scaler
     }
 
@@ -254,7 +254,7 @@ impl Kde {
 /// The serialized form of [`Kde`], checked before it becomes one.
 #[derive(Deserialize)]
 struct KdeFile {
-    scaler: Scaler,
+    scaler: Standardizer,
     points: Vec<f64>,
     dim: usize,
     bandwidth: f64,
@@ -287,10 +287,10 @@ impl TryFrom<KdeFile> for Kde {
     }
 }
 
-pub(crate) fn scaler_for(rows: &[f64], dim: usize, params: &KdeParams) -> Scaler {
+pub(crate) fn scaler_for(rows: &[f64], dim: usize, params: &KdeParams) -> Standardizer {
     if params.standardize {
-        Scaler::fit(rows, dim, params.min_scale)
+        Standardizer::fit(rows, dim, params.min_scale)
     } else {
-        Scaler::identity(dim)
+        Standardizer::identity(dim)
     }
 }

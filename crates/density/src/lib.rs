@@ -26,6 +26,13 @@
 //! [`SymbolError`]). [`symbols::SymbolIndex`] reads a state's symbols: on each factor, the one
 //! with a grounding sample nearest the state, found with `partition`'s kd-tree.
 //!
+//! The probabilistic operators of §IV-A3 are built over those symbols ([`operators`]):
+//! [`operators::build_operators`] estimates each partition's precondition classifier, any
+//! [`PreconditionModel`](pamdp_core::PreconditionModel), on every combination of the symbols of
+//! the factors it reads, keeps the combinations likely enough, and gives each an operator whose
+//! outcomes add their symbols and delete the other symbols of the factors they change (its
+//! errors are [`OperatorError`]).
+//!
 //! The learner predicts from the data's own tries rather than from a kernel density ([`images`]):
 //! [`images::Images`] keeps each skill's tries, and a state and θ give the next state of one of
 //! the k tries that started nearest — a k-nearest-neighbour estimate of P(s′ | s, θ) whose draws
@@ -74,6 +81,7 @@ pub mod kernel;
 mod ks;
 mod learner;
 mod merge;
+pub mod operators;
 mod params;
 mod situation;
 pub mod symbols;
@@ -81,8 +89,8 @@ mod wasserstein;
 
 pub use conditional::{ConditionalKde, ConditionalSelection};
 pub use cv::kfold;
-pub use data::Scaler;
-pub use error::{DensityError, Result, SymbolError};
+pub use data::Standardizer;
+pub use error::{DensityError, OperatorError, Result, SymbolError};
 pub use kde::{BandwidthSelection, Kde};
 pub use ks::{KsMethod, KsResult, ks_2samp};
 pub use learner::{DensityModel, EffectDensity, KdeEffectLearner};

@@ -42,7 +42,7 @@ pub struct KdeParams {
     /// often ordered (by θ, by episode). `false` gives scikit-learn's `KFold` folds: contiguous
     /// blocks, the first `n % folds` one sample larger.
     pub shuffle: bool,
-    /// Standardize each variable (see [`crate::Scaler`]). Default `true`.
+    /// Standardize each variable (see [`crate::Standardizer`]). Default `true`.
     pub standardize: bool,
     /// The smallest standard deviation used for a variable, in its original units; a constant
     /// variable gets this. Default 10⁻³.

@@ -9,6 +9,12 @@
 //! A state reads as the symbol of each factor with a grounding sample nearest it
 //! ([`SymbolIndex`]); that is how an operator's precondition, a goal and a particle carried
 //! through the data's images ([`crate::images`]) are read in symbols.
+//!
+//! Sets the merger groups can still be kept apart ([`build_symbols`]'s `apart`): two sets of one
+//! factor in different initiation cells of a variable on which they spread wider than the
+//! clustering scale ([`set_cells`], [`SetCells::apart`]; start sets are split by cell when they
+//! are made, [`by_cell`]), and two effect sets on opposite sides of one intersection cut whose
+//! next precondition accepts them differently ([`apart_across_cuts`]).
 
 use ndarray::{Array2, ArrayView2, Axis};
 use rayon::prelude::*;
@@ -268,6 +274,116 @@ fn pooled_moments(parts: &[ArrayView2<'_, f64>]) -> (Vec<f64>, Vec<f64>) {
 
 fn views<'a>(sets: &'a [GroundingSet], ids: &[usize]) -> Vec<ArrayView2<'a, f64>> {
     ids.iter().map(|&i| sets[i].samples.view()).collect()
+}
+
+/// A grounding set's place among the initiation cells ([`partition::Cells`]): per variable of
+/// its factor that has a bound, the cell most of its samples lie in (of equally many, the
+/// lowest) and the range of its values there ([`set_cells`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SetCells(Vec<(usize, f64, f64)>);
+
+impl SetCells {
+    /// Whether two sets of one factor lie in different cells of a variable on which, taken
+    /// together, they spread wider than `unit` (the clustering scale): a bound inside what the
+    /// clustering calls one situation does not part its sets.
+    pub fn apart(&self, other: &SetCells, unit: f64) -> bool {
+        self.0
+            .iter()
+            .zip(&other.0)
+            .any(|(&(ca, la, ha), &(cb, lb, hb))| ca != cb && ha.max(hb) - la.min(lb) > unit)
+    }
+}
+
+/// Each set's [`SetCells`]. A refined outcome's set lies wholly in one cell; a start set is
+/// split by cell when it is made ([`by_cell`]).
+pub fn set_cells(
+    cells: &partition::Cells,
+    factors: &[Factor],
+    sets: &[GroundingSet],
+) -> Vec<SetCells> {
+    sets.iter()
+        .map(|set| {
+            let vars = &factors[set.factor].variables;
+            SetCells(
+                (0..vars.len())
+                    .filter(|&c| !cells.thresholds(vars[c]).is_empty())
+                    .map(|c| {
+                        let column = set.samples.column(c);
+                        let mut counts: std::collections::BTreeMap<usize, usize> =
+                            Default::default();
+                        for &x in column {
+                            *counts.entry(cells.cell(vars[c], x)).or_default() += 1;
+                        }
+                        let cell = counts
+                            .into_iter()
+                            .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
+                            .map_or(0, |(k, _)| k);
+                        let (lo, hi) = partition::cells::value_range(column.iter().copied());
+                        (cell, lo, hi)
+                    })
+                    .collect(),
+            )
+        })
+        .collect()
+}
+
+/// Whether sets `a` and `b` are apart across an intersection cut: per set, `sides` holds the
+/// side (per next partition o_j that cut its partition) it lies on and `accepted` o_j's mean
+/// acceptance over its samples; the two are apart when they lie on opposite sides of one o_j's
+/// cut and o_j's precondition tells them apart (its mean acceptance over them differs by
+/// `min_gain`). The same outcome on both sides of a cut, accepted alike, is one situation (the
+/// cut came from the sides' different mixes of outcomes).
+pub fn apart_across_cuts(
+    sides: &[std::collections::BTreeMap<usize, bool>],
+    accepted: &[std::collections::BTreeMap<usize, f64>],
+    min_gain: f64,
+    a: usize,
+    b: usize,
+) -> bool {
+    sides[a].iter().any(|(next, side)| {
+        sides[b].get(next).is_some_and(|other| other != side)
+            && (accepted[a][next] - accepted[b][next]).abs() >= min_gain
+    })
+}
+
+/// `clusters` (row indices into `rows`, a factor's values) each split by the initiation cell of
+/// its rows on the factor's `variables` that have a bound and on which the cluster spreads
+/// wider than `unit`, parts in order of their first row: the start sets of one factor.
+pub fn by_cell(
+    cells: &partition::Cells,
+    variables: &[usize],
+    rows: &Array2<f64>,
+    clusters: Vec<Vec<usize>>,
+    unit: f64,
+) -> Vec<Vec<usize>> {
+    let mut out = Vec::new();
+    for members in clusters {
+        let cut: Vec<usize> = (0..variables.len())
+            .filter(|&c| {
+                !cells.thresholds(variables[c]).is_empty()
+                    && partition::cells::spread(members.iter().map(|&r| rows[[r, c]])) > unit
+            })
+            .collect();
+        if cut.is_empty() {
+            out.push(members);
+            continue;
+        }
+        let key = |r: usize| -> Vec<usize> {
+            cut.iter()
+                .map(|&c| cells.cell(variables[c], rows[[r, c]]))
+                .collect()
+        };
+        let mut parts: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
+        for r in members {
+            let k = key(r);
+            match parts.iter_mut().find(|(pk, _)| *pk == k) {
+                Some((_, m)) => m.push(r),
+                None => parts.push((k, vec![r])),
+            }
+        }
+        out.extend(parts.into_iter().map(|(_, m)| m));
+    }
+    out
 }
 
 /// Finds, for a state, the symbol of each factor that describes it: the one with a grounding
@@ -1010,5 +1126,63 @@ mod tests {
         assert_eq!(format!("{copy:?}"), "IndexCache { built: false }");
         assert_eq!(format!("{cache:?}"), "IndexCache { built: true }");
         assert_eq!(copy, cache);
+    }
+
+    /// Two sets in different cells of a bounded variable are apart only when together they
+    /// spread wider than the clustering scale; a set's cell is where most of its samples lie.
+    #[test]
+    fn sets_in_different_cells_are_apart_beyond_the_unit() {
+        let cells = partition::Cells::from_thresholds(vec![vec![1.0]]);
+        let factors = vec![Factor { variables: vec![0] }];
+        let mut mixed = set(0, 0.5, 3, Source::Start);
+        mixed.samples[[0, 0]] = 1.2;
+        let sets = vec![
+            mixed,
+            set(0, 1.5, 2, Source::Start),
+            set(0, 0.2, 2, Source::Start),
+        ];
+        let c = set_cells(&cells, &factors, &sets);
+        assert_eq!(c[0], SetCells(vec![(0, 0.5, 1.2)]));
+        assert!(c[0].apart(&c[1], 0.5));
+        assert!(!c[0].apart(&c[1], 2.0));
+        assert!(!c[0].apart(&c[2], 0.0), "one cell");
+        // A variable with no bound gives no place.
+        let unbounded = set_cells(&partition::Cells::none(1), &factors, &sets);
+        assert!(!unbounded[0].apart(&unbounded[1], 0.0));
+    }
+
+    /// A start cluster is split by cell only where it spreads wider than the unit.
+    #[test]
+    fn start_clusters_split_by_cell_beyond_the_unit() {
+        let cells = partition::Cells::from_thresholds(vec![vec![1.0]]);
+        let rows = ndarray::array![[0.0], [2.0], [0.1], [2.1]];
+        let all = vec![vec![0, 1, 2, 3]];
+        assert_eq!(
+            by_cell(&cells, &[0], &rows, all.clone(), 0.5),
+            vec![vec![0, 2], vec![1, 3]]
+        );
+        assert_eq!(by_cell(&cells, &[0], &rows, all.clone(), 5.0), all);
+    }
+
+    /// Opposite sides of one cut part two sets only when the cut's precondition accepts them
+    /// differently.
+    #[test]
+    fn sides_of_a_cut_part_sets_the_next_precondition_tells_apart() {
+        use std::collections::BTreeMap;
+        let sides = vec![
+            BTreeMap::from([(7, true)]),
+            BTreeMap::from([(7, false)]),
+            BTreeMap::new(),
+        ];
+        let accepted = |b: f64| {
+            vec![
+                BTreeMap::from([(7, 0.9)]),
+                BTreeMap::from([(7, b)]),
+                BTreeMap::new(),
+            ]
+        };
+        assert!(apart_across_cuts(&sides, &accepted(0.1), 0.2, 0, 1));
+        assert!(!apart_across_cuts(&sides, &accepted(0.85), 0.2, 0, 1));
+        assert!(!apart_across_cuts(&sides, &accepted(0.1), 0.2, 0, 2));
     }
 }

@@ -19,7 +19,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use intersect::{BoostParams, BoostedClassifier, Intersection, Params, grid_search};
+use intersect::{BoostParams, BoostedClassifier, Intersection, SearchParams, theta_grid_search};
 use ndarray::ArrayView1;
 use pamdp_core::stages::{ImageModel, PreconditionModel, StateDistribution};
 use pamdp_core::{State, ThetaRange};
@@ -156,23 +156,24 @@ fn search(c: &mut Criterion) {
     let kde = ConditionalKdeStandIn::new(2);
     let inter = Intersection::new(&kde, &svm, &Start);
     let range = ThetaRange::interval(0.0, 1.57).unwrap_or_else(|e| panic!("{e}"));
-    let params = Params {
+    let params = SearchParams {
         delta: 1.57 / 1000.0,
         samples: 1000,
-        ..Params::default()
+        ..SearchParams::default()
     };
     let mut group = c.benchmark_group("intersect");
     group.sample_size(10);
     group.bench_function("grid_search 1-D, 1000 points x 1000 samples", |b| {
         b.iter(|| {
-            let found = grid_search(&inter, &range, &params).unwrap_or_else(|e| panic!("{e}"));
+            let found =
+                theta_grid_search(&inter, &range, &params).unwrap_or_else(|e| panic!("{e}"));
             assert_eq!(found.curve.len(), 1000);
             black_box(found.m_tilde)
         })
     });
     // The same search in two stages: a 100-sample pilot everywhere, the full 1000 samples only
     // where the maximum may lie (upper 3σ bound above the best lower 3σ bound).
-    let two_stage = Params {
+    let two_stage = SearchParams {
         pilot_samples: Some(100),
         ..params.clone()
     };
@@ -181,7 +182,7 @@ fn search(c: &mut Criterion) {
         |b| {
             b.iter(|| {
                 let found =
-                    grid_search(&inter, &range, &two_stage).unwrap_or_else(|e| panic!("{e}"));
+                    theta_grid_search(&inter, &range, &two_stage).unwrap_or_else(|e| panic!("{e}"));
                 black_box(found.m_tilde)
             })
         },

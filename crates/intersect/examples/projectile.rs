@@ -12,7 +12,9 @@
 //!
 //! Run with `cargo run -p intersect --example projectile`.
 
-use intersect::{BoostParams, BoostedClassifier, Intersection, Params, Result, grid_search};
+use intersect::{
+    BoostParams, BoostedClassifier, Intersection, Result, SearchParams, theta_grid_search,
+};
 use ndarray::ArrayView1;
 use pamdp_core::stages::{ImageModel, PreconditionModel, StateDistribution};
 use pamdp_core::{State, ThetaRange};
@@ -116,20 +118,20 @@ pub fn analytic_lipschitz() -> f64 {
 }
 
 /// The search parameters the example uses.
-pub fn params() -> Params {
-    Params {
+pub fn params() -> SearchParams {
+    SearchParams {
         delta: 0.01,
         samples: 4000,
         seed: 2018,
         common_random_numbers: true,
-        ..Params::default()
+        ..SearchParams::default()
     }
 }
 
 fn main() -> Result<()> {
     let inter = Intersection::new(&Throw, &Basket, &LaunchSite);
     let range = theta_range()?;
-    let found = grid_search(&inter, &range, &params())?;
+    let found = theta_grid_search(&inter, &range, &params())?;
 
     let theta_star = analytic_optimum();
     println!(

@@ -5,7 +5,7 @@ use pamdp_core::{Grid, ThetaRange};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::{Error, Estimate, Objective, Result};
+use crate::{Error, Estimate, Result, ThetaObjective};
 
 /// A curve sampled at the points of a cell-centred [`Grid`] (index order of [`Grid::point`]:
 /// the last θ dimension varies fastest).
@@ -84,7 +84,7 @@ impl SampledCurve {
     /// [`Error::DimensionMismatch`] when the objective's θ dimension differs from the range's;
     /// the first error (in grid order) of any grid point's estimate.
     pub fn sample(
-        objective: &dyn Objective,
+        objective: &dyn ThetaObjective,
         range: &ThetaRange,
         delta: f64,
         samples: usize,
@@ -138,7 +138,7 @@ impl SampledCurve {
     /// [`SampledCurve::sample`], so each new estimate extends the old one's random stream).
     pub(crate) fn refine(
         &mut self,
-        objective: &dyn Objective,
+        objective: &dyn ThetaObjective,
         indices: &[usize],
         samples: usize,
         seed: u64,
@@ -286,7 +286,7 @@ impl TryFrom<RawCurve> for SampledCurve {
 /// with `task_seed(seed, i)` (or `task_seed(seed, 0)` with common random numbers). Returns the
 /// first error in `indices` order.
 fn estimate_at(
-    objective: &dyn Objective,
+    objective: &dyn ThetaObjective,
     grid: &Grid,
     indices: &[usize],
     samples: usize,

@@ -11,13 +11,14 @@
 //! Here the image is the partition's own data: its next states s′_k, each with the θ_k that
 //! produced it. For each next skill's precondition o_j that reads a variable o_i changes,
 //! `Inter(θ)` is estimated at θ by the mean of `Pre(o_j, s′_k)` over the samples nearest θ
-//! ([`knn_mean`]), and sampled on a grid with [`crate::grid_search`], which also estimates its
+//! ([`knn_mean`]), and sampled on a grid with [`crate::theta_grid_search`], which also estimates its
 //! Lipschitz constant K and Lemma 1's bound `√d·K·Δ/2`. The maximal range whose Inter stays
 //! within that bound of the maximum (at least [`CutParams::min_tolerance`]) is where o_i sets
 //! o_j up ([`pair_cuts`]). When Inter inside it exceeds Inter outside it by at least
 //! [`CutParams::min_gain`], the range is a [`PairCut`]: its ends are where the partition is to
 //! be split (the `partition` crate's `cut_pieces` does the surgery; `parasym` composes the
-//! two). With two or more θ dimensions the range is a box around Definition 4's argmax on
+//! two). [`all_cuts`] runs the search over every partition of a model's skills
+//! ([`partition_cuts`] for each). With two or more θ dimensions the range is a box around Definition 4's argmax on
 //! Lemma 1's grid ([`pair_boxes`], through [`crate::high_box`]). A next skill's initiation set
 //! is the union of its partitions' preconditions, read in the contexts it ran in
 //! ([`Initiation`]).
@@ -82,6 +83,7 @@
 
 use ndarray::Axis;
 use pamdp_core::{Partition, PreconditionModel, SkillData, ThetaRange};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::region::BoxMeans;
@@ -638,6 +640,97 @@ impl<'a> Initiation<'a> {
     }
 }
 
+/// The intersection cuts of every partition of a model's skills (§III, Definition 3, and
+/// Theorem 2's one range per pair of skills), in parallel: partition `i` is `parts[i]` (its
+/// skill's data and the partition) and its precondition `preconditions[i]`. The cuts of
+/// partition `i` are those of [`partition_cuts`], against every partition's precondition
+/// ([`pair_cuts`], a cut naming its next partition by its index) and every skill's initiation
+/// set, the union of its partitions' preconditions ([`Initiation`]; [`pair_boxes`], a cut
+/// naming the skill by the index of its first partition). A skill is its data's
+/// [`SkillData::skill`]; its initiation set is read from the data of its first partition.
+///
+/// # Errors
+/// An [`Error`] of the θ search (none for finite data).
+pub fn all_cuts(
+    parts: &[(&SkillData, &Partition)],
+    preconditions: &[&dyn PreconditionModel],
+    params: &CutParams,
+    min_side: usize,
+) -> Result<Vec<Vec<PairCut>>> {
+    if !(params.enabled || params.outcomes) {
+        return Ok(vec![Vec::new(); parts.len()]);
+    }
+    // Each skill's partitions, in order of the skill's first partition.
+    let mut skills: Vec<(usize, Vec<&dyn PreconditionModel>)> = Vec::new();
+    for (i, ((data, _), &pre)) in parts.iter().zip(preconditions).enumerate() {
+        match skills
+            .iter_mut()
+            .find(|(first, _)| parts[*first].0.skill == data.skill)
+        {
+            Some((_, pres)) => pres.push(pre),
+            None => skills.push((i, vec![pre])),
+        }
+    }
+    let inits: Vec<(usize, Initiation<'_>)> = skills
+        .into_iter()
+        .filter_map(|(first, pres)| Some((first, Initiation::new(parts[first].0, pres)?)))
+        .collect();
+    let keyed: Vec<(usize, &Initiation<'_>)> = inits.iter().map(|(i, init)| (*i, init)).collect();
+    (0..parts.len())
+        .into_par_iter()
+        .map(|i| {
+            let (data, part) = parts[i];
+            partition_cuts(data, part, i, preconditions, &keyed, params, min_side)
+        })
+        .collect()
+}
+
+/// The intersection cuts of partition `this` of a skill, whose outcomes change the variables
+/// their masks name: with [`CutParams::enabled`], where another partition can run after it
+/// ([`pair_cuts`] against `next`, every partition's precondition by index, and for two or more
+/// θ dimensions [`pair_boxes`] against `initiations`, each skill's initiation set with the
+/// index a cut names it by), a cut naming `this` itself dropped; then, with
+/// [`CutParams::outcomes`], where one of its own outcomes is likely ([`outcome_cuts`],
+/// [`outcome_boxes`]).
+///
+/// # Errors
+/// An [`Error`] of the θ search (none for finite data).
+pub fn partition_cuts(
+    data: &SkillData,
+    part: &Partition,
+    this: usize,
+    next: &[&dyn PreconditionModel],
+    initiations: &[(usize, &Initiation<'_>)],
+    params: &CutParams,
+    min_side: usize,
+) -> Result<Vec<PairCut>> {
+    let mut changed: Vec<usize> = part
+        .outcomes
+        .iter()
+        .flat_map(|o| o.mask.iter().copied())
+        .collect();
+    changed.sort_unstable();
+    changed.dedup();
+    let mut found = Vec::new();
+    if params.enabled {
+        found = pair_cuts(data, part, &changed, next, params, min_side)?;
+        found.extend(pair_boxes(
+            data,
+            part,
+            &changed,
+            initiations,
+            params,
+            min_side,
+        )?);
+    }
+    found.retain(|c| c.next != this);
+    if params.outcomes {
+        found.extend(outcome_cuts(data, part, this, params, min_side)?);
+        found.extend(outcome_boxes(data, part, this, params, min_side));
+    }
+    Ok(found)
+}
+
 /// The outcome of each of the partition's samples (row index in its skill's data → outcome).
 fn outcome_of(part: &Partition) -> std::collections::HashMap<usize, usize> {
     part.outcomes
@@ -973,13 +1066,13 @@ impl CutView {
             return Ok(None);
         }
         let inter = |t: &[f64]| knn_mean(&self.theta, values, t[0], self.neighbours);
-        let search = crate::grid_search(
+        let search = crate::theta_grid_search(
             &inter,
             &part.theta_range,
-            &crate::Params {
+            &crate::SearchParams {
                 delta: self.delta,
                 bootstrap: 0,
-                ..crate::Params::default()
+                ..crate::SearchParams::default()
             },
         )?;
         let tolerance = search
@@ -1541,6 +1634,56 @@ mod tests {
         assert_eq!(on(Cuts::Outcomes), (false, true));
         assert_eq!(on(Cuts::None), (false, false));
         assert_eq!(Cuts::default(), Cuts::Both);
+    }
+
+    /// `pushes` as a grasp's data: skill 1, and a partition whose outcome changes nothing.
+    fn grasps(n: usize) -> (SkillData, Partition) {
+        let (mut data, mut part) = pushes(n);
+        data.skill = SkillId(1);
+        part.skill = SkillId(1);
+        part.outcomes[0].mask = Vec::new();
+        (data, part)
+    }
+
+    #[test]
+    fn every_partition_is_cut_against_the_others() {
+        let ((push, pushed), (grasp, grasped)) = (pushes(400), grasps(400));
+        let parts = [(&push, &pushed), (&grasp, &grasped)];
+        let params = CutParams::default();
+        let found = all_cuts(&parts, &[&Zone, &Zone], &params, 5).unwrap();
+        // The push is cut where the grasp can run after it; its cut naming itself is dropped.
+        let both = pair_cuts(&push, &pushed, &[0], &[&Zone, &Zone], &params, 5).unwrap();
+        assert_eq!(both.len(), 2, "{both:?}");
+        assert_eq!(found[0], vec![both[1].clone()]);
+        assert_eq!(found[0][0].next, 1);
+        // The grasp changes nothing and has one outcome: no cut.
+        assert!(found[1].is_empty(), "{found:?}");
+        // Switched off, nothing is cut.
+        let off = CutParams {
+            enabled: false,
+            outcomes: false,
+            ..params
+        };
+        assert_eq!(
+            all_cuts(&parts, &[&Zone, &Zone], &off, 5).unwrap(),
+            vec![Vec::<PairCut>::new(); 2]
+        );
+    }
+
+    #[test]
+    fn a_partition_gets_its_outcome_cuts_after_its_pair_cuts() {
+        let (data, part) = lifts();
+        let params = CutParams::default();
+        let got = partition_cuts(&data, &part, 0, &[&Zone], &[], &params, 3).unwrap();
+        assert_eq!(got, outcome_cuts(&data, &part, 0, &params, 3).unwrap());
+        let pairs_only = CutParams {
+            outcomes: false,
+            ..params
+        };
+        let got = partition_cuts(&data, &part, 1, &[&Zone, &Zone], &[], &pairs_only, 3).unwrap();
+        let pairs = pair_cuts(&data, &part, &[0], &[&Zone, &Zone], &params, 3).unwrap();
+        let expected: Vec<PairCut> = pairs.into_iter().filter(|c| c.next != 1).collect();
+        assert_eq!(got, expected);
     }
 
     #[test]

@@ -1,5 +1,5 @@
 //! The Monte-Carlo estimate of skill intersection, Inter(o_i, θ, o_j, Z) (Definition 3, Eq. 1),
-//! and the [`Objective`] trait through which the grid search evaluates any curve of θ.
+//! and the [`ThetaObjective`] trait through which the grid search evaluates any curve of θ.
 
 use ndarray::{Array2, ArrayView1};
 use pamdp_core::stages::{ImageModel, PreconditionModel, StateDistribution};
@@ -37,9 +37,9 @@ impl Estimate {
 /// A function of θ that the grid search can evaluate: an exactly known curve or a Monte-Carlo
 /// estimate such as [`Intersection`].
 ///
-/// Every plain closure `Fn(&[f64]) -> f64` is an `Objective` whose estimates are exact, so the
+/// Every plain closure `Fn(&[f64]) -> f64` is a `ThetaObjective` whose estimates are exact, so the
 /// search, the Lipschitz estimate, the bounds and the θ ranges work on any curve.
-pub trait Objective: Sync {
+pub trait ThetaObjective: Sync {
     /// The dimension of θ the objective takes, when it knows it (checked against the θ range).
     fn theta_dim(&self) -> Option<usize> {
         None
@@ -53,7 +53,7 @@ pub trait Objective: Sync {
     fn estimate(&self, theta: &[f64], samples: usize, seed: u64) -> Result<Estimate>;
 }
 
-impl<F> Objective for F
+impl<F> ThetaObjective for F
 where
     F: Fn(&[f64]) -> f64 + Sync,
 {
@@ -275,7 +275,7 @@ impl<'a> Intersection<'a> {
     }
 }
 
-impl Objective for Intersection<'_> {
+impl ThetaObjective for Intersection<'_> {
     fn theta_dim(&self) -> Option<usize> {
         Some(self.image.theta_dim())
     }
@@ -410,11 +410,11 @@ mod tests {
     #[test]
     fn closures_are_exact_objectives_and_non_finite_values_refused() {
         let f = |t: &[f64]| t[0] * 2.0;
-        let e = Objective::estimate(&f, &[0.25], 10, 1).unwrap();
+        let e = ThetaObjective::estimate(&f, &[0.25], 10, 1).unwrap();
         assert_eq!(e, Estimate::exact(0.5));
         let g = |_: &[f64]| f64::NAN;
         assert!(matches!(
-            Objective::estimate(&g, &[0.25], 10, 1),
+            ThetaObjective::estimate(&g, &[0.25], 10, 1),
             Err(Error::NonFinite { .. })
         ));
     }

@@ -24,18 +24,18 @@
 //!   point ([`covering_radius`]).
 //! - **K**: a Lipschitz constant of θ ↦ Inter, `|Inter(θ) − Inter(θ′)| ≤ K‖θ − θ′‖`.
 //!   [`estimate_lipschitz`] estimates it from the sampled curve, with its bootstrap standard
-//!   error; a known K can be given instead ([`Params::lipschitz_constant`]).
+//!   error; a known K can be given instead ([`SearchParams::lipschitz_constant`]).
 //! - **Lemma 1**: the maximum m̃ over the grid is within `√d·K·Δ/2` of the true maximum m
 //!   ([`lemma1_bound`]). **Theorem 3**: a plan of n skills whose θs are so chosen is within
 //!   `n·√d·K·Δ/2` of the skill-optimal plan ([`theorem3_bound`]); inverted, `Δ = 2ε/(n√d·K)`
 //!   meets a target error ε ([`delta_for_error`]).
 //!
-//! [`grid_search`] puts these together: it samples any [`Objective`] — an [`Intersection`] or a
-//! plain closure `Fn(&[f64]) -> f64` — on the grid over a θ range in parallel (rayon), seeded per
+//! [`theta_grid_search`] puts these together: it samples any [`ThetaObjective`] — an
+//! [`Intersection`] or a plain closure `Fn(&[f64]) -> f64` — on the grid over a θ range in parallel (rayon), seeded per
 //! grid point with [`pamdp_core::rng::task_seed`] so that the result is the same for a seed
 //! whatever the thread count, and returns a [`SearchResult`] with the curve, the best θ, m̃,
-//! K̂ and the bound. With [`Params::pilot_samples`] it samples in two stages and spends the full
-//! Monte-Carlo budget only where the maximum may lie.
+//! K̂ and the bound. With [`SearchParams::pilot_samples`] it samples in two stages and spends the
+//! full Monte-Carlo budget only where the maximum may lie.
 //!
 //! A plan hands the robot a θ *range* rather than a point (the paper's plans draw θ uniformly
 //! from ranges such as `UnlockCabinet(66–72)`). [`SearchResult::ranges`] gives the maximal ranges
@@ -54,7 +54,7 @@
 //! run when the block is near 0.5 (a logistic precondition). Inter is largest at θ = 0.5.
 //!
 //! ```
-//! use intersect::{grid_search, Intersection, Params};
+//! use intersect::{theta_grid_search, Intersection, SearchParams};
 //! use ndarray::ArrayView1;
 //! use pamdp_core::stages::{ImageModel, PreconditionModel, StateDistribution};
 //! use pamdp_core::{State, ThetaRange};
@@ -85,8 +85,13 @@
 //! # fn main() -> intersect::Result<()> {
 //! let inter = Intersection::new(&Push, &NearHalf, &Start);
 //! let range = ThetaRange::interval(0.0, 1.0)?;
-//! let params = Params { delta: 0.02, samples: 2000, common_random_numbers: true, ..Params::default() };
-//! let found = grid_search(&inter, &range, &params)?;
+//! let params = SearchParams {
+//!     delta: 0.02,
+//!     samples: 2000,
+//!     common_random_numbers: true,
+//!     ..SearchParams::default()
+//! };
+//! let found = theta_grid_search(&inter, &range, &params)?;
 //!
 //! assert!((found.best_theta[0] - 0.5).abs() <= 0.04);
 //! assert_eq!(found.curve.len(), 50);
@@ -103,12 +108,14 @@
 //!
 //! # Modules
 //!
-//! - [`estimate`]: [`Estimate`], the [`Objective`] trait, [`Intersection`].
+//! - [`estimate`]: [`Estimate`], the [`ThetaObjective`] trait, [`Intersection`].
 //! - [`curve`]: [`SampledCurve`], a curve on a grid with standard errors.
 //! - [`cuts`]: the intersection on a skill's own data: [`PairCut`]s where Inter(o_i, θ, o_j)
 //!   changes ([`cuts::pair_cuts`], [`cuts::pair_boxes`]) and where a rare outcome is likely
-//!   ([`cuts::outcome_cuts`], [`cuts::outcome_boxes`]), with their [`CutParams`].
-//! - [`search`]: [`grid_search`] and [`SearchResult`].
+//!   ([`cuts::outcome_cuts`], [`cuts::outcome_boxes`]), with their [`CutParams`]; all of one
+//!   partition's cuts ([`cuts::partition_cuts`]) and those of every partition of a model's
+//!   skills ([`cuts::all_cuts`]).
+//! - [`search`]: [`theta_grid_search`] and [`SearchResult`].
 //! - [`lipschitz`]: [`estimate_lipschitz`] and [`LipschitzEstimate`].
 //! - [`bounds`]: Lemma 1, Theorem 3 and their inverse.
 //! - [`ranges`]: [`tolerance_ranges`], [`ranges_above`] and [`ScoredRange`].
@@ -121,7 +128,7 @@
 //!   ([`situations::situation_boxes`], [`situations::Reached`]).
 //! - [`boosted`]: [`BoostedClassifier`] and [`boosted_ranges`], the paper's gradient-boosted
 //!   θ probability clustering.
-//! - [`params`]: [`Params`] and [`BoostParams`], each with `check()`.
+//! - [`params`]: [`SearchParams`] and [`BoostParams`], each with `check()`.
 #![deny(missing_docs)]
 
 pub mod boosted;
@@ -143,10 +150,10 @@ pub use bounds::{covering_radius, delta_for_error, lemma1_bound, theorem3_bound}
 pub use curve::SampledCurve;
 pub use cuts::{CutParams, Cuts, Initiation, PairCut};
 pub use error::{Error, Result};
-pub use estimate::{Estimate, Intersection, Objective};
+pub use estimate::{Estimate, Intersection, ThetaObjective};
 pub use lipschitz::{LipschitzEstimate, estimate_lipschitz};
-pub use params::{BoostParams, Params};
+pub use params::{BoostParams, SearchParams};
 pub use partition_search::{BoostedThetaSearch, MAX_GRID_POINTS};
 pub use ranges::{ScoredRange, ranges_above, tolerance_ranges};
 pub use region::{HighBox, KernelInter, Lemma1Grid, RegionParams, high_box, lemma1_grid};
-pub use search::{SearchResult, grid_search};
+pub use search::{SearchResult, theta_grid_search};

@@ -4,12 +4,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Error, Result};
 
-/// Hyperparameters of [`grid_search`](crate::grid_search).
+/// Hyperparameters of [`theta_grid_search`](crate::theta_grid_search).
 ///
 /// The paper gives no numbers for the search itself; the defaults are chosen so that the
 /// standard error of one Monte-Carlo estimate is at most `0.5/√1000 ≈ 0.016`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Params {
+pub struct SearchParams {
     /// Grid spacing Δ (Lemma 1): the grid has `⌈w/Δ⌉` cell-centred points along a dimension of
     /// width `w`. Default 0.01. Use [`delta_for_error`](crate::delta_for_error) to pick it for
     /// a target error.
@@ -31,8 +31,8 @@ pub struct Params {
     pub bootstrap: usize,
     /// Two-stage sampling: when set, every grid point first gets this many samples (a pilot),
     /// and only the points that could still be the maximum — those whose upper confidence
-    /// bound `v + z·σ` reaches the best lower bound `max(v − z·σ)`, z = [`Params::pilot_z`] —
-    /// are re-estimated with the full [`Params::samples`]. The others keep their pilot
+    /// bound `v + z·σ` reaches the best lower bound `max(v − z·σ)`, z = [`SearchParams::pilot_z`] —
+    /// are re-estimated with the full [`SearchParams::samples`]. The others keep their pilot
     /// estimates (their sample counts in the curve say so). Must be at least 2 and below
     /// `samples`. Default `None` (every point gets `samples`).
     pub pilot_samples: Option<usize>,
@@ -43,7 +43,7 @@ pub struct Params {
     pub lipschitz_constant: Option<f64>,
 }
 
-impl Default for Params {
+impl Default for SearchParams {
     fn default() -> Self {
         Self {
             delta: 0.01,
@@ -59,7 +59,7 @@ impl Default for Params {
     }
 }
 
-impl Params {
+impl SearchParams {
     /// Validates every field.
     ///
     /// # Errors
@@ -220,7 +220,7 @@ mod tests {
     #![allow(clippy::unwrap_used, clippy::expect_used)]
     use super::*;
 
-    fn refused(p: &Params, field: &str) {
+    fn refused(p: &SearchParams, field: &str) {
         match p.check() {
             Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, field),
             other => panic!("expected {field} to be refused, got {other:?}"),
@@ -229,7 +229,7 @@ mod tests {
 
     #[test]
     fn defaults_are_valid() {
-        Params::default().check().unwrap();
+        SearchParams::default().check().unwrap();
         BoostParams::default().check().unwrap();
         assert_eq!(BoostParams::default().trees, 100);
         assert_eq!(BoostParams::default().l1, 1.0);
@@ -237,19 +237,19 @@ mod tests {
 
     #[test]
     fn bad_search_params_are_refused() {
-        let d = Params::default();
+        let d = SearchParams::default();
         for delta in [0.0, -0.1, f64::NAN, f64::INFINITY] {
-            refused(&Params { delta, ..d.clone() }, "delta");
+            refused(&SearchParams { delta, ..d.clone() }, "delta");
         }
         refused(
-            &Params {
+            &SearchParams {
                 samples: 1,
                 ..d.clone()
             },
             "samples",
         );
         refused(
-            &Params {
+            &SearchParams {
                 slope_span: 0,
                 ..d.clone()
             },
@@ -257,7 +257,7 @@ mod tests {
         );
         for k in [-1.0, f64::NAN, f64::INFINITY] {
             refused(
-                &Params {
+                &SearchParams {
                     lipschitz_constant: Some(k),
                     ..d.clone()
                 },

@@ -5,12 +5,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::lipschitz::supports_slopes;
 use crate::{
-    LipschitzEstimate, Objective, Params, Result, SampledCurve, covering_radius,
+    LipschitzEstimate, Result, SampledCurve, SearchParams, ThetaObjective, covering_radius,
     estimate_lipschitz, lemma1_bound, theorem3_bound,
 };
 
-/// The result of [`grid_search`]: the sampled curve, its best grid point, m̃, K and the bound of
-/// Lemma 1.
+/// The result of [`theta_grid_search`]: the sampled curve, its best grid point, m̃, K and the
+/// bound of Lemma 1.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SearchResult {
     /// The curve at every grid point (points, estimates, standard errors, sample counts).
@@ -28,7 +28,7 @@ pub struct SearchResult {
     /// K estimated from the sampled curve; `None` when the grid has a single point per
     /// dimension.
     pub lipschitz: Option<LipschitzEstimate>,
-    /// The K the bounds use: [`Params::lipschitz_constant`] when given, else the estimate's
+    /// The K the bounds use: [`SearchParams::lipschitz_constant`] when given, else the estimate's
     /// `k`.
     pub lipschitz_constant: Option<f64>,
     /// Lemma 1's bound `√d·K·Δ/2` on `|m̃ − m|` (for the true curve at the grid points; Monte
@@ -58,37 +58,38 @@ impl SearchResult {
     }
 }
 
-/// Searches the grid of spacing [`Params::delta`] over `range` for the θ maximizing
+/// Searches the grid of spacing [`SearchParams::delta`] over `range` for the θ maximizing
 /// `objective` (Lemma 1): evaluates it at every grid point in parallel, takes the maximum m̃,
 /// estimates K from the curve and bounds `|m̃ − m|`.
 ///
-/// With [`Params::pilot_samples`] the search samples in two stages and spends the full
-/// [`Params::samples`] only where the maximum may lie.
+/// With [`SearchParams::pilot_samples`] the search samples in two stages and spends the full
+/// [`SearchParams::samples`] only where the maximum may lie.
 ///
-/// Deterministic for [`Params::seed`] whatever the number of threads.
+/// Deterministic for [`SearchParams::seed`] whatever the number of threads.
 ///
 /// # Errors
-/// [`Params::check`]'s errors; [`Error::DimensionMismatch`](crate::Error::DimensionMismatch) when the objective's θ dimension
-/// differs from the range's; any error of the objective, the first in grid order.
+/// [`SearchParams::check`]'s errors; [`Error::DimensionMismatch`](crate::Error::DimensionMismatch)
+/// when the objective's θ dimension differs from the range's; any error of the objective, the first in grid order.
 ///
 /// ```
-/// use intersect::{grid_search, Params};
+/// use intersect::{theta_grid_search, SearchParams};
 /// use pamdp_core::ThetaRange;
 ///
 /// // An exact curve with its peak at θ = 0.3 and slope 2.
 /// let curve = |t: &[f64]| 1.0 - 2.0 * (t[0] - 0.3).abs();
 /// let range = ThetaRange::interval(0.0, 1.0)?;
-/// let found = grid_search(&curve, &range, &Params { delta: 0.01, ..Params::default() })?;
+/// let params = SearchParams { delta: 0.01, ..SearchParams::default() };
+/// let found = theta_grid_search(&curve, &range, &params)?;
 /// assert!((found.best_theta[0] - 0.3).abs() <= 0.005 + 1e-12);
 /// let k = found.lipschitz_constant.unwrap_or_default();
 /// assert!((k - 2.0).abs() < 1e-9);
 /// assert!(1.0 - found.m_tilde <= found.bound.unwrap_or_default());
 /// # Ok::<(), intersect::Error>(())
 /// ```
-pub fn grid_search(
-    objective: &dyn Objective,
+pub fn theta_grid_search(
+    objective: &dyn ThetaObjective,
     range: &ThetaRange,
-    params: &Params,
+    params: &SearchParams,
 ) -> Result<SearchResult> {
     params.check()?;
     let _span = tracing::info_span!("grid_search", d = range.dim(), delta = params.delta).entered();

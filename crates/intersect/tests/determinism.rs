@@ -1,7 +1,7 @@
 //! A seed fixes every number, whatever the thread count.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use intersect::{Intersection, Params, SearchResult, grid_search};
+use intersect::{Intersection, SearchParams, SearchResult, theta_grid_search};
 use ndarray::ArrayView1;
 use pamdp_core::stages::{ImageModel, PreconditionModel, StateDistribution};
 use pamdp_core::{State, ThetaRange};
@@ -49,17 +49,17 @@ fn search_with(threads: usize, crn: bool, pilot: Option<usize>) -> SearchResult 
         .build()
         .unwrap();
     let inter = Intersection::new(&Shift, &Disc, &Start).with_source_precondition(&Disc);
-    let params = Params {
+    let params = SearchParams {
         delta: 0.1,
         samples: 200,
         seed: 42,
         common_random_numbers: crn,
         bootstrap: 50,
         pilot_samples: pilot,
-        ..Params::default()
+        ..SearchParams::default()
     };
     let range = ThetaRange::new(vec![-1.0, -1.0], vec![1.0, 1.0]).unwrap();
-    pool.install(|| grid_search(&inter, &range, &params).unwrap())
+    pool.install(|| theta_grid_search(&inter, &range, &params).unwrap())
 }
 
 fn bits(v: &[f64]) -> Vec<u64> {

@@ -2,7 +2,7 @@
 //! refusals of bad models and arguments.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use intersect::{Error, Intersection, Objective};
+use intersect::{Error, Intersection, ThetaObjective};
 use ndarray::ArrayView1;
 use pamdp_core::stages::{ImageModel, PreconditionModel, StateDistribution};
 use pamdp_core::{State, ThetaRange};
@@ -175,14 +175,14 @@ fn bad_arguments_and_models_are_refused() {
     ));
     let wide = ThetaRange::new(vec![0.0, 0.0], vec![1.0, 1.0]).unwrap();
     assert!(matches!(
-        intersect::grid_search(&inter, &wide, &intersect::Params::default()),
+        intersect::theta_grid_search(&inter, &wide, &intersect::SearchParams::default()),
         Err(Error::DimensionMismatch {
             expected: 1,
             got: 2,
             ..
         })
     ));
-    assert_eq!(Objective::theta_dim(&inter), Some(1));
+    assert_eq!(ThetaObjective::theta_dim(&inter), Some(1));
 }
 
 /// An image whose states change length from one draw to the next.

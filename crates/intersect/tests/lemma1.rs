@@ -2,7 +2,7 @@
 //! true maximum, and the bound is attained by the worst case of the lemma's proof.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use intersect::{Params, grid_search, lemma1_bound};
+use intersect::{SearchParams, lemma1_bound, theta_grid_search};
 use pamdp_core::ThetaRange;
 use proptest::prelude::*;
 
@@ -73,14 +73,14 @@ fn check_lemma1(
     k: f64,
     cones: &Cones,
 ) -> Result<(), TestCaseError> {
-    let params = Params {
+    let params = SearchParams {
         delta,
         lipschitz_constant: Some(k),
         bootstrap: 0,
-        ..Params::default()
+        ..SearchParams::default()
     };
     let f = |t: &[f64]| cones.eval(t);
-    let found = grid_search(&f, range, &params).unwrap();
+    let found = theta_grid_search(&f, range, &params).unwrap();
     let m = cones.true_max();
     let bound = lemma1_bound(range.dim(), k, delta).unwrap();
     prop_assert_eq!(found.bound, Some(bound));
@@ -137,12 +137,12 @@ fn the_bound_is_attained_by_the_lemmas_worst_case() {
         let corner = vec![0.5; d];
         let radius = (d as f64).sqrt() * delta / 2.0;
         let f = |t: &[f64]| m_tilde + (k * (radius - dist(t, &corner))).max(0.0);
-        let params = Params {
+        let params = SearchParams {
             delta,
             lipschitz_constant: Some(k),
-            ..Params::default()
+            ..SearchParams::default()
         };
-        let found = grid_search(&f, &range, &params).unwrap();
+        let found = theta_grid_search(&f, &range, &params).unwrap();
         let m = f(&corner);
         let error = m - found.m_tilde;
         let bound = found.bound.unwrap();

@@ -5,7 +5,7 @@
 #[allow(dead_code)]
 mod projectile;
 
-use intersect::{BoostParams, BoostedClassifier, Intersection, grid_search};
+use intersect::{BoostParams, BoostedClassifier, Intersection, theta_grid_search};
 use projectile::{
     Basket, LaunchSite, Throw, analytic_lipschitz, analytic_optimum, closed_form_intersection,
     closed_form_slope, params, theta_range,
@@ -31,7 +31,7 @@ fn the_closed_form_peaks_at_the_analytic_optimum() {
 fn the_best_grid_theta_lies_within_delta_of_the_analytic_optimum() {
     let inter = Intersection::new(&Throw, &Basket, &LaunchSite);
     let p = params();
-    let found = grid_search(&inter, &theta_range().unwrap(), &p).unwrap();
+    let found = theta_grid_search(&inter, &theta_range().unwrap(), &p).unwrap();
     let star = analytic_optimum();
     assert!(
         (found.best_theta[0] - star).abs() <= p.delta,
@@ -105,12 +105,12 @@ fn boosted_ranges_cover_the_optimum() {
 #[test]
 fn two_stage_sampling_refines_only_near_the_maximum_and_finds_the_same_optimum() {
     let inter = Intersection::new(&Throw, &Basket, &LaunchSite);
-    let p = intersect::Params {
+    let p = intersect::SearchParams {
         pilot_samples: Some(200),
         common_random_numbers: false,
         ..params()
     };
-    let found = grid_search(&inter, &theta_range().unwrap(), &p).unwrap();
+    let found = theta_grid_search(&inter, &theta_range().unwrap(), &p).unwrap();
     let refined: Vec<usize> = (0..found.curve.len())
         .filter(|&i| found.curve.samples()[i] == 4000)
         .collect();

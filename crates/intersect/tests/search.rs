@@ -1,7 +1,7 @@
 //! Edge cases of the grid search: unparameterized skills, one-point grids, sub-boxes, errors.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use intersect::{Error, Params, grid_search};
+use intersect::{Error, SearchParams, theta_grid_search};
 use pamdp_core::ThetaRange;
 
 #[test]
@@ -10,11 +10,11 @@ fn an_unparameterized_skill_has_one_empty_theta_and_no_grid_error() {
         assert!(t.is_empty());
         0.7
     };
-    let params = Params {
+    let params = SearchParams {
         lipschitz_constant: Some(3.0),
-        ..Params::default()
+        ..SearchParams::default()
     };
-    let found = grid_search(&f, &ThetaRange::empty(), &params).unwrap();
+    let found = theta_grid_search(&f, &ThetaRange::empty(), &params).unwrap();
     assert_eq!(found.curve.len(), 1);
     assert!(found.best_theta.is_empty());
     assert_eq!(found.m_tilde, 0.7);
@@ -28,12 +28,12 @@ fn an_unparameterized_skill_has_one_empty_theta_and_no_grid_error() {
 fn a_one_point_grid_has_no_k_estimate_and_so_no_bound() {
     let f = |t: &[f64]| t[0];
     let range = ThetaRange::interval(0.0, 0.5).unwrap();
-    let found = grid_search(
+    let found = theta_grid_search(
         &f,
         &range,
-        &Params {
+        &SearchParams {
             delta: 1.0,
-            ..Params::default()
+            ..SearchParams::default()
         },
     )
     .unwrap();
@@ -48,12 +48,12 @@ fn a_sub_box_is_searched_on_its_own_grid() {
     // f peaks at θ = (0.8, −0.2); searching only [0, 0.5] × [−1, 1] finds the box's best edge.
     let f = |t: &[f64]| -((t[0] - 0.8).powi(2) + (t[1] + 0.2).powi(2)).sqrt();
     let sub = ThetaRange::new(vec![0.0, -1.0], vec![0.5, 1.0]).unwrap();
-    let found = grid_search(
+    let found = theta_grid_search(
         &f,
         &sub,
-        &Params {
+        &SearchParams {
             delta: 0.05,
-            ..Params::default()
+            ..SearchParams::default()
         },
     )
     .unwrap();
@@ -79,12 +79,12 @@ fn bad_params_and_curves_are_refused_before_or_during_the_search() {
     let f = |t: &[f64]| t[0];
     let range = ThetaRange::interval(0.0, 1.0).unwrap();
     assert!(matches!(
-        grid_search(&f, &range, &Params { delta: -1.0, ..Params::default() }),
+        theta_grid_search(&f, &range, &SearchParams { delta: -1.0, ..SearchParams::default() }),
         Err(Error::InvalidParameter { name, .. }) if name == "delta"
     ));
     let nan_at_half = |t: &[f64]| if t[0] > 0.5 { f64::NAN } else { t[0] };
     assert!(matches!(
-        grid_search(&nan_at_half, &range, &Params::default()),
+        theta_grid_search(&nan_at_half, &range, &SearchParams::default()),
         Err(Error::NonFinite { .. })
     ));
 }

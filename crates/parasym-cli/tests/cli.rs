@@ -163,6 +163,34 @@ fn learn_then_plan_then_inspect() {
         stdout.contains("symbols") && stdout.contains("fire(") && stdout.contains(" tries)"),
         "{stdout}"
     );
+    // `--image theta-kernel` predicts the same plan with the θ-conditional kernel image; an
+    // unknown kind is refused by name.
+    let (ok, stdout, stderr) = parasym(&[
+        "plan",
+        s(&model),
+        "--goal",
+        "target.down > 0.5",
+        "--json",
+        "--image",
+        "theta-kernel",
+    ]);
+    assert!(ok, "{stderr}");
+    let kernel: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert_eq!(kernel["plan"], plan["plan"]);
+    let p = kernel["predicted_success"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&p), "{kernel}");
+    let (ok, _, stderr) = parasym(&[
+        "plan",
+        s(&model),
+        "--goal",
+        "target.down > 0.5",
+        "--image",
+        "kde",
+    ]);
+    assert!(
+        !ok && stderr.contains("--image") && stderr.contains("theta-kernel"),
+        "{stderr}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

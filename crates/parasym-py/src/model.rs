@@ -160,10 +160,35 @@ impl Model {
     /// `["|wall1.phi| > 1.2", "|wall2.phi| > 1.2"]`, from the data's start symbols or, given
     /// `start` (one value per state variable), from the symbols of that state.
     ///
+    /// `image` is the conditional density the prediction from the images draws each step's next
+    /// state from: `"nearest"` (the default: one of the 10 tries that started nearest) or
+    /// `"theta_kernel"` (the θ-conditional KDE of the tries in the same symbols); docs/guide.md,
+    /// "Images", compares them.
+    ///
     /// Raises `GoalError` for a goal that cannot be read, names an unknown variable or that no
-    /// symbol satisfies; `PlanError` when the goal cannot be reached.
-    #[pyo3(signature = (goals, start = None))]
-    fn plan(&self, py: Python<'_>, goals: Vec<String>, start: Option<Vec<f64>>) -> PyResult<Plan> {
+    /// symbol satisfies; `PlanError` when the goal cannot be reached; `ValueError` for another
+    /// `image`.
+    #[pyo3(signature = (goals, start = None, image = "nearest"))]
+    fn plan(
+        &self,
+        py: Python<'_>,
+        goals: Vec<String>,
+        start: Option<Vec<f64>>,
+        image: &str,
+    ) -> PyResult<Plan> {
+        let kind = match image {
+            "nearest" => parasym::pipeline::images::ImageKind::Nearest,
+            "theta_kernel" => parasym::pipeline::images::ImageKind::ThetaKernel,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "image: `{other}` is not `nearest` or `theta_kernel`"
+                )));
+            }
+        };
+        let images = parasym::pipeline::images::ImageParams {
+            kind,
+            ..parasym::pipeline::images::ImageParams::default()
+        };
         let learned = &self.inner;
         let goal: Vec<Predicate> = goals
             .iter()
@@ -191,8 +216,9 @@ impl Model {
         let plan = &planned.plan;
         let problem_pddl = ppddl::write_problem(&planned.model(learned).model, &planned.problem)
             .map_err(|e| ModelError::new_err(e.to_string()))?;
-        let report =
-            py.detach(|| PlanReport::for_goal(learned, &planned, start_state.as_ref(), &goal));
+        let report = py.detach(|| {
+            PlanReport::for_goal_with(learned, &planned, start_state.as_ref(), &goal, &images)
+        });
         Ok(Plan {
             steps: report
                 .plan
@@ -382,7 +408,9 @@ impl Model {
 /// from the gaps between its values), `"catapult"` or `"coffee"` (the paper's settings), as
 /// `parasym learn --preset`; `eps`, `min_samples`, `min_partition_samples` and `fast` override
 /// it; `cuts` is `"both"`, `"pairs"`, `"outcomes"` or `"none"`, as `parasym learn --cuts`;
-/// `theta_eps` is Lemma 1's ε (default 0.01), as `parasym learn --theta-eps`. The GIL is
+/// `theta_eps` is Lemma 1's ε (default 0.01), as `parasym learn --theta-eps`;
+/// `partition_cut` is `"effect_clusters"` (the default for None) or `"regression"`, how Θ is
+/// cut before option partitioning, as `parasym learn --partition-cut`. The GIL is
 /// released while learning runs;
 /// `progress(stage, done, total)`, if given, is called with the GIL held, from worker threads.
 /// An exception it raises is raised by `learn` once learning ends.
@@ -396,7 +424,7 @@ impl Model {
 /// (no executed row, a single one, no state variables, …), `ModelError` when a stage fails.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (dataset, preset = None, eps = None, min_samples = None, min_partition_samples = None, fast = false, name = "learned".to_string(), seed = 0, progress = None, cuts = "both", keep_outliers = false, theta_eps = None))]
+#[pyo3(signature = (dataset, preset = None, eps = None, min_samples = None, min_partition_samples = None, fast = false, name = "learned".to_string(), seed = 0, progress = None, cuts = "both", keep_outliers = false, theta_eps = None, partition_cut = None))]
 pub fn learn(
     py: Python<'_>,
     dataset: &Bound<'_, Dataset>,
@@ -411,7 +439,18 @@ pub fn learn(
     cuts: &str,
     keep_outliers: bool,
     theta_eps: Option<f64>,
+    partition_cut: Option<&str>,
 ) -> PyResult<Model> {
+    let partition_cut = match partition_cut {
+        None => None,
+        Some("effect_clusters") => Some(parasym::pipeline::CutMethod::EffectClusters),
+        Some("regression") => Some(parasym::pipeline::CutMethod::Regression),
+        Some(other) => {
+            return Err(PyValueError::new_err(format!(
+                "partition_cut: `{other}` is not `effect_clusters` or `regression`"
+            )));
+        }
+    };
     let preset = match preset {
         None => Preset::default(),
         Some(p) => p.parse().map_err(PyValueError::new_err)?,
@@ -426,6 +465,7 @@ pub fn learn(
             fast,
             cuts,
             theta_epsilon: theta_eps,
+            partition_cut,
         },
         name,
         seed,
@@ -533,13 +573,13 @@ pub fn solve(
     seed: u64,
     simulate: usize,
 ) -> PyResult<Py<PyAny>> {
-    let params = planner::Params {
+    let params = planner::PlannerParams {
         algorithm: algorithm.parse().map_err(PyValueError::new_err)?,
         heuristic: heuristic.parse().map_err(PyValueError::new_err)?,
         objective: objective.parse().map_err(PyValueError::new_err)?,
         epsilon,
         seed,
-        ..planner::Params::default()
+        ..planner::PlannerParams::default()
     };
     let out = py.detach(|| -> Result<serde_json::Value, String> {
         let t0 = Instant::now();
@@ -583,6 +623,7 @@ mod tests {
                     fast: true,
                     cuts: Cuts::Pairs,
                     theta_epsilon: None,
+                    partition_cut: None,
                 },
                 name: "t".into(),
                 seed: 1,

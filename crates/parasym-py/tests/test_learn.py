@@ -104,6 +104,26 @@ def test_plan_from_a_given_start_state(catapult_model):
         model.plan(["|wall1.phi| > 1.2"], start=[1.0, 2.0])
 
 
+def test_the_image_kind_changes_the_prediction_not_the_plan(catapult_model):
+    _, model = catapult_model
+    goal = ["|wall1.phi| > 1.2", "|wall2.phi| > 1.2", "|wall3.phi| > 1.2"]
+    nearest = model.plan(goal)
+    kernel = model.plan(goal, image="theta_kernel")
+    assert [s.operator for s in kernel.steps] == [s.operator for s in nearest.steps]
+    assert model.plan(goal, image="nearest").predicted_success == nearest.predicted_success
+    assert 0.0 <= kernel.predicted_success <= 1.0
+    with pytest.raises(ValueError, match="image: `kde` is not"):
+        model.plan(goal, image="kde")
+
+
+def test_theta_can_be_cut_by_regression(catapult_model):
+    data, _ = catapult_model
+    model = parasym.learn(data, preset="catapult", seed=1, fast=True, partition_cut="regression")
+    assert len(model.plan(["|wall1.phi| > 1.2"])) >= 1
+    with pytest.raises(ValueError, match="partition_cut: `trees` is not"):
+        parasym.learn(data, preset="catapult", partition_cut="trees")
+
+
 def test_reset_with_a_seed_is_deterministic():
     a, b = CatapultEnv(), CatapultEnv()
     np.testing.assert_array_equal(a.reset(seed=7)[0], b.reset(seed=7)[0])

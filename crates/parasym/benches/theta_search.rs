@@ -6,7 +6,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use intersect::{Intersection, Params, grid_search};
+use intersect::{Intersection, SearchParams, theta_grid_search};
 use ndarray::Array2;
 use pamdp_core::stages::{ImageModel, PreconditionLearner, StateDistribution};
 use pamdp_core::{State, ThetaRange, rng};
@@ -80,7 +80,8 @@ fn models() -> (KdeImage, Box<dyn pamdp_core::PreconditionModel>) {
         .collect();
     let pos = states.select(ndarray::Axis(0), &inside);
     let neg = states.select(ndarray::Axis(0), &outside);
-    let learner = classify::SvmPreconditionLearner::new(classify::Params::fast()).unwrap();
+    let learner =
+        classify::SvmPreconditionLearner::new(classify::SvmLearnerParams::fast()).unwrap();
     let pre = learner.learn(pos.view(), neg.view(), 3).unwrap();
     (KdeImage(kde), pre)
 }
@@ -90,12 +91,12 @@ fn bench(c: &mut Criterion) {
     let start = Fixed(vec![0.0, 0.0]);
     let inter = Intersection::new(&image, pre.as_ref(), &start);
     let range = ThetaRange::interval(0.0, 1.57).unwrap();
-    let params = Params {
+    let params = SearchParams {
         delta: 1.57 / 1000.0,
         samples: 1000,
-        ..Params::default()
+        ..SearchParams::default()
     };
-    let found = grid_search(&inter, &range, &params).unwrap();
+    let found = theta_grid_search(&inter, &range, &params).unwrap();
     assert_eq!(found.curve.len(), 1000);
     // The landing point 2.5 + 2θ is at the disc's centre for θ = 0.75.
     assert!(
@@ -106,7 +107,7 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("theta_search_real_models");
     g.sample_size(10);
     g.bench_function("grid_1000_x_mc_1000", |b| {
-        b.iter(|| grid_search(&inter, &range, &params).unwrap())
+        b.iter(|| theta_grid_search(&inter, &range, &params).unwrap())
     });
     g.finish();
 }

@@ -11,7 +11,8 @@
 //!    (§IV-A2): one symbol per situation at the clustering scale by default
 //!    ([`pipeline::SituationMerger`]), or by the paper's KS test (`density::KsMerger`);
 //! 4. **search θ**: the range where a partition's effect is most likely (§III; `intersect`);
-//! 5. build probabilistic **operators** (§IV-A3), drop those under 0.25, write PPDDL (`ppddl`);
+//! 5. build probabilistic **operators** (§IV-A3; `density::operators`, re-exported as
+//!    [`pipeline::operators`]), drop those under 0.25, write PPDDL (`ppddl`);
 //! 6. **plan** for a goal over named state variables (`planner`), predict the plan's open-loop
 //!    success from the data's images (Equation 2, [`pipeline::images`]) and run the plan back as
 //!    skills with θ drawn from their ranges ([`pipeline::execute`]).
@@ -65,7 +66,7 @@
 //! let pipeline = Pipeline::builder()?
 //!     .name("target")
 //!     .dbscan(partition::DbscanParams { eps: 0.3, min_samples: 10 })?
-//!     .precondition(classify::SvmPreconditionLearner::new(classify::Params::fast())?)
+//!     .precondition(classify::SvmPreconditionLearner::new(classify::SvmLearnerParams::fast())?)
 //!     .build()?;
 //! let learned = pipeline.learn(&data)?;
 //!

@@ -92,8 +92,27 @@ impl PlanReport {
         start: Option<&State>,
         goal: &[Predicate],
     ) -> Self {
+        Self::for_goal_with(learned, planned, start, goal, &ImageParams::default())
+    }
+
+    /// [`PlanReport::for_goal`] with the images' prediction made with `images` (another
+    /// [`ImageKind`](crate::pipeline::images::ImageKind), more particles, another seed).
+    pub fn for_goal_with(
+        learned: &Learned,
+        planned: &GoalPlan,
+        start: Option<&State>,
+        goal: &[Predicate],
+        images: &ImageParams,
+    ) -> Self {
         let model = planned.model(learned);
-        let mut report = Self::build(model, &planned.problem, &planned.plan, start, Some(goal));
+        let mut report = Self::build(
+            model,
+            &planned.problem,
+            &planned.plan,
+            start,
+            Some(goal),
+            images,
+        );
         report.goal_operators = planned
             .reach
             .as_ref()
@@ -106,7 +125,7 @@ impl PlanReport {
     /// `start` when given, or else from the data's start states whose symbols are
     /// `problem.start`, and judges the final states by `problem.goal`'s symbols.
     pub fn new(learned: &Learned, problem: &Problem, plan: &Plan, start: Option<&State>) -> Self {
-        Self::build(learned, problem, plan, start, None)
+        Self::build(learned, problem, plan, start, None, &ImageParams::default())
     }
 
     fn build(
@@ -115,6 +134,7 @@ impl PlanReport {
         plan: &Plan,
         start: Option<&State>,
         goal: Option<&[Predicate]>,
+        images: &ImageParams,
     ) -> Self {
         let bound = learned.plan_bound(plan);
         let steps = plan
@@ -142,7 +162,7 @@ impl PlanReport {
             plan,
             start.map(std::slice::from_ref),
             goal,
-            &ImageParams::default(),
+            images,
         );
         let symbolic = learned
             .model

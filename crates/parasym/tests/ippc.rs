@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use planner::{Algorithm, Heuristic, Objective, Params, solve};
+use planner::{Algorithm, Heuristic, PlanObjective, PlannerParams, solve};
 
 fn task(file: &str) -> pamdp_core::Task {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -15,12 +15,12 @@ fn task(file: &str) -> pamdp_core::Task {
 }
 
 fn value(t: &pamdp_core::Task, algorithm: Algorithm, heuristic: Heuristic) -> f64 {
-    let params = Params {
+    let params = PlannerParams {
         algorithm,
         heuristic,
-        objective: Objective::Cost,
+        objective: PlanObjective::Cost,
         epsilon: 1e-4,
-        ..Params::default()
+        ..PlannerParams::default()
     };
     solve(t, &params).unwrap().value_s0()
 }
@@ -52,10 +52,10 @@ fn search_and_rescue_is_solved() {
     let vi = value(&t, Algorithm::ValueIteration, Heuristic::Zero);
     assert!(vi < 500.0);
     for h in [Heuristic::Zero, Heuristic::MinMin] {
-        let params = Params {
+        let params = PlannerParams {
             heuristic: h,
             epsilon: 1e-4,
-            ..Params::default()
+            ..PlannerParams::default()
         };
         let mut sol = solve(&t, &params).unwrap();
         assert!((sol.value_s0() - vi).abs() < 1e-3, "{h:?}");
@@ -74,10 +74,10 @@ fn search_and_rescue_is_solved() {
 fn tireworld_goal_probability_is_exact() {
     // Maxprob by value iteration: the policy's evaluated goal probability equals V(s0).
     let t = task("tireworld/p01.pddl");
-    let params = Params {
+    let params = PlannerParams {
         algorithm: Algorithm::ValueIteration,
-        objective: Objective::MaxProb,
-        ..Params::default()
+        objective: PlanObjective::MaxProb,
+        ..PlannerParams::default()
     };
     let mut sol = solve(&t, &params).unwrap();
     let p = sol.value_s0();

@@ -86,7 +86,9 @@ fn a_merger_after_the_scale_merges_the_symbols() {
         .unwrap()
         .auto()
         .unwrap()
-        .precondition(classify::SvmPreconditionLearner::new(classify::Params::fast()).unwrap())
+        .precondition(
+            classify::SvmPreconditionLearner::new(classify::SvmLearnerParams::fast()).unwrap(),
+        )
         .merger(Counting(calls.clone()))
         .build()
         .unwrap();
@@ -99,7 +101,9 @@ fn a_merger_after_the_scale_merges_the_symbols() {
         .unwrap()
         .auto()
         .unwrap()
-        .precondition(classify::SvmPreconditionLearner::new(classify::Params::fast()).unwrap())
+        .precondition(
+            classify::SvmPreconditionLearner::new(classify::SvmLearnerParams::fast()).unwrap(),
+        )
         .build()
         .unwrap()
         .learn(&data)

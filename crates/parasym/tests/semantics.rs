@@ -3,25 +3,25 @@
 //! state before the action.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use planner::{Algorithm, Objective, Params, solve};
+use planner::{Algorithm, PlanObjective, PlannerParams, solve};
 
 fn values(text: &str) -> (f64, f64) {
     let (d, p) = ppddl::select(ppddl::parse_str(text, "test.pddl").unwrap(), None).unwrap();
     let task = ppddl::ground(&d, &p).unwrap();
-    let cost = Params {
+    let cost = PlannerParams {
         epsilon: 1e-9,
-        ..Params::default()
+        ..PlannerParams::default()
     };
-    let vi = Params {
+    let vi = PlannerParams {
         algorithm: Algorithm::ValueIteration,
         ..cost.clone()
     };
     let v = solve(&task, &cost).unwrap().value_s0();
     let v_vi = solve(&task, &vi).unwrap().value_s0();
     assert!((v - v_vi).abs() < 1e-6, "LRTDP {v} vs VI {v_vi}");
-    let mp = Params {
-        objective: Objective::MaxProb,
-        ..Params::default()
+    let mp = PlannerParams {
+        objective: PlanObjective::MaxProb,
+        ..PlannerParams::default()
     };
     (v, solve(&task, &mp).unwrap().value_s0())
 }

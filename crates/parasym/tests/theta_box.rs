@@ -103,7 +103,9 @@ fn pipeline(seed: u64) -> parasym::pipeline::Pipeline {
             min_samples: 10,
         })
         .unwrap()
-        .precondition(classify::SvmPreconditionLearner::new(classify::Params::fast()).unwrap())
+        .precondition(
+            classify::SvmPreconditionLearner::new(classify::SvmLearnerParams::fast()).unwrap(),
+        )
         .seed(seed)
         .build()
         .unwrap()

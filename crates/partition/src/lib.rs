@@ -28,6 +28,10 @@
 //! - [`Cells`] — where each skill's initiation set ends on each variable, from the states
 //!   where it ran and failed ([`initiation_thresholds`]), and [`refine_outcomes`], which splits
 //!   an outcome whose next states straddle such a bound ([`cells`]).
+//! - [`scale`] — the clustering scale chosen from a [`Dataset`](pamdp_core::Dataset): each
+//!   variable's resolution ([`resolution()`] over its values, [`scale::resolutions`]), the data
+//!   in those units, and the partitioner and start-state DBSCAN at ε = 1, with a smaller
+//!   minimum for a rarely run skill ([`scale::Scale`]).
 //!
 //! Every algorithm takes a `Params` struct with the paper's defaults, validated by `check()`.
 //!
@@ -95,6 +99,7 @@ pub mod partitioner;
 pub mod pieces;
 pub mod regression;
 pub mod resolution;
+pub mod scale;
 
 pub use cells::{
     CellParams, Cells, RunRegion, initiation_thresholds, refine_outcomes, spread, value_range,

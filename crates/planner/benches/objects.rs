@@ -9,7 +9,7 @@
 #![allow(clippy::expect_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use planner::{Params, solve};
+use planner::{PlannerParams, solve};
 
 const OBJECTS: usize = 200_000;
 
@@ -63,7 +63,7 @@ fn bench(c: &mut Criterion) {
             let (d, p) = ppddl::select(defs, None).expect("selects");
             let task = ppddl::ground(&d, &p).expect("grounds");
             drop((d, p));
-            let mut sol = solve(&task, &Params::default()).expect("solves");
+            let mut sol = solve(&task, &PlannerParams::default()).expect("solves");
             let eval = sol.evaluate();
             assert!((eval.goal_probability - 1.0).abs() < 1e-6);
             task.atoms.len()

@@ -5,7 +5,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pamdp_core::task::{Action, Condition, Effect, Lit, Task};
-use planner::{Algorithm, Heuristic, Params, solve};
+use planner::{Algorithm, Heuristic, PlannerParams, solve};
 
 const CELLS: u32 = 2000;
 
@@ -59,10 +59,10 @@ fn bench(c: &mut Criterion) {
             Heuristic::Zero,
         ),
     ] {
-        let params = Params {
+        let params = PlannerParams {
             algorithm,
             heuristic,
-            ..Params::default()
+            ..PlannerParams::default()
         };
         group.bench_function(name, |b| {
             b.iter(|| {

@@ -12,7 +12,7 @@
 //!
 //! ```
 //! use pamdp_core::task::{Action, Condition, Effect, Lit, Task};
-//! use planner::{solve, Objective, Params};
+//! use planner::{solve, PlanObjective, PlannerParams};
 //!
 //! // `try` reaches the goal with probability 1/2 and otherwise changes nothing: the expected
 //! // number of tries is 2.
@@ -30,13 +30,13 @@
 //!     goal_reward: None,
 //!     metric: None,
 //! };
-//! let mut sol = solve(&task, &Params::default())?;
+//! let mut sol = solve(&task, &PlannerParams::default())?;
 //! assert!((sol.value_s0() - 2.0).abs() < 1e-2);
 //! let eval = sol.evaluate();
 //! assert!((eval.goal_probability - 1.0).abs() < 1e-9);
 //! assert!((eval.expected_cost - 2.0).abs() < 1e-9);
 //!
-//! let params = Params { objective: Objective::MaxProb, ..Params::default() };
+//! let params = PlannerParams { objective: PlanObjective::MaxProb, ..PlannerParams::default() };
 //! assert!((solve(&task, &params)?.evaluate().goal_probability - 1.0).abs() < 1e-9);
 //! # Ok::<(), planner::Error>(())
 //! ```
@@ -46,18 +46,18 @@ pub mod error;
 pub mod eval;
 pub mod graph;
 pub mod heuristic;
+pub mod model_planner;
 pub mod params;
 pub mod report;
 pub mod solve;
 pub mod store;
-pub mod symbolic;
 #[cfg(test)]
 mod test_tasks;
 
 pub use error::{Error, Result};
 pub use eval::{Evaluation, Simulation};
 pub use heuristic::Heuristic;
-pub use params::{Algorithm, Objective, Params};
+pub use model_planner::{SymbolicPlanner, cautious_model, model_task, wilson_lower};
+pub use params::{Algorithm, PlanObjective, PlannerParams};
 pub use report::Report;
 pub use solve::{Solution, Stats, clamp_probability, solve};
-pub use symbolic::{SymbolicPlanner, cautious_model, model_task, wilson_lower};

@@ -6,10 +6,10 @@ use crate::{Error, Heuristic, Result};
 
 /// What the planner optimizes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Objective {
+pub enum PlanObjective {
     /// Maximize the probability of reaching the goal (the paper's skill-optimal plan), ties
     /// broken by fewest expected steps. Always solved by value iteration over the reachable
-    /// states, whatever [`Params::algorithm`] says: trial-based search with an optimistic
+    /// states, whatever [`PlannerParams::algorithm`] says: trial-based search with an optimistic
     /// heuristic labels zero-cost loops solved (a step cost small enough not to change the
     /// probabilities is below any useful ε), so it would be unsound here.
     MaxProb,
@@ -19,12 +19,12 @@ pub enum Objective {
     Cost,
 }
 
-impl std::str::FromStr for Objective {
+impl std::str::FromStr for PlanObjective {
     type Err = String;
     fn from_str(s: &str) -> std::result::Result<Self, String> {
         match s {
-            "maxprob" => Ok(Objective::MaxProb),
-            "cost" => Ok(Objective::Cost),
+            "maxprob" => Ok(PlanObjective::MaxProb),
+            "cost" => Ok(PlanObjective::Cost),
             _ => Err(format!("unknown objective `{s}` (maxprob or cost)")),
         }
     }
@@ -57,14 +57,14 @@ impl std::str::FromStr for Algorithm {
 /// Planner settings. The defaults are mini-gpt's as the paper used it: LRTDP, ε = 0.001, unit
 /// cost, dead end 500.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Params {
+pub struct PlannerParams {
     /// The algorithm for the cost objective (default LRTDP); maxprob always uses value
     /// iteration.
     pub algorithm: Algorithm,
     /// The heuristic (default zero).
     pub heuristic: Heuristic,
     /// The objective (default cost).
-    pub objective: Objective,
+    pub objective: PlanObjective,
     /// Residual below which a state counts as converged (default 0.001).
     pub epsilon: f64,
     /// Residual at which value iteration stops (default 1e-9).
@@ -79,12 +79,12 @@ pub struct Params {
     pub seed: u64,
 }
 
-impl Default for Params {
+impl Default for PlannerParams {
     fn default() -> Self {
         Self {
             algorithm: Algorithm::Lrtdp,
             heuristic: Heuristic::Zero,
-            objective: Objective::Cost,
+            objective: PlanObjective::Cost,
             epsilon: 1e-3,
             vi_epsilon: 1e-9,
             dead_end: 500.0,
@@ -95,7 +95,7 @@ impl Default for Params {
     }
 }
 
-impl Params {
+impl PlannerParams {
     /// Validates the settings.
     ///
     /// # Errors
@@ -123,8 +123,8 @@ impl Params {
     /// The cost of one action and the value of giving up, for the trial-based algorithms.
     pub(crate) fn costs(&self) -> (f64, f64) {
         match self.objective {
-            Objective::Cost => (1.0, self.dead_end),
-            Objective::MaxProb => (0.0, 1.0),
+            PlanObjective::Cost => (1.0, self.dead_end),
+            PlanObjective::MaxProb => (0.0, 1.0),
         }
     }
 }

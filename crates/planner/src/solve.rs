@@ -7,7 +7,7 @@ use rand::RngExt;
 
 use crate::graph::Graph;
 use crate::heuristic::{DEAD, Heuristic, MinMin};
-use crate::params::{Algorithm, Objective, Params};
+use crate::params::{Algorithm, PlanObjective, PlannerParams};
 use crate::{Error, Result};
 
 /// The most expected steps the maxprob tie-breaking of value iteration considers.
@@ -60,7 +60,7 @@ pub struct Solution<'t> {
     /// For value iteration under maxprob: per entry (of all states), whether it keeps the
     /// goal probability.
     pub(crate) allowed: Option<Vec<bool>>,
-    pub(crate) params: Params,
+    pub(crate) params: PlannerParams,
     pub(crate) heuristic: MinMin,
     pub(crate) seen: usize,
     pub(crate) iterations: u64,
@@ -71,7 +71,7 @@ pub struct Solution<'t> {
 /// # Errors
 /// [`Error::Params`] for bad settings, [`Error::TooManyStates`] beyond `max_states`,
 /// [`Error::NotConverged`] when `max_trials` run out.
-pub fn solve<'t>(task: &'t Task, params: &Params) -> Result<Solution<'t>> {
+pub fn solve<'t>(task: &'t Task, params: &PlannerParams) -> Result<Solution<'t>> {
     params.check()?;
     let _span =
         tracing::info_span!("solve", task = %task.name, algorithm = ?params.algorithm).entered();
@@ -88,7 +88,7 @@ pub fn solve<'t>(task: &'t Task, params: &Params) -> Result<Solution<'t>> {
         iterations: 0,
     };
     match params.algorithm {
-        _ if params.objective == Objective::MaxProb => sol.value_iteration()?,
+        _ if params.objective == PlanObjective::MaxProb => sol.value_iteration()?,
         Algorithm::Lrtdp => sol.lrtdp()?,
         Algorithm::Rtdp => sol.rtdp()?,
         Algorithm::ValueIteration => sol.value_iteration()?,
@@ -103,7 +103,7 @@ impl<'t> Solution<'t> {
     }
 
     /// The settings used.
-    pub fn params(&self) -> &Params {
+    pub fn params(&self) -> &PlannerParams {
         &self.params
     }
 
@@ -112,8 +112,8 @@ impl<'t> Solution<'t> {
     pub fn value_s0(&self) -> f64 {
         match (&self.goal_prob, self.params.objective) {
             (Some(p), _) => clamp_probability(p[0]),
-            (None, Objective::MaxProb) => clamp_probability(1.0 - self.value[0]),
-            (None, Objective::Cost) => self.value[0],
+            (None, PlanObjective::MaxProb) => clamp_probability(1.0 - self.value[0]),
+            (None, PlanObjective::Cost) => self.value[0],
         }
     }
 
@@ -464,7 +464,7 @@ impl<'t> Solution<'t> {
         let n = self.graph.len();
         self.seen = n;
         match self.params.objective {
-            Objective::Cost => {
+            PlanObjective::Cost => {
                 let cap = self.params.dead_end;
                 self.value = (0..n as u32)
                     .map(|s| {
@@ -480,7 +480,7 @@ impl<'t> Solution<'t> {
                 self.solved = vec![true; n];
                 self.sweeps(1.0, cap, None);
             }
-            Objective::MaxProb => {
+            PlanObjective::MaxProb => {
                 // Phase 1: the exact goal probability, from below (the least fixed point).
                 let mut p: Vec<f64> = (0..n as u32)
                     .map(|s| if self.graph.is_goal(s) { 1.0 } else { 0.0 })
@@ -642,11 +642,11 @@ mod tests {
 
     /// The value iteration of [`Solution::value_iteration`] backing up every entry of every
     /// state: the goal probabilities, then the costs.
-    fn plain(task: &Task, params: &Params) -> (Vec<f64>, Vec<f64>) {
+    fn plain(task: &Task, params: &PlannerParams) -> (Vec<f64>, Vec<f64>) {
         let sol = solve(
             task,
-            &Params {
-                objective: Objective::Cost,
+            &PlannerParams {
+                objective: PlanObjective::Cost,
                 ..params.clone()
             },
         )
@@ -711,7 +711,7 @@ mod tests {
     }
 
     /// The cost objective's value iteration backing up every entry of every state.
-    fn plain_cost(task: &Task, params: &Params) -> Vec<f64> {
+    fn plain_cost(task: &Task, params: &PlannerParams) -> Vec<f64> {
         let sol = solve(task, params).unwrap();
         let n = sol.graph.len();
         let cap = params.dead_end;
@@ -784,17 +784,17 @@ mod tests {
         /// backup is no lower than the best so far, change no value.
         #[test]
         fn settled_backups_give_the_values_of_full_ones(task in arb_task()) {
-            let params = Params {
-                objective: Objective::MaxProb,
+            let params = PlannerParams {
+                objective: PlanObjective::MaxProb,
                 algorithm: Algorithm::ValueIteration,
-                ..Params::default()
+                ..PlannerParams::default()
             };
             let sol = solve(&task, &params).unwrap();
             let (p, v) = plain(&task, &params);
             let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
             prop_assert_eq!(bits(sol.goal_prob.as_deref().unwrap()), bits(&p));
             prop_assert_eq!(bits(&sol.value), bits(&v));
-            let cost = Params { objective: Objective::Cost, ..params };
+            let cost = PlannerParams { objective: PlanObjective::Cost, ..params };
             prop_assert_eq!(bits(&solve(&task, &cost).unwrap().value), bits(&plain_cost(&task, &cost)));
         }
     }

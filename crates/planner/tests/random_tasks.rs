@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use pamdp_core::task::{Action, Condition, Effect, Lit, Task};
-use planner::{Algorithm, Heuristic, Objective, Params, solve};
+use planner::{Algorithm, Heuristic, PlanObjective, PlannerParams, solve};
 use proptest::prelude::*;
 
 const ATOMS: u32 = 4;
@@ -58,13 +58,13 @@ fn arb_task() -> impl Strategy<Value = Task> {
     })
 }
 
-fn params(algorithm: Algorithm, heuristic: Heuristic, objective: Objective) -> Params {
-    Params {
+fn params(algorithm: Algorithm, heuristic: Heuristic, objective: PlanObjective) -> PlannerParams {
+    PlannerParams {
         algorithm,
         heuristic,
         objective,
         epsilon: 1e-7,
-        ..Params::default()
+        ..PlannerParams::default()
     }
 }
 
@@ -73,12 +73,13 @@ proptest! {
 
     #[test]
     fn trial_based_algorithms_agree_with_value_iteration(task in arb_task()) {
-        let vi = solve(&task, &params(Algorithm::ValueIteration, Heuristic::Zero, Objective::Cost))
+        let vi_params = params(Algorithm::ValueIteration, Heuristic::Zero, PlanObjective::Cost);
+        let vi = solve(&task, &vi_params)
             .unwrap()
             .value_s0();
         for alg in [Algorithm::Lrtdp, Algorithm::Rtdp] {
             for h in [Heuristic::Zero, Heuristic::MinMin] {
-                let mut sol = solve(&task, &params(alg, h, Objective::Cost)).unwrap();
+                let mut sol = solve(&task, &params(alg, h, PlanObjective::Cost)).unwrap();
                 let v = sol.value_s0();
                 prop_assert!((v - vi).abs() < 1e-3, "{alg:?} {h:?}: {v} vs {vi}");
                 let e = sol.evaluate();
@@ -90,12 +91,15 @@ proptest! {
 
     #[test]
     fn maxprob_is_at_least_the_cost_policys_goal_probability(task in arb_task()) {
-        let mut mp = solve(&task, &params(Algorithm::ValueIteration, Heuristic::Zero, Objective::MaxProb)).unwrap();
+        let mp_params = params(Algorithm::ValueIteration, Heuristic::Zero, PlanObjective::MaxProb);
+        let mut mp = solve(&task, &mp_params).unwrap();
         let best = mp.value_s0();
         prop_assert!((mp.evaluate().goal_probability - best).abs() < 1e-6);
-        let mut cost = solve(&task, &params(Algorithm::Lrtdp, Heuristic::Zero, Objective::Cost)).unwrap();
+        let cost_params = params(Algorithm::Lrtdp, Heuristic::Zero, PlanObjective::Cost);
+        let mut cost = solve(&task, &cost_params).unwrap();
         prop_assert!(cost.evaluate().goal_probability <= best + 1e-6);
-        let mut lr = solve(&task, &params(Algorithm::Lrtdp, Heuristic::MinMin, Objective::MaxProb)).unwrap();
+        let lr_params = params(Algorithm::Lrtdp, Heuristic::MinMin, PlanObjective::MaxProb);
+        let mut lr = solve(&task, &lr_params).unwrap();
         prop_assert!((lr.evaluate().goal_probability - best).abs() < 1e-3);
     }
 }

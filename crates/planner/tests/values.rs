@@ -7,7 +7,7 @@ use pamdp_core::{
     Literal, Operator, Outcome, Planner as _, Probability, Problem, SkillId, Symbol, SymbolId,
     SymbolKind, SymbolicModel, ThetaRange,
 };
-use planner::{Algorithm, Error, Heuristic, Objective, Params, SymbolicPlanner, solve};
+use planner::{Algorithm, Error, Heuristic, PlanObjective, PlannerParams, SymbolicPlanner, solve};
 
 fn action(name: &str, pre: Vec<Lit>, effect: Effect) -> Action {
     Action {
@@ -46,13 +46,13 @@ fn task() -> Task {
     }
 }
 
-fn params(algorithm: Algorithm, heuristic: Heuristic, objective: Objective) -> Params {
-    Params {
+fn params(algorithm: Algorithm, heuristic: Heuristic, objective: PlanObjective) -> PlannerParams {
+    PlannerParams {
         algorithm,
         heuristic,
         objective,
         epsilon: 1e-6,
-        ..Params::default()
+        ..PlannerParams::default()
     }
 }
 
@@ -62,7 +62,7 @@ fn cost_objective_matches_hand_computation() {
     let t = task();
     for alg in [Algorithm::Lrtdp, Algorithm::Rtdp, Algorithm::ValueIteration] {
         for h in [Heuristic::Zero, Heuristic::MinMin] {
-            let mut sol = solve(&t, &params(alg, h, Objective::Cost)).unwrap();
+            let mut sol = solve(&t, &params(alg, h, PlanObjective::Cost)).unwrap();
             assert!(
                 (sol.value_s0() - (1.0 / 0.9 + 1.0)).abs() < 1e-4,
                 "{alg:?} {h:?}"
@@ -86,7 +86,7 @@ fn a_dead_end_costs_its_penalty() {
     t.actions.remove(1); // only the risky action is left
     let mut sol = solve(
         &t,
-        &params(Algorithm::Lrtdp, Heuristic::Zero, Objective::Cost),
+        &params(Algorithm::Lrtdp, Heuristic::Zero, PlanObjective::Cost),
     )
     .unwrap();
     assert!((sol.value_s0() - 251.0).abs() < 1e-6);
@@ -98,7 +98,7 @@ fn a_dead_end_costs_its_penalty() {
         &params(
             Algorithm::ValueIteration,
             Heuristic::Zero,
-            Objective::MaxProb,
+            PlanObjective::MaxProb,
         ),
     )
     .unwrap();
@@ -110,7 +110,7 @@ fn a_dead_end_costs_its_penalty() {
 fn maxprob_prefers_certainty_over_speed() {
     let t = task();
     for alg in [Algorithm::Lrtdp, Algorithm::ValueIteration] {
-        let mut sol = solve(&t, &params(alg, Heuristic::Zero, Objective::MaxProb)).unwrap();
+        let mut sol = solve(&t, &params(alg, Heuristic::Zero, PlanObjective::MaxProb)).unwrap();
         assert!(
             (sol.evaluate().goal_probability - 1.0).abs() < 1e-9,
             "{alg:?}"
@@ -128,7 +128,7 @@ fn simulation_is_seeded_and_agrees_with_evaluation() {
     t.actions.remove(1);
     let mut sol = solve(
         &t,
-        &params(Algorithm::Lrtdp, Heuristic::Zero, Objective::Cost),
+        &params(Algorithm::Lrtdp, Heuristic::Zero, PlanObjective::Cost),
     )
     .unwrap();
     let a = sol.simulate(2000, 100, 5);
@@ -145,13 +145,17 @@ fn min_min_is_admissible() {
     let t = task();
     let vi = solve(
         &t,
-        &params(Algorithm::ValueIteration, Heuristic::Zero, Objective::Cost),
+        &params(
+            Algorithm::ValueIteration,
+            Heuristic::Zero,
+            PlanObjective::Cost,
+        ),
     )
     .unwrap()
     .value_s0();
     let mm = solve(
         &t,
-        &params(Algorithm::Lrtdp, Heuristic::MinMin, Objective::Cost),
+        &params(Algorithm::Lrtdp, Heuristic::MinMin, PlanObjective::Cost),
     )
     .unwrap()
     .value_s0();
@@ -163,38 +167,38 @@ fn min_min_is_admissible() {
 fn bad_params_are_refused() {
     let t = task();
     let bad = [
-        Params {
+        PlannerParams {
             epsilon: 0.0,
-            ..Params::default()
+            ..PlannerParams::default()
         },
-        Params {
+        PlannerParams {
             epsilon: f64::NAN,
-            ..Params::default()
+            ..PlannerParams::default()
         },
-        Params {
+        PlannerParams {
             dead_end: -1.0,
-            ..Params::default()
+            ..PlannerParams::default()
         },
-        Params {
+        PlannerParams {
             vi_epsilon: 0.0,
-            ..Params::default()
+            ..PlannerParams::default()
         },
-        Params {
+        PlannerParams {
             max_states: 0,
-            ..Params::default()
+            ..PlannerParams::default()
         },
-        Params {
+        PlannerParams {
             max_trials: 0,
-            ..Params::default()
+            ..PlannerParams::default()
         },
     ];
     for p in bad {
         assert!(matches!(solve(&t, &p), Err(Error::Params { .. })), "{p:?}");
     }
-    let tiny = Params {
+    let tiny = PlannerParams {
         max_states: 2,
         algorithm: Algorithm::ValueIteration,
-        ..Params::default()
+        ..PlannerParams::default()
     };
     assert!(matches!(solve(&t, &tiny), Err(Error::TooManyStates { .. })));
 }
@@ -306,10 +310,10 @@ fn the_symbolic_planner_returns_the_most_likely_skill_plan() {
 #[test]
 fn running_out_of_trials_is_an_error() {
     let t = task();
-    let p = Params {
+    let p = PlannerParams {
         max_trials: 1,
         epsilon: 1e-9,
-        ..Params::default()
+        ..PlannerParams::default()
     };
     assert!(matches!(
         solve(&t, &p),
@@ -344,7 +348,7 @@ fn most_likely_plan_skips_retries_of_unlikely_successes() {
         metric: None,
     };
     for alg in [Algorithm::Lrtdp, Algorithm::ValueIteration] {
-        let mut sol = solve(&t, &params(alg, Heuristic::Zero, Objective::Cost)).unwrap();
+        let mut sol = solve(&t, &params(alg, Heuristic::Zero, PlanObjective::Cost)).unwrap();
         // Expected cost: 1/0.3 + 1/0.4.
         assert!(
             (sol.value_s0() - (1.0 / 0.3 + 1.0 / 0.4)).abs() < 1e-4,
@@ -415,9 +419,9 @@ fn goal_probabilities_stay_in_the_unit_interval_despite_rounding() {
         for distinct in [false, true] {
             let t = chain(300, &ps, distinct);
             for (algorithm, objective) in [
-                (Algorithm::ValueIteration, Objective::MaxProb),
-                (Algorithm::ValueIteration, Objective::Cost),
-                (Algorithm::Lrtdp, Objective::Cost),
+                (Algorithm::ValueIteration, PlanObjective::MaxProb),
+                (Algorithm::ValueIteration, PlanObjective::Cost),
+                (Algorithm::Lrtdp, PlanObjective::Cost),
             ] {
                 let p = params(algorithm, Heuristic::Zero, objective);
                 let mut sol = solve(&t, &p).unwrap();
@@ -425,7 +429,7 @@ fn goal_probabilities_stay_in_the_unit_interval_despite_rounding() {
                 assert!(e.goal_probability <= 1.0, "{ps:?} {distinct}: {e:?}");
                 assert!(e.goal_probability >= 1.0 - 1e-9, "{ps:?} {distinct}: {e:?}");
                 assert!((e.expected_cost - 300.0).abs() < 1e-6, "{e:?}");
-                if objective == Objective::MaxProb {
+                if objective == PlanObjective::MaxProb {
                     let v = sol.value_s0();
                     assert!((1.0 - 1e-9..=1.0).contains(&v), "{ps:?} {distinct}: {v}");
                 }
@@ -483,7 +487,11 @@ fn value_iteration_solves_self_loops_in_one_backup() {
     // carry values back along the chain (one link a sweep, from the start's end), instead of
     // halving each state's residual about 30 times to reach ε = 1e-9.
     let n = 40;
-    let p = params(Algorithm::ValueIteration, Heuristic::Zero, Objective::Cost);
+    let p = params(
+        Algorithm::ValueIteration,
+        Heuristic::Zero,
+        PlanObjective::Cost,
+    );
     let task = coin_chain(n, false);
     let mut sol = solve(&task, &p).unwrap();
     assert!(
@@ -498,18 +506,22 @@ fn value_iteration_solves_self_loops_in_one_backup() {
     let p = params(
         Algorithm::ValueIteration,
         Heuristic::Zero,
-        Objective::MaxProb,
+        PlanObjective::MaxProb,
     );
     assert!((solve(&task, &p).unwrap().value_s0() - 1.0).abs() < 1e-12);
 
     // A miss back to the start: 2^(n+1) − 2 expected steps for n links, by value iteration
     // and by LRTDP alike.
     let back = coin_chain(6, true);
-    let p = params(Algorithm::ValueIteration, Heuristic::Zero, Objective::Cost);
+    let p = params(
+        Algorithm::ValueIteration,
+        Heuristic::Zero,
+        PlanObjective::Cost,
+    );
     let vi = solve(&back, &p).unwrap().value_s0();
     let lrtdp = solve(
         &back,
-        &params(Algorithm::Lrtdp, Heuristic::Zero, Objective::Cost),
+        &params(Algorithm::Lrtdp, Heuristic::Zero, PlanObjective::Cost),
     )
     .unwrap()
     .value_s0();
@@ -561,7 +573,7 @@ fn the_most_probable_path_searches_every_action_not_the_policys_gamble() {
             .collect()
     };
     for alg in [Algorithm::ValueIteration, Algorithm::Lrtdp] {
-        let mut sol = solve(&t, &params(alg, Heuristic::Zero, Objective::MaxProb)).unwrap();
+        let mut sol = solve(&t, &params(alg, Heuristic::Zero, PlanObjective::MaxProb)).unwrap();
         assert!((sol.value_s0() - 1.0).abs() < 1e-9, "{alg:?}");
         assert_eq!(names(sol.most_likely_plan(10)), ["(gamble)"], "{alg:?}");
         let path = sol.most_probable_path(10).unwrap();

@@ -43,16 +43,16 @@
 pub mod ast;
 pub mod check;
 pub mod error;
+pub mod export;
 pub mod ground;
 pub mod parse;
 pub mod sexp;
-pub mod symbolic;
 pub mod write;
 
 pub use ast::{Definition, Domain, ProblemDef};
 pub use check::check;
 pub use error::{Error, Result};
+pub use export::{format_probabilities, write_domain, write_problem};
 pub use ground::ground;
 pub use parse::{load, parse_file, parse_str, select};
-pub use symbolic::{format_probabilities, write_domain, write_problem};
 pub use write::{domain_text, problem_text};

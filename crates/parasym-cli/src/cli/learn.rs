@@ -58,6 +58,12 @@ pub struct LearnArgs {
     /// bound is at most ε. In (0, 1]. Default 0.01.
     #[arg(long)]
     pub theta_eps: Option<f64>,
+    /// How Θ is cut into ranges before option partitioning (docs/guide.md, "Choosing
+    /// settings"): `effect-clusters` (the default: where the dominant effect cluster changes
+    /// along θ) or `regression` (at the ranges regression clustering of the changed variables
+    /// on θ finds, for effects that vary smoothly with θ).
+    #[arg(long, value_enum)]
+    pub partition_cut: Option<PartitionCut>,
     /// The domain's name in PPDDL.
     #[arg(long, default_value = "learned")]
     pub name: String,
@@ -87,6 +93,7 @@ pub fn pipeline(args: &LearnArgs) -> anyhow::Result<Pipeline> {
         fast: args.fast,
         cuts: args.cuts,
         theta_epsilon: args.theta_eps,
+        partition_cut: args.partition_cut.map(PartitionCut::method),
     };
     Ok(args
         .preset
@@ -94,6 +101,24 @@ pub fn pipeline(args: &LearnArgs) -> anyhow::Result<Pipeline> {
         .name(&args.name)
         .seed(args.seed)
         .build()?)
+}
+
+/// `--partition-cut` of `parasym learn`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PartitionCut {
+    /// Where the dominant effect cluster changes along θ.
+    EffectClusters,
+    /// At the ranges regression clustering finds.
+    Regression,
+}
+
+impl PartitionCut {
+    fn method(self) -> parasym::pipeline::CutMethod {
+        match self {
+            Self::EffectClusters => parasym::pipeline::CutMethod::EffectClusters,
+            Self::Regression => parasym::pipeline::CutMethod::Regression,
+        }
+    }
 }
 
 /// Reads `--cuts`.

@@ -29,6 +29,33 @@ pub struct PlanArgs {
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// The conditional density the prediction from the images draws each step's next state
+    /// from (docs/guide.md, "Images"): `nearest` (the default: one of the 10 tries that started
+    /// nearest) or `theta-kernel` (the θ-conditional KDE of the tries in the same symbols).
+    #[arg(long, value_enum, default_value_t = ImageChoice::Nearest)]
+    pub image: ImageChoice,
+}
+
+/// `--image` of `parasym plan`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ImageChoice {
+    /// One of the nearest tries.
+    Nearest,
+    /// The θ-conditional kernel density.
+    ThetaKernel,
+}
+
+impl ImageChoice {
+    fn params(self) -> parasym::pipeline::images::ImageParams {
+        use parasym::pipeline::images::{ImageKind, ImageParams};
+        ImageParams {
+            kind: match self {
+                Self::Nearest => ImageKind::Nearest,
+                Self::ThetaKernel => ImageKind::ThetaKernel,
+            },
+            ..ImageParams::default()
+        }
+    }
 }
 
 /// Runs `parasym plan`.
@@ -93,8 +120,13 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<()> {
             problem,
         )?)?;
     }
-    let report =
-        parasym::report::PlanReport::for_goal(&learned, &planned, start_state.as_ref(), &goal);
+    let report = parasym::report::PlanReport::for_goal_with(
+        &learned,
+        &planned,
+        start_state.as_ref(),
+        &goal,
+        &args.image.params(),
+    );
     let text = if args.json {
         // The report's own order (its first number the printed plan's prediction), then the
         // time.

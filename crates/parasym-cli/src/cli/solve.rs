@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 use clap::Args;
-use planner::{Algorithm, Heuristic, Objective, Params};
+use planner::{Algorithm, Heuristic, PlanObjective, PlannerParams};
 
 /// Arguments of `parasym solve`.
 #[derive(Debug, Args)]
@@ -21,7 +21,7 @@ pub struct SolveArgs {
     pub heuristic: Heuristic,
     /// maxprob or cost (unit cost, dead end 500).
     #[arg(long, default_value = "cost")]
-    pub objective: Objective,
+    pub objective: PlanObjective,
     /// lrtdp, rtdp or vi (for the cost objective; maxprob always uses value iteration).
     #[arg(long, default_value = "lrtdp")]
     pub algorithm: Algorithm,
@@ -68,13 +68,13 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
     // The parsed files are not needed once grounded; free them before planning.
     drop((domain, problem));
     let ground_seconds = t0.elapsed().as_secs_f64();
-    let params = Params {
+    let params = PlannerParams {
         algorithm: args.algorithm,
         heuristic: args.heuristic,
         objective: args.objective,
         epsilon: args.epsilon,
         seed: args.seed,
-        ..Params::default()
+        ..PlannerParams::default()
     };
     let t1 = Instant::now();
     let mut sol = planner::solve(&task, &params)?;

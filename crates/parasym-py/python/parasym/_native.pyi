@@ -103,7 +103,12 @@ class Plan:
     def __len__(self) -> int: ...
 
 class Model:
-    def plan(self, goals: Sequence[str], start: Optional[npt.ArrayLike] = None) -> Plan: ...
+    def plan(
+        self,
+        goals: Sequence[str],
+        start: Optional[npt.ArrayLike] = None,
+        image: str = "nearest",
+    ) -> Plan: ...
     def save(self, path: _Path) -> None: ...
     @staticmethod
     def load(path: _Path) -> Model: ...
@@ -138,6 +143,7 @@ def learn(
     cuts: Literal["both", "pairs", "outcomes", "none"] = "both",
     keep_outliers: bool = False,
     theta_eps: Optional[float] = None,
+    partition_cut: Optional[str] = None,
 ) -> Model: ...
 
 def solve(

@@ -13,7 +13,6 @@
 pub mod execute;
 pub mod goal;
 mod learn;
-pub mod operators;
 pub mod preset;
 pub mod reach;
 pub mod subgoal;
@@ -31,9 +30,10 @@ pub use self::preset::{Overrides, Preset};
 pub use self::symbols::SymbolGrounding;
 pub use self::theta::{BoostedThetaSearch, ThetaChoice, ThetaSearch};
 pub use density::{KsMerger, SituationMerger};
-pub use density::{factors, images, symbols};
+pub use density::{factors, images, operators, symbols};
 pub use intersect::cuts::{CutParams, Cuts};
 pub use pamdp_core::SymbolMerger;
+pub use partition::CutMethod;
 
 /// What can go wrong while learning or using a symbolic model.
 #[derive(Debug, thiserror::Error)]
@@ -84,6 +84,17 @@ impl From<density::SymbolError> for Error {
     }
 }
 
+/// Building operators fails as it did as a stage of `learn`: a setting out of its domain as
+/// [`Error::Params`], with the same message.
+impl From<density::OperatorError> for Error {
+    fn from(e: density::OperatorError) -> Self {
+        match e {
+            density::OperatorError::Params(m) => Self::Params(m),
+            e => Self::stage_failed(Stage::Operators, "building operators", e),
+        }
+    }
+}
+
 impl Error {
     /// [`Error::StageFailed`]: `stage` failed while doing `context` with `source`.
     pub fn stage_failed(
@@ -118,8 +129,10 @@ pub enum Stage {
     /// A precondition classifier per partition.
     Preconditions,
     /// Partitions cut where the next partition's precondition, or their own outcome, changes
-    /// with θ.
-    Intersection,
+    /// with θ (the cuts of `learn/cuts.rs`, from `intersect`'s pair and outcome cuts). Named
+    /// `intersection` in reports and serialized forms.
+    #[serde(rename = "intersection")]
+    ThetaCuts,
     /// Effect sets grounded and merged into symbols.
     Effects,
     /// Per partition, the θ range its operators carry.
@@ -133,7 +146,7 @@ impl Stage {
     pub const ALL: [Self; 6] = [
         Self::Partition,
         Self::Preconditions,
-        Self::Intersection,
+        Self::ThetaCuts,
         Self::Effects,
         Self::ThetaSearch,
         Self::Operators,
@@ -145,7 +158,7 @@ impl Stage {
         match self {
             Self::Partition => "partition",
             Self::Preconditions => "preconditions",
-            Self::Intersection => "intersection",
+            Self::ThetaCuts => "intersection",
             Self::Effects => "effects",
             Self::ThetaSearch => "theta_search",
             Self::Operators => "operators",
@@ -192,6 +205,15 @@ pub struct AutoScale {
     /// per-variable scale changes, then merges the symbols. Default `false`.
     #[serde(default)]
     pub own_merger: bool,
+    /// How Θ is cut into ranges before option partitioning ([`CutMethod`]):
+    /// where the dominant effect cluster changes (the default) or at the ranges regression
+    /// clustering finds (`docs/guide.md`, "Choosing settings", says when that helps).
+    #[serde(default = "effect_clusters")]
+    pub cut: CutMethod,
+}
+
+fn effect_clusters() -> CutMethod {
+    CutMethod::EffectClusters
 }
 
 impl Default for AutoScale {
@@ -200,6 +222,7 @@ impl Default for AutoScale {
             min_samples: 5,
             rule: partition::ResolutionParams::default(),
             own_merger: false,
+            cut: effect_clusters(),
         }
     }
 }
@@ -336,8 +359,9 @@ impl Pipeline {
         let partitioner = partition::PartitionParams::catapult()
             .check()
             .map_err(|e| Error::Params(format!("partition: {e}")))?;
-        let precondition = classify::SvmPreconditionLearner::new(classify::Params::default())
-            .map_err(|e| Error::Params(format!("classify: {e}")))?;
+        let precondition =
+            classify::SvmPreconditionLearner::new(classify::SvmLearnerParams::default())
+                .map_err(|e| Error::Params(format!("classify: {e}")))?;
         Ok(PipelineBuilder {
             pipe: Pipeline {
                 name: "parasym".into(),
@@ -500,8 +524,9 @@ impl PipelineBuilder {
         let partitioner = partition::PartitionParams::coffee()
             .check()
             .map_err(|e| Error::Params(format!("partition: {e}")))?;
-        let precondition = classify::SvmPreconditionLearner::new(classify::Params::coffee())
-            .map_err(|e| Error::Params(format!("classify: {e}")))?;
+        let precondition =
+            classify::SvmPreconditionLearner::new(classify::SvmLearnerParams::coffee())
+                .map_err(|e| Error::Params(format!("classify: {e}")))?;
         Ok(self
             .name("coffee")
             .partitioner(partitioner)
@@ -648,15 +673,15 @@ impl PipelineBuilder {
     /// The settings for a dataset of one's own, `parasym learn`'s default: the clustering scale
     /// chosen from the data with DBSCAN min 5 ([`AutoScale`]), preconditions on the variables
     /// the JAIR authors' drop-one/add-one wrapper keeps ([`classify::Selection::Wrapper`]) by
-    /// an 8 × 8 × 3 SVM grid search ([`classify::Params::auto`]), and partitions of 3 samples or
-    /// more kept (a goal reached ten times in the data still gets its own).
+    /// an 8 × 8 × 3 SVM grid search ([`classify::SvmLearnerParams::auto`]), and partitions of 3
+    /// samples or more kept (a goal reached ten times in the data still gets its own).
     ///
     /// # Errors
     /// [`Error::Params`] if a preset fails its own check (it does not).
     pub fn auto(self) -> Result<Self, Error> {
-        let precondition = classify::SvmPreconditionLearner::new(classify::Params {
+        let precondition = classify::SvmPreconditionLearner::new(classify::SvmLearnerParams {
             selection: classify::Selection::Wrapper(classify::WrapperParams::default()),
-            ..classify::Params::default()
+            ..classify::SvmLearnerParams::default()
         })
         .map_err(|e| Error::Params(format!("classify: {e}")))?;
         Ok(self
@@ -780,6 +805,18 @@ mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
 
+    /// The cut stage is `intersection` in reports and serialized forms, as before its rename.
+    #[test]
+    fn cut_stage_keeps_its_name() {
+        assert_eq!(Stage::ThetaCuts.name(), "intersection");
+        assert_eq!(
+            serde_json::to_string(&Stage::ThetaCuts).unwrap(),
+            "\"intersection\""
+        );
+        let back: Stage = serde_json::from_str("\"intersection\"").unwrap();
+        assert_eq!(back, Stage::ThetaCuts);
+    }
+
     /// A failure to build symbols reads as it did when the stage built them itself.
     #[test]
     fn symbol_errors_keep_their_messages() {
@@ -812,6 +849,22 @@ mod tests {
         assert_eq!(
             pooling.chain(),
             Error::stage_failed(Stage::Effects, "pooling a symbol's samples", shape).chain()
+        );
+    }
+
+    /// A setting of operator building out of its domain reads as it did when the pipeline
+    /// checked it itself.
+    #[test]
+    fn operator_errors_keep_their_messages() {
+        let bad = OperatorParams {
+            samples: 0,
+            ..OperatorParams::default()
+        };
+        let e = Error::from(bad.check().unwrap_err());
+        assert!(matches!(e, Error::Params(_)));
+        assert_eq!(
+            e.chain(),
+            "invalid pipeline setting: samples and max_combinations must be at least 1"
         );
     }
 }

@@ -9,8 +9,8 @@ use super::{AutoScale, Error, Pipeline, PipelineBuilder};
 pub enum Preset {
     /// For a dataset of one's own, the default: each variable's clustering scale chosen from
     /// the gaps between its values ([`AutoScale`], DBSCAN min 5), preconditions on the
-    /// variables the drop-one/add-one wrapper keeps ([`classify::Params::auto`]), partitions of
-    /// 3 samples or more.
+    /// variables the drop-one/add-one wrapper keeps ([`classify::SvmLearnerParams::auto`]),
+    /// partitions of 3 samples or more.
     #[default]
     Auto,
     /// The paper's catapult settings (§IV-A, [`Pipeline::builder`]): DBSCAN ε 0.32, min 100;
@@ -71,7 +71,7 @@ impl Preset {
     /// merger's resolution alike (a `min_samples` also sets the samples needed per θ range, at
     /// most 100); with [`Preset::Auto`], an `eps` replaces the scale chosen from the data by
     /// this one for every variable. `fast` takes the smaller classifier search
-    /// ([`classify::Params::fast`]), keeping the preset's kind of feature selection.
+    /// ([`classify::SvmLearnerParams::fast`]), keeping the preset's kind of feature selection.
     ///
     /// # Errors
     /// [`Error::Params`] for settings a stage refuses (an ε that is not finite and positive,
@@ -80,15 +80,15 @@ impl Preset {
         let (mut part, mut classify_params) = match self {
             Self::Catapult => (
                 partition::PartitionParams::catapult(),
-                classify::Params::default(),
+                classify::SvmLearnerParams::default(),
             ),
             Self::Coffee => (
                 partition::PartitionParams::coffee(),
-                classify::Params::coffee(),
+                classify::SvmLearnerParams::coffee(),
             ),
             Self::Auto => (
                 partition::PartitionParams::coffee(),
-                classify::Params::auto(),
+                classify::SvmLearnerParams::auto(),
             ),
         };
         if self == Self::Auto {
@@ -106,16 +106,21 @@ impl Preset {
         }
         part.option.effect = dbscan;
         part.option.start = dbscan;
+        if let Some(cut) = o.partition_cut {
+            part.cut = cut;
+        }
         let partitioner = part
             .check()
             .map_err(|e| Error::Params(format!("partition settings: {e}")))?;
         if o.fast {
-            classify_params = classify::Params {
+            classify_params = classify::SvmLearnerParams {
                 selection: match classify_params.selection {
-                    classify::Selection::Stability(_) => classify::Params::fast().selection,
+                    classify::Selection::Stability(_) => {
+                        classify::SvmLearnerParams::fast().selection
+                    }
                     other => other,
                 },
-                ..classify::Params::fast()
+                ..classify::SvmLearnerParams::fast()
             };
         }
         let precondition = classify::SvmPreconditionLearner::new(classify_params)
@@ -141,6 +146,7 @@ impl Preset {
         if self == Self::Auto && o.eps.is_none() {
             builder = builder.auto_scale(AutoScale {
                 min_samples: o.min_samples.unwrap_or(5),
+                cut: part.cut,
                 ..AutoScale::default()
             })?;
         }
@@ -183,6 +189,9 @@ pub struct Overrides {
     pub cuts: intersect::Cuts,
     /// Lemma 1's ε ([`PipelineBuilder::theta_epsilon`]); `None` keeps 0.01.
     pub theta_epsilon: Option<f64>,
+    /// How Θ is cut into ranges before option partitioning ([`partition::CutMethod`]);
+    /// `None` keeps the preset's, [`partition::CutMethod::EffectClusters`].
+    pub partition_cut: Option<partition::CutMethod>,
 }
 
 #[cfg(test)]
@@ -208,6 +217,7 @@ mod tests {
             fast: true,
             cuts: intersect::Cuts::Outcomes,
             theta_epsilon: Some(0.05),
+            partition_cut: None,
         };
         for p in Preset::ALL {
             let pipe = p.builder(&o)?.seed(1).build()?;
@@ -246,6 +256,25 @@ mod tests {
             .build()?;
         assert_eq!(auto.auto_scale.map(|a| a.min_samples), Some(7));
         assert_eq!(auto.min_partition_samples, 9);
+        // The cut method reaches the scale chosen from the data; by default Θ is cut where
+        // the dominant effect changes.
+        let cut = |o: &Overrides| {
+            Preset::Auto
+                .builder(o)
+                .and_then(PipelineBuilder::build)
+                .map(|p| p.auto_scale.map(|a| a.cut))
+        };
+        assert_eq!(
+            cut(&Overrides {
+                partition_cut: Some(partition::CutMethod::Regression),
+                ..Overrides::default()
+            })?,
+            Some(partition::CutMethod::Regression)
+        );
+        assert_eq!(
+            cut(&Overrides::default())?,
+            Some(partition::CutMethod::EffectClusters)
+        );
         Ok(())
     }
 

@@ -4,18 +4,18 @@
 //! cuts the partition there; this stage composes the two over every partition and keeps, for
 //! each piece, the cuts behind it (`LearnedPartition::cut_by`).
 
-use intersect::cuts::{self, Initiation, PairCut};
+use intersect::cuts::{self, PairCut};
 use pamdp_core::{Partition, PreconditionModel};
 use partition::PieceCut;
-use rayon::prelude::*;
 
-use super::partition::{Partitioned, SkillPartitions};
+use super::partition::Partitioned;
 use super::preconditions::Preconditioned;
 use crate::pipeline::{Error, Pipeline, Stage};
 
 /// A partition's cuts as the pieces they leave: a one-dimensional range splits at its ends (an
 /// outcome cut's range, with the outcome's share there, may become a piece beside when the
-/// split cannot keep it), a box is a piece beside.
+/// split cannot keep it), a box is a piece beside. It reads `intersect`'s cuts into
+/// `partition`'s, so it lives here: neither crate depends on the other.
 pub(crate) fn piece_cuts(found: &[PairCut]) -> Vec<PieceCut> {
     found
         .iter()
@@ -29,28 +29,6 @@ pub(crate) fn piece_cuts(found: &[PairCut]) -> Vec<PieceCut> {
         .collect()
 }
 
-/// Each skill's initiation set ([`Initiation`]) from its partitions'
-/// preconditions (`preconditions` in `flat` order).
-fn initiations<'a>(
-    per_skill: &[SkillPartitions],
-    flat: &[(usize, usize)],
-    preconditions: &[&'a dyn PreconditionModel],
-) -> Vec<Initiation<'a>> {
-    per_skill
-        .iter()
-        .enumerate()
-        .filter_map(|(k, sp)| {
-            let pre: Vec<&dyn PreconditionModel> = flat
-                .iter()
-                .zip(preconditions)
-                .filter(|((kk, _), _)| *kk == k)
-                .map(|(_, p)| *p)
-                .collect();
-            Initiation::new(&sp.data, pre)
-        })
-        .collect()
-}
-
 /// What the intersection cuts leave: the partitions, each partition's precondition (a piece
 /// shares its parent's) and the cuts behind each piece.
 pub(crate) struct CutPartitions {
@@ -60,11 +38,9 @@ pub(crate) struct CutPartitions {
 }
 
 /// Step 2b: for every partition, the ranges of θ after which another partition's precondition
-/// accepts its image ([`cuts::pair_cuts`], and for two or more θ dimensions
-/// [`cuts::pair_boxes`]) and where one of its outcomes is likely ([`cuts::outcome_cuts`],
-/// [`cuts::outcome_boxes`]); the partition is cut into pieces there
-/// ([`partition::cut_pieces`]). Pieces keep their parent's precondition: they start where it
-/// started.
+/// accepts its image and where one of its outcomes is likely ([`cuts::all_cuts`]); the
+/// partition is cut into pieces there ([`partition::cut_pieces`]). Pieces keep their parent's
+/// precondition: they start where it started.
 pub(super) fn intersection_cuts(
     pipe: &Pipeline,
     pre: Preconditioned,
@@ -72,11 +48,7 @@ pub(super) fn intersection_cuts(
     let _s = tracing::info_span!("intersection").entered();
     let params = &pipe.intersection;
     params.check().map_err(|e| Error::Params(e.to_string()))?;
-    let found = if params.enabled || params.outcomes {
-        find_cuts(pipe, &pre)?
-    } else {
-        Vec::new()
-    };
+    let found = find_cuts(pipe, &pre)?;
     if found.iter().all(Vec::is_empty) {
         let cut_by = vec![Vec::new(); pre.parts.len()];
         return Ok(CutPartitions {
@@ -88,48 +60,17 @@ pub(super) fn intersection_cuts(
     Ok(apply_cuts(pipe, pre, &found))
 }
 
-/// The cuts of each partition, in parallel. A cut names its next partition by the index of
-/// the first partition of that partition's skill.
+/// The cuts of each partition ([`cuts::all_cuts`]), on pieces of at least the pipeline's
+/// least partition size (3 at the least).
 fn find_cuts(pipe: &Pipeline, pre: &Preconditioned) -> Result<Vec<Vec<PairCut>>, Error> {
-    let (params, parts) = (&pipe.intersection, &pre.parts);
-    let flat: Vec<(usize, usize)> = (0..parts.len()).map(|i| parts.place(i)).collect();
+    let parts = &pre.parts;
     let min_side = pipe.min_partition_samples.max(3);
-    let next: Vec<&dyn PreconditionModel> = pre.preconditions.iter().map(|m| m.as_ref()).collect();
-    // Each skill's initiation set, by the index of its first partition (what a cut names).
-    let inits = initiations(&parts.skills, &flat, &next);
-    let keyed: Vec<(usize, &Initiation<'_>)> = inits
-        .iter()
-        .filter_map(|init| {
-            let first = (0..parts.len()).position(|i| parts.data(i).skill == init.skill)?;
-            Some((first, init))
-        })
+    let flat: Vec<_> = (0..parts.len())
+        .map(|i| (parts.data(i), parts.part(i)))
         .collect();
-    (0..parts.len())
-        .into_par_iter()
-        .map(|i| {
-            let (data, part) = (parts.data(i), parts.part(i));
-            let mut changed: Vec<usize> = part
-                .outcomes
-                .iter()
-                .flat_map(|o| o.mask.iter().copied())
-                .collect();
-            changed.sort_unstable();
-            changed.dedup();
-            let mut found = Vec::new();
-            if params.enabled {
-                found = cuts::pair_cuts(data, part, &changed, &next, params, min_side)?;
-                let boxes = cuts::pair_boxes(data, part, &changed, &keyed, params, min_side)?;
-                found.extend(boxes);
-            }
-            found.retain(|c| c.next != i);
-            if params.outcomes {
-                found.extend(cuts::outcome_cuts(data, part, i, params, min_side)?);
-                found.extend(cuts::outcome_boxes(data, part, i, params, min_side));
-            }
-            Ok(found)
-        })
-        .collect::<Result<_, intersect::Error>>()
-        .map_err(|e| Error::stage_failed(Stage::Intersection, "intersection search", e))
+    let next: Vec<&dyn PreconditionModel> = pre.preconditions.iter().map(|m| m.as_ref()).collect();
+    cuts::all_cuts(&flat, &next, &pipe.intersection, min_side)
+        .map_err(|e| Error::stage_failed(Stage::ThetaCuts, "intersection search", e))
 }
 
 /// Every partition cut into its pieces at its cuts `found`. Each piece keeps its parent's

@@ -1,6 +1,10 @@
 //! Stage 3 of `learn`, effects and symbols (§IV-A2): each outcome's next states on each factor
 //! it changes, and the episodes' start states, are grounding sets of distributional symbols,
 //! and alike sets merge into one symbol. The factors are the variables that change together.
+//!
+//! This file wires the stage: it gathers the sets from the partitions and the data, and the
+//! cuts' sides and acceptances. What keeps two sets apart (initiation cells, a cut's sides) and
+//! the merging itself are `density::symbols`'s.
 
 use ndarray::Axis;
 use pamdp_core::{Dataset, SymbolId, ThetaRange};
@@ -9,7 +13,9 @@ use super::cuts::CutPartitions;
 use super::model::StartSituation;
 use super::partition::{Partitioned, Setup};
 use crate::pipeline::factors::{Factor, factor_of, factors};
-use crate::pipeline::symbols::{GroundingSet, Source, SymbolGrounding, build_symbols};
+use crate::pipeline::symbols::{
+    GroundingSet, Source, SymbolGrounding, apart_across_cuts, build_symbols, by_cell, set_cells,
+};
 use crate::pipeline::{Error, Pipeline, Stage};
 
 /// The symbols and what they were built from.
@@ -32,7 +38,8 @@ pub(crate) struct Effects {
 /// Stage 3: the factors of the partitions' effect masks, the grounding sets, and the symbols
 /// the setup's merger makes of them. Two sets in different initiation cells of their factor
 /// ([`set_cells`]) stay two symbols, and so do two effect sets on opposite sides of one
-/// intersection cut that the cut's next precondition tells apart ([`cut_sides`], [`apart`]).
+/// intersection cut that the cut's next precondition tells apart ([`cut_sides`],
+/// [`apart_across_cuts`]).
 pub(super) fn symbols(
     pipe: &Pipeline,
     setup: &Setup<'_>,
@@ -56,7 +63,7 @@ pub(super) fn symbols(
     let accepted = acceptance(cut, &sets, &sides);
     let min_gain = pipe.intersection.min_gain;
     let apart = |a: usize, b: usize| {
-        cell_of[a].apart(&cell_of[b], unit) || apart(&sides, &accepted, min_gain, a, b)
+        cell_of[a].apart(&cell_of[b], unit) || apart_across_cuts(&sides, &accepted, min_gain, a, b)
     };
     let (groundings, of_set) = build_symbols(
         &sets,
@@ -105,70 +112,6 @@ fn acceptance(
             Source::Start => Default::default(),
         })
         .collect()
-}
-
-/// A grounding set's place among the initiation cells ([`partition::Cells`]): per variable of
-/// its factor that has a bound, the cell most of its samples lie in (of equally many, the
-/// lowest) and the range of its values there.
-#[derive(Clone, Debug, Default, PartialEq)]
-struct SetCells(Vec<(usize, f64, f64)>);
-
-impl SetCells {
-    /// Whether two sets of one factor lie in different cells of a variable on which, taken
-    /// together, they spread wider than `unit` (the clustering scale): a bound inside what the
-    /// clustering calls one situation does not part its sets.
-    fn apart(&self, other: &SetCells, unit: f64) -> bool {
-        self.0
-            .iter()
-            .zip(&other.0)
-            .any(|(&(ca, la, ha), &(cb, lb, hb))| ca != cb && ha.max(hb) - la.min(lb) > unit)
-    }
-}
-
-/// Each set's [`SetCells`]. A refined outcome's set lies wholly in one cell; a start set is
-/// split by cell when it is made ([`grounding_sets`]).
-fn set_cells(cells: &partition::Cells, factors: &[Factor], sets: &[GroundingSet]) -> Vec<SetCells> {
-    sets.iter()
-        .map(|set| {
-            let vars = &factors[set.factor].variables;
-            SetCells(
-                (0..vars.len())
-                    .filter(|&c| !cells.thresholds(vars[c]).is_empty())
-                    .map(|c| {
-                        let column = set.samples.column(c);
-                        let mut counts: std::collections::BTreeMap<usize, usize> =
-                            Default::default();
-                        for &x in column {
-                            *counts.entry(cells.cell(vars[c], x)).or_default() += 1;
-                        }
-                        let cell = counts
-                            .into_iter()
-                            .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
-                            .map_or(0, |(k, _)| k);
-                        let (lo, hi) = partition::cells::value_range(column.iter().copied());
-                        (cell, lo, hi)
-                    })
-                    .collect(),
-            )
-        })
-        .collect()
-}
-
-/// Whether sets `a` and `b` are apart: they lie on opposite sides of one o_j's cut and o_j's
-/// precondition tells them apart (its mean acceptance over them differs by `min_gain`). The
-/// same outcome on both sides of a cut, accepted alike, is one situation (the cut came from
-/// the sides' different mixes of outcomes).
-fn apart(
-    sides: &[std::collections::BTreeMap<usize, bool>],
-    accepted: &[std::collections::BTreeMap<usize, f64>],
-    min_gain: f64,
-    a: usize,
-    b: usize,
-) -> bool {
-    sides[a].iter().any(|(next, side)| {
-        sides[b].get(next).is_some_and(|other| other != side)
-            && (accepted[a][next] - accepted[b][next]).abs() >= min_gain
-    })
 }
 
 /// For each grounding set, which side of each intersection cut its partition lies on: per next
@@ -281,46 +224,6 @@ fn grounding_sets(
         }
     }
     Ok((sets, members_of))
-}
-
-/// `clusters` (row indices into `rows`, a factor's values) each split by the initiation cell of
-/// its rows on the factor's `variables` that have a bound and on which the cluster spreads
-/// wider than `unit`, parts in order of their first row.
-fn by_cell(
-    cells: &partition::Cells,
-    variables: &[usize],
-    rows: &ndarray::Array2<f64>,
-    clusters: Vec<Vec<usize>>,
-    unit: f64,
-) -> Vec<Vec<usize>> {
-    let mut out = Vec::new();
-    for members in clusters {
-        let cut: Vec<usize> = (0..variables.len())
-            .filter(|&c| {
-                !cells.thresholds(variables[c]).is_empty()
-                    && partition::cells::spread(members.iter().map(|&r| rows[[r, c]])) > unit
-            })
-            .collect();
-        if cut.is_empty() {
-            out.push(members);
-            continue;
-        }
-        let key = |r: usize| -> Vec<usize> {
-            cut.iter()
-                .map(|&c| cells.cell(variables[c], rows[[r, c]]))
-                .collect()
-        };
-        let mut parts: Vec<(Vec<usize>, Vec<usize>)> = Vec::new();
-        for r in members {
-            let k = key(r);
-            match parts.iter_mut().find(|(pk, _)| *pk == k) {
-                Some((_, m)) => m.push(r),
-                None => parts.push((k, vec![r])),
-            }
-        }
-        out.extend(parts.into_iter().map(|(_, m)| m));
-    }
-    out
 }
 
 /// The situations the episodes start in: per episode, the symbol of each factor holding its

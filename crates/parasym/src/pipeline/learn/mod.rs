@@ -57,9 +57,7 @@ pub(crate) fn learn(pipe: &Pipeline, data: &Dataset) -> Result<Learned, Error> {
     let mut clock = Clock::new(pipe);
     let parts = clock.run(Stage::Partition, || partition::partition(&setup))?;
     let fitted = clock.run(Stage::Preconditions, || preconditions::fit(pipe, parts))?;
-    let cut = clock.run(Stage::Intersection, || {
-        cuts::intersection_cuts(pipe, fitted)
-    })?;
+    let cut = clock.run(Stage::ThetaCuts, || cuts::intersection_cuts(pipe, fitted))?;
     let effects = clock.run(Stage::Effects, || effects::symbols(pipe, &setup, &cut))?;
     let searched = clock.run(Stage::ThetaSearch, || {
         operator_stage::theta_search(pipe, &cut)

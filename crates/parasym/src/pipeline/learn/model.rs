@@ -483,7 +483,7 @@ pub(super) fn assemble(
             setup.resolution(),
             pipe.seed,
         )),
-        resolution: setup.auto.map(|a| a.resolution),
+        resolution: setup.auto.map(|a| a.resolution().to_vec()),
         stage_seconds,
         theta_epsilon: pipe.theta_epsilon,
         index: Default::default(),

@@ -9,10 +9,10 @@ use super::cuts::CutPartitions;
 use super::effects::Effects;
 use super::model::LearnWarning;
 use super::partition::SkillPartitions;
-use crate::pipeline::operators::{OutcomeSymbols, PartitionInput, Try, Unbuilt, build_operators};
 use crate::pipeline::symbols::{Source, SymbolGrounding, SymbolIndex, THIN_SAMPLES};
 use crate::pipeline::theta::ThetaChoice;
 use crate::pipeline::{Error, Pipeline, Stage};
+use density::operators::{OutcomeSymbols, PartitionInput, Try, Unbuilt, build_operators};
 
 /// Stage 4: per partition, the θ range where its effect is most likely, by the pipeline's θ
 /// search.

@@ -35,7 +35,7 @@ impl<'a> Setup<'a> {
             .map(|a| ScaleStages::from_data(a, data))
             .transpose()?;
         let start_clusters = match &auto {
-            Some(a) => a.start,
+            Some(a) => a.scale.start_clusters(),
             None => pipe
                 .start_clusters
                 .check()
@@ -57,7 +57,7 @@ impl<'a> Setup<'a> {
     /// The partitioner for the scale.
     fn partitioner(&self) -> &dyn Partitioner {
         match &self.auto {
-            Some(a) => &a.partitioner,
+            Some(a) => a.scale.partitioner(),
             None => self.pipe.partitioner.as_ref(),
         }
     }
@@ -83,7 +83,7 @@ impl<'a> Setup<'a> {
 
     /// The resolution chosen from the data, when it was.
     pub(super) fn resolution(&self) -> Option<&[f64]> {
-        self.auto.as_ref().map(|a| a.resolution.as_slice())
+        self.auto.as_ref().map(ScaleStages::resolution)
     }
 }
 
@@ -243,7 +243,7 @@ fn partition_skill(
         return Ok((None, vec![LearnWarning::SkillNeverRan { skill, rows }]));
     }
     // With a scale chosen from the data, a rarely run skill gets a smaller DBSCAN minimum.
-    let rare = auto.and_then(|a| a.for_rare_skill(executed));
+    let rare = auto.and_then(|a| a.scale.for_rare_skill(executed));
     let partitioner: &dyn Partitioner = match &rare {
         Some(p) => p,
         None => partitioner,
@@ -329,82 +329,34 @@ fn keep(
     (partitions, warnings)
 }
 
-/// The stages that depend on the clustering scale, built for a scale chosen from the data:
-/// the data in units of each variable's resolution, and DBSCAN (ε = 1) and symbol merging at
-/// that unit.
+/// The stages that depend on the clustering scale, built for a scale chosen from the data
+/// ([`partition::scale::Scale`]): the data in units of each variable's resolution, and DBSCAN
+/// (ε = 1) and symbol merging at that unit.
 pub(super) struct ScaleStages {
     pub(super) data: Dataset,
-    partitioner: partition::ThetaPartitioner,
-    /// The DBSCAN min samples the partitioner uses.
-    min_samples: usize,
+    scale: partition::scale::Scale,
     merger: SituationMerger,
-    start: partition::Dbscan,
-    pub(super) resolution: Vec<f64>,
 }
 
 impl ScaleStages {
-    /// Each variable's resolution by [`partition::resolution()`] over its values in every next
-    /// state of an execution and every episode's first state. A variable without situations
-    /// (continuous, or constant) gets four times its range, so that it never splits a cluster
-    /// (1 when it never varies).
+    /// The scale of `data` by `a`'s gap rule, with `min_side` = `a.min_samples`.
     fn from_data(a: &AutoScale, data: &Dataset) -> Result<Self, Error> {
-        let params = |e: partition::PartitionError| Error::Params(format!("auto scale: {e}"));
         let rule = partition::ResolutionParams {
             min_side: a.min_samples,
             ..a.rule
         };
-        let executed: Vec<usize> = (0..data.len()).filter(|&i| data.executed()[i]).collect();
-        let starts = data.episode_starts();
-        let resolution = (0..data.state_space().dim())
-            .map(|v| {
-                let values: Vec<f64> = executed
-                    .iter()
-                    .map(|&i| data.after()[[i, v]])
-                    .chain(starts.iter().map(|&i| data.before()[[i, v]]))
-                    .collect();
-                let r = partition::resolution(&values, &rule).map_err(params)?;
-                let range = ::partition::cells::spread(values.iter().copied());
-                Ok(r.unwrap_or(if range > 0.0 { 4.0 * range } else { 1.0 }))
-            })
-            .collect::<Result<Vec<f64>, Error>>()?;
-        let inverse: Vec<f64> = resolution.iter().map(|r| 1.0 / r).collect();
-        let unit = partition::DbscanParams {
-            eps: 1.0,
-            min_samples: a.min_samples,
-        };
-        let partitioner = Self::partitioner(a.min_samples).map_err(params)?;
+        let scale = partition::scale::Scale::from_data(data, &rule, a.min_samples)
+            .and_then(|s| s.with_cut(a.cut))
+            .map_err(|e| Error::Params(format!("auto scale: {e}")))?;
         Ok(Self {
-            data: data.with_scaled_states(&inverse)?,
-            partitioner,
-            min_samples: a.min_samples,
+            data: scale.rescale(data)?,
             merger: crate::pipeline::situation_merger(1.0, a.min_samples)?,
-            start: unit.check().map_err(params)?,
-            resolution,
+            scale,
         })
     }
-}
 
-impl ScaleStages {
-    /// The partitioner at the unit scale with DBSCAN minimum `min_samples`
-    /// ([`partition::PartitionParams::unit_scale`]).
-    fn partitioner(
-        min_samples: usize,
-    ) -> Result<partition::ThetaPartitioner, partition::PartitionError> {
-        partition::PartitionParams::unit_scale(min_samples).check()
-    }
-
-    /// For a skill that ran `executed` times, fewer than ten times the DBSCAN minimum: a
-    /// partitioner whose minimum is a tenth of its executions, at least [`RARE_MIN_SAMPLES`],
-    /// so that an outcome seen in a tenth of a rarely run skill's executions is an effect, not
-    /// noise (the last skill of a chain of four, run 16 times, reaches its goal in 4 of them).
-    /// `None` for a skill that ran often enough.
-    fn for_rare_skill(&self, executed: usize) -> Option<partition::ThetaPartitioner> {
-        let min = executed.div_ceil(10).max(RARE_MIN_SAMPLES);
-        (min < self.min_samples)
-            .then(|| Self::partitioner(min).ok())
-            .flatten()
+    /// Each variable's resolution.
+    pub(super) fn resolution(&self) -> &[f64] {
+        self.scale.resolution()
     }
 }
-
-/// The least DBSCAN minimum [`ScaleStages::for_rare_skill`] goes down to.
-const RARE_MIN_SAMPLES: usize = 3;

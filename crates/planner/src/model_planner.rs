@@ -6,7 +6,7 @@
 use pamdp_core::task::{Action, Condition, Effect, Lit, Task};
 use pamdp_core::{Literal, Plan, PlanStep, Planner, Probability, Problem, SymbolId, SymbolicModel};
 
-use crate::{Algorithm, Error, Objective, Params, Result, solve};
+use crate::{Algorithm, Error, PlanObjective, PlannerParams, Result, solve};
 
 fn atom(model: &SymbolicModel, s: SymbolId) -> Result<u32> {
     if s.index() < model.symbols.len() {
@@ -103,7 +103,7 @@ pub fn model_task(model: &SymbolicModel, problem: &Problem) -> Result<Task> {
 #[derive(Clone, Debug)]
 pub struct SymbolicPlanner {
     /// Settings; `objective` and `algorithm` are overridden (maxprob, value iteration).
-    pub params: Params,
+    pub params: PlannerParams,
     /// The longest plan returned (default 1000).
     pub max_steps: usize,
     /// z of the Wilson lower bound the printed plan is chosen by (default 1; 0 switches the
@@ -114,7 +114,7 @@ pub struct SymbolicPlanner {
 impl Default for SymbolicPlanner {
     fn default() -> Self {
         Self {
-            params: Params::default(),
+            params: PlannerParams::default(),
             max_steps: 1000,
             confidence: 1.0,
         }
@@ -162,8 +162,8 @@ impl SymbolicPlanner {
     /// [`Error::Model`] for a malformed model, [`Error::Unreachable`] when no plan reaches the
     /// goal, and the errors of [`solve()`].
     pub fn plan_task(&self, model: &SymbolicModel, problem: &Problem) -> Result<Plan> {
-        let params = Params {
-            objective: Objective::MaxProb,
+        let params = PlannerParams {
+            objective: PlanObjective::MaxProb,
             algorithm: Algorithm::ValueIteration,
             ..self.params.clone()
         };

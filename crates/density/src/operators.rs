@@ -15,9 +15,9 @@ use rand::RngExt;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::pipeline::Error;
-use crate::pipeline::factors::{Factor, factor_of};
-use crate::pipeline::symbols::{SymbolGrounding, SymbolIndex};
+use crate::OperatorError;
+use crate::factors::{Factor, factor_of};
+use crate::symbols::{SymbolGrounding, SymbolIndex};
 
 /// Settings of operator building.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -68,34 +68,34 @@ impl OperatorParams {
     /// Checks the settings.
     ///
     /// # Errors
-    /// [`Error::Params`] for a threshold outside [0, 1] or zero samples or combinations.
-    pub fn check(&self) -> Result<(), Error> {
+    /// [`OperatorError::Params`] for a threshold outside [0, 1] or zero samples or combinations.
+    pub fn check(&self) -> Result<(), OperatorError> {
         if !(0.0..=1.0).contains(&self.min_probability) {
-            return Err(Error::Params(format!(
+            return Err(OperatorError::Params(format!(
                 "min_probability = {} is not in [0, 1]",
                 self.min_probability
             )));
         }
         if !(0.0..=1.0).contains(&self.merge_tolerance) {
-            return Err(Error::Params(format!(
+            return Err(OperatorError::Params(format!(
                 "merge_tolerance = {} is not in [0, 1]",
                 self.merge_tolerance
             )));
         }
         if self.outcome_prior_tries.is_nan() || self.outcome_prior_tries <= 0.0 {
-            return Err(Error::Params(format!(
+            return Err(OperatorError::Params(format!(
                 "operators: outcome_prior_tries must be positive, got {}",
                 self.outcome_prior_tries
             )));
         }
         if self.prior_tries.is_nan() || self.prior_tries <= 0.0 {
-            return Err(Error::Params(format!(
+            return Err(OperatorError::Params(format!(
                 "operators: prior_tries must be positive, got {}",
                 self.prior_tries
             )));
         }
         if self.samples == 0 || self.max_combinations == 0 {
-            return Err(Error::Params(
+            return Err(OperatorError::Params(
                 "samples and max_combinations must be at least 1".into(),
             ));
         }
@@ -197,16 +197,16 @@ pub struct Unbuilt {
 /// names the partitions left without one ([`BuiltOperators::unbuilt`]).
 ///
 /// # Errors
-/// [`Error::Params`] for bad `params`.
+/// [`OperatorError::Params`] for bad `params`.
 pub fn build_operators(
     partitions: &[PartitionInput<'_>],
     factors: &[Factor],
     symbols: &[SymbolGrounding],
     params: &OperatorParams,
     seed: u64,
-) -> Result<BuiltOperators, Error> {
+) -> Result<BuiltOperators, OperatorError> {
     params.check()?;
-    let per: Vec<Result<BuiltOperators, Error>> = partitions
+    let per: Vec<Result<BuiltOperators, OperatorError>> = partitions
         .par_iter()
         .map(|p| partition_operators(p, factors, symbols, params, seed))
         .collect();
@@ -225,7 +225,7 @@ fn partition_operators(
     symbols: &[SymbolGrounding],
     params: &OperatorParams,
     seed: u64,
-) -> Result<BuiltOperators, Error> {
+) -> Result<BuiltOperators, OperatorError> {
     let g = Grounding::of(p, factors, symbols);
     let combos = combinations(p, factors, symbols, &g, params);
     let mut accepted: Vec<Accepted> = Vec::new();
@@ -1091,7 +1091,7 @@ mod tests {
                 ..Default::default()
             },
         ] {
-            assert!(matches!(p.check(), Err(Error::Params(_))));
+            assert!(matches!(p.check(), Err(OperatorError::Params(_))));
         }
     }
 }
