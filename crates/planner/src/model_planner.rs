@@ -167,21 +167,26 @@ impl SymbolicPlanner {
             algorithm: Algorithm::ValueIteration,
             ..self.params.clone()
         };
-        let task = model_task(model, problem)?;
-        let mut sol = solve(&task, &params)?;
-        let p = sol.value_s0();
-        if p <= 0.0 {
-            return Err(Error::Unreachable { task: task.name });
-        }
-        let mut candidates = vec![sol.most_likely_plan(self.max_steps)];
-        candidates.extend(sol.most_probable_path(self.max_steps));
         let cautious = (self.confidence > 0.0).then(|| cautious_model(model, self.confidence));
-        if let Some(cautious) = &cautious {
-            let cautious_task = model_task(cautious, problem)?;
-            let mut sol = solve(&cautious_task, &params)?;
-            if sol.value_s0() > 0.0 {
-                candidates.push(sol.most_likely_plan(self.max_steps));
-                candidates.extend(sol.most_probable_path(self.max_steps));
+        // The model's and the cautious model's solutions are independent: they are solved side
+        // by side, and each gives its candidates in a fixed order whatever the thread count.
+        let (main, careful) = rayon::join(
+            || self.candidates(model, problem, &params),
+            || {
+                cautious
+                    .as_ref()
+                    .map(|c| self.candidates(c, problem, &params))
+            },
+        );
+        let (p, mut candidates) = main?;
+        if p <= 0.0 {
+            return Err(Error::Unreachable {
+                task: problem.name.clone(),
+            });
+        }
+        if let Some((q, more)) = careful.transpose()? {
+            if q > 0.0 {
+                candidates.extend(more);
             }
         }
         let judge = cautious.as_ref().unwrap_or(model);
@@ -217,6 +222,27 @@ impl SymbolicPlanner {
             }
         }
         Ok(best)
+    }
+}
+
+impl SymbolicPlanner {
+    /// The goal probability of `model`'s optimal policy from the problem's start and the plans
+    /// it suggests: the policy's most likely path, then the most probable path to the goal.
+    fn candidates(
+        &self,
+        model: &SymbolicModel,
+        problem: &Problem,
+        params: &PlannerParams,
+    ) -> Result<(f64, Vec<Vec<u32>>)> {
+        let task = model_task(model, problem)?;
+        let mut sol = solve(&task, params)?;
+        let p = sol.value_s0();
+        let mut candidates = Vec::new();
+        if p > 0.0 {
+            candidates.push(sol.most_likely_plan(self.max_steps));
+            candidates.extend(sol.most_probable_path(self.max_steps));
+        }
+        Ok((p, candidates))
     }
 }
 
