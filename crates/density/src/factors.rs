@@ -3,21 +3,13 @@
 //! several independent factors is described by one symbol per factor — the paper's Figure 2
 //! shows this: wall 1's x is one symbol, its (y, φ) another.
 //!
-//! Factors live in `density` rather than in `pamdp-core` because they are the domain of a
-//! distributional symbol: they are found from the partitions' effect masks and used by the
-//! symbols built on them ([`crate::symbols`]) and by the images read through those symbols
-//! ([`crate::images`]). `pamdp-core`'s types
-//! name a symbol's variables ([`pamdp_core::Symbol::variables`]) without needing to know how
-//! they were grouped, and no other concept crate groups variables.
+//! The [`Factor`] type lives in `pamdp-core` (`pamdp_core::grounding`), where operator building
+//! reads it through the [`pamdp_core::OperatorBuilder`] stage; finding factors from the
+//! partitions' effect masks is this crate's ([`factors`]), as are the symbols built on them
+//! ([`crate::symbols`]) and the images read through those symbols ([`crate::images`]). No other
+//! concept crate groups variables.
 
-use serde::{Deserialize, Serialize};
-
-/// A factor: state variables (indices, ascending) that exactly the same outcomes change.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Factor {
-    /// The state variables of the factor.
-    pub variables: Vec<usize>,
-}
+pub use pamdp_core::grounding::Factor;
 
 /// Groups variables by the set of outcome masks that contain them. Variables no mask contains
 /// form no factor: nothing changes them, so no symbol needs to speak of them.

@@ -8,9 +8,7 @@
 //! every other symbol of the factors it changes ("the rest of the symbols become false because
 //! they conflict with one of the positive symbols").
 
-use pamdp_core::{
-    Literal, Operator, Outcome, PreconditionModel, Probability, SkillId, SymbolId, ThetaRange, rng,
-};
+use pamdp_core::{Literal, Operator, Outcome, Probability, SymbolId, rng};
 use rand::RngExt;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -65,11 +63,11 @@ impl Default for OperatorParams {
 }
 
 impl OperatorParams {
-    /// Checks the settings.
+    /// Checks the settings, giving the operator stage built from them.
     ///
     /// # Errors
     /// [`OperatorError::Params`] for a threshold outside [0, 1] or zero samples or combinations.
-    pub fn check(&self) -> Result<(), OperatorError> {
+    pub fn check(&self) -> Result<CombinationBuilder, OperatorError> {
         if !(0.0..=1.0).contains(&self.min_probability) {
             return Err(OperatorError::Params(format!(
                 "min_probability = {} is not in [0, 1]",
@@ -99,99 +97,51 @@ impl OperatorParams {
                 "samples and max_combinations must be at least 1".into(),
             ));
         }
-        Ok(())
+        Ok(CombinationBuilder {
+            params: self.clone(),
+        })
     }
 }
 
-/// One outcome of a partition, in symbols.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct OutcomeSymbols {
-    /// The outcome's share of the partition's samples.
-    pub probability: f64,
-    /// The symbol the outcome leaves true on each factor it changes.
-    pub symbols: Vec<SymbolId>,
-    /// The mean reward of its samples.
-    pub reward: f64,
-}
-
-/// What operator building needs of one partition.
-#[derive(Debug)]
-pub struct PartitionInput<'a> {
-    /// The partition's index (names the operators and seeds their estimates).
-    pub index: usize,
-    /// The skill.
-    pub skill: SkillId,
-    /// The θ range the operator will carry.
-    pub theta_range: ThetaRange,
-    /// Pre(o, s), the partition's precondition classifier.
-    pub precondition: &'a dyn PreconditionModel,
-    /// A full state whose values stand in for the variables no relevant factor covers (the
-    /// episodes' mean first state: a variable no factor holds keeps its start value).
-    pub reference_state: Vec<f64>,
-    /// The outcomes.
-    pub outcomes: Vec<OutcomeSymbols>,
-    /// Start states of the partition (full states; a few dozen suffice): when `tries` is empty
-    /// and the relevant factors have more than `max_combinations` symbol combinations, only
-    /// the combinations these states show are tried.
-    pub start_states: ndarray::Array2<f64>,
-    /// The start states of the data's tries, in symbols: per try, the symbol of each factor
-    /// that describes it (`usize::MAX` where none does). Shared by the partitions of a skill.
-    pub tried_symbols: &'a [Vec<usize>],
-    /// The data's tries of the skill that bear on this partition: its own samples, the tries
-    /// with θ in the operator's range, and the tries where the skill could not run. Empty when
-    /// not known; then the classifier alone decides, and gives the outcomes' probabilities.
-    pub tries: Vec<Try>,
-}
-
-/// One try of a skill in the data, as operator building reads it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Try {
-    /// Its start state: an index into [`PartitionInput::tried_symbols`].
-    pub start: usize,
-    /// The partition's outcome that followed (an index into [`PartitionInput::outcomes`]),
-    /// or `None` when the try is not the partition's (another effect, noise, or the skill did
-    /// not run).
-    pub outcome: Option<usize>,
-    /// Whether θ lay in the operator's range, or the skill did not run (where θ does not
-    /// matter): the tries that say what the operator, run as the plan runs it, does.
-    pub in_range: bool,
-}
-
-impl Try {
-    /// Whether the partition's outcome followed.
-    pub fn own(&self) -> bool {
-        self.outcome.is_some()
-    }
-}
-
-/// The operators of every partition, and the partitions that got none though an outcome of
-/// theirs changes a symbol.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct BuiltOperators {
-    /// The operators, in partition order, then combination order.
-    pub operators: Vec<Operator>,
-    /// The partitions whose outcomes matter (one adds a symbol) but that have no operator, in
-    /// partition order, with why.
-    pub unbuilt: Vec<Unbuilt>,
-}
-
-/// A partition whose outcomes matter but that has no operator: no combination of the symbols
-/// it started in satisfies its precondition often enough (§II-B's p = ∫ Pre(o, s) Z(s) ds
-/// below `min_probability`), or those that do were vetoed by the data's tries there
-/// ([`OperatorParams::prior_tries`]).
+/// The paper's operator building with checked settings ([`OperatorParams::check`]): every
+/// combination of the symbols a partition's precondition reads tried against it
+/// ([`build_operators`]), as the pipeline's [`OperatorBuilder`](pamdp_core::OperatorBuilder).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Unbuilt {
-    /// The partition's index.
-    pub partition: usize,
-    /// The highest precondition probability of a combination tried, `None` when none was.
-    pub best: Option<f64>,
-    /// That combination: one symbol per factor the precondition reads (empty when none was
-    /// tried, or when the precondition reads no factor).
-    pub symbols: Vec<SymbolId>,
-    /// Combinations the classifier accepted (at least `min_probability`) that the data's tries
-    /// vetoed.
-    pub vetoed: usize,
+pub struct CombinationBuilder {
+    params: OperatorParams,
 }
+
+impl CombinationBuilder {
+    /// The settings.
+    pub fn params(&self) -> &OperatorParams {
+        &self.params
+    }
+}
+
+impl pamdp_core::OperatorBuilder for CombinationBuilder {
+    /// [`build_operators`] with the settings.
+    fn build(
+        &self,
+        partitions: &[PartitionInput<'_>],
+        factors: &[Factor],
+        symbols: &[SymbolGrounding],
+        seed: u64,
+    ) -> pamdp_core::Result<BuiltOperators> {
+        build_operators(partitions, factors, symbols, &self.params, seed).map_err(|e| {
+            pamdp_core::Error::Failed {
+                stage: "operators".into(),
+                context: "building operators".into(),
+                source: Box::new(e),
+            }
+        })
+    }
+
+    fn min_probability(&self) -> f64 {
+        self.params.min_probability
+    }
+}
+
+pub use pamdp_core::stages::{BuiltOperators, OutcomeSymbols, PartitionInput, Try, Unbuilt};
 
 /// Builds the operators of every partition, in partition order, then combination order, and
 /// names the partitions left without one ([`BuiltOperators::unbuilt`]).
@@ -686,6 +636,7 @@ mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
     use ndarray::{ArrayView1, array};
+    use pamdp_core::{PreconditionModel, SkillId, ThetaRange};
 
     /// Factor 0 = {x}, factor 1 = {y}. Symbols: 0 "x≈0", 1 "x≈2", 2 "y≈0", 3 "y≈5".
     fn two_factors() -> (Vec<Factor>, Vec<SymbolGrounding>) {

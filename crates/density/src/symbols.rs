@@ -18,24 +18,11 @@
 
 use ndarray::{Array2, ArrayView2, Axis};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
 use crate::SymbolError;
-use crate::factors::Factor;
+use pamdp_core::grounding::Factor;
 
-/// Where a grounding set came from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum Source {
-    /// The start states of episodes.
-    Start,
-    /// The next states of one outcome of one partition.
-    Effect {
-        /// The partition's index in the learner's list.
-        partition: usize,
-        /// The outcome's index within the partition.
-        outcome: usize,
-    },
-}
+pub use pamdp_core::grounding::{Source, SymbolGrounding};
 
 /// Samples of the variables of one factor, from one source.
 #[derive(Clone, Debug, PartialEq)]
@@ -48,38 +35,9 @@ pub struct GroundingSet {
     pub source: Source,
 }
 
-/// A learned distributional symbol: a factor and the samples grounding it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SymbolGrounding {
-    /// The factor the symbol is defined over.
-    pub factor: usize,
-    /// The grounding samples (the union of the merged sets), one row per sample.
-    pub samples: Array2<f64>,
-    /// The sets merged into it.
-    pub sources: Vec<Source>,
-}
-
 /// The samples per symbol a try's start state is read against when operators are counted
 /// ([`SymbolGrounding::thinned`]); a plan carried through the images reads every sample.
 pub const THIN_SAMPLES: usize = 64;
-
-impl SymbolGrounding {
-    /// The grounding with at most `max` of its samples (every k-th row, in order): reading a
-    /// state's symbol from it is as good for the sets a DBSCAN scale separates, and costs
-    /// `max` rows however many samples the data gave.
-    pub fn thinned(&self, max: usize) -> SymbolGrounding {
-        let n = self.samples.nrows();
-        if n <= max {
-            return self.clone();
-        }
-        let rows: Vec<usize> = (0..max).map(|k| k * n / max).collect();
-        SymbolGrounding {
-            factor: self.factor,
-            samples: self.samples.select(Axis(0), &rows),
-            sources: self.sources.clone(),
-        }
-    }
-}
 
 pub use pamdp_core::SymbolMerger;
 

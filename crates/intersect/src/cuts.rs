@@ -215,11 +215,11 @@ impl Default for CutParams {
 }
 
 impl CutParams {
-    /// Validates the settings.
+    /// Validates the settings, giving the cut stage built from them.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming the first bad field (`intersection.grid_points`, …).
-    pub fn check(&self) -> Result<()> {
+    pub fn check(&self) -> Result<CutSearch> {
         let bad = |name: &str, value: String, reason: &str| {
             Err(Error::invalid_parameter(
                 format!("intersection.{name}"),
@@ -264,49 +264,52 @@ impl CutParams {
                 "must lie in [0, 1)",
             );
         }
-        Ok(())
+        Ok(CutSearch { params: *self })
     }
 }
 
-/// What the search found for one pair (o_i, o_j): the range of o_i's θ that sets o_j up.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PairCut {
-    /// The index of o_j among the candidates given.
-    pub next: usize,
-    /// The range.
-    pub range: (f64, f64),
-    /// Mean acceptance of o_j over o_i's samples inside and outside the range.
-    pub inside: f64,
-    /// See `inside`.
-    pub outside: f64,
-    /// m̃, the curve's maximum.
-    pub m_tilde: f64,
-    /// Lemma 1's bound on |m̃ − m|, when K could be estimated.
-    pub bound: Option<f64>,
-    /// K̂ of the Inter(θ) curve and the grid spacing Δ it was sampled at, when K could be
-    /// estimated: `bound` is `K·Δ/2` (one θ dimension).
-    #[serde(default)]
-    pub lipschitz: Option<(f64, f64)>,
-    /// `Some(k)` for an outcome cut ([`outcome_cuts`]): the range is where this partition's
-    /// outcome k is likely, `inside` and `outside` its shares there, and `next` is the
-    /// partition itself.
-    #[serde(default)]
-    pub outcome: Option<usize>,
-    /// For an outcome cut of a skill with two or more θ dimensions ([`outcome_boxes`]), the
-    /// box; `range` then holds its bounds on the first dimension.
-    #[serde(default)]
-    pub theta_box: Option<ThetaRange>,
-    /// Whether the box was found on the partition's searching half of the tries and judged on
-    /// its judging half ([`judges`]): `inside` and `outside` are then the judging half's, and
-    /// whatever is estimated of the box's piece afterwards (its operators' outcome
-    /// probabilities) must count the judging half alone, since the searching half is pure by
-    /// construction. A box ([`pair_boxes`], [`outcome_boxes`]) of a partition with
-    /// [`SPLIT_SIDES`] × `min_side` tries or more is, unless too few judging tries fell inside
-    /// it to tell either way; then (and for smaller partitions) the box is searched and judged
-    /// on all the tries, and this is `false`. One-dimensional cuts are never held out.
-    #[serde(default)]
-    pub held_out: bool,
+/// The paper's cut stage with checked settings ([`CutParams::check`]): the cuts of
+/// [`all_cuts`], as the pipeline's [`ThetaCutter`](pamdp_core::ThetaCutter).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CutSearch {
+    params: CutParams,
 }
+
+impl CutSearch {
+    /// The settings.
+    pub fn params(&self) -> &CutParams {
+        &self.params
+    }
+}
+
+impl pamdp_core::ThetaCutter for CutSearch {
+    /// [`all_cuts`] with the settings; an error of the θ search is kept as the source of a
+    /// [`pamdp_core::Error::Failed`].
+    fn cuts(
+        &self,
+        parts: &[(&SkillData, &Partition)],
+        preconditions: &[&dyn PreconditionModel],
+        min_side: usize,
+    ) -> pamdp_core::Result<Vec<Vec<PairCut>>> {
+        all_cuts(parts, preconditions, &self.params, min_side).map_err(|e| {
+            pamdp_core::Error::Failed {
+                stage: "intersection".into(),
+                context: "intersection search".into(),
+                source: Box::new(e),
+            }
+        })
+    }
+
+    fn min_tolerance(&self) -> f64 {
+        self.params.min_tolerance
+    }
+
+    fn min_gain(&self) -> f64 {
+        self.params.min_gain
+    }
+}
+
+pub use pamdp_core::PairCut;
 
 /// Whether a try (a row of its skill's data) belongs to the judging half of a box search
 /// ([`PairCut::held_out`]): the odd rows. The even rows are searched. A box is the best of many

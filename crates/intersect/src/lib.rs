@@ -148,7 +148,7 @@ pub mod situations;
 pub use boosted::{BoostedClassifier, boosted_ranges};
 pub use bounds::{covering_radius, delta_for_error, lemma1_bound, theorem3_bound};
 pub use curve::SampledCurve;
-pub use cuts::{CutParams, Cuts, Initiation, PairCut};
+pub use cuts::{CutParams, CutSearch, Cuts, Initiation, PairCut};
 pub use error::{Error, Result};
 pub use estimate::{Estimate, Intersection, ThetaObjective};
 pub use lipschitz::{LipschitzEstimate, estimate_lipschitz};

@@ -65,6 +65,7 @@ pub mod collect;
 pub mod dataset;
 pub mod env;
 pub mod error;
+pub mod grounding;
 pub mod io;
 pub mod noise;
 pub mod rng;
@@ -81,9 +82,10 @@ pub use error::{Error, Result};
 pub use skill::{Skill, SkillId, skill_by_name};
 pub use space::{Grid, ParameterSpace, Probability, State, StateSpace, ThetaRange};
 pub use stages::{
-    Clusterer, EffectLearner, EffectModel, ImageModel, Partition, PartitionOutcome, Partitioner,
-    Planner, PreconditionLearner, PreconditionModel, StateDistribution, SymbolMerger, ThetaChoice,
-    ThetaSearch,
+    BuiltOperators, Clusterer, EffectLearner, EffectModel, ImageModel, OperatorBuilder,
+    OutcomeSymbols, PairCut, Partition, PartitionInput, PartitionOutcome, Partitioner, Planner,
+    PreconditionLearner, PreconditionModel, StartClusterer, StateDistribution, SymbolMerger,
+    ThetaChoice, ThetaCutter, ThetaSearch, Try, Unbuilt,
 };
 pub use symbolic::{
     Literal, Operator, Outcome, Plan, PlanStep, Problem, Symbol, SymbolId, SymbolKind,

@@ -4,14 +4,19 @@
 //! ```text
 //! Dataset ──Partitioner──▶ Partition ──PreconditionLearner──▶ PreconditionModel (conditional symbols)
 //! grounding sets (each outcome's next states) ──SymbolMerger──▶ symbols (distributional)
+//! Partition + PreconditionModel ──ThetaCutter──▶ PairCut (where a θ range is cut, §III)
+//! start states ──StartClusterer──▶ start situations (grounding sets of start symbols)
 //! Partition ──ThetaSearch──▶ ThetaChoice (the operators' θ range)
+//! PartitionInput + SymbolGrounding ──OperatorBuilder──▶ Operator (§IV-A3)
 //! ImageModel + PreconditionModel ──intersect──▶ Inter(o_i, θ, o_j, Z)
 //! SymbolicModel + Problem ──Planner──▶ Plan
 //! ```
 //!
 //! Implementations: `partition::ThetaPartitioner` ([`Partitioner`]),
 //! `classify::SvmPreconditionLearner` ([`PreconditionLearner`]), `density::KsMerger` (the
-//! paper's [`SymbolMerger`]), `intersect::BoostedThetaSearch` ([`ThetaSearch`]) and
+//! paper's [`SymbolMerger`]), `intersect::BoostedThetaSearch` ([`ThetaSearch`]), `intersect::cuts::CutSearch`
+//! ([`ThetaCutter`]), `partition::Dbscan` ([`StartClusterer`], [`Clusterer`]),
+//! `density::operators::CombinationBuilder` ([`OperatorBuilder`]) and
 //! `planner`'s planners ([`Planner`]). [`EffectLearner`] and [`EffectModel`] (a density per
 //! outcome, `density::KdeEffectLearner`) and [`ImageModel`] / [`StateDistribution`] (for
 //! `intersect::Intersection`) are for use outside `parasym`'s `Pipeline`, whose stages do not
@@ -21,8 +26,10 @@ use ndarray::{Array1, ArrayView1, ArrayView2};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::grounding::{Factor, SymbolGrounding};
 use crate::{
-    Plan, Probability, Problem, Result, SkillData, SkillId, State, SymbolicModel, ThetaRange,
+    Operator, Plan, Probability, Problem, Result, SkillData, SkillId, State, SymbolId,
+    SymbolicModel, ThetaRange,
 };
 
 /// One effect cluster of a partition: the samples with one outcome.
@@ -264,4 +271,209 @@ pub trait ThetaSearch: Send + Sync {
     /// # Errors
     /// Implementation-specific.
     fn search(&self, data: &SkillData, partition: &Partition) -> Result<ThetaChoice>;
+}
+
+/// A cut of a partition's θ range found by the skill intersection (§III): for a pair
+/// (o_i, o_j), the range of o_i's θ after which o_j can run (Definition 3's Inter is high
+/// there and low outside), or, for an outcome cut, the range where one of o_i's own outcomes is
+/// likely. A [`ThetaCutter`] finds them; the pipeline cuts the partition into pieces at them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PairCut {
+    /// The index of o_j among the candidates given.
+    pub next: usize,
+    /// The range.
+    pub range: (f64, f64),
+    /// Mean acceptance of o_j over o_i's samples inside and outside the range.
+    pub inside: f64,
+    /// See `inside`.
+    pub outside: f64,
+    /// m̃, the curve's maximum.
+    pub m_tilde: f64,
+    /// Lemma 1's bound on |m̃ − m|, when K could be estimated.
+    pub bound: Option<f64>,
+    /// K̂ of the Inter(θ) curve and the grid spacing Δ it was sampled at, when K could be
+    /// estimated: `bound` is `K·Δ/2` (one θ dimension).
+    #[serde(default)]
+    pub lipschitz: Option<(f64, f64)>,
+    /// `Some(k)` for an outcome cut (`intersect::cuts::outcome_cuts`): the range is where this partition's
+    /// outcome k is likely, `inside` and `outside` its shares there, and `next` is the
+    /// partition itself.
+    #[serde(default)]
+    pub outcome: Option<usize>,
+    /// For an outcome cut of a skill with two or more θ dimensions (`intersect::cuts::outcome_boxes`), the
+    /// box; `range` then holds its bounds on the first dimension.
+    #[serde(default)]
+    pub theta_box: Option<ThetaRange>,
+    /// Whether the box was found on the partition's searching half of the tries and judged on
+    /// its judging half (`intersect::cuts::judges`): `inside` and `outside` are then the judging half's, and
+    /// whatever is estimated of the box's piece afterwards (its operators' outcome
+    /// probabilities) must count the judging half alone, since the searching half is pure by
+    /// construction. A box (`intersect::cuts::pair_boxes`, `outcome_boxes`) of a partition with
+    /// `intersect::cuts::SPLIT_SIDES` × `min_side` tries or more is, unless too few judging tries fell inside
+    /// it to tell either way; then (and for smaller partitions) the box is searched and judged
+    /// on all the tries, and this is `false`. One-dimensional cuts are never held out.
+    #[serde(default)]
+    pub held_out: bool,
+}
+
+/// Finds where each partition's θ range is to be cut (§III, Definition 3 and Theorem 2): a
+/// θ-range partitioner cuts Θ where the *effect* changes, but which skill can run next depends
+/// on where the image lands, so a partition whose effect is one over its range may still set up
+/// a next skill o_j after only some of its θ. Each piece of a cut partition then carries the
+/// range after which o_j can run. `intersect::cuts::CutSearch` (from `intersect::CutParams`)
+/// is the paper's: Inter(o_i, θ, o_j) estimated on the partition's own tries.
+pub trait ThetaCutter: Send + Sync {
+    /// The cuts of every partition: partition `i` is `parts[i]` (its skill's data and the
+    /// partition) with precondition `preconditions[i]`; a [`PairCut::next`] names a partition
+    /// by its index here. A cut's pieces hold at least `min_side` samples each. One list per
+    /// partition, empty where it is not cut.
+    ///
+    /// # Errors
+    /// Implementation-specific.
+    fn cuts(
+        &self,
+        parts: &[(&SkillData, &Partition)],
+        preconditions: &[&dyn PreconditionModel],
+        min_side: usize,
+    ) -> Result<Vec<Vec<PairCut>>>;
+
+    /// The least share an outcome cut's range must gain over what a split at its ends keeps
+    /// of it before the range becomes a piece beside the partition (`partition::cut_pieces`).
+    fn min_tolerance(&self) -> f64;
+
+    /// The least difference in Inter a cut stands for: two effect sets on opposite sides of one
+    /// cut whose next states o_j's precondition accepts this differently stay two symbols.
+    fn min_gain(&self) -> f64;
+}
+
+/// Clusters the episodes' start states on one factor into start situations, each a grounding
+/// set of a start symbol (§IV-A2; data whose episodes start in different situations, as the
+/// coffee task's trials, gets one start symbol per situation rather than one mixture of all).
+/// `partition::Dbscan` implements it.
+pub trait StartClusterer: Send + Sync + std::fmt::Debug {
+    /// The clusters of the rows of `rows` (start states on one factor's variables), each the
+    /// indices of its rows in ascending order, clusters in the order they were found. Rows in no
+    /// cluster are noise; when every row is noise the pipeline keeps them all as one set.
+    ///
+    /// # Errors
+    /// Implementation-specific (non-finite values, say).
+    fn clusters(&self, rows: ArrayView2<'_, f64>) -> Result<Vec<Vec<usize>>>;
+
+    /// The distance below which two states are one situation (DBSCAN's ε), in the rows' units:
+    /// a bound of an initiation set splits only spreads wider than it.
+    fn radius(&self) -> f64;
+}
+
+/// One outcome of a partition, in symbols.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OutcomeSymbols {
+    /// The outcome's share of the partition's samples.
+    pub probability: f64,
+    /// The symbol the outcome leaves true on each factor it changes.
+    pub symbols: Vec<SymbolId>,
+    /// The mean reward of its samples.
+    pub reward: f64,
+}
+
+/// What operator building ([`OperatorBuilder`]) needs of one partition.
+#[derive(Debug)]
+pub struct PartitionInput<'a> {
+    /// The partition's index (names the operators and seeds their estimates).
+    pub index: usize,
+    /// The skill.
+    pub skill: SkillId,
+    /// The θ range the operator will carry.
+    pub theta_range: ThetaRange,
+    /// Pre(o, s), the partition's precondition classifier.
+    pub precondition: &'a dyn PreconditionModel,
+    /// A full state whose values stand in for the variables no relevant factor covers (the
+    /// episodes' mean first state: a variable no factor holds keeps its start value).
+    pub reference_state: Vec<f64>,
+    /// The outcomes.
+    pub outcomes: Vec<OutcomeSymbols>,
+    /// Start states of the partition (full states; a few dozen suffice): when `tries` is empty
+    /// and the relevant factors have more than `max_combinations` symbol combinations, only
+    /// the combinations these states show are tried.
+    pub start_states: ndarray::Array2<f64>,
+    /// The start states of the data's tries, in symbols: per try, the symbol of each factor
+    /// that describes it (`usize::MAX` where none does). Shared by the partitions of a skill.
+    pub tried_symbols: &'a [Vec<usize>],
+    /// The data's tries of the skill that bear on this partition: its own samples, the tries
+    /// with θ in the operator's range, and the tries where the skill could not run. Empty when
+    /// not known; then the classifier alone decides, and gives the outcomes' probabilities.
+    pub tries: Vec<Try>,
+}
+
+/// One try of a skill in the data, as operator building reads it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Try {
+    /// Its start state: an index into [`PartitionInput::tried_symbols`].
+    pub start: usize,
+    /// The partition's outcome that followed (an index into [`PartitionInput::outcomes`]),
+    /// or `None` when the try is not the partition's (another effect, noise, or the skill did
+    /// not run).
+    pub outcome: Option<usize>,
+    /// Whether θ lay in the operator's range, or the skill did not run (where θ does not
+    /// matter): the tries that say what the operator, run as the plan runs it, does.
+    pub in_range: bool,
+}
+
+impl Try {
+    /// Whether the partition's outcome followed.
+    pub fn own(&self) -> bool {
+        self.outcome.is_some()
+    }
+}
+
+/// The operators of every partition, and the partitions that got none though an outcome of
+/// theirs changes a symbol.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BuiltOperators {
+    /// The operators, in partition order, then combination order.
+    pub operators: Vec<Operator>,
+    /// The partitions whose outcomes matter (one adds a symbol) but that have no operator, in
+    /// partition order, with why.
+    pub unbuilt: Vec<Unbuilt>,
+}
+
+/// A partition whose outcomes matter but that has no operator: no combination of the symbols
+/// it started in satisfies its precondition often enough (§II-B's p = ∫ Pre(o, s) Z(s) ds
+/// below `min_probability`), or those that do were vetoed by the data's tries there
+/// (`density::operators::OperatorParams::prior_tries`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unbuilt {
+    /// The partition's index.
+    pub partition: usize,
+    /// The highest precondition probability of a combination tried, `None` when none was.
+    pub best: Option<f64>,
+    /// That combination: one symbol per factor the precondition reads (empty when none was
+    /// tried, or when the precondition reads no factor).
+    pub symbols: Vec<SymbolId>,
+    /// Combinations the classifier accepted (at least `min_probability`) that the data's tries
+    /// vetoed.
+    pub vetoed: usize,
+}
+
+/// Builds the probabilistic operators of §IV-A3 from each partition's precondition, θ range
+/// and outcomes in symbols: a conditional symbol (the precondition classifier) is expressed
+/// over the distributional symbols of the factors it reads. `density::operators`'
+/// `CombinationBuilder` (from `density::operators::OperatorParams`) is the paper's.
+pub trait OperatorBuilder: Send + Sync {
+    /// The operators of every partition of `partitions`, over the symbols `symbols` (each
+    /// defined on one of `factors`), and the partitions left without one; `seed` seeds the
+    /// estimates.
+    ///
+    /// # Errors
+    /// Implementation-specific.
+    fn build(
+        &self,
+        partitions: &[PartitionInput<'_>],
+        factors: &[Factor],
+        symbols: &[SymbolGrounding],
+        seed: u64,
+    ) -> Result<BuiltOperators>;
+
+    /// The least precondition probability an operator is kept with (the paper's 0.25), which a
+    /// warning about a partition left without an operator quotes.
+    fn min_probability(&self) -> f64;
 }

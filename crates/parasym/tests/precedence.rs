@@ -1,5 +1,7 @@
 //! The builder's precedence between the clustering scale chosen from the data
-//! (`PipelineBuilder::auto_scale`) and the stages whose DBSCAN it replaces.
+//! (`PipelineBuilder::auto_scale`) and the stages whose DBSCAN it replaces, and between the
+//! presets and the stages of one's own that no preset replaces (the θ cuts, the start
+//! clustering and operator building).
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -9,7 +11,8 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use ndarray::ArrayView2;
-use parasym::pipeline::{Error, Pipeline, SymbolMerger};
+use pamdp_core::{OperatorBuilder, StartClusterer, ThetaCutter};
+use parasym::pipeline::{Error, Pipeline, PipelineBuilder, SymbolMerger};
 
 fn partitioner() -> partition::ThetaPartitioner {
     partition::PartitionParams::catapult().check().unwrap()
@@ -109,4 +112,137 @@ fn a_merger_after_the_scale_merges_the_symbols() {
         .learn(&data)
         .unwrap();
     assert!(learned.model.symbols.len() >= own.model.symbols.len());
+}
+
+/// A fast precondition learner, for the tests that learn.
+fn fast() -> classify::SvmPreconditionLearner {
+    classify::SvmPreconditionLearner::new(classify::SvmLearnerParams::fast()).unwrap()
+}
+
+/// Counts its calls and cuts as `intersect`'s cuts do.
+struct CountingCutter(Arc<AtomicUsize>, intersect::CutSearch);
+
+impl ThetaCutter for CountingCutter {
+    fn cuts(
+        &self,
+        parts: &[(&pamdp_core::SkillData, &pamdp_core::Partition)],
+        preconditions: &[&dyn pamdp_core::PreconditionModel],
+        min_side: usize,
+    ) -> pamdp_core::Result<Vec<Vec<pamdp_core::PairCut>>> {
+        self.0.fetch_add(1, Ordering::Relaxed);
+        self.1.cuts(parts, preconditions, min_side)
+    }
+
+    fn min_tolerance(&self) -> f64 {
+        self.1.min_tolerance()
+    }
+
+    fn min_gain(&self) -> f64 {
+        self.1.min_gain()
+    }
+}
+
+/// Counts its calls and clusters as DBSCAN does.
+#[derive(Debug)]
+struct CountingClusterer(Arc<AtomicUsize>, partition::Dbscan);
+
+impl StartClusterer for CountingClusterer {
+    fn clusters(&self, rows: ArrayView2<'_, f64>) -> pamdp_core::Result<Vec<Vec<usize>>> {
+        self.0.fetch_add(1, Ordering::Relaxed);
+        StartClusterer::clusters(&self.1, rows)
+    }
+
+    fn radius(&self) -> f64 {
+        self.1.radius()
+    }
+}
+
+/// Counts its calls and builds as `density`'s operator building does.
+struct CountingBuilder(Arc<AtomicUsize>, density::operators::CombinationBuilder);
+
+impl OperatorBuilder for CountingBuilder {
+    fn build(
+        &self,
+        partitions: &[pamdp_core::PartitionInput<'_>],
+        factors: &[pamdp_core::grounding::Factor],
+        symbols: &[pamdp_core::grounding::SymbolGrounding],
+        seed: u64,
+    ) -> pamdp_core::Result<pamdp_core::BuiltOperators> {
+        self.0.fetch_add(1, Ordering::Relaxed);
+        self.1.build(partitions, factors, symbols, seed)
+    }
+
+    fn min_probability(&self) -> f64 {
+        self.1.min_probability()
+    }
+}
+
+/// The presets set after a stage of one's own: none of them may replace it.
+fn presets_after(b: PipelineBuilder) -> PipelineBuilder {
+    b.coffee()
+        .unwrap()
+        .dbscan(partition::DbscanParams::coffee())
+        .unwrap()
+        .start_clusters(partition::DbscanParams::catapult())
+        .intersection(intersect::CutParams::default())
+        .operators(parasym::pipeline::OperatorParams::default())
+        .auto()
+        .unwrap()
+        .precondition(fast())
+}
+
+/// Learns with `b` and says whether the counter moved.
+fn learn_counts(b: PipelineBuilder, calls: &AtomicUsize) -> bool {
+    let pipe = b.build().unwrap();
+    pipe.learn(&common::dataset(600, 3)).unwrap();
+    calls.load(Ordering::Relaxed) > 0
+}
+
+#[test]
+fn a_cutter_of_ones_own_survives_every_preset() {
+    let calls = Arc::new(AtomicUsize::new(0));
+    let own = CountingCutter(
+        calls.clone(),
+        intersect::CutParams::default().check().unwrap(),
+    );
+    let b = presets_after(Pipeline::builder().unwrap().cutter(own));
+    assert!(
+        learn_counts(b.theta_epsilon(0.02), &calls),
+        "the cutter was asked"
+    );
+}
+
+#[test]
+fn a_start_clusterer_of_ones_own_survives_every_preset_and_the_scale() {
+    let calls = Arc::new(AtomicUsize::new(0));
+    let dbscan = partition::DbscanParams {
+        eps: 1.0,
+        min_samples: 5,
+    };
+    let own = CountingClusterer(calls.clone(), dbscan.check().unwrap());
+    let b = presets_after(Pipeline::builder().unwrap().start_clusterer(own));
+    assert!(learn_counts(b, &calls), "the start clusterer was asked");
+    // Set after the scale, it is kept too (the scale replaces only DBSCAN settings).
+    let calls = Arc::new(AtomicUsize::new(0));
+    let own = CountingClusterer(calls.clone(), dbscan.check().unwrap());
+    let b = Pipeline::builder()
+        .unwrap()
+        .auto()
+        .unwrap()
+        .precondition(fast())
+        .start_clusterer(own);
+    assert!(learn_counts(b, &calls), "the start clusterer was asked");
+}
+
+#[test]
+fn an_operator_builder_of_ones_own_survives_every_preset() {
+    let calls = Arc::new(AtomicUsize::new(0));
+    let own = CountingBuilder(
+        calls.clone(),
+        parasym::pipeline::OperatorParams::default()
+            .check()
+            .unwrap(),
+    );
+    let b = presets_after(Pipeline::builder().unwrap().operator_builder(own));
+    assert!(learn_counts(b, &calls), "the operator builder was asked");
 }

@@ -55,6 +55,18 @@ impl pamdp_core::Clusterer for Dbscan {
     }
 }
 
+impl pamdp_core::StartClusterer for Dbscan {
+    /// [`Dbscan::fit`]'s clusters ([`Clustering::clusters`]), noise left out.
+    fn clusters(&self, rows: ArrayView2<'_, f64>) -> pamdp_core::Result<Vec<Vec<usize>>> {
+        Ok(self.fit(rows)?.clusters())
+    }
+
+    /// ε.
+    fn radius(&self) -> f64 {
+        self.params.eps
+    }
+}
+
 /// The result of a DBSCAN fit.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Clustering {

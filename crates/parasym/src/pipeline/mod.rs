@@ -4,11 +4,15 @@
 //! skills with θ ranges.
 //!
 //! Each stage is a trait object that a user can replace: [`Partitioner`],
-//! [`PreconditionLearner`], [`SymbolMerger`], [`ThetaSearch`] and [`Planner`]. The defaults are
-//! the paper's: θ-range partitioning with DBSCAN (`partition`), RBF SVMs with Platt
-//! probabilities (`classify`), one symbol per situation at the clustering scale
+//! [`PreconditionLearner`], [`ThetaCutter`], [`StartClusterer`], [`SymbolMerger`],
+//! [`ThetaSearch`], [`OperatorBuilder`] and [`Planner`]. The defaults are the paper's:
+//! θ-range partitioning with DBSCAN (`partition`), RBF SVMs with Platt probabilities
+//! (`classify`), the intersection cuts on the partitions' own tries (`intersect`'s
+//! [`CutSearch`](intersect::CutSearch)), start states clustered by DBSCAN
+//! ([`partition::Dbscan`]), one symbol per situation at the clustering scale
 //! ([`SituationMerger`]; the paper's KS test is [`KsMerger`]), the gradient-boosted θ probability
-//! clustering (`intersect`) and exact maximum-probability planning (`planner`).
+//! clustering (`intersect`), every symbol combination tried against the precondition
+//! ([`operators::CombinationBuilder`]) and exact maximum-probability planning (`planner`).
 
 pub mod execute;
 pub mod goal;
@@ -18,7 +22,10 @@ pub mod reach;
 pub mod subgoal;
 pub mod theta;
 
-use pamdp_core::{Dataset, Partitioner, Plan, Planner, PreconditionLearner, Problem, SymbolId};
+use pamdp_core::{
+    Dataset, OperatorBuilder, Partitioner, Plan, Planner, PreconditionLearner, Problem,
+    StartClusterer, SymbolId, ThetaCutter,
+};
 use serde::{Deserialize, Serialize};
 
 pub use self::goal::{Comparison, Predicate};
@@ -264,10 +271,18 @@ pub struct Pipeline {
     pub merger: Box<dyn SymbolMerger>,
     /// Chooses each partition's θ range.
     pub theta_search: Box<dyn ThetaSearch>,
-    /// The skill intersection's cuts (§III).
+    /// The settings of the built-in θ cut stage, the skill intersection's cuts (§III), which
+    /// runs unless [`Pipeline::cutter`] is set.
     pub intersection: CutParams,
-    /// Builds operators.
+    /// A θ cut stage of one's own ([`PipelineBuilder::cutter`]); `None` runs `intersect`'s
+    /// cuts with [`Pipeline::intersection`].
+    pub cutter: Option<Box<dyn ThetaCutter>>,
+    /// The settings of the built-in operator building (§IV-A3), which runs unless
+    /// [`Pipeline::operator_builder`] is set.
     pub operators: OperatorParams,
+    /// An operator stage of one's own ([`PipelineBuilder::operator_builder`]); `None` runs
+    /// `density`'s with [`Pipeline::operators`].
+    pub operator_builder: Option<Box<dyn OperatorBuilder>>,
     /// Plans.
     pub planner: Box<dyn Planner>,
     /// A symbol satisfies a goal predicate when this share of its samples does.
@@ -282,7 +297,12 @@ pub struct Pipeline {
     /// rather than one mixture of all. Noise points are left out; a factor whose start states
     /// are all noise keeps them as one set. Default the paper's catapult setting (ε = 0.32,
     /// min 100), under which the catapult's start states, all walls standing, form one cluster.
+    /// The settings of the built-in start clustering, which runs unless
+    /// [`Pipeline::start_clusterer`] is set.
     pub start_clusters: partition::DbscanParams,
+    /// A start clustering of one's own ([`PipelineBuilder::start_clusterer`]); `None` runs
+    /// DBSCAN with [`Pipeline::start_clusters`] (or at the scale chosen from the data).
+    pub start_clusterer: Option<Box<dyn StartClusterer>>,
     /// When set, the clustering scale is chosen per variable from the data, and it replaces
     /// the DBSCAN settings of the partitioner, the start clustering and the symbol merger (see
     /// [`AutoScale`]).
@@ -318,6 +338,9 @@ impl std::fmt::Debug for Pipeline {
             .field("goal_fraction", &self.goal_fraction)
             .field("min_partition_samples", &self.min_partition_samples)
             .field("start_clusters", &self.start_clusters)
+            .field("start_clusterer", &self.start_clusterer)
+            .field("own_cutter", &self.cutter.is_some())
+            .field("own_operator_builder", &self.operator_builder.is_some())
             .field("auto_scale", &self.auto_scale)
             .field("initiation_cells", &self.initiation_cells)
             .field("subgoal_operators", &self.subgoal_operators)
@@ -373,11 +396,14 @@ impl Pipeline {
                 )?),
                 theta_search: Box::new(BoostedThetaSearch::default()),
                 intersection: CutParams::default(),
+                cutter: None,
                 operators: OperatorParams::default(),
+                operator_builder: None,
                 planner: Box::new(planner::SymbolicPlanner::default()),
                 goal_fraction: 0.9,
                 min_partition_samples: 20,
                 start_clusters: partition::DbscanParams::catapult(),
+                start_clusterer: None,
                 auto_scale: None,
                 initiation_cells: Some(partition::CellParams::default()),
                 subgoal_operators: Some(reach::ReachParams::default()),
@@ -412,7 +438,6 @@ impl Pipeline {
     /// # Errors
     /// The first stage that fails, naming the skill or partition.
     pub fn learn(&self, data: &Dataset) -> Result<Learned, Error> {
-        self.operators.check()?;
         let _span = tracing::info_span!("learn", transitions = data.len()).entered();
         learn::learn(self, data)
     }
@@ -600,9 +625,39 @@ impl PipelineBuilder {
         self
     }
 
-    /// Replaces the settings of the intersection and outcome cuts (checked when learning).
+    /// Replaces the settings of the built-in intersection and outcome cuts (checked by
+    /// [`PipelineBuilder::build`] and when learning); they reach nothing when
+    /// [`PipelineBuilder::cutter`] set a cut stage of one's own.
     pub fn intersection(mut self, params: CutParams) -> Self {
         self.pipe.intersection = params;
+        self
+    }
+
+    /// Replaces the θ cut stage (§III) with one's own ([`Pipeline::cutter`]). No preset
+    /// replaces it: [`PipelineBuilder::auto`], [`PipelineBuilder::coffee`],
+    /// [`PipelineBuilder::dbscan`] and [`Preset::builder`] set only the built-in cuts' settings
+    /// ([`Pipeline::intersection`]), and [`PipelineBuilder::theta_epsilon`] reaches only those.
+    pub fn cutter(mut self, c: impl ThetaCutter + 'static) -> Self {
+        self.pipe.cutter = Some(Box::new(c));
+        self
+    }
+
+    /// Replaces operator building (§IV-A3) with one's own ([`Pipeline::operator_builder`]). No
+    /// preset replaces it; [`PipelineBuilder::operators`] sets only the built-in stage's
+    /// settings.
+    pub fn operator_builder(mut self, b: impl OperatorBuilder + 'static) -> Self {
+        self.pipe.operator_builder = Some(Box::new(b));
+        self
+    }
+
+    /// Replaces the start clustering with one's own ([`Pipeline::start_clusterer`]). No preset
+    /// replaces it: [`PipelineBuilder::coffee`], [`PipelineBuilder::dbscan`],
+    /// [`PipelineBuilder::start_clusters`] and [`Preset::builder`] set only the built-in
+    /// DBSCAN's settings, and with a scale chosen from the data
+    /// ([`PipelineBuilder::auto_scale`], set before or after it) it is kept and reads the start
+    /// states in the scale's units.
+    pub fn start_clusterer(mut self, c: impl StartClusterer + 'static) -> Self {
+        self.pipe.start_clusterer = Some(Box::new(c));
         self
     }
 
@@ -636,7 +691,8 @@ impl PipelineBuilder {
         self
     }
 
-    /// Sets the operator settings.
+    /// Sets the built-in operator building's settings (they reach nothing when
+    /// [`PipelineBuilder::operator_builder`] set a stage of one's own).
     pub fn operators(mut self, o: OperatorParams) -> Self {
         self.pipe.operators = o;
         self
@@ -746,6 +802,9 @@ impl PipelineBuilder {
         }
         let pipe = self.with_theta_epsilon()?;
         pipe.operators.check()?;
+        pipe.intersection
+            .check()
+            .map_err(|e| Error::Params(e.to_string()))?;
         if let Some(c) = &pipe.initiation_cells {
             c.check()
                 .map_err(|e| Error::Params(format!("initiation_cells: {e}")))?;

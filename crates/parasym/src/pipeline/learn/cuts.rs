@@ -1,14 +1,14 @@
 //! Step 2b of `learn`, the skill intersection (§III, Definition 3): each partition is cut where
 //! another skill's chance to run after it changes with θ, or where one of its own outcomes is
-//! likely. `intersect::cuts` finds the cuts on the partition's data, `partition::cut_pieces`
-//! cuts the partition there; this stage composes the two over every partition and keeps, for
-//! each piece, the cuts behind it (`LearnedPartition::cut_by`).
+//! likely. The pipeline's [`ThetaCutter`] (by default `intersect`'s cuts on the partition's
+//! data) finds the cuts, `partition::cut_pieces` cuts the partition there; this stage composes
+//! the two over every partition and keeps, for each piece, the cuts behind it
+//! (`LearnedPartition::cut_by`).
 
-use intersect::cuts::{self, PairCut};
-use pamdp_core::{Partition, PreconditionModel};
+use pamdp_core::{PairCut, Partition, PreconditionModel, ThetaCutter};
 use partition::PieceCut;
 
-use super::partition::Partitioned;
+use super::partition::{Partitioned, Setup};
 use super::preconditions::Preconditioned;
 use crate::pipeline::{Error, Pipeline, Stage};
 
@@ -35,48 +35,62 @@ pub(crate) struct CutPartitions {
     pub(crate) parts: Partitioned,
     pub(crate) preconditions: Vec<std::sync::Arc<dyn PreconditionModel>>,
     pub(crate) cut_by: Vec<Vec<PairCut>>,
+    /// The cutter's [`ThetaCutter::min_gain`]: effect sets across a cut that its next
+    /// precondition accepts this differently stay apart.
+    pub(crate) min_gain: f64,
 }
 
 /// Step 2b: for every partition, the ranges of θ after which another partition's precondition
-/// accepts its image and where one of its outcomes is likely ([`cuts::all_cuts`]); the
+/// accepts its image and where one of its outcomes is likely (the setup's [`ThetaCutter`]); the
 /// partition is cut into pieces there ([`partition::cut_pieces`]). Pieces keep their parent's
 /// precondition: they start where it started.
 pub(super) fn intersection_cuts(
     pipe: &Pipeline,
+    setup: &Setup<'_>,
     pre: Preconditioned,
 ) -> Result<CutPartitions, Error> {
     let _s = tracing::info_span!("intersection").entered();
-    let params = &pipe.intersection;
-    params.check().map_err(|e| Error::Params(e.to_string()))?;
-    let found = find_cuts(pipe, &pre)?;
+    let cutter = setup.cutter();
+    let found = find_cuts(pipe, cutter, &pre)?;
     if found.iter().all(Vec::is_empty) {
         let cut_by = vec![Vec::new(); pre.parts.len()];
         return Ok(CutPartitions {
             parts: pre.parts,
             preconditions: pre.preconditions,
             cut_by,
+            min_gain: cutter.min_gain(),
         });
     }
-    Ok(apply_cuts(pipe, pre, &found))
+    Ok(apply_cuts(pipe, cutter, pre, &found))
 }
 
-/// The cuts of each partition ([`cuts::all_cuts`]), on pieces of at least the pipeline's
+/// The cuts of each partition ([`ThetaCutter::cuts`]), on pieces of at least the pipeline's
 /// least partition size (3 at the least).
-fn find_cuts(pipe: &Pipeline, pre: &Preconditioned) -> Result<Vec<Vec<PairCut>>, Error> {
+fn find_cuts(
+    pipe: &Pipeline,
+    cutter: &dyn ThetaCutter,
+    pre: &Preconditioned,
+) -> Result<Vec<Vec<PairCut>>, Error> {
     let parts = &pre.parts;
     let min_side = pipe.min_partition_samples.max(3);
     let flat: Vec<_> = (0..parts.len())
         .map(|i| (parts.data(i), parts.part(i)))
         .collect();
     let next: Vec<&dyn PreconditionModel> = pre.preconditions.iter().map(|m| m.as_ref()).collect();
-    cuts::all_cuts(&flat, &next, &pipe.intersection, min_side)
+    cutter
+        .cuts(&flat, &next, min_side)
         .map_err(|e| Error::stage_failed(Stage::ThetaCuts, "intersection search", e))
 }
 
 /// Every partition cut into its pieces at its cuts `found`. Each piece keeps its parent's
 /// precondition and, when the parent was cut, its cuts, each naming its next partition by that
 /// partition's first piece.
-fn apply_cuts(pipe: &Pipeline, pre: Preconditioned, found: &[Vec<PairCut>]) -> CutPartitions {
+fn apply_cuts(
+    pipe: &Pipeline,
+    cutter: &dyn ThetaCutter,
+    pre: Preconditioned,
+    found: &[Vec<PairCut>],
+) -> CutPartitions {
     let Preconditioned {
         parts,
         preconditions,
@@ -88,7 +102,7 @@ fn apply_cuts(pipe: &Pipeline, pre: Preconditioned, found: &[Vec<PairCut>]) -> C
                 parts.part(i),
                 &piece_cuts(&found[i]),
                 pipe.min_partition_samples,
-                pipe.intersection.min_tolerance,
+                cutter.min_tolerance(),
             )
         })
         .collect();
@@ -143,6 +157,7 @@ fn apply_cuts(pipe: &Pipeline, pre: Preconditioned, found: &[Vec<PairCut>]) -> C
         parts,
         preconditions: new_pre,
         cut_by: new_cut_by,
+        min_gain: cutter.min_gain(),
     }
 }
 
@@ -152,7 +167,7 @@ mod tests {
     //! them.
     #![allow(clippy::unwrap_used)]
     use super::*;
-    use intersect::cuts::CutParams;
+    use intersect::cuts::{self, CutParams};
     use ndarray::Array2;
     use pamdp_core::{PartitionOutcome, Probability, SkillData, SkillId, ThetaRange};
     use partition::cut_pieces;

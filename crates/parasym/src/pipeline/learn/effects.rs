@@ -61,7 +61,7 @@ pub(super) fn symbols(
         .collect();
     let sides = cut_sides(&cut.cut_by, &ranges, &sets);
     let accepted = acceptance(cut, &sets, &sides);
-    let min_gain = pipe.intersection.min_gain;
+    let min_gain = cut.min_gain;
     let apart = |a: usize, b: usize| {
         cell_of[a].apart(&cell_of[b], unit) || apart_across_cuts(&sides, &accepted, min_gain, a, b)
     };
@@ -151,7 +151,7 @@ fn cut_sides(
 }
 
 /// The grounding sets: per factor, the start states (the first state of every episode) cut into
-/// DBSCAN clusters (noise left out; all of them when all are noise), each split by initiation
+/// the setup's start clusters (noise left out; all of them when all are noise), each split by initiation
 /// cell ([`by_cell`]), then every outcome's next states on each factor it changes.
 fn grounding_sets(
     data: &Dataset,
@@ -170,7 +170,7 @@ fn grounding_sets(
         if rows.nrows() == 0 {
             continue;
         }
-        let clustering = setup.start_clusters.fit(rows.view()).map_err(|e| {
+        let found = setup.start_clusterer().clusters(rows.view()).map_err(|e| {
             Error::stage_failed(
                 Stage::Effects,
                 format!(
@@ -180,7 +180,7 @@ fn grounding_sets(
                 e,
             )
         })?;
-        let mut clusters = clustering.clusters();
+        let mut clusters = found;
         if clusters.is_empty() {
             clusters = vec![(0..rows.nrows()).collect()];
         }

@@ -57,13 +57,15 @@ pub(crate) fn learn(pipe: &Pipeline, data: &Dataset) -> Result<Learned, Error> {
     let mut clock = Clock::new(pipe);
     let parts = clock.run(Stage::Partition, || partition::partition(&setup))?;
     let fitted = clock.run(Stage::Preconditions, || preconditions::fit(pipe, parts))?;
-    let cut = clock.run(Stage::ThetaCuts, || cuts::intersection_cuts(pipe, fitted))?;
+    let cut = clock.run(Stage::ThetaCuts, || {
+        cuts::intersection_cuts(pipe, &setup, fitted)
+    })?;
     let effects = clock.run(Stage::Effects, || effects::symbols(pipe, &setup, &cut))?;
     let searched = clock.run(Stage::ThetaSearch, || {
         operator_stage::theta_search(pipe, &cut)
     })?;
     let operators = clock.run(Stage::Operators, || {
-        operator_stage::operators(pipe, setup.data(), &cut, &effects, &searched)
+        operator_stage::operators(pipe, &setup, &cut, &effects, &searched)
     })?;
     let regions = run_regions(pipe, setup.original)?;
     let learned = model::assemble(pipe, setup, &cut, effects, searched, operators, clock.times);

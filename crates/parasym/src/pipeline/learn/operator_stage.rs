@@ -2,17 +2,16 @@
 //! operators built from each partition's precondition, θ range and outcomes (§IV-A3).
 
 use ndarray::Axis;
-use pamdp_core::{Dataset, Operator, SymbolId};
+use pamdp_core::{Dataset, Operator, OutcomeSymbols, PartitionInput, SymbolId, Try, Unbuilt};
 use rayon::prelude::*;
 
 use super::cuts::CutPartitions;
 use super::effects::Effects;
 use super::model::LearnWarning;
-use super::partition::SkillPartitions;
+use super::partition::{Setup, SkillPartitions};
 use crate::pipeline::symbols::{Source, SymbolGrounding, SymbolIndex, THIN_SAMPLES};
 use crate::pipeline::theta::ThetaChoice;
 use crate::pipeline::{Error, Pipeline, Stage};
-use density::operators::{OutcomeSymbols, PartitionInput, Try, Unbuilt, build_operators};
 
 /// Stage 4: per partition, the θ range where its effect is most likely, by the pipeline's θ
 /// search.
@@ -35,17 +34,18 @@ pub(crate) struct Operators {
     pub(crate) warnings: Vec<LearnWarning>,
 }
 
-/// Stage 5: the operators of every partition ([`build_operators`]), each checked against the
-/// data's tries of its skill in the symbol combinations it is grounded in; a partition whose
-/// outcomes change a symbol but that gets no operator is named in a
-/// [`LearnWarning::NoOperator`] of its skill, with why.
+/// Stage 5: the operators of every partition (the setup's [`pamdp_core::OperatorBuilder`]),
+/// each checked against the data's tries of its skill in the symbol combinations it is
+/// grounded in; a partition whose outcomes change a symbol but that gets no operator is named
+/// in a [`LearnWarning::NoOperator`] of its skill, with why.
 pub(super) fn operators(
     pipe: &Pipeline,
-    data: &Dataset,
+    setup: &Setup<'_>,
     cut: &CutPartitions,
     effects: &Effects,
     searched: &[ThetaChoice],
 ) -> Result<Operators, Error> {
+    let data = setup.data();
     let mut set_of_outcome = std::collections::HashMap::new();
     for (i, s) in effects.sets.iter().enumerate() {
         if let Source::Effect { partition, outcome } = s.source {
@@ -100,14 +100,11 @@ pub(super) fn operators(
         })
         .collect();
     let _s = tracing::info_span!("operators").entered();
-    let built = build_operators(
-        &inputs,
-        &effects.factors,
-        &effects.groundings,
-        &pipe.operators,
-        pipe.seed,
-    )?;
-    let warnings = unbuilt_warnings(data, cut, &built.unbuilt, pipe.operators.min_probability);
+    let builder = setup.operator_builder();
+    let built = builder
+        .build(&inputs, &effects.factors, &effects.groundings, pipe.seed)
+        .map_err(|e| Error::stage_failed(Stage::Operators, "building operators", e))?;
+    let warnings = unbuilt_warnings(data, cut, &built.unbuilt, builder.min_probability());
     Ok(Operators {
         operators: built.operators,
         warnings,

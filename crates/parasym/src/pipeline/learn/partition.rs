@@ -1,26 +1,52 @@
 //! Stage 0 and 1 of `learn`: the clustering scale, and each skill's data cut into θ ranges ×
 //! effect clusters (§II-B, Definitions 5–6).
 
-use pamdp_core::{Dataset, Partition, Partitioner, SkillData, SkillId, SymbolMerger};
+use pamdp_core::{
+    Dataset, OperatorBuilder, Partition, Partitioner, SkillData, SkillId, StartClusterer,
+    SymbolMerger, ThetaCutter,
+};
 use rayon::prelude::*;
 
 use super::model::LearnWarning;
 use crate::pipeline::{AutoScale, Error, Pipeline, SituationMerger, Stage};
 
+/// A stage of the pipeline's own, or the built-in one made from its checked settings.
+enum Chosen<'a, T: ?Sized, B> {
+    Own(&'a T),
+    Built(B),
+}
+
+impl<'a, T: ?Sized, B> Chosen<'a, T, B> {
+    /// The pipeline's own stage when it has one, else the built-in one from `build`.
+    fn of(own: Option<&'a T>, build: impl FnOnce() -> Result<B, Error>) -> Result<Self, Error> {
+        Ok(match own {
+            Some(own) => Self::Own(own),
+            None => Self::Built(build()?),
+        })
+    }
+}
+
 /// What every stage reads of the data and the settings: the data in clustering units (the
 /// data itself, or scaled by the resolution chosen from it), the partitioner, the merger and
-/// the start-state DBSCAN for that unit.
+/// the start clustering for that unit, and the cut and operator stages, each the pipeline's own
+/// or built from its checked settings.
 pub(super) struct Setup<'a> {
     pipe: &'a Pipeline,
     /// The data in its own units, for the images a plan's prediction is carried through.
     pub(super) original: &'a Dataset,
     pub(super) auto: Option<ScaleStages>,
-    pub(super) start_clusters: partition::Dbscan,
+    start: Chosen<'a, dyn StartClusterer, partition::Dbscan>,
+    cutter: Chosen<'a, dyn ThetaCutter, intersect::CutSearch>,
+    operators: Chosen<'a, dyn OperatorBuilder, density::operators::CombinationBuilder>,
 }
 
 impl<'a> Setup<'a> {
-    /// Stage 0, the clustering scale: as set, or chosen per variable from the data.
+    /// Stage 0, the clustering scale: as set, or chosen per variable from the data; and the
+    /// stages built from their settings, each checked once.
     pub(super) fn new(pipe: &'a Pipeline, data: &'a Dataset) -> Result<Self, Error> {
+        let operators = Chosen::of(pipe.operator_builder.as_deref(), || {
+            Ok(pipe.operators.check()?)
+        })?;
         if data.is_empty() {
             return Err(Error::Core(pamdp_core::Error::Empty("the dataset".into())));
         }
@@ -34,19 +60,50 @@ impl<'a> Setup<'a> {
             .as_ref()
             .map(|a| ScaleStages::from_data(a, data))
             .transpose()?;
-        let start_clusters = match &auto {
-            Some(a) => a.scale.start_clusters(),
+        let start = Chosen::of(pipe.start_clusterer.as_deref(), || match &auto {
+            Some(a) => Ok(a.scale.start_clusters()),
             None => pipe
                 .start_clusters
                 .check()
-                .map_err(|e| Error::Params(format!("start_clusters: {e}")))?,
-        };
+                .map_err(|e| Error::Params(format!("start_clusters: {e}"))),
+        })?;
+        let cutter = Chosen::of(pipe.cutter.as_deref(), || {
+            pipe.intersection
+                .check()
+                .map_err(|e| Error::Params(e.to_string()))
+        })?;
         Ok(Self {
             pipe,
             original: data,
             auto,
-            start_clusters,
+            start,
+            cutter,
+            operators,
         })
+    }
+
+    /// The start clustering: the pipeline's own, or DBSCAN at the scale.
+    pub(super) fn start_clusterer(&self) -> &dyn StartClusterer {
+        match &self.start {
+            Chosen::Own(c) => *c,
+            Chosen::Built(d) => d,
+        }
+    }
+
+    /// The θ cut stage: the pipeline's own, or `intersect`'s cuts.
+    pub(super) fn cutter(&self) -> &dyn ThetaCutter {
+        match &self.cutter {
+            Chosen::Own(c) => *c,
+            Chosen::Built(c) => c,
+        }
+    }
+
+    /// The operator stage: the pipeline's own, or `density`'s.
+    pub(super) fn operator_builder(&self) -> &dyn OperatorBuilder {
+        match &self.operators {
+            Chosen::Own(b) => *b,
+            Chosen::Built(b) => b,
+        }
     }
 
     /// The data the stages read: in clustering units when the scale was chosen from it.
@@ -71,13 +128,14 @@ impl<'a> Setup<'a> {
     }
 
     /// The clustering scale in the units of [`Setup::data`]: 1 when it was chosen from the
-    /// data (the data is then in its units), else the start-state DBSCAN's ε. A bound of an
+    /// data (the data is then in its units), else the start clustering's radius (DBSCAN's ε).
+    /// A bound of an
     /// initiation set cuts only spreads wider than it ([`partition::refine_outcomes`]).
     pub(super) fn cluster_unit(&self) -> f64 {
         if self.auto.is_some() {
             1.0
         } else {
-            self.start_clusters.params().eps
+            self.start_clusterer().radius()
         }
     }
 
