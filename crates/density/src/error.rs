@@ -127,6 +127,18 @@ pub enum SymbolError {
     /// variables differ).
     #[error("pooling a symbol's samples")]
     Pooling(#[source] ndarray::ShapeError),
+    /// The start clusterer failed on one factor's start states
+    /// ([`grounding_sets`](crate::sets::grounding_sets)).
+    #[error("clustering the start states on factor {factor} ({variables} variables)")]
+    StartClusters {
+        /// The factor's index.
+        factor: usize,
+        /// Its number of variables.
+        variables: usize,
+        /// The clusterer's error.
+        #[source]
+        source: pamdp_core::Error,
+    },
 }
 
 /// What can go wrong while building operators from the symbols

@@ -42,6 +42,12 @@
 //! [`ImageModel`](pamdp_core::ImageModel) and [`StateDistribution`](pamdp_core::StateDistribution),
 //! so that `intersect` can estimate Inter on the data.
 //!
+//! The grounding sets themselves are gathered from the partitions and the data by [`sets`]
+//! (start situations by a [`StartClusterer`](pamdp_core::StartClusterer), effect sets per
+//! outcome and factor, and each set's side of the intersection cuts), and [`tries`] reads the
+//! data's kept tries in symbols (their situations and the outcomes they left), for the operators
+//! estimated from tries rather than from partitions.
+//!
 //! [`KdeEffectLearner`] implements pamdp-core's [`EffectLearner`](pamdp_core::EffectLearner);
 //! its models ([`EffectDensity`]) are serde types.
 //!
@@ -83,8 +89,10 @@ mod learner;
 mod merge;
 pub mod operators;
 mod params;
+pub mod sets;
 mod situation;
 pub mod symbols;
+pub mod tries;
 mod wasserstein;
 
 pub use conditional::{ConditionalKde, ConditionalSelection};

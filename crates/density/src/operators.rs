@@ -8,14 +8,17 @@
 //! every other symbol of the factors it changes ("the rest of the symbols become false because
 //! they conflict with one of the positive symbols").
 
-use pamdp_core::{Literal, Operator, Outcome, Probability, SymbolId, rng};
+use ndarray::{ArrayView2, Axis};
+use pamdp_core::{
+    Literal, Operator, Outcome, Partition, Probability, SkillData, SymbolId, ThetaRange, rng,
+};
 use rand::RngExt;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::OperatorError;
 use crate::factors::{Factor, factor_of};
-use crate::symbols::{SymbolGrounding, SymbolIndex};
+use crate::symbols::{SymbolGrounding, SymbolIndex, THIN_SAMPLES};
 
 /// Settings of operator building.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -119,7 +122,7 @@ impl CombinationBuilder {
 }
 
 impl pamdp_core::OperatorBuilder for CombinationBuilder {
-    /// [`build_operators`] with the settings.
+    /// [`CombinationBuilder::operators`]: the settings are not checked again.
     fn build(
         &self,
         partitions: &[PartitionInput<'_>],
@@ -127,13 +130,12 @@ impl pamdp_core::OperatorBuilder for CombinationBuilder {
         symbols: &[SymbolGrounding],
         seed: u64,
     ) -> pamdp_core::Result<BuiltOperators> {
-        build_operators(partitions, factors, symbols, &self.params, seed).map_err(|e| {
-            pamdp_core::Error::Failed {
+        self.operators(partitions, factors, symbols, seed)
+            .map_err(|e| pamdp_core::Error::Failed {
                 stage: "operators".into(),
                 context: "building operators".into(),
                 source: Box::new(e),
-            }
-        })
+            })
     }
 
     fn min_probability(&self) -> f64 {
@@ -144,7 +146,8 @@ impl pamdp_core::OperatorBuilder for CombinationBuilder {
 pub use pamdp_core::stages::{BuiltOperators, OutcomeSymbols, PartitionInput, Try, Unbuilt};
 
 /// Builds the operators of every partition, in partition order, then combination order, and
-/// names the partitions left without one ([`BuiltOperators::unbuilt`]).
+/// names the partitions left without one ([`BuiltOperators::unbuilt`]): `params` checked
+/// ([`OperatorParams::check`]), then [`CombinationBuilder::operators`].
 ///
 /// # Errors
 /// [`OperatorError::Params`] for bad `params`.
@@ -155,18 +158,107 @@ pub fn build_operators(
     params: &OperatorParams,
     seed: u64,
 ) -> Result<BuiltOperators, OperatorError> {
-    params.check()?;
-    let per: Vec<Result<BuiltOperators, OperatorError>> = partitions
-        .par_iter()
-        .map(|p| partition_operators(p, factors, symbols, params, seed))
-        .collect();
-    let mut out = BuiltOperators::default();
-    for built in per {
-        let built = built?;
-        out.operators.extend(built.operators);
-        out.unbuilt.extend(built.unbuilt);
+    params
+        .check()?
+        .operators(partitions, factors, symbols, seed)
+}
+
+impl CombinationBuilder {
+    /// The operators of every partition with the checked settings, in partition order, then
+    /// combination order, and the partitions left without one ([`BuiltOperators::unbuilt`]).
+    ///
+    /// # Errors
+    /// None with checked settings; an [`OperatorError`] of a partition's estimate.
+    pub fn operators(
+        &self,
+        partitions: &[PartitionInput<'_>],
+        factors: &[Factor],
+        symbols: &[SymbolGrounding],
+        seed: u64,
+    ) -> Result<BuiltOperators, OperatorError> {
+        let params = &self.params;
+        let per: Vec<Result<BuiltOperators, OperatorError>> = partitions
+            .par_iter()
+            .map(|p| partition_operators(p, factors, symbols, params, seed))
+            .collect();
+        let mut out = BuiltOperators::default();
+        for built in per {
+            let built = built?;
+            out.operators.extend(built.operators);
+            out.unbuilt.extend(built.unbuilt);
+        }
+        Ok(out)
     }
-    Ok(out)
+}
+
+/// The tries of a partition's skill (`data`) that bear on the partition `part`: those with θ in
+/// the operator's range `range`, those where the skill could not run, and the partition's own
+/// samples, each with its outcome in the partition; only the rows `keep` accepts are read (all
+/// of them, or the judging half of a box found on the other half).
+pub fn partition_tries(
+    data: &SkillData,
+    part: &Partition,
+    range: &ThetaRange,
+    keep: impl Fn(usize) -> bool,
+) -> Vec<Try> {
+    let mut outcome_of: Vec<Option<usize>> = vec![None; data.len()];
+    for (o, out) in part.outcomes.iter().enumerate() {
+        for &j in &out.samples {
+            outcome_of[j] = Some(o);
+        }
+    }
+    (0..data.len())
+        .filter(|&j| keep(j))
+        .filter_map(|j| {
+            let in_range = !data.executed[j] || range.contains(&data.theta.row(j).to_vec());
+            (in_range || outcome_of[j].is_some()).then_some(Try {
+                start: j,
+                outcome: outcome_of[j],
+                in_range,
+            })
+        })
+        .collect()
+}
+
+/// Every try of every skill in symbols (per skill, `befores` its tries' start states; per try,
+/// the symbol of each factor nearest its start state, `usize::MAX` where none is), so that
+/// each operator can be checked against what the data saw in the combinations it is grounded
+/// in ([`OperatorParams::prior_tries`], [`PartitionInput::tried_symbols`]). The nearest-sample
+/// search runs on at most [`THIN_SAMPLES`] samples of each symbol. Many tries share a start
+/// state (every option that could not run at a decision records the same one, for every
+/// skill), so each distinct state is described once.
+///
+/// # Errors
+/// A [`ndarray::ShapeError`] when the skills' start states differ in width.
+pub fn tried_symbols(
+    befores: &[ArrayView2<'_, f64>],
+    factors: &[Factor],
+    symbols: &[SymbolGrounding],
+) -> Result<Vec<Vec<Vec<usize>>>, ndarray::ShapeError> {
+    let thinned: Vec<SymbolGrounding> = symbols.iter().map(|g| g.thinned(THIN_SAMPLES)).collect();
+    let thin_index = SymbolIndex::new(factors, &thinned);
+    let all = ndarray::concatenate(Axis(0), befores)?;
+    let rows = pamdp_core::DistinctRows::new(all.view());
+    let described: Vec<Vec<usize>> = (0..rows.distinct().nrows())
+        .into_par_iter()
+        .map(|k| {
+            let s = rows.distinct().row(k).to_vec();
+            (0..factors.len())
+                .map(|f| thin_index.nearest(f, &s).unwrap_or(usize::MAX))
+                .collect()
+        })
+        .collect();
+    let mut of_row = rows.of_row().iter();
+    Ok(befores
+        .iter()
+        .map(|b| {
+            of_row
+                .by_ref()
+                .take(b.nrows())
+                .map(|&k| described[k].clone())
+                .collect()
+        })
+        .collect())
 }
 
 fn partition_operators(

@@ -344,6 +344,96 @@ pub fn by_cell(
     out
 }
 
+/// The groundings' samples back in the variables' own units: each variable times its
+/// resolution.
+pub fn in_units(groundings: &mut [SymbolGrounding], factors: &[Factor], resolution: &[f64]) {
+    for g in groundings {
+        for (mut col, &v) in g
+            .samples
+            .columns_mut()
+            .into_iter()
+            .zip(&factors[g.factor].variables)
+        {
+            col.mapv_inplace(|x| x * resolution[v]);
+        }
+    }
+}
+
+/// Words for a symbol over `factor`: each variable's mean ± standard deviation, named as in
+/// `space`, and its number of samples.
+pub fn describe(g: &SymbolGrounding, factor: &Factor, space: &pamdp_core::StateSpace) -> String {
+    let parts: Vec<String> = factor
+        .variables
+        .iter()
+        .enumerate()
+        .map(|(c, &v)| {
+            let col = g.samples.column(c);
+            let m = col.mean().unwrap_or(0.0);
+            let sd = col.std(0.0);
+            format!("{} ≈ {m:.3} ± {sd:.3}", space.names()[v])
+        })
+        .collect();
+    format!("{} (from {} samples)", parts.join(", "), g.samples.nrows())
+}
+
+/// Whether at least `min_fraction` of `g`'s grounding samples pass `test` (each sample read as
+/// the factor's values, one per variable): how a goal region named at planning time is said in
+/// the symbols, a symbol satisfying a goal predicate when that share of its samples does. The
+/// count stops as soon as the answer is known; `false` for a grounding without samples.
+pub fn share_at_least(
+    g: &SymbolGrounding,
+    min_fraction: f64,
+    test: impl Fn(&[f64]) -> bool,
+) -> bool {
+    let samples = &g.samples;
+    let n = samples.nrows();
+    let need = min_fraction * n as f64;
+    n > 0
+        && match samples.as_slice() {
+            Some(rows) if samples.ncols() > 0 => {
+                reaches(rows.chunks_exact(samples.ncols()).map(&test), n, need)
+            }
+            _ => reaches(samples.outer_iter().map(|r| test(&r.to_vec())), n, need),
+        }
+}
+
+/// Whether at least `need` of the `n` flags of `oks` are true, as `count as f64 >= need`: the
+/// count stops as soon as it reaches `need`, or as soon as the flags left cannot bring it there.
+fn reaches(oks: impl Iterator<Item = bool>, n: usize, need: f64) -> bool {
+    let mut ok = 0usize;
+    for (i, holds) in oks.enumerate() {
+        if holds {
+            ok += 1;
+            if ok as f64 >= need {
+                return true;
+            }
+        } else if ((ok + n.saturating_sub(i + 1)) as f64) < need {
+            return false;
+        }
+    }
+    ok as f64 >= need
+}
+
+/// The model's distributional symbols, one per grounding in order: `symbol_{i}` over its
+/// factor's variables, described in words ([`describe`]).
+pub fn model_symbols(
+    groundings: &[SymbolGrounding],
+    factors: &[Factor],
+    space: &pamdp_core::StateSpace,
+) -> Vec<pamdp_core::Symbol> {
+    groundings
+        .iter()
+        .enumerate()
+        .map(|(i, g)| pamdp_core::Symbol {
+            id: pamdp_core::SymbolId(i as u32),
+            name: format!("symbol_{i}"),
+            kind: pamdp_core::SymbolKind::Distributional,
+            variables: factors[g.factor].variables.clone(),
+            description: describe(g, &factors[g.factor], space),
+        })
+        .collect()
+}
+
 /// Finds, for a state, the symbol of each factor that describes it: the one with a grounding
 /// sample nearest to the state's values on the factor, distances in units of the factor's pooled
 /// standard deviation (so metres and radians weigh alike); of symbols equally near, the lowest.
@@ -805,6 +895,33 @@ mod tests {
     }
 
     /// Summing column by column gives the moments of summing row by row, bit for bit.
+    /// Stopping the count early gives the answer of counting every flag.
+    #[test]
+    fn counting_stops_early_with_the_full_counts_answer() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        for n in 0..40 {
+            for _ in 0..20 {
+                let flags: Vec<bool> = (0..n)
+                    .map(|_| {
+                        x ^= x << 13;
+                        x ^= x >> 7;
+                        x ^= x << 17;
+                        !x.is_multiple_of(3)
+                    })
+                    .collect();
+                let count = flags.iter().filter(|&&f| f).count();
+                for fraction in [0.0, 0.1, 0.5, 0.9, 0.95, 1.0] {
+                    let need = fraction * n as f64;
+                    assert_eq!(
+                        reaches(flags.iter().copied(), n, need),
+                        count as f64 >= need,
+                        "{flags:?} {fraction}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn moments_by_column_are_those_by_row() {
         use rand::RngExt;

@@ -10,7 +10,7 @@
 //! keeps its outcomes' effect masks; their samples are restricted to the piece and their
 //! probabilities recomputed from the counts, and an outcome with no sample left is dropped.
 
-use pamdp_core::{Partition, PartitionOutcome, Probability, SkillData, ThetaRange};
+use pamdp_core::{PairCut, Partition, PartitionOutcome, Probability, SkillData, ThetaRange};
 
 /// One cut of a partition's θ, as [`cut_pieces`] applies it.
 #[derive(Clone, Debug, PartialEq)]
@@ -27,6 +27,22 @@ pub enum PieceCut {
     },
     /// A box of θ (two or more dimensions): a piece beside the partition.
     Box(ThetaRange),
+}
+
+impl From<&PairCut> for PieceCut {
+    /// A cut of the intersection ([`pamdp_core::ThetaCutter`]) as the piece it leaves: a
+    /// one-dimensional range splits at its ends (an outcome cut's range, with the outcome's
+    /// share there, may become a piece beside when the split cannot keep it), a box is a piece
+    /// beside.
+    fn from(c: &PairCut) -> Self {
+        match &c.theta_box {
+            Some(b) => Self::Box(b.clone()),
+            None => Self::Range {
+                range: c.range,
+                outcome: c.outcome.map(|o| (o, c.inside)),
+            },
+        }
+    }
 }
 
 /// The pieces `cuts` leave of `part`: split at the one-dimensional ranges' ends ([`split`]),

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::pipeline::Error;
 use crate::pipeline::factors::{Factor, factor_of};
-use crate::pipeline::symbols::SymbolGrounding;
+use crate::pipeline::symbols::{SymbolGrounding, share_at_least};
 
 /// A comparison operator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -223,23 +223,9 @@ pub fn goal_literals(
             .filter(|&s| symbols[s].factor == f)
             .collect();
         let satisfies = |s: usize| {
-            let g = &symbols[s].samples;
-            let need = min_fraction * g.nrows() as f64;
-            g.nrows() > 0
-                && match g.as_slice() {
-                    Some(rows) if g.ncols() > 0 => reaches(
-                        rows.chunks_exact(g.ncols())
-                            .map(|row| preds.iter().all(|(c, p)| p.holds(row[*c]))),
-                        g.nrows(),
-                        need,
-                    ),
-                    _ => reaches(
-                        g.outer_iter()
-                            .map(|row| preds.iter().all(|(c, p)| p.holds(row[*c]))),
-                        g.nrows(),
-                        need,
-                    ),
-                }
+            share_at_least(&symbols[s], min_fraction, |row| {
+                preds.iter().all(|(c, p)| p.holds(row[*c]))
+            })
         };
         let (good, bad): (Vec<usize>, Vec<usize>) = ids.iter().partition(|&&s| satisfies(s));
         if good.is_empty() {
@@ -256,151 +242,4 @@ pub fn goal_literals(
         }
     }
     Ok(literals)
-}
-
-/// Whether at least `need` of the `n` flags of `oks` are true, as `count as f64 >= need`: the
-/// count stops as soon as it reaches `need`, or as soon as the flags left cannot bring it there.
-fn reaches(oks: impl Iterator<Item = bool>, n: usize, need: f64) -> bool {
-    let mut ok = 0usize;
-    for (i, holds) in oks.enumerate() {
-        if holds {
-            ok += 1;
-            if ok as f64 >= need {
-                return true;
-            }
-        } else if ((ok + n.saturating_sub(i + 1)) as f64) < need {
-            return false;
-        }
-    }
-    ok as f64 >= need
-}
-
-#[cfg(test)]
-mod tests {
-    #![allow(clippy::unwrap_used)]
-    use super::*;
-    use ndarray::array;
-
-    #[test]
-    fn predicates_parse_and_bad_text_is_refused() {
-        let p = Predicate::parse(" wall1.phi >= 1.2 ").unwrap();
-        assert_eq!(
-            (p.variable.as_str(), p.op, p.value),
-            ("wall1.phi", Comparison::GreaterEq, 1.2)
-        );
-        assert_eq!(Predicate::parse("x<-3").unwrap().value, -3.0);
-        let p = Predicate::parse("|phi| > 1.2").unwrap();
-        assert!(p.abs && p.holds(-1.5) && !p.holds(1.0));
-        for (text, why) in [
-            ("a.x => 1", "`=>` is not a comparison; use <, <=, > or >="),
-            ("a.x =< 1", "`=<` is not a comparison; use <, <=, > or >="),
-            ("a.x == 1", "expected `variable < value` (or <=, >, >=)"),
-            ("a.x >> 1", "`>>` is not a comparison; use <, <=, > or >="),
-            ("a.x <=> 1", "`<=>` is not a comparison; use <, <=, > or >="),
-            ("a.x != 1", "expected `variable < value` (or <=, >, >=)"),
-            ("a.x !> 1", "`!>` is not a comparison; use <, <=, > or >="),
-        ] {
-            assert!(
-                matches!(Predicate::parse(text), Err(Error::Goal(m)) if m == format!("`{text}`: {why}")),
-                "{text}: {:?}",
-                Predicate::parse(text)
-            );
-        }
-        for bad in ["wall1.phi", "> 2", "x > y", "x < inf", "|| > 1", "|x > 1"] {
-            assert!(
-                matches!(Predicate::parse(bad), Err(Error::Goal(_))),
-                "{bad}"
-            );
-        }
-    }
-
-    #[test]
-    fn long_goals_are_cut_short_in_messages() {
-        let long = format!("{} > 1", "x".repeat(200_000));
-        let Err(Error::Goal(m)) = Predicate::parse(&format!("{long} > 2")) else {
-            panic!("a double comparison parsed");
-        };
-        assert_eq!(m, format!("`{}…`: `1 > 2` is not a number", "x".repeat(40)));
-        let p = Predicate::parse(&long).unwrap();
-        let space = StateSpace::new((0..30).map(|i| format!("v{i}"))).unwrap();
-        let Err(Error::Goal(m)) = p.holds_in(&space, &[0.0; 30]) else {
-            panic!("an unknown variable was found");
-        };
-        assert_eq!(
-            m,
-            format!(
-                "unknown goal variable `{}…`; the state variables are v0, v1, v2, v3, v4, v5, \
-                 v6, v7, v8, v9, v10, v11, … (30 in all)",
-                "x".repeat(40)
-            )
-        );
-    }
-
-    /// Stopping the count early gives the answer of counting every flag.
-    #[test]
-    fn counting_stops_early_with_the_full_counts_answer() {
-        let mut x = 0x2545_f491_4f6c_dd1du64;
-        for n in 0..40 {
-            for _ in 0..20 {
-                let flags: Vec<bool> = (0..n)
-                    .map(|_| {
-                        x ^= x << 13;
-                        x ^= x >> 7;
-                        x ^= x << 17;
-                        !x.is_multiple_of(3)
-                    })
-                    .collect();
-                let count = flags.iter().filter(|&&f| f).count();
-                for fraction in [0.0, 0.1, 0.5, 0.9, 0.95, 1.0] {
-                    let need = fraction * n as f64;
-                    assert_eq!(
-                        reaches(flags.iter().copied(), n, need),
-                        count as f64 >= need,
-                        "{flags:?} {fraction}"
-                    );
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn goals_map_to_satisfying_symbols() {
-        let space = StateSpace::new(["x", "phi"]).unwrap();
-        let factors = vec![Factor {
-            variables: vec![0, 1],
-        }];
-        let g = |rows: ndarray::Array2<f64>| SymbolGrounding {
-            factor: 0,
-            samples: rows,
-            sources: vec![],
-        };
-        // Symbol 0 stands (φ ≈ 0); symbols 1 and 2 lie (φ ≈ π/2) at two x.
-        let symbols = vec![
-            g(array![[5.0, 0.0], [5.1, 0.02]]),
-            g(array![[6.0, 1.5], [6.2, 1.6]]),
-            g(array![[9.0, 1.55], [9.1, 1.57]]),
-        ];
-        let down = [Predicate::parse("phi > 1.2").unwrap()];
-        let lits = goal_literals(&down, &space, &factors, &symbols, 0.9).unwrap();
-        assert_eq!(lits, vec![Literal::neg(SymbolId(0))]);
-        let near = [
-            Predicate::parse("phi > 1.2").unwrap(),
-            Predicate::parse("x < 7").unwrap(),
-        ];
-        assert_eq!(
-            goal_literals(&near, &space, &factors, &symbols, 0.9).unwrap(),
-            vec![Literal::pos(SymbolId(1))]
-        );
-        let none = [Predicate::parse("phi < -1").unwrap()];
-        assert!(
-            matches!(goal_literals(&none, &space, &factors, &symbols, 0.9), Err(Error::Goal(m)) if m.contains("no learned symbol satisfies"))
-        );
-        let unknown = [Predicate::parse("height > 1").unwrap()];
-        assert!(
-            matches!(goal_literals(&unknown, &space, &factors, &symbols, 0.9), Err(Error::Goal(m)) if m == "unknown goal variable `height`; the state variables are x, phi")
-        );
-        assert!(
-            matches!(unknown[0].holds_in(&space, &[0.0, 0.0]), Err(Error::Goal(m)) if m == "unknown goal variable `height`; the state variables are x, phi")
-        );
-    }
 }

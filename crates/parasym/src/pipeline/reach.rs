@@ -28,8 +28,9 @@
 //!    (mean − 2 standard errors) is kept: a box chosen where a few tries happened to succeed
 //!    would otherwise be judged by the very tries that chose it, and an outcome that happens
 //!    half the time anywhere in a window would be predicted at its luckiest spot's 0.7–0.8
-//!    (steps 3–4 are [`intersect::situations`]' estimator; this module groups the tries into
-//!    situations and makes operators of its boxes);
+//!    (steps 3–4 are [`intersect::situations`]' estimator, the tries grouped into situations
+//!    and their outcomes read in symbols by [`density::tries`]; this module makes operators of
+//!    the boxes);
 //! 4. the operator's probability of reaching the goal is the posterior mean of the held-out
 //!    tries inside the box under Jeffreys' prior, `(hits + ½) / (tries + 1)`, each kept try
 //!    weighted for the data's tries it stands for: a box that three tries support says less
@@ -48,6 +49,8 @@
 use intersect::situations::{Reached, SituationParams, Tries};
 use pamdp_core::{Literal, Operator, Outcome, Probability, SkillId, Symbol, SymbolId, SymbolKind};
 use serde::{Deserialize, Serialize};
+
+use density::tries::{failure_outcomes, shared_factors, situations};
 
 use crate::pipeline::images::KeptTry;
 use crate::pipeline::symbols::{SymbolGrounding, SymbolIndex, THIN_SAMPLES};
@@ -304,42 +307,6 @@ pub(crate) fn skill_factors(learned: &Learned, id: SkillId) -> (Vec<usize>, Vec<
     (reads, changes)
 }
 
-/// For a skill without an operator (its precondition is said in no symbols), the factors on
-/// which every try that ran started in one symbol: where it ran is then a situation of its
-/// own, apart from the many tries where it could not run, and a factor on which its runs
-/// differ (a distractor) is not read.
-fn shared_factors(tries: &[KeptTry], n_factors: usize, index: &SymbolIndex) -> Vec<usize> {
-    (0..n_factors)
-        .filter(|&f| {
-            let mut ran = tries
-                .iter()
-                .filter(|t| t.executed)
-                .map(|t| index.nearest(f, &t.before));
-            ran.next()
-                .is_some_and(|first| first.is_some() && ran.all(|s| s == first))
-        })
-        .collect()
-}
-
-/// The tries grouped by their start state's symbols on `factors` (ascending by situation).
-fn situations(
-    tries: &[KeptTry],
-    factors: &[usize],
-    index: &SymbolIndex,
-) -> std::collections::BTreeMap<Vec<usize>, Vec<usize>> {
-    let mut groups: std::collections::BTreeMap<Vec<usize>, Vec<usize>> = Default::default();
-    for (i, t) in tries.iter().enumerate() {
-        let s: Option<Vec<usize>> = factors
-            .iter()
-            .map(|&f| index.nearest(f, &t.before))
-            .collect();
-        if let Some(s) = s {
-            groups.entry(s).or_default().push(i);
-        }
-    }
-    groups
-}
-
 /// The operator `name` that runs `skill` from `situation` (its symbols) with θ in `reached`'s
 /// box, with `outcomes`, and the partition that holds the box (no samples: its tries come from
 /// many partitions). The operator's `partitions` is left for the caller to set to that
@@ -412,80 +379,4 @@ pub(crate) fn situation_boxes(
             e,
         )
     })
-}
-
-/// Where the tries of `rows` that did not reach the goal left the world: per distinct tuple
-/// of symbols on `changes` after them, an outcome adding those symbols and deleting the
-/// factors' others, its probability its share of `rest`. Tries that could not run change
-/// nothing and give no outcome.
-pub(crate) fn failure_outcomes(
-    tries: &[KeptTry],
-    hit: &[bool],
-    rows: &[usize],
-    changes: &[usize],
-    index: &SymbolIndex,
-    symbols: &[SymbolGrounding],
-    rest: f64,
-) -> Vec<Outcome> {
-    let total: f64 = rows.iter().map(|&i| tries[i].weight).sum();
-    if total <= 0.0 || rest <= 0.0 || changes.is_empty() {
-        return Vec::new();
-    }
-    let failed = rows
-        .iter()
-        .filter(|&&i| !hit[i])
-        .map(|&i| tries[i].weight)
-        .sum::<f64>();
-    let executed_misses = rows
-        .iter()
-        .copied()
-        .filter(|&i| !hit[i] && tries[i].executed);
-    symbol_groups(tries, executed_misses, changes, index)
-        .into_iter()
-        .map(|(add, w)| {
-            let share = rest * w / failed.max(f64::MIN_POSITIVE);
-            outcome_adding(add, changes, symbols, share)
-        })
-        .collect()
-}
-
-/// The tries `rows` grouped by the symbols, on each factor of `changes`, of the state they
-/// left: per tuple (ascending), the tries' weight. A try some factor of which no symbol
-/// describes is left out.
-pub(crate) fn symbol_groups(
-    tries: &[KeptTry],
-    rows: impl Iterator<Item = usize>,
-    changes: &[usize],
-    index: &SymbolIndex,
-) -> std::collections::BTreeMap<Vec<usize>, f64> {
-    let mut groups: std::collections::BTreeMap<Vec<usize>, f64> = Default::default();
-    for i in rows {
-        let after: Option<Vec<usize>> = changes
-            .iter()
-            .map(|&f| index.nearest(f, &tries[i].after))
-            .collect();
-        if let Some(a) = after {
-            *groups.entry(a).or_default() += tries[i].weight;
-        }
-    }
-    groups
-}
-
-/// The outcome, with `probability`, that adds the symbols `add` and deletes every other symbol
-/// of the factors `changes`.
-pub(crate) fn outcome_adding(
-    add: Vec<usize>,
-    changes: &[usize],
-    symbols: &[SymbolGrounding],
-    probability: f64,
-) -> Outcome {
-    Outcome {
-        probability: Probability::clamped(probability),
-        delete: (0..symbols.len())
-            .filter(|&s| changes.contains(&symbols[s].factor) && !add.contains(&s))
-            .map(|s| SymbolId(s as u32))
-            .collect(),
-        add: add.into_iter().map(|s| SymbolId(s as u32)).collect(),
-        reward: 0.0,
-    }
 }

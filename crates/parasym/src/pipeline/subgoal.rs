@@ -24,16 +24,14 @@
 //! The operators are added to the learned model, with a [`LearnedPartition`] each that holds
 //! the box (no samples: the box's tries come from many partitions).
 
-use pamdp_core::{Operator, Outcome, Probability, SkillId};
+use pamdp_core::{Operator, SkillId};
 use rayon::prelude::*;
 
 use crate::pipeline::images::KeptTry;
-use crate::pipeline::reach::{
-    ReachParams, failure_outcomes, into_operator, outcome_adding, situation_boxes, skill_factors,
-    symbol_groups,
-};
+use crate::pipeline::reach::{ReachParams, into_operator, situation_boxes, skill_factors};
 use crate::pipeline::symbols::{SymbolGrounding, SymbolIndex, THIN_SAMPLES};
 use crate::pipeline::{Error, Learned, LearnedPartition};
+use density::tries::{failure_outcomes, merge_alike, success_outcomes};
 
 /// `learned` with the operators that set up each bounded skill of `regions` (module docs);
 /// `regions[j]` is skill j's run region, in the units of the model's states.
@@ -158,47 +156,4 @@ fn pair_operators(
         ));
     }
     Ok(found)
-}
-
-/// The outcomes of the tries of `rows` that set the next skill up (`hit`): per distinct tuple
-/// of symbols on `changes` after them, an outcome adding those symbols and deleting the
-/// factors' others, its probability its share of `probability`.
-fn success_outcomes(
-    tries: &[KeptTry],
-    hit: &[bool],
-    rows: &[usize],
-    changes: &[usize],
-    index: &SymbolIndex,
-    symbols: &[SymbolGrounding],
-    probability: f64,
-) -> Vec<Outcome> {
-    let groups = symbol_groups(
-        tries,
-        rows.iter().copied().filter(|&r| hit[r]),
-        changes,
-        index,
-    );
-    let total: f64 = groups.values().sum();
-    groups
-        .into_iter()
-        .map(|(add, w)| {
-            let share = probability * w / total.max(f64::MIN_POSITIVE);
-            outcome_adding(add, changes, symbols, share)
-        })
-        .collect()
-}
-
-/// `outcomes` with those that add the same symbols as one, their probabilities summed, in
-/// order of first appearance.
-fn merge_alike(outcomes: Vec<Outcome>) -> Vec<Outcome> {
-    let mut out: Vec<Outcome> = Vec::new();
-    for o in outcomes {
-        match out.iter_mut().find(|m| m.add == o.add) {
-            Some(m) => {
-                m.probability = Probability::clamped(m.probability.get() + o.probability.get());
-            }
-            None => out.push(o),
-        }
-    }
-    out
 }

@@ -1,7 +1,7 @@
 //! What `learn` gives: the [`Learned`] model and what it reports, and its assembly from the
 //! stages' results.
 
-use pamdp_core::{Partition, SymbolId, SymbolKind, SymbolicModel, ThetaRange};
+use pamdp_core::{Partition, SymbolId, SymbolicModel, ThetaRange};
 use serde::{Deserialize, Serialize};
 
 use super::cuts::CutPartitions;
@@ -9,7 +9,7 @@ use super::effects::{Effects, start_situations};
 use super::operator_stage::Operators;
 use super::partition::Setup;
 use crate::pipeline::factors::Factor;
-use crate::pipeline::symbols::SymbolGrounding;
+use crate::pipeline::symbols::{SymbolGrounding, in_units, model_symbols};
 use crate::pipeline::theta::ThetaChoice;
 use crate::pipeline::{Pipeline, StageTimes};
 
@@ -432,17 +432,7 @@ pub(super) fn assemble(
     if let Some(resolution) = setup.resolution() {
         in_units(&mut groundings, &factors, resolution);
     }
-    let symbols = groundings
-        .iter()
-        .enumerate()
-        .map(|(i, g)| pamdp_core::Symbol {
-            id: SymbolId(i as u32),
-            name: format!("symbol_{i}"),
-            kind: SymbolKind::Distributional,
-            variables: factors[g.factor].variables.clone(),
-            description: describe(g, &factors[g.factor], data.state_space()),
-        })
-        .collect();
+    let symbols = model_symbols(&groundings, &factors, data.state_space());
     let start_symbols = start_situations
         .first()
         .map(|s| s.symbols.clone())
@@ -492,37 +482,6 @@ pub(super) fn assemble(
 
 fn default_theta_epsilon() -> f64 {
     intersect::RegionParams::default().epsilon
-}
-
-/// The groundings' samples back in the variables' own units: each variable times its
-/// resolution.
-fn in_units(groundings: &mut [SymbolGrounding], factors: &[Factor], resolution: &[f64]) {
-    for g in groundings {
-        for (mut col, &v) in g
-            .samples
-            .columns_mut()
-            .into_iter()
-            .zip(&factors[g.factor].variables)
-        {
-            col.mapv_inplace(|x| x * resolution[v]);
-        }
-    }
-}
-
-/// Words for a symbol: each variable's mean ± standard deviation.
-fn describe(g: &SymbolGrounding, factor: &Factor, space: &pamdp_core::StateSpace) -> String {
-    let parts: Vec<String> = factor
-        .variables
-        .iter()
-        .enumerate()
-        .map(|(c, &v)| {
-            let col = g.samples.column(c);
-            let m = col.mean().unwrap_or(0.0);
-            let sd = col.std(0.0);
-            format!("{} ≈ {m:.3} ± {sd:.3}", space.names()[v])
-        })
-        .collect();
-    format!("{} (from {} samples)", parts.join(", "), g.samples.nrows())
 }
 
 #[cfg(test)]

@@ -2,16 +2,17 @@
 //! operators built from each partition's precondition, θ range and outcomes (§IV-A3).
 
 use ndarray::Axis;
-use pamdp_core::{Dataset, Operator, OutcomeSymbols, PartitionInput, SymbolId, Try, Unbuilt};
+use pamdp_core::{Dataset, Operator, OutcomeSymbols, PartitionInput, SymbolId, Unbuilt};
 use rayon::prelude::*;
 
 use super::cuts::CutPartitions;
 use super::effects::Effects;
 use super::model::LearnWarning;
-use super::partition::{Setup, SkillPartitions};
-use crate::pipeline::symbols::{Source, SymbolGrounding, SymbolIndex, THIN_SAMPLES};
+use super::partition::Setup;
+use crate::pipeline::symbols::Source;
 use crate::pipeline::theta::ThetaChoice;
 use crate::pipeline::{Error, Pipeline, Stage};
+use density::operators::{partition_tries, tried_symbols};
 
 /// Stage 4: per partition, the θ range where its effect is most likely, by the pipeline's θ
 /// search.
@@ -64,14 +65,19 @@ pub(super) fn operators(
         .mean_axis(Axis(0))
         .map(|m| m.to_vec())
         .unwrap_or_default();
-    let tried_symbols = tried_symbols(&cut.parts.skills, effects)?;
+    let befores: Vec<_> = (cut.parts.skills.iter())
+        .map(|sp| sp.data.before.view())
+        .collect();
+    let tried_symbols = tried_symbols(&befores, &effects.factors, &effects.groundings)
+        .map_err(|e| Error::stage_failed(Stage::Operators, "pooling the start states", e))?;
     let inputs: Vec<PartitionInput<'_>> = (0..cut.parts.len())
         .map(|i| {
             let (k, _) = cut.parts.place(i);
             let sp = &cut.parts.skills[k];
             let part = cut.parts.part(i);
             let starts = sp.data.before.select(Axis(0), &part.samples);
-            // A piece whose θ box was found on half the tries is judged by the other half.
+            // A piece whose θ box was found on half the tries is judged by the other half
+            // ([`intersect::PairCut::held_out`], [`intersect::cuts::judges`]).
             let held_out = cut.cut_by[i]
                 .iter()
                 .any(|c| c.held_out && c.theta_box.as_ref() == Some(&part.theta_range));
@@ -85,7 +91,9 @@ pub(super) fn operators(
                     .slice(ndarray::s![..starts.nrows().min(64), ..])
                     .to_owned(),
                 tried_symbols: &tried_symbols[k],
-                tries: tries(sp, part, &searched[i], held_out),
+                tries: partition_tries(&sp.data, part, &searched[i].range, |j| {
+                    !held_out || intersect::cuts::judges(j)
+                }),
                 outcomes: part
                     .outcomes
                     .iter()
@@ -154,78 +162,6 @@ fn unbuilt_warnings(
             }
         })
         .collect()
-}
-
-/// The tries of a partition's skill that bear on it: those with θ in its searched range, those
-/// where the skill could not run, and its own samples, each with its outcome in the partition.
-/// For a piece whose θ box was found on the searching half of the tries (`held_out`,
-/// [`intersect::PairCut::held_out`]), only the judging half's ([`intersect::cuts::judges`]).
-fn tries(
-    sp: &SkillPartitions,
-    part: &pamdp_core::Partition,
-    searched: &ThetaChoice,
-    held_out: bool,
-) -> Vec<Try> {
-    let mut outcome_of: Vec<Option<usize>> = vec![None; sp.data.len()];
-    for (o, out) in part.outcomes.iter().enumerate() {
-        for &j in &out.samples {
-            outcome_of[j] = Some(o);
-        }
-    }
-    (0..sp.data.len())
-        .filter(|&j| !held_out || intersect::cuts::judges(j))
-        .filter_map(|j| {
-            let in_range =
-                !sp.data.executed[j] || searched.range.contains(&sp.data.theta.row(j).to_vec());
-            (in_range || outcome_of[j].is_some()).then_some(Try {
-                start: j,
-                outcome: outcome_of[j],
-                in_range,
-            })
-        })
-        .collect()
-}
-
-/// Every try of every skill in symbols (per skill, per try, the symbol of each factor nearest
-/// its start state), so that each operator can be checked against what the data saw in the
-/// combinations it is grounded in (`OperatorParams::prior_tries`). The nearest-sample search
-/// runs on at most [`THIN_SAMPLES`] samples of each symbol. Many tries share a start state
-/// (every option that could not run at a decision records the same one, for every skill), so
-/// each distinct state is described once.
-fn tried_symbols(
-    skills: &[SkillPartitions],
-    effects: &Effects,
-) -> Result<Vec<Vec<Vec<usize>>>, Error> {
-    let thinned: Vec<SymbolGrounding> = effects
-        .groundings
-        .iter()
-        .map(|g| g.thinned(THIN_SAMPLES))
-        .collect();
-    let thin_index = SymbolIndex::new(&effects.factors, &thinned);
-    let befores: Vec<_> = skills.iter().map(|sp| sp.data.before.view()).collect();
-    let all = ndarray::concatenate(Axis(0), &befores)
-        .map_err(|e| Error::stage_failed(Stage::Operators, "pooling the start states", e))?;
-    let rows = pamdp_core::DistinctRows::new(all.view());
-    let described: Vec<Vec<usize>> = (0..rows.distinct().nrows())
-        .into_par_iter()
-        .map(|k| {
-            let s = rows.distinct().row(k).to_vec();
-            (0..effects.factors.len())
-                .map(|f| thin_index.nearest(f, &s).unwrap_or(usize::MAX))
-                .collect()
-        })
-        .collect();
-    let mut of_row = rows.of_row().iter();
-    Ok(skills
-        .iter()
-        .map(|sp| {
-            of_row
-                .by_ref()
-                .take(sp.data.len())
-                .map(|&k| described[k].clone())
-                .collect()
-        })
-        .collect())
 }
 
 fn mean(values: impl Iterator<Item = f64>) -> f64 {

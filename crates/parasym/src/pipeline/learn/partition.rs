@@ -192,6 +192,13 @@ impl Partitioned {
     pub(crate) fn place(&self, i: usize) -> (usize, usize) {
         self.flat[i]
     }
+
+    /// Every partition with its skill's data, in the model's order.
+    pub(crate) fn pairs(&self) -> Vec<(&SkillData, &Partition)> {
+        (0..self.len())
+            .map(|i| (self.data(i), self.part(i)))
+            .collect()
+    }
 }
 
 /// Stage 1: every skill partitioned ([`partition_skills`]), and each outcome whose next states

@@ -1,0 +1,111 @@
+//! The presets (`Preset`) and the overrides on top of them (`Overrides`): what each preset sets, and
+//! that every override reaches the stages it names.
+
+#![allow(clippy::unwrap_used)]
+
+use parasym::pipeline::{Error, Overrides, PipelineBuilder, Preset};
+
+#[test]
+fn names_read_back() {
+    for p in Preset::ALL {
+        assert_eq!(p.to_string().parse::<Preset>(), Ok(p));
+    }
+    assert_eq!(Preset::default(), Preset::Auto);
+    assert!("cofee".parse::<Preset>().is_err());
+    assert!("Catapult".parse::<Preset>().is_err());
+}
+
+#[test]
+fn overrides_reach_every_dbscan() -> Result<(), Error> {
+    let o = Overrides {
+        eps: Some(0.3),
+        min_samples: Some(10),
+        min_partition_samples: None,
+        fast: true,
+        cuts: intersect::Cuts::Outcomes,
+        theta_epsilon: Some(0.05),
+        partition_cut: None,
+    };
+    for p in Preset::ALL {
+        let pipe = p.builder(&o)?.seed(1).build()?;
+        assert_eq!(pipe.seed, 1);
+        assert!(!pipe.intersection.enabled && pipe.intersection.outcomes);
+        assert_eq!(pipe.theta_epsilon, 0.05);
+        assert_eq!(pipe.intersection.epsilon, 0.05);
+        assert_eq!(pipe.subgoal_operators.map(|r| r.region.epsilon), Some(0.05));
+        assert_eq!(pipe.start_clusters.eps, 0.3);
+        assert_eq!(pipe.start_clusters.min_samples, 10);
+        assert_eq!(pipe.min_partition_samples, p.min_partition_samples());
+        // An ε replaces the scale chosen from the data.
+        assert_eq!(pipe.auto_scale, None);
+    }
+    Ok(())
+}
+
+#[test]
+fn presets_keep_their_own_settings() -> Result<(), Error> {
+    let none = Overrides::default();
+    let catapult = Preset::Catapult.builder(&none)?.build()?;
+    assert_eq!(catapult.start_clusters, partition::DbscanParams::catapult());
+    assert_eq!(catapult.min_partition_samples, 20);
+    let coffee = Preset::Coffee.builder(&none)?.build()?;
+    assert_eq!(coffee.start_clusters, partition::DbscanParams::coffee());
+    assert_eq!(coffee.name, "coffee");
+    let auto = Preset::Auto.builder(&none)?.build()?;
+    assert_eq!(auto.auto_scale.map(|a| a.min_samples), Some(5));
+    assert_eq!(auto.min_partition_samples, 3);
+    let auto = Preset::Auto
+        .builder(&Overrides {
+            min_samples: Some(7),
+            min_partition_samples: Some(9),
+            ..none
+        })?
+        .build()?;
+    assert_eq!(auto.auto_scale.map(|a| a.min_samples), Some(7));
+    assert_eq!(auto.min_partition_samples, 9);
+    // The cut method reaches the scale chosen from the data; by default Θ is cut where
+    // the dominant effect changes.
+    let cut = |o: &Overrides| {
+        Preset::Auto
+            .builder(o)
+            .and_then(PipelineBuilder::build)
+            .map(|p| p.auto_scale.map(|a| a.cut))
+    };
+    assert_eq!(
+        cut(&Overrides {
+            partition_cut: Some(partition::CutMethod::Regression),
+            ..Overrides::default()
+        })?,
+        Some(partition::CutMethod::Regression)
+    );
+    assert_eq!(
+        cut(&Overrides::default())?,
+        Some(partition::CutMethod::EffectClusters)
+    );
+    Ok(())
+}
+
+#[test]
+fn bad_settings_are_refused() {
+    for (o, what) in [
+        (
+            Overrides {
+                eps: Some(-1.0),
+                ..Overrides::default()
+            },
+            "partition settings",
+        ),
+        (
+            Overrides {
+                min_samples: Some(0),
+                ..Overrides::default()
+            },
+            "partition settings",
+        ),
+    ] {
+        match Preset::Catapult.builder(&o) {
+            Err(Error::Params(m)) => assert!(m.contains(what), "{m}"),
+            other => panic!("{other:?}"),
+        }
+    }
+}
