@@ -631,8 +631,9 @@ mod tests {
             let p = pipeline(&s).unwrap_or_else(|e| panic!("{e}"));
             assert_eq!(p.seed, 1);
             assert_eq!(p.name, "t");
-            assert_eq!(p.start_clusters.min_samples, 10);
-            assert!(p.intersection.enabled && !p.intersection.outcomes);
+            assert_eq!(p.start_clusters.params().min_samples, 10);
+            let cuts = p.intersection.params();
+            assert!(cuts.enabled && !cuts.outcomes);
         }
     }
 

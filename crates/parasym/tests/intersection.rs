@@ -119,7 +119,12 @@ fn the_next_skills_precondition_chooses_the_push() {
             .seed(1)
             .build()
             .unwrap();
-        pipe.intersection.enabled = intersection;
+        pipe.intersection = intersect::CutParams {
+            enabled: intersection,
+            ..*pipe.intersection.params()
+        }
+        .check()
+        .unwrap();
         let learned = pipe.learn(&data).unwrap();
         let plan = pipe.plan(&learned, &goal, None).map(|(_, p)| p);
         (learned, plan)

@@ -29,12 +29,13 @@ fn overrides_reach_every_dbscan() -> Result<(), Error> {
     for p in Preset::ALL {
         let pipe = p.builder(&o)?.seed(1).build()?;
         assert_eq!(pipe.seed, 1);
-        assert!(!pipe.intersection.enabled && pipe.intersection.outcomes);
+        let cuts = pipe.intersection.params();
+        assert!(!cuts.enabled && cuts.outcomes);
         assert_eq!(pipe.theta_epsilon, 0.05);
-        assert_eq!(pipe.intersection.epsilon, 0.05);
+        assert_eq!(cuts.epsilon, 0.05);
         assert_eq!(pipe.subgoal_operators.map(|r| r.region.epsilon), Some(0.05));
-        assert_eq!(pipe.start_clusters.eps, 0.3);
-        assert_eq!(pipe.start_clusters.min_samples, 10);
+        assert_eq!(pipe.start_clusters.params().eps, 0.3);
+        assert_eq!(pipe.start_clusters.params().min_samples, 10);
         assert_eq!(pipe.min_partition_samples, p.min_partition_samples());
         // An ε replaces the scale chosen from the data.
         assert_eq!(pipe.auto_scale, None);
@@ -46,10 +47,16 @@ fn overrides_reach_every_dbscan() -> Result<(), Error> {
 fn presets_keep_their_own_settings() -> Result<(), Error> {
     let none = Overrides::default();
     let catapult = Preset::Catapult.builder(&none)?.build()?;
-    assert_eq!(catapult.start_clusters, partition::DbscanParams::catapult());
+    assert_eq!(
+        catapult.start_clusters.params(),
+        partition::DbscanParams::catapult()
+    );
     assert_eq!(catapult.min_partition_samples, 20);
     let coffee = Preset::Coffee.builder(&none)?.build()?;
-    assert_eq!(coffee.start_clusters, partition::DbscanParams::coffee());
+    assert_eq!(
+        coffee.start_clusters.params(),
+        partition::DbscanParams::coffee()
+    );
     assert_eq!(coffee.name, "coffee");
     let auto = Preset::Auto.builder(&none)?.build()?;
     assert_eq!(auto.auto_scale.map(|a| a.min_samples), Some(5));

@@ -280,15 +280,17 @@ pub struct Pipeline {
     pub merger: Box<dyn SymbolMerger>,
     /// Chooses each partition's θ range.
     pub theta_search: Box<dyn ThetaSearch>,
-    /// The settings of the built-in θ cut stage, the skill intersection's cuts (§III), which
-    /// runs unless [`Pipeline::cutter`] is set.
-    pub intersection: CutParams,
+    /// The built-in θ cut stage, the skill intersection's cuts (§III), with the settings
+    /// [`PipelineBuilder::intersection`] gave, checked once ([`CutParams::check`]); it runs
+    /// unless [`Pipeline::cutter`] is set.
+    pub intersection: intersect::CutSearch,
     /// A θ cut stage of one's own ([`PipelineBuilder::cutter`]); `None` runs `intersect`'s
     /// cuts with [`Pipeline::intersection`].
     pub cutter: Option<Box<dyn ThetaCutter>>,
-    /// The settings of the built-in operator building (§IV-A3), which runs unless
+    /// The built-in operator building (§IV-A3), with the settings [`PipelineBuilder::operators`]
+    /// gave, checked once ([`OperatorParams::check`]); it runs unless
     /// [`Pipeline::operator_builder`] is set.
-    pub operators: OperatorParams,
+    pub operators: operators::CombinationBuilder,
     /// An operator stage of one's own ([`PipelineBuilder::operator_builder`]); `None` runs
     /// `density`'s with [`Pipeline::operators`].
     pub operator_builder: Option<Box<dyn OperatorBuilder>>,
@@ -306,9 +308,10 @@ pub struct Pipeline {
     /// rather than one mixture of all. Noise points are left out; a factor whose start states
     /// are all noise keeps them as one set. Default the paper's catapult setting (ε = 0.32,
     /// min 100), under which the catapult's start states, all walls standing, form one cluster.
-    /// The settings of the built-in start clustering, which runs unless
-    /// [`Pipeline::start_clusterer`] is set.
-    pub start_clusters: partition::DbscanParams,
+    /// The DBSCAN is built from the settings
+    /// [`PipelineBuilder::start_clusters`] gave, checked once
+    /// ([`partition::DbscanParams::check`]); it runs unless [`Pipeline::start_clusterer`] is set.
+    pub start_clusters: partition::Dbscan,
     /// A start clustering of one's own ([`PipelineBuilder::start_clusterer`]); `None` runs
     /// DBSCAN with [`Pipeline::start_clusters`] (or at the scale chosen from the data).
     pub start_clusterer: Option<Box<dyn StartClusterer>>,
@@ -362,6 +365,8 @@ impl std::fmt::Debug for Pipeline {
 /// Builds a [`Pipeline`], starting from the paper's settings.
 pub struct PipelineBuilder {
     pipe: Pipeline,
+    /// The settings of the built-in stages, checked by [`PipelineBuilder::build`].
+    settings: Settings,
     /// The stages set after [`PipelineBuilder::auto_scale`] that the scale would replace:
     /// [`PipelineBuilder::build`] refuses them.
     after_scale: Vec<&'static str>,
@@ -371,6 +376,16 @@ pub struct PipelineBuilder {
     own_theta_search: bool,
     /// Whether [`PipelineBuilder::theta_epsilon`] was called.
     epsilon_set: bool,
+}
+
+/// The settings of the built-in stages as given, before [`PipelineBuilder::build`] checks them
+/// and builds the stages ([`Pipeline::intersection`], [`Pipeline::operators`],
+/// [`Pipeline::start_clusters`]).
+#[derive(Clone, Debug, PartialEq)]
+struct Settings {
+    intersection: CutParams,
+    operators: OperatorParams,
+    start_clusters: partition::DbscanParams,
 }
 
 impl std::fmt::Debug for PipelineBuilder {
@@ -404,14 +419,18 @@ impl Pipeline {
                     partition::DbscanParams::catapult().min_samples,
                 )?),
                 theta_search: Box::new(BoostedThetaSearch::default()),
-                intersection: CutParams::default(),
+                intersection: CutParams::default()
+                    .check()
+                    .map_err(|e| Error::Params(e.to_string()))?,
                 cutter: None,
-                operators: OperatorParams::default(),
+                operators: OperatorParams::default().check()?,
                 operator_builder: None,
                 planner: Box::new(planner::SymbolicPlanner::default()),
                 goal_fraction: 0.9,
                 min_partition_samples: 20,
-                start_clusters: partition::DbscanParams::catapult(),
+                start_clusters: partition::DbscanParams::catapult()
+                    .check()
+                    .map_err(|e| Error::Params(format!("start_clusters: {e}")))?,
                 start_clusterer: None,
                 auto_scale: None,
                 initiation_cells: Some(partition::CellParams::default()),
@@ -419,6 +438,11 @@ impl Pipeline {
                 theta_epsilon: intersect::RegionParams::default().epsilon,
                 seed: 0,
                 progress: None,
+            },
+            settings: Settings {
+                intersection: CutParams::default(),
+                operators: OperatorParams::default(),
+                start_clusters: partition::DbscanParams::catapult(),
             },
             after_scale: Vec::new(),
             theta_delta: BoostedThetaSearch::default().delta,
@@ -638,7 +662,7 @@ impl PipelineBuilder {
     /// [`PipelineBuilder::build`] and when learning); they reach nothing when
     /// [`PipelineBuilder::cutter`] set a cut stage of one's own.
     pub fn intersection(mut self, params: CutParams) -> Self {
-        self.pipe.intersection = params;
+        self.settings.intersection = params;
         self
     }
 
@@ -703,7 +727,7 @@ impl PipelineBuilder {
     /// Sets the built-in operator building's settings (they reach nothing when
     /// [`PipelineBuilder::operator_builder`] set a stage of one's own).
     pub fn operators(mut self, o: OperatorParams) -> Self {
-        self.pipe.operators = o;
+        self.settings.operators = o;
         self
     }
 
@@ -728,7 +752,7 @@ impl PipelineBuilder {
     /// [`PipelineBuilder::auto_scale`], whose scale replaces it, [`PipelineBuilder::build`]
     /// refuses it: set one of the two.
     pub fn start_clusters(mut self, p: partition::DbscanParams) -> Self {
-        self.pipe.start_clusters = p;
+        self.settings.start_clusters = p;
         if self.pipe.auto_scale.is_some() {
             self.after_scale.push("start_clusters");
         }
@@ -797,29 +821,30 @@ impl PipelineBuilder {
         self
     }
 
-    /// The pipeline, with its settings checked.
+    /// The pipeline, with its settings checked once and the built-in stages built from them.
     ///
     /// # Errors
-    /// [`Error::Params`] for bad operator settings or goal fraction, or for a partitioner or
-    /// start clustering set after [`PipelineBuilder::auto_scale`].
-    pub fn build(self) -> Result<Pipeline, Error> {
+    /// [`Error::Params`] for bad operator, cut or start clustering settings or goal fraction,
+    /// or for a partitioner or start clustering set after [`PipelineBuilder::auto_scale`].
+    pub fn build(mut self) -> Result<Pipeline, Error> {
         if let Some(stage) = self.after_scale.first() {
             return Err(Error::Params(format!(
                 "`{stage}` was set after `auto_scale`, whose scale chosen from the data replaces \
                  it; set one of the two (or set `auto_scale` last)"
             )));
         }
-        let pipe = self.with_theta_epsilon()?;
-        pipe.operators.check()?;
-        pipe.intersection
-            .check()
-            .map_err(|e| Error::Params(e.to_string()))?;
+        self.with_theta_epsilon()?;
+        let Self {
+            mut pipe, settings, ..
+        } = self;
+        pipe.operators = settings.operators.check()?;
+        pipe.intersection =
+            (settings.intersection.check()).map_err(|e| Error::Params(e.to_string()))?;
         if let Some(c) = &pipe.initiation_cells {
             c.check()
                 .map_err(|e| Error::Params(format!("initiation_cells: {e}")))?;
         }
-        pipe.start_clusters
-            .check()
+        pipe.start_clusters = (settings.start_clusters.check())
             .map_err(|e| Error::Params(format!("start_clusters: {e}")))?;
         if !(pipe.goal_fraction > 0.0 && pipe.goal_fraction <= 1.0) {
             return Err(Error::Params(format!(
@@ -830,11 +855,10 @@ impl PipelineBuilder {
         Ok(pipe)
     }
 
-    /// The pipeline with Lemma 1's ε checked and given to the stages it reaches: the built-in
-    /// θ search (made here, with its grid spacing), and, when it was set, the boxes and the
-    /// subgoal operators.
-    fn with_theta_epsilon(self) -> Result<Pipeline, Error> {
-        let mut pipe = self.pipe;
+    /// Lemma 1's ε checked and given to the stages it reaches: the built-in θ search (made
+    /// here, with its grid spacing), and, when it was set, the boxes and the subgoal operators.
+    fn with_theta_epsilon(&mut self) -> Result<(), Error> {
+        let pipe = &mut self.pipe;
         let eps = pipe.theta_epsilon;
         if !(eps > 0.0 && eps <= 1.0) {
             return Err(Error::Params(format!(
@@ -849,7 +873,7 @@ impl PipelineBuilder {
                         .into(),
                 ));
             }
-            pipe.intersection.epsilon = eps;
+            self.settings.intersection.epsilon = eps;
             if let Some(r) = &mut pipe.subgoal_operators {
                 r.region.epsilon = eps;
             }
@@ -864,6 +888,6 @@ impl PipelineBuilder {
                 ..BoostedThetaSearch::default()
             });
         }
-        Ok(pipe)
+        Ok(())
     }
 }

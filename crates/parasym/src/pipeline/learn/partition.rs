@@ -10,43 +10,22 @@ use rayon::prelude::*;
 use super::model::LearnWarning;
 use crate::pipeline::{AutoScale, Error, Pipeline, SituationMerger, Stage};
 
-/// A stage of the pipeline's own, or the built-in one made from its checked settings.
-enum Chosen<'a, T: ?Sized, B> {
-    Own(&'a T),
-    Built(B),
-}
-
-impl<'a, T: ?Sized, B> Chosen<'a, T, B> {
-    /// The pipeline's own stage when it has one, else the built-in one from `build`.
-    fn of(own: Option<&'a T>, build: impl FnOnce() -> Result<B, Error>) -> Result<Self, Error> {
-        Ok(match own {
-            Some(own) => Self::Own(own),
-            None => Self::Built(build()?),
-        })
-    }
-}
-
 /// What every stage reads of the data and the settings: the data in clustering units (the
 /// data itself, or scaled by the resolution chosen from it), the partitioner, the merger and
 /// the start clustering for that unit, and the cut and operator stages, each the pipeline's own
-/// or built from its checked settings.
+/// or its built-in one.
 pub(super) struct Setup<'a> {
     pipe: &'a Pipeline,
     /// The data in its own units, for the images a plan's prediction is carried through.
     pub(super) original: &'a Dataset,
     pub(super) auto: Option<ScaleStages>,
-    start: Chosen<'a, dyn StartClusterer, partition::Dbscan>,
-    cutter: Chosen<'a, dyn ThetaCutter, intersect::CutSearch>,
-    operators: Chosen<'a, dyn OperatorBuilder, density::operators::CombinationBuilder>,
+    /// The built-in start clustering at the scale.
+    start: partition::Dbscan,
 }
 
 impl<'a> Setup<'a> {
-    /// Stage 0, the clustering scale: as set, or chosen per variable from the data; and the
-    /// stages built from their settings, each checked once.
+    /// Stage 0, the clustering scale: as set, or chosen per variable from the data.
     pub(super) fn new(pipe: &'a Pipeline, data: &'a Dataset) -> Result<Self, Error> {
-        let operators = Chosen::of(pipe.operator_builder.as_deref(), || {
-            Ok(pipe.operators.check()?)
-        })?;
         if data.is_empty() {
             return Err(Error::Core(pamdp_core::Error::Empty("the dataset".into())));
         }
@@ -60,49 +39,38 @@ impl<'a> Setup<'a> {
             .as_ref()
             .map(|a| ScaleStages::from_data(a, data))
             .transpose()?;
-        let start = Chosen::of(pipe.start_clusterer.as_deref(), || match &auto {
-            Some(a) => Ok(a.scale.start_clusters()),
-            None => pipe
-                .start_clusters
-                .check()
-                .map_err(|e| Error::Params(format!("start_clusters: {e}"))),
-        })?;
-        let cutter = Chosen::of(pipe.cutter.as_deref(), || {
-            pipe.intersection
-                .check()
-                .map_err(|e| Error::Params(e.to_string()))
-        })?;
+        let start = auto
+            .as_ref()
+            .map_or(pipe.start_clusters, |a| a.scale.start_clusters());
         Ok(Self {
             pipe,
             original: data,
             auto,
             start,
-            cutter,
-            operators,
         })
     }
 
     /// The start clustering: the pipeline's own, or DBSCAN at the scale.
     pub(super) fn start_clusterer(&self) -> &dyn StartClusterer {
-        match &self.start {
-            Chosen::Own(c) => *c,
-            Chosen::Built(d) => d,
+        match &self.pipe.start_clusterer {
+            Some(c) => c.as_ref(),
+            None => &self.start,
         }
     }
 
     /// The θ cut stage: the pipeline's own, or `intersect`'s cuts.
     pub(super) fn cutter(&self) -> &dyn ThetaCutter {
-        match &self.cutter {
-            Chosen::Own(c) => *c,
-            Chosen::Built(c) => c,
+        match &self.pipe.cutter {
+            Some(c) => c.as_ref(),
+            None => &self.pipe.intersection,
         }
     }
 
     /// The operator stage: the pipeline's own, or `density`'s.
     pub(super) fn operator_builder(&self) -> &dyn OperatorBuilder {
-        match &self.operators {
-            Chosen::Own(b) => *b,
-            Chosen::Built(b) => b,
+        match &self.pipe.operator_builder {
+            Some(b) => b.as_ref(),
+            None => &self.pipe.operators,
         }
     }
 
