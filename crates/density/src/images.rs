@@ -349,6 +349,26 @@ impl Images {
             .collect()
     }
 
+    /// The kept episode start states whose symbols (read with `index`) are `symbols`, whatever
+    /// their order and repeats.
+    pub fn start_states_in(
+        &self,
+        index: &SymbolIndex,
+        symbols: &[pamdp_core::SymbolId],
+    ) -> Vec<State> {
+        let mut want = symbols.to_vec();
+        want.sort_unstable();
+        want.dedup();
+        self.start_states()
+            .into_iter()
+            .filter(|s| {
+                let mut have = index.symbols(s);
+                have.sort_unstable();
+                have == want
+            })
+            .collect()
+    }
+
     /// Predicts the open-loop success of `plan` (Equation 2 from the images; module docs):
     /// particles start at `starts` in turn and are carried through every step; the share whose
     /// final state satisfies `goal` is returned. A state's symbols are read with `symbols`, the

@@ -10,12 +10,12 @@ use std::collections::BTreeMap;
 
 use ndarray::Axis;
 use pamdp_core::{
-    Dataset, PairCut, Partition, PreconditionModel, SkillData, StartClusterer, ThetaRange,
+    Dataset, PairCut, Partition, PreconditionModel, SkillData, StartClusterer, SymbolId, ThetaRange,
 };
 
 use crate::SymbolError;
 use crate::factors::{Factor, factor_of};
-use crate::symbols::{GroundingSet, Source, by_cell};
+use crate::symbols::{GroundingSet, Source, SymbolGrounding, SymbolIndex, by_cell};
 
 /// The grounding sets of a model, and which episodes each start set holds.
 #[derive(Clone, Debug, PartialEq)]
@@ -176,4 +176,41 @@ pub fn acceptance(
             Source::Start => Default::default(),
         })
         .collect()
+}
+
+/// The situations the episodes start in: per episode (its first state the row `starts[j]` of
+/// `data`), the symbol of each factor holding its first state (the symbol `of_set` gives the
+/// start set of `sets` it fell in, or, for a start state the clustering called noise, the
+/// nearest of `symbols`), counted; each situation (its symbols, ascending) with its number of
+/// episodes, most common first (ties by symbols).
+pub fn start_situations(
+    data: &Dataset,
+    starts: &[usize],
+    factors: &[Factor],
+    sets: &GroundingSets,
+    symbols: &[SymbolGrounding],
+    of_set: &[usize],
+) -> Vec<(Vec<SymbolId>, usize)> {
+    let mut symbol = vec![vec![None; factors.len()]; starts.len()];
+    for (i, members) in sets.start_members.iter().enumerate() {
+        if sets.sets[i].source == Source::Start {
+            for &j in members {
+                symbol[j][sets.sets[i].factor] = Some(of_set[i]);
+            }
+        }
+    }
+    let index = SymbolIndex::new(factors, symbols);
+    let mut counts: BTreeMap<Vec<SymbolId>, usize> = Default::default();
+    for (j, &row) in starts.iter().enumerate() {
+        let state = data.before().row(row).to_vec();
+        let mut symbols: Vec<SymbolId> = (0..factors.len())
+            .filter_map(|f| symbol[j][f].or_else(|| index.nearest(f, &state)))
+            .map(|s| SymbolId(s as u32))
+            .collect();
+        symbols.sort();
+        *counts.entry(symbols).or_default() += 1;
+    }
+    let mut out: Vec<(Vec<SymbolId>, usize)> = counts.into_iter().collect();
+    out.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+    out
 }

@@ -103,19 +103,7 @@ impl Learned {
         let starts = match starts {
             Some(s) => s,
             None => {
-                let mut want = problem.start.clone();
-                want.sort_unstable();
-                want.dedup();
-                let index = self.symbol_index();
-                kept = images
-                    .start_states()
-                    .into_iter()
-                    .filter(|s| {
-                        let mut have = index.symbols(s);
-                        have.sort_unstable();
-                        have == want
-                    })
-                    .collect::<Vec<_>>();
+                kept = images.start_states_in(self.symbol_index(), &problem.start);
                 &kept
             }
         };

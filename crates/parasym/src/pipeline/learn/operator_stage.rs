@@ -48,7 +48,7 @@ pub(super) fn operators(
 ) -> Result<Operators, Error> {
     let data = setup.data();
     let mut set_of_outcome = std::collections::HashMap::new();
-    for (i, s) in effects.sets.iter().enumerate() {
+    for (i, s) in effects.sets.sets.iter().enumerate() {
         if let Source::Effect { partition, outcome } = s.source {
             set_of_outcome
                 .entry((partition, outcome))
