@@ -4,7 +4,7 @@
 //! ```text
 //! Dataset ──Partitioner──▶ Partition ──PreconditionLearner──▶ PreconditionModel (conditional symbols)
 //! grounding sets (each outcome's next states) ──SymbolMerger──▶ symbols (distributional)
-//! Partition + PreconditionModel ──ThetaCutter──▶ PairCut (where a θ range is cut, §III)
+//! Partition + PreconditionModel ──ThetaCutter──▶ PairCut (the θ cuts, §III)
 //! start states ──StartClusterer──▶ start situations (grounding sets of start symbols)
 //! Partition ──ThetaSearch──▶ ThetaChoice (the operators' θ range)
 //! PartitionInput + SymbolGrounding ──OperatorBuilder──▶ Operator (§IV-A3)
@@ -13,14 +13,14 @@
 //! ```
 //!
 //! Implementations: `partition::ThetaPartitioner` ([`Partitioner`]),
-//! `classify::SvmPreconditionLearner` ([`PreconditionLearner`]), `density::KsMerger` (the
-//! paper's [`SymbolMerger`]), `intersect::BoostedThetaSearch` ([`ThetaSearch`]), `intersect::cuts::CutSearch`
-//! ([`ThetaCutter`]), `partition::Dbscan` ([`StartClusterer`], [`Clusterer`]),
-//! `density::operators::CombinationBuilder` ([`OperatorBuilder`]) and
-//! `planner`'s planners ([`Planner`]). [`EffectLearner`] and [`EffectModel`] (a density per
-//! outcome, `density::KdeEffectLearner`) and [`ImageModel`] / [`StateDistribution`] (for
-//! `intersect::Intersection`) are for use outside `parasym`'s `Pipeline`, whose stages do not
-//! call them (`docs/architecture.md`).
+//! `classify::SvmPreconditionLearner` ([`PreconditionLearner`]), `density::KsMerger` (the paper's
+//! [`SymbolMerger`]), `intersect::BoostedThetaSearch` ([`ThetaSearch`]),
+//! `intersect::cuts::CutSearch` ([`ThetaCutter`]), `partition::Dbscan` ([`StartClusterer`],
+//! [`Clusterer`]), `density::operators::CombinationBuilder` ([`OperatorBuilder`]) and `planner`'s
+//! planners ([`Planner`]). [`EffectLearner`] and [`EffectModel`] (a density per outcome,
+//! `density::KdeEffectLearner`) and [`ImageModel`] / [`StateDistribution`] (for
+//! `intersect::Intersection`) are for use outside `parasym`'s `Pipeline`, whose stages do not call
+//! them (`docs/architecture.md`).
 
 use ndarray::{Array1, ArrayView1, ArrayView2};
 use rand::Rng;
@@ -295,23 +295,24 @@ pub struct PairCut {
     /// estimated: `bound` is `K·Δ/2` (one θ dimension).
     #[serde(default)]
     pub lipschitz: Option<(f64, f64)>,
-    /// `Some(k)` for an outcome cut (`intersect::cuts::outcome_cuts`): the range is where this partition's
-    /// outcome k is likely, `inside` and `outside` its shares there, and `next` is the
+    /// `Some(k)` for an outcome cut (`intersect::cuts::outcome_cuts`): the range is where this
+    /// partition's outcome k is likely, `inside` and `outside` its shares there, and `next` is the
     /// partition itself.
     #[serde(default)]
     pub outcome: Option<usize>,
-    /// For an outcome cut of a skill with two or more θ dimensions (`intersect::cuts::outcome_boxes`), the
-    /// box; `range` then holds its bounds on the first dimension.
+    /// For an outcome cut of a skill with two or more θ dimensions
+    /// (`intersect::cuts::outcome_boxes`), the box; `range` then holds its bounds on the first
+    /// dimension.
     #[serde(default)]
     pub theta_box: Option<ThetaRange>,
-    /// Whether the box was found on the partition's searching half of the tries and judged on
-    /// its judging half (`intersect::cuts::judges`): `inside` and `outside` are then the judging half's, and
-    /// whatever is estimated of the box's piece afterwards (its operators' outcome
+    /// Whether the box was found on the partition's searching half of the tries and judged on its
+    /// judging half (`intersect::cuts::judges`): `inside` and `outside` are then the judging
+    /// half's, and whatever is estimated of the box's piece afterwards (its operators' outcome
     /// probabilities) must count the judging half alone, since the searching half is pure by
     /// construction. A box (`intersect::cuts::pair_boxes`, `outcome_boxes`) of a partition with
-    /// `intersect::cuts::SPLIT_SIDES` × `min_side` tries or more is, unless too few judging tries fell inside
-    /// it to tell either way; then (and for smaller partitions) the box is searched and judged
-    /// on all the tries, and this is `false`. One-dimensional cuts are never held out.
+    /// `intersect::cuts::SPLIT_SIDES` × `min_side` tries or more is, unless too few judging tries
+    /// fell inside it to tell either way; then (and for smaller partitions) the box is searched and
+    /// judged on all the tries, and this is `false`. One-dimensional cuts are never held out.
     #[serde(default)]
     pub held_out: bool,
 }
