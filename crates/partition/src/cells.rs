@@ -52,7 +52,7 @@ impl CellParams {
     /// # Errors
     /// [`PartitionError::InvalidParameter`] for `min_misses` = 0 or a negative or non-finite
     /// `noise_sigmas`.
-    pub fn check(&self) -> Result<CellParams> {
+    pub fn check(&self) -> Result<CellRule> {
         if self.min_misses == 0 {
             return Err(invalid("min_misses", "0", "must be at least 1"));
         }
@@ -63,7 +63,21 @@ impl CellParams {
                 "must be finite and at least 0",
             ));
         }
-        Ok(*self)
+        Ok(CellRule { params: *self })
+    }
+}
+
+/// The initiation-cell rule with checked settings ([`CellParams::check`]): what
+/// [`Cells::of_skills`] and [`RunRegion::of_skill`] read, so they need not check it again.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellRule {
+    params: CellParams,
+}
+
+impl CellRule {
+    /// The settings.
+    pub fn params(&self) -> &CellParams {
+        &self.params
     }
 }
 
@@ -96,13 +110,13 @@ impl Cells {
     /// start on one spot make one cut, not a sliver.
     ///
     /// # Errors
-    /// Bad `params`, or skills whose state dimensions differ from `dim`.
+    /// Skills whose state dimensions differ from `dim`.
     pub fn of_skills<'a>(
         dim: usize,
         skills: impl IntoIterator<Item = &'a SkillData>,
-        params: &CellParams,
+        rule: &CellRule,
     ) -> Result<Self> {
-        let params = params.check()?;
+        let params = rule.params;
         let mut all: Vec<Vec<f64>> = vec![Vec::new(); dim];
         let mut noise = vec![0.0; dim];
         for data in skills {
@@ -116,10 +130,7 @@ impl Cells {
                     got: data.before.ncols(),
                 });
             }
-            for (v, t) in initiation_thresholds(data, &params)?
-                .into_iter()
-                .enumerate()
-            {
+            for (v, t) in initiation_thresholds(data, rule).into_iter().enumerate() {
                 all[v].extend(t);
                 noise[v] = f64::max(noise[v], data.noise.get(v).copied().unwrap_or(0.0));
             }
@@ -192,15 +203,12 @@ fn widening(sigmas: f64, sigma: f64, at: f64) -> f64 {
 /// Where a skill's initiation set ends, per state variable, as thresholds of [`Cells`]: the
 /// bounds of [`RunRegion::of_skill`], a lower bound as the least value inside, an upper one as
 /// the least value beyond.
-///
-/// # Errors
-/// Bad `params`.
-pub fn initiation_thresholds(data: &SkillData, params: &CellParams) -> Result<Vec<Vec<f64>>> {
-    Ok(RunRegion::of_skill(data, params)?
+pub fn initiation_thresholds(data: &SkillData, rule: &CellRule) -> Vec<Vec<f64>> {
+    RunRegion::of_skill(data, rule)
         .bounds
         .into_iter()
         .map(|(lo, hi)| lo.into_iter().chain(hi).collect())
-        .collect())
+        .collect()
 }
 
 /// The box of states where a skill was seen to run, on the variables its failures say it
@@ -220,17 +228,14 @@ impl RunRegion {
     /// widened bounds on every other variable: the failures that v alone explains. A disk of
     /// reach gives the bounds of its enclosing box on both of its variables; a skill that runs
     /// anywhere gives none.
-    ///
-    /// # Errors
-    /// Bad `params`.
-    pub fn of_skill(data: &SkillData, params: &CellParams) -> Result<Self> {
-        let params = params.check()?;
+    pub fn of_skill(data: &SkillData, rule: &CellRule) -> Self {
+        let params = rule.params;
         let dim = data.before.ncols();
         let mut out = vec![(None, None); dim];
         let runs: Vec<usize> = (0..data.len()).filter(|&i| data.executed[i]).collect();
         let fails: Vec<usize> = (0..data.len()).filter(|&i| !data.executed[i]).collect();
         if runs.len() < params.min_misses || fails.len() < params.min_misses {
-            return Ok(Self { bounds: out });
+            return Self { bounds: out };
         }
         let bounds: Vec<(f64, f64)> = (0..dim)
             .map(|v| {
@@ -271,7 +276,7 @@ impl RunRegion {
                 out[v].1 = Some(bounds[v].1);
             }
         }
-        Ok(Self { bounds: out })
+        Self { bounds: out }
     }
 
     /// Whether no variable is bounded (the skill runs anywhere the data went).
@@ -407,7 +412,7 @@ mod tests {
     #[test]
     fn a_disk_of_reach_cuts_both_of_its_variables_at_its_box_and_nothing_else() {
         let data = reach();
-        let t = initiation_thresholds(&data, &CellParams::default()).unwrap();
+        let t = initiation_thresholds(&data, &CellParams::default().check().unwrap());
         assert_eq!(t[0].len(), 2);
         assert_eq!(t[1].len(), 2);
         // The box of the grid points inside the disk, widened by 3 mm.
@@ -417,7 +422,7 @@ mod tests {
         assert!((t[1][1] - 0.20).abs() < 0.011 + 0.003, "{:?}", t[1]);
         // A variable the skill does not depend on (constant here) is not cut.
         assert!(t[2].is_empty());
-        let region = RunRegion::of_skill(&data, &CellParams::default()).unwrap();
+        let region = RunRegion::of_skill(&data, &CellParams::default().check().unwrap());
         assert!(region.contains(&[0.22, 0.12, 0.5]));
         assert!(
             region.contains(&[0.16, 0.06, 9.0]),
@@ -425,7 +430,7 @@ mod tests {
         );
         assert!(!region.contains(&[0.10, 0.12, 0.5]));
         assert!(!region.contains(&[0.22, 0.25, 0.5]));
-        let cells = Cells::of_skills(3, [&data], &CellParams::default()).unwrap();
+        let cells = Cells::of_skills(3, [&data], &CellParams::default().check().unwrap()).unwrap();
         assert_eq!(cells.cell(0, 0.0), 0);
         assert_eq!(cells.cell(0, 0.22), 1);
         assert_eq!(cells.cell(0, 0.35), 2);
@@ -439,14 +444,14 @@ mod tests {
     fn a_skill_that_runs_everywhere_or_never_fails_gives_no_cut() {
         let mut data = reach();
         data.executed.iter_mut().for_each(|e| *e = true);
-        let t = initiation_thresholds(&data, &CellParams::default()).unwrap();
+        let t = initiation_thresholds(&data, &CellParams::default().check().unwrap());
         assert!(t.iter().all(Vec::is_empty));
         // Failing at random, wherever it is tried: the runs span the table.
         let mut data = reach();
         for (i, e) in data.executed.iter_mut().enumerate() {
             *e = i % 3 != 0;
         }
-        let t = initiation_thresholds(&data, &CellParams::default()).unwrap();
+        let t = initiation_thresholds(&data, &CellParams::default().check().unwrap());
         assert!(t.iter().all(Vec::is_empty), "{t:?}");
     }
 
@@ -460,7 +465,7 @@ mod tests {
         let before = Array2::from_shape_vec((n, 1), xs.clone()).unwrap();
         let executed = xs.iter().map(|&x| x == 1.0).collect();
         let data = skill_data(before.clone(), before, executed, Vec::new());
-        let cells = Cells::of_skills(1, [&data], &CellParams::default()).unwrap();
+        let cells = Cells::of_skills(1, [&data], &CellParams::default().check().unwrap()).unwrap();
         assert_eq!(cells.thresholds(0).len(), 2);
         assert_eq!(cells.cell(0, 1.0), 1);
         assert_eq!(cells.cell(0, 0.999_999), 0);

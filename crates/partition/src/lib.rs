@@ -102,7 +102,8 @@ pub mod resolution;
 pub mod scale;
 
 pub use cells::{
-    CellParams, Cells, RunRegion, initiation_thresholds, refine_outcomes, spread, value_range,
+    CellParams, CellRule, Cells, RunRegion, initiation_thresholds, refine_outcomes, spread,
+    value_range,
 };
 pub use data::check_skill_data;
 pub use dbscan::{Clustering, Dbscan};

@@ -322,9 +322,10 @@ pub struct Pipeline {
     /// Where each skill's initiation set ends on each variable, outcomes whose next states
     /// straddle the bound are split and their symbols kept apart
     /// ([`partition::cells`]): the spot where a skill can run, inside a continuous spread of
-    /// another skill's effect, becomes a symbol. `None` keeps every outcome whole. Default
-    /// [`partition::CellParams::default`].
-    pub initiation_cells: Option<partition::CellParams>,
+    /// another skill's effect, becomes a symbol. `None` keeps every outcome whole. The rule
+    /// has the settings [`PipelineBuilder::initiation_cells`] gave, checked once
+    /// ([`partition::CellParams::check`]); default [`partition::CellParams::default`].
+    pub initiation_cells: Option<partition::CellRule>,
     /// When set (and [`Pipeline::initiation_cells`] is), the operators that set up each skill
     /// whose initiation set the data bounds are added to the model ([`subgoal`]: Inter(o_i, θ,
     /// o_j, Z) over θ of any dimension, with its θ box on Lemma 1's grid). Default
@@ -380,12 +381,13 @@ pub struct PipelineBuilder {
 
 /// The settings of the built-in stages as given, before [`PipelineBuilder::build`] checks them
 /// and builds the stages ([`Pipeline::intersection`], [`Pipeline::operators`],
-/// [`Pipeline::start_clusters`]).
+/// [`Pipeline::start_clusters`], [`Pipeline::initiation_cells`]).
 #[derive(Clone, Debug, PartialEq)]
 struct Settings {
     intersection: CutParams,
     operators: OperatorParams,
     start_clusters: partition::DbscanParams,
+    initiation_cells: Option<partition::CellParams>,
 }
 
 impl std::fmt::Debug for PipelineBuilder {
@@ -433,7 +435,11 @@ impl Pipeline {
                     .map_err(|e| Error::Params(format!("start_clusters: {e}")))?,
                 start_clusterer: None,
                 auto_scale: None,
-                initiation_cells: Some(partition::CellParams::default()),
+                initiation_cells: Some(
+                    partition::CellParams::default()
+                        .check()
+                        .map_err(|e| Error::Params(format!("initiation_cells: {e}")))?,
+                ),
                 subgoal_operators: Some(reach::ReachParams::default()),
                 theta_epsilon: intersect::RegionParams::default().epsilon,
                 seed: 0,
@@ -443,6 +449,7 @@ impl Pipeline {
                 intersection: CutParams::default(),
                 operators: OperatorParams::default(),
                 start_clusters: partition::DbscanParams::catapult(),
+                initiation_cells: Some(partition::CellParams::default()),
             },
             after_scale: Vec::new(),
             theta_delta: BoostedThetaSearch::default().delta,
@@ -804,7 +811,7 @@ impl PipelineBuilder {
     /// Sets the initiation cells' rule ([`Pipeline::initiation_cells`]); `None` keeps every
     /// outcome whole.
     pub fn initiation_cells(mut self, cells: Option<partition::CellParams>) -> Self {
-        self.pipe.initiation_cells = cells;
+        self.settings.initiation_cells = cells;
         self
     }
 
@@ -840,10 +847,9 @@ impl PipelineBuilder {
         pipe.operators = settings.operators.check()?;
         pipe.intersection =
             (settings.intersection.check()).map_err(|e| Error::Params(e.to_string()))?;
-        if let Some(c) = &pipe.initiation_cells {
-            c.check()
-                .map_err(|e| Error::Params(format!("initiation_cells: {e}")))?;
-        }
+        pipe.initiation_cells = (settings.initiation_cells.map(|c| c.check()))
+            .transpose()
+            .map_err(|e| Error::Params(format!("initiation_cells: {e}")))?;
         pipe.start_clusters = (settings.start_clusters.check())
             .map_err(|e| Error::Params(format!("start_clusters: {e}")))?;
         if !(pipe.goal_fraction > 0.0 && pipe.goal_fraction <= 1.0) {

@@ -89,8 +89,7 @@ fn run_regions(
     (0..data.skills().len())
         .map(|k| {
             let sd = data.skill_data(pamdp_core::SkillId(k as u32))?;
-            ::partition::RunRegion::of_skill(&sd, cells)
-                .map_err(|e| Error::stage_failed(Stage::Operators, "run regions", e))
+            Ok(::partition::RunRegion::of_skill(&sd, cells))
         })
         .collect::<Result<Vec<_>, Error>>()
         .map(Some)
