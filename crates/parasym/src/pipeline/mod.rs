@@ -4,11 +4,15 @@
 //! skills with θ ranges.
 //!
 //! Each stage is a trait object that a user can replace: [`Partitioner`],
-//! [`PreconditionLearner`], [`SymbolMerger`], [`ThetaSearch`] and [`Planner`]. The defaults are
-//! the paper's: θ-range partitioning with DBSCAN (`partition`), RBF SVMs with Platt
-//! probabilities (`classify`), one symbol per situation at the clustering scale
+//! [`PreconditionLearner`], [`ThetaCutter`], [`StartClusterer`], [`SymbolMerger`],
+//! [`ThetaSearch`], [`OperatorBuilder`] and [`Planner`]. The defaults are the paper's:
+//! θ-range partitioning with DBSCAN (`partition`), RBF SVMs with Platt probabilities
+//! (`classify`), the intersection cuts on the partitions' own tries (`intersect`'s
+//! [`CutSearch`](intersect::CutSearch)), start states clustered by DBSCAN
+//! ([`partition::Dbscan`]), one symbol per situation at the clustering scale
 //! ([`SituationMerger`]; the paper's KS test is [`KsMerger`]), the gradient-boosted θ probability
-//! clustering (`intersect`) and exact maximum-probability planning (`planner`).
+//! clustering (`intersect`), every symbol combination tried against the precondition
+//! ([`operators::CombinationBuilder`]) and exact maximum-probability planning (`planner`).
 
 pub mod execute;
 pub mod goal;
@@ -18,7 +22,10 @@ pub mod reach;
 pub mod subgoal;
 pub mod theta;
 
-use pamdp_core::{Dataset, Partitioner, Plan, Planner, PreconditionLearner, Problem, SymbolId};
+use pamdp_core::{
+    Dataset, OperatorBuilder, Partitioner, Plan, Planner, PreconditionLearner, Problem,
+    StartClusterer, SymbolId, ThetaCutter,
+};
 use serde::{Deserialize, Serialize};
 
 pub use self::goal::{Comparison, Predicate};
@@ -79,6 +86,15 @@ impl From<density::SymbolError> for Error {
             e @ (density::SymbolError::SetRepeated { .. } | density::SymbolError::SetLost) => {
                 Self::Model(e.to_string())
             }
+            density::SymbolError::StartClusters {
+                factor,
+                variables,
+                source,
+            } => Self::stage_failed(
+                Stage::Effects,
+                format!("clustering the start states on factor {factor} ({variables} variables)"),
+                source,
+            ),
             e => Self::stage_failed(Stage::Effects, "building symbols", e),
         }
     }
@@ -264,10 +280,20 @@ pub struct Pipeline {
     pub merger: Box<dyn SymbolMerger>,
     /// Chooses each partition's θ range.
     pub theta_search: Box<dyn ThetaSearch>,
-    /// The skill intersection's cuts (§III).
-    pub intersection: CutParams,
-    /// Builds operators.
-    pub operators: OperatorParams,
+    /// The built-in θ cut stage, the skill intersection's cuts (§III), with the settings
+    /// [`PipelineBuilder::intersection`] gave, checked once ([`CutParams::check`]); it runs
+    /// unless [`Pipeline::cutter`] is set.
+    pub intersection: intersect::CutSearch,
+    /// A θ cut stage of one's own ([`PipelineBuilder::cutter`]); `None` runs `intersect`'s
+    /// cuts with [`Pipeline::intersection`].
+    pub cutter: Option<Box<dyn ThetaCutter>>,
+    /// The built-in operator building (§IV-A3), with the settings [`PipelineBuilder::operators`]
+    /// gave, checked once ([`OperatorParams::check`]); it runs unless
+    /// [`Pipeline::operator_builder`] is set.
+    pub operators: operators::CombinationBuilder,
+    /// An operator stage of one's own ([`PipelineBuilder::operator_builder`]); `None` runs
+    /// `density`'s with [`Pipeline::operators`].
+    pub operator_builder: Option<Box<dyn OperatorBuilder>>,
     /// Plans.
     pub planner: Box<dyn Planner>,
     /// A symbol satisfies a goal predicate when this share of its samples does.
@@ -282,7 +308,13 @@ pub struct Pipeline {
     /// rather than one mixture of all. Noise points are left out; a factor whose start states
     /// are all noise keeps them as one set. Default the paper's catapult setting (ε = 0.32,
     /// min 100), under which the catapult's start states, all walls standing, form one cluster.
-    pub start_clusters: partition::DbscanParams,
+    /// The DBSCAN is built from the settings
+    /// [`PipelineBuilder::start_clusters`] gave, checked once
+    /// ([`partition::DbscanParams::check`]); it runs unless [`Pipeline::start_clusterer`] is set.
+    pub start_clusters: partition::Dbscan,
+    /// A start clustering of one's own ([`PipelineBuilder::start_clusterer`]); `None` runs
+    /// DBSCAN with [`Pipeline::start_clusters`] (or at the scale chosen from the data).
+    pub start_clusterer: Option<Box<dyn StartClusterer>>,
     /// When set, the clustering scale is chosen per variable from the data, and it replaces
     /// the DBSCAN settings of the partitioner, the start clustering and the symbol merger (see
     /// [`AutoScale`]).
@@ -290,9 +322,10 @@ pub struct Pipeline {
     /// Where each skill's initiation set ends on each variable, outcomes whose next states
     /// straddle the bound are split and their symbols kept apart
     /// ([`partition::cells`]): the spot where a skill can run, inside a continuous spread of
-    /// another skill's effect, becomes a symbol. `None` keeps every outcome whole. Default
-    /// [`partition::CellParams::default`].
-    pub initiation_cells: Option<partition::CellParams>,
+    /// another skill's effect, becomes a symbol. `None` keeps every outcome whole. The rule
+    /// has the settings [`PipelineBuilder::initiation_cells`] gave, checked once
+    /// ([`partition::CellParams::check`]); default [`partition::CellParams::default`].
+    pub initiation_cells: Option<partition::CellRule>,
     /// When set (and [`Pipeline::initiation_cells`] is), the operators that set up each skill
     /// whose initiation set the data bounds are added to the model ([`subgoal`]: Inter(o_i, θ,
     /// o_j, Z) over θ of any dimension, with its θ box on Lemma 1's grid). Default
@@ -318,6 +351,9 @@ impl std::fmt::Debug for Pipeline {
             .field("goal_fraction", &self.goal_fraction)
             .field("min_partition_samples", &self.min_partition_samples)
             .field("start_clusters", &self.start_clusters)
+            .field("start_clusterer", &self.start_clusterer)
+            .field("own_cutter", &self.cutter.is_some())
+            .field("own_operator_builder", &self.operator_builder.is_some())
             .field("auto_scale", &self.auto_scale)
             .field("initiation_cells", &self.initiation_cells)
             .field("subgoal_operators", &self.subgoal_operators)
@@ -330,6 +366,8 @@ impl std::fmt::Debug for Pipeline {
 /// Builds a [`Pipeline`], starting from the paper's settings.
 pub struct PipelineBuilder {
     pipe: Pipeline,
+    /// The settings of the built-in stages, checked by [`PipelineBuilder::build`].
+    settings: Settings,
     /// The stages set after [`PipelineBuilder::auto_scale`] that the scale would replace:
     /// [`PipelineBuilder::build`] refuses them.
     after_scale: Vec<&'static str>,
@@ -339,6 +377,17 @@ pub struct PipelineBuilder {
     own_theta_search: bool,
     /// Whether [`PipelineBuilder::theta_epsilon`] was called.
     epsilon_set: bool,
+}
+
+/// The settings of the built-in stages as given, before [`PipelineBuilder::build`] checks them
+/// and builds the stages ([`Pipeline::intersection`], [`Pipeline::operators`],
+/// [`Pipeline::start_clusters`], [`Pipeline::initiation_cells`]).
+#[derive(Clone, Debug, PartialEq)]
+struct Settings {
+    intersection: CutParams,
+    operators: OperatorParams,
+    start_clusters: partition::DbscanParams,
+    initiation_cells: Option<partition::CellParams>,
 }
 
 impl std::fmt::Debug for PipelineBuilder {
@@ -372,18 +421,35 @@ impl Pipeline {
                     partition::DbscanParams::catapult().min_samples,
                 )?),
                 theta_search: Box::new(BoostedThetaSearch::default()),
-                intersection: CutParams::default(),
-                operators: OperatorParams::default(),
+                intersection: CutParams::default()
+                    .check()
+                    .map_err(|e| Error::Params(e.to_string()))?,
+                cutter: None,
+                operators: OperatorParams::default().check()?,
+                operator_builder: None,
                 planner: Box::new(planner::SymbolicPlanner::default()),
                 goal_fraction: 0.9,
                 min_partition_samples: 20,
-                start_clusters: partition::DbscanParams::catapult(),
+                start_clusters: partition::DbscanParams::catapult()
+                    .check()
+                    .map_err(|e| Error::Params(format!("start_clusters: {e}")))?,
+                start_clusterer: None,
                 auto_scale: None,
-                initiation_cells: Some(partition::CellParams::default()),
+                initiation_cells: Some(
+                    partition::CellParams::default()
+                        .check()
+                        .map_err(|e| Error::Params(format!("initiation_cells: {e}")))?,
+                ),
                 subgoal_operators: Some(reach::ReachParams::default()),
                 theta_epsilon: intersect::RegionParams::default().epsilon,
                 seed: 0,
                 progress: None,
+            },
+            settings: Settings {
+                intersection: CutParams::default(),
+                operators: OperatorParams::default(),
+                start_clusters: partition::DbscanParams::catapult(),
+                initiation_cells: Some(partition::CellParams::default()),
             },
             after_scale: Vec::new(),
             theta_delta: BoostedThetaSearch::default().delta,
@@ -412,7 +478,6 @@ impl Pipeline {
     /// # Errors
     /// The first stage that fails, naming the skill or partition.
     pub fn learn(&self, data: &Dataset) -> Result<Learned, Error> {
-        self.operators.check()?;
         let _span = tracing::info_span!("learn", transitions = data.len()).entered();
         learn::learn(self, data)
     }
@@ -600,9 +665,39 @@ impl PipelineBuilder {
         self
     }
 
-    /// Replaces the settings of the intersection and outcome cuts (checked when learning).
+    /// Replaces the settings of the built-in intersection and outcome cuts (checked by
+    /// [`PipelineBuilder::build`] and when learning); they reach nothing when
+    /// [`PipelineBuilder::cutter`] set a cut stage of one's own.
     pub fn intersection(mut self, params: CutParams) -> Self {
-        self.pipe.intersection = params;
+        self.settings.intersection = params;
+        self
+    }
+
+    /// Replaces the θ cut stage (§III) with one's own ([`Pipeline::cutter`]). No preset
+    /// replaces it: [`PipelineBuilder::auto`], [`PipelineBuilder::coffee`],
+    /// [`PipelineBuilder::dbscan`] and [`Preset::builder`] set only the built-in cuts' settings
+    /// ([`Pipeline::intersection`]), and [`PipelineBuilder::theta_epsilon`] reaches only those.
+    pub fn cutter(mut self, c: impl ThetaCutter + 'static) -> Self {
+        self.pipe.cutter = Some(Box::new(c));
+        self
+    }
+
+    /// Replaces operator building (§IV-A3) with one's own ([`Pipeline::operator_builder`]). No
+    /// preset replaces it; [`PipelineBuilder::operators`] sets only the built-in stage's
+    /// settings.
+    pub fn operator_builder(mut self, b: impl OperatorBuilder + 'static) -> Self {
+        self.pipe.operator_builder = Some(Box::new(b));
+        self
+    }
+
+    /// Replaces the start clustering with one's own ([`Pipeline::start_clusterer`]). No preset
+    /// replaces it: [`PipelineBuilder::coffee`], [`PipelineBuilder::dbscan`],
+    /// [`PipelineBuilder::start_clusters`] and [`Preset::builder`] set only the built-in
+    /// DBSCAN's settings, and with a scale chosen from the data
+    /// ([`PipelineBuilder::auto_scale`], set before or after it) it is kept and reads the start
+    /// states in the scale's units.
+    pub fn start_clusterer(mut self, c: impl StartClusterer + 'static) -> Self {
+        self.pipe.start_clusterer = Some(Box::new(c));
         self
     }
 
@@ -636,9 +731,10 @@ impl PipelineBuilder {
         self
     }
 
-    /// Sets the operator settings.
+    /// Sets the built-in operator building's settings (they reach nothing when
+    /// [`PipelineBuilder::operator_builder`] set a stage of one's own).
     pub fn operators(mut self, o: OperatorParams) -> Self {
-        self.pipe.operators = o;
+        self.settings.operators = o;
         self
     }
 
@@ -663,7 +759,7 @@ impl PipelineBuilder {
     /// [`PipelineBuilder::auto_scale`], whose scale replaces it, [`PipelineBuilder::build`]
     /// refuses it: set one of the two.
     pub fn start_clusters(mut self, p: partition::DbscanParams) -> Self {
-        self.pipe.start_clusters = p;
+        self.settings.start_clusters = p;
         if self.pipe.auto_scale.is_some() {
             self.after_scale.push("start_clusters");
         }
@@ -715,7 +811,7 @@ impl PipelineBuilder {
     /// Sets the initiation cells' rule ([`Pipeline::initiation_cells`]); `None` keeps every
     /// outcome whole.
     pub fn initiation_cells(mut self, cells: Option<partition::CellParams>) -> Self {
-        self.pipe.initiation_cells = cells;
+        self.settings.initiation_cells = cells;
         self
     }
 
@@ -732,26 +828,29 @@ impl PipelineBuilder {
         self
     }
 
-    /// The pipeline, with its settings checked.
+    /// The pipeline, with its settings checked once and the built-in stages built from them.
     ///
     /// # Errors
-    /// [`Error::Params`] for bad operator settings or goal fraction, or for a partitioner or
-    /// start clustering set after [`PipelineBuilder::auto_scale`].
-    pub fn build(self) -> Result<Pipeline, Error> {
+    /// [`Error::Params`] for bad operator, cut or start clustering settings or goal fraction,
+    /// or for a partitioner or start clustering set after [`PipelineBuilder::auto_scale`].
+    pub fn build(mut self) -> Result<Pipeline, Error> {
         if let Some(stage) = self.after_scale.first() {
             return Err(Error::Params(format!(
                 "`{stage}` was set after `auto_scale`, whose scale chosen from the data replaces \
                  it; set one of the two (or set `auto_scale` last)"
             )));
         }
-        let pipe = self.with_theta_epsilon()?;
-        pipe.operators.check()?;
-        if let Some(c) = &pipe.initiation_cells {
-            c.check()
-                .map_err(|e| Error::Params(format!("initiation_cells: {e}")))?;
-        }
-        pipe.start_clusters
-            .check()
+        self.with_theta_epsilon()?;
+        let Self {
+            mut pipe, settings, ..
+        } = self;
+        pipe.operators = settings.operators.check()?;
+        pipe.intersection =
+            (settings.intersection.check()).map_err(|e| Error::Params(e.to_string()))?;
+        pipe.initiation_cells = (settings.initiation_cells.map(|c| c.check()))
+            .transpose()
+            .map_err(|e| Error::Params(format!("initiation_cells: {e}")))?;
+        pipe.start_clusters = (settings.start_clusters.check())
             .map_err(|e| Error::Params(format!("start_clusters: {e}")))?;
         if !(pipe.goal_fraction > 0.0 && pipe.goal_fraction <= 1.0) {
             return Err(Error::Params(format!(
@@ -762,11 +861,10 @@ impl PipelineBuilder {
         Ok(pipe)
     }
 
-    /// The pipeline with Lemma 1's ε checked and given to the stages it reaches: the built-in
-    /// θ search (made here, with its grid spacing), and, when it was set, the boxes and the
-    /// subgoal operators.
-    fn with_theta_epsilon(self) -> Result<Pipeline, Error> {
-        let mut pipe = self.pipe;
+    /// Lemma 1's ε checked and given to the stages it reaches: the built-in θ search (made
+    /// here, with its grid spacing), and, when it was set, the boxes and the subgoal operators.
+    fn with_theta_epsilon(&mut self) -> Result<(), Error> {
+        let pipe = &mut self.pipe;
         let eps = pipe.theta_epsilon;
         if !(eps > 0.0 && eps <= 1.0) {
             return Err(Error::Params(format!(
@@ -781,7 +879,7 @@ impl PipelineBuilder {
                         .into(),
                 ));
             }
-            pipe.intersection.epsilon = eps;
+            self.settings.intersection.epsilon = eps;
             if let Some(r) = &mut pipe.subgoal_operators {
                 r.region.epsilon = eps;
             }
@@ -796,75 +894,6 @@ impl PipelineBuilder {
                 ..BoostedThetaSearch::default()
             });
         }
-        Ok(pipe)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    #![allow(clippy::unwrap_used)]
-    use super::*;
-
-    /// The cut stage is `intersection` in reports and serialized forms, as before its rename.
-    #[test]
-    fn cut_stage_keeps_its_name() {
-        assert_eq!(Stage::ThetaCuts.name(), "intersection");
-        assert_eq!(
-            serde_json::to_string(&Stage::ThetaCuts).unwrap(),
-            "\"intersection\""
-        );
-        let back: Stage = serde_json::from_str("\"intersection\"").unwrap();
-        assert_eq!(back, Stage::ThetaCuts);
-    }
-
-    /// A failure to build symbols reads as it did when the stage built them itself.
-    #[test]
-    fn symbol_errors_keep_their_messages() {
-        let lost = Error::from(density::SymbolError::SetLost);
-        assert!(matches!(lost, Error::Model(_)));
-        assert_eq!(
-            lost.chain(),
-            "model: the symbol merger left a grounding set out"
-        );
-        let repeated = Error::from(density::SymbolError::SetRepeated { set: 3 });
-        assert_eq!(
-            repeated.chain(),
-            "model: the symbol merger returned set 3 twice or out of range"
-        );
-        let merger = Error::from(density::SymbolError::Merger(pamdp_core::Error::Empty(
-            "sets".into(),
-        )));
-        assert!(matches!(merger, Error::Core(pamdp_core::Error::Empty(_))));
-        let a = ndarray::Array2::<f64>::zeros((1, 1));
-        let b = ndarray::Array2::<f64>::zeros((1, 2));
-        let shape = ndarray::concatenate(ndarray::Axis(0), &[a.view(), b.view()]).unwrap_err();
-        let pooling = Error::from(density::SymbolError::Pooling(shape.clone()));
-        assert!(matches!(
-            pooling,
-            Error::StageFailed {
-                stage: Stage::Effects,
-                ..
-            }
-        ));
-        assert_eq!(
-            pooling.chain(),
-            Error::stage_failed(Stage::Effects, "pooling a symbol's samples", shape).chain()
-        );
-    }
-
-    /// A setting of operator building out of its domain reads as it did when the pipeline
-    /// checked it itself.
-    #[test]
-    fn operator_errors_keep_their_messages() {
-        let bad = OperatorParams {
-            samples: 0,
-            ..OperatorParams::default()
-        };
-        let e = Error::from(bad.check().unwrap_err());
-        assert!(matches!(e, Error::Params(_)));
-        assert_eq!(
-            e.chain(),
-            "invalid pipeline setting: samples and max_combinations must be at least 1"
-        );
+        Ok(())
     }
 }

@@ -1,7 +1,10 @@
 //! Stage 0 and 1 of `learn`: the clustering scale, and each skill's data cut into θ ranges ×
 //! effect clusters (§II-B, Definitions 5–6).
 
-use pamdp_core::{Dataset, Partition, Partitioner, SkillData, SkillId, SymbolMerger};
+use pamdp_core::{
+    Dataset, OperatorBuilder, Partition, Partitioner, SkillData, SkillId, StartClusterer,
+    SymbolMerger, ThetaCutter,
+};
 use rayon::prelude::*;
 
 use super::model::LearnWarning;
@@ -9,13 +12,15 @@ use crate::pipeline::{AutoScale, Error, Pipeline, SituationMerger, Stage};
 
 /// What every stage reads of the data and the settings: the data in clustering units (the
 /// data itself, or scaled by the resolution chosen from it), the partitioner, the merger and
-/// the start-state DBSCAN for that unit.
+/// the start clustering for that unit, and the cut and operator stages, each the pipeline's own
+/// or its built-in one.
 pub(super) struct Setup<'a> {
     pipe: &'a Pipeline,
     /// The data in its own units, for the images a plan's prediction is carried through.
     pub(super) original: &'a Dataset,
     pub(super) auto: Option<ScaleStages>,
-    pub(super) start_clusters: partition::Dbscan,
+    /// The built-in start clustering at the scale.
+    start: partition::Dbscan,
 }
 
 impl<'a> Setup<'a> {
@@ -34,19 +39,39 @@ impl<'a> Setup<'a> {
             .as_ref()
             .map(|a| ScaleStages::from_data(a, data))
             .transpose()?;
-        let start_clusters = match &auto {
-            Some(a) => a.scale.start_clusters(),
-            None => pipe
-                .start_clusters
-                .check()
-                .map_err(|e| Error::Params(format!("start_clusters: {e}")))?,
-        };
+        let start = auto
+            .as_ref()
+            .map_or(pipe.start_clusters, |a| a.scale.start_clusters());
         Ok(Self {
             pipe,
             original: data,
             auto,
-            start_clusters,
+            start,
         })
+    }
+
+    /// The start clustering: the pipeline's own, or DBSCAN at the scale.
+    pub(super) fn start_clusterer(&self) -> &dyn StartClusterer {
+        match &self.pipe.start_clusterer {
+            Some(c) => c.as_ref(),
+            None => &self.start,
+        }
+    }
+
+    /// The θ cut stage: the pipeline's own, or `intersect`'s cuts.
+    pub(super) fn cutter(&self) -> &dyn ThetaCutter {
+        match &self.pipe.cutter {
+            Some(c) => c.as_ref(),
+            None => &self.pipe.intersection,
+        }
+    }
+
+    /// The operator stage: the pipeline's own, or `density`'s.
+    pub(super) fn operator_builder(&self) -> &dyn OperatorBuilder {
+        match &self.pipe.operator_builder {
+            Some(b) => b.as_ref(),
+            None => &self.pipe.operators,
+        }
     }
 
     /// The data the stages read: in clustering units when the scale was chosen from it.
@@ -71,13 +96,14 @@ impl<'a> Setup<'a> {
     }
 
     /// The clustering scale in the units of [`Setup::data`]: 1 when it was chosen from the
-    /// data (the data is then in its units), else the start-state DBSCAN's ε. A bound of an
+    /// data (the data is then in its units), else the start clustering's radius (DBSCAN's ε).
+    /// A bound of an
     /// initiation set cuts only spreads wider than it ([`partition::refine_outcomes`]).
     pub(super) fn cluster_unit(&self) -> f64 {
         if self.auto.is_some() {
             1.0
         } else {
-            self.start_clusters.params().eps
+            self.start_clusterer().radius()
         }
     }
 
@@ -133,6 +159,13 @@ impl Partitioned {
     /// The skill (index into `skills`) of partition `i` and its index among the skill's.
     pub(crate) fn place(&self, i: usize) -> (usize, usize) {
         self.flat[i]
+    }
+
+    /// Every partition with its skill's data, in the model's order.
+    pub(crate) fn pairs(&self) -> Vec<(&SkillData, &Partition)> {
+        (0..self.len())
+            .map(|i| (self.data(i), self.part(i)))
+            .collect()
     }
 }
 
