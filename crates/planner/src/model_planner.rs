@@ -184,10 +184,9 @@ impl SymbolicPlanner {
                 task: problem.name.clone(),
             });
         }
-        if let Some((q, more)) = careful.transpose()? {
-            if q > 0.0 {
-                candidates.extend(more);
-            }
+        // A cautious model that cannot reach the goal suggests no plan.
+        if let Some((_, more)) = careful.transpose()? {
+            candidates.extend(more);
         }
         let judge = cautious.as_ref().unwrap_or(model);
         let as_plan = |actions: &[u32]| -> Plan {
