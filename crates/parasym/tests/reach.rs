@@ -117,3 +117,45 @@ fn a_goal_over_an_unknown_variable_is_refused_by_name() {
     let err = reach_goal(&learned, &bad, &ReachParams::default()).unwrap_err();
     assert!(err.to_string().contains("target.y"), "{err}");
 }
+
+#[test]
+fn bad_goal_operator_settings_are_refused_by_name() {
+    let data = common::dataset(1_500, 7);
+    let learned = common::pipeline(7).learn(&data).unwrap();
+    let cases = [
+        (
+            ReachParams {
+                min_hits: 0,
+                ..ReachParams::default()
+            },
+            "min_hits = 0",
+        ),
+        (
+            ReachParams {
+                min_probability: 1.5,
+                ..ReachParams::default()
+            },
+            "min_probability = 1.5",
+        ),
+        (
+            ReachParams {
+                min_probability: f64::NAN,
+                ..ReachParams::default()
+            },
+            "min_probability = NaN",
+        ),
+        (ReachParams::default().with_epsilon(0.0), "epsilon"),
+    ];
+    for (params, needle) in cases {
+        let err = reach_goal(&learned, &beyond(), &params).unwrap_err();
+        assert!(matches!(err, Error::Params(_)), "{err}");
+        assert!(err.to_string().contains(needle), "{needle}: {err}");
+        // The same settings are refused when the pipeline is built, before any learning.
+        let built = parasym::pipeline::Pipeline::builder()
+            .unwrap()
+            .subgoal_operators(Some(params))
+            .build();
+        let err = built.expect_err("bad subgoal settings must be refused");
+        assert!(err.to_string().contains(needle), "{needle}: {err}");
+    }
+}

@@ -852,6 +852,9 @@ impl PipelineBuilder {
             .map_err(|e| Error::Params(format!("initiation_cells: {e}")))?;
         pipe.start_clusters = (settings.start_clusters.check())
             .map_err(|e| Error::Params(format!("start_clusters: {e}")))?;
+        if let Some(reach) = &pipe.subgoal_operators {
+            reach.check()?;
+        }
         if !(pipe.goal_fraction > 0.0 && pipe.goal_fraction <= 1.0) {
             return Err(Error::Params(format!(
                 "goal_fraction = {} is not in (0, 1]",

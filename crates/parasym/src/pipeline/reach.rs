@@ -90,6 +90,29 @@ impl ReachParams {
         }
     }
 
+    /// Checks every field: the box search's settings ([`intersect::RegionParams::check`]), at
+    /// least one hit, and a least probability in (0, 1].
+    ///
+    /// # Errors
+    /// [`Error::Params`] naming the first bad field and its value.
+    pub fn check(&self) -> Result<(), Error> {
+        self.region
+            .check()
+            .map_err(|e| Error::Params(format!("goal and subgoal operators: region: {e}")))?;
+        if self.min_hits == 0 {
+            return Err(Error::Params(
+                "goal and subgoal operators: min_hits = 0 must be at least 1".into(),
+            ));
+        }
+        if !(self.min_probability > 0.0 && self.min_probability <= 1.0) {
+            return Err(Error::Params(format!(
+                "goal and subgoal operators: min_probability = {} is not in (0, 1]",
+                self.min_probability
+            )));
+        }
+        Ok(())
+    }
+
     /// These settings with Lemma 1's ε for the box search ([`intersect::RegionParams::epsilon`]).
     pub fn with_epsilon(self, epsilon: f64) -> Self {
         Self {
@@ -118,13 +141,14 @@ pub struct GoalModel {
 /// keeps no tries or no situation of any skill reaches the goal often enough.
 ///
 /// # Errors
-/// [`Error::Goal`] for a predicate over an unknown variable; [`Error::StageFailed`] when the
-/// θ box search fails.
+/// [`Error::Params`] for settings [`ReachParams::check`] refuses; [`Error::Goal`] for a
+/// predicate over an unknown variable; [`Error::StageFailed`] when the θ box search fails.
 pub fn reach_goal(
     learned: &Learned,
     goal: &[Predicate],
     params: &ReachParams,
 ) -> Result<Option<GoalModel>, Error> {
+    params.check()?;
     let Some(images) = learned.images.as_ref() else {
         return Ok(None);
     };
