@@ -39,15 +39,35 @@ pub fn situations(
 ) -> BTreeMap<Vec<usize>, Vec<usize>> {
     let mut groups: BTreeMap<Vec<usize>, Vec<usize>> = Default::default();
     for (i, t) in tries.iter().enumerate() {
-        let s: Option<Vec<usize>> = factors
-            .iter()
-            .map(|&f| index.nearest(f, &t.before))
-            .collect();
-        if let Some(s) = s {
+        if let Some(s) = symbols_on(index, factors, &t.before) {
             groups.entry(s).or_default().push(i);
         }
     }
     groups
+}
+
+/// The symbol describing `state` on each factor of `factors`, or `None` when some factor has
+/// none.
+fn symbols_on(index: &SymbolIndex, factors: &[usize], state: &[f64]) -> Option<Vec<usize>> {
+    factors.iter().map(|&f| index.nearest(f, state)).collect()
+}
+
+/// One outcome per group of `groups` ([`symbol_groups`]), adding its symbols, with the share
+/// `amount · weight / total` of its weight.
+fn group_outcomes(
+    groups: BTreeMap<Vec<usize>, f64>,
+    amount: f64,
+    total: f64,
+    changes: &[usize],
+    symbols: &[SymbolGrounding],
+) -> Vec<Outcome> {
+    groups
+        .into_iter()
+        .map(|(add, w)| {
+            let share = amount * w / total.max(f64::MIN_POSITIVE);
+            outcome_adding(add, changes, symbols, share)
+        })
+        .collect()
 }
 
 /// Where the tries of `rows` that did not reach their target (`hit` false) left the world: per
@@ -76,13 +96,8 @@ pub fn failure_outcomes(
         .iter()
         .copied()
         .filter(|&i| !hit[i] && tries[i].executed);
-    symbol_groups(tries, executed_misses, changes, index)
-        .into_iter()
-        .map(|(add, w)| {
-            let share = rest * w / failed.max(f64::MIN_POSITIVE);
-            outcome_adding(add, changes, symbols, share)
-        })
-        .collect()
+    let groups = symbol_groups(tries, executed_misses, changes, index);
+    group_outcomes(groups, rest, failed, changes, symbols)
 }
 
 /// The outcomes of the tries of `rows` that reached their target (`hit`): per distinct tuple
@@ -104,13 +119,7 @@ pub fn success_outcomes(
         index,
     );
     let total: f64 = groups.values().sum();
-    groups
-        .into_iter()
-        .map(|(add, w)| {
-            let share = probability * w / total.max(f64::MIN_POSITIVE);
-            outcome_adding(add, changes, symbols, share)
-        })
-        .collect()
+    group_outcomes(groups, probability, total, changes, symbols)
 }
 
 /// The tries `rows` grouped by the symbols, on each factor of `changes`, of the state they
@@ -124,11 +133,7 @@ pub fn symbol_groups(
 ) -> BTreeMap<Vec<usize>, f64> {
     let mut groups: BTreeMap<Vec<usize>, f64> = Default::default();
     for i in rows {
-        let after: Option<Vec<usize>> = changes
-            .iter()
-            .map(|&f| index.nearest(f, &tries[i].after))
-            .collect();
-        if let Some(a) = after {
+        if let Some(a) = symbols_on(index, changes, &tries[i].after) {
             *groups.entry(a).or_default() += tries[i].weight;
         }
     }
