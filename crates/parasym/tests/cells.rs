@@ -220,6 +220,19 @@ fn a_two_dimensional_window_gets_its_subgoal_operator() {
 }
 
 #[test]
+fn bad_subgoal_settings_set_after_build_are_refused_by_learn() {
+    let data = data_2d();
+    let mut pipe = pipeline(Some(partition::CellParams::default()));
+    pipe.subgoal_operators = Some(parasym::pipeline::reach::ReachParams {
+        min_probability: 0.0,
+        ..Default::default()
+    });
+    let err = pipe.learn(&data).unwrap_err();
+    assert!(matches!(err, parasym::pipeline::Error::Params(_)), "{err}");
+    assert!(err.to_string().contains("min_probability = 0"), "{err}");
+}
+
+#[test]
 fn bad_cell_settings_are_refused_by_the_builder() {
     let e = Preset::Auto
         .builder(&Overrides::default())

@@ -37,12 +37,14 @@ use density::tries::{failure_outcomes, merge_alike, success_outcomes};
 /// `regions[j]` is skill j's run region, in the units of the model's states.
 ///
 /// # Errors
-/// [`Error::StageFailed`] when a θ box search fails.
+/// [`Error::Params`] for settings [`ReachParams::check`] refuses; [`Error::StageFailed`] when
+/// a θ box search fails.
 pub fn add_subgoal_operators(
     mut learned: Learned,
     regions: &[partition::RunRegion],
     params: &ReachParams,
 ) -> Result<Learned, Error> {
+    params.check()?;
     let found = match learned.images.as_ref() {
         Some(images) => find_operators(&learned, images, regions, params)?,
         None => return Ok(learned),
