@@ -1340,6 +1340,70 @@ mod tests {
         );
         // Inside: the five rare tries; outside none.
         assert!(rare.inside > 0.9 && rare.outside < 0.2, "{rare:?}");
+        // Split there (`partition::pieces::split`, as the θ cut stage of `parasym`'s `learn`
+        // applies the cuts), the window's piece has the rare outcome alone.
+        let ends: Vec<f64> = cuts.iter().flat_map(|c| [c.range.0, c.range.1]).collect();
+        let pieces = partition::pieces::split(&data, &part, &ends, 3);
+        let window = pieces
+            .iter()
+            .find(|p| {
+                p.samples
+                    .iter()
+                    .all(|&r| (0.9..=1.6).contains(&data.theta[[r, 0]]))
+            })
+            .unwrap();
+        assert_eq!(window.outcomes.len(), 1);
+        assert!(window.outcomes[0].samples.len() >= 3, "{window:?}");
+        assert!(
+            window.outcomes[0]
+                .samples
+                .iter()
+                .all(|r| (5..=9).contains(r))
+        );
+        assert_eq!(window.outcomes[0].probability, Probability::ONE);
+    }
+
+    /// The pieces `found` leave, as `parasym`'s θ cut stage reads them.
+    fn piece_cuts(found: &[PairCut]) -> Vec<partition::PieceCut> {
+        found.iter().map(partition::PieceCut::from).collect()
+    }
+
+    /// Eight tries from one state (chain world 11's last push): four hit the window
+    /// [0.084, 0.363], two miss on either side. Split there, both outside pieces would hold 2
+    /// tries, too few, so the split keeps the partition whole; the window becomes a piece
+    /// beside it (`partition::cut_pieces`).
+    #[test]
+    fn a_window_the_split_must_drop_is_a_piece_beside() {
+        use partition::cut_pieces;
+        use partition::pieces::split;
+        let theta = [0.074, 0.077, 0.139, 0.187, 0.289, 0.316, 0.751, 0.825];
+        let (data, part) = window_tries(&theta, (0.084, 0.363), (0.0457, 0.8873), (-2.8, -0.96));
+        let params = CutParams::default();
+        let cuts = outcome_cuts(&data, &part, 0, &params, 3).unwrap();
+        let window = cuts.iter().find(|c| c.outcome == Some(1)).unwrap();
+        // Between the misses and the hits on either side.
+        let (a, b) = window.range;
+        assert!(
+            (0.077..0.139).contains(&a) && (0.316..0.751).contains(&b),
+            "{a} {b}"
+        );
+        assert_eq!(
+            split(&data, &part, &[window.range.0, window.range.1], 3).len(),
+            1
+        );
+        let got = cut_pieces(&data, &part, &piece_cuts(&cuts), 3, params.min_tolerance);
+        assert_eq!(got[0], part, "the partition stays whole");
+        let beside: Vec<&Partition> = got[1..]
+            .iter()
+            .filter(|p| p.outcomes.len() == 1 && p.samples == vec![2, 3, 4, 5])
+            .collect();
+        assert_eq!(beside.len(), 1, "{got:?}");
+        // A range the split kept gets no piece beside it.
+        let (data, part) = lifts();
+        let cuts = outcome_cuts(&data, &part, 0, &params, 3).unwrap();
+        let got = cut_pieces(&data, &part, &piece_cuts(&cuts), 3, params.min_tolerance);
+        let ends: Vec<f64> = cuts.iter().flat_map(|c| [c.range.0, c.range.1]).collect();
+        assert_eq!(got, split(&data, &part, &ends, 3));
     }
 
     /// 24 tries of a lift on [0, 1.28] whose window [0.553, 0.746] three of them hit, with a

@@ -3,8 +3,8 @@
 //! likely. The pipeline's [`ThetaCutter`] (by default `intersect`'s cuts on the partition's
 //! data) finds the cuts, `partition::cut_pieces` cuts the partition there (each cut read as a
 //! `partition::PieceCut`); this stage composes the two over every partition and keeps, for each
-//! piece, the cuts behind it (`LearnedPartition::cut_by`). `crates/parasym/tests/cuts.rs` tests
-//! the two crates composed.
+//! piece, the cuts behind it (`LearnedPartition::cut_by`). `intersect`'s unit tests of the
+//! window cuts test the two crates composed (`partition` is a dev-dependency there).
 
 use pamdp_core::{PairCut, Partition, PreconditionModel, ThetaCutter};
 use partition::PieceCut;
