@@ -41,9 +41,9 @@ use rand_distr::StandardNormal;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::ConditionalKde;
 use crate::factors::Factor;
 use crate::symbols::{SymbolGrounding, SymbolIndex, THIN_SAMPLES};
+use crate::{ConditionalKde, Kde};
 
 /// The most tries kept per skill and kind (executed, not executed); a bigger dataset is
 /// subsampled (seeded), each kept try standing for the tries of its kind it was drawn from.
@@ -184,6 +184,9 @@ pub enum ImageKind {
     /// [`ConditionalKde`] of the situation's candidates (bandwidths by
     /// its cross-validation on at most [`KERNEL_FIT_TRIES`] of them), and that candidate's
     /// changes are applied with the kernel's N(0, h_s² σ_j²) added to each changed variable j.
+    /// For a skill without θ the density is the plain effect KDE Eff(o) of §II-B ([`Kde`],
+    /// bandwidth by its own cross-validation): a candidate uniformly, its changes with N(0, h²
+    /// σ_j²) added.
     ThetaKernel,
 }
 
@@ -1017,8 +1020,9 @@ impl<'a> Step<'a> {
     }
 }
 
-/// [`ImageKind::ThetaKernel`]'s densities of one step: a [`ConditionalKde`] per situation of
-/// its candidates, and one of all of them for a particle in a situation none started in.
+/// [`ImageKind::ThetaKernel`]'s densities of one step: a [`ConditionalKde`] (a [`Kde`] for a
+/// skill without θ) per situation of its candidates, and one of all of them for a particle in
+/// a situation none started in.
 struct Kernels {
     /// Where θ is drawn from, uniformly: the step's range, or the candidates' θ hull when the
     /// range does not have the skill's dimensions.
@@ -1080,10 +1084,9 @@ impl Kernels {
     }
 }
 
-/// The θ-conditional KDE of one situation's candidates: s′ on the variables any of them
-/// changed, given θ.
+/// The density of one situation's candidates: s′ on the variables any of them changed, given θ.
 struct SituationKernel {
-    kde: ConditionalKde,
+    kde: Density,
     /// Indices into the step's `rows`, in the KDE's sample order.
     members: Vec<usize>,
     /// The KDE's s′ variables, ascending.
@@ -1113,33 +1116,21 @@ impl SituationKernel {
             let next = tries.changes[i].iter().find(|&&(w, _)| w as usize == j);
             f64::from(next.map_or(tries.before[i * v + j], |&(_, a)| a))
         });
-        // A skill without θ: one constant θ column, so the θ kernel weighs every try alike.
-        let theta = ndarray::Array2::from_shape_fn((members.len(), d.max(1)), |(m, k)| {
-            if d == 0 {
-                0.0
-            } else {
-                tries.theta[step.rows[members[m]] * d + k]
-            }
-        });
-        let params = crate::ConditionalKdeParams::default();
         let mut r = pamdp_core::rng::rng(seed);
         let (fit_rows, _) = subsample((0..members.len()).collect(), KERNEL_FIT_TRIES, &mut r);
         let pick = |a: &ndarray::Array2<f64>| a.select(ndarray::Axis(0), &fit_rows);
-        let chosen = ConditionalKde::select_bandwidths(
-            pick(&effect).view(),
-            pick(&theta).view(),
-            &params,
-            seed,
-        )
-        .ok()?;
-        let kde = ConditionalKde::with_bandwidths(
-            effect.view(),
-            theta.view(),
-            chosen.theta_bandwidth,
-            chosen.effect_bandwidth,
-            &params,
-        )
-        .ok()?;
+        let kde = if d == 0 {
+            Density::plain(effect.view(), pick(&effect).view(), seed)?
+        } else {
+            let theta = ndarray::Array2::from_shape_fn((members.len(), d), |(m, k)| {
+                tries.theta[step.rows[members[m]] * d + k]
+            });
+            Density::conditional(
+                (effect.view(), theta.view()),
+                (pick(&effect).view(), pick(&theta).view()),
+                seed,
+            )?
+        };
         let max_weight = members
             .iter()
             .map(|&c| tries.weight_of(step.rows[c]))
@@ -1162,12 +1153,7 @@ impl SituationKernel {
         theta_box: &pamdp_core::ThetaRange,
         r: &mut pamdp_core::rng::SeedRng,
     ) -> usize {
-        // A skill without θ: the KDE's one constant θ column.
-        let theta = if theta_box.dim() == 0 {
-            vec![0.0]
-        } else {
-            theta_box.sample(r)
-        };
+        let theta = theta_box.sample(r);
         let mut pick = 0;
         for _ in 0..64 {
             pick = self.members[self.kde.draw_index(&theta, r)];
@@ -1183,7 +1169,68 @@ impl SituationKernel {
     fn noise(&self, j: usize) -> f64 {
         self.variables
             .binary_search(&j)
-            .map_or(0.0, |k| self.kde.effect_noise(k))
+            .map_or(0.0, |k| self.kde.noise(k))
+    }
+}
+
+/// A situation's density of s′: the θ-conditional KDE P(s′ | o, θ) of Definition 2, or, for a
+/// skill without θ, the plain effect KDE Eff(o) of §II-B (a θ kernel over one constant θ would
+/// weigh every try alike, so the conditional density is the plain one). Bandwidths are chosen
+/// by cross-validation on a subsample, then the density is built on every candidate.
+enum Density {
+    Conditional(ConditionalKde),
+    Plain(Kde),
+}
+
+impl Density {
+    /// The plain KDE of `effect`, its bandwidth chosen on `fit` ([`Kde::select_bandwidth`]).
+    fn plain(
+        effect: ndarray::ArrayView2<'_, f64>,
+        fit: ndarray::ArrayView2<'_, f64>,
+        seed: u64,
+    ) -> Option<Self> {
+        let params = crate::KdeParams::default();
+        let chosen = Kde::select_bandwidth(fit, &params, seed).ok()?;
+        Kde::with_bandwidth(effect, chosen.bandwidth, &params)
+            .ok()
+            .map(Self::Plain)
+    }
+
+    /// The conditional KDE of `(effect, θ)`, its bandwidths chosen on `fit`
+    /// ([`ConditionalKde::select_bandwidths`]).
+    fn conditional(
+        all: (ndarray::ArrayView2<'_, f64>, ndarray::ArrayView2<'_, f64>),
+        fit: (ndarray::ArrayView2<'_, f64>, ndarray::ArrayView2<'_, f64>),
+        seed: u64,
+    ) -> Option<Self> {
+        let params = crate::ConditionalKdeParams::default();
+        let chosen = ConditionalKde::select_bandwidths(fit.0, fit.1, &params, seed).ok()?;
+        ConditionalKde::with_bandwidths(
+            all.0,
+            all.1,
+            chosen.theta_bandwidth,
+            chosen.effect_bandwidth,
+            &params,
+        )
+        .ok()
+        .map(Self::Conditional)
+    }
+
+    /// A training index drawn with probability ∝ its θ-kernel weight at `theta` (uniformly for
+    /// the plain KDE, which ignores `theta`).
+    fn draw_index(&self, theta: &[f64], r: &mut pamdp_core::rng::SeedRng) -> usize {
+        match self {
+            Self::Conditional(k) => k.draw_index(theta, r),
+            Self::Plain(k) => r.random_range(0..k.len()),
+        }
+    }
+
+    /// The kernel noise's standard deviation on s′ variable `j`, in original units.
+    fn noise(&self, j: usize) -> f64 {
+        match self {
+            Self::Conditional(k) => k.effect_noise(j),
+            Self::Plain(k) => k.noise(j),
+        }
     }
 }
 
@@ -1439,6 +1486,36 @@ mod tests {
             .unwrap();
         assert!((p.success - 0.8).abs() < 0.05, "{p:?}");
         assert!(p.untried_steps.is_empty());
+    }
+
+    /// `place` has no θ, so its kernel image is the plain effect KDE of where it put x, U(0, 0.2)
+    /// in the data: nearly every draw lands below 0.25 and about half below 0.1.
+    #[test]
+    fn the_kernel_image_of_a_skill_without_theta_is_the_plain_effect_kde() {
+        let images = Images::from_dataset(&world(), None, 1);
+        let (model, factors, groundings) = model();
+        let index = SymbolIndex::new(&factors, &groundings);
+        let kernel = ImageParams {
+            kind: ImageKind::ThetaKernel,
+            ..ImageParams::default()
+        };
+        let placed = plan(&[(0, "place")]);
+        let below = |x: f64| {
+            let holds = move |s: &[f64]| s[0] < x;
+            images
+                .open_loop(
+                    &model,
+                    (&index, &groundings),
+                    &starts(),
+                    &placed,
+                    GoalTest::State(&holds),
+                    &kernel,
+                )
+                .unwrap()
+                .success
+        };
+        assert!(below(0.25) >= 0.97, "{}", below(0.25));
+        assert!((below(0.1) - 0.5).abs() < 0.1, "{}", below(0.1));
     }
 
     /// A throw lands at x′ = θ (plus 0.01 noise): the kernel image of a range draws θ in it and

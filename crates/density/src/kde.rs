@@ -229,6 +229,11 @@ impl Kde {
         self.sample_around(i, rng)
     }
 
+    /// The standard deviation of the kernel noise on variable `j`, in original units: h σ_j.
+    pub(crate) fn noise(&self, j: usize) -> f64 {
+        self.bandwidth * self.scaler.scale[j]
+    }
+
     /// Training sample `i` plus kernel noise, in original units.
     pub(crate) fn sample_around<R: Rng + ?Sized>(&self, i: usize, rng: &mut R) -> Vec<f64> {
         let mut z: Vec<f64> = self.points[i * self.dim..(i + 1) * self.dim]

@@ -48,9 +48,6 @@
 //! data's kept tries in symbols (their situations and the outcomes they left), for the operators
 //! estimated from tries rather than from partitions.
 //!
-//! [`KdeEffectLearner`] implements pamdp-core's [`EffectLearner`](pamdp_core::EffectLearner);
-//! its models ([`EffectDensity`]) are serde types.
-//!
 //! # Example
 //!
 //! ```
@@ -85,7 +82,6 @@ pub mod images;
 mod kde;
 pub mod kernel;
 mod ks;
-mod learner;
 mod merge;
 pub mod operators;
 mod params;
@@ -101,7 +97,6 @@ pub use data::Standardizer;
 pub use error::{DensityError, OperatorError, Result, SymbolError};
 pub use kde::{BandwidthSelection, Kde};
 pub use ks::{KsMethod, KsResult, ks_2samp};
-pub use learner::{DensityModel, EffectDensity, KdeEffectLearner};
 pub use merge::{Comparison, KsMerger, compare, merge_groups};
 pub use params::{ConditionalKdeParams, KdeParams, MergeParams, logspace, root_two_grid};
 pub use situation::SituationMerger;

@@ -13,7 +13,7 @@
 //!   probabilistic [`Outcome`]s, [`SymbolicModel`], [`Problem`], and [`Plan`] (Definition 1:
 //!   skills with θ ranges).
 //! - **Stages** — [`Partitioner`], [`PreconditionLearner`]/[`PreconditionModel`],
-//!   [`EffectLearner`]/[`EffectModel`], [`ImageModel`], [`StateDistribution`] and [`Planner`]:
+//!   [`ImageModel`], [`StateDistribution`] and [`Planner`]:
 //!   the concept crates implement them and a user can replace any one.
 //!
 //! # Example
@@ -82,10 +82,10 @@ pub use error::{Error, Result};
 pub use skill::{Skill, SkillId, skill_by_name};
 pub use space::{Grid, ParameterSpace, Probability, State, StateSpace, ThetaRange};
 pub use stages::{
-    BuiltOperators, Clusterer, EffectLearner, EffectModel, ImageModel, OperatorBuilder,
-    OutcomeSymbols, PairCut, Partition, PartitionInput, PartitionOutcome, Partitioner, Planner,
-    PreconditionLearner, PreconditionModel, StartClusterer, StateDistribution, SymbolMerger,
-    ThetaChoice, ThetaCutter, ThetaSearch, Try, Unbuilt,
+    BuiltOperators, Clusterer, ImageModel, OperatorBuilder, OutcomeSymbols, PairCut, Partition,
+    PartitionInput, PartitionOutcome, Partitioner, Planner, PreconditionLearner, PreconditionModel,
+    StartClusterer, StateDistribution, SymbolMerger, ThetaChoice, ThetaCutter, ThetaSearch, Try,
+    Unbuilt,
 };
 pub use symbolic::{
     Literal, Operator, Outcome, Plan, PlanStep, Problem, Symbol, SymbolId, SymbolKind,

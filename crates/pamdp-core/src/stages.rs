@@ -17,8 +17,7 @@
 //! [`SymbolMerger`]), `intersect::BoostedThetaSearch` ([`ThetaSearch`]),
 //! `intersect::cuts::CutSearch` ([`ThetaCutter`]), `partition::Dbscan` ([`StartClusterer`],
 //! [`Clusterer`]), `density::operators::CombinationBuilder` ([`OperatorBuilder`]) and `planner`'s
-//! planners ([`Planner`]). [`EffectLearner`] and [`EffectModel`] (a density per outcome,
-//! `density::KdeEffectLearner`) and [`ImageModel`] / [`StateDistribution`] (for
+//! planners ([`Planner`]). [`ImageModel`] / [`StateDistribution`] (for
 //! `intersect::Intersection`) are for use outside `parasym`'s `Pipeline`, whose stages do not call
 //! them (`docs/architecture.md`).
 
@@ -143,39 +142,6 @@ pub trait PreconditionLearner: Send + Sync {
     ) -> Result<Box<dyn PreconditionModel>> {
         self.learn_keeping(positives, negatives, variables, seed)
     }
-}
-
-/// A learned effect distribution over some state variables, possibly conditioned on θ: the
-/// effect Eff(o) of §II-B, or P(s′ | o, θ) of Definition 2.
-pub trait EffectModel: Send + Sync + std::fmt::Debug {
-    /// The state variables the distribution is over, in column order.
-    fn variables(&self) -> &[usize];
-
-    /// The dimension of θ it is conditioned on (0 for a plain distribution).
-    fn theta_dim(&self) -> usize;
-
-    /// log p(x | θ) for `x` over [`EffectModel::variables`]; `theta` is empty when
-    /// `theta_dim() == 0`.
-    fn log_density(&self, x: ArrayView1<'_, f64>, theta: &[f64]) -> f64;
-
-    /// Draws x ~ p(· | θ) over [`EffectModel::variables`].
-    fn sample(&self, theta: &[f64], rng: &mut dyn Rng) -> Vec<f64>;
-}
-
-/// Learns an effect distribution from next-state values.
-pub trait EffectLearner: Send + Sync {
-    /// Fits p(x | θ) to `next` (one row per sample, columns = `variables`) and, when given, the
-    /// θ of each sample.
-    ///
-    /// # Errors
-    /// Implementation-specific.
-    fn learn(
-        &self,
-        next: ArrayView2<'_, f64>,
-        theta: Option<ArrayView2<'_, f64>>,
-        variables: &[usize],
-        seed: u64,
-    ) -> Result<Box<dyn EffectModel>>;
 }
 
 /// A start distribution Z over full states.
