@@ -78,6 +78,7 @@ mod cv;
 mod data;
 mod error;
 pub mod factors;
+pub mod goal;
 pub mod images;
 mod kde;
 pub mod kernel;

@@ -194,7 +194,7 @@ impl Model {
             .iter()
             .map(|g| Predicate::parse(g))
             .collect::<Result<_, _>>()
-            .map_err(|e| from_pipeline(py, e))?;
+            .map_err(|e| from_pipeline(py, e.into()))?;
         if let Some(s) = &start {
             learned
                 .state_space

@@ -5,8 +5,8 @@
 use ndarray::array;
 use pamdp_core::grounding::Factor;
 use pamdp_core::{Literal, StateSpace, SymbolId};
-use parasym::pipeline::goal::{Comparison, Predicate, goal_literals};
-use parasym::pipeline::{Error, SymbolGrounding};
+use parasym::pipeline::SymbolGrounding;
+use parasym::pipeline::goal::{Comparison, GoalError, GoalFraction, Predicate, goal_literals};
 
 #[test]
 fn predicates_parse_and_bad_text_is_refused() {
@@ -28,29 +28,26 @@ fn predicates_parse_and_bad_text_is_refused() {
         ("a.x !> 1", "`!>` is not a comparison; use <, <=, > or >="),
     ] {
         assert!(
-            matches!(Predicate::parse(text), Err(Error::Goal(m)) if m == format!("`{text}`: {why}")),
+            matches!(Predicate::parse(text), Err(GoalError(m)) if m == format!("`{text}`: {why}")),
             "{text}: {:?}",
             Predicate::parse(text)
         );
     }
     for bad in ["wall1.phi", "> 2", "x > y", "x < inf", "|| > 1", "|x > 1"] {
-        assert!(
-            matches!(Predicate::parse(bad), Err(Error::Goal(_))),
-            "{bad}"
-        );
+        assert!(matches!(Predicate::parse(bad), Err(GoalError(_))), "{bad}");
     }
 }
 
 #[test]
 fn long_goals_are_cut_short_in_messages() {
     let long = format!("{} > 1", "x".repeat(200_000));
-    let Err(Error::Goal(m)) = Predicate::parse(&format!("{long} > 2")) else {
+    let Err(GoalError(m)) = Predicate::parse(&format!("{long} > 2")) else {
         panic!("a double comparison parsed");
     };
     assert_eq!(m, format!("`{}…`: `1 > 2` is not a number", "x".repeat(40)));
     let p = Predicate::parse(&long).unwrap();
     let space = StateSpace::new((0..30).map(|i| format!("v{i}"))).unwrap();
-    let Err(Error::Goal(m)) = p.holds_in(&space, &[0.0; 30]) else {
+    let Err(GoalError(m)) = p.holds_in(&space, &[0.0; 30]) else {
         panic!("an unknown variable was found");
     };
     assert_eq!(
@@ -81,25 +78,25 @@ fn goals_map_to_satisfying_symbols() {
         g(array![[9.0, 1.55], [9.1, 1.57]]),
     ];
     let down = [Predicate::parse("phi > 1.2").unwrap()];
-    let lits = goal_literals(&down, &space, &factors, &symbols, 0.9).unwrap();
+    let lits = goal_literals(&down, &space, &factors, &symbols, GoalFraction::DEFAULT).unwrap();
     assert_eq!(lits, vec![Literal::neg(SymbolId(0))]);
     let near = [
         Predicate::parse("phi > 1.2").unwrap(),
         Predicate::parse("x < 7").unwrap(),
     ];
     assert_eq!(
-        goal_literals(&near, &space, &factors, &symbols, 0.9).unwrap(),
+        goal_literals(&near, &space, &factors, &symbols, GoalFraction::DEFAULT).unwrap(),
         vec![Literal::pos(SymbolId(1))]
     );
     let none = [Predicate::parse("phi < -1").unwrap()];
     assert!(
-        matches!(goal_literals(&none, &space, &factors, &symbols, 0.9), Err(Error::Goal(m)) if m.contains("no learned symbol satisfies"))
+        matches!(goal_literals(&none, &space, &factors, &symbols, GoalFraction::DEFAULT), Err(GoalError(m)) if m.contains("no learned symbol satisfies"))
     );
     let unknown = [Predicate::parse("height > 1").unwrap()];
     assert!(
-        matches!(goal_literals(&unknown, &space, &factors, &symbols, 0.9), Err(Error::Goal(m)) if m == "unknown goal variable `height`; the state variables are x, phi")
+        matches!(goal_literals(&unknown, &space, &factors, &symbols, GoalFraction::DEFAULT), Err(GoalError(m)) if m == "unknown goal variable `height`; the state variables are x, phi")
     );
     assert!(
-        matches!(unknown[0].holds_in(&space, &[0.0, 0.0]), Err(Error::Goal(m)) if m == "unknown goal variable `height`; the state variables are x, phi")
+        matches!(unknown[0].holds_in(&space, &[0.0, 0.0]), Err(GoalError(m)) if m == "unknown goal variable `height`; the state variables are x, phi")
     );
 }

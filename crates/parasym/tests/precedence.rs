@@ -59,7 +59,7 @@ fn the_scale_replaces_what_was_set_before_it() {
         .unwrap();
     let scale = pipe.auto_scale.expect("the scale is on");
     assert!(
-        !scale.own_merger,
+        !scale.own_merger(),
         "a merger set before the scale is replaced"
     );
     // The presets set the scale last: `parasym learn`'s default builds.
@@ -68,7 +68,7 @@ fn the_scale_replaces_what_was_set_before_it() {
         .unwrap()
         .build()
         .unwrap();
-    assert_eq!(auto.auto_scale.map(|a| a.own_merger), Some(false));
+    assert_eq!(auto.auto_scale.map(|a| a.own_merger()), Some(false));
 }
 
 /// Counts its calls and merges nothing.
@@ -95,7 +95,7 @@ fn a_merger_after_the_scale_merges_the_symbols() {
         .merger(Counting(calls.clone()))
         .build()
         .unwrap();
-    assert_eq!(pipe.auto_scale.map(|a| a.own_merger), Some(true));
+    assert_eq!(pipe.auto_scale.map(|a| a.own_merger()), Some(true));
     let learned = pipe.learn(&data).unwrap();
     assert!(calls.load(Ordering::Relaxed) > 0, "the merger was asked");
     // It merges nothing: every grounding set of a factor is its own symbol, at least as many

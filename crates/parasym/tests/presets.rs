@@ -3,7 +3,7 @@
 
 #![allow(clippy::unwrap_used)]
 
-use parasym::pipeline::{Error, Overrides, PipelineBuilder, Preset};
+use parasym::pipeline::{Error, Overrides, Pipeline, PipelineBuilder, Preset};
 
 #[test]
 fn names_read_back() {
@@ -59,7 +59,7 @@ fn presets_keep_their_own_settings() -> Result<(), Error> {
     );
     assert_eq!(coffee.name, "coffee");
     let auto = Preset::Auto.builder(&none)?.build()?;
-    assert_eq!(auto.auto_scale.map(|a| a.min_samples), Some(5));
+    assert_eq!(auto.auto_scale.map(|a| a.min_samples()), Some(5));
     assert_eq!(auto.min_partition_samples, 3);
     let auto = Preset::Auto
         .builder(&Overrides {
@@ -68,7 +68,7 @@ fn presets_keep_their_own_settings() -> Result<(), Error> {
             ..none
         })?
         .build()?;
-    assert_eq!(auto.auto_scale.map(|a| a.min_samples), Some(7));
+    assert_eq!(auto.auto_scale.map(|a| a.min_samples()), Some(7));
     assert_eq!(auto.min_partition_samples, 9);
     // The cut method reaches the scale chosen from the data; by default Θ is cut where
     // the dominant effect changes.
@@ -76,7 +76,7 @@ fn presets_keep_their_own_settings() -> Result<(), Error> {
         Preset::Auto
             .builder(o)
             .and_then(PipelineBuilder::build)
-            .map(|p| p.auto_scale.map(|a| a.cut))
+            .map(|p| p.auto_scale.map(|a| a.cut()))
     };
     assert_eq!(
         cut(&Overrides {
@@ -115,4 +115,45 @@ fn bad_settings_are_refused() {
             other => panic!("{other:?}"),
         }
     }
+}
+
+/// The scale rule and the goal fraction are checked once, when made: a bad one never reaches a
+/// pipeline, and the error names the setting.
+#[test]
+fn scale_rule_and_goal_fraction_are_checked_when_made() {
+    use parasym::pipeline::{AutoScale, GoalFraction};
+    let zero = AutoScale {
+        min_samples: 0,
+        ..AutoScale::default()
+    };
+    match zero.check() {
+        Err(Error::Params(m)) => assert!(m.contains("min_samples"), "{m}"),
+        other => panic!("{other:?}"),
+    }
+    assert!(Pipeline::builder().unwrap().auto_scale(zero).is_err());
+    let rule = AutoScale::default().check().unwrap();
+    assert_eq!(rule.settings(), &AutoScale::default());
+    assert_eq!(rule.min_samples(), 5);
+    for bad in [0.0, -0.1, 1.5, f64::NAN, f64::INFINITY] {
+        match GoalFraction::new(bad) {
+            Err(parasym::pipeline::goal::GoalError(m)) => {
+                assert!(m.contains("goal_fraction"), "{bad}: {m}");
+            }
+            other => panic!("{bad}: {other:?}"),
+        }
+        assert!(serde_json::from_str::<GoalFraction>(&bad.to_string()).is_err());
+    }
+    let share = GoalFraction::new(0.75).unwrap();
+    assert_eq!(share.get(), 0.75);
+    assert_eq!(serde_json::from_str::<GoalFraction>("0.75").unwrap(), share);
+    let pipe = Pipeline::builder()
+        .unwrap()
+        .goal_fraction(share)
+        .build()
+        .unwrap();
+    assert_eq!(pipe.goal_fraction, share);
+    assert_eq!(
+        Pipeline::builder().unwrap().build().unwrap().goal_fraction,
+        GoalFraction::DEFAULT
+    );
 }

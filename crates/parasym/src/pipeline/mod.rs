@@ -15,7 +15,6 @@
 //! ([`operators::CombinationBuilder`]) and exact maximum-probability planning (`planner`).
 
 pub mod execute;
-pub mod goal;
 mod learn;
 pub mod preset;
 pub mod reach;
@@ -28,7 +27,6 @@ use pamdp_core::{
 };
 use serde::{Deserialize, Serialize};
 
-pub use self::goal::{Comparison, Predicate};
 pub use self::learn::{
     LearnWarning, Learned, LearnedPartition, PlanBound, StartSituation, StepBound,
 };
@@ -36,6 +34,7 @@ pub use self::operators::OperatorParams;
 pub use self::preset::{Overrides, Preset};
 pub use self::symbols::SymbolGrounding;
 pub use self::theta::{BoostedThetaSearch, ThetaChoice, ThetaSearch};
+pub use density::goal::{self, Comparison, GoalFraction, Predicate};
 pub use density::{KsMerger, SituationMerger};
 pub use density::{factors, images, operators, symbols};
 pub use intersect::cuts::{CutParams, Cuts};
@@ -102,6 +101,12 @@ impl From<density::SymbolError> for Error {
 
 /// Building operators fails as it did as a stage of `learn`: a setting out of its domain as
 /// [`Error::Params`], with the same message.
+impl From<goal::GoalError> for Error {
+    fn from(e: goal::GoalError) -> Self {
+        Self::Goal(e.0)
+    }
+}
+
 impl From<density::OperatorError> for Error {
     fn from(e: density::OperatorError) -> Self {
         match e {
@@ -232,6 +237,53 @@ fn effect_clusters() -> CutMethod {
     CutMethod::EffectClusters
 }
 
+impl AutoScale {
+    /// Checks the settings once, giving the rule `learn` reads ([`Pipeline::auto_scale`]).
+    ///
+    /// # Errors
+    /// [`Error::Params`] for a `min_samples` of 0 or bad rule settings
+    /// ([`partition::ResolutionParams::check`]).
+    pub fn check(self) -> Result<ScaleRule, Error> {
+        if self.min_samples == 0 {
+            return Err(Error::Params(
+                "auto scale: min_samples must be at least 1".into(),
+            ));
+        }
+        self.rule
+            .check()
+            .map_err(|e| Error::Params(format!("auto scale: {e}")))?;
+        Ok(ScaleRule(self))
+    }
+}
+
+/// [`AutoScale`] settings that [`AutoScale::check`] accepted: the only way to put a scale rule
+/// on a [`Pipeline`], so `learn` never sees unchecked ones.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScaleRule(AutoScale);
+
+impl ScaleRule {
+    /// The checked settings.
+    pub fn settings(&self) -> &AutoScale {
+        &self.0
+    }
+
+    /// DBSCAN `min_samples` of effects and start states, and the fewest values on each side
+    /// of a gap ([`AutoScale::min_samples`], at least 1).
+    pub fn min_samples(&self) -> usize {
+        self.0.min_samples
+    }
+
+    /// Whether symbols merge with the pipeline's own merger ([`AutoScale::own_merger`]).
+    pub fn own_merger(&self) -> bool {
+        self.0.own_merger
+    }
+
+    /// How Θ is cut before option partitioning ([`AutoScale::cut`]).
+    pub fn cut(&self) -> CutMethod {
+        self.0.cut
+    }
+}
+
 impl Default for AutoScale {
     fn default() -> Self {
         Self {
@@ -297,7 +349,7 @@ pub struct Pipeline {
     /// Plans.
     pub planner: Box<dyn Planner>,
     /// A symbol satisfies a goal predicate when this share of its samples does.
-    pub goal_fraction: f64,
+    pub goal_fraction: GoalFraction,
     /// Partitions with fewer samples are left out of the model (their samples still count as
     /// negatives of the other partitions' preconditions): a handful of samples can neither be
     /// told apart from other effects by the KS test nor ground a classifier.
@@ -317,8 +369,8 @@ pub struct Pipeline {
     pub start_clusterer: Option<Box<dyn StartClusterer>>,
     /// When set, the clustering scale is chosen per variable from the data, and it replaces
     /// the DBSCAN settings of the partitioner, the start clustering and the symbol merger (see
-    /// [`AutoScale`]).
-    pub auto_scale: Option<AutoScale>,
+    /// [`AutoScale`], checked: [`AutoScale::check`]).
+    pub auto_scale: Option<ScaleRule>,
     /// Where each skill's initiation set ends on each variable, outcomes whose next states
     /// straddle the bound are split and their symbols kept apart
     /// ([`partition::cells`]): the spot where a skill can run, inside a continuous spread of
@@ -428,7 +480,7 @@ impl Pipeline {
                 operators: OperatorParams::default().check()?,
                 operator_builder: None,
                 planner: Box::new(planner::SymbolicPlanner::default()),
-                goal_fraction: 0.9,
+                goal_fraction: GoalFraction::DEFAULT,
                 min_partition_samples: 20,
                 start_clusters: partition::DbscanParams::catapult()
                     .check()
@@ -660,7 +712,7 @@ impl PipelineBuilder {
     pub fn merger(mut self, m: impl SymbolMerger + 'static) -> Self {
         self.pipe.merger = Box::new(m);
         if let Some(a) = &mut self.pipe.auto_scale {
-            a.own_merger = true;
+            a.0.own_merger = true;
         }
         self
     }
@@ -795,15 +847,7 @@ impl PipelineBuilder {
     /// # Errors
     /// [`Error::Params`] for a `min_samples` of 0 or bad rule settings.
     pub fn auto_scale(mut self, a: AutoScale) -> Result<Self, Error> {
-        if a.min_samples == 0 {
-            return Err(Error::Params(
-                "auto scale: min_samples must be at least 1".into(),
-            ));
-        }
-        a.rule
-            .check()
-            .map_err(|e| Error::Params(format!("auto scale: {e}")))?;
-        self.pipe.auto_scale = Some(a);
+        self.pipe.auto_scale = Some(a.check()?);
         self.after_scale.clear();
         Ok(self)
     }
@@ -822,6 +866,13 @@ impl PipelineBuilder {
         self
     }
 
+    /// Sets the share of a symbol's samples that must satisfy a goal predicate
+    /// ([`Pipeline::goal_fraction`]; checked when made, [`GoalFraction::new`]).
+    pub fn goal_fraction(mut self, share: GoalFraction) -> Self {
+        self.pipe.goal_fraction = share;
+        self
+    }
+
     /// Sets the base seed.
     pub fn seed(mut self, seed: u64) -> Self {
         self.pipe.seed = seed;
@@ -831,7 +882,7 @@ impl PipelineBuilder {
     /// The pipeline, with its settings checked once and the built-in stages built from them.
     ///
     /// # Errors
-    /// [`Error::Params`] for bad operator, cut or start clustering settings or goal fraction,
+    /// [`Error::Params`] for bad operator, cut or start clustering settings,
     /// or for a partitioner or start clustering set after [`PipelineBuilder::auto_scale`].
     pub fn build(mut self) -> Result<Pipeline, Error> {
         if let Some(stage) = self.after_scale.first() {
@@ -854,12 +905,6 @@ impl PipelineBuilder {
             .map_err(|e| Error::Params(format!("start_clusters: {e}")))?;
         if let Some(reach) = &pipe.subgoal_operators {
             reach.check()?;
-        }
-        if !(pipe.goal_fraction > 0.0 && pipe.goal_fraction <= 1.0) {
-            return Err(Error::Params(format!(
-                "goal_fraction = {} is not in (0, 1]",
-                pipe.goal_fraction
-            )));
         }
         Ok(pipe)
     }

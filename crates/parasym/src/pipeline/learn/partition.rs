@@ -8,7 +8,7 @@ use pamdp_core::{
 use rayon::prelude::*;
 
 use super::model::LearnWarning;
-use crate::pipeline::{AutoScale, Error, Pipeline, SituationMerger, Stage};
+use crate::pipeline::{Error, Pipeline, ScaleRule, SituationMerger, Stage};
 
 /// What every stage reads of the data and the settings: the data in clustering units (the
 /// data itself, or scaled by the resolution chosen from it), the partitioner, the merger and
@@ -90,7 +90,7 @@ impl<'a> Setup<'a> {
     /// The symbol merger for the scale.
     pub(super) fn merger(&self) -> &dyn SymbolMerger {
         match (&self.auto, &self.pipe.auto_scale) {
-            (Some(a), Some(scale)) if !scale.own_merger => &a.merger,
+            (Some(a), Some(scale)) if !scale.own_merger() => &a.merger,
             _ => self.pipe.merger.as_ref(),
         }
     }
@@ -373,7 +373,8 @@ pub(super) struct ScaleStages {
 
 impl ScaleStages {
     /// The scale of `data` by `a`'s gap rule, with `min_side` = `a.min_samples`.
-    fn from_data(a: &AutoScale, data: &Dataset) -> Result<Self, Error> {
+    fn from_data(a: &ScaleRule, data: &Dataset) -> Result<Self, Error> {
+        let a = a.settings();
         let rule = partition::ResolutionParams {
             min_side: a.min_samples,
             ..a.rule

@@ -5,9 +5,14 @@ use pamdp_core::io::clip;
 use pamdp_core::{Literal, StateSpace, SymbolId};
 use serde::{Deserialize, Serialize};
 
-use crate::pipeline::Error;
-use crate::pipeline::factors::{Factor, factor_of};
-use crate::pipeline::symbols::{SymbolGrounding, share_at_least};
+use crate::factors::{Factor, factor_of};
+use crate::symbols::{SymbolGrounding, share_at_least};
+
+/// A goal that cannot be read or mapped to symbols; the message names the text or the variable
+/// at fault (`parasym` reports it as its `Error::Goal`).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("goal: {0}")]
+pub struct GoalError(pub String);
 
 /// A comparison operator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -40,9 +45,9 @@ impl Predicate {
     /// name may stand between bars to compare its absolute value: `|wall1.phi| > 1.2`.
     ///
     /// # Errors
-    /// [`Error::Goal`] naming the text.
-    pub fn parse(text: &str) -> Result<Self, Error> {
-        let bad = |why: &str| Error::Goal(format!("`{}`: {why}", clip(text)));
+    /// [`GoalError`] naming the text.
+    pub fn parse(text: &str) -> Result<Self, GoalError> {
+        let bad = |why: &str| GoalError(format!("`{}`: {why}", clip(text)));
         let ops = [
             ("<=", Comparison::LessEq),
             (">=", Comparison::GreaterEq),
@@ -115,8 +120,8 @@ impl Predicate {
     /// Whether a full state satisfies the predicate.
     ///
     /// # Errors
-    /// [`Error::Goal`] for a variable the state space does not name.
-    pub fn holds_in(&self, space: &StateSpace, state: &[f64]) -> Result<bool, Error> {
+    /// [`GoalError`] for a variable the state space does not name.
+    pub fn holds_in(&self, space: &StateSpace, state: &[f64]) -> Result<bool, GoalError> {
         let v = space
             .index(&self.variable)
             .map_err(|_| unknown_variable(&self.variable, space))?;
@@ -125,8 +130,8 @@ impl Predicate {
 }
 
 /// An unknown goal variable, with the variables the state space does know.
-fn unknown_variable(name: &str, space: &StateSpace) -> Error {
-    Error::Goal(format!(
+fn unknown_variable(name: &str, space: &StateSpace) -> GoalError {
+    GoalError(format!(
         "unknown goal variable `{}`; the state variables are {}",
         clip(name),
         name_list(space.names())
@@ -175,6 +180,56 @@ impl std::fmt::Display for Predicate {
     }
 }
 
+/// The share of a symbol's samples that must satisfy a goal predicate for the symbol to
+/// satisfy it ([`goal_literals`]): a number in (0, 1], checked when made.
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd, Serialize, Deserialize)]
+#[serde(try_from = "f64", into = "f64")]
+pub struct GoalFraction(f64);
+
+impl GoalFraction {
+    /// The fraction `parasym`'s pipeline starts with: 0.9.
+    pub const DEFAULT: Self = Self(0.9);
+
+    /// `share` if it lies in (0, 1].
+    ///
+    /// # Errors
+    /// [`GoalError`] naming the value otherwise (NaN included).
+    pub fn new(share: f64) -> Result<Self, GoalError> {
+        if share > 0.0 && share <= 1.0 {
+            Ok(Self(share))
+        } else {
+            Err(GoalError(format!(
+                "goal_fraction = {share} is not in (0, 1]"
+            )))
+        }
+    }
+
+    /// The share.
+    pub fn get(self) -> f64 {
+        self.0
+    }
+}
+
+impl Default for GoalFraction {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+impl TryFrom<f64> for GoalFraction {
+    type Error = GoalError;
+
+    fn try_from(share: f64) -> Result<Self, GoalError> {
+        Self::new(share)
+    }
+}
+
+impl From<GoalFraction> for f64 {
+    fn from(g: GoalFraction) -> f64 {
+        g.0
+    }
+}
+
 /// The goal literals for a conjunction of predicates.
 ///
 /// Per factor that a predicate speaks of, a symbol satisfies the goal when at least
@@ -183,17 +238,18 @@ impl std::fmt::Display for Predicate {
 /// holds" is written as the negation of every symbol of the factor that does not satisfy.
 ///
 /// # Errors
-/// [`Error::Goal`] for an unknown variable, a variable no symbol speaks of, or a factor on which
+/// [`GoalError`] for an unknown variable, a variable no symbol speaks of, or a factor on which
 /// no symbol satisfies the goal.
 pub fn goal_literals(
     predicates: &[Predicate],
     space: &StateSpace,
     factors: &[Factor],
     symbols: &[SymbolGrounding],
-    min_fraction: f64,
-) -> Result<Vec<Literal>, Error> {
+    min_fraction: GoalFraction,
+) -> Result<Vec<Literal>, GoalError> {
+    let min_fraction = min_fraction.get();
     if predicates.is_empty() {
-        return Err(Error::Goal("the goal has no predicate".into()));
+        return Err(GoalError("the goal has no predicate".into()));
     }
     let mut by_factor: Vec<(usize, Vec<(usize, &Predicate)>)> = Vec::new();
     for p in predicates {
@@ -201,7 +257,7 @@ pub fn goal_literals(
             .index(&p.variable)
             .map_err(|_| unknown_variable(&p.variable, space))?;
         let f = factor_of(factors, v).ok_or_else(|| {
-            Error::Goal(format!(
+            GoalError(format!(
                 "no learned symbol speaks of `{}`: no skill in the data changes it",
                 clip(&p.variable)
             ))
@@ -230,7 +286,7 @@ pub fn goal_literals(
         let (good, bad): (Vec<usize>, Vec<usize>) = ids.iter().partition(|&&s| satisfies(s));
         if good.is_empty() {
             let names: Vec<String> = preds.iter().map(|(_, p)| shown(p)).collect();
-            return Err(Error::Goal(format!(
+            return Err(GoalError(format!(
                 "no learned symbol satisfies {}",
                 names.join(" and ")
             )));
