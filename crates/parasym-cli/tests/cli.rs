@@ -163,6 +163,29 @@ fn learn_then_plan_then_inspect() {
         stdout.contains("symbols") && stdout.contains("fire(") && stdout.contains(" tries)"),
         "{stdout}"
     );
+    // `--inter FROM NEXT`: Inter over θ of the plan's first step before itself (one line per
+    // θ value after two header lines); an operator the model lacks is named.
+    let (ok, stdout, stderr) = parasym(&[
+        "inspect",
+        s(&model),
+        "--inter",
+        op,
+        op,
+        "--points",
+        "4",
+        "--samples",
+        "50",
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.starts_with(&format!("Inter({op}, θ, {op})")),
+        "{stdout}"
+    );
+    assert_eq!(stdout.lines().count(), 2 + 4, "{stdout}");
+    let (ok, _, stderr) = parasym(&["inspect", s(&model), "--inter", op, "nope"]);
+    assert!(!ok && stderr.contains("no operator `nope`"), "{stderr}");
+    let (ok, _, stderr) = parasym(&["inspect", s(&model), "--points", "4"]);
+    assert!(!ok && stderr.contains("--inter"), "{stderr}");
     // `--image theta-kernel` predicts the same plan with the θ-conditional kernel image; an
     // unknown kind is refused by name.
     let (ok, stdout, stderr) = parasym(&[

@@ -2,7 +2,9 @@
 
 use std::fmt::Write as _;
 
-use crate::pipeline::{Learned, LearnedPartition};
+use density::images::SymbolicPrecondition;
+
+use crate::pipeline::{Error, Learned, LearnedPartition};
 
 /// Describes a learned model for people, one line per partition, symbol and operator.
 ///
@@ -207,4 +209,160 @@ fn write_operator(out: &mut String, names: &Names<'_>, op: &pamdp_core::Operator
             add.join(", ")
         );
     }
+}
+
+/// How [`inter_curve`] samples Inter: a grid of `points` θ values per dimension of the skill's
+/// parameter space (cell centres), `samples` Monte-Carlo draws at each, seeded with `seed`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InterParams {
+    /// θ values per dimension (at least 1; at most [`MAX_INTER_POINTS`] in all).
+    pub points: usize,
+    /// Monte-Carlo draws per θ (at least 2).
+    pub samples: usize,
+    /// The seed of every draw (the same at each θ, so neighbouring values differ by θ alone).
+    pub seed: u64,
+}
+
+impl Default for InterParams {
+    fn default() -> Self {
+        Self {
+            points: 21,
+            samples: 1000,
+            seed: 0,
+        }
+    }
+}
+
+/// The most θ values [`inter_curve`] evaluates.
+pub const MAX_INTER_POINTS: usize = 10_000;
+
+/// One θ of an Inter curve and its estimate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InterPoint {
+    /// The θ.
+    pub theta: Vec<f64>,
+    /// Inter(o_i, θ, o_j, Z) at it, with its standard error.
+    pub estimate: intersect::Estimate,
+}
+
+/// The skill intersection Inter(o_i, θ, o_j, Z) of Definition 3 (Eq. 1) over a grid of θ,
+/// estimated by Monte Carlo ([`intersect::Intersection`]) on what the model keeps of the data:
+/// Z is the data's episode start states ([`density::images::Images::start_distribution`]),
+/// the image of `from`'s skill is the k-nearest image of its tries
+/// ([`density::images::Images::skill_image`], 10 neighbours), o_i's precondition weighs each
+/// start state (the operator `from`'s, read through the symbols,
+/// [`density::images::SymbolicPrecondition`]) and o_j's is the operator `next`'s. So it shows
+/// where in Θ the paper's Inter says `next` can run after `from`, which the θ search of `learn`
+/// estimates from the partitions' own tries instead (`docs/intersect.md`).
+///
+/// # Errors
+/// [`Error::Model`] for an operator the model does not have, a model without its images, bad
+/// [`InterParams`], or an estimate `intersect` refuses (its message kept), for instance when
+/// `from` can run in none of the data's start states.
+pub fn inter_curve(
+    learned: &Learned,
+    from: &str,
+    next: &str,
+    params: &InterParams,
+) -> Result<Vec<InterPoint>, Error> {
+    let operator = |name: &str| {
+        learned
+            .model
+            .operators
+            .iter()
+            .find(|o| o.name == name)
+            .ok_or_else(|| {
+                Error::Model(format!(
+                    "no operator `{}` in the model (`parasym inspect` lists them)",
+                    pamdp_core::io::clip(name)
+                ))
+            })
+    };
+    let (o_i, o_j) = (operator(from)?, operator(next)?);
+    let images = learned.images.as_ref().ok_or_else(|| {
+        Error::Model("the model file keeps no images (written before they were kept)".into())
+    })?;
+    let skill = learned.skills.get(o_i.skill.index()).ok_or_else(|| {
+        Error::Model(format!(
+            "operator `{from}` names skill {} of none",
+            o_i.skill
+        ))
+    })?;
+    let grid = theta_grid(skill.parameters.bounds(), params)?;
+    let image = images.skill_image(o_i.skill, 10);
+    let start = images.start_distribution();
+    let (Some(image), Some(start)) = (image, start) else {
+        return Err(Error::Model(format!(
+            "the images keep no tries of `{}` or no start states",
+            skill.name
+        )));
+    };
+    let pre = |o: &pamdp_core::Operator| {
+        SymbolicPrecondition::new(&o.precondition, &learned.factors, &learned.groundings)
+    };
+    let (source, target) = (pre(o_i), pre(o_j));
+    let inter =
+        intersect::Intersection::new(&image, &target, &start).with_source_precondition(&source);
+    grid.into_iter()
+        .map(|theta| {
+            let estimate = inter
+                .estimate(&theta, params.samples, params.seed)
+                .map_err(|e| Error::Model(format!("Inter({from}, θ = {theta:?}, {next}): {e}")))?;
+            Ok(InterPoint { theta, estimate })
+        })
+        .collect()
+}
+
+/// `params.points` cell centres per dimension of `bounds`, the last dimension varying fastest.
+fn theta_grid(
+    bounds: &pamdp_core::ThetaRange,
+    params: &InterParams,
+) -> Result<Vec<Vec<f64>>, Error> {
+    let d = bounds.dim();
+    let total = u32::try_from(d)
+        .ok()
+        .and_then(|d| params.points.checked_pow(d))
+        .filter(|&n| params.points > 0 && n <= MAX_INTER_POINTS);
+    let Some(total) = total else {
+        return Err(Error::Model(format!(
+            "Inter points = {} per θ dimension ({d} of them): at least 1 and at most {MAX_INTER_POINTS} in all",
+            params.points
+        )));
+    };
+    if params.samples < 2 {
+        return Err(Error::Model(format!(
+            "Inter samples = {}: a standard error needs at least 2",
+            params.samples
+        )));
+    }
+    let n = params.points;
+    Ok((0..total)
+        .map(|mut index| {
+            let mut theta = vec![0.0; d];
+            for k in (0..d).rev() {
+                let (l, u) = (bounds.lower()[k], bounds.upper()[k]);
+                theta[k] = l + ((index % n) as f64 + 0.5) * (u - l) / n as f64;
+                index /= n;
+            }
+            theta
+        })
+        .collect())
+}
+
+/// An Inter curve as a table: one line per θ with the estimate and its standard error.
+pub fn write_inter(from: &str, next: &str, curve: &[InterPoint]) -> String {
+    let mut out = format!("Inter({from}, θ, {next}) on the data's start states\n");
+    let _ = writeln!(out, "theta\tinter\tstd_error\teffective_samples");
+    for p in curve {
+        let theta: Vec<String> = p.theta.iter().map(|t| format!("{t:.4}")).collect();
+        let _ = writeln!(
+            out,
+            "{}\t{:.4}\t{:.4}\t{:.1}",
+            theta.join(","),
+            p.estimate.value,
+            p.estimate.std_error,
+            p.estimate.effective_samples
+        );
+    }
+    out
 }
