@@ -18,7 +18,9 @@ pub struct CollectParams {
     /// Base seed; episode `i` runs on [`rng::task_rng`]`(seed, i)`.
     pub seed: u64,
     /// Episodes simulated per parallel batch. Does not change the result, only the granularity of
-    /// progress reports and how far collection overshoots before it is cut.
+    /// progress reports and of the parallel work. A batch never runs more episodes than may still
+    /// be needed (the transitions still missing over `max_steps_per_episode`), so the last
+    /// batches are smaller and little is simulated only to be cut.
     pub batch: usize,
 }
 
@@ -116,8 +118,9 @@ pub fn run_episode<E: Environment>(
 /// `progress` is called after each batch with transitions collected so far.
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] for bad `params`; an environment that returns no transitions for a
-/// whole batch gives [`Error::Empty`]; errors from the environment are passed on.
+/// [`Error::InvalidParameter`] for bad `params`; an environment that returns no transitions for
+/// `params.batch` episodes in a row gives [`Error::Empty`]; errors from the environment are
+/// passed on.
 pub fn collect<E: Environment>(
     env: &E,
     params: &CollectParams,
@@ -131,9 +134,15 @@ pub fn collect<E: Environment>(
         params.transitions,
     );
     let mut next_episode = 0u64;
+    // Episodes in a row, up to the last one run, that returned no transition.
+    let mut empty_run = 0usize;
     while builder.len() < params.transitions {
-        let batch: Vec<Result<Vec<Transition>>> = (next_episode
-            ..next_episode + params.batch as u64)
+        // An episode gives at most `max_steps_per_episode` transitions: at least this many more
+        // episodes are needed, and the ones after them would only be cut.
+        let needed =
+            (params.transitions - builder.len()).div_ceil(params.max_steps_per_episode as usize);
+        let size = params.batch.min(needed) as u64;
+        let batch: Vec<Result<Vec<Transition>>> = (next_episode..next_episode + size)
             .into_par_iter()
             .map(|ep| {
                 run_episode(
@@ -144,18 +153,18 @@ pub fn collect<E: Environment>(
                 )
             })
             .collect();
-        next_episode += params.batch as u64;
-        let mut added = 0;
+        next_episode += size;
         'batch: for episode in batch {
-            for t in episode? {
+            let episode = episode?;
+            empty_run = if episode.is_empty() { empty_run + 1 } else { 0 };
+            for t in episode {
                 if builder.len() == params.transitions {
                     break 'batch;
                 }
                 builder.push(&t)?;
-                added += 1;
             }
         }
-        if added == 0 {
+        if empty_run >= params.batch {
             return Err(Error::Empty("a batch of episodes".into()));
         }
         progress(Progress {

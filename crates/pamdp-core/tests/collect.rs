@@ -98,6 +98,24 @@ fn one_and_two_threads_give_byte_identical_datasets() {
 }
 
 #[test]
+fn the_batch_size_does_not_change_the_dataset() {
+    let params = CollectParams {
+        transitions: 1_003,
+        max_steps_per_episode: 15,
+        seed: 5,
+        batch: 16,
+    };
+    let reference = run(2, &params);
+    for batch in [1, 3, 64, 10_000] {
+        assert_eq!(
+            run(2, &CollectParams { batch, ..params }),
+            reference,
+            "batch {batch}"
+        );
+    }
+}
+
+#[test]
 fn collection_stops_at_the_requested_count_and_respects_episodes() {
     let params = CollectParams {
         transitions: 777,
