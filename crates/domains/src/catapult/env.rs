@@ -105,13 +105,14 @@ impl Catapult {
     }
 
     /// Collection settings for the paper's dataset (§IV-A1): 10,000 shots, θ uniform on
-    /// [0, 1.57], episodes cut at `max_shots`.
+    /// [0, 1.57], episodes cut at `max_shots`; batches of 256 episodes (about 2,000 shots), so
+    /// the threads seldom wait for each other at a batch's end.
     pub fn paper_collect_params(&self, seed: u64) -> CollectParams {
         CollectParams {
             transitions: 10_000,
             max_steps_per_episode: self.params.max_shots,
             seed,
-            batch: 64,
+            batch: 256,
         }
     }
 }
