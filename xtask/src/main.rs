@@ -70,6 +70,12 @@ const BENCHES: &[(&str, &str, &str, &str)] = &[
         "parse, ground and solve a PPDDL problem of 200,000 objects; prints the peak memory",
     ),
     (
+        "plan",
+        "parasym",
+        "plan_model",
+        "plans on learned catapult models named in PARASYM_PLAN_MODELS, and their two solves",
+    ),
+    (
         "theta",
         "parasym",
         "theta_search",

@@ -729,6 +729,16 @@ impl<'t> Graph<'t> {
         self.acts.len()
     }
 
+    /// The number of outcomes of all entries.
+    pub fn outcome_count(&self) -> usize {
+        self.succs.len()
+    }
+
+    /// The number of distinct probabilities of the outcomes.
+    pub fn probability_count(&self) -> usize {
+        self.prob_values.len()
+    }
+
     /// Bytes held by the stored states (arena and hash table).
     pub fn state_bytes(&self) -> usize {
         self.store.bytes()

@@ -236,6 +236,7 @@ impl SymbolicPlanner {
         let task = model_task(model, problem)?;
         let mut sol = solve(&task, params)?;
         let p = sol.value_s0();
+        let _span = tracing::debug_span!("candidates").entered();
         let mut candidates = Vec::new();
         if p > 0.0 {
             candidates.push(sol.most_likely_plan(self.max_steps));

@@ -460,9 +460,19 @@ impl<'t> Solution<'t> {
     /// backed up again (values only grow). Every value is the one backing up all entries
     /// gives, bit for bit.
     fn value_iteration(&mut self) -> Result<()> {
-        self.explore_all()?;
+        {
+            let _span = tracing::debug_span!("explore").entered();
+            self.explore_all()?;
+        }
         let n = self.graph.len();
         self.seen = n;
+        tracing::debug!(
+            states = n,
+            entries = self.graph.entry_count(),
+            outcomes = self.graph.outcome_count(),
+            probabilities = self.graph.probability_count(),
+            "explored"
+        );
         match self.params.objective {
             PlanObjective::Cost => {
                 let cap = self.params.dead_end;
@@ -482,6 +492,7 @@ impl<'t> Solution<'t> {
             }
             PlanObjective::MaxProb => {
                 // Phase 1: the exact goal probability, from below (the least fixed point).
+                let phase1 = tracing::debug_span!("goal_probability").entered();
                 let mut p: Vec<f64> = (0..n as u32)
                     .map(|s| if self.graph.is_goal(s) { 1.0 } else { 0.0 })
                     .collect();
@@ -527,6 +538,8 @@ impl<'t> Solution<'t> {
                         break;
                     }
                 }
+                tracing::debug!(sweeps = self.iterations, "goal probability");
+                drop(phase1);
                 // Phase 2: among the actions that keep the goal probability, fewest expected
                 // steps (states that cannot reach the goal are terminal).
                 let tol = self.params.vi_epsilon * 10.0;
@@ -541,7 +554,9 @@ impl<'t> Solution<'t> {
                 self.value = vec![0.0; n];
                 self.solved = vec![true; n];
                 self.goal_prob = Some(p);
+                let _phase2 = tracing::debug_span!("expected_steps").entered();
                 self.sweeps(1.0, PHASE2_CAP, Some(allowed.as_slice()));
+                tracing::debug!(sweeps = self.iterations, "expected steps");
                 self.allowed = Some(allowed);
             }
         }
