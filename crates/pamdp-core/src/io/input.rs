@@ -9,12 +9,16 @@ use std::path::Path;
 /// How many bytes at the start of a text input are looked at for NUL bytes.
 const SNIFF: usize = 8192;
 
-/// What a non-regular file is, in words.
-fn kind_of(meta: &std::fs::Metadata) -> &'static str {
+/// What a file is, in words, for a message that refuses it: "a folder", "a symbolic link" (for
+/// metadata read without following links), "a character device", "a block device", "a FIFO
+/// (named pipe)", "a socket" or "a regular file".
+pub fn file_kind(meta: &std::fs::Metadata) -> &'static str {
     use std::os::unix::fs::FileTypeExt;
     let t = meta.file_type();
     if t.is_dir() {
         "a folder"
+    } else if t.is_symlink() {
+        "a symbolic link"
     } else if t.is_char_device() {
         "a character device"
     } else if t.is_block_device() {
@@ -24,7 +28,7 @@ fn kind_of(meta: &std::fs::Metadata) -> &'static str {
     } else if t.is_socket() {
         "a socket"
     } else {
-        "not a regular file"
+        "a regular file"
     }
 }
 
@@ -40,7 +44,7 @@ pub fn open_regular(path: &Path) -> std::io::Result<File> {
             ErrorKind::InvalidInput,
             format!(
                 "is {}, not a regular file; give a file to read",
-                kind_of(meta)
+                file_kind(meta)
             ),
         )
     };
@@ -151,5 +155,27 @@ mod tests {
         );
         let e = read_text(Path::new("/")).unwrap_err();
         assert!(e.to_string().starts_with("is a folder, not"), "{e}");
+    }
+
+    #[test]
+    fn each_kind_of_file_is_named() {
+        let dir = std::env::temp_dir().join(format!("pamdp-kind-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("f");
+        std::fs::write(&file, b"x").unwrap();
+        let link = dir.join("l");
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink(&file, &link).unwrap();
+        let kind = |p: &Path| file_kind(&std::fs::symlink_metadata(p).unwrap());
+        assert_eq!(kind(&file), "a regular file");
+        assert_eq!(kind(&dir), "a folder");
+        assert_eq!(kind(&link), "a symbolic link");
+        assert_eq!(kind(Path::new("/dev/null")), "a character device");
+        // Followed, the link is its target.
+        assert_eq!(
+            file_kind(&std::fs::metadata(&link).unwrap()),
+            "a regular file"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

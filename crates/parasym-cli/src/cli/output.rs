@@ -32,27 +32,6 @@ fn same_file(a: &std::fs::Metadata, b: &std::fs::Metadata) -> bool {
     a.dev() == b.dev() && a.ino() == b.ino()
 }
 
-/// What a file that is neither a regular file nor a folder is, in words.
-fn kind(meta: &std::fs::Metadata) -> &'static str {
-    use std::os::unix::fs::FileTypeExt;
-    let t = meta.file_type();
-    if t.is_dir() {
-        "a folder"
-    } else if t.is_symlink() {
-        "a symbolic link"
-    } else if t.is_char_device() {
-        "a character device"
-    } else if t.is_block_device() {
-        "a block device"
-    } else if t.is_fifo() {
-        "a FIFO (named pipe)"
-    } else if t.is_socket() {
-        "a socket"
-    } else {
-        "a regular file"
-    }
-}
-
 /// A file a command writes (atomically: a temporary file beside it, then a rename), checked
 /// before the command does its work.
 #[derive(Debug)]
@@ -101,7 +80,7 @@ impl OutputFile {
             Err(e) => return Err(e).with_context(|| format!("{what} {shown}")),
             Ok(meta) if !meta.is_file() => bail!(
                 "{what} {shown} is {}; it is written only to a regular file or a new path",
-                kind(&meta)
+                pamdp_core::io::file_kind(&meta)
             ),
             Ok(meta) => {
                 for input in inputs {
@@ -435,7 +414,7 @@ fn check_contents(path: &Path, given: &Path, inputs: &[&Path]) -> anyhow::Result
             if meta.is_file() {
                 "a file"
             } else {
-                kind(&meta)
+                pamdp_core::io::file_kind(&meta)
             },
             OUTPUTS.join(", ")
         );
@@ -475,7 +454,10 @@ fn check_contents(path: &Path, given: &Path, inputs: &[&Path]) -> anyhow::Result
             } else {
                 String::new()
             };
-            return Err(refuse(&format!("`{name}`, {}{inner}", kind(&meta))));
+            return Err(refuse(&format!(
+                "`{name}`, {}{inner}",
+                pamdp_core::io::file_kind(&meta)
+            )));
         }
         if file == MARKER {
             marked = true;
