@@ -333,6 +333,24 @@ impl ThetaRange {
             counts,
         })
     }
+
+    /// The cell-centred grid of `cells` cells on every dimension of the box (see [`Grid`]).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `cells` = 0.
+    pub fn grid_of(&self, cells: usize) -> Result<Grid> {
+        if cells == 0 {
+            return Err(Error::invalid_parameter(
+                "cells",
+                cells,
+                "a grid has at least one cell per dimension",
+            ));
+        }
+        Ok(Grid {
+            range: self.clone(),
+            counts: vec![cells; self.dim()],
+        })
+    }
 }
 
 impl std::fmt::Display for ThetaRange {
@@ -505,6 +523,23 @@ mod tests {
         let none = ParameterSpace::none().grid(0.1).unwrap();
         assert_eq!(none.len(), 1);
         assert_eq!(none.point(0), Vec::<f64>::new());
+    }
+
+    #[test]
+    fn grid_of_a_cell_count_per_dimension() {
+        let b = ThetaRange::new(vec![0.0, 1.0], vec![3.0, 2.0]).unwrap();
+        let g = b.grid_of(3).unwrap();
+        assert_eq!(g.counts(), &[3, 3]);
+        // The last dimension varies fastest.
+        assert_eq!(g.point(0), vec![0.5, 1.0 + 1.0 / 6.0]);
+        assert_eq!(g.point(1), vec![0.5, 1.5]);
+        assert_eq!(g.point(3), vec![1.5, 1.0 + 1.0 / 6.0]);
+        assert_eq!(g.len(), 9);
+        assert_eq!(ThetaRange::empty().grid_of(5).unwrap().len(), 1);
+        assert!(matches!(
+            b.grid_of(0),
+            Err(Error::InvalidParameter { name, .. }) if name == "cells"
+        ));
     }
 
     proptest! {

@@ -217,7 +217,7 @@ fn write_operator(out: &mut String, names: &Names<'_>, op: &pamdp_core::Operator
 pub struct InterParams {
     /// θ values per dimension (at least 1; at most [`MAX_INTER_POINTS`] in all).
     pub points: usize,
-    /// Monte-Carlo draws per θ (at least 2).
+    /// Monte-Carlo draws per θ (at least 2; `intersect::Intersection::estimate` refuses fewer).
     pub samples: usize,
     /// The seed of every draw (the same at each θ, so neighbouring values differ by θ alone).
     pub seed: u64,
@@ -313,7 +313,8 @@ pub fn inter_curve(
         .collect()
 }
 
-/// `params.points` cell centres per dimension of `bounds`, the last dimension varying fastest.
+/// `params.points` cell centres per dimension of `bounds` ([`pamdp_core::Grid`]), at most
+/// [`MAX_INTER_POINTS`] in all.
 fn theta_grid(
     bounds: &pamdp_core::ThetaRange,
     params: &InterParams,
@@ -323,30 +324,13 @@ fn theta_grid(
         .ok()
         .and_then(|d| params.points.checked_pow(d))
         .filter(|&n| params.points > 0 && n <= MAX_INTER_POINTS);
-    let Some(total) = total else {
+    if total.is_none() {
         return Err(Error::Model(format!(
             "Inter points = {} per θ dimension ({d} of them): at least 1 and at most {MAX_INTER_POINTS} in all",
             params.points
         )));
-    };
-    if params.samples < 2 {
-        return Err(Error::Model(format!(
-            "Inter samples = {}: a standard error needs at least 2",
-            params.samples
-        )));
     }
-    let n = params.points;
-    Ok((0..total)
-        .map(|mut index| {
-            let mut theta = vec![0.0; d];
-            for k in (0..d).rev() {
-                let (l, u) = (bounds.lower()[k], bounds.upper()[k]);
-                theta[k] = l + ((index % n) as f64 + 0.5) * (u - l) / n as f64;
-                index /= n;
-            }
-            theta
-        })
-        .collect())
+    Ok(bounds.grid_of(params.points)?.points().collect())
 }
 
 /// An Inter curve as a table: one line per θ with the estimate and its standard error.
