@@ -99,14 +99,15 @@ impl From<density::SymbolError> for Error {
     }
 }
 
-/// Building operators fails as it did as a stage of `learn`: a setting out of its domain as
-/// [`Error::Params`], with the same message.
+/// A goal that cannot be read or mapped to symbols is [`Error::Goal`], with the same message.
 impl From<goal::GoalError> for Error {
     fn from(e: goal::GoalError) -> Self {
         Self::Goal(e.0)
     }
 }
 
+/// Building operators fails as it did as a stage of `learn`: a setting out of its domain as
+/// [`Error::Params`], with the same message.
 impl From<density::OperatorError> for Error {
     fn from(e: density::OperatorError) -> Self {
         match e {
