@@ -378,19 +378,8 @@ pub fn without_rows(data: &Dataset, rows: &[usize]) -> Dataset {
         data.skills().to_vec(),
         data.len().saturating_sub(drop.len()),
     );
-    let (theta, before, after) = (data.theta(), data.before(), data.after());
     for i in (0..data.len()).filter(|i| !drop.contains(i)) {
-        let row = |m: ndarray::ArrayView2<'_, f64>| m.row(i).to_vec();
-        b.push_unchecked(
-            data.episodes()[i],
-            data.steps()[i],
-            data.skill_ids()[i],
-            &row(theta),
-            &row(before),
-            &row(after),
-            data.rewards()[i],
-            data.executed()[i],
-        );
+        b.push_unchecked(&data.transition(i));
     }
     b.finish()
 }

@@ -393,42 +393,21 @@ impl Dataset {
     }
 
     /// A dataset from its columns, as read from a file; checked by [`Dataset::validate`].
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn from_columns(
         file: &str,
         state_space: StateSpace,
         skills: Vec<Skill>,
-        episode: Vec<u64>,
-        step: Vec<u32>,
-        skill: Vec<SkillId>,
-        theta: Vec<f64>,
-        before: Vec<f64>,
-        after: Vec<f64>,
-        reward: Vec<f64>,
-        executed: Vec<bool>,
+        columns: Columns,
     ) -> Result<Self> {
         crate::io::check_spaces(file, &state_space, &skills)?;
-        let rows = episode.len();
         let (n, m) = (state_space.dim(), max_theta_dim(&skills));
-        let bad = |what: &str| Error::Format {
-            file: file.into(),
-            message: format!("the {what} column has the wrong length"),
-        };
-        let theta = Array2::from_shape_vec((rows, m), theta).map_err(|_| bad("θ"))?;
-        let before = Array2::from_shape_vec((rows, n), before).map_err(|_| bad("s"))?;
-        let after = Array2::from_shape_vec((rows, n), after).map_err(|_| bad("s′"))?;
-        let d = Dataset {
-            state_space,
-            skills,
-            episode,
-            step,
-            skill,
-            theta,
-            before,
-            after,
-            reward,
-            executed,
-        };
+        if let Err(what) = columns.check_widths(n, m) {
+            return Err(Error::Format {
+                file: file.into(),
+                message: format!("the {what} column has the wrong length"),
+            });
+        }
+        let d = columns.into_dataset(state_space, skills);
         d.validate(file)?;
         Ok(d)
     }
@@ -516,19 +495,104 @@ fn check_transition(space: &StateSpace, skills: &[Skill], t: &Transition) -> Res
     Ok(())
 }
 
+/// A dataset's columns as flat vectors, one entry a row: θ, s and s′ row-major, θ padded with
+/// zeros to the widest Θ_o. What [`DatasetBuilder`] fills and the dataset readers decode.
+#[derive(Debug, Default)]
+pub(crate) struct Columns {
+    pub(crate) episode: Vec<u64>,
+    pub(crate) step: Vec<u32>,
+    pub(crate) skill: Vec<SkillId>,
+    pub(crate) theta: Vec<f64>,
+    pub(crate) before: Vec<f64>,
+    pub(crate) after: Vec<f64>,
+    pub(crate) reward: Vec<f64>,
+    pub(crate) executed: Vec<bool>,
+}
+
+impl Columns {
+    fn with_capacity(rows: usize, n: usize, m: usize) -> Self {
+        Self {
+            episode: Vec::with_capacity(rows),
+            step: Vec::with_capacity(rows),
+            skill: Vec::with_capacity(rows),
+            theta: Vec::with_capacity(rows * m),
+            before: Vec::with_capacity(rows * n),
+            after: Vec::with_capacity(rows * n),
+            reward: Vec::with_capacity(rows),
+            executed: Vec::with_capacity(rows),
+        }
+    }
+
+    /// Appends a row; θ may be narrower than `m`, the widest Θ_o, and is padded with zeros.
+    fn push(&mut self, t: &Transition, m: usize) {
+        self.episode.push(t.episode);
+        self.step.push(t.step);
+        self.skill.push(t.skill);
+        self.theta.extend_from_slice(&t.theta);
+        self.theta
+            .extend(std::iter::repeat_n(0.0, m.saturating_sub(t.theta.len())));
+        self.before.extend_from_slice(&t.before);
+        self.after.extend_from_slice(&t.after);
+        self.reward.push(t.reward);
+        self.executed.push(t.executed);
+    }
+
+    fn append(&mut self, other: &mut Columns) {
+        self.episode.append(&mut other.episode);
+        self.step.append(&mut other.step);
+        self.skill.append(&mut other.skill);
+        self.theta.append(&mut other.theta);
+        self.before.append(&mut other.before);
+        self.after.append(&mut other.after);
+        self.reward.append(&mut other.reward);
+        self.executed.append(&mut other.executed);
+    }
+
+    /// Whether the matrix columns hold `n` (states) and `m` (θ) values a row: the name of the
+    /// first one that does not.
+    fn check_widths(&self, n: usize, m: usize) -> std::result::Result<(), &'static str> {
+        let rows = self.episode.len();
+        for (what, len, width) in [
+            ("θ", self.theta.len(), m),
+            ("s", self.before.len(), n),
+            ("s′", self.after.len(), n),
+        ] {
+            if len != rows * width {
+                return Err(what);
+            }
+        }
+        Ok(())
+    }
+
+    /// The dataset over these columns, whose widths [`Columns::check_widths`] accepts.
+    fn into_dataset(self, state_space: StateSpace, skills: Vec<Skill>) -> Dataset {
+        let rows = self.episode.len();
+        let (n, m) = (state_space.dim(), max_theta_dim(&skills));
+        let shape = |w: usize, v: Vec<f64>| {
+            // The widths were checked (or kept in step by `push`), so the shape fits.
+            Array2::from_shape_vec((rows, w), v).unwrap_or_else(|_| Array2::zeros((rows, w)))
+        };
+        Dataset {
+            theta: shape(m, self.theta),
+            before: shape(n, self.before),
+            after: shape(n, self.after),
+            state_space,
+            skills,
+            episode: self.episode,
+            step: self.step,
+            skill: self.skill,
+            reward: self.reward,
+            executed: self.executed,
+        }
+    }
+}
+
 /// Builds a [`Dataset`] row by row into preallocated columns.
 #[derive(Debug)]
 pub struct DatasetBuilder {
     state_space: StateSpace,
     skills: Vec<Skill>,
-    episode: Vec<u64>,
-    step: Vec<u32>,
-    skill: Vec<SkillId>,
-    theta: Vec<f64>,
-    before: Vec<f64>,
-    after: Vec<f64>,
-    reward: Vec<f64>,
-    executed: Vec<bool>,
+    columns: Columns,
 }
 
 impl DatasetBuilder {
@@ -536,14 +600,7 @@ impl DatasetBuilder {
     pub fn new(state_space: StateSpace, skills: Vec<Skill>, capacity: usize) -> Self {
         let (n, m) = (state_space.dim(), max_theta_dim(&skills));
         Self {
-            episode: Vec::with_capacity(capacity),
-            step: Vec::with_capacity(capacity),
-            skill: Vec::with_capacity(capacity),
-            theta: Vec::with_capacity(capacity * m),
-            before: Vec::with_capacity(capacity * n),
-            after: Vec::with_capacity(capacity * n),
-            reward: Vec::with_capacity(capacity),
-            executed: Vec::with_capacity(capacity),
+            columns: Columns::with_capacity(capacity, n, m),
             state_space,
             skills,
         }
@@ -561,12 +618,12 @@ impl DatasetBuilder {
 
     /// Rows so far.
     pub fn len(&self) -> usize {
-        self.episode.len()
+        self.columns.episode.len()
     }
 
     /// Whether no rows were pushed.
     pub fn is_empty(&self) -> bool {
-        self.episode.is_empty()
+        self.columns.episode.is_empty()
     }
 
     /// Checks and appends a transition.
@@ -575,69 +632,23 @@ impl DatasetBuilder {
     /// As [`Dataset::check_transition`].
     pub fn push(&mut self, t: &Transition) -> Result<()> {
         check_transition(&self.state_space, &self.skills, t)?;
-        self.push_unchecked(
-            t.episode, t.step, t.skill, &t.theta, &t.before, &t.after, t.reward, t.executed,
-        );
+        self.push_unchecked(t);
         Ok(())
     }
 
     /// Appends a row already checked by the caller; θ may be narrower than the widest Θ_o.
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn push_unchecked(
-        &mut self,
-        episode: u64,
-        step: u32,
-        skill: SkillId,
-        theta: &[f64],
-        before: &[f64],
-        after: &[f64],
-        reward: f64,
-        executed: bool,
-    ) {
-        let m = max_theta_dim(&self.skills);
-        self.episode.push(episode);
-        self.step.push(step);
-        self.skill.push(skill);
-        self.theta.extend_from_slice(theta);
-        self.theta.extend(std::iter::repeat_n(0.0, m - theta.len()));
-        self.before.extend_from_slice(before);
-        self.after.extend_from_slice(after);
-        self.reward.push(reward);
-        self.executed.push(executed);
+    pub(crate) fn push_unchecked(&mut self, t: &Transition) {
+        self.columns.push(t, max_theta_dim(&self.skills));
     }
 
     /// Appends the rows of `other`, a builder over the same state space and skills.
     pub(crate) fn append(&mut self, mut other: DatasetBuilder) {
-        self.episode.append(&mut other.episode);
-        self.step.append(&mut other.step);
-        self.skill.append(&mut other.skill);
-        self.theta.append(&mut other.theta);
-        self.before.append(&mut other.before);
-        self.after.append(&mut other.after);
-        self.reward.append(&mut other.reward);
-        self.executed.append(&mut other.executed);
+        self.columns.append(&mut other.columns);
     }
 
     /// The finished dataset.
     pub fn finish(self) -> Dataset {
-        let rows = self.episode.len();
-        let (n, m) = (self.state_space.dim(), max_theta_dim(&self.skills));
-        let shape = |w: usize, v: Vec<f64>| {
-            // Lengths are kept in step by `push_unchecked`, so the shape always fits.
-            Array2::from_shape_vec((rows, w), v).unwrap_or_else(|_| Array2::zeros((rows, w)))
-        };
-        Dataset {
-            theta: shape(m, self.theta),
-            before: shape(n, self.before),
-            after: shape(n, self.after),
-            state_space: self.state_space,
-            skills: self.skills,
-            episode: self.episode,
-            step: self.step,
-            skill: self.skill,
-            reward: self.reward,
-            executed: self.executed,
-        }
+        self.columns.into_dataset(self.state_space, self.skills)
     }
 }
 

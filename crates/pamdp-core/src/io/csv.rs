@@ -4,7 +4,7 @@ use std::path::Path;
 use rayon::prelude::*;
 
 use crate::dataset::DatasetBuilder;
-use crate::{Dataset, Error, Result, Skill, SkillId, StateSpace};
+use crate::{Dataset, Error, Result, Skill, SkillId, StateSpace, Transition};
 
 /// At most this many bad rows are listed in one [`Error::BadRows`]; the rest are counted.
 const MAX_REPORTED: usize = 100;
@@ -389,7 +389,7 @@ impl Ctx<'_> {
             bad: 0,
         };
         let mut fields: Vec<std::borrow::Cow<'_, [u8]>> = Vec::with_capacity(self.header.len());
-        let mut row = RowBuf::new(self.m, self.n);
+        let mut row = RowBuf::new_row(self.m, self.n);
         for (k, raw) in bytes.split_inclusive(|&b| b == b'\n').enumerate() {
             let line = trim_line(raw);
             if line.iter().all(u8::is_ascii_whitespace) {
@@ -399,16 +399,7 @@ impl Ctx<'_> {
             fields.extend(split_fields(line));
             let line_no = first_line + k as u64;
             match row.parse(&fields, self, line_no) {
-                Ok(()) if piece.bad == 0 => piece.rows.push_unchecked(
-                    row.episode,
-                    row.step,
-                    row.skill,
-                    &row.theta,
-                    &row.before,
-                    &row.after,
-                    row.reward,
-                    row.executed,
-                ),
+                Ok(()) if piece.bad == 0 => piece.rows.push_unchecked(&row),
                 // Once a row is bad the data is refused; later rows are only checked.
                 Ok(()) => {}
                 Err(e) => {
@@ -438,19 +429,10 @@ impl Ctx<'_> {
 }
 
 /// One parsed row, reused across rows to avoid allocation.
-struct RowBuf {
-    episode: u64,
-    step: u32,
-    skill: SkillId,
-    theta: Vec<f64>,
-    before: Vec<f64>,
-    after: Vec<f64>,
-    reward: f64,
-    executed: bool,
-}
+type RowBuf = Transition;
 
-impl RowBuf {
-    fn new(m: usize, n: usize) -> Self {
+impl Transition {
+    fn new_row(m: usize, n: usize) -> Self {
         Self {
             episode: 0,
             step: 0,

@@ -5,6 +5,7 @@ use serde::de::{self, Deserializer, Visitor};
 use serde::ser::Serializer;
 use serde::{Deserialize, Serialize};
 
+use crate::dataset::Columns;
 use crate::{Dataset, Error, Result, Skill, SkillId, StateSpace};
 
 /// The version of the MessagePack dataset format this build writes and reads.
@@ -192,17 +193,20 @@ fn from_wire(w: Wire, path: &Path) -> Result<Dataset> {
             b => Err(enc(format!("`executed` holds {b}, not 0 or 1"))),
         })
         .collect::<Result<Vec<bool>>>()?;
+    let columns = Columns {
+        episode: w.episode.0,
+        step: w.step.0,
+        skill: w.skill.0.into_iter().map(SkillId).collect(),
+        theta: w.theta.0,
+        before: w.before.0,
+        after: w.after.0,
+        reward: w.reward.0,
+        executed,
+    };
     Dataset::from_columns(
         &path.display().to_string(),
         w.state_space,
         w.skills,
-        w.episode.0,
-        w.step.0,
-        w.skill.0.into_iter().map(SkillId).collect(),
-        w.theta.0,
-        w.before.0,
-        w.after.0,
-        w.reward.0,
-        executed,
+        columns,
     )
 }
