@@ -91,24 +91,19 @@ pub(crate) fn first_difference(
                     clip(m)
                 ));
             }
-            (Some(d), None) => {
+            (Some(extra), None) | (None, Some(extra)) => {
+                let whose = if dn.len() > mn.len() {
+                    "dataset's"
+                } else {
+                    "manifest's"
+                };
                 return Some(format!(
-                    "the dataset has {} state variables, the manifest {} (the dataset's \
+                    "the dataset has {} state variables, the manifest {} (the {whose} \
                      variable {} is `{}`)",
                     dn.len(),
                     mn.len(),
                     i + 1,
-                    clip(d)
-                ));
-            }
-            (None, Some(m)) => {
-                return Some(format!(
-                    "the dataset has {} state variables, the manifest {} (the manifest's \
-                     variable {} is `{}`)",
-                    dn.len(),
-                    mn.len(),
-                    i + 1,
-                    clip(m)
+                    clip(extra)
                 ));
             }
             (None, None) => {}
