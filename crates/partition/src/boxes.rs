@@ -257,24 +257,13 @@ pub(crate) fn thresholds(
     min_leaf: usize,
 ) -> Vec<Vec<f64>> {
     let d = theta.ncols();
-    let (labels, classes) = dense(labels, rows);
-    let tree = Tree {
+    let (_, mut cuts) = grow(
         theta,
-        labels: &labels,
-        classes,
-        min_leaf: min_leaf.max(1),
-        allowed: None,
-    };
-    let mut leaves = Vec::new();
-    let mut cuts = vec![Vec::new(); d];
-    tree.grow(
-        rows.to_vec(),
-        vec![0.0; d],
-        vec![0.0; d],
-        0,
+        labels,
+        rows,
         None,
-        &mut leaves,
-        &mut cuts,
+        min_leaf,
+        (vec![0.0; d], vec![0.0; d]),
     );
     for c in &mut cuts {
         c.sort_by(f64::total_cmp);
@@ -294,18 +283,32 @@ pub(crate) fn boxes(
     min_leaf: usize,
     (lower, upper): (Vec<f64>, Vec<f64>),
 ) -> Vec<Leaf> {
+    grow(theta, labels, rows, Some(allowed), min_leaf, (lower, upper)).0
+}
+
+/// Grows the classification tree of `labels` on the samples `rows` inside [`lower`, `upper`],
+/// splitting only at the `allowed` thresholds where given: its leaves, and the thresholds it
+/// split at per θ dimension, in the order it split.
+fn grow(
+    theta: ArrayView2<'_, f64>,
+    labels: &[usize],
+    rows: &[usize],
+    allowed: Option<&[Vec<f64>]>,
+    min_leaf: usize,
+    (lower, upper): (Vec<f64>, Vec<f64>),
+) -> (Vec<Leaf>, Vec<Vec<f64>>) {
     let (labels, classes) = dense(labels, rows);
     let tree = Tree {
         theta,
         labels: &labels,
         classes,
         min_leaf: min_leaf.max(1),
-        allowed: Some(allowed),
+        allowed,
     };
     let mut leaves = Vec::new();
     let mut cuts = vec![Vec::new(); theta.ncols()];
     tree.grow(rows.to_vec(), lower, upper, 0, None, &mut leaves, &mut cuts);
-    leaves
+    (leaves, cuts)
 }
 
 #[cfg(test)]
