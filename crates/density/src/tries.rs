@@ -3,7 +3,7 @@
 //! Definition 3's Inter per situation): the tries grouped into situations by their start
 //! state's symbols ([`situations`], on the factors [`shared_factors`] gives a skill without
 //! operators), and the outcomes where they left the world ([`symbol_groups`],
-//! [`success_outcomes`], [`failure_outcomes`], [`merge_alike`]).
+//! [`TryOutcomes`], [`merge_alike`]).
 
 use std::collections::BTreeMap;
 
@@ -70,56 +70,56 @@ fn group_outcomes(
         .collect()
 }
 
-/// Where the tries of `rows` that did not reach their target (`hit` false) left the world: per
-/// distinct tuple of symbols on `changes` after them, an outcome adding those symbols and
-/// deleting the factors' others, its probability its share of `rest`. Tries that could not run
-/// change nothing and give no outcome.
-pub fn failure_outcomes(
-    tries: &[KeptTry],
-    hit: &[bool],
-    rows: &[usize],
-    changes: &[usize],
-    index: &SymbolIndex,
-    symbols: &[SymbolGrounding],
-    rest: f64,
-) -> Vec<Outcome> {
-    let total: f64 = rows.iter().map(|&i| tries[i].weight).sum();
-    if total <= 0.0 || rest <= 0.0 || changes.is_empty() {
-        return Vec::new();
-    }
-    let failed = rows
-        .iter()
-        .filter(|&&i| !hit[i])
-        .map(|&i| tries[i].weight)
-        .sum::<f64>();
-    let executed_misses = rows
-        .iter()
-        .copied()
-        .filter(|&i| !hit[i] && tries[i].executed);
-    let groups = symbol_groups(tries, executed_misses, changes, index);
-    group_outcomes(groups, rest, failed, changes, symbols)
+/// A skill's kept tries read in symbols, for the outcomes of a situation's tries: which tries
+/// reached their target (`hit`), the factors the skill changes, the symbol index that reads
+/// the states they left, and the symbols the outcomes add.
+#[derive(Clone, Copy, Debug)]
+pub struct TryOutcomes<'a> {
+    /// The tries.
+    pub tries: &'a [KeptTry],
+    /// Per try, whether it reached its target.
+    pub hit: &'a [bool],
+    /// The factors the skill changes.
+    pub changes: &'a [usize],
+    /// Reads the symbol describing a state on a factor.
+    pub index: &'a SymbolIndex,
+    /// The symbols, by id.
+    pub symbols: &'a [SymbolGrounding],
 }
 
-/// The outcomes of the tries of `rows` that reached their target (`hit`): per distinct tuple
-/// of symbols on `changes` after them, an outcome adding those symbols and deleting the
-/// factors' others, its probability its share of `probability`.
-pub fn success_outcomes(
-    tries: &[KeptTry],
-    hit: &[bool],
-    rows: &[usize],
-    changes: &[usize],
-    index: &SymbolIndex,
-    symbols: &[SymbolGrounding],
-    probability: f64,
-) -> Vec<Outcome> {
-    let groups = symbol_groups(
-        tries,
-        rows.iter().copied().filter(|&r| hit[r]),
-        changes,
-        index,
-    );
-    let total: f64 = groups.values().sum();
-    group_outcomes(groups, probability, total, changes, symbols)
+impl TryOutcomes<'_> {
+    /// The outcomes of the tries of `rows` that reached their target: per distinct tuple of
+    /// symbols on the changed factors after them, an outcome adding those symbols and deleting
+    /// the factors' others, its probability its share of `probability`.
+    pub fn successes(&self, rows: &[usize], probability: f64) -> Vec<Outcome> {
+        let reached = rows.iter().copied().filter(|&r| self.hit[r]);
+        let groups = symbol_groups(self.tries, reached, self.changes, self.index);
+        let total: f64 = groups.values().sum();
+        group_outcomes(groups, probability, total, self.changes, self.symbols)
+    }
+
+    /// Where the tries of `rows` that did not reach their target left the world: per distinct
+    /// tuple of symbols on the changed factors after them, an outcome as in
+    /// [`TryOutcomes::successes`], its probability its share of `rest`. Tries that could not
+    /// run change nothing and give no outcome.
+    pub fn failures(&self, rows: &[usize], rest: f64) -> Vec<Outcome> {
+        let tries = self.tries;
+        let total: f64 = rows.iter().map(|&i| tries[i].weight).sum();
+        if total <= 0.0 || rest <= 0.0 || self.changes.is_empty() {
+            return Vec::new();
+        }
+        let failed = rows
+            .iter()
+            .filter(|&&i| !self.hit[i])
+            .map(|&i| tries[i].weight)
+            .sum::<f64>();
+        let executed_misses = rows
+            .iter()
+            .copied()
+            .filter(|&i| !self.hit[i] && tries[i].executed);
+        let groups = symbol_groups(tries, executed_misses, self.changes, self.index);
+        group_outcomes(groups, rest, failed, self.changes, self.symbols)
+    }
 }
 
 /// The tries `rows` grouped by the symbols, on each factor of `changes`, of the state they

@@ -50,7 +50,7 @@ use intersect::situations::{Reached, SituationParams, Tries};
 use pamdp_core::{Literal, Operator, Outcome, Probability, SkillId, Symbol, SymbolId, SymbolKind};
 use serde::{Deserialize, Serialize};
 
-use density::tries::{failure_outcomes, shared_factors, situations};
+use density::tries::{TryOutcomes, shared_factors, situations};
 
 use crate::pipeline::images::KeptTry;
 use crate::pipeline::symbols::{SymbolGrounding, SymbolIndex, THIN_SAMPLES};
@@ -238,18 +238,17 @@ impl GoalReach<'_> {
         if !learned.model.operators.iter().any(|o| o.skill == id) {
             reads = shared_factors(tries, learned.factors.len(), &self.index);
         }
+        let read = TryOutcomes {
+            tries,
+            hit,
+            changes: &changes,
+            index: &self.index,
+            symbols: &self.thinned,
+        };
         for (situation, reached) in
             situation_boxes(tries, hit, &reads, &self.index, parameters, params)?
         {
-            let failures = failure_outcomes(
-                tries,
-                hit,
-                &reached.rows,
-                &changes,
-                &self.index,
-                &self.thinned,
-                1.0 - reached.probability,
-            );
+            let failures = read.failures(&reached.rows, 1.0 - reached.probability);
             extended.add(id, &situation, reached, failures, self.goal_id);
         }
         Ok(())

@@ -31,7 +31,7 @@ use crate::pipeline::images::KeptTry;
 use crate::pipeline::reach::{ReachParams, into_operator, situation_boxes, skill_factors};
 use crate::pipeline::symbols::{SymbolGrounding, SymbolIndex, THIN_SAMPLES};
 use crate::pipeline::{Error, Learned, LearnedPartition};
-use density::tries::{failure_outcomes, merge_alike, success_outcomes};
+use density::tries::{TryOutcomes, merge_alike};
 
 /// `learned` with the operators that set up each bounded skill of `regions` (module docs);
 /// `regions[j]` is skill j's run region, in the units of the model's states.
@@ -123,28 +123,19 @@ fn pair_operators(
         .iter()
         .map(|t| t.executed && region.contains(&t.after))
         .collect();
+    let read = TryOutcomes {
+        tries: &tries,
+        hit: &hit,
+        changes: &changes,
+        index,
+        symbols: thinned,
+    };
     let mut found = Vec::new();
     for (situation, reached) in
         situation_boxes(&tries, &hit, &reads, index, &skill.parameters, params)?
     {
-        let mut outcomes = success_outcomes(
-            &tries,
-            &hit,
-            &reached.rows,
-            &changes,
-            index,
-            thinned,
-            reached.probability,
-        );
-        outcomes.extend(failure_outcomes(
-            &tries,
-            &hit,
-            &reached.rows,
-            &changes,
-            index,
-            thinned,
-            1.0 - reached.probability,
-        ));
+        let mut outcomes = read.successes(&reached.rows, reached.probability);
+        outcomes.extend(read.failures(&reached.rows, 1.0 - reached.probability));
         let outcomes = merge_alike(outcomes);
         if outcomes.is_empty() {
             continue;
