@@ -27,6 +27,16 @@ pub struct Run {
     pub final_state: State,
 }
 
+impl Run {
+    fn ended(state: State, thetas: Vec<Vec<f64>>, goal: &(dyn Fn(&State) -> bool + Sync)) -> Self {
+        Run {
+            success: goal(&state),
+            thetas,
+            final_state: state,
+        }
+    }
+}
+
 /// Where runs start.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Start {
@@ -62,15 +72,22 @@ pub fn run_open_loop<E: Environment>(
     let mut state = begin(env, start, &mut r)?;
     let mut thetas = Vec::new();
     for step in &plan.steps {
-        let theta = step.theta_range.sample(&mut r);
-        state = env.execute(step.skill, &theta, &mut r)?.next;
-        thetas.push(theta);
+        state = run_step(env, step, &mut thetas, &mut r)?;
     }
-    Ok(Run {
-        success: goal(&state),
-        thetas,
-        final_state: state,
-    })
+    Ok(Run::ended(state, thetas, goal))
+}
+
+/// Runs one plan step with θ drawn uniformly from its range, noting the θ; the state after.
+fn run_step<E: Environment>(
+    env: &mut E,
+    step: &pamdp_core::PlanStep,
+    thetas: &mut Vec<Vec<f64>>,
+    r: &mut dyn rand::Rng,
+) -> Result<State, Error> {
+    let theta = step.theta_range.sample(r);
+    let next = env.execute(step.skill, &theta, r)?.next;
+    thetas.push(theta);
+    Ok(next)
 }
 
 /// Runs the policy once: after each step, the state's symbols are read again and the planner
@@ -107,15 +124,9 @@ pub fn run_closed_loop<E: Environment>(
         let Some(step) = plan.steps.first() else {
             break;
         };
-        let theta = step.theta_range.sample(&mut r);
-        state = env.execute(step.skill, &theta, &mut r)?.next;
-        thetas.push(theta);
+        state = run_step(env, step, &mut thetas, &mut r)?;
     }
-    Ok(Run {
-        success: goal(&state),
-        thetas,
-        final_state: state,
-    })
+    Ok(Run::ended(state, thetas, goal))
 }
 
 /// The share of `runs` successful runs, each on its own clone of `env` and its own seed (run `i`
