@@ -8,12 +8,12 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use domains::coffee::{self, Coffee, CoffeeParams, CoffeeSkill};
-use pamdp_core::{Environment, Plan, State, rng};
+use pamdp_core::{Environment, State, rng};
 use parasym::pipeline::execute::Start;
 use parasym::pipeline::{Pipeline, Predicate};
 use serde_json::{Value, json};
 
-use super::runner::{self, Learnt, Measured, Planned, Runs};
+use super::runner::{self, Learnt, Outcome, Runs};
 use super::{Options, write};
 
 /// The paper's plan, skill by skill.
@@ -44,75 +44,29 @@ fn reached(s: &State) -> bool {
     coffee::observed_goal(s).unwrap_or(false)
 }
 
-/// One seed of data collection, learned, planned and executed.
-struct Outcome {
-    /// The data, model and the one plan, from the task's start.
-    learnt: Learnt,
-    /// The plan's runs from sampled starts, when there is a plan.
-    measured: Option<Measured>,
+/// The skills of an outcome's plan, in order.
+fn plan_skills(o: &Outcome) -> Vec<CoffeeSkill> {
+    o.plan().map_or_else(Vec::new, |p| {
+        p.steps
+            .iter()
+            .filter_map(|s| CoffeeSkill::ALL.get(s.skill.index()).copied())
+            .collect()
+    })
 }
 
-impl Outcome {
-    /// The plan from the task's start, or why there is none.
-    fn planned(&self) -> &Planned {
-        &self.learnt.plans[0]
-    }
+/// Whether an outcome's plan is the paper's.
+fn is_paper_plan(o: &Outcome) -> bool {
+    plan_skills(o) == PAPER_PLAN
+}
 
-    fn plan(&self) -> Option<&Plan> {
-        self.planned().plan()
-    }
-
-    /// The model's own predictions of the plan.
-    fn predicted(&self) -> Option<runner::Predicted> {
-        let (problem, plan) = self.planned().parts().ok()?;
-        Some(runner::predicted(&self.learnt.learned, problem, plan))
-    }
-
-    /// The model's probability that the plan as it is reaches the goal.
-    fn predicted_open(&self) -> Option<f64> {
-        self.predicted().map(|p| p.open)
-    }
-
-    /// Theorem 3's bound on the plan's θ choices.
-    fn bound(&self) -> Option<f64> {
-        self.predicted().map(|p| p.bound.total)
-    }
-
-    fn open_loop(&self) -> Option<f64> {
-        self.measured.as_ref().map(|m| m.open_loop)
-    }
-
-    fn closed_loop(&self) -> Option<f64> {
-        self.measured.as_ref().map(|m| m.closed_loop)
-    }
-
-    /// The open-loop prediction from the images, from the runs' sampled starts.
-    fn images_open(&self) -> Option<f64> {
-        self.measured.as_ref()?.images.as_ref().map(|p| p.success)
-    }
-
-    fn skills(&self) -> Vec<CoffeeSkill> {
-        self.plan().map_or_else(Vec::new, |p| {
-            p.steps
-                .iter()
-                .filter_map(|s| CoffeeSkill::ALL.get(s.skill.index()).copied())
-                .collect()
+/// Whether every parameterized step's θ range lies inside its skill's true window.
+fn ranges_inside(o: &Outcome, p: &CoffeeParams) -> bool {
+    o.plan().is_some_and(|plan| {
+        plan.steps.iter().all(|s| match window(p, s.skill.index()) {
+            Some([a, b]) => s.theta_range.lower()[0] >= a && s.theta_range.upper()[0] <= b,
+            None => true,
         })
-    }
-
-    fn is_paper_plan(&self) -> bool {
-        self.skills() == PAPER_PLAN
-    }
-
-    /// Whether every parameterized step's θ range lies inside its skill's true window.
-    fn ranges_inside(&self, p: &CoffeeParams) -> bool {
-        self.plan().is_some_and(|plan| {
-            plan.steps.iter().all(|s| match window(p, s.skill.index()) {
-                Some([a, b]) => s.theta_range.lower()[0] >= a && s.theta_range.upper()[0] <= b,
-                None => true,
-            })
-        })
-    }
+    })
 }
 
 /// One row of the robustness table, for its summary line.
@@ -320,8 +274,8 @@ impl Robustness {
             "| {seed} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             o.plan().map_or("no".into(), |p| p.steps.len().to_string()),
             plan_text(o),
-            yes(o.is_paper_plan()),
-            yes(o.ranges_inside(params)),
+            yes(is_paper_plan(o)),
+            yes(ranges_inside(o, params)),
             fmt_rate(o.images_open()),
             fmt_rate(o.predicted_open()),
             fmt_rate(closed),
@@ -334,8 +288,8 @@ impl Robustness {
             "seed": seed,
             "plan": plan_json(o),
             "error": o.planned().parts().err(),
-            "paper_plan": o.is_paper_plan(),
-            "ranges_inside_windows": o.ranges_inside(params),
+            "paper_plan": is_paper_plan(o),
+            "ranges_inside_windows": ranges_inside(o, params),
             "predicted_closed_loop": closed,
             "predicted_open_loop_symbolic": o.predicted_open(),
             "predicted_open_loop_from_images": o.images_open(),
@@ -352,8 +306,8 @@ impl Robustness {
         }));
         self.outcomes.push(SeedSummary {
             length: o.plan().map(|p| p.steps.len()),
-            paper_plan: o.is_paper_plan(),
-            inside: o.ranges_inside(params),
+            paper_plan: is_paper_plan(o),
+            inside: ranges_inside(o, params),
             reaches,
             predicted: o.predicted_open(),
             predicted_images: o.images_open(),
@@ -451,8 +405,8 @@ fn report(
         "windows": {"UnlockCabinet": params.unlock_window, "PickPlaceCup": params.pick_window},
         "plan": plan_json(main),
         "error": main.planned().parts().err(),
-        "paper_plan": main.is_paper_plan(),
-        "ranges_inside_windows": main.ranges_inside(params),
+        "paper_plan": is_paper_plan(main),
+        "ranges_inside_windows": ranges_inside(main, params),
         "predicted_closed_loop": main.plan().map(|p| p.success_probability.get()),
         "predicted_open_loop_symbolic": main.predicted_open(),
         "predicted_open_loop_from_images": main.images_open(),
@@ -489,7 +443,7 @@ fn report_head(opts: &Options, params: &CoffeeParams, trials: usize, main: &Outc
         u = params.unlock_window,
         p = params.pick_window,
         plan = plan_text(main),
-        inside = if main.ranges_inside(params) {
+        inside = if ranges_inside(main, params) {
             "yes"
         } else {
             "no"

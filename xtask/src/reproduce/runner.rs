@@ -125,6 +125,57 @@ pub struct Runs<'a, E> {
     pub seed: u64,
 }
 
+/// One experiment's result: the data's model with its plans, and the first plan's runs.
+pub struct Outcome {
+    /// The data, model and plans; the first plan is the one measured.
+    pub learnt: Learnt,
+    /// The plan's runs from sampled starts, when there is a plan.
+    pub measured: Option<Measured>,
+}
+
+impl Outcome {
+    /// The plan from the task's start, or why there is none.
+    pub fn planned(&self) -> &Planned {
+        &self.learnt.plans[0]
+    }
+
+    /// The plan, when there is one.
+    pub fn plan(&self) -> Option<&Plan> {
+        self.planned().plan()
+    }
+
+    /// The model's own predictions of the plan.
+    pub fn predicted(&self) -> Option<Predicted> {
+        let (problem, plan) = self.planned().parts().ok()?;
+        Some(predicted(&self.learnt.learned, problem, plan))
+    }
+
+    /// The model's probability that the plan as it is reaches the goal.
+    pub fn predicted_open(&self) -> Option<f64> {
+        self.predicted().map(|p| p.open)
+    }
+
+    /// Theorem 3's bound on the plan's θ choices.
+    pub fn bound(&self) -> Option<f64> {
+        self.predicted().map(|p| p.bound.total)
+    }
+
+    /// The share of open-loop runs that reached the goal.
+    pub fn open_loop(&self) -> Option<f64> {
+        self.measured.as_ref().map(|m| m.open_loop)
+    }
+
+    /// The share of closed-loop runs that reached the goal.
+    pub fn closed_loop(&self) -> Option<f64> {
+        self.measured.as_ref().map(|m| m.closed_loop)
+    }
+
+    /// The open-loop prediction from the images, from the runs' sampled starts.
+    pub fn images_open(&self) -> Option<f64> {
+        self.measured.as_ref()?.images.as_ref().map(|p| p.success)
+    }
+}
+
 /// What a plan was predicted and measured to do from one start.
 #[derive(Debug)]
 pub struct Measured {

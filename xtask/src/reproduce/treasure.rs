@@ -16,7 +16,7 @@ use parasym::pipeline::execute::Start;
 use parasym::pipeline::{Learned, Pipeline, Predicate};
 use serde_json::{Value, json};
 
-use super::runner::{self, Learnt, Measured, Planned, Runs};
+use super::runner::{self, Learnt, Outcome, Runs};
 use super::{Options, write};
 
 /// The sizes of the collection: (episodes, options per episode, simulated runs of the plan).
@@ -70,23 +70,6 @@ fn effect_counts(data: &Dataset) -> Value {
         "coin_picked_up": gold,
         "goal_reached": goal,
     })
-}
-
-/// What came of learning and planning: the model with its one plan, and the plan's runs.
-struct Outcome {
-    learnt: Learnt,
-    measured: Option<Measured>,
-}
-
-impl Outcome {
-    fn planned(&self) -> &Planned {
-        &self.learnt.plans[0]
-    }
-
-    fn predicted(&self) -> Option<runner::Predicted> {
-        let (problem, plan) = self.planned().parts().ok()?;
-        Some(runner::predicted(&self.learnt.learned, problem, plan))
-    }
 }
 
 /// The model and plan from `data`: the settings `parasym learn` uses on a dataset of one's own
