@@ -13,7 +13,7 @@ pub enum DensityError {
         what: String,
     },
     /// A value in the data is NaN or infinite.
-    #[error("{what}: non-finite value {value} at row {row}, column {column}")]
+    #[error("{what}: row {row}, column {column}: non-finite value {value}")]
     NonFinite {
         /// Which input.
         what: String,
@@ -35,7 +35,7 @@ pub enum DensityError {
         got: usize,
     },
     /// Too few samples for the operation.
-    #[error("{what}: needs at least {needed} sample(s), got {got}")]
+    #[error("{what}: {got} sample(s), at least {needed} needed")]
     TooFewSamples {
         /// What needs them.
         what: String,

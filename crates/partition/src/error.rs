@@ -16,7 +16,7 @@ pub enum PartitionError {
         reason: String,
     },
     /// There are no rows to work on.
-    #[error("{what}: no samples")]
+    #[error("{what} is empty")]
     Empty {
         /// What was empty (a data matrix, a skill's data).
         what: String,
