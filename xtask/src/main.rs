@@ -8,6 +8,9 @@
 //! - `cargo xtask golden [--bless]`: check the golden outputs under `fixtures/golden/` against
 //!   what the code makes now, or regenerate them.
 //! - `cargo xtask bench [NAME]`: list the benchmarks, or run one.
+//! - `cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000]
+//!   [--runs 100] [--target 0.95] [--grid 500,1000,...]`: exploration (the `explore` crate)
+//!   beside random collection at equal budgets on the chain worlds.
 
 use std::process::Command;
 
@@ -84,6 +87,7 @@ const BENCHES: &[(&str, &str, &str, &str)] = &[
 ];
 
 mod bench_planner;
+mod explore;
 mod golden;
 mod reproduce;
 mod scale;
@@ -112,6 +116,7 @@ fn run() -> Result<()> {
         Some("reproduce") => reproduce::run(&args[1..]),
         Some("golden") => golden::run(&args[1..]),
         Some("scale") => scale::run(&args[1..]),
+        Some("explore") => explore::run(&args[1..]),
         Some("bench") => bench(args.get(1).map(String::as_str)),
         _ => {
             eprintln!(
@@ -121,6 +126,9 @@ fn run() -> Result<()> {
                 "       cargo xtask scale catapult [--shots 10000,100000,1000000] [--seed N] [--preset P] [--runs 200]"
             );
             eprintln!("       cargo xtask golden [--bless]");
+            eprintln!(
+                "       cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000] [--runs 100]"
+            );
             eprintln!("       cargo xtask bench [NAME]");
             Ok(())
         }

@@ -1,0 +1,325 @@
+//! `cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000]
+//! [--runs 100] [--target 0.95] [--grid 500,1000,2000,4000,8000,16000,20000]`: exploration
+//! beside random collection at equal budgets, on the chain worlds.
+//!
+//! For each world (each seed, plain and with `sensors`) it runs the `explore` crate's loop with
+//! its default schedule, `parasym learn`'s defaults ([`Preset::Auto`], seed 0) and the world's
+//! episode length, until the goal's measured success (`--runs` open-loop runs of the plan)
+//! reaches `--target` or `--budget` transitions are spent; the transitions it needed count
+//! every executed transition, its measuring runs included. Random collection collects the
+//! world's dataset ([`ChainEnv::collect_params`]) at each size of `--grid` in turn, learns with
+//! the same pipeline, plans with [`parasym::pipeline::Pipeline::plan_goal`] and measures the plan
+//! with the same number of open-loop runs ([`success_rate`], its runs not counted); it needs the
+//! first size whose plan measures at least the target.
+//!
+//! It writes `target/explore/chain/report.md` (the per-world table and the medians) and
+//! `report.json` (with every exploration round) after each world.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use domains::chain::{ChainEnv, ChainWorld};
+use explore::{Control, ExploreParams, Goal, RoundReport, StopReason};
+use pamdp_core::State;
+use parasym::pipeline::execute::{Start, run_open_loop, success_rate};
+use parasym::pipeline::{Overrides, Pipeline, Predicate, Preset};
+use serde::Serialize;
+
+use crate::reproduce::{write, write_json};
+
+/// The options of `cargo xtask explore chain`.
+#[derive(Debug, Clone, PartialEq)]
+struct Options {
+    seeds: Vec<u64>,
+    families: Vec<bool>,
+    budget: usize,
+    runs: usize,
+    target: f64,
+    grid: Vec<usize>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            seeds: (1..=10).collect(),
+            families: vec![false, true],
+            budget: 20_000,
+            runs: 100,
+            target: 0.95,
+            grid: vec![500, 1_000, 2_000, 4_000, 8_000, 16_000, 20_000],
+        }
+    }
+}
+
+fn parse(args: &[String]) -> Result<Options> {
+    let mut o = Options::default();
+    let mut it = args.iter();
+    while let Some(flag) = it.next() {
+        let mut value = || it.next().with_context(|| format!("{flag} needs a value"));
+        match flag.as_str() {
+            "--seeds" => {
+                let v = value()?;
+                o.seeds = match v.split_once('-') {
+                    Some((a, b)) => (a.parse()?..=b.parse()?).collect(),
+                    None => v.split(',').map(str::parse).collect::<Result<_, _>>()?,
+                };
+            }
+            "--family" => {
+                o.families = match value()?.as_str() {
+                    "both" => vec![false, true],
+                    "plain" => vec![false],
+                    "sensors" => vec![true],
+                    f => bail!("--family {f}: say both, plain or sensors"),
+                }
+            }
+            "--budget" => o.budget = value()?.parse()?,
+            "--runs" => o.runs = value()?.parse()?,
+            "--target" => o.target = value()?.parse()?,
+            "--grid" => {
+                o.grid = value()?
+                    .split(',')
+                    .map(str::parse)
+                    .collect::<Result<_, _>>()?
+            }
+            f => bail!("unknown option {f}"),
+        }
+    }
+    if o.seeds.is_empty() || o.grid.is_empty() || o.runs == 0 {
+        bail!("--seeds, --grid and --runs need at least one value");
+    }
+    Ok(o)
+}
+
+/// One world's result.
+#[derive(Debug, Clone, Serialize)]
+struct Row {
+    seed: u64,
+    sensors: bool,
+    /// Transitions exploration needed, `None` if it did not reach the target.
+    explore: Option<usize>,
+    explore_stop: String,
+    explore_final_measured: Option<f64>,
+    explore_seconds: f64,
+    /// The first grid size at which random collection reached the target.
+    random: Option<usize>,
+    /// Measured success at each grid size tried (`None`: no plan).
+    random_measured: Vec<(usize, Option<f64>)>,
+    random_seconds: f64,
+    rounds: Vec<RoundReport>,
+}
+
+/// Runs `cargo xtask explore <domain> ...`.
+pub fn run(args: &[String]) -> Result<()> {
+    match args.first().map(String::as_str) {
+        Some("chain") => chain(&parse(&args[1..])?),
+        Some(d) => bail!("explore {d}: only `chain` is built so far"),
+        None => bail!("usage: cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000] [--runs 100] [--target 0.95] [--grid 500,1000,...]"),
+    }
+}
+
+fn pipeline() -> Result<Pipeline> {
+    Ok(Preset::Auto
+        .builder(&Overrides::default())?
+        .seed(0)
+        .build()?)
+}
+
+fn chain(o: &Options) -> Result<()> {
+    let out = PathBuf::from("target/explore/chain");
+    std::fs::create_dir_all(&out)?;
+    let pipe = pipeline()?;
+    let mut rows = Vec::new();
+    for &sensors in &o.families {
+        for &seed in &o.seeds {
+            let row = world(o, &pipe, seed, sensors)?;
+            println!(
+                "seed {seed:>3} {:<7} explore {:>6} ({}, {:.0} s)  random {:>6} {:?} ({:.0} s)",
+                if sensors { "sensors" } else { "plain" },
+                row.explore.map_or("-".into(), |n| n.to_string()),
+                row.explore_stop,
+                row.explore_seconds,
+                row.random.map_or("-".into(), |n| n.to_string()),
+                row.random_measured,
+                row.random_seconds,
+            );
+            rows.push(row);
+            write(&out.join("report.md"), &report(o, &rows))?;
+            write_json(
+                &out.join("report.json"),
+                &serde_json::json!({"options": format!("{o:?}"), "worlds": rows}),
+            )?;
+        }
+    }
+    print!("{}", report(o, &rows));
+    Ok(())
+}
+
+fn world(o: &Options, pipe: &Pipeline, seed: u64, sensors: bool) -> Result<Row> {
+    let w = ChainWorld::new(seed, sensors);
+    let env = ChainEnv::new(w.clone())?;
+    let goal: Vec<Predicate> = w
+        .goal_predicates()
+        .iter()
+        .map(|p| Predicate::parse(p))
+        .collect::<Result<_, _>>()?;
+    let reached = |s: &State| w.goal_reached(s).unwrap_or(false);
+
+    let t = Instant::now();
+    let params = ExploreParams {
+        budget: o.budget,
+        target: o.target,
+        measure_runs: o.runs,
+        max_steps_per_episode: env.collect_params(1).max_steps_per_episode,
+        seed,
+        ..ExploreParams::default()
+    }
+    .check()?;
+    let run = params.run(
+        &env,
+        pipe,
+        Goal {
+            predicates: &goal,
+            reached: &reached,
+        },
+        |_| Control::Continue,
+    )?;
+    let explore_seconds = t.elapsed().as_secs_f64();
+    let last = run.rounds.last();
+
+    let t = Instant::now();
+    let mut random = None;
+    let mut random_measured = Vec::new();
+    for &n in &o.grid {
+        let data = pamdp_core::collect(&env, &env.collect_params(n), &|_| {})?;
+        let measured = match pipe.learn(&data) {
+            Ok(learned) => match pipe.plan_goal(&learned, &goal, None) {
+                Ok(gp) => {
+                    let (rate, _) = success_rate(&env, o.runs, 1, &|e, s| {
+                        run_open_loop(e, &Start::Reset, &gp.plan, &reached, s)
+                    })?;
+                    Some(rate)
+                }
+                Err(_) => None,
+            },
+            Err(_) => None,
+        };
+        random_measured.push((n, measured));
+        if measured.is_some_and(|m| m >= o.target) {
+            random = Some(n);
+            break;
+        }
+    }
+    Ok(Row {
+        seed,
+        sensors,
+        explore: (run.stop == StopReason::TargetReached).then(|| run.dataset.len()),
+        explore_stop: format!("{:?}", run.stop),
+        explore_final_measured: last.and_then(|r| r.measured_success),
+        explore_seconds,
+        random,
+        random_measured,
+        random_seconds: t.elapsed().as_secs_f64(),
+        rounds: run.rounds,
+    })
+}
+
+/// The median of the values, those not reached counted as above every reached one (`None`
+/// when the median itself is not reached).
+fn median(values: &[Option<usize>]) -> Option<f64> {
+    let mut v: Vec<f64> = values
+        .iter()
+        .map(|x| x.map_or(f64::INFINITY, |n| n as f64))
+        .collect();
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return None;
+    }
+    let m = if v.len() % 2 == 1 {
+        v[v.len() / 2]
+    } else {
+        (v[v.len() / 2 - 1] + v[v.len() / 2]) / 2.0
+    };
+    m.is_finite().then_some(m)
+}
+
+fn report(o: &Options, rows: &[Row]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# Exploration beside random collection, chain worlds\n\n\
+         Transitions needed to reach a measured success ≥ {} ({} open-loop runs), budget {}; \
+         random collection on the grid {:?} (`-`: not reached).\n",
+        o.target, o.runs, o.budget, o.grid
+    );
+    let _ = writeln!(
+        s,
+        "| seed | family | explore | rounds | random | random measured (size: success) |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    let cell = |x: Option<usize>| x.map_or("-".to_string(), |n| n.to_string());
+    for r in rows {
+        let measured: Vec<String> = r
+            .random_measured
+            .iter()
+            .map(|(n, m)| format!("{n}: {}", m.map_or("no plan".into(), |m| format!("{m:.2}"))))
+            .collect();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} |",
+            r.seed,
+            if r.sensors { "sensors" } else { "plain" },
+            cell(r.explore),
+            r.rounds.len(),
+            cell(r.random),
+            measured.join(", ")
+        );
+    }
+    let _ = writeln!(s);
+    for sensors in [false, true] {
+        let fam: Vec<&Row> = rows.iter().filter(|r| r.sensors == sensors).collect();
+        if fam.is_empty() {
+            continue;
+        }
+        let e: Vec<Option<usize>> = fam.iter().map(|r| r.explore).collect();
+        let r: Vec<Option<usize>> = fam.iter().map(|r| r.random).collect();
+        let show = |m: Option<f64>| m.map_or("not reached".to_string(), |m| format!("{m:.0}"));
+        let _ = writeln!(
+            s,
+            "{}: {} worlds; median explore {}, median random {}; reached: explore {}, random {}",
+            if sensors { "sensors" } else { "plain" },
+            fam.len(),
+            show(median(&e)),
+            show(median(&r)),
+            e.iter().flatten().count(),
+            r.iter().flatten().count(),
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    #[test]
+    fn options_read_ranges_lists_and_families() {
+        let args: Vec<String> = ["--seeds", "3-5", "--family", "plain", "--grid", "100,200"]
+            .map(String::from)
+            .into();
+        let o = parse(&args).unwrap();
+        assert_eq!(o.seeds, [3, 4, 5]);
+        assert_eq!(o.families, [false]);
+        assert_eq!(o.grid, [100, 200]);
+        assert!(parse(&["--bogus".to_string()]).is_err());
+    }
+
+    #[test]
+    fn the_median_counts_worlds_not_reached_as_above_all() {
+        assert_eq!(median(&[Some(1), Some(3), None]), Some(3.0));
+        assert_eq!(median(&[Some(1), None, None]), None);
+        assert_eq!(median(&[Some(1), Some(3)]), Some(2.0));
+    }
+}
