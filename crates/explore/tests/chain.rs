@@ -242,6 +242,27 @@ fn bad_settings_are_refused_by_name() {
             },
         ),
         (
+            "frontier_share",
+            ExploreParams {
+                frontier_share: 1.5,
+                ..base.clone()
+            },
+        ),
+        (
+            "frontier",
+            ExploreParams {
+                frontier: 0,
+                ..base.clone()
+            },
+        ),
+        (
+            "widen",
+            ExploreParams {
+                widen: f64::NAN,
+                ..base.clone()
+            },
+        ),
+        (
             "widen",
             ExploreParams {
                 widen: -1.0,
