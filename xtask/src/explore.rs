@@ -115,7 +115,9 @@ pub fn run(args: &[String]) -> Result<()> {
     match args.first().map(String::as_str) {
         Some("chain") => chain(&parse(&args[1..])?),
         Some(d) => bail!("explore {d}: only `chain` is built so far"),
-        None => bail!("usage: cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000] [--runs 100] [--target 0.95] [--grid 500,1000,...]"),
+        None => bail!(
+            "usage: cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000] [--runs 100] [--target 0.95] [--grid 500,1000,...]"
+        ),
     }
 }
 
