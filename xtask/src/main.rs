@@ -127,7 +127,7 @@ fn run() -> Result<()> {
             );
             eprintln!("       cargo xtask golden [--bless]");
             eprintln!(
-                "       cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000] [--runs 100]"
+                "       cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000] [--runs 100] [--target 0.95] [--grid 500,1000,...]"
             );
             eprintln!("       cargo xtask bench [NAME]");
             Ok(())
