@@ -145,10 +145,15 @@ fn a_resumed_run_ends_with_the_same_dataset_file_as_an_uninterrupted_one() -> Te
     assert_eq!(rest.stop, StopReason::BudgetSpent);
     assert_eq!(std::fs::read(&whole)?, std::fs::read(&cut)?);
     assert_eq!(rest.dataset, one.dataset);
+    // Every round's report agrees but for the seconds it took.
     let rounds = |e: &Exploration| -> Vec<_> {
         e.rounds
             .iter()
-            .map(|r| (r.round, r.transitions, r.symbols, r.measured_success))
+            .map(|r| explore::RoundReport {
+                learn_seconds: 0.0,
+                plan_seconds: 0.0,
+                ..r.clone()
+            })
             .collect()
     };
     assert_eq!(rounds(&rest), rounds(&one));
