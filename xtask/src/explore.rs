@@ -1,6 +1,7 @@
 //! `cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000]
-//! [--runs 100] [--target 0.95] [--grid 500,1000,2000,4000,8000,16000,20000]`: exploration
-//! beside random collection at equal budgets, on the chain worlds.
+//! [--runs 100] [--target 0.95] [--grid 500,1000,2000,4000,8000,16000,20000]
+//! [--random-share S]`: exploration beside random collection at equal budgets, on the chain
+//! worlds.
 //!
 //! For each world (each seed, plain and with `sensors`) it runs the `explore` crate's loop with
 //! its default schedule, `parasym learn`'s defaults ([`Preset::Auto`], seed 0) and the world's
@@ -10,7 +11,9 @@
 //! world's dataset ([`ChainEnv::collect_params`]) at each size of `--grid` in turn, learns with
 //! the same pipeline, plans with [`parasym::pipeline::Pipeline::plan_goal`] and measures the plan
 //! with the same number of open-loop runs ([`success_rate`], its runs not counted); it needs the
-//! first size whose plan measures at least the target.
+//! first size whose plan measures at least the target. `--random-share` sets the loop's
+//! `random_share` (default 0.25); `--random-share 1` keeps the loop's schedule and measuring
+//! runs but collects no probes, which isolates what the probes add.
 //!
 //! It writes `target/explore/chain/report.md` (the per-world table and the medians) and
 //! `report.json` (with every exploration round) after each world.
@@ -38,6 +41,8 @@ struct Options {
     runs: usize,
     target: f64,
     grid: Vec<usize>,
+    /// The loop's `random_share`; `None`: the `explore` default.
+    random_share: Option<f64>,
 }
 
 impl Default for Options {
@@ -49,6 +54,7 @@ impl Default for Options {
             runs: 100,
             target: 0.95,
             grid: vec![500, 1_000, 2_000, 4_000, 8_000, 16_000, 20_000],
+            random_share: None,
         }
     }
 }
@@ -77,6 +83,7 @@ fn parse(args: &[String]) -> Result<Options> {
             "--budget" => o.budget = value()?.parse()?,
             "--runs" => o.runs = value()?.parse()?,
             "--target" => o.target = value()?.parse()?,
+            "--random-share" => o.random_share = Some(value()?.parse()?),
             "--grid" => {
                 o.grid = value()?
                     .split(',')
@@ -116,7 +123,7 @@ pub fn run(args: &[String]) -> Result<()> {
         Some("chain") => chain(&parse(&args[1..])?),
         Some(d) => bail!("explore {d}: only `chain` is built so far"),
         None => bail!(
-            "usage: cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000] [--runs 100] [--target 0.95] [--grid 500,1000,...]"
+            "usage: cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000] [--runs 100] [--target 0.95] [--grid 500,1000,...] [--random-share 0.25]"
         ),
     }
 }
@@ -175,6 +182,9 @@ fn world(o: &Options, pipe: &Pipeline, seed: u64, sensors: bool) -> Result<Row> 
         measure_runs: o.runs,
         max_steps_per_episode: env.collect_params(1).max_steps_per_episode,
         seed,
+        random_share: o
+            .random_share
+            .unwrap_or(ExploreParams::default().random_share),
         ..ExploreParams::default()
     }
     .check()?;
@@ -252,8 +262,13 @@ fn report(o: &Options, rows: &[Row]) -> String {
         s,
         "# Exploration beside random collection, chain worlds\n\n\
          Transitions needed to reach a measured success ≥ {} ({} open-loop runs), budget {}; \
-         random collection on the grid {:?} (`-`: not reached).\n",
-        o.target, o.runs, o.budget, o.grid
+         random collection on the grid {:?} (`-`: not reached); exploration's random share {}.\n",
+        o.target,
+        o.runs,
+        o.budget,
+        o.grid,
+        o.random_share
+            .unwrap_or(ExploreParams::default().random_share)
     );
     let _ = writeln!(
         s,
@@ -315,6 +330,10 @@ mod tests {
         assert_eq!(o.seeds, [3, 4, 5]);
         assert_eq!(o.families, [false]);
         assert_eq!(o.grid, [100, 200]);
+        assert_eq!(o.random_share, None);
+        let o = parse(&["--random-share".to_string(), "1".to_string()]).unwrap();
+        assert_eq!(o.random_share, Some(1.0));
+        assert!(parse(&["--random-share".to_string(), "x".to_string()]).is_err());
         assert!(parse(&["--bogus".to_string()]).is_err());
     }
 
