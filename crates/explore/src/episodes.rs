@@ -5,8 +5,11 @@
 use std::collections::HashMap;
 
 use pamdp_core::{Environment, Plan, SkillId, State, SymbolId, ThetaRange, Transition, rng};
+use parasym::pipeline::execute::{Start, run_open_loop_recorded};
 use rand::{Rng, RngExt};
 use rayon::prelude::*;
+
+use crate::ExploreError;
 
 /// An episode's transitions and whether its final state reached the goal.
 pub(crate) struct Episode {
@@ -39,26 +42,23 @@ fn step<E: Environment>(
     Ok(())
 }
 
-/// One open-loop run of `plan` from a reset, drawing as
-/// [`parasym::pipeline::execute::run_open_loop`] draws (each step's θ uniform in its range,
-/// paper §IV-B3), so its success is the one `success_rate` measures with the same seed; its
-/// transitions are kept.
+/// One open-loop run of `plan` from a reset, its transitions kept: the run
+/// [`parasym::pipeline::execute::run_open_loop`] makes with the same seed (each step's θ
+/// uniform in its range, paper §IV-B3), so its success is the one `success_rate` measures.
 pub(crate) fn measure_run<E: Environment>(
     env: &mut E,
     plan: &Plan,
     reached: &(dyn Fn(&State) -> bool + Sync),
     seed: u64,
-) -> pamdp_core::Result<Episode> {
-    let mut r = rng::rng(seed);
-    let mut state = env.reset(&mut r);
-    let mut steps = Vec::with_capacity(plan.steps.len());
-    for s in &plan.steps {
-        let theta = s.theta_range.sample(&mut r);
-        step(env, &mut state, &mut steps, s.skill, theta, &mut r)?;
-    }
+) -> Result<Episode, ExploreError> {
+    let (run, transitions) = run_open_loop_recorded(env, &Start::Reset, plan, reached, seed)
+        .map_err(|e| match e {
+            parasym::pipeline::Error::Core(e) => ExploreError::Environment(e),
+            other => ExploreError::Pipeline(other),
+        })?;
     Ok(Episode {
-        success: reached(&state),
-        transitions: steps,
+        success: run.success,
+        transitions,
     })
 }
 

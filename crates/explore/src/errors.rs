@@ -49,6 +49,9 @@ pub enum ExploreError {
     /// file keeps the data of the rounds before.
     #[error("the environment: {0}")]
     Environment(#[source] pamdp_core::Error),
+    /// Running a plan failed for a reason other than the environment's.
+    #[error("running the plan: {0}")]
+    Pipeline(#[source] parasym::pipeline::Error),
 }
 
 impl ExploreError {

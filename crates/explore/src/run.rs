@@ -180,8 +180,7 @@ impl Explore {
                             task_seed(task_seed(seed, 0), i as u64),
                         )
                     })
-                    .collect::<pamdp_core::Result<_>>()
-                    .map_err(ExploreError::Environment)?;
+                    .collect::<Result<_, ExploreError>>()?;
                 let ok = runs.iter().filter(|e| e.success).count();
                 report.measured_success = Some(ok as f64 / p.measure_runs as f64);
                 report.measured_transitions = runs.iter().map(|e| e.transitions.len()).sum();

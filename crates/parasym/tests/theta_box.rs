@@ -7,7 +7,7 @@ use pamdp_core::{
     Environment, Error, ParameterSpace, Result, Skill, SkillId, State, StateSpace, Step,
 };
 use parasym::pipeline::Predicate;
-use parasym::pipeline::execute::{Start, run_open_loop, success_rate};
+use parasym::pipeline::execute::{Start, run_open_loop, run_open_loop_recorded, success_rate};
 use rand::{Rng, RngExt};
 
 /// The true window of `fire` with two parameters: a standing target falls only for θ in this
@@ -164,6 +164,19 @@ fn plans_inside_the_window(window: &[(f64, f64)], transitions: usize, seed: u64)
     })
     .unwrap();
     assert!(open >= 0.95, "open-loop success {open}");
+    // The recorded run is the same run; its transitions are the steps it took, numbered in order.
+    for seed in 0..5 {
+        let run = run_open_loop(&mut env.clone(), &Start::Reset, &plan, &is_goal, seed).unwrap();
+        let (same, steps) =
+            run_open_loop_recorded(&mut env.clone(), &Start::Reset, &plan, &is_goal, seed).unwrap();
+        assert_eq!(same, run);
+        assert_eq!(steps.len(), plan.steps.len());
+        for (k, (t, p)) in steps.iter().zip(&plan.steps).enumerate() {
+            assert_eq!((t.episode, t.step, t.skill), (0, k as u32, p.skill));
+            assert_eq!(t.theta, run.thetas[k]);
+        }
+        assert_eq!(steps.last().unwrap().after, run.final_state);
+    }
     // The prediction holds within max(0.05, Theorem 3's bound), the bound carrying √d.
     let predicted = learned
         .model

@@ -3,7 +3,7 @@
 //! the skills run in an [`Environment`]. Open loop runs the fixed plan; closed loop re-reads the
 //! state's symbols after each step and follows the planner's choice from there.
 
-use pamdp_core::{Environment, Plan, State, SymbolId, rng};
+use pamdp_core::{Environment, Plan, State, SymbolId, Transition, rng};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -68,26 +68,70 @@ pub fn run_open_loop<E: Environment>(
     goal: &(dyn Fn(&State) -> bool + Sync),
     seed: u64,
 ) -> Result<Run, Error> {
+    open_loop(env, start, plan, goal, seed, None)
+}
+
+/// [`run_open_loop`] that also returns the run's transitions (episode 0, steps numbered from
+/// 0), for a caller that keeps the run as data: the same seed draws the same θ and gives the
+/// same run.
+///
+/// # Errors
+/// The environment's errors.
+pub fn run_open_loop_recorded<E: Environment>(
+    env: &mut E,
+    start: &Start,
+    plan: &Plan,
+    goal: &(dyn Fn(&State) -> bool + Sync),
+    seed: u64,
+) -> Result<(Run, Vec<Transition>), Error> {
+    let mut steps = Vec::with_capacity(plan.steps.len());
+    let run = open_loop(env, start, plan, goal, seed, Some(&mut steps))?;
+    Ok((run, steps))
+}
+
+fn open_loop<E: Environment>(
+    env: &mut E,
+    start: &Start,
+    plan: &Plan,
+    goal: &(dyn Fn(&State) -> bool + Sync),
+    seed: u64,
+    mut record: Option<&mut Vec<Transition>>,
+) -> Result<Run, Error> {
     let mut r = rng::rng(seed);
     let mut state = begin(env, start, &mut r)?;
     let mut thetas = Vec::new();
     for step in &plan.steps {
-        state = run_step(env, step, &mut thetas, &mut r)?;
+        state = run_step(env, state, step, &mut thetas, record.as_deref_mut(), &mut r)?;
     }
     Ok(Run::ended(state, thetas, goal))
 }
 
-/// Runs one plan step with θ drawn uniformly from its range, noting the θ; the state after.
+/// Runs one plan step from `state` with θ drawn uniformly from its range, noting the θ (and,
+/// with `record`, the transition); the state after.
 fn run_step<E: Environment>(
     env: &mut E,
+    state: State,
     step: &pamdp_core::PlanStep,
     thetas: &mut Vec<Vec<f64>>,
+    record: Option<&mut Vec<Transition>>,
     r: &mut dyn rand::Rng,
 ) -> Result<State, Error> {
     let theta = step.theta_range.sample(r);
-    let next = env.execute(step.skill, &theta, r)?.next;
+    let result = env.execute(step.skill, &theta, r)?;
+    if let Some(steps) = record {
+        steps.push(Transition {
+            episode: 0,
+            step: steps.len() as u32,
+            skill: step.skill,
+            theta: theta.clone(),
+            before: state,
+            after: result.next.clone(),
+            reward: result.reward,
+            executed: result.executed,
+        });
+    }
     thetas.push(theta);
-    Ok(next)
+    Ok(result.next)
 }
 
 /// Runs the policy once: after each step, the state's symbols are read again and the planner
@@ -124,7 +168,7 @@ pub fn run_closed_loop<E: Environment>(
         let Some(step) = plan.steps.first() else {
             break;
         };
-        state = run_step(env, step, &mut thetas, &mut r)?;
+        state = run_step(env, state, step, &mut thetas, None, &mut r)?;
     }
     Ok(Run::ended(state, thetas, goal))
 }
