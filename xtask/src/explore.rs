@@ -1,6 +1,6 @@
 //! `cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000]
 //! [--runs 100] [--target 0.95] [--grid 500,1000,2000,4000,8000,16000,20000]
-//! [--random-share S]`: exploration beside random collection at equal budgets, on the chain
+//! [--random-share S] [--initial N] [--round N] [--growth G]`: exploration beside random collection at equal budgets, on the chain
 //! worlds.
 //!
 //! For each world (each seed, plain and with `sensors`) it runs the `explore` crate's loop with
@@ -13,7 +13,9 @@
 //! with the same number of open-loop runs ([`success_rate`], its runs not counted); it needs the
 //! first size whose plan measures at least the target. `--random-share` sets the loop's
 //! `random_share` (default 0.25); `--random-share 1` keeps the loop's schedule and measuring
-//! runs but collects no probes, which isolates what the probes add.
+//! runs but collects no probes, which isolates what the probes add. `--initial`, `--round` and
+//! `--growth` set the schedule (`initial_transitions`, `round_transitions`, `growth`; defaults
+//! 1,000, 1,000 and 1.5).
 //!
 //! It writes `target/explore/chain/report.md` (the per-world table and the medians) and
 //! `report.json` (with every exploration round) after each world.
@@ -41,8 +43,9 @@ struct Options {
     runs: usize,
     target: f64,
     grid: Vec<usize>,
-    /// The loop's `random_share`; `None`: the `explore` default.
-    random_share: Option<f64>,
+    /// The loop's schedule and shares (`random_share`, `initial_transitions`,
+    /// `round_transitions`, `growth`); the other fields are set per world.
+    base: ExploreParams,
 }
 
 impl Default for Options {
@@ -54,7 +57,7 @@ impl Default for Options {
             runs: 100,
             target: 0.95,
             grid: vec![500, 1_000, 2_000, 4_000, 8_000, 16_000, 20_000],
-            random_share: None,
+            base: ExploreParams::default(),
         }
     }
 }
@@ -83,7 +86,10 @@ fn parse(args: &[String]) -> Result<Options> {
             "--budget" => o.budget = value()?.parse()?,
             "--runs" => o.runs = value()?.parse()?,
             "--target" => o.target = value()?.parse()?,
-            "--random-share" => o.random_share = Some(value()?.parse()?),
+            "--random-share" => o.base.random_share = value()?.parse()?,
+            "--initial" => o.base.initial_transitions = value()?.parse()?,
+            "--round" => o.base.round_transitions = value()?.parse()?,
+            "--growth" => o.base.growth = value()?.parse()?,
             "--grid" => {
                 o.grid = value()?
                     .split(',')
@@ -123,7 +129,7 @@ pub fn run(args: &[String]) -> Result<()> {
         Some("chain") => chain(&parse(&args[1..])?),
         Some(d) => bail!("explore {d}: only `chain` is built so far"),
         None => bail!(
-            "usage: cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000] [--runs 100] [--target 0.95] [--grid 500,1000,...] [--random-share 0.25]"
+            "usage: cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000] [--runs 100] [--target 0.95] [--grid 500,1000,...] [--random-share 0.25] [--initial 1000] [--round 1000] [--growth 1.5]"
         ),
     }
 }
@@ -182,10 +188,7 @@ fn world(o: &Options, pipe: &Pipeline, seed: u64, sensors: bool) -> Result<Row> 
         measure_runs: o.runs,
         max_steps_per_episode: env.collect_params(1).max_steps_per_episode,
         seed,
-        random_share: o
-            .random_share
-            .unwrap_or(ExploreParams::default().random_share),
-        ..ExploreParams::default()
+        ..o.base.clone()
     }
     .check()?;
     let run = params.run(
@@ -262,13 +265,16 @@ fn report(o: &Options, rows: &[Row]) -> String {
         s,
         "# Exploration beside random collection, chain worlds\n\n\
          Transitions needed to reach a measured success ≥ {} ({} open-loop runs), budget {}; \
-         random collection on the grid {:?} (`-`: not reached); exploration's random share {}.\n",
+         random collection on the grid {:?} (`-`: not reached); exploration's random share {}, \
+         {} random transitions first, then rounds of {} growing × {}.\n",
         o.target,
         o.runs,
         o.budget,
         o.grid,
-        o.random_share
-            .unwrap_or(ExploreParams::default().random_share)
+        o.base.random_share,
+        o.base.initial_transitions,
+        o.base.round_transitions,
+        o.base.growth,
     );
     let _ = writeln!(
         s,
@@ -330,9 +336,18 @@ mod tests {
         assert_eq!(o.seeds, [3, 4, 5]);
         assert_eq!(o.families, [false]);
         assert_eq!(o.grid, [100, 200]);
-        assert_eq!(o.random_share, None);
+        assert_eq!(o.base, ExploreParams::default());
         let o = parse(&["--random-share".to_string(), "1".to_string()]).unwrap();
-        assert_eq!(o.random_share, Some(1.0));
+        assert_eq!(o.base.random_share, 1.0);
+        let args: Vec<String> = ["--initial", "250", "--round", "300", "--growth", "2"]
+            .map(String::from)
+            .into();
+        let o = parse(&args).unwrap();
+        let b = &o.base;
+        assert_eq!(
+            (b.initial_transitions, b.round_transitions, b.growth),
+            (250, 300, 2.0)
+        );
         assert!(parse(&["--random-share".to_string(), "x".to_string()]).is_err());
         assert!(parse(&["--bogus".to_string()]).is_err());
     }

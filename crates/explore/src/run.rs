@@ -34,6 +34,10 @@ pub struct RoundReport {
     pub predicted_success: Option<f64>,
     /// The share of the measuring runs that reached the goal, if a plan was found.
     pub measured_success: Option<f64>,
+    /// The measuring runs made: `measure_runs`, or fewer when so many had failed that the
+    /// share could no longer reach the target ([`crate::ExploreParams::measure_runs`]).
+    #[serde(default)]
+    pub measure_runs: usize,
     /// Seconds spent learning.
     pub learn_seconds: f64,
     /// Seconds spent planning.
@@ -163,6 +167,7 @@ impl Explore {
                 plan_steps: None,
                 predicted_success: None,
                 measured_success: None,
+                measure_runs: 0,
                 learn_seconds: 0.0,
                 plan_seconds: 0.0,
                 note: None,
@@ -170,19 +175,10 @@ impl Explore {
             let (learned, planned) = learn_and_plan(pipeline, &data, goal, &mut report);
             let mut fresh: Vec<Episode> = Vec::new();
             if let Some(gp) = &planned {
-                let runs: Vec<Episode> = (0..p.measure_runs)
-                    .into_par_iter()
-                    .map(|i| {
-                        episodes::measure_run(
-                            &mut env.clone(),
-                            &gp.plan,
-                            goal.reached,
-                            task_seed(task_seed(seed, 0), i as u64),
-                        )
-                    })
-                    .collect::<Result<_, ExploreError>>()?;
+                let runs = self.measure(env, &gp.plan, goal.reached, task_seed(seed, 0))?;
                 let ok = runs.iter().filter(|e| e.success).count();
-                report.measured_success = Some(ok as f64 / p.measure_runs as f64);
+                report.measure_runs = runs.len();
+                report.measured_success = Some(ok as f64 / runs.len().max(1) as f64);
                 report.measured_transitions = runs.iter().map(|e| e.transitions.len()).sum();
                 fresh.extend(runs);
             }
@@ -254,6 +250,49 @@ impl Explore {
                 });
             }
         }
+    }
+
+    /// The runs that measure `plan` (paper §IV-B3: open loop, θ uniform in each step's
+    /// range), run `i` seeded by `task_seed(seed, i)`: `measure_runs` of them, in parallel
+    /// batches, but no more once more have failed than the target allows. The share measured
+    /// over all `measure_runs` could then no longer reach the target, so the stopping rule
+    /// decides as it would have, and the runs that would only confirm a miss are not spent.
+    /// The cut is at the first run, in index order, that exceeds the failures allowed, so the
+    /// runs kept do not depend on the thread count.
+    fn measure<E: Environment>(
+        &self,
+        env: &E,
+        plan: &pamdp_core::Plan,
+        reached: &(dyn Fn(&State) -> bool + Sync),
+        seed: u64,
+    ) -> Result<Vec<Episode>, ExploreError> {
+        let p = &self.0;
+        let allowed = ((1.0 - p.target) * p.measure_runs as f64 + 1e-9).floor() as usize;
+        let mut runs: Vec<Episode> = Vec::new();
+        let mut failed = 0usize;
+        while runs.len() < p.measure_runs {
+            let from = runs.len();
+            let to = (from + p.batch).min(p.measure_runs);
+            let got: Vec<Episode> = (from..to)
+                .into_par_iter()
+                .map(|i| {
+                    episodes::measure_run(
+                        &mut env.clone(),
+                        plan,
+                        reached,
+                        task_seed(seed, i as u64),
+                    )
+                })
+                .collect::<Result<_, ExploreError>>()?;
+            for e in got {
+                failed += usize::from(!e.success);
+                runs.push(e);
+                if failed > allowed {
+                    return Ok(runs);
+                }
+            }
+        }
+        Ok(runs)
     }
 
     /// `quota` transitions of probe episodes for the goal's `plan` and the frontier (see

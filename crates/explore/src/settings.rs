@@ -34,7 +34,10 @@ pub struct ExploreParams {
     pub growth: f64,
     /// Open-loop runs of the plan that measure its success each round (θ drawn uniformly from
     /// each step's range, as paper §IV-B3 runs plans), at least 1. Default 100. Their
-    /// transitions count against the budget and go into the dataset.
+    /// transitions count against the budget and go into the dataset. The runs stop early once
+    /// more than `(1 − target) · measure_runs` of them have failed: the share could then no
+    /// longer reach the target, so a plan that misses costs only the runs that show it (7
+    /// runs for a plan that always fails, at the defaults).
     pub measure_runs: usize,
     /// The share of a round's collection spent on ordinary random episodes
     /// ([`pamdp_core::run_episode`]), in [0, 1]; the rest is spent where the model is unsure.

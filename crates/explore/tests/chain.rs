@@ -88,8 +88,14 @@ fn it_stops_as_soon_as_measured_success_reaches_the_target() -> TestResult {
     assert!(last.measured_success.is_some_and(|m| m >= 0.9), "{last:?}");
     // The round that reached it collected nothing more than its measuring runs.
     assert_eq!(last.probe_transitions + last.random_transitions, 0);
+    assert_eq!(last.measure_runs, 50);
     for r in before {
         assert!(r.measured_success.is_none_or(|m| m < 0.9), "{r:?}");
+        // All 50 measuring runs, or the first 6 failures (0.1 × 50 = 5 are allowed) end them.
+        if let Some(m) = r.measured_success {
+            let failed = (r.measure_runs as f64 * (1.0 - m)).round() as usize;
+            assert!(r.measure_runs == 50 || failed == 6, "{r:?}");
+        }
     }
     assert_eq!(run.dataset.len(), last.transitions);
     Ok(())
@@ -104,16 +110,27 @@ fn with_an_unreachable_target_it_stops_at_the_budget() -> TestResult {
     let run = run_with(&w, params(&w, budget, 0.95), &never, None)?;
     assert_eq!(run.stop, StopReason::BudgetSpent);
     let (last, before) = run.rounds.split_last().ok_or("no round")?;
-    // Only the last round's measuring runs may go over: 50 runs × the plan's steps.
-    let overshoot = 50 * last.plan_steps.unwrap_or(0);
+    // Only the last round's measuring runs may go over: 3 runs × the plan's steps.
+    let overshoot = 3 * last.plan_steps.unwrap_or(0);
     assert!(
         last.transitions <= budget + overshoot,
         "{} > {budget} + {overshoot}",
         last.transitions
     );
     assert_eq!(last.probe_transitions + last.random_transitions, 0);
-    for r in before {
-        assert!(r.transitions <= budget, "{r:?}");
+    for r in &run.rounds {
+        assert!(
+            r.round == 0 || r.transitions <= budget || r == last,
+            "{r:?}"
+        );
+        // Every run fails, so the measuring stops at the third (0.05 × 50 = 2 are allowed).
+        if r.plan_steps.is_some() {
+            assert_eq!(
+                (r.measure_runs, r.measured_success),
+                (3, Some(0.0)),
+                "{r:?}"
+            );
+        }
     }
     // The round before the last spent the budget exactly.
     assert_eq!(before.last().map(|r| r.transitions), Some(budget));
