@@ -22,6 +22,8 @@ enum Command {
     Inspect(cli::inspect::InspectArgs),
     /// Solve a PPDDL problem with LRTDP, RTDP or value iteration.
     Solve(cli::solve::SolveArgs),
+    /// Collect where the model is unsure on a built-in domain until a plan reaches its goal.
+    Explore(cli::explore::ExploreArgs),
 }
 
 /// Runs the command. A user error (a bad file, option or goal) prints one message with its
@@ -40,6 +42,7 @@ fn main() -> std::process::ExitCode {
         Command::Plan(args) => cli::plan::run(&args),
         Command::Inspect(args) => cli::inspect::run(&args),
         Command::Solve(args) => cli::solve::run(&args),
+        Command::Explore(args) => cli::explore::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -104,6 +104,16 @@ fn skill(item: &Bound<'_, PyAny>) -> PyResult<pamdp_core::io::ManifestSkill> {
 
 #[pymethods]
 impl Manifest {
+    /// The manifest itself: it is immutable, so a copy (`copy.copy`, `copy.deepcopy`, as
+    /// `parasym.explore` copies an environment holding one) may share it.
+    fn __copy__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+
+    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyAny>) -> Py<Self> {
+        slf
+    }
+
     #[new]
     fn new(
         py: Python<'_>,

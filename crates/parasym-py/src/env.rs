@@ -189,6 +189,20 @@ impl NativeEnv {
         self.domain.env_ref().is_terminal(&state)
     }
 
+    /// A copy with its own simulator, random stream and state (`copy.copy` and
+    /// `copy.deepcopy`, as `parasym.explore` makes one per episode).
+    fn __copy__(&self) -> Self {
+        Self {
+            domain: self.domain.clone(),
+            rng: self.rng.clone(),
+            state: self.state.clone(),
+        }
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.__copy__()
+    }
+
     /// The current state.
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {

@@ -235,3 +235,31 @@ pub fn from_model_file(e: parasym::pipeline::Error) -> PyErr {
 pub fn from_env(e: pamdp_core::Error) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
+
+/// An error of the exploration loop: a bad setting is a `ValueError`; a dataset or round-state
+/// file that cannot be resumed is a [`DatasetError`] naming it (an unreadable or unwritable one
+/// an `OSError`); the environment's failure a [`ParasymError`]; a failure while running the
+/// plan as [`from_plan`] maps it.
+pub fn explore_error(py: Python<'_>, e: ::explore::ExploreError) -> PyErr {
+    use ::explore::ExploreError as E;
+    let at = |path: &std::path::Path| Location {
+        file: Some(path.display().to_string()),
+        ..Location::default()
+    };
+    match e {
+        E::Setting { .. } => PyValueError::new_err(e.to_string()),
+        E::Dataset {
+            ref path,
+            ref source,
+        } => match source {
+            pamdp_core::Error::Io { .. } => PyOSError::new_err(e.to_string()),
+            _ => dataset_error(py, e.to_string(), at(path)),
+        },
+        E::DatasetMismatch { ref path, .. } | E::RoundState { ref path, .. } => {
+            dataset_error(py, e.to_string(), at(path))
+        }
+        E::Environment(_) => ParasymError::new_err(e.to_string()),
+        E::Pipeline(p) => from_plan(py, p),
+        other => ParasymError::new_err(other.to_string()),
+    }
+}

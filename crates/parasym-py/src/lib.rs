@@ -12,6 +12,7 @@
 pub mod dataset;
 pub mod env;
 pub mod errors;
+pub mod exploration;
 pub mod model;
 
 use pyo3::prelude::*;
@@ -27,10 +28,12 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::Plan>()?;
     m.add_class::<model::PlanStep>()?;
     m.add_class::<env::NativeEnv>()?;
+    m.add_class::<exploration::Exploration>()?;
     m.add_function(wrap_pyfunction!(dataset::read_csv, m)?)?;
     m.add_function(wrap_pyfunction!(dataset::read_msgpack, m)?)?;
     m.add_function(wrap_pyfunction!(model::learn, m)?)?;
     m.add_function(wrap_pyfunction!(model::solve, m)?)?;
+    m.add_function(wrap_pyfunction!(exploration::explore, m)?)?;
     m.add("ParasymError", py.get_type::<errors::ParasymError>())?;
     m.add("DatasetError", py.get_type::<errors::DatasetError>())?;
     m.add("ModelError", py.get_type::<errors::ModelError>())?;

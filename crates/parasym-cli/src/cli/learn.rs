@@ -128,7 +128,7 @@ fn cuts_parser() -> impl clap::builder::TypedValueParser<Value = Cuts> {
 }
 
 /// Reads `--preset`, listing the presets (with their settings) in the help.
-fn preset_parser() -> impl clap::builder::TypedValueParser<Value = Preset> {
+pub(crate) fn preset_parser() -> impl clap::builder::TypedValueParser<Value = Preset> {
     use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser as _};
     PossibleValuesParser::new(Preset::ALL.map(|p| PossibleValue::new(p.name()).help(p.summary())))
         .try_map(|s| s.parse::<Preset>())

@@ -1,5 +1,6 @@
 //! Subcommands of the `parasym` binary, one module each.
 
+pub mod explore;
 pub mod inspect;
 pub mod learn;
 pub mod output;

@@ -5,7 +5,8 @@ Parameterized Skills" (IROS 2018), from Python: datasets as numpy arrays, pandas
 files; :func:`learn` a :class:`Model`; :meth:`Model.plan` for goals over named state
 variables; PPDDL out; :func:`solve` for any PPDDL problem; the paper's domains as Gymnasium
 environments (:mod:`parasym.envs`) and :func:`collect` for any parameterized-action
-environment.
+environment, and :func:`explore` to collect where the model is unsure until a plan reaches its
+goal.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Any, Optional, Union
 from ._native import (
     DatasetError,
     Dataset,
+    Exploration,
     GoalError,
     Manifest,
     Model,
@@ -33,10 +35,12 @@ from ._native import (
 )
 from ._native import solve as _solve
 from ._collect import collect, manifest_of, run_plan
+from ._explore import explore
 
 __all__ = [
     "Dataset",
     "DatasetError",
+    "Exploration",
     "GoalError",
     "Manifest",
     "Model",
@@ -48,6 +52,7 @@ __all__ = [
     "PlanStep",
     "__version__",
     "collect",
+    "explore",
     "learn",
     "manifest_of",
     "read_csv",

@@ -167,3 +167,29 @@ class NativeEnv:
     def is_terminal(self, state: npt.ArrayLike) -> bool: ...
     @property
     def state(self) -> npt.NDArray[np.float64]: ...
+    def __copy__(self) -> "NativeEnv": ...
+    def __deepcopy__(self, memo: Any) -> "NativeEnv": ...
+
+class Exploration:
+    stop: Literal["target_reached", "budget_spent", "interrupted"]
+    rounds: List[Dict[str, Any]]
+    dataset: Dataset
+
+def explore(
+    adapter: Any,
+    manifest: Manifest,
+    goal: List[str],
+    budget: int,
+    target: float,
+    initial_transitions: int,
+    round_transitions: int,
+    growth: float,
+    measure_runs: int,
+    random_share: float,
+    max_steps: int,
+    seed: int,
+    dataset: Optional[str],
+    preset: Optional[str],
+    fast: bool,
+    callback: Optional[Callable[[Dict[str, Any]], Optional[bool]]],
+) -> Exploration: ...
