@@ -1,24 +1,31 @@
-//! `cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000]
-//! [--runs 100] [--target 0.95] [--grid 500,1000,2000,4000,8000,16000,20000]
-//! [--random-share S] [--initial N] [--round N] [--growth G]`: exploration beside random collection at equal budgets, on the chain
-//! worlds.
+//! `cargo xtask explore chain|catapult|coffee|treasure [--seeds 1-10]
+//! [--family both|plain|sensors] [--budget 20000] [--runs 100] [--target 0.95]
+//! [--grid 500,1000,…] [--random-share S] [--initial N] [--round N] [--growth G]`:
+//! exploration beside random collection at equal budgets.
 //!
-//! For each world (each seed, plain and with `sensors`) it runs the `explore` crate's loop with
-//! its default schedule, `parasym learn`'s defaults ([`Preset::Auto`], seed 0) and the world's
-//! episode length, until the goal's measured success (`--runs` open-loop runs of the plan)
-//! reaches `--target` or `--budget` transitions are spent; the transitions it needed count
-//! every executed transition, its measuring runs included. Random collection collects the
-//! world's dataset ([`ChainEnv::collect_params`]) at each size of `--grid` in turn, learns with
-//! the same pipeline, plans with [`parasym::pipeline::Pipeline::plan_goal`] and measures the plan
-//! with the same number of open-loop runs ([`success_rate`], its runs not counted); it needs the
-//! first size whose plan measures at least the target. `--random-share` sets the loop's
-//! `random_share` (default 0.25); `--random-share 1` keeps the loop's schedule and measuring
-//! runs but collects no probes, which isolates what the probes add. `--initial`, `--round` and
-//! `--growth` set the schedule (`initial_transitions`, `round_transitions`, `growth`; defaults
-//! 1,000, 1,000 and 1.5).
+//! For each world (the chain worlds: each seed, plain and with `sensors`; a built-in domain:
+//! each seed of its collection and loop, its goal that of `parasym explore`) it runs the
+//! `explore` crate's loop with `parasym learn`'s defaults ([`Preset::Auto`], seed 0) and the
+//! world's episode length, until the goal's measured success (`--runs` open-loop runs of the
+//! plan) reaches `--target` or `--budget` transitions are spent; the transitions it needed
+//! count every executed transition, its measuring runs included. Random collection collects the
+//! world's dataset ([`ChainEnv::collect_params`]; for a domain, episodes of its length under
+//! the seed) at each size of `--grid` in turn (default: the chain worlds' grid, or doublings
+//! from 500 to the budget), learns with the same pipeline, plans with
+//! [`parasym::pipeline::Pipeline::plan_goal`] and measures the plan with the same number of
+//! open-loop runs ([`success_rate`], its runs not counted); it needs the first size whose plan
+//! measures at least the target. `--random-share` sets the loop's `random_share` (default
+//! 0.25); `--random-share 1` keeps the loop's schedule and measuring runs but collects no
+//! probes, which isolates what the probes add. `--initial`, `--round` and `--growth` set the
+//! schedule (`initial_transitions`, `round_transitions`, `growth`; defaults 1,000, 1,000 and
+//! 1.5).
 //!
-//! It writes `target/explore/chain/report.md` (the per-world table and the medians) and
-//! `report.json` (with every exploration round) after each world.
+//! It writes `target/explore/DOMAIN/report.md` (the per-world table and the medians) and
+//! `report.json` (with every exploration round) after each world, and at the end
+//! `curves-FAMILY.png`: measured success against transitions, both strategies, every world
+//! thin and the median bold with its quartiles shaded ([`curves`]).
+
+mod curves;
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -27,7 +34,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use domains::chain::{ChainEnv, ChainWorld};
 use explore::{Control, ExploreParams, Goal, RoundReport, StopReason};
-use pamdp_core::State;
+use pamdp_core::{Environment, State};
 use parasym::pipeline::execute::{Start, run_open_loop, success_rate};
 use parasym::pipeline::{Overrides, Pipeline, Predicate, Preset};
 use serde::Serialize;
@@ -43,6 +50,8 @@ struct Options {
     runs: usize,
     target: f64,
     grid: Vec<usize>,
+    /// Whether `--grid` was given (else the domain's grid is used).
+    grid_given: bool,
     /// The loop's schedule and shares (`random_share`, `initial_transitions`,
     /// `round_transitions`, `growth`); the other fields are set per world.
     base: ExploreParams,
@@ -57,6 +66,7 @@ impl Default for Options {
             runs: 100,
             target: 0.95,
             grid: vec![500, 1_000, 2_000, 4_000, 8_000, 16_000, 20_000],
+            grid_given: false,
             base: ExploreParams::default(),
         }
     }
@@ -91,6 +101,7 @@ fn parse(args: &[String]) -> Result<Options> {
             "--round" => o.base.round_transitions = value()?.parse()?,
             "--growth" => o.base.growth = value()?.parse()?,
             "--grid" => {
+                o.grid_given = true;
                 o.grid = value()?
                     .split(',')
                     .map(str::parse)
@@ -109,7 +120,8 @@ fn parse(args: &[String]) -> Result<Options> {
 #[derive(Debug, Clone, Serialize)]
 struct Row {
     seed: u64,
-    sensors: bool,
+    /// `plain` or `sensors` for the chain worlds, else the domain's name.
+    family: String,
     /// Transitions exploration needed, `None` if it did not reach the target.
     explore: Option<usize>,
     explore_stop: String,
@@ -120,18 +132,42 @@ struct Row {
     /// Measured success at each grid size tried (`None`: no plan).
     random_measured: Vec<(usize, Option<f64>)>,
     random_seconds: f64,
+    /// Exploration's own computation between rounds: its learns and plans, in seconds.
+    between_rounds_seconds: f64,
+    /// One learn on exploration's final dataset, in seconds.
+    final_learn_seconds: f64,
     rounds: Vec<RoundReport>,
 }
 
+const USAGE: &str = "usage: cargo xtask explore chain|catapult|coffee|treasure [--seeds 1-10] \
+     [--family both|plain|sensors] [--budget N] [--runs 100] [--target 0.95] \
+     [--grid 500,1000,...] [--random-share 0.25] [--initial 1000] [--round 1000] [--growth 1.5]";
+
 /// Runs `cargo xtask explore <domain> ...`.
 pub fn run(args: &[String]) -> Result<()> {
-    match args.first().map(String::as_str) {
-        Some("chain") => chain(&parse(&args[1..])?),
-        Some(d) => bail!("explore {d}: only `chain` is built so far"),
-        None => bail!(
-            "usage: cargo xtask explore chain [--seeds 1-10] [--family both|plain|sensors] [--budget 20000] [--runs 100] [--target 0.95] [--grid 500,1000,...] [--random-share 0.25] [--initial 1000] [--round 1000] [--growth 1.5]"
-        ),
+    let Some(domain) = args.first().map(String::as_str) else {
+        bail!("{USAGE}");
+    };
+    let mut o = parse(&args[1..])?;
+    if !o.grid_given {
+        o.grid = default_grid(domain, o.budget);
     }
+    match domain {
+        "chain" | "catapult" | "coffee" | "treasure" => compare_all(domain, &o),
+        d => bail!("explore {d}: {USAGE}"),
+    }
+}
+
+/// Random collection's sizes: the chain worlds' grid, or doublings from 500 up to the budget.
+fn default_grid(domain: &str, budget: usize) -> Vec<usize> {
+    if domain == "chain" {
+        return Options::default().grid;
+    }
+    let mut g: Vec<usize> = std::iter::successors(Some(500usize), |n| Some(n * 2))
+        .take_while(|&n| n < budget)
+        .collect();
+    g.push(budget);
+    g
 }
 
 fn pipeline() -> Result<Pipeline> {
@@ -141,17 +177,25 @@ fn pipeline() -> Result<Pipeline> {
         .build()?)
 }
 
-fn chain(o: &Options) -> Result<()> {
-    let out = PathBuf::from("target/explore/chain");
+fn compare_all(domain: &str, o: &Options) -> Result<()> {
+    let out = PathBuf::from("target/explore").join(domain);
     std::fs::create_dir_all(&out)?;
     let pipe = pipeline()?;
     let mut rows = Vec::new();
-    for &sensors in &o.families {
+    let families: Vec<Option<bool>> = if domain == "chain" {
+        o.families.iter().map(|&f| Some(f)).collect()
+    } else {
+        vec![None]
+    };
+    for &sensors in &families {
         for &seed in &o.seeds {
-            let row = world(o, &pipe, seed, sensors)?;
+            let row = match (domain, sensors) {
+                ("chain", Some(sensors)) => chain_world(o, &pipe, seed, sensors)?,
+                _ => domain_world(o, &pipe, domain, seed)?,
+            };
             println!(
-                "seed {seed:>3} {:<7} explore {:>6} ({}, {:.0} s)  random {:>6} {:?} ({:.0} s)",
-                if sensors { "sensors" } else { "plain" },
+                "seed {seed:>3} {:<8} explore {:>6} ({}, {:.0} s)  random {:>6} {:?} ({:.0} s)",
+                row.family,
                 row.explore.map_or("-".into(), |n| n.to_string()),
                 row.explore_stop,
                 row.explore_seconds,
@@ -160,18 +204,32 @@ fn chain(o: &Options) -> Result<()> {
                 row.random_seconds,
             );
             rows.push(row);
-            write(&out.join("report.md"), &report(o, &rows))?;
+            write(&out.join("report.md"), &report(domain, o, &rows))?;
             write_json(
                 &out.join("report.json"),
                 &serde_json::json!({"options": format!("{o:?}"), "worlds": rows}),
             )?;
         }
     }
-    print!("{}", report(o, &rows));
+    curves::write(o, &rows, &out)?;
+    print!("{}", report(domain, o, &rows));
     Ok(())
 }
 
-fn world(o: &Options, pipe: &Pipeline, seed: u64, sensors: bool) -> Result<Row> {
+/// What a comparison needs of one world: its environment, its goal (predicates and the test
+/// of a true state), how random collection collects `n` transitions, and the step cap of the
+/// loop's random episodes.
+struct Case<'a, E> {
+    env: &'a E,
+    family: String,
+    seed: u64,
+    goal: &'a [Predicate],
+    reached: &'a (dyn Fn(&State) -> bool + Sync),
+    collect: &'a dyn Fn(usize) -> pamdp_core::CollectParams,
+    max_steps: u32,
+}
+
+fn chain_world(o: &Options, pipe: &Pipeline, seed: u64, sensors: bool) -> Result<Row> {
     let w = ChainWorld::new(seed, sensors);
     let env = ChainEnv::new(w.clone())?;
     let goal: Vec<Predicate> = w
@@ -180,39 +238,124 @@ fn world(o: &Options, pipe: &Pipeline, seed: u64, sensors: bool) -> Result<Row> 
         .map(|p| Predicate::parse(p))
         .collect::<Result<_, _>>()?;
     let reached = |s: &State| w.goal_reached(s).unwrap_or(false);
+    compare(
+        o,
+        pipe,
+        &Case {
+            env: &env,
+            family: if sensors { "sensors" } else { "plain" }.into(),
+            seed,
+            goal: &goal,
+            reached: &reached,
+            collect: &|n| env.collect_params(n),
+            max_steps: env.collect_params(1).max_steps_per_episode,
+        },
+    )
+}
 
+/// A built-in domain with its goal: all walls down, the coffee made, the coin brought back.
+fn domain_world(o: &Options, pipe: &Pipeline, domain: &str, seed: u64) -> Result<Row> {
+    use domains::{catapult, coffee, treasure};
+    let (goal, max_steps): (Vec<String>, u32) = match domain {
+        "catapult" => (
+            (1..=3)
+                .map(|i| format!("|wall{i}.phi| > {}", catapult::goals::DOWN_PHI))
+                .collect(),
+            catapult::CatapultParams::default().max_shots,
+        ),
+        "coffee" => (
+            vec![
+                "button.pressed > 0.5".into(),
+                format!("cup.area > {}", coffee::CUP_SEEN_AREA),
+                format!("cup.x > {}", coffee::CUP_IN_MACHINE_X),
+            ],
+            20,
+        ),
+        _ => (treasure::GOAL_PREDICATES.map(String::from).to_vec(), 1_000),
+    };
+    let goal: Vec<Predicate> = goal
+        .iter()
+        .map(|p| Predicate::parse(p))
+        .collect::<Result<_, _>>()?;
+    let collect = |n| pamdp_core::CollectParams {
+        transitions: n,
+        max_steps_per_episode: max_steps,
+        seed,
+        ..pamdp_core::CollectParams::default()
+    };
+    macro_rules! on {
+        ($env:expr) => {{
+            let env = $env;
+            let space = env.state_space().clone();
+            let reached = |s: &State| {
+                goal.iter()
+                    .all(|p| matches!(p.holds_in(&space, s), Ok(true)))
+            };
+            compare(
+                o,
+                pipe,
+                &Case {
+                    env: &env,
+                    family: domain.into(),
+                    seed,
+                    goal: &goal,
+                    reached: &reached,
+                    collect: &collect,
+                    max_steps,
+                },
+            )
+        }};
+    }
+    match domain {
+        "catapult" => on!(catapult::Catapult::new(catapult::CatapultParams::default())?),
+        "coffee" => on!(coffee::Coffee::new(coffee::CoffeeParams::default())?),
+        _ => on!(treasure::Treasure::new()?),
+    }
+}
+
+/// Exploration, then random collection on the grid, on one world.
+fn compare<E: Environment>(o: &Options, pipe: &Pipeline, case: &Case<'_, E>) -> Result<Row> {
     let t = Instant::now();
     let params = ExploreParams {
         budget: o.budget,
         target: o.target,
         measure_runs: o.runs,
-        max_steps_per_episode: env.collect_params(1).max_steps_per_episode,
-        seed,
+        max_steps_per_episode: case.max_steps,
+        seed: case.seed,
         ..o.base.clone()
     }
     .check()?;
     let run = params.run(
-        &env,
+        case.env,
         pipe,
         Goal {
-            predicates: &goal,
-            reached: &reached,
+            predicates: case.goal,
+            reached: case.reached,
         },
         |_| Control::Continue,
     )?;
     let explore_seconds = t.elapsed().as_secs_f64();
     let last = run.rounds.last();
+    let between_rounds_seconds = run
+        .rounds
+        .iter()
+        .map(|r| r.learn_seconds + r.plan_seconds)
+        .sum();
+    let t = Instant::now();
+    // Its result is not needed: this learn only times what one learn on the final data costs.
+    let _ = pipe.learn(&run.dataset);
+    let final_learn_seconds = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
     let mut random = None;
     let mut random_measured = Vec::new();
     for &n in &o.grid {
-        let data = pamdp_core::collect(&env, &env.collect_params(n), &|_| {})?;
+        let data = pamdp_core::collect(case.env, &(case.collect)(n), &|_| {})?;
         let measured = match pipe.learn(&data) {
-            Ok(learned) => match pipe.plan_goal(&learned, &goal, None) {
+            Ok(learned) => match pipe.plan_goal(&learned, case.goal, None) {
                 Ok(gp) => {
-                    let (rate, _) = success_rate(&env, o.runs, 1, &|e, s| {
-                        run_open_loop(e, &Start::Reset, &gp.plan, &reached, s)
+                    let (rate, _) = success_rate(case.env, o.runs, 1, &|e, s| {
+                        run_open_loop(e, &Start::Reset, &gp.plan, case.reached, s)
                     })?;
                     Some(rate)
                 }
@@ -227,8 +370,8 @@ fn world(o: &Options, pipe: &Pipeline, seed: u64, sensors: bool) -> Result<Row> 
         }
     }
     Ok(Row {
-        seed,
-        sensors,
+        seed: case.seed,
+        family: case.family.clone(),
         explore: (run.stop == StopReason::TargetReached).then(|| run.dataset.len()),
         explore_stop: format!("{:?}", run.stop),
         explore_final_measured: last.and_then(|r| r.measured_success),
@@ -236,6 +379,8 @@ fn world(o: &Options, pipe: &Pipeline, seed: u64, sensors: bool) -> Result<Row> 
         random,
         random_measured,
         random_seconds: t.elapsed().as_secs_f64(),
+        between_rounds_seconds,
+        final_learn_seconds,
         rounds: run.rounds,
     })
 }
@@ -259,11 +404,39 @@ fn median(values: &[Option<usize>]) -> Option<f64> {
     m.is_finite().then_some(m)
 }
 
-fn report(o: &Options, rows: &[Row]) -> String {
+/// The dataset size the model that reached the target was learned on: the data at the start of
+/// the last round (`None` when the target was not reached).
+fn learned_from(r: &Row) -> Option<usize> {
+    r.explore?;
+    let n = r.rounds.len();
+    Some(if n >= 2 {
+        r.rounds[n - 2].transitions
+    } else {
+        0
+    })
+}
+
+/// The families of `rows` in the order they first appear.
+fn families(rows: &[Row]) -> Vec<&str> {
+    let mut f: Vec<&str> = Vec::new();
+    for r in rows {
+        if !f.contains(&r.family.as_str()) {
+            f.push(&r.family);
+        }
+    }
+    f
+}
+
+fn report(domain: &str, o: &Options, rows: &[Row]) -> String {
     let mut s = String::new();
+    let what = if domain == "chain" {
+        "chain worlds"
+    } else {
+        domain
+    };
     let _ = writeln!(
         s,
-        "# Exploration beside random collection, chain worlds\n\n\
+        "# Exploration beside random collection, {what}\n\n\
          Transitions needed to reach a measured success ≥ {} ({} open-loop runs), budget {}; \
          random collection on the grid {:?} (`-`: not reached); exploration's random share {}, \
          {} random transitions first, then rounds of {} growing × {}.\n",
@@ -278,9 +451,9 @@ fn report(o: &Options, rows: &[Row]) -> String {
     );
     let _ = writeln!(
         s,
-        "| seed | family | explore | rounds | random | random measured (size: success) |"
+        "| seed | family | explore | learned from | rounds | random | random measured (size: success) | compute between rounds / one final learn |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     let cell = |x: Option<usize>| x.map_or("-".to_string(), |n| n.to_string());
     for r in rows {
         let measured: Vec<String> = r
@@ -290,30 +463,31 @@ fn report(o: &Options, rows: &[Row]) -> String {
             .collect();
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {:.1} s / {:.1} s |",
             r.seed,
-            if r.sensors { "sensors" } else { "plain" },
+            r.family,
             cell(r.explore),
+            cell(learned_from(r)),
             r.rounds.len(),
             cell(r.random),
-            measured.join(", ")
+            measured.join(", "),
+            r.between_rounds_seconds,
+            r.final_learn_seconds,
         );
     }
     let _ = writeln!(s);
-    for sensors in [false, true] {
-        let fam: Vec<&Row> = rows.iter().filter(|r| r.sensors == sensors).collect();
-        if fam.is_empty() {
-            continue;
-        }
+    for family in families(rows) {
+        let fam: Vec<&Row> = rows.iter().filter(|r| r.family == family).collect();
         let e: Vec<Option<usize>> = fam.iter().map(|r| r.explore).collect();
+        let l: Vec<Option<usize>> = fam.iter().map(|r| learned_from(r)).collect();
         let r: Vec<Option<usize>> = fam.iter().map(|r| r.random).collect();
         let show = |m: Option<f64>| m.map_or("not reached".to_string(), |m| format!("{m:.0}"));
         let _ = writeln!(
             s,
-            "{}: {} worlds; median explore {}, median random {}; reached: explore {}, random {}",
-            if sensors { "sensors" } else { "plain" },
+            "{family}: {} worlds; median explore {} (learned from {}), median random {}; reached: explore {}, random {}",
             fam.len(),
             show(median(&e)),
+            show(median(&l)),
             show(median(&r)),
             e.iter().flatten().count(),
             r.iter().flatten().count(),

@@ -12,7 +12,7 @@ use crate::store::{self, RoundState};
 use crate::{Explore, ExploreError};
 
 /// What one round did, passed to the callback after the round's data is saved.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RoundReport {
     /// The round, from 0.
     pub round: usize,
@@ -158,19 +158,7 @@ impl Explore {
                 tracing::info_span!("explore_round", round, transitions = data.len()).entered();
             let mut report = RoundReport {
                 round,
-                transitions: 0,
-                measured_transitions: 0,
-                probe_transitions: 0,
-                random_transitions: 0,
-                symbols: 0,
-                operators: 0,
-                plan_steps: None,
-                predicted_success: None,
-                measured_success: None,
-                measure_runs: 0,
-                learn_seconds: 0.0,
-                plan_seconds: 0.0,
-                note: None,
+                ..RoundReport::default()
             };
             let (learned, planned) = learn_and_plan(pipeline, &data, goal, &mut report);
             let mut fresh: Vec<Episode> = Vec::new();

@@ -24,9 +24,11 @@ pub struct ExploreParams {
     /// (0, 1]. Default 0.95.
     pub target: f64,
     /// Random transitions collected in round 0, before any model (when the run starts without
-    /// data). Default 1,000.
+    /// data). Default 250.
     pub initial_transitions: usize,
-    /// Transitions collected in round 1; later rounds grow by `growth`. Default 1,000.
+    /// Transitions collected in round 1; later rounds grow by `growth`. Default 250 (with
+    /// 1,000 and 1,000 the chain worlds' median runs needed 37 % and 28 % more transitions;
+    /// docs/explore.md).
     pub round_transitions: usize,
     /// Each round after the first collects `growth` times the one before, at least 1. Default
     /// 1.5: the learns are then few (the data grows geometrically), so their total time stays
@@ -85,8 +87,8 @@ impl Default for ExploreParams {
         Self {
             budget: 20_000,
             target: 0.95,
-            initial_transitions: 1_000,
-            round_transitions: 1_000,
+            initial_transitions: 250,
+            round_transitions: 250,
             growth: 1.5,
             measure_runs: 100,
             random_share: 0.25,
