@@ -1,6 +1,7 @@
 //! `cargo xtask explore chain|catapult|coffee|treasure [--seeds 1-10]
 //! [--family both|plain|sensors] [--budget 20000] [--runs 100] [--target 0.95]
-//! [--grid 500,1000,…] [--random-share S] [--initial N] [--round N] [--growth G]`:
+//! [--grid 500,1000,…] [--random-share S] [--initial N] [--round N] [--growth G]
+//! [--closed-loop]`:
 //! exploration beside random collection at equal budgets.
 //!
 //! For each world (the chain worlds: each seed, plain and with `sensors`; a built-in domain:
@@ -17,8 +18,9 @@
 //! measures at least the target. `--random-share` sets the loop's `random_share` (default
 //! 0.25); `--random-share 1` keeps the loop's schedule and measuring runs but collects no
 //! probes, which isolates what the probes add. `--initial`, `--round` and `--growth` set the
-//! schedule (`initial_transitions`, `round_transitions`, `growth`; defaults 1,000, 1,000 and
-//! 1.5).
+//! schedule (`initial_transitions`, `round_transitions`, `growth`; defaults 250, 250 and
+//! 1.5). `--closed-loop` measures both strategies' plans closed loop (the model's policy
+//! choosing again after every step) instead of open loop.
 //!
 //! It writes `target/explore/DOMAIN/report.md` (the per-world table and the medians) and
 //! `report.json` (with every exploration round) after each world, and at the end
@@ -35,7 +37,7 @@ use anyhow::{Context, Result, bail};
 use domains::chain::{ChainEnv, ChainWorld};
 use explore::{Control, ExploreParams, Goal, RoundReport, StopReason};
 use pamdp_core::{Environment, State};
-use parasym::pipeline::execute::{Start, run_open_loop, success_rate};
+use parasym::pipeline::execute::{Policy, Start, run_closed_loop, run_open_loop, success_rate};
 use parasym::pipeline::{Overrides, Pipeline, Predicate, Preset};
 use serde::Serialize;
 
@@ -100,6 +102,7 @@ fn parse(args: &[String]) -> Result<Options> {
             "--initial" => o.base.initial_transitions = value()?.parse()?,
             "--round" => o.base.round_transitions = value()?.parse()?,
             "--growth" => o.base.growth = value()?.parse()?,
+            "--closed-loop" => o.base.closed_loop = true,
             "--grid" => {
                 o.grid_given = true;
                 o.grid = value()?
@@ -141,7 +144,8 @@ struct Row {
 
 const USAGE: &str = "usage: cargo xtask explore chain|catapult|coffee|treasure [--seeds 1-10] \
      [--family both|plain|sensors] [--budget N] [--runs 100] [--target 0.95] \
-     [--grid 500,1000,...] [--random-share 0.25] [--initial 1000] [--round 1000] [--growth 1.5]";
+     [--grid 500,1000,...] [--random-share 0.25] [--initial 250] [--round 250] [--growth 1.5] \
+     [--closed-loop]";
 
 /// Runs `cargo xtask explore <domain> ...`.
 pub fn run(args: &[String]) -> Result<()> {
@@ -354,8 +358,18 @@ fn compare<E: Environment>(o: &Options, pipe: &Pipeline, case: &Case<'_, E>) -> 
         let measured = match pipe.learn(&data) {
             Ok(learned) => match pipe.plan_goal(&learned, case.goal, None) {
                 Ok(gp) => {
+                    let policy = Policy {
+                        pipeline: pipe,
+                        learned: &learned,
+                        goal_predicates: case.goal,
+                        max_steps: 2 * gp.plan.steps.len() + 3,
+                    };
                     let (rate, _) = success_rate(case.env, o.runs, 1, &|e, s| {
-                        run_open_loop(e, &Start::Reset, &gp.plan, case.reached, s)
+                        if o.base.closed_loop {
+                            run_closed_loop(e, &Start::Reset, &policy, case.reached, s)
+                        } else {
+                            run_open_loop(e, &Start::Reset, &gp.plan, case.reached, s)
+                        }
                     })?;
                     Some(rate)
                 }
@@ -437,11 +451,16 @@ fn report(domain: &str, o: &Options, rows: &[Row]) -> String {
     let _ = writeln!(
         s,
         "# Exploration beside random collection, {what}\n\n\
-         Transitions needed to reach a measured success ≥ {} ({} open-loop runs), budget {}; \
+         Transitions needed to reach a measured success ≥ {} ({} {} runs), budget {}; \
          random collection on the grid {:?} (`-`: not reached); exploration's random share {}, \
          {} random transitions first, then rounds of {} growing × {}.\n",
         o.target,
         o.runs,
+        if o.base.closed_loop {
+            "closed-loop"
+        } else {
+            "open-loop"
+        },
         o.budget,
         o.grid,
         o.base.random_share,

@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 
 use pamdp_core::{Environment, Plan, SkillId, State, SymbolId, ThetaRange, Transition, rng};
-use parasym::pipeline::execute::{Start, run_open_loop_recorded};
+use parasym::pipeline::execute::{Policy, Start, run_closed_loop_recorded, run_open_loop_recorded};
 use rand::{Rng, RngExt};
 use rayon::prelude::*;
 
@@ -42,20 +42,34 @@ fn step<E: Environment>(
     Ok(())
 }
 
-/// One open-loop run of `plan` from a reset, its transitions kept: the run
-/// [`parasym::pipeline::execute::run_open_loop`] makes with the same seed (each step's θ
-/// uniform in its range, paper §IV-B3), so its success is the one `success_rate` measures.
+/// How a measuring run runs the plan.
+pub(crate) enum Measure<'a> {
+    /// The fixed plan.
+    OpenLoop(&'a Plan),
+    /// The model's policy, choosing again after every step.
+    ClosedLoop(Policy<'a>),
+}
+
+/// One run that measures the plan from a reset, its transitions kept: the run
+/// [`parasym::pipeline::execute::run_open_loop`] (or `run_closed_loop`) makes with the same
+/// seed (each step's θ uniform in its range, paper §IV-B3), so its success is the one
+/// `success_rate` measures.
 pub(crate) fn measure_run<E: Environment>(
     env: &mut E,
-    plan: &Plan,
+    how: &Measure<'_>,
     reached: &(dyn Fn(&State) -> bool + Sync),
     seed: u64,
 ) -> Result<Episode, ExploreError> {
-    let (run, transitions) = run_open_loop_recorded(env, &Start::Reset, plan, reached, seed)
-        .map_err(|e| match e {
-            parasym::pipeline::Error::Core(e) => ExploreError::Environment(e),
-            other => ExploreError::Pipeline(other),
-        })?;
+    let ran = match how {
+        Measure::OpenLoop(plan) => run_open_loop_recorded(env, &Start::Reset, plan, reached, seed),
+        Measure::ClosedLoop(policy) => {
+            run_closed_loop_recorded(env, &Start::Reset, policy, reached, seed)
+        }
+    };
+    let (run, transitions) = ran.map_err(|e| match e {
+        parasym::pipeline::Error::Core(e) => ExploreError::Environment(e),
+        other => ExploreError::Pipeline(other),
+    })?;
     Ok(Episode {
         success: run.success,
         transitions,

@@ -162,8 +162,9 @@ impl Explore {
             };
             let (learned, planned) = learn_and_plan(pipeline, &data, goal, &mut report);
             let mut fresh: Vec<Episode> = Vec::new();
-            if let Some(gp) = &planned {
-                let runs = self.measure(env, &gp.plan, goal.reached, task_seed(seed, 0))?;
+            // A plan is only ever found with a model.
+            if let (Some(learned), Some(gp)) = (&learned, &planned) {
+                let runs = self.measure(env, pipeline, learned, gp, goal, task_seed(seed, 0))?;
                 let ok = runs.iter().filter(|e| e.success).count();
                 report.measure_runs = runs.len();
                 report.measured_success = Some(ok as f64 / runs.len().max(1) as f64);
@@ -240,8 +241,8 @@ impl Explore {
         }
     }
 
-    /// The runs that measure `plan` (paper §IV-B3: open loop, θ uniform in each step's
-    /// range), run `i` seeded by `task_seed(seed, i)`: `measure_runs` of them, in parallel
+    /// The runs that measure the goal's plan (paper §IV-B3: open loop, θ uniform in each step's
+    /// range; closed loop with [`crate::ExploreParams::closed_loop`]), run `i` seeded by `task_seed(seed, i)`: `measure_runs` of them, in parallel
     /// batches, but no more once more have failed than the target allows. The share measured
     /// over all `measure_runs` could then no longer reach the target, so the stopping rule
     /// decides as it would have, and the runs that would only confirm a miss are not spent.
@@ -250,11 +251,23 @@ impl Explore {
     fn measure<E: Environment>(
         &self,
         env: &E,
-        plan: &pamdp_core::Plan,
-        reached: &(dyn Fn(&State) -> bool + Sync),
+        pipeline: &Pipeline,
+        learned: &Learned,
+        planned: &GoalPlan,
+        goal: Goal<'_>,
         seed: u64,
     ) -> Result<Vec<Episode>, ExploreError> {
         let p = &self.0;
+        let how = if p.closed_loop {
+            episodes::Measure::ClosedLoop(parasym::pipeline::execute::Policy {
+                pipeline,
+                learned,
+                goal_predicates: goal.predicates,
+                max_steps: 2 * planned.plan.steps.len() + 3,
+            })
+        } else {
+            episodes::Measure::OpenLoop(&planned.plan)
+        };
         let allowed = ((1.0 - p.target) * p.measure_runs as f64 + 1e-9).floor() as usize;
         let mut runs: Vec<Episode> = Vec::new();
         let mut failed = 0usize;
@@ -266,8 +279,8 @@ impl Explore {
                 .map(|i| {
                     episodes::measure_run(
                         &mut env.clone(),
-                        plan,
-                        reached,
+                        &how,
+                        goal.reached,
                         task_seed(seed, i as u64),
                     )
                 })

@@ -41,6 +41,13 @@ pub struct ExploreParams {
     /// longer reach the target, so a plan that misses costs only the runs that show it (7
     /// runs for a plan that always fails, at the defaults).
     pub measure_runs: usize,
+    /// Measure the plan closed loop instead of open loop: each measuring run re-reads the
+    /// state's symbols after every step and follows the planner's choice from there
+    /// ([`parasym::pipeline::execute::run_closed_loop`], at most 2 × the plan's steps + 3
+    /// steps). Default `false`: open loop, as the paper runs its plans (§IV-B3). A domain whose
+    /// skills often land off the plan's next precondition (the Treasure Game's ladders) reaches
+    /// its goal far more often closed loop.
+    pub closed_loop: bool,
     /// The share of a round's collection spent on ordinary random episodes
     /// ([`pamdp_core::run_episode`]), in [0, 1]; the rest is spent where the model is unsure.
     /// A round without a plan spends all of it at random. Default 0.25.
@@ -91,6 +98,7 @@ impl Default for ExploreParams {
             round_transitions: 250,
             growth: 1.5,
             measure_runs: 100,
+            closed_loop: false,
             random_share: 0.25,
             box_share: 0.5,
             frontier_share: 0.25,

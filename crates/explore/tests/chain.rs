@@ -102,6 +102,29 @@ fn it_stops_as_soon_as_measured_success_reaches_the_target() -> TestResult {
 }
 
 #[test]
+fn closed_loop_measuring_runs_follow_the_policy() -> TestResult {
+    let w = world(11, false)?;
+    let reached = |s: &State| w.world.goal_reached(s).unwrap_or(false);
+    let p = ExploreParams {
+        closed_loop: true,
+        ..params(&w, 20_000, 0.9)
+    };
+    let run = run_with(&w, p, &reached, None)?;
+    assert_eq!(run.stop, StopReason::TargetReached, "{:#?}", run.rounds);
+    for r in &run.rounds {
+        // A closed-loop run takes at most 2 × the plan's steps + 3 steps.
+        let cap = r.measure_runs * (2 * r.plan_steps.unwrap_or(0) + 3);
+        assert!(r.measured_transitions <= cap, "{r:?}");
+    }
+    assert!(
+        run.rounds
+            .last()
+            .is_some_and(|r| r.measured_success >= Some(0.9))
+    );
+    Ok(())
+}
+
+#[test]
 fn with_an_unreachable_target_it_stops_at_the_budget() -> TestResult {
     let w = world(11, false)?;
     // Nothing counts as the goal, so no measured success reaches the target.

@@ -215,6 +215,8 @@ struct LoopArgs {
     growth: f64,
     /// `ExploreParams::measure_runs`.
     measure_runs: usize,
+    /// `ExploreParams::closed_loop`.
+    closed_loop: bool,
     /// `ExploreParams::random_share`.
     random_share: f64,
     /// `ExploreParams::max_steps_per_episode`.
@@ -234,6 +236,7 @@ impl LoopArgs {
             round_transitions: self.round_transitions,
             growth: self.growth,
             measure_runs: self.measure_runs,
+            closed_loop: self.closed_loop,
             random_share: self.random_share,
             max_steps_per_episode: self.max_steps,
             seed: self.seed,
@@ -250,7 +253,7 @@ impl LoopArgs {
 /// ended)`.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (adapter, manifest, goal, budget, target, initial_transitions, round_transitions, growth, measure_runs, random_share, max_steps, seed, dataset, preset, fast, callback))]
+#[pyo3(signature = (adapter, manifest, goal, budget, target, initial_transitions, round_transitions, growth, measure_runs, closed_loop, random_share, max_steps, seed, dataset, preset, fast, callback))]
 pub fn explore(
     py: Python<'_>,
     adapter: Py<PyAny>,
@@ -262,6 +265,7 @@ pub fn explore(
     round_transitions: usize,
     growth: f64,
     measure_runs: usize,
+    closed_loop: bool,
     random_share: f64,
     max_steps: u32,
     seed: u64,
@@ -278,6 +282,7 @@ pub fn explore(
         round_transitions,
         growth,
         measure_runs,
+        closed_loop,
         random_share,
         max_steps,
         seed,

@@ -38,6 +38,11 @@ def test_it_stops_once_the_measured_success_reaches_the_target():
     assert walk.any() and (run.dataset.states()[walk, 0] > 0.5).all()
 
 
+def test_closed_loop_measuring_reaches_the_target_too():
+    run = parasym.explore(Door(), GOAL, 5_000, seed=1, closed_loop=True, **SMALL)
+    assert run.stop == "target_reached" and run.rounds[-1]["measured_success"] >= 0.95
+
+
 class Sealed(Door):
     """The door never opens: no plan can reach the goal."""
 

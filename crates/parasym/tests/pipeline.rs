@@ -5,7 +5,7 @@
 
 mod common;
 
-use parasym::pipeline::execute::{Start, run_closed_loop, run_open_loop, success_rate};
+use parasym::pipeline::execute::{Policy, Start, run_closed_loop, run_open_loop, success_rate};
 use parasym::pipeline::{Error, Predicate, Stage};
 
 fn goal() -> Vec<Predicate> {
@@ -45,16 +45,13 @@ fn learned_symbols_plan_the_one_shot_and_it_works_when_run() {
     .unwrap();
     assert!(open >= 0.9, "open-loop success {open}");
     let (closed, runs) = success_rate(&env, 50, 12, &|e: &mut common::Cannon, seed| {
-        run_closed_loop(
-            e,
-            &Start::Reset,
-            &pipe,
-            &learned,
-            &goal(),
-            &is_goal,
-            4,
-            seed,
-        )
+        let policy = Policy {
+            pipeline: &pipe,
+            learned: &learned,
+            goal_predicates: &goal(),
+            max_steps: 4,
+        };
+        run_closed_loop(e, &Start::Reset, &policy, &is_goal, seed)
     })
     .unwrap();
     assert!(closed >= 0.9, "closed-loop success {closed}");

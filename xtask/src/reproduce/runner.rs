@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use pamdp_core::{Dataset, Environment, Plan, Problem, State};
 use parasym::pipeline::execute::{
-    Start, run_closed_loop, run_open_loop, state_symbols, success_rate,
+    Policy, Start, run_closed_loop, run_open_loop, state_symbols, success_rate,
 };
 use parasym::pipeline::images::ImagePrediction;
 use parasym::pipeline::{GoalPlan, Learned, Pipeline, PlanBound, Predicate};
@@ -205,18 +205,13 @@ impl<E: Environment> Runs<'_, E> {
         let open = |e: &mut E, s| run_open_loop(e, start, plan, self.reached, s);
         let open_loop = success_rate(self.env, self.trials, self.seed ^ 0x0be1, &open)?.0;
         let closed = |e: &mut E, s| {
-            let steps = 2 * plan.steps.len() + 3;
-            let (pipeline, learned) = (&learnt.pipeline, &learnt.learned);
-            run_closed_loop(
-                e,
-                start,
-                pipeline,
-                learned,
-                self.goal,
-                self.reached,
-                steps,
-                s,
-            )
+            let policy = Policy {
+                pipeline: &learnt.pipeline,
+                learned: &learnt.learned,
+                goal_predicates: self.goal,
+                max_steps: 2 * plan.steps.len() + 3,
+            };
+            run_closed_loop(e, start, &policy, self.reached, s)
         };
         let closed_loop = success_rate(self.env, self.trials, self.seed ^ 0xc105, &closed)?.0;
         Ok(Measured {

@@ -93,6 +93,10 @@ pub struct ExploreArgs {
     /// target is out of reach).
     #[arg(long, default_value_t = ExploreParams::default().measure_runs)]
     pub measure_runs: usize,
+    /// Measure the plan closed loop (the model's policy, choosing again after every step)
+    /// instead of open loop, as the Treasure Game needs.
+    #[arg(long)]
+    pub closed_loop: bool,
     /// The share of each round's collection spent on random episodes; the rest is spent
     /// where the model is unsure (docs/explore.md).
     #[arg(long, default_value_t = ExploreParams::default().random_share)]
@@ -183,6 +187,7 @@ fn go<E: Environment>(args: &ExploreArgs, env: &E) -> anyhow::Result<()> {
         round_transitions: args.round,
         growth: args.growth,
         measure_runs: args.measure_runs,
+        closed_loop: args.closed_loop,
         random_share: args.random_share,
         max_steps_per_episode: args.domain.episode_steps(),
         seed: args.seed,

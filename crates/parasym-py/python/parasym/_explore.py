@@ -54,6 +54,7 @@ def explore(
     round_transitions: int = 250,
     growth: float = 1.5,
     measure_runs: int = 100,
+    closed_loop: bool = False,
     random_share: float = 0.25,
     max_steps: Optional[int] = None,
     callback: Optional[RoundCallback] = None,
@@ -64,8 +65,9 @@ def explore(
     Each round learns a model from all the data so far (``preset`` and ``fast`` as in
     :func:`parasym.learn`; the default preset is ``auto``), plans for ``goal`` (predicates over
     the state variables, as :meth:`Model.plan` reads them), runs the plan ``measure_runs`` times
-    open loop (θ uniform in each step's range) and counts how often the goal's predicates hold
-    in the final observation. Below the target it collects the next round: a ``random_share``
+    open loop (θ uniform in each step's range; with ``closed_loop``, the model's policy choosing
+    again after every step) and counts how often the goal's predicates hold in the final
+    observation. Below the target it collects the next round: a ``random_share``
     of random episodes, the rest probes from the states the plan's prefixes reach (θ inside and
     around the next step's range, or the skill least tried there) and from the model's rarest
     symbols. Round 0 collects ``initial_transitions`` at random, round 1
@@ -124,6 +126,7 @@ def explore(
         int(round_transitions),
         float(growth),
         int(measure_runs),
+        bool(closed_loop),
         float(random_share),
         int(max_steps),
         int(seed),

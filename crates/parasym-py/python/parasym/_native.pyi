@@ -185,6 +185,7 @@ def explore(
     round_transitions: int,
     growth: float,
     measure_runs: int,
+    closed_loop: bool,
     random_share: float,
     max_steps: int,
     seed: int,

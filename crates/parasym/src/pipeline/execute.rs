@@ -134,41 +134,82 @@ fn run_step<E: Environment>(
     Ok(result.next)
 }
 
-/// Runs the policy once: after each step, the state's symbols are read again and the planner
-/// chooses the next step from them, until the goal holds, no plan is found, or `max_steps`.
+/// The closed-loop policy of a learned model: after each step, the state's symbols are read
+/// again and the planner chooses the next step from them, as `parasym plan` plans for
+/// `goal_predicates` (over the learned symbols, or with goal operators where they cannot say
+/// the goal: [`Pipeline::plan_goal`]), for at most `max_steps` steps.
+#[derive(Clone, Copy, Debug)]
+pub struct Policy<'a> {
+    /// The pipeline whose planner chooses.
+    pub pipeline: &'a Pipeline,
+    /// The model it plans over.
+    pub learned: &'a Learned,
+    /// The goal it plans for.
+    pub goal_predicates: &'a [Predicate],
+    /// The run stops after this many steps.
+    pub max_steps: usize,
+}
+
+/// Runs the policy once, until `goal` holds, no plan is found, or `policy.max_steps`.
 ///
 /// # Errors
 /// The environment's errors.
-#[allow(clippy::too_many_arguments)]
 pub fn run_closed_loop<E: Environment>(
     env: &mut E,
     start: &Start,
-    pipeline: &Pipeline,
-    learned: &Learned,
-    goal_predicates: &[Predicate],
+    policy: &Policy<'_>,
     goal: &(dyn Fn(&State) -> bool + Sync),
-    max_steps: usize,
     seed: u64,
+) -> Result<Run, Error> {
+    closed_loop(env, start, policy, goal, seed, None)
+}
+
+/// [`run_closed_loop`] that also returns the run's transitions (episode 0, steps numbered from
+/// 0), for a caller that keeps the run as data: the same seed gives the same run.
+///
+/// # Errors
+/// The environment's errors.
+pub fn run_closed_loop_recorded<E: Environment>(
+    env: &mut E,
+    start: &Start,
+    policy: &Policy<'_>,
+    goal: &(dyn Fn(&State) -> bool + Sync),
+    seed: u64,
+) -> Result<(Run, Vec<Transition>), Error> {
+    let mut steps = Vec::new();
+    let run = closed_loop(env, start, policy, goal, seed, Some(&mut steps))?;
+    Ok((run, steps))
+}
+
+fn closed_loop<E: Environment>(
+    env: &mut E,
+    start: &Start,
+    policy: &Policy<'_>,
+    goal: &(dyn Fn(&State) -> bool + Sync),
+    seed: u64,
+    mut record: Option<&mut Vec<Transition>>,
 ) -> Result<Run, Error> {
     let mut r = rng::rng(seed);
     let mut state = begin(env, start, &mut r)?;
     let mut thetas = Vec::new();
-    let index = learned.symbol_index();
-    for _ in 0..max_steps {
+    let index = policy.learned.symbol_index();
+    for _ in 0..policy.max_steps {
         if goal(&state) {
             break;
         }
         let symbols = index.symbols(&state);
-        // As `parasym plan` plans: over the learned symbols, or with goal operators where
-        // they cannot say the goal (`Pipeline::plan_goal`).
-        let Ok(planned) = pipeline.plan_goal(learned, goal_predicates, Some(&symbols)) else {
+        let Ok(planned) =
+            policy
+                .pipeline
+                .plan_goal(policy.learned, policy.goal_predicates, Some(&symbols))
+        else {
             break;
         };
         let plan = planned.plan;
         let Some(step) = plan.steps.first() else {
             break;
         };
-        state = run_step(env, state, step, &mut thetas, None, &mut r)?;
+        state = run_step(env, state, step, &mut thetas, record.as_deref_mut(), &mut r)?;
     }
     Ok(Run::ended(state, thetas, goal))
 }
