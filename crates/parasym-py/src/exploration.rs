@@ -1,6 +1,6 @@
 //! `explore`: the `explore` crate's loop over a Gymnasium environment written in Python.
 //!
-//! The loop runs over any [`pamdp_core::Environment`]. [`PyEnv`] is one: it steps an adapter
+//! The loop runs over any [`pamdp_core::Environment`]. `PyEnv` is one: it steps an adapter
 //! object of the Python package (`parasym._explore._Adapter`), which turns a skill and θ into
 //! the environment's `(k, Box vector)` action exactly as `parasym.collect` does. The loop runs
 //! every episode on its own copy of the environment ([`Clone`]), so each copy is a
