@@ -262,59 +262,80 @@ fn domain_world(o: &Options, pipe: &Pipeline, domain: &str, seed: u64) -> Result
     use domains::{catapult, coffee, treasure};
     let (goal, max_steps): (Vec<String>, u32) = match domain {
         "catapult" => (
-            (1..=3)
-                .map(|i| format!("|wall{i}.phi| > {}", catapult::goals::DOWN_PHI))
-                .collect(),
+            catapult::goals::all_walls_down_predicates(),
             catapult::CatapultParams::default().max_shots,
         ),
-        "coffee" => (
-            vec![
-                "button.pressed > 0.5".into(),
-                format!("cup.area > {}", coffee::CUP_SEEN_AREA),
-                format!("cup.x > {}", coffee::CUP_IN_MACHINE_X),
-            ],
-            20,
-        ),
+        "coffee" => (coffee::goal_predicates(), 20),
         _ => (treasure::GOAL_PREDICATES.map(String::from).to_vec(), 1_000),
     };
     let goal: Vec<Predicate> = goal
         .iter()
         .map(|p| Predicate::parse(p))
         .collect::<Result<_, _>>()?;
+    let spec = Spec {
+        domain,
+        seed,
+        goal: &goal,
+        max_steps,
+    };
+    match domain {
+        "catapult" => on_domain(
+            o,
+            pipe,
+            &catapult::Catapult::new(catapult::CatapultParams::default())?,
+            &spec,
+        ),
+        "coffee" => on_domain(
+            o,
+            pipe,
+            &coffee::Coffee::new(coffee::CoffeeParams::default())?,
+            &spec,
+        ),
+        _ => on_domain(o, pipe, &treasure::Treasure::new()?, &spec),
+    }
+}
+
+/// A built-in domain's name, seed, goal and episode length.
+struct Spec<'a> {
+    domain: &'a str,
+    seed: u64,
+    goal: &'a [Predicate],
+    max_steps: u32,
+}
+
+/// [`compare`] on a built-in domain: the goal read on the true state, random episodes of the
+/// domain's length under the seed.
+fn on_domain<E: Environment>(
+    o: &Options,
+    pipe: &Pipeline,
+    env: &E,
+    spec: &Spec<'_>,
+) -> Result<Row> {
+    let space = env.state_space().clone();
+    let reached = |s: &State| {
+        spec.goal
+            .iter()
+            .all(|p| matches!(p.holds_in(&space, s), Ok(true)))
+    };
     let collect = |n| pamdp_core::CollectParams {
         transitions: n,
-        max_steps_per_episode: max_steps,
-        seed,
+        max_steps_per_episode: spec.max_steps,
+        seed: spec.seed,
         ..pamdp_core::CollectParams::default()
     };
-    macro_rules! on {
-        ($env:expr) => {{
-            let env = $env;
-            let space = env.state_space().clone();
-            let reached = |s: &State| {
-                goal.iter()
-                    .all(|p| matches!(p.holds_in(&space, s), Ok(true)))
-            };
-            compare(
-                o,
-                pipe,
-                &Case {
-                    env: &env,
-                    family: domain.into(),
-                    seed,
-                    goal: &goal,
-                    reached: &reached,
-                    collect: &collect,
-                    max_steps,
-                },
-            )
-        }};
-    }
-    match domain {
-        "catapult" => on!(catapult::Catapult::new(catapult::CatapultParams::default())?),
-        "coffee" => on!(coffee::Coffee::new(coffee::CoffeeParams::default())?),
-        _ => on!(treasure::Treasure::new()?),
-    }
+    compare(
+        o,
+        pipe,
+        &Case {
+            env,
+            family: spec.domain.into(),
+            seed: spec.seed,
+            goal: spec.goal,
+            reached: &reached,
+            collect: &collect,
+            max_steps: spec.max_steps,
+        },
+    )
 }
 
 /// Exploration, then random collection on the grid, on one world.

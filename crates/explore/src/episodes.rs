@@ -28,16 +28,15 @@ fn step<E: Environment>(
     r: &mut dyn Rng,
 ) -> pamdp_core::Result<()> {
     let result = env.execute(skill, &theta, r)?;
-    steps.push(Transition {
-        episode: 0,
-        step: steps.len() as u32,
+    let at = steps.len() as u32;
+    steps.push(Transition::of_step(
+        0,
+        at,
         skill,
         theta,
-        before: std::mem::take(state),
-        after: result.next.clone(),
-        reward: result.reward,
-        executed: result.executed,
-    });
+        std::mem::take(state),
+        &result,
+    ));
     *state = result.next;
     Ok(())
 }

@@ -96,16 +96,14 @@ pub fn run_episode<E: Environment>(
         let skill = SkillId(rng.random_range(0..n_skills) as u32);
         let theta = env.skills()[skill.index()].parameters.sample(&mut rng);
         let result = env.execute(skill, &theta, &mut rng)?;
-        out.push(Transition {
+        out.push(Transition::of_step(
             episode,
             step,
             skill,
             theta,
-            before: std::mem::take(&mut state),
-            after: result.next.clone(),
-            reward: result.reward,
-            executed: result.executed,
-        });
+            std::mem::take(&mut state),
+            &result,
+        ));
         state = result.next;
     }
     Ok(out)

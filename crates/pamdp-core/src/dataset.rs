@@ -26,6 +26,31 @@ pub struct Transition {
     pub executed: bool,
 }
 
+impl Transition {
+    /// The transition of running `skill(θ)` from `before`, as the environment answered it
+    /// (`result`: s′, the reward, whether the skill ran): the one record every collector and
+    /// every recorded run makes of a step.
+    pub fn of_step(
+        episode: u64,
+        step: u32,
+        skill: SkillId,
+        theta: Vec<f64>,
+        before: Vec<f64>,
+        result: &crate::Step,
+    ) -> Self {
+        Self {
+            episode,
+            step,
+            skill,
+            theta,
+            before,
+            after: result.next.clone(),
+            reward: result.reward,
+            executed: result.executed,
+        }
+    }
+}
+
 /// A columnar table of transitions over one state space and skill list.
 ///
 /// Row `i` is one [`Transition`]. θ is stored in a matrix as wide as the widest Θ_o; a skill with

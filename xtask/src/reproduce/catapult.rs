@@ -24,8 +24,9 @@ struct Goal {
 
 fn goals(p: &CatapultParams) -> Result<Vec<Goal>> {
     let down = catapult::goals::DOWN_PHI;
-    let all_down = (1..=3)
-        .map(|i| Predicate::parse(&format!("|wall{i}.phi| > {down}")))
+    let all_down = catapult::goals::all_walls_down_predicates()
+        .iter()
+        .map(|p| Predicate::parse(p))
         .collect::<Result<Vec<_>, _>>()?;
     // Wall 1's centre when its far face touches obstacle 1's near face, less the tolerance.
     let against_x = p.obstacle_x(0)

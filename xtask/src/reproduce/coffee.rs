@@ -33,11 +33,10 @@ const ROBUSTNESS_SEEDS: u64 = 20;
 /// The goal as predicates on the robot's features: the switch pressed and the cup's blob seen
 /// in the machine (the observed goal test of `domains::coffee::observed_goal`).
 fn goal() -> Result<Vec<Predicate>> {
-    Ok(vec![
-        Predicate::parse("button.pressed > 0.5")?,
-        Predicate::parse(&format!("cup.area > {}", coffee::CUP_SEEN_AREA))?,
-        Predicate::parse(&format!("cup.x > {}", coffee::CUP_IN_MACHINE_X))?,
-    ])
+    coffee::goal_predicates()
+        .iter()
+        .map(|p| Ok(Predicate::parse(p)?))
+        .collect()
 }
 
 fn reached(s: &State) -> bool {

@@ -37,6 +37,15 @@ pub fn wall_down(state: &[f64], i: usize) -> Result<bool> {
     Ok(wall(state, i)?.2.abs() > DOWN_PHI)
 }
 
+/// The paper's first goal, all three walls down, as goal predicates over the state variables
+/// (`Predicate::parse` of the `parasym` crate reads them): `|wallI.phi| > DOWN_PHI` for each wall.
+/// They hold exactly where [`all_walls_down`] does.
+pub fn all_walls_down_predicates() -> Vec<String> {
+    (1..=3)
+        .map(|i| format!("|wall{i}.phi| > {DOWN_PHI}"))
+        .collect()
+}
+
 /// The paper's first goal: all three walls down.
 ///
 /// # Errors

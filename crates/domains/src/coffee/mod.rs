@@ -53,7 +53,7 @@ pub use params::CoffeeParams;
 pub use situation::{
     BUTTON, BUTTON_AREA, BUTTON_PRESSED, BUTTON_X, BUTTON_Y, CUP_AREA, CUP_IN_CABINET,
     CUP_IN_MACHINE, CUP_IN_MACHINE_X, CUP_SEEN_AREA, CUP_X, CUP_Y, CupPlace, NOT_SEEN, STATE_NAMES,
-    Situation, TAG1, TAG1_X, TAG2, TAG3, TAG4, goal_reached, observed_goal,
+    Situation, TAG1, TAG1_X, TAG2, TAG3, TAG4, goal_predicates, goal_reached, observed_goal,
 };
 pub use trials::{FOCUS_MARGIN, PAPER_TRIALS, Start, paper_dataset, paper_dataset_with};
 

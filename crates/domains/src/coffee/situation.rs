@@ -190,6 +190,17 @@ pub fn goal_reached(s: &Situation) -> bool {
             }
 }
 
+/// [`observed_goal`] as goal predicates over the state variables (`Predicate::parse` of the
+/// `parasym` crate reads them): the switch pressed, the cup's blob larger than
+/// [`CUP_SEEN_AREA`] and beyond [`CUP_IN_MACHINE_X`].
+pub fn goal_predicates() -> Vec<String> {
+    vec![
+        "button.pressed > 0.5".into(),
+        format!("cup.area > {CUP_SEEN_AREA}"),
+        format!("cup.x > {CUP_IN_MACHINE_X}"),
+    ]
+}
+
 /// The task's goal as the robot sees it: the switch reads pressed and the cup's blob is seen in
 /// the machine (area above [`CUP_SEEN_AREA`], x beyond [`CUP_IN_MACHINE_X`]).
 ///

@@ -207,16 +207,14 @@ pub fn paper_dataset_with(params: &CoffeeParams, seed: u64) -> Result<Dataset> {
             let offset = if w > 0.0 { r.random_range(-w..=w) } else { 0.0 };
             let before = env.place(t.start.situation(offset), &mut r);
             let step = env.execute(t.skill.id(), &t.theta, &mut r)?;
-            Ok(Transition {
-                episode: i as u64,
-                step: 0,
-                skill: t.skill.id(),
-                theta: t.theta.clone(),
+            Ok(Transition::of_step(
+                i as u64,
+                0,
+                t.skill.id(),
+                t.theta.clone(),
                 before,
-                after: step.next,
-                reward: step.reward,
-                executed: step.executed,
-            })
+                &step,
+            ))
         })
         .collect();
     let mut b = DatasetBuilder::new(env.state_space().clone(), env.skills().to_vec(), rows.len());

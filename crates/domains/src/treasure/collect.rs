@@ -116,16 +116,14 @@ fn episode(
     let mut row = 0u32;
     let mut push =
         |out: &mut Vec<Transition>, option: TreasureOption, before, step: &pamdp_core::Step| {
-            out.push(Transition {
+            out.push(Transition::of_step(
                 episode,
-                step: row,
-                skill: option.id(),
-                theta: Vec::new(),
+                row,
+                option.id(),
+                Vec::new(),
                 before,
-                after: step.next.clone(),
-                reward: step.reward,
-                executed: step.executed,
-            });
+                step,
+            ));
             row += 1;
         };
     for _ in 0..params.options_per_episode {

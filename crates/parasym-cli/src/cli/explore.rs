@@ -36,14 +36,8 @@ impl Domain {
     fn default_goal(self) -> Vec<String> {
         use domains::{catapult, coffee, treasure};
         match self {
-            Self::Catapult => (1..=3)
-                .map(|i| format!("|wall{i}.phi| > {}", catapult::goals::DOWN_PHI))
-                .collect(),
-            Self::Coffee => vec![
-                "button.pressed > 0.5".into(),
-                format!("cup.area > {}", coffee::CUP_SEEN_AREA),
-                format!("cup.x > {}", coffee::CUP_IN_MACHINE_X),
-            ],
+            Self::Catapult => catapult::goals::all_walls_down_predicates(),
+            Self::Coffee => coffee::goal_predicates(),
             Self::Treasure => treasure::GOAL_PREDICATES.map(String::from).to_vec(),
         }
     }

@@ -119,16 +119,15 @@ fn run_step<E: Environment>(
     let theta = step.theta_range.sample(r);
     let result = env.execute(step.skill, &theta, r)?;
     if let Some(steps) = record {
-        steps.push(Transition {
-            episode: 0,
-            step: steps.len() as u32,
-            skill: step.skill,
-            theta: theta.clone(),
-            before: state,
-            after: result.next.clone(),
-            reward: result.reward,
-            executed: result.executed,
-        });
+        let at = steps.len() as u32;
+        steps.push(Transition::of_step(
+            0,
+            at,
+            step.skill,
+            theta.clone(),
+            state,
+            &result,
+        ));
     }
     thetas.push(theta);
     Ok(result.next)
