@@ -6,26 +6,14 @@
 #[path = "../../parasym/tests/common/mod.rs"]
 mod common;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod run;
 
-fn parasym(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_parasym"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use std::path::{Path, PathBuf};
+
+use run::{parasym, s};
 
 fn workdir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("parasym-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    run::workdir("parasym-cli", name)
 }
 
 /// Writes `data` as `NAME.csv` with its manifest `NAME.json` in `dir`.
@@ -41,10 +29,6 @@ fn write_dataset(dir: &Path, name: &str, data: &pamdp_core::Dataset) -> (PathBuf
 
 fn write_inputs(dir: &Path) -> (PathBuf, PathBuf) {
     write_dataset(dir, "cannon", &common::dataset(1_500, 3))
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 #[test]
