@@ -311,12 +311,7 @@ fn on_domain<E: Environment>(
     env: &E,
     spec: &Spec<'_>,
 ) -> Result<Row> {
-    let space = env.state_space().clone();
-    let reached = |s: &State| {
-        spec.goal
-            .iter()
-            .all(|p| matches!(p.holds_in(&space, s), Ok(true)))
-    };
+    let reached = |s: &State| parasym::pipeline::goal::all_hold(spec.goal, env.state_space(), s);
     let collect = |n| pamdp_core::CollectParams {
         transitions: n,
         max_steps_per_episode: spec.max_steps,
@@ -379,12 +374,7 @@ fn compare<E: Environment>(o: &Options, pipe: &Pipeline, case: &Case<'_, E>) -> 
         let measured = match pipe.learn(&data) {
             Ok(learned) => match pipe.plan_goal(&learned, case.goal, None) {
                 Ok(gp) => {
-                    let policy = Policy {
-                        pipeline: pipe,
-                        learned: &learned,
-                        goal_predicates: case.goal,
-                        max_steps: 2 * gp.plan.steps.len() + 3,
-                    };
+                    let policy = Policy::for_plan(pipe, &learned, case.goal, &gp.plan);
                     let (rate, _) = success_rate(case.env, o.runs, 1, &|e, s| {
                         if o.base.closed_loop {
                             run_closed_loop(e, &Start::Reset, &policy, case.reached, s)

@@ -122,11 +122,26 @@ impl Predicate {
     /// # Errors
     /// [`GoalError`] for a variable the state space does not name.
     pub fn holds_in(&self, space: &StateSpace, state: &[f64]) -> Result<bool, GoalError> {
-        let v = space
-            .index(&self.variable)
-            .map_err(|_| unknown_variable(&self.variable, space))?;
+        let v = self.index_in(space)?;
         Ok(state.get(v).is_some_and(|&x| self.holds(x)))
     }
+
+    /// The index of the predicate's variable in `space`.
+    ///
+    /// # Errors
+    /// [`GoalError`] for a variable the state space does not name, listing the ones it does.
+    pub fn index_in(&self, space: &StateSpace) -> Result<usize, GoalError> {
+        space
+            .index(&self.variable)
+            .map_err(|_| unknown_variable(&self.variable, space))
+    }
+}
+
+/// Whether every predicate of `goal` holds in `state`; a predicate over a variable `space` does
+/// not name does not hold (check them once with [`Predicate::index_in`]).
+pub fn all_hold(goal: &[Predicate], space: &StateSpace, state: &[f64]) -> bool {
+    goal.iter()
+        .all(|p| p.holds_in(space, state).unwrap_or(false))
 }
 
 /// An unknown goal variable, with the variables the state space does know.
@@ -253,9 +268,7 @@ pub fn goal_literals(
     }
     let mut by_factor: Vec<(usize, Vec<(usize, &Predicate)>)> = Vec::new();
     for p in predicates {
-        let v = space
-            .index(&p.variable)
-            .map_err(|_| unknown_variable(&p.variable, space))?;
+        let v = p.index_in(space)?;
         let f = factor_of(factors, v).ok_or_else(|| {
             GoalError(format!(
                 "no learned symbol speaks of `{}`: no skill in the data changes it",

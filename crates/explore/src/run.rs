@@ -58,6 +58,18 @@ pub enum StopReason {
     Interrupted,
 }
 
+impl StopReason {
+    /// The reason's name as its JSON says it: `target_reached`, `budget_spent` or
+    /// `interrupted`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::TargetReached => "target_reached",
+            Self::BudgetSpent => "budget_spent",
+            Self::Interrupted => "interrupted",
+        }
+    }
+}
+
 /// What the callback answers after each round.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Control {
@@ -242,8 +254,8 @@ impl Explore {
     }
 
     /// The runs that measure the goal's plan (paper §IV-B3: open loop, θ uniform in each step's
-    /// range; closed loop with [`crate::ExploreParams::closed_loop`]), run `i` seeded by `task_seed(seed, i)`: `measure_runs` of them, in parallel
-    /// batches, but no more once more have failed than the target allows. The share measured
+    /// range; closed loop with [`crate::ExploreParams::closed_loop`]), run `i` seeded by
+    /// `task_seed(seed, i)`: `measure_runs` of them, in parallel batches, but no more once more have failed than the target allows. The share measured
     /// over all `measure_runs` could then no longer reach the target, so the stopping rule
     /// decides as it would have, and the runs that would only confirm a miss are not spent.
     /// The cut is at the first run, in index order, that exceeds the failures allowed, so the
@@ -259,12 +271,12 @@ impl Explore {
     ) -> Result<Vec<Episode>, ExploreError> {
         let p = &self.0;
         let how = if p.closed_loop {
-            episodes::Measure::ClosedLoop(parasym::pipeline::execute::Policy {
+            episodes::Measure::ClosedLoop(parasym::pipeline::execute::Policy::for_plan(
                 pipeline,
                 learned,
-                goal_predicates: goal.predicates,
-                max_steps: 2 * planned.plan.steps.len() + 3,
-            })
+                goal.predicates,
+                &planned.plan,
+            ))
         } else {
             episodes::Measure::OpenLoop(&planned.plan)
         };

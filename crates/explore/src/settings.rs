@@ -43,7 +43,7 @@ pub struct ExploreParams {
     pub measure_runs: usize,
     /// Measure the plan closed loop instead of open loop: each measuring run re-reads the
     /// state's symbols after every step and follows the planner's choice from there
-    /// ([`parasym::pipeline::execute::run_closed_loop`], at most 2 × the plan's steps + 3
+    /// ([`parasym::pipeline::execute::Policy::for_plan`], at most 2 × the plan's steps + 3
     /// steps). Default `false`: open loop, as the paper runs its plans (§IV-B3). A domain whose
     /// skills often land off the plan's next precondition (the Treasure Game's ladders) reaches
     /// its goal far more often closed loop.

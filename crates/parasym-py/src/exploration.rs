@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
-use ::explore::{Control, ExploreParams, Goal, RoundReport, StopReason};
+use ::explore::{Control, ExploreParams, Goal, RoundReport};
 use pamdp_core::{Environment, Skill, SkillId, State, StateSpace, Step};
 use parasym::pipeline::Predicate;
 use pyo3::exceptions::PyValueError;
@@ -18,7 +18,7 @@ use pyo3::prelude::*;
 
 use crate::dataset::{Dataset, Manifest};
 use crate::errors::{GoalError, from_pipeline};
-use crate::model::{Settings, pipeline};
+use crate::model::{Settings, pipeline, to_python};
 
 /// The first Python error of a run, raised once the run is over.
 type Failure = Arc<Mutex<Option<PyErr>>>;
@@ -186,66 +186,10 @@ impl Exploration {
     }
 }
 
-fn stop_name(s: StopReason) -> &'static str {
-    match s {
-        StopReason::TargetReached => "target_reached",
-        StopReason::BudgetSpent => "budget_spent",
-        StopReason::Interrupted => "interrupted",
-    }
-}
-
+/// A round's report as the dict `parasym.explore` gives (the fields of `RoundReport`).
 fn round_dict(py: Python<'_>, r: &RoundReport) -> PyResult<Py<PyAny>> {
-    let text = serde_json::to_string(r).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
-}
-
-/// The loop's settings from `explore`'s arguments, checked: a bad one is a `ValueError`
-/// naming it.
-#[derive(Debug)]
-struct LoopArgs {
-    /// `ExploreParams::budget`.
-    budget: usize,
-    /// `ExploreParams::target`.
-    target: f64,
-    /// `ExploreParams::initial_transitions`.
-    initial_transitions: usize,
-    /// `ExploreParams::round_transitions`.
-    round_transitions: usize,
-    /// `ExploreParams::growth`.
-    growth: f64,
-    /// `ExploreParams::measure_runs`.
-    measure_runs: usize,
-    /// `ExploreParams::closed_loop`.
-    closed_loop: bool,
-    /// `ExploreParams::random_share`.
-    random_share: f64,
-    /// `ExploreParams::max_steps_per_episode`.
-    max_steps: u32,
-    /// `ExploreParams::seed`.
-    seed: u64,
-    /// `ExploreParams::dataset`.
-    dataset: Option<PathBuf>,
-}
-
-impl LoopArgs {
-    fn params(self) -> PyResult<::explore::Explore> {
-        ExploreParams {
-            budget: self.budget,
-            target: self.target,
-            initial_transitions: self.initial_transitions,
-            round_transitions: self.round_transitions,
-            growth: self.growth,
-            measure_runs: self.measure_runs,
-            closed_loop: self.closed_loop,
-            random_share: self.random_share,
-            max_steps_per_episode: self.max_steps,
-            seed: self.seed,
-            dataset: self.dataset,
-            ..ExploreParams::default()
-        }
-        .check()
-        .map_err(|e| PyValueError::new_err(e.to_string()))
-    }
+    let v = serde_json::to_value(r).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    to_python(py, &v)
 }
 
 /// Runs the exploration loop (the native half of `parasym.explore`, which documents it).
@@ -275,7 +219,7 @@ pub fn explore(
     callback: Option<Py<PyAny>>,
 ) -> PyResult<Exploration> {
     let m = manifest.get();
-    let params = LoopArgs {
+    let params = ExploreParams {
         budget,
         target,
         initial_transitions,
@@ -284,11 +228,13 @@ pub fn explore(
         measure_runs,
         closed_loop,
         random_share,
-        max_steps,
+        max_steps_per_episode: max_steps,
         seed,
         dataset,
+        ..ExploreParams::default()
     }
-    .params()?;
+    .check()
+    .map_err(|e| PyValueError::new_err(e.to_string()))?;
     let predicates: Vec<Predicate> = goal
         .iter()
         .map(|g| Predicate::parse(g).map_err(|e| GoalError::new_err(format!("goal `{g}`: {e}"))))
@@ -297,7 +243,7 @@ pub fn explore(
         return Err(GoalError::new_err("the goal needs at least one predicate"));
     }
     for p in &predicates {
-        p.holds_in(&m.space, &vec![0.0; m.space.dim()])
+        p.index_in(&m.space)
             .map_err(|e| GoalError::new_err(e.to_string()))?;
     }
     let preset = match preset {
@@ -323,19 +269,13 @@ pub fn explore(
         pending: None,
         failure: Arc::clone(&failure),
     };
-    let space = m.space.clone();
-    let goal_preds = predicates.clone();
-    let reached = move |s: &State| {
-        predicates
-            .iter()
-            .all(|p| matches!(p.holds_in(&space, s), Ok(true)))
-    };
+    let reached = |s: &State| parasym::pipeline::goal::all_hold(&predicates, &m.space, s);
     let run = py.detach(|| {
         params.run(
             &env,
             &pipe,
             Goal {
-                predicates: &goal_preds,
+                predicates: &predicates,
                 reached: &reached,
             },
             |r| {
@@ -367,7 +307,7 @@ pub fn explore(
         rounds.append(round_dict(py, r)?)?;
     }
     Ok(Exploration {
-        stop: stop_name(run.stop).into(),
+        stop: run.stop.name().into(),
         rounds: rounds.into_any().unbind(),
         dataset: Py::new(py, Dataset { inner: run.dataset })?,
     })

@@ -149,7 +149,8 @@ impl Plan {
     }
 }
 
-fn to_python(py: Python<'_>, v: &serde_json::Value) -> PyResult<Py<PyAny>> {
+/// A JSON value as the Python object `json.loads` makes of it.
+pub(crate) fn to_python(py: Python<'_>, v: &serde_json::Value) -> PyResult<Py<PyAny>> {
     let text = v.to_string();
     Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
 }

@@ -205,12 +205,7 @@ impl<E: Environment> Runs<'_, E> {
         let open = |e: &mut E, s| run_open_loop(e, start, plan, self.reached, s);
         let open_loop = success_rate(self.env, self.trials, self.seed ^ 0x0be1, &open)?.0;
         let closed = |e: &mut E, s| {
-            let policy = Policy {
-                pipeline: &learnt.pipeline,
-                learned: &learnt.learned,
-                goal_predicates: self.goal,
-                max_steps: 2 * plan.steps.len() + 3,
-            };
+            let policy = Policy::for_plan(&learnt.pipeline, &learnt.learned, self.goal, plan);
             run_closed_loop(e, start, &policy, self.reached, s)
         };
         let closed_loop = success_rate(self.env, self.trials, self.seed ^ 0xc105, &closed)?.0;

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::Args;
-use explore::{Control, ExploreParams, Goal, RoundReport, StopReason};
+use explore::{Control, ExploreParams, Goal, RoundReport};
 use indicatif::{ProgressBar, ProgressStyle};
 use pamdp_core::{Environment, State};
 use parasym::pipeline::{Overrides, Pipeline, Predicate, Preset};
@@ -160,13 +160,12 @@ fn go<E: Environment>(args: &ExploreArgs, env: &E) -> anyhow::Result<()> {
     } else {
         args.goal.clone()
     };
-    let space = env.state_space().clone();
+    let space = env.state_space();
     let goal: Vec<Predicate> = goal_text
         .iter()
         .map(|g| {
             let p = Predicate::parse(g).with_context(|| format!("--goal `{g}`"))?;
-            p.holds_in(&space, &vec![0.0; space.dim()])
-                .with_context(|| format!("--goal `{g}`"))?;
+            p.index_in(space).with_context(|| format!("--goal `{g}`"))?;
             Ok(p)
         })
         .collect::<anyhow::Result<_>>()?;
@@ -212,10 +211,7 @@ fn go<E: Environment>(args: &ExploreArgs, env: &E) -> anyhow::Result<()> {
     if args.json {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
-    let reached = |s: &State| {
-        goal.iter()
-            .all(|p| matches!(p.holds_in(&space, s), Ok(true)))
-    };
+    let reached = |s: &State| parasym::pipeline::goal::all_hold(&goal, space, s);
     let run = params.run(
         env,
         &pipe,
@@ -248,11 +244,7 @@ fn go<E: Environment>(args: &ExploreArgs, env: &E) -> anyhow::Result<()> {
         // A finished file resumed: no round ran, and its manifest is the domain's.
         manifest.write(&manifest_path(&dataset))?;
     }
-    let stop = match run.stop {
-        StopReason::TargetReached => "target_reached",
-        StopReason::BudgetSpent => "budget_spent",
-        StopReason::Interrupted => "interrupted",
-    };
+    let stop = run.stop.name();
     if args.json {
         return super::emit(&format!(
             "{}\n",

@@ -149,6 +149,25 @@ pub struct Policy<'a> {
     pub max_steps: usize,
 }
 
+impl<'a> Policy<'a> {
+    /// The policy that follows `plan`'s goal, allowed twice the plan's steps and three more
+    /// (room to repeat the steps whose effect did not come), as the reproduction and
+    /// exploration measure it.
+    pub fn for_plan(
+        pipeline: &'a Pipeline,
+        learned: &'a Learned,
+        goal_predicates: &'a [Predicate],
+        plan: &Plan,
+    ) -> Self {
+        Self {
+            pipeline,
+            learned,
+            goal_predicates,
+            max_steps: 2 * plan.steps.len() + 3,
+        }
+    }
+}
+
 /// Runs the policy once, until `goal` holds, no plan is found, or `policy.max_steps`.
 ///
 /// # Errors

@@ -153,14 +153,10 @@ pub fn reach_goal(
         return Ok(None);
     };
     // An unknown variable is an error here, as in `goal_literals`.
-    let origin = vec![0.0; learned.state_space.dim()];
     for p in goal {
-        p.holds_in(&learned.state_space, &origin)?;
+        p.index_in(&learned.state_space)?;
     }
-    let inside = |s: &[f64]| {
-        goal.iter()
-            .all(|p| p.holds_in(&learned.state_space, s).unwrap_or(false))
-    };
+    let inside = |s: &[f64]| density::goal::all_hold(goal, &learned.state_space, s);
     let thinned: Vec<SymbolGrounding> = learned
         .groundings
         .iter()

@@ -111,10 +111,7 @@ impl Learned {
         let holds;
         let test = match goal {
             Some(g) => {
-                holds = |s: &[f64]| {
-                    g.iter()
-                        .all(|p| p.holds_in(&self.state_space, s).unwrap_or(false))
-                };
+                holds = |s: &[f64]| density::goal::all_hold(g, &self.state_space, s);
                 crate::pipeline::images::GoalTest::State(&holds)
             }
             None => crate::pipeline::images::GoalTest::Literals(&problem.goal),
