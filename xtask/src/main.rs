@@ -3,8 +3,8 @@
 //! - `cargo xtask reproduce <experiment> [--seed N] [--quick] [--ks-floor D]`: the paper's
 //!   experiments.
 //! - `cargo xtask scale catapult [--shots 10000,100000,1000000] [--seed N] [--preset P]
-//!   [--runs 200]`: the catapult model's symbols, operators, costs and measured success as the
-//!   data grows.
+//!   [--runs 200] [--keep-data] [--min-samples N] [--min-partition-samples N]`: the catapult
+//!   model's symbols, operators, costs and measured success as the data grows.
 //! - `cargo xtask golden [--bless]`: check the golden outputs under `fixtures/golden/` against
 //!   what the code makes now, or regenerate them.
 //! - `cargo xtask bench [NAME]`: list the benchmarks, or run one.
@@ -123,7 +123,7 @@ fn run() -> Result<()> {
                 "usage: cargo xtask reproduce <catapult|coffee|treasure> [--seed N] [--quick] [--ks-floor D]"
             );
             eprintln!(
-                "       cargo xtask scale catapult [--shots 10000,100000,1000000] [--seed N] [--preset P] [--runs 200]"
+                "       cargo xtask scale catapult [--shots 10000,100000,1000000] [--seed N] [--preset P] [--runs 200] [--keep-data] [--min-samples N] [--min-partition-samples N]"
             );
             eprintln!("       cargo xtask golden [--bless]");
             eprintln!(

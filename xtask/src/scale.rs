@@ -1,5 +1,6 @@
 //! `cargo xtask scale catapult [--shots 10000,100000,1000000] [--seed N] [--preset catapult]
-//! [--runs 200]`: how the learned catapult model, its plan and its costs grow with the data.
+//! [--runs 200] [--keep-data] [--min-samples N] [--min-partition-samples N]`: how the learned
+//! catapult model, its plan and its costs grow with the data.
 //!
 //! For each shot count it collects the paper's dataset (as `catapult_collect --shots N --seed
 //! S`), learns with the preset (as `parasym learn --preset P --seed S`: the same
@@ -92,6 +93,14 @@ pub struct Options {
     pub runs: usize,
     /// Measure the one size given and write its `row.json` (how the parent calls each size).
     pub child: bool,
+    /// Keep each size's collection in its folder and reuse it when the same size and seed
+    /// are measured again (for measuring a change to learning or planning without collecting
+    /// again).
+    pub keep_data: bool,
+    /// `--min-samples`, as `parasym learn`'s.
+    pub min_samples: Option<usize>,
+    /// `--min-partition-samples`, as `parasym learn`'s.
+    pub min_partition_samples: Option<usize>,
 }
 
 impl Default for Options {
@@ -102,11 +111,28 @@ impl Default for Options {
             preset: Preset::Catapult,
             runs: 200,
             child: false,
+            keep_data: false,
+            min_samples: None,
+            min_partition_samples: None,
         }
     }
 }
 
-const USAGE: &str = "usage: cargo xtask scale catapult [--shots 10000,100000,1000000] [--seed N] [--preset auto|catapult|coffee] [--runs 200]";
+impl Options {
+    /// The learning overrides as command-line flags, each after a space (empty without any).
+    pub fn learn_flags(&self) -> String {
+        let mut f = String::new();
+        if let Some(n) = self.min_samples {
+            let _ = write!(f, " --min-samples {n}");
+        }
+        if let Some(n) = self.min_partition_samples {
+            let _ = write!(f, " --min-partition-samples {n}");
+        }
+        f
+    }
+}
+
+const USAGE: &str = "usage: cargo xtask scale catapult [--shots 10000,100000,1000000] [--seed N] [--preset auto|catapult|coffee] [--runs 200] [--keep-data] [--min-samples N] [--min-partition-samples N]";
 
 /// Reads the options after `scale`.
 ///
@@ -122,8 +148,9 @@ pub fn parse(args: &[String]) -> Result<Options> {
     let mut i = 1;
     while i < args.len() {
         let flag = args[i].as_str();
-        if flag == "--child" {
-            opts.child = true;
+        if flag == "--child" || flag == "--keep-data" {
+            opts.child |= flag == "--child";
+            opts.keep_data |= flag == "--keep-data";
             i += 1;
             continue;
         }
@@ -139,15 +166,12 @@ pub fn parse(args: &[String]) -> Result<Options> {
                     .parse()
                     .with_context(|| format!("--seed {v}: not a whole number"))?;
             }
-            "--runs" => {
-                let v = value?;
-                opts.runs = v
-                    .parse()
-                    .ok()
-                    .filter(|&n| n > 0)
-                    .with_context(|| format!("--runs {v}: not a positive whole number"))?;
-            }
+            "--runs" => opts.runs = positive(flag, value?)?,
             "--preset" => opts.preset = value?.parse().map_err(|e: String| anyhow::anyhow!(e))?,
+            "--min-samples" => opts.min_samples = Some(positive(flag, value?)?),
+            "--min-partition-samples" => {
+                opts.min_partition_samples = Some(positive(flag, value?)?);
+            }
             other => bail!("unknown option `{other}`\n{USAGE}"),
         }
         i += 2;
@@ -159,6 +183,14 @@ pub fn parse(args: &[String]) -> Result<Options> {
         );
     }
     Ok(opts)
+}
+
+/// A positive whole number given to `flag`.
+fn positive(flag: &str, v: &str) -> Result<usize> {
+    v.parse()
+        .ok()
+        .filter(|&n| n > 0)
+        .with_context(|| format!("{flag} {v}: not a positive whole number"))
 }
 
 /// The shot counts of `--shots`: positive whole numbers, comma-separated (an `_` in them is
@@ -422,7 +454,7 @@ fn setting_md(setting: &Setting) -> String {
     let o = &setting.options;
     format!(
         "# Catapult at scale\n\n`cargo xtask scale catapult --shots {} --seed {} --preset {} \
-         --runs {}`: the paper's collection, `--preset {}` learning (seed {}), the model saved \
+         --runs {}{}`: the paper's collection, `--preset {}` learning (seed {}), the model saved \
          and loaded back, and a plan for all walls down (`|wallN.phi| > 1.2`, N = 1, 2, 3) from \
          the data's start symbols, run open loop from start states drawn from the start \
          distribution. Profile `{}`, {} threads available{}; each size in its own process.\n\n",
@@ -434,6 +466,7 @@ fn setting_md(setting: &Setting) -> String {
         o.seed,
         o.preset,
         o.runs,
+        o.learn_flags(),
         o.preset,
         o.seed,
         setting.profile,
@@ -510,6 +543,8 @@ pub fn report_json(setting: &Setting, rows: &[Row]) -> serde_json::Value {
         "seed": setting.options.seed,
         "preset": setting.options.preset.to_string(),
         "runs": setting.options.runs,
+        "min_samples": setting.options.min_samples,
+        "min_partition_samples": setting.options.min_partition_samples,
         "profile": setting.profile,
         "threads": setting.threads,
         "rayon_threads": setting.rayon_threads,
@@ -602,8 +637,39 @@ struct Collected {
     episodes: usize,
 }
 
-/// Collects the paper's dataset of `shots` shots in `env`, with `opts.seed`.
-fn collect_shots(env: &Catapult, opts: &Options, shots: usize) -> Result<Collected> {
+/// Collects the paper's dataset of `shots` shots in `env`, with `opts.seed`. With
+/// `opts.keep_data` the collection is kept in `dir` (`data-seed-S.msgpack`, and its seconds
+/// and episodes in `collect-seed-S.json`) and read back from there when both files exist.
+fn collect_shots(env: &Catapult, opts: &Options, shots: usize, dir: &Path) -> Result<Collected> {
+    let data_path = dir.join(format!("data-seed-{}.msgpack", opts.seed));
+    let about_path = dir.join(format!("collect-seed-{}.json", opts.seed));
+    if opts.keep_data && data_path.exists() && about_path.exists() {
+        eprintln!(
+            "{shots} shots: reading the kept collection {} …",
+            data_path.display()
+        );
+        let about: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(&about_path)
+                .with_context(|| format!("reading {}", about_path.display()))?,
+        )
+        .with_context(|| format!("reading {}", about_path.display()))?;
+        let data = pamdp_core::io::read_msgpack(&data_path)?;
+        if data.len() != shots {
+            bail!(
+                "{} holds {} shots, not {shots}",
+                data_path.display(),
+                data.len()
+            );
+        }
+        return Ok(Collected {
+            data,
+            seconds: about["seconds"].as_f64().unwrap_or(f64::NAN),
+            episodes: about["episodes"]
+                .as_u64()
+                .and_then(|e| usize::try_from(e).ok())
+                .unwrap_or(0),
+        });
+    }
     let mut params = env.paper_collect_params(opts.seed);
     params.transitions = shots;
     eprintln!("{shots} shots: collecting …");
@@ -614,6 +680,14 @@ fn collect_shots(env: &Catapult, opts: &Options, shots: usize) -> Result<Collect
         .episodes()
         .last()
         .map_or(0, |&e| usize::try_from(e + 1).unwrap_or(usize::MAX));
+    if opts.keep_data {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        pamdp_core::io::write_msgpack(&data, &data_path)?;
+        write_json(
+            &about_path,
+            &json!({"shots": shots, "seed": opts.seed, "seconds": seconds, "episodes": episodes}),
+        )?;
+    }
     Ok(Collected {
         data,
         seconds,
@@ -662,12 +736,16 @@ fn measure(opts: &Options, shots: usize, dir: &Path) -> Result<Row> {
         data,
         seconds: collect_seconds,
         episodes,
-    } = collect_shots(&env, opts, shots)?;
+    } = collect_shots(&env, opts, shots, dir)?;
 
     eprintln!("{shots} shots: learning with --preset {} …", opts.preset);
     let pipeline = opts
         .preset
-        .builder(&Overrides::default())?
+        .builder(&Overrides {
+            min_samples: opts.min_samples,
+            min_partition_samples: opts.min_partition_samples,
+            ..Overrides::default()
+        })?
         .name("catapult")
         .seed(opts.seed)
         .build()?;
@@ -750,6 +828,17 @@ pub fn run(args: &[String]) -> Result<()> {
             .args(["--seed", &o.seed.to_string()])
             .args(["--preset", &o.preset.to_string()])
             .args(["--runs", &o.runs.to_string()])
+            .args(o.keep_data.then_some("--keep-data"))
+            .args(
+                o.min_samples
+                    .iter()
+                    .flat_map(|n| ["--min-samples".to_string(), n.to_string()]),
+            )
+            .args(
+                o.min_partition_samples
+                    .iter()
+                    .flat_map(|n| ["--min-partition-samples".to_string(), n.to_string()]),
+            )
             .status()
             .with_context(|| format!("running {}", me.display()))?;
         if !status.success() {
@@ -790,6 +879,17 @@ mod tests {
             (7, Preset::Coffee, 50, false)
         );
         assert!(parse(&args("catapult --child --shots 1000"))?.child);
+        let o = parse(&args(
+            "catapult --keep-data --min-samples 1000 --min-partition-samples 200",
+        ))?;
+        assert_eq!(
+            (o.keep_data, o.min_samples, o.min_partition_samples),
+            (true, Some(1000), Some(200))
+        );
+        assert_eq!(
+            o.learn_flags(),
+            " --min-samples 1000 --min-partition-samples 200"
+        );
         for bad in [
             "",
             "coffee",
@@ -800,6 +900,8 @@ mod tests {
             "catapult --runs 0",
             "catapult --quick",
             "catapult --child --shots 10,20",
+            "catapult --min-samples 0",
+            "catapult --min-partition-samples x",
         ] {
             assert!(parse(&args(bad)).is_err(), "{bad}");
         }
