@@ -47,6 +47,9 @@ pub struct Graph<'t> {
     /// `pre_acts[pre_act_start[g]..pre_act_start[g + 1]]`, ascending.
     pre_start: Vec<u32>,
     pre_words: Vec<Word>,
+    /// For a task whose states are one word: precondition `g`'s atoms needed true and false,
+    /// `pre_one[g]`, tested without reading `pre_words` (empty for wider states).
+    pre_one: Vec<(u64, u64)>,
     pre_act_start: Vec<u32>,
     pre_acts: Vec<u32>,
     /// The preconditions whose lowest positive atom is atom `i`:
@@ -367,6 +370,17 @@ impl<'t> Graph<'t> {
             pre_start.push(pre_words.len() as u32);
         }
         let (pre_act_start, pre_acts) = group(pres, pre_of_action.iter().map(|&g| Some(g)));
+        let pre_one = if words == 1 {
+            pre_masks
+                .iter()
+                .map(|m| {
+                    m.iter()
+                        .fold((0, 0), |(set, clear), w| (set | w.set, clear | w.clear))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         // Each precondition is triggered by its lowest positive atom: it can hold only where
         // that atom is true.
         let atoms = task.atoms.len();
@@ -426,6 +440,7 @@ impl<'t> Graph<'t> {
             succs: Vec::new(),
             pre_start,
             pre_words,
+            pre_one,
             pre_act_start,
             pre_acts,
             trigger_start,
@@ -515,6 +530,7 @@ impl<'t> Graph<'t> {
             succs,
             pre_start,
             pre_words,
+            pre_one,
             pre_act_start,
             pre_acts,
             trigger_start,
@@ -545,11 +561,17 @@ impl<'t> Graph<'t> {
         applicable.clear();
         let mut groups = 0usize;
         let mut take = |g: u32| {
-            let r = pre_start[g as usize] as usize..pre_start[g as usize + 1] as usize;
-            let holds = pre_words[r].iter().all(|m| {
-                let w = state[m.at as usize];
-                w & m.set == m.set && w & m.clear == 0
-            });
+            let holds = if let [w] = *state {
+                // One word: the precondition's two masks, without its word list.
+                let (set, clear) = pre_one[g as usize];
+                w & set == set && w & clear == 0
+            } else {
+                let r = pre_start[g as usize] as usize..pre_start[g as usize + 1] as usize;
+                pre_words[r].iter().all(|m| {
+                    let w = state[m.at as usize];
+                    w & m.set == m.set && w & m.clear == 0
+                })
+            };
             if holds {
                 let r = pre_act_start[g as usize] as usize..pre_act_start[g as usize + 1] as usize;
                 applicable.extend_from_slice(&pre_acts[r]);
