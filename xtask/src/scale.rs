@@ -739,13 +739,18 @@ fn measure(opts: &Options, shots: usize, dir: &Path) -> Result<Row> {
     } = collect_shots(&env, opts, shots, dir)?;
 
     eprintln!("{shots} shots: learning with --preset {} …", opts.preset);
-    let pipeline = opts
-        .preset
-        .builder(&Overrides {
+    // The preset's floors for this much data, as `parasym learn` sets them.
+    let overrides = opts.preset.for_data(
+        &Overrides {
             min_samples: opts.min_samples,
             min_partition_samples: opts.min_partition_samples,
             ..Overrides::default()
-        })?
+        },
+        data.len(),
+    );
+    let pipeline = opts
+        .preset
+        .builder(&overrides)?
         .name("catapult")
         .seed(opts.seed)
         .build()?;

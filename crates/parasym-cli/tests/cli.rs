@@ -53,6 +53,9 @@ fn learn_then_plan_then_inspect() {
     assert!(ok, "{stderr}");
     let summary: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
     assert!(summary["symbols"].as_u64().unwrap() >= 2);
+    // The floors learning used: the one given, and the auto preset's own.
+    assert_eq!(summary["min_samples"], 10);
+    assert_eq!(summary["min_partition_samples"], 3);
     for f in ["model.msgpack", "domain.pddl", "model.txt"] {
         assert!(out.join(f).exists(), "{f}");
     }
@@ -344,4 +347,41 @@ fn the_coffee_preset_learns_the_task_and_plans_from_a_given_start() {
         "{stderr}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_catapult_preset_counts_its_floors_per_ten_thousand_transitions() {
+    let dir = workdir("floors");
+    let (csv, manifest) = write_dataset(&dir, "cannon", &common::dataset(12_000, 3));
+    let learn = |json: bool| {
+        let out = dir.join(if json { "json" } else { "text" });
+        let mut args = vec![
+            "learn",
+            s(&csv),
+            "--manifest",
+            s(&manifest),
+            "--out",
+            s(&out),
+            "--preset",
+            "catapult",
+            "--fast",
+        ];
+        if json {
+            args.push("--json");
+        }
+        parasym(&args)
+    };
+    let (ok, stdout, stderr) = learn(true);
+    assert!(ok, "{stderr}");
+    let summary: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    // 100 and 20 per 10,000 transitions, rounded up.
+    assert_eq!(summary["transitions"], 12_000);
+    assert_eq!(summary["min_samples"], 120);
+    assert_eq!(summary["min_partition_samples"], 24);
+    let (ok, _, stderr) = learn(false);
+    assert!(ok, "{stderr}");
+    assert!(
+        stderr.contains("note: --preset catapult: DBSCAN min 120 and partitions of 24 or more for 12000 transitions"),
+        "{stderr}"
+    );
 }

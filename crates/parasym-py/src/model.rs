@@ -408,7 +408,8 @@ impl Model {
 /// `preset` is `"auto"` (the default, also for None: each variable's clustering scale chosen
 /// from the gaps between its values), `"catapult"` or `"coffee"` (the paper's settings), as
 /// `parasym learn --preset`; `eps`, `min_samples`, `min_partition_samples` and `fast` override
-/// it; `cuts` is `"both"`, `"pairs"`, `"outcomes"` or `"none"`, as `parasym learn --cuts`;
+/// it (`"catapult"`'s DBSCAN min 100 and partitions of 20 are per 10,000 transitions, raised
+/// in proportion on more data unless given, as `parasym learn` does); `cuts` is `"both"`, `"pairs"`, `"outcomes"` or `"none"`, as `parasym learn --cuts`;
 /// `theta_eps` is Lemma 1's ε (default 0.01), as `parasym learn --theta-eps`;
 /// `partition_cut` is `"effect_clusters"` (the default for None) or `"regression"`, how Θ is
 /// cut before option partitioning, as `parasym learn --partition-cut`. The GIL is
@@ -471,6 +472,21 @@ pub fn learn(
         name,
         seed,
     };
+    // Settings a stage refuses are refused before the data are checked.
+    pipeline(&settings).map_err(|e| from_pipeline(py, e))?;
+    let pruned;
+    let data = match checked(py, &dataset.get().inner, keep_outliers)? {
+        Some(kept) => {
+            pruned = kept;
+            &pruned
+        }
+        None => &dataset.get().inner,
+    };
+    // The preset's floors for this much data (`Preset::for_data`).
+    let settings = Settings {
+        overrides: settings.preset.for_data(&settings.overrides, data.len()),
+        ..settings
+    };
     let mut pipe = pipeline(&settings).map_err(|e| from_pipeline(py, e))?;
     let failure: Arc<Mutex<Option<PyErr>>> = Arc::new(Mutex::new(None));
     if let Some(cb) = progress {
@@ -486,14 +502,6 @@ pub fn learn(
             });
         });
     }
-    let pruned;
-    let data = match checked(py, &dataset.get().inner, keep_outliers)? {
-        Some(kept) => {
-            pruned = kept;
-            &pruned
-        }
-        None => &dataset.get().inner,
-    };
     let learned = py.detach(|| pipe.learn(data));
     if let Some(e) = failure.lock().ok().and_then(|mut f| f.take()) {
         return Err(e);

@@ -157,3 +157,63 @@ fn scale_rule_and_goal_fraction_are_checked_when_made() {
         GoalFraction::DEFAULT
     );
 }
+
+#[test]
+fn catapult_floors_grow_with_the_data_beyond_ten_thousand_transitions() -> Result<(), Error> {
+    let none = Overrides::default();
+    let c = Preset::Catapult;
+    assert_eq!(c.floors_reference(), Some(10_000));
+    assert_eq!((c.min_samples(), c.min_partition_samples()), (100, 20));
+    // Up to the reference, the paper's floors as they are.
+    assert_eq!(c.for_data(&none, 500), none);
+    assert_eq!(c.for_data(&none, 10_000), none);
+    // Beyond it, in proportion, rounded up.
+    let scaled = c.for_data(&none, 1_000_000);
+    assert_eq!(
+        (scaled.min_samples, scaled.min_partition_samples),
+        (Some(10_000), Some(2_000))
+    );
+    let odd = c.for_data(&none, 10_001);
+    assert_eq!(
+        (odd.min_samples, odd.min_partition_samples),
+        (Some(101), Some(21))
+    );
+    let near = c.for_data(&none, 999_917);
+    assert_eq!(
+        (near.min_samples, near.min_partition_samples),
+        (Some(10_000), Some(2_000))
+    );
+    // A floor the user set is kept; the other one still grows; nothing else changes.
+    let mine = Overrides {
+        min_samples: Some(50),
+        eps: Some(0.2),
+        fast: true,
+        ..none
+    };
+    let kept = c.for_data(&mine, 100_000);
+    assert_eq!(
+        kept,
+        Overrides {
+            min_partition_samples: Some(200),
+            ..mine
+        }
+    );
+    // The scaled floors reach the stages, as the overrides do.
+    let pipe = c.builder(&scaled)?.build()?;
+    assert_eq!(pipe.start_clusters.params().min_samples, 10_000);
+    assert_eq!(pipe.min_partition_samples, 2_000);
+    // No overflow on absurd sizes: the floor saturates.
+    assert!(c.for_data(&none, usize::MAX).min_samples.is_some());
+    Ok(())
+}
+
+#[test]
+fn auto_and_coffee_keep_fixed_floors() {
+    let none = Overrides::default();
+    for p in [Preset::Auto, Preset::Coffee] {
+        assert_eq!(p.floors_reference(), None);
+        assert_eq!(p.for_data(&none, 1_000_000), none);
+    }
+    assert_eq!(Preset::Auto.min_samples(), 5);
+    assert_eq!(Preset::Coffee.min_samples(), 5);
+}

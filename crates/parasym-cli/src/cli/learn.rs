@@ -39,10 +39,12 @@ pub struct LearnArgs {
     /// replaces the scale chosen from the data by this one for every variable.
     #[arg(long)]
     pub eps: Option<f64>,
-    /// DBSCAN minimum samples (paper: 100 catapult, 5 coffee). Default: the preset's.
+    /// DBSCAN minimum samples (paper: 100 catapult, 5 coffee). Default: the preset's; the
+    /// catapult preset's is 100 per 10,000 transitions (more on more data).
     #[arg(long)]
     pub min_samples: Option<usize>,
-    /// Partitions with fewer samples are left out. Default: the preset's.
+    /// Partitions with fewer samples are left out. Default: the preset's; the catapult
+    /// preset's is 20 per 10,000 transitions (more on more data).
     #[arg(long)]
     pub min_partition_samples: Option<usize>,
     /// Fewer stability-selection resamples and a smaller SVM grid.
@@ -86,7 +88,12 @@ pub struct LearnArgs {
 /// # Errors
 /// For settings a stage refuses.
 pub fn pipeline(args: &LearnArgs) -> anyhow::Result<Pipeline> {
-    let overrides = Overrides {
+    pipeline_with(args, &overrides(args))
+}
+
+/// The overrides the options give.
+fn overrides(args: &LearnArgs) -> Overrides {
+    Overrides {
         eps: args.eps,
         min_samples: args.min_samples,
         min_partition_samples: args.min_partition_samples,
@@ -94,10 +101,14 @@ pub fn pipeline(args: &LearnArgs) -> anyhow::Result<Pipeline> {
         cuts: args.cuts,
         theta_epsilon: args.theta_eps,
         partition_cut: args.partition_cut.map(PartitionCut::method),
-    };
+    }
+}
+
+/// The pipeline of `args` with `overrides` in place of the options' own.
+fn pipeline_with(args: &LearnArgs, overrides: &Overrides) -> anyhow::Result<Pipeline> {
     Ok(args
         .preset
-        .builder(&overrides)?
+        .builder(overrides)?
         .name(&args.name)
         .seed(args.seed)
         .build()?)
@@ -158,6 +169,26 @@ pub fn run(args: &LearnArgs) -> anyhow::Result<()> {
         .with_context(|| format!("manifest {}", args.manifest.display()))?;
     let data = pamdp_core::io::read_dataset(&args.data, &space, &skills)?;
     let (data, data_warnings) = checked_data(args, data)?;
+    // The preset's floors for this much data ([`Preset::for_data`]).
+    let floors = args.preset.for_data(&overrides(args), data.len());
+    let pipe = if floors == overrides(args) {
+        pipe
+    } else {
+        if !args.json {
+            eprintln!(
+                "note: --preset {}: DBSCAN min {} and partitions of {} or more for {} transitions \
+                 ({} and {} per {}; give --min-samples or --min-partition-samples to set them)",
+                args.preset,
+                floors.min_samples.unwrap_or(0),
+                floors.min_partition_samples.unwrap_or(0),
+                data.len(),
+                args.preset.min_samples(),
+                args.preset.min_partition_samples(),
+                args.preset.floors_reference().unwrap_or(0),
+            );
+        }
+        pipeline_with(args, &floors)?
+    };
     if !args.json {
         for w in &data_warnings {
             eprintln!("warning: {w}");
@@ -199,6 +230,8 @@ pub fn run(args: &LearnArgs) -> anyhow::Result<()> {
             "{}\n",
             serde_json::json!({
                 "transitions": data.len(),
+                "min_samples": floors.min_samples.unwrap_or_else(|| args.preset.min_samples()),
+                "min_partition_samples": pipe.min_partition_samples,
                 "partitions": learned.partitions.len(),
                 "symbols": learned.model.symbols.len(),
                 "operators": learned.model.operators.len(),

@@ -4,6 +4,12 @@
 
 use super::{AutoScale, Error, Pipeline, PipelineBuilder};
 
+/// [`Preset::Auto`]'s DBSCAN `min_samples`.
+const AUTO_MIN_SAMPLES: usize = 5;
+
+/// [`Preset::floors_reference`] of [`Preset::Catapult`].
+const CATAPULT_FLOORS_REFERENCE: usize = 10_000;
+
 /// The settings a learning run starts from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Preset {
@@ -14,7 +20,8 @@ pub enum Preset {
     #[default]
     Auto,
     /// The paper's catapult settings (§IV-A, [`Pipeline::builder`]): DBSCAN ε 0.32, min 100;
-    /// stability selection; partitions of 20 samples or more.
+    /// stability selection; partitions of 20 samples or more. The two floors are per 10,000
+    /// transitions: on more data, [`Preset::for_data`] raises them in proportion.
     Catapult,
     /// The paper's make-coffee settings (§IV-B, [`PipelineBuilder::coffee`]): DBSCAN ε 0.9,
     /// min 5; ANOVA top 4; partitions of 5 samples or more.
@@ -44,7 +51,7 @@ impl Preset {
             }
             Self::Catapult => {
                 "the paper's catapult settings: DBSCAN ε 0.32, min 100, stability selection, \
-                 partitions of 20 or more"
+                 partitions of 20 or more (both floors per 10,000 transitions)"
             }
             Self::Coffee => {
                 "the paper's make-coffee settings: DBSCAN ε 0.9, min 5, ANOVA top 4, \
@@ -60,6 +67,55 @@ impl Preset {
             Self::Auto => 3,
             Self::Catapult => 20,
             Self::Coffee => 5,
+        }
+    }
+
+    /// The dataset size at which this preset's sample floors are the ones it names, when they
+    /// grow with the data beyond it ([`Preset::for_data`]): 10,000 transitions for
+    /// [`Preset::Catapult`] (the paper's 10,000 shots, §IV-A1), none for the others.
+    pub fn floors_reference(self) -> Option<usize> {
+        match self {
+            Self::Catapult => Some(CATAPULT_FLOORS_REFERENCE),
+            Self::Auto | Self::Coffee => None,
+        }
+    }
+
+    /// The overrides `o` for learning from `transitions` transitions: where the preset's
+    /// floors grow with the data ([`Preset::floors_reference`]) and the data is larger than
+    /// the reference, the DBSCAN `min_samples` and the least partition size the user left
+    /// unset become the preset's times `transitions / reference`, rounded up; otherwise `o`
+    /// as it is. A floor the user set is kept as set.
+    ///
+    /// Why: DBSCAN with radius ε calls a point a core point when its ε-ball holds
+    /// `min_samples` points, that is, when the ball's probability is at least
+    /// `min_samples / n`. A fixed count lowers that level as the data grows, so ever rarer
+    /// effects (a wall nudged once in a thousand shots) become clusters, partitions and
+    /// symbols: with the catapult preset's fixed floors, 10⁶ shots gave 238 partitions,
+    /// 27 symbols and 1,434 operators (seed 7) against about 100 partitions and 19 symbols at
+    /// 10⁵. Floors in proportion to the data keep the level the paper set at 10,000 shots:
+    /// 46 partitions, 14 symbols and 176 operators at 10⁶ (`docs/catapult.md`, "Scale").
+    /// [`Preset::Auto`] keeps its fixed floors: it is for data of one's own, where a goal
+    /// may be reached a handful of times in 20,000 rows.
+    pub fn for_data(self, o: &Overrides, transitions: usize) -> Overrides {
+        let Some(reference) = self.floors_reference().filter(|&r| transitions > r) else {
+            return *o;
+        };
+        let scaled = |floor: usize| floor.saturating_mul(transitions).div_ceil(reference);
+        Overrides {
+            min_samples: o.min_samples.or_else(|| Some(scaled(self.min_samples()))),
+            min_partition_samples: o
+                .min_partition_samples
+                .or_else(|| Some(scaled(self.min_partition_samples()))),
+            ..*o
+        }
+    }
+
+    /// The preset's own DBSCAN `min_samples` of effects and start states.
+    pub fn min_samples(self) -> usize {
+        match self {
+            Self::Catapult => partition::DbscanParams::catapult().min_samples,
+            Self::Coffee => partition::DbscanParams::coffee().min_samples,
+            Self::Auto => AUTO_MIN_SAMPLES,
         }
     }
 
@@ -93,8 +149,8 @@ impl Preset {
         };
         if self == Self::Auto {
             // The coffee preset's thresholds for a few samples per effect, at a DBSCAN min of 5.
-            part.option.effect.min_samples = 5;
-            part.min_range_samples = 5;
+            part.option.effect.min_samples = AUTO_MIN_SAMPLES;
+            part.min_range_samples = AUTO_MIN_SAMPLES;
         }
         let mut dbscan = part.option.effect;
         if let Some(eps) = o.eps {
@@ -145,7 +201,7 @@ impl Preset {
         // Last: the scale replaces the partitioner, merger and start clustering set above.
         if self == Self::Auto && o.eps.is_none() {
             builder = builder.auto_scale(AutoScale {
-                min_samples: o.min_samples.unwrap_or(5),
+                min_samples: o.min_samples.unwrap_or(AUTO_MIN_SAMPLES),
                 cut: part.cut,
                 ..AutoScale::default()
             })?;
