@@ -119,16 +119,15 @@ impl Default for Options {
 }
 
 impl Options {
-    /// The learning overrides as command-line flags, each after a space (empty without any).
-    pub fn learn_flags(&self) -> String {
-        let mut f = String::new();
-        if let Some(n) = self.min_samples {
-            let _ = write!(f, " --min-samples {n}");
-        }
-        if let Some(n) = self.min_partition_samples {
-            let _ = write!(f, " --min-partition-samples {n}");
-        }
-        f
+    /// The learning overrides as command-line arguments, in order (none without any): what
+    /// the parent passes each size's process, and what the report's command line shows.
+    pub fn learn_args(&self) -> Vec<String> {
+        let flag = |name: &str, v: Option<usize>| v.map(|n| [name.to_string(), n.to_string()]);
+        flag("--min-samples", self.min_samples)
+            .into_iter()
+            .chain(flag("--min-partition-samples", self.min_partition_samples))
+            .flatten()
+            .collect()
     }
 }
 
@@ -466,7 +465,10 @@ fn setting_md(setting: &Setting) -> String {
         o.seed,
         o.preset,
         o.runs,
-        o.learn_flags(),
+        o.learn_args()
+            .iter()
+            .map(|a| format!(" {a}"))
+            .collect::<String>(),
         o.preset,
         o.seed,
         setting.profile,
@@ -637,6 +639,19 @@ struct Collected {
     episodes: usize,
 }
 
+/// What `--keep-data` records beside a kept collection (`collect-seed-S.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct KeptCollection {
+    /// Shots collected.
+    shots: usize,
+    /// The collection's seed.
+    seed: u64,
+    /// Seconds the collection took.
+    seconds: f64,
+    /// Episodes it took.
+    episodes: usize,
+}
+
 /// Collects the paper's dataset of `shots` shots in `env`, with `opts.seed`. With
 /// `opts.keep_data` the collection is kept in `dir` (`data-seed-S.msgpack`, and its seconds
 /// and episodes in `collect-seed-S.json`) and read back from there when both files exist.
@@ -648,11 +663,19 @@ fn collect_shots(env: &Catapult, opts: &Options, shots: usize, dir: &Path) -> Re
             "{shots} shots: reading the kept collection {} …",
             data_path.display()
         );
-        let about: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(&about_path)
-                .with_context(|| format!("reading {}", about_path.display()))?,
-        )
-        .with_context(|| format!("reading {}", about_path.display()))?;
+        let text = std::fs::read_to_string(&about_path)
+            .with_context(|| format!("reading {}", about_path.display()))?;
+        let about: KeptCollection = serde_json::from_str(&text)
+            .with_context(|| format!("reading {}", about_path.display()))?;
+        if (about.shots, about.seed) != (shots, opts.seed) {
+            bail!(
+                "{} describes {} shots of seed {}, not {shots} of seed {}",
+                about_path.display(),
+                about.shots,
+                about.seed,
+                opts.seed
+            );
+        }
         let data = pamdp_core::io::read_msgpack(&data_path)?;
         if data.len() != shots {
             bail!(
@@ -663,11 +686,8 @@ fn collect_shots(env: &Catapult, opts: &Options, shots: usize, dir: &Path) -> Re
         }
         return Ok(Collected {
             data,
-            seconds: about["seconds"].as_f64().unwrap_or(f64::NAN),
-            episodes: about["episodes"]
-                .as_u64()
-                .and_then(|e| usize::try_from(e).ok())
-                .unwrap_or(0),
+            seconds: about.seconds,
+            episodes: about.episodes,
         });
     }
     let mut params = env.paper_collect_params(opts.seed);
@@ -683,10 +703,13 @@ fn collect_shots(env: &Catapult, opts: &Options, shots: usize, dir: &Path) -> Re
     if opts.keep_data {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         pamdp_core::io::write_msgpack(&data, &data_path)?;
-        write_json(
-            &about_path,
-            &json!({"shots": shots, "seed": opts.seed, "seconds": seconds, "episodes": episodes}),
-        )?;
+        let about = KeptCollection {
+            shots,
+            seed: opts.seed,
+            seconds,
+            episodes,
+        };
+        write_json(&about_path, &serde_json::to_value(&about)?)?;
     }
     Ok(Collected {
         data,
@@ -834,16 +857,7 @@ pub fn run(args: &[String]) -> Result<()> {
             .args(["--preset", &o.preset.to_string()])
             .args(["--runs", &o.runs.to_string()])
             .args(o.keep_data.then_some("--keep-data"))
-            .args(
-                o.min_samples
-                    .iter()
-                    .flat_map(|n| ["--min-samples".to_string(), n.to_string()]),
-            )
-            .args(
-                o.min_partition_samples
-                    .iter()
-                    .flat_map(|n| ["--min-partition-samples".to_string(), n.to_string()]),
-            )
+            .args(o.learn_args())
             .status()
             .with_context(|| format!("running {}", me.display()))?;
         if !status.success() {
@@ -892,7 +906,10 @@ mod tests {
             (true, Some(1000), Some(200))
         );
         assert_eq!(
-            o.learn_flags(),
+            o.learn_args()
+                .iter()
+                .map(|a| format!(" {a}"))
+                .collect::<String>(),
             " --min-samples 1000 --min-partition-samples 200"
         );
         for bad in [
@@ -1036,5 +1053,44 @@ mod tests {
         assert_eq!(bytes(7_400_000), "7.4 MB");
         assert_eq!(bytes(1_000_000_000), "1.0 GB");
         assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
+    }
+
+    #[test]
+    fn a_kept_collection_is_read_back_and_a_mismatched_one_refused() -> Result<()> {
+        let dir = std::env::temp_dir().join(format!("parasym-scale-kept-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let env = Catapult::new(CatapultParams::default())?;
+        let opts = Options {
+            keep_data: true,
+            seed: 5,
+            ..Options::default()
+        };
+        let first = collect_shots(&env, &opts, 30, &dir)?;
+        let again = collect_shots(&env, &opts, 30, &dir)?;
+        assert_eq!(again.data, first.data);
+        assert_eq!(
+            (again.seconds, again.episodes),
+            (first.seconds, first.episodes)
+        );
+        // A record of another seed, and a file of another size, are refused by name.
+        let about = dir.join("collect-seed-5.json");
+        let text = std::fs::read_to_string(&about)?.replace("\"seed\": 5", "\"seed\": 6");
+        std::fs::write(&about, text)?;
+        let e = collect_shots(&env, &opts, 30, &dir)
+            .err()
+            .context("a wrong seed")?;
+        assert!(e.to_string().contains("collect-seed-5.json"), "{e}");
+        assert!(e.to_string().contains("seed 6"), "{e}");
+        let e = collect_shots(&env, &opts, 40, &dir)
+            .err()
+            .context("a wrong size")?;
+        assert!(e.to_string().contains("30 shots"), "{e}");
+        std::fs::write(&about, "{")?;
+        let e = collect_shots(&env, &opts, 30, &dir)
+            .err()
+            .context("bad JSON")?;
+        assert!(e.to_string().contains("collect-seed-5.json"), "{e}");
+        std::fs::remove_dir_all(&dir)?;
+        Ok(())
     }
 }

@@ -27,6 +27,13 @@ fn write_dataset(dir: &Path, name: &str, data: &pamdp_core::Dataset) -> (PathBuf
     (csv, manifest)
 }
 
+/// `parasym learn DATA --manifest MANIFEST --out OUT` followed by `extra`.
+fn learn(data: &Path, manifest: &Path, out: &Path, extra: &[&str]) -> (bool, String, String) {
+    let mut args = vec!["learn", s(data), "--manifest", s(manifest), "--out", s(out)];
+    args.extend_from_slice(extra);
+    parasym(&args)
+}
+
 fn write_inputs(dir: &Path) -> (PathBuf, PathBuf) {
     write_dataset(dir, "cannon", &common::dataset(1_500, 3))
 }
@@ -36,20 +43,12 @@ fn learn_then_plan_then_inspect() {
     let dir = workdir("ok");
     let (csv, manifest) = write_inputs(&dir);
     let out = dir.join("model");
-    let (ok, stdout, stderr) = parasym(&[
-        "learn",
-        s(&csv),
-        "--manifest",
-        s(&manifest),
-        "--out",
-        s(&out),
-        "--eps",
-        "0.3",
-        "--min-samples",
-        "10",
-        "--fast",
-        "--json",
-    ]);
+    let (ok, stdout, stderr) = learn(
+        &csv,
+        &manifest,
+        &out,
+        &["--eps", "0.3", "--min-samples", "10", "--fast", "--json"],
+    );
     assert!(ok, "{stderr}");
     let summary: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
     assert!(summary["symbols"].as_u64().unwrap() >= 2);
@@ -214,14 +213,7 @@ fn bad_files_and_goals_give_clear_errors() {
     lines[5] = "0,1,fire,0.5,five,0,6,1,-1,1";
     let bad = dir.join("bad.csv");
     std::fs::write(&bad, lines.join("\n")).unwrap();
-    let (ok, _, stderr) = parasym(&[
-        "learn",
-        s(&bad),
-        "--manifest",
-        s(&manifest),
-        "--out",
-        s(&dir.join("m")),
-    ]);
+    let (ok, _, stderr) = learn(&bad, &manifest, &dir.join("m"), &[]);
     assert!(!ok);
     assert!(
         stderr.contains("bad.csv:6:5") && stderr.contains("`five` is not a number"),
@@ -235,19 +227,12 @@ fn bad_files_and_goals_give_clear_errors() {
     // Goals: an unknown variable, and one no symbol satisfies.
     let out = dir.join("model");
     assert!(
-        parasym(&[
-            "learn",
-            s(&csv),
-            "--manifest",
-            s(&manifest),
-            "--out",
-            s(&out),
-            "--eps",
-            "0.3",
-            "--min-samples",
-            "10",
-            "--fast"
-        ])
+        learn(
+            &csv,
+            &manifest,
+            &out,
+            &["--eps", "0.3", "--min-samples", "10", "--fast"]
+        )
         .0
     );
     let model = out.join("model.msgpack");
@@ -279,18 +264,12 @@ fn the_coffee_preset_learns_the_task_and_plans_from_a_given_start() {
     let (csv, manifest) =
         write_dataset(&dir, "coffee", &domains::coffee::paper_dataset(1).unwrap());
     let out = dir.join("model");
-    let (ok, _, stderr) = parasym(&[
-        "learn",
-        s(&csv),
-        "--manifest",
-        s(&manifest),
-        "--out",
-        s(&out),
-        "--preset",
-        "coffee",
-        "--seed",
-        "1",
-    ]);
+    let (ok, _, stderr) = learn(
+        &csv,
+        &manifest,
+        &out,
+        &["--preset", "coffee", "--seed", "1"],
+    );
     assert!(ok, "{stderr}");
     let model = out.join("model.msgpack");
     let mut env = domains::coffee::Coffee::new(domains::coffee::CoffeeParams::default()).unwrap();
@@ -353,35 +332,24 @@ fn the_coffee_preset_learns_the_task_and_plans_from_a_given_start() {
 fn the_catapult_preset_counts_its_floors_per_ten_thousand_transitions() {
     let dir = workdir("floors");
     let (csv, manifest) = write_dataset(&dir, "cannon", &common::dataset(12_000, 3));
-    let learn = |json: bool| {
-        let out = dir.join(if json { "json" } else { "text" });
-        let mut args = vec![
-            "learn",
-            s(&csv),
-            "--manifest",
-            s(&manifest),
-            "--out",
-            s(&out),
-            "--preset",
-            "catapult",
-            "--fast",
-        ];
-        if json {
-            args.push("--json");
-        }
-        parasym(&args)
-    };
-    let (ok, stdout, stderr) = learn(true);
+    let catapult = ["--preset", "catapult", "--fast"];
+    let (ok, stdout, stderr) = learn(
+        &csv,
+        &manifest,
+        &dir.join("json"),
+        &[&catapult[..], &["--json"]].concat(),
+    );
     assert!(ok, "{stderr}");
     let summary: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
     // 100 and 20 per 10,000 transitions, rounded up.
     assert_eq!(summary["transitions"], 12_000);
     assert_eq!(summary["min_samples"], 120);
     assert_eq!(summary["min_partition_samples"], 24);
-    let (ok, _, stderr) = learn(false);
+    let (ok, _, stderr) = learn(&csv, &manifest, &dir.join("text"), &catapult);
     assert!(ok, "{stderr}");
     assert!(
         stderr.contains("note: --preset catapult: DBSCAN min 120 and partitions of 24 or more for 12000 transitions"),
         "{stderr}"
     );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -473,7 +473,7 @@ pub fn learn(
         seed,
     };
     // Settings a stage refuses are refused before the data are checked.
-    pipeline(&settings).map_err(|e| from_pipeline(py, e))?;
+    let pipe = pipeline(&settings).map_err(|e| from_pipeline(py, e))?;
     let pruned;
     let data = match checked(py, &dataset.get().inner, keep_outliers)? {
         Some(kept) => {
@@ -482,12 +482,17 @@ pub fn learn(
         }
         None => &dataset.get().inner,
     };
-    // The preset's floors for this much data (`Preset::for_data`).
-    let settings = Settings {
-        overrides: settings.preset.for_data(&settings.overrides, data.len()),
-        ..settings
+    // The preset's floors for this much data (`Preset::for_data`), as `parasym learn` sets them.
+    let floors = settings.preset.for_data(&settings.overrides, data.len());
+    let mut pipe = if floors == settings.overrides {
+        pipe
+    } else {
+        let settings = Settings {
+            overrides: floors,
+            ..settings
+        };
+        pipeline(&settings).map_err(|e| from_pipeline(py, e))?
     };
-    let mut pipe = pipeline(&settings).map_err(|e| from_pipeline(py, e))?;
     let failure: Arc<Mutex<Option<PyErr>>> = Arc::new(Mutex::new(None));
     if let Some(cb) = progress {
         let failure = Arc::clone(&failure);

@@ -170,8 +170,9 @@ pub fn run(args: &LearnArgs) -> anyhow::Result<()> {
     let data = pamdp_core::io::read_dataset(&args.data, &space, &skills)?;
     let (data, data_warnings) = checked_data(args, data)?;
     // The preset's floors for this much data ([`Preset::for_data`]).
-    let floors = args.preset.for_data(&overrides(args), data.len());
-    let pipe = if floors == overrides(args) {
+    let given = overrides(args);
+    let floors = args.preset.for_data(&given, data.len());
+    let pipe = if floors == given {
         pipe
     } else {
         if !args.json {
