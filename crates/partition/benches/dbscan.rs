@@ -1,6 +1,10 @@
 //! DBSCAN on 10,000 points in 6-D (five Gaussian blobs σ 0.1 plus 10 % uniform noise, ε 0.3,
 //! min 100), with criterion, then the same job in scikit-learn timed in the same run.
 //!
+//! A second case has the shape of the catapult's start states at scale, where the preset's
+//! `min_samples` grows with the data ([`dense`]): 200,000 points in 9-D, min 2,000, criterion
+//! only.
+//!
 //! scikit-learn runs through `benches/sklearn_dbscan.py` with the Python named by
 //! `PARASYM_PYTHON` (default `python3`); without scikit-learn that part is skipped.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -36,6 +40,40 @@ fn blobs() -> Array2<f64> {
     Array2::from_shape_vec((10_000, 6), rows).unwrap()
 }
 
+/// Catapult-like start states at scale: 9 variables, three walls of (x, y, φ); 200,000 points
+/// in four tight blobs (every wall standing, or one of three fallen at one spot, reading noise
+/// σ 0.003) and 40,000 with one wall fallen anywhere along a 2 m stretch (x uniform, φ varying
+/// with it), so the data holds dense cores and a long thin cluster whose density is near the
+/// threshold. ε 0.32 and min 2,000: the catapult preset's floors for 200,000 transitions.
+fn dense() -> Array2<f64> {
+    let mut rng = pamdp_core::rng::rng(7);
+    let noise = Normal::new(0.0, 0.003).unwrap();
+    let up = std::f64::consts::FRAC_PI_2;
+    let standing = [1.0, 0.5, up, 2.0, 0.5, up, 3.0, 0.5, up];
+    let mut rows = Vec::with_capacity(200_000 * 9);
+    for blob in 0..4 {
+        let mut centre = standing;
+        if blob > 0 {
+            let w = 3 * (blob - 1);
+            centre[w] += 0.4;
+            centre[w + 1] = 0.1;
+            centre[w + 2] = 0.0;
+        }
+        for _ in 0..40_000 {
+            rows.extend(centre.iter().map(|c| c + noise.sample(&mut rng)));
+        }
+    }
+    for _ in 0..40_000 {
+        let mut s = standing;
+        let x: f64 = rng.random_range(0.0..2.0);
+        s[3] = 2.0 + x;
+        s[4] = 0.1;
+        s[5] = 0.3 * x;
+        rows.extend(s.iter().map(|c| c + noise.sample(&mut rng)));
+    }
+    Array2::from_shape_vec((200_000, 9), rows).unwrap()
+}
+
 fn main() {
     let data = blobs();
     let dbscan = DbscanParams {
@@ -48,6 +86,16 @@ fn main() {
     let mut c = Criterion::default().sample_size(10).configure_from_args();
     c.bench_function("dbscan_10k_6d", |b| {
         b.iter(|| dbscan.fit(data.view()).unwrap())
+    });
+    let big = dense();
+    let scaled = DbscanParams {
+        eps: 0.32,
+        min_samples: 2_000,
+    }
+    .check()
+    .unwrap();
+    c.bench_function("dbscan_200k_9d_min_2000", |b| {
+        b.iter(|| scaled.fit(big.view()).unwrap())
     });
     c.final_summary();
 

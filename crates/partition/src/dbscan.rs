@@ -9,13 +9,20 @@
 //! border point within ε of core points of two clusters therefore goes to the cluster found
 //! first, the one whose lowest-index core point comes first.
 //!
-//! Two facts keep the work far below listing every neighbourhood (6.35 M neighbour pairs on
+//! Three facts keep the work far below listing every neighbourhood (6.35 M neighbour pairs on
 //! the 10,000-point benchmark):
 //!
-//! - core detection needs only to know whether a neighbourhood reaches `min_samples`, so each
-//!   count stops there, and adds whole kd-tree nodes lying inside the ε-ball by their size
-//!   ([`KdTree`]); the counts run in parallel with rayon, each independent of the others, so
-//!   the result does not depend on the thread count;
+//! - core detection needs only to know whether a neighbourhood reaches `min_samples`. Each
+//!   test stops as soon as the answer is known either way (`min_samples` points in, or so many
+//!   out that the rest cannot make it up), and adds whole kd-tree nodes lying inside the ε-ball
+//!   by their size, or lying beyond it by theirs ([`KdTree`]);
+//! - points close together have nearly the same neighbourhood, so the tests are made for
+//!   whole nodes at once (a dual-tree count): a node within ε of every point of a query node
+//!   counts for all of them, and a query node is decided core, or not, without looking at its
+//!   points when it can be. The halves of a query node are tested in parallel with rayon,
+//!   each independent of the other, so the result does not depend on the thread count. This
+//!   is what keeps a large `min_samples` cheap: on the catapult's 10⁶ start states in 9-D with
+//!   min 10,000 the core test took 40–52 s point by point and takes 6–7 s so;
 //! - a cluster's search labels a point when it first reaches it and expands only core points,
 //!   and a point once labelled never changes (a core point reached from a cluster is in that
 //!   cluster's connected component; a border point keeps the first cluster that reached it).
@@ -23,7 +30,9 @@
 //!   every kd-tree node whose points are all labelled. Labelling a point when it is found
 //!   rather than when it is popped (as scikit-learn does) changes the order of the search but
 //!   not its result: each cluster is the set of points density-reachable from its first core
-//!   point that no earlier cluster labelled.
+//!   point that no earlier cluster labelled. A node of core points all within ε of each other
+//!   is in one cluster, and is expanded once as a whole: the unlabelled points within ε of
+//!   some point of it (33–44 s → 1.6–1.9 s for the search on the same data).
 //!
 //! The search is sequential (cluster numbers depend on the order); on the benchmark it takes
 //! about as long as the core counts on 2 threads.
@@ -36,10 +45,9 @@
 //! 0.043 s against 0.40 s (2 threads; `docs/partition.md` has the table).
 
 use ndarray::ArrayView2;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::kd_tree::{KdTree, Unlabelled};
+use crate::kd_tree::{CoreFlags, KdTree, Unlabelled};
 use crate::{DbscanParams, PartitionError, Result};
 
 /// DBSCAN with validated parameters; build it with [`DbscanParams::check`].
@@ -106,19 +114,16 @@ impl Dbscan {
         let eps = self.params.eps;
         let r2 = eps * eps;
         let min = self.params.min_samples;
-        // Core flags by tree position; each count is independent of the others.
-        let core: Vec<bool> = {
+        // Core flags by tree position; each test is independent of the others.
+        let flags = {
             let _span = tracing::debug_span!("core points").entered();
-            (0..tree.len())
-                .into_par_iter()
-                .with_min_len(64)
-                .map(|t| tree.count(tree.point(t), r2, min) >= min)
-                .collect()
+            tree.core_flags(r2, min)
         };
         let (label_at, n_clusters) = {
             let _span = tracing::debug_span!("clusters").entered();
-            grow_clusters(&tree, &core, r2)
+            grow_clusters(&tree, &flags, r2)
         };
+        let core = flags.core;
         let (labels, core) = (0..tree.len())
             .map(|i| {
                 let t = tree.position_of(i);
@@ -135,8 +140,19 @@ impl Dbscan {
 
 /// The clusters of scikit-learn's `dbscan_inner`: from each unlabelled core point, in row order,
 /// a search that labels every unlabelled point within ε of a core point it reaches. Labels and
-/// `core` are by tree position; returns the labels and the number of clusters.
-fn grow_clusters(tree: &KdTree, core: &[bool], r2: f64) -> (Vec<Option<usize>>, usize) {
+/// core flags are by tree position; returns the labels and the number of clusters.
+///
+/// A core point in one of `flags.groups` (nodes of core points all within ε of each other, so
+/// all in one cluster) is searched from as its whole group, once: the points within ε of some
+/// point of the group are those the searches from each would find.
+fn grow_clusters(tree: &KdTree, flags: &CoreFlags, r2: f64) -> (Vec<Option<usize>>, usize) {
+    const NO_GROUP: usize = usize::MAX;
+    let core = &flags.core;
+    let mut group_of = vec![NO_GROUP; tree.len()];
+    for (g, &node) in flags.groups.iter().enumerate() {
+        group_of[tree.positions(node)].fill(g);
+    }
+    let mut searched = vec![false; flags.groups.len()];
     let mut labels: Vec<Option<usize>> = vec![None; tree.len()];
     let mut open = Unlabelled::new(tree);
     let (mut stack, mut found) = (Vec::new(), Vec::new());
@@ -151,7 +167,14 @@ fn grow_clusters(tree: &KdTree, core: &[bool], r2: f64) -> (Vec<Option<usize>>, 
         stack.push(start);
         while let Some(t) = stack.pop() {
             found.clear();
-            open.open_within(t, r2, &mut found);
+            match group_of[t] {
+                NO_GROUP => open.open_within(t, r2, &mut found),
+                g if searched[g] => continue,
+                g => {
+                    searched[g] = true;
+                    open.open_near_group(flags.groups[g], r2, &mut found);
+                }
+            }
             for &u in &found {
                 labels[u] = Some(label);
                 open.close(u);

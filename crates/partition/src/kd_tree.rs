@@ -10,7 +10,9 @@
 //!   the query is skipped, and a node whose box lies wholly inside the ε-ball is taken whole
 //!   (its size is added to a count without looking at its points);
 //! - counts can stop once they reach a cap (DBSCAN's `min_samples`), visiting the child on the
-//!   query's side of the split first;
+//!   query's side of the split first; DBSCAN's core test also stops once so many points lie
+//!   beyond ε that the rest cannot reach the cap, and is made for whole nodes of queries at
+//!   once where their bounding boxes decide it (a dual-tree count, `KdTree::core_flags`);
 //! - the distance to a single point is summed with an early exit once it passes ε².
 //!
 //! Nodes split at the median (by position, so equal values may fall on both sides) of the
@@ -122,6 +124,32 @@ fn box_distances(q: &[f64], lo: &[f64], hi: &[f64], r2: f64) -> Option<(f64, f64
     Some((near, far))
 }
 
+/// The smallest and largest squared distance between a point of box `a` and a point of box
+/// `b`, or `None` as soon as the smallest passes `r2`. Safe as [`box_distances`] is: for `p` in
+/// `a` and `q` in `b`, `fl(q − p)` lies between `fl(b.lo − a.hi)` and `fl(b.hi − a.lo)`
+/// (rounding is monotone), so the computed bounds hold the computed distance of every pair.
+#[inline]
+fn box_box_distances(a: (&[f64], &[f64]), b: (&[f64], &[f64]), r2: f64) -> Option<(f64, f64)> {
+    let (mut near, mut far) = (0.0, 0.0);
+    for (((&al, &ah), &bl), &bh) in a.0.iter().zip(a.1).zip(b.0).zip(b.1) {
+        let gap = if bl > ah {
+            bl - ah
+        } else if al > bh {
+            al - bh
+        } else {
+            0.0
+        };
+        near += gap * gap;
+        if near > r2 {
+            return None;
+        }
+        // Both differences cannot be negative: their sum is the two widths.
+        let span = (bh - al).max(ah - bl);
+        far += span * span;
+    }
+    Some((near, far))
+}
+
 /// Whether `Σ (aₖ − bₖ)² ≤ r2`, summed in index order, stopping once the sum passes `r2` (the
 /// terms are non-negative, so it cannot come back).
 #[inline]
@@ -194,23 +222,31 @@ impl KdTree {
     }
 
     /// Builds the tree over checked data (non-empty, finite, at least one column).
+    ///
+    /// The points are copied once into the tree's buffer in row order, and each split
+    /// reorders its node's rows of that buffer in place: every pass over a node's points
+    /// (its bounding box, the keys of its median split) then reads memory in sequence, where
+    /// reading the rows through an index array missed the cache at every point (on 10⁶ rows in
+    /// 9-D, 4.9 s of a 13 s DBSCAN fit). Each split orders its rows as `select_nth_unstable` on
+    /// the index array did, so the tree is the same.
     pub(crate) fn build(data: ArrayView2<'_, f64>, leaf_size: usize) -> Self {
         let (n, dim) = data.dim();
         let mut order: Vec<usize> = (0..n).collect();
+        let mut points = Vec::with_capacity(n * dim);
+        for row in data.rows() {
+            points.extend(row.iter());
+        }
         let mut tree = Self {
             dim,
-            points: Vec::new(),
+            points,
             row_of: Vec::new(),
             position_of: Vec::new(),
             nodes: Vec::with_capacity(2 * n.div_ceil(leaf_size)),
             bounds: Vec::with_capacity(4 * dim * n.div_ceil(leaf_size)),
             min_row: Vec::new(),
         };
-        tree.split(data, &mut order, 0, n, NONE, leaf_size.max(1));
-        tree.points = Vec::with_capacity(n * dim);
-        for &i in &order {
-            tree.points.extend(data.row(i).iter());
-        }
+        let mut scratch = Scratch::default();
+        tree.split(&mut order, 0, n, NONE, leaf_size.max(1), &mut scratch);
         tree.position_of = vec![0; n];
         for (t, &i) in order.iter().enumerate() {
             tree.position_of[i] = t;
@@ -224,21 +260,23 @@ impl KdTree {
         tree
     }
 
-    /// Adds the node holding `order[start..end]` and, below it, its subtree; returns its index.
+    /// Adds the node holding tree positions `start..end` (rows `order[start..end]`, whose
+    /// points are `points[start * dim..end * dim]`) and, below it, its subtree; returns its
+    /// index.
     fn split(
         &mut self,
-        data: ArrayView2<'_, f64>,
         order: &mut [usize],
         start: usize,
         end: usize,
         parent: usize,
         leaf_size: usize,
+        scratch: &mut Scratch,
     ) -> usize {
         let dim = self.dim;
         let mut lo = vec![f64::INFINITY; dim];
         let mut hi = vec![f64::NEG_INFINITY; dim];
-        for &i in &order[start..end] {
-            for (k, &x) in data.row(i).iter().enumerate() {
+        for p in self.points[start * dim..end * dim].chunks_exact(dim) {
+            for (k, &x) in p.iter().enumerate() {
                 lo[k] = lo[k].min(x);
                 hi[k] = hi[k].max(x);
             }
@@ -263,12 +301,25 @@ impl KdTree {
             return id;
         }
         let mid = start + (end - start) / 2;
-        order[start..end].select_nth_unstable_by(mid - start, |&a, &b| {
-            data[[a, widest]].total_cmp(&data[[b, widest]])
-        });
-        self.nodes[id].split_value = data[[order[mid], widest]];
-        let left = self.split(data, order, start, mid, id, leaf_size);
-        let right = self.split(data, order, mid, end, id, leaf_size);
+        // The median split on (key, position) pairs in the node's current order: the same
+        // comparisons on the same keys as on the index array, so the same permutation.
+        let keys = &mut scratch.keys;
+        keys.clear();
+        keys.extend((start..end).map(|t| (self.points[t * dim + widest], t)));
+        keys.select_nth_unstable_by(mid - start, |a, b| a.0.total_cmp(&b.0));
+        self.nodes[id].split_value = keys[mid - start].0;
+        scratch.points.clear();
+        scratch.rows.clear();
+        for &(_, t) in keys.iter() {
+            scratch
+                .points
+                .extend_from_slice(&self.points[t * dim..(t + 1) * dim]);
+            scratch.rows.push(order[t]);
+        }
+        self.points[start * dim..end * dim].copy_from_slice(&scratch.points);
+        order[start..end].copy_from_slice(&scratch.rows);
+        let left = self.split(order, start, mid, id, leaf_size, scratch);
+        let right = self.split(order, mid, end, id, leaf_size, scratch);
         self.nodes[id].left = left;
         self.nodes[id].right = right;
         id
@@ -428,6 +479,12 @@ impl KdTree {
         self.position_of[i]
     }
 
+    /// The tree positions under `node`.
+    pub(crate) fn positions(&self, node: usize) -> std::ops::Range<usize> {
+        let n = self.nodes[node];
+        n.start..n.end
+    }
+
     #[inline]
     fn node_box(&self, node: usize) -> (&[f64], &[f64]) {
         let b = &self.bounds[2 * self.dim * node..2 * self.dim * (node + 1)];
@@ -499,6 +556,253 @@ impl KdTree {
     }
 }
 
+/// Buffers one build reuses for every split: the median keys, and a node's points and rows in
+/// their new order.
+#[derive(Default)]
+struct Scratch {
+    keys: Vec<(f64, usize)>,
+    points: Vec<f64>,
+    rows: Vec<usize>,
+}
+
+/// A running count for [`KdTree::reaches`] and [`KdTree::core_flags`]: the points found within the radius and outside it,
+/// against the number needed and the number that may lie outside before `need` is out of
+/// reach.
+#[derive(Clone, Copy, Debug)]
+struct Tally {
+    inside: usize,
+    outside: usize,
+    need: usize,
+    spare: usize,
+}
+
+impl Tally {
+    /// Whether the answer is known: `need` points are in, or more than `spare` are out.
+    fn decided(&self) -> bool {
+        self.inside >= self.need || self.outside > self.spare
+    }
+}
+
+impl KdTree {
+    /// Whether at least `min` points lie within `r2` (squared) of `q`: DBSCAN's core test.
+    ///
+    /// The search stops as soon as the answer is known either way: once `min` points are in,
+    /// or once more than `len − min` are out, so that the rest cannot make up `min`. The second
+    /// stop is what keeps a `min` near the number of points cheap (a pair of effect clusters
+    /// whose start states hold barely more than DBSCAN's minimum): nodes farther than ε are
+    /// counted out whole, as nodes inside the ball are counted in whole. Fewer points than
+    /// `min` is `false` at once.
+    pub(crate) fn reaches(&self, q: &[f64], r2: f64, min: usize) -> bool {
+        if min == 0 {
+            return true;
+        }
+        let Some(spare) = self.len().checked_sub(min) else {
+            return false;
+        };
+        let mut tally = Tally {
+            inside: 0,
+            outside: 0,
+            need: min,
+            spare,
+        };
+        self.tally_under(0, q, r2, &mut tally);
+        tally.inside >= min
+    }
+
+    /// Adds the points under `node` to `tally`, nearer child first; returns `true` once the
+    /// answer is known.
+    fn tally_under(&self, node: usize, q: &[f64], r2: f64, tally: &mut Tally) -> bool {
+        let n = self.nodes[node];
+        let (lo, hi) = self.node_box(node);
+        match box_distances(q, lo, hi, r2) {
+            None => tally.outside += n.len(),
+            Some((_, far)) if far <= r2 => tally.inside += n.len(),
+            Some(_) if n.is_leaf() => {
+                for t in n.start..n.end {
+                    if within_r2(q, self.point(t), r2) {
+                        tally.inside += 1;
+                    } else {
+                        tally.outside += 1;
+                    }
+                    if tally.decided() {
+                        return true;
+                    }
+                }
+            }
+            Some(_) => {
+                let (near, other) = if q[n.split_dim] < n.split_value {
+                    (n.left, n.right)
+                } else {
+                    (n.right, n.left)
+                };
+                return self.tally_under(near, q, r2, tally)
+                    || self.tally_under(other, q, r2, tally);
+            }
+        }
+        tally.decided()
+    }
+}
+
+/// DBSCAN's core flags by tree position, and the nodes found wholly core whose points all lie
+/// within ε of each other ([`KdTree::core_flags`]).
+#[derive(Debug)]
+pub(crate) struct CoreFlags {
+    /// Per tree position.
+    pub(crate) core: Vec<bool>,
+    /// Nodes, in preorder, whose points are all core and pairwise within ε: one cluster's,
+    /// whose search can expand them as one.
+    pub(crate) groups: Vec<usize>,
+}
+
+impl KdTree {
+    /// The squared diameter bound of a node's box, `Σ fl(hiₖ − loₖ)²`: no two of its points
+    /// are farther apart in the per-point arithmetic (rounding is monotone).
+    fn diameter2(&self, node: usize) -> f64 {
+        let (lo, hi) = self.node_box(node);
+        lo.iter().zip(hi).map(|(l, h)| (h - l) * (h - l)).sum()
+    }
+
+    /// Whether each point has at least `min` points within `r2` (squared), itself included:
+    /// the flags [`KdTree::reaches`] gives point by point, decided for whole nodes where it can.
+    ///
+    /// A dual-tree count (Gray & Moore 2001): the tree is walked as queries and as references
+    /// at once. A query node carries the number of points already known within ε of all of its
+    /// points (in), the number known farther than ε from all of them (out), and the reference
+    /// nodes still undecided for it. Each undecided reference is tested against the whole query
+    /// box: within ε of every point of it, it counts in; farther than ε from all, out; else it
+    /// stays undecided, split into its halves when it is larger than the query's halves. Once
+    /// `min` are in, every point of the query node is core; once more than `len − min` are
+    /// out, none is; otherwise its halves go on with what is left. A leaf's points finish one by
+    /// one against the references left. The bounds are safe in the per-point arithmetic
+    /// ([`box_box_distances`]), so the flags are exactly the per-point ones; a reference
+    /// counted once for a large query node is not looked at again for any of its points, which
+    /// in dense data (an ε-ball holding many times `min`) decides most points in a few tests.
+    pub(crate) fn core_flags(&self, r2: f64, min: usize) -> CoreFlags {
+        let n = self.len();
+        if min == 0 || min > n {
+            return CoreFlags {
+                core: vec![min == 0; n],
+                groups: Vec::new(),
+            };
+        }
+        let start = Tally {
+            inside: 0,
+            outside: 0,
+            need: min,
+            spare: n - min,
+        };
+        let (core, groups) = self.core_under(0, vec![0], start, r2);
+        CoreFlags { core, groups }
+    }
+
+    /// The core flags of the points under the query node `node` (in tree order) and the groups
+    /// under it, given `refs`, the reference nodes still undecided for its parent, and the
+    /// parent's `tally`; see [`KdTree::core_flags`].
+    fn core_under(
+        &self,
+        node: usize,
+        refs: Vec<usize>,
+        mut tally: Tally,
+        r2: f64,
+    ) -> (Vec<bool>, Vec<usize>) {
+        let n = self.nodes[node];
+        let q = self.node_box(node);
+        let mut open = Vec::with_capacity(refs.len());
+        let mut pending = refs;
+        while let Some(r) = pending.pop() {
+            let m = self.nodes[r];
+            match box_box_distances(q, self.node_box(r), r2) {
+                None => tally.outside += m.len(),
+                Some((_, far)) if far <= r2 => tally.inside += m.len(),
+                // A reference larger than the query's halves is split now, so that its
+                // halves are decided for this query as a whole where they can be.
+                Some(_) if !m.is_leaf() && m.len() > n.len() / 2 => {
+                    pending.extend([m.left, m.right]);
+                }
+                Some(_) => open.push(r),
+            }
+            if tally.decided() {
+                break;
+            }
+        }
+        if tally.inside >= tally.need {
+            let mut groups = Vec::new();
+            self.groups_under(node, r2, &mut groups);
+            return (vec![true; n.len()], groups);
+        }
+        if tally.outside > tally.spare {
+            return (vec![false; n.len()], Vec::new());
+        }
+        if n.is_leaf() {
+            // Nearest references first, so that a point well inside a cluster reaches `min`
+            // after its nearest few.
+            let centre: Vec<f64> =
+                q.0.iter()
+                    .zip(q.1)
+                    .map(|(l, h)| l + (h - l) / 2.0)
+                    .collect();
+            let mut keyed: Vec<(f64, usize)> = open
+                .iter()
+                .map(|&r| {
+                    let (lo, hi) = self.node_box(r);
+                    (
+                        box_distances(&centre, lo, hi, f64::INFINITY)
+                            .map_or(f64::INFINITY, |d| d.0),
+                        r,
+                    )
+                })
+                .collect();
+            keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+            let open: Vec<usize> = keyed.into_iter().map(|(_, r)| r).collect();
+            let core = (n.start..n.end)
+                .map(|t| {
+                    let p = self.point(t);
+                    let mut own = tally;
+                    for &r in &open {
+                        if self.tally_under(r, p, r2, &mut own) {
+                            break;
+                        }
+                    }
+                    own.inside >= own.need
+                })
+                .collect();
+            return (core, Vec::new());
+        }
+        let right_refs = open.clone();
+        let ((mut core, mut groups), (right_core, right_groups)) = rayon::join(
+            || self.core_under(n.left, open, tally, r2),
+            || self.core_under(n.right, right_refs, tally, r2),
+        );
+        core.extend(right_core);
+        groups.extend(right_groups);
+        (core, groups)
+    }
+
+    /// The highest nodes under `node` whose points all lie within `r2` of each other, in
+    /// preorder.
+    fn groups_under(&self, node: usize, r2: f64, out: &mut Vec<usize>) {
+        let n = self.nodes[node];
+        if self.diameter2(node) <= r2 {
+            out.push(node);
+        } else if !n.is_leaf() {
+            self.groups_under(n.left, r2, out);
+            self.groups_under(n.right, r2, out);
+        }
+    }
+
+    /// Whether some point under `node` lies within `r2` of `q`.
+    fn any_within_under(&self, node: usize, q: &[f64], r2: f64) -> bool {
+        let mut tally = Tally {
+            inside: 0,
+            outside: 0,
+            need: 1,
+            spare: self.nodes[node].len() - 1,
+        };
+        self.tally_under(node, q, r2, &mut tally);
+        tally.inside >= 1
+    }
+}
+
 /// Which points are still unlabelled, with the number of unlabelled points under every node so
 /// that a search for unlabelled neighbours skips whole labelled subtrees.
 #[derive(Debug)]
@@ -563,7 +867,7 @@ impl<'t> Unlabelled<'t> {
             return;
         };
         if far <= r2 {
-            out.extend((n.start..n.end).filter(|&t| self.open[t]));
+            self.all_open_under(node, out);
         } else if n.is_leaf() {
             out.extend(
                 (n.start..n.end).filter(|&t| self.open[t] && within_r2(q, tree.point(t), r2)),
@@ -571,6 +875,58 @@ impl<'t> Unlabelled<'t> {
         } else {
             self.open_under(n.left, q, r2, out);
             self.open_under(n.right, q, r2, out);
+        }
+    }
+}
+
+impl Unlabelled<'_> {
+    /// Appends to `out` the tree positions of the unlabelled points within `r2` (squared) of
+    /// some point under the node `group`: what searching from each of its points would find,
+    /// in one walk of the tree.
+    pub(crate) fn open_near_group(&self, group: usize, r2: f64, out: &mut Vec<usize>) {
+        self.open_near_group_under(0, group, r2, out);
+    }
+
+    fn open_near_group_under(&self, node: usize, group: usize, r2: f64, out: &mut Vec<usize>) {
+        if self.left_under[node] == 0 {
+            return;
+        }
+        let tree = self.tree;
+        let n = tree.nodes[node];
+        let g = tree.node_box(group);
+        let Some((_, far)) = box_box_distances(g, tree.node_box(node), r2) else {
+            return;
+        };
+        if far <= r2 {
+            self.all_open_under(node, out);
+        } else if n.is_leaf() {
+            out.extend((n.start..n.end).filter(|&t| {
+                self.open[t]
+                    && match box_distances(tree.point(t), g.0, g.1, r2) {
+                        None => false,
+                        Some((_, far)) if far <= r2 => true,
+                        Some(_) => tree.any_within_under(group, tree.point(t), r2),
+                    }
+            }));
+        } else {
+            self.open_near_group_under(n.left, group, r2, out);
+            self.open_near_group_under(n.right, group, r2, out);
+        }
+    }
+
+    /// Appends every unlabelled point under `node`, in tree order, descending only into
+    /// subtrees that still hold one: a large node inside the ball with a few unlabelled points
+    /// costs those points' paths, not a scan of the whole node.
+    fn all_open_under(&self, node: usize, out: &mut Vec<usize>) {
+        if self.left_under[node] == 0 {
+            return;
+        }
+        let n = self.tree.nodes[node];
+        if n.is_leaf() || self.left_under[node] == n.len() {
+            out.extend((n.start..n.end).filter(|&t| self.open[t]));
+        } else {
+            self.all_open_under(n.left, out);
+            self.all_open_under(n.right, out);
         }
     }
 }
@@ -623,6 +979,15 @@ mod tests {
                             assert_eq!(tree.within(&q, eps).unwrap(), want, "d {d} leaf {leaf}");
                             let c = tree.count_within(&q, eps, usize::MAX).unwrap();
                             assert_eq!(c, want.len());
+                            // The core test, with both of its stops, at every minimum.
+                            let r2 = eps * eps;
+                            for min in (0..=data.nrows() + 1).step_by(13) {
+                                assert_eq!(
+                                    tree.reaches(&q, r2, min),
+                                    want.len() >= min,
+                                    "d {d} leaf {leaf} eps {eps} min {min}"
+                                );
+                            }
                             let cap = want.len().div_ceil(2).max(1);
                             assert_eq!(tree.count_within(&q, eps, cap).unwrap(), cap);
                         }
@@ -754,6 +1119,68 @@ mod tests {
     }
 
     #[test]
+    fn group_core_flags_equal_the_per_point_test() {
+        use rand_distr::{Distribution, Normal};
+        let mut r = pamdp_core::rng::rng(9);
+        let tight = Normal::new(0.0, 0.03).unwrap();
+        // Two tight blobs, a line through them and uniform noise, in 3-D.
+        let mut rows = Vec::new();
+        for i in 0..2400 {
+            let c = match i % 4 {
+                0 => 0.0,
+                1 => 1.0,
+                2 => r.random_range(0.0..1.0),
+                _ => f64::NAN,
+            };
+            if c.is_nan() {
+                rows.extend((0..3).map(|_| r.random_range(-1.0..2.0)));
+            } else {
+                rows.extend((0..3).map(|_| c + tight.sample(&mut r)));
+            }
+        }
+        let data = Array2::from_shape_vec((2400, 3), rows).unwrap();
+        let tree = KdTree::new(data.view(), 16).unwrap();
+        let mut grouped = 0;
+        for eps in [0.1, 0.3, 0.8] {
+            let r2: f64 = eps * eps;
+            for min in [1, 20, 300, 599, 1500, 2400, 2401] {
+                let flags = tree.core_flags(r2, min);
+                let want: Vec<bool> = (0..tree.len())
+                    .map(|t| tree.count(tree.point(t), r2, usize::MAX) >= min)
+                    .collect();
+                assert_eq!(flags.core, want, "eps {eps} min {min}");
+                for &g in &flags.groups {
+                    assert!(tree.diameter2(g) <= r2);
+                    assert!(tree.positions(g).all(|t| flags.core[t]));
+                    grouped += tree.positions(g).len();
+                }
+            }
+        }
+        assert!(
+            grouped > 10_000,
+            "the group test decided only {grouped} points"
+        );
+        // The group search finds what the searches from each of its points find.
+        let flags = tree.core_flags(0.09, 20);
+        let mut open = Unlabelled::new(&tree);
+        for t in (0..tree.len()).step_by(5) {
+            open.close(t);
+        }
+        for &g in flags.groups.iter().step_by(7) {
+            let mut got = Vec::new();
+            open.open_near_group(g, 0.09, &mut got);
+            got.sort_unstable();
+            let mut want: Vec<usize> = Vec::new();
+            for t in tree.positions(g) {
+                open.open_within(t, 0.09, &mut want);
+            }
+            want.sort_unstable();
+            want.dedup();
+            assert_eq!(got, want);
+        }
+    }
+
+    #[test]
     fn unlabelled_search_skips_labelled_points() {
         let data = random_data(3, 400, 2, true);
         let tree = KdTree::new(data.view(), 4).unwrap();
@@ -762,16 +1189,19 @@ mod tests {
             open.close(tree.position_of(i));
         }
         open.close(tree.position_of(0)); // closing twice changes nothing
-        for i in (0..400).step_by(11) {
-            let mut got = Vec::new();
-            open.open_within(tree.position_of(i), 0.3 * 0.3, &mut got);
-            let mut got: Vec<usize> = got.into_iter().map(|t| tree.row_of(t)).collect();
-            got.sort_unstable();
-            let want: Vec<usize> = brute(&data, data.row(i).as_slice().unwrap(), 0.3)
-                .into_iter()
-                .filter(|j| j % 3 != 0)
-                .collect();
-            assert_eq!(got, want);
+        // At 0.9 whole nodes inside the ball hold labelled and unlabelled points alike.
+        for eps in [0.3, 0.9] {
+            for i in (0..400).step_by(11) {
+                let mut got = Vec::new();
+                open.open_within(tree.position_of(i), eps * eps, &mut got);
+                let mut got: Vec<usize> = got.into_iter().map(|t| tree.row_of(t)).collect();
+                got.sort_unstable();
+                let want: Vec<usize> = brute(&data, data.row(i).as_slice().unwrap(), eps)
+                    .into_iter()
+                    .filter(|j| j % 3 != 0)
+                    .collect();
+                assert_eq!(got, want, "eps {eps}");
+            }
         }
         assert_eq!(open.left_under[0], 400 - 134);
     }

@@ -22,7 +22,11 @@ use pamdp_core::{PartitionOutcome, Probability, SkillData};
 
 use rayon::prelude::*;
 
+use crate::kd_tree::KdTree;
 use crate::{Clustering, Dbscan, PartitionError, Result};
+
+/// Points per leaf of the kd-tree that finds a big mask group's samples near a small one's.
+const NEAR_LEAF_SIZE: usize = 16;
 
 /// One effect cluster: samples (indices into the [`SkillData`]) with one mask and one cluster of
 /// masked next states.
@@ -144,18 +148,22 @@ impl OptionPartitioner {
             mean.abs() <= 2.0 * (var / n).sqrt()
         };
         // The samples of `big` whose next state, on `mask`, lies within the effect clustering's
-        // ε of some next state of `small`: the part of a big group a small one could be.
+        // ε of some next state of `small`: the part of a big group a small one could be. A
+        // kd-tree over the small group's next states answers each big sample's question (is
+        // any within ε?) with the same arithmetic as testing every pair, which at 10⁶ samples
+        // (small groups of thousands against big ones of 10⁵) took most of this step.
         let eps2 = self.effect.params().eps.powi(2);
         let near = |small: &[usize], mask: &[usize], big: &[usize]| -> Vec<usize> {
+            let points = data.after.select(Axis(0), small).select(Axis(1), mask);
+            let tree = KdTree::build(points.view(), NEAR_LEAF_SIZE);
+            let mut q = vec![0.0; mask.len()];
             big.iter()
                 .copied()
                 .filter(|&b| {
-                    small.iter().any(|&s| {
-                        mask.iter()
-                            .map(|&v| (data.after[[s, v]] - data.after[[b, v]]).powi(2))
-                            .sum::<f64>()
-                            <= eps2
-                    })
+                    for (x, &v) in q.iter_mut().zip(mask) {
+                        *x = data.after[[b, v]];
+                    }
+                    tree.reaches(&q, eps2, 1)
                 })
                 .collect()
         };

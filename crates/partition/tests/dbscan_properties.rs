@@ -104,3 +104,54 @@ fn blobs_equal_brute_force_on_1_and_2_threads() {
     assert_eq!(one.core(), core.as_slice());
     assert!(one.n_clusters() >= 2, "{} clusters", one.n_clusters());
 }
+
+/// Dense data, where a core point's ε-ball holds many times `min_samples` points and whole
+/// kd-tree nodes are decided as groups: tight blobs, a blob stretched along a line (nodes at the
+/// edge of a cluster), and sparse noise, at minimums from a few points to nearly all of them.
+/// Equal to the brute force on 1 and 2 threads.
+#[test]
+fn dense_data_decided_in_groups_equals_brute_force() {
+    use rand::RngExt;
+    use rand_distr::{Distribution, Normal};
+    let mut r = pamdp_core::rng::rng(5);
+    let tight = Normal::new(0.0, 0.02).unwrap();
+    let mut rows = Vec::new();
+    for c in [0.0, 0.5, 2.0] {
+        for _ in 0..800 {
+            rows.extend((0..4).map(|_| c + tight.sample(&mut r)));
+        }
+    }
+    for _ in 0..800 {
+        let t = r.random_range(0.0..3.0);
+        rows.extend([t, 1.0 + tight.sample(&mut r), 1.0, 1.0]);
+    }
+    rows.extend((0..200 * 4).map(|_| r.random_range(-0.5..3.0)));
+    let data = Array2::from_shape_vec((3400, 4), rows).unwrap();
+    for (eps, min) in [
+        (0.3, 5),
+        (0.3, 150),
+        (0.3, 700),
+        (0.6, 900),
+        (1.0, 3300),
+        (0.3, 3400),
+    ] {
+        let dbscan = DbscanParams {
+            eps,
+            min_samples: min,
+        }
+        .check()
+        .unwrap();
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| dbscan.fit(data.view()).unwrap())
+        };
+        let (one, two) = (run(1), run(2));
+        assert_eq!(one, two, "eps {eps} min {min}");
+        let (labels, core) = brute_force(&data, eps, min);
+        assert_eq!(one.sklearn_labels(), labels, "eps {eps} min {min}");
+        assert_eq!(one.core(), core.as_slice(), "eps {eps} min {min}");
+    }
+}
