@@ -107,6 +107,40 @@ impl Dbscan {
     /// [`PartitionError::Empty`] for no rows, [`PartitionError::NoVariables`] for no columns,
     /// [`PartitionError::NonFinite`] naming the first NaN or infinite entry.
     pub fn fit(&self, data: ArrayView2<'_, f64>) -> Result<Clustering> {
+        self.fit_inner(data, None)
+    }
+
+    /// [`Dbscan::fit`], told which rows are already known to be core: `known_core[i]` may be
+    /// `true` only when row `i` is core in this DBSCAN of some subset of `data`'s rows (a
+    /// neighbourhood only grows with the points around it, so such a row is core in `data`
+    /// too). Their core tests are skipped; the result is [`Dbscan::fit`]'s.
+    ///
+    /// Option partitioning clusters the start states of two effect clusters together, and the
+    /// rows core in either cluster alone need no test in the union.
+    ///
+    /// # Errors
+    /// As [`Dbscan::fit`], and [`PartitionError::DimensionMismatch`] when `known_core` does not
+    /// have one flag per row.
+    pub fn fit_known_core(
+        &self,
+        data: ArrayView2<'_, f64>,
+        known_core: &[bool],
+    ) -> Result<Clustering> {
+        if known_core.len() != data.nrows() {
+            return Err(PartitionError::DimensionMismatch {
+                what: "known_core".into(),
+                expected: data.nrows(),
+                got: known_core.len(),
+            });
+        }
+        self.fit_inner(data, Some(known_core))
+    }
+
+    fn fit_inner(
+        &self,
+        data: ArrayView2<'_, f64>,
+        known_core: Option<&[bool]>,
+    ) -> Result<Clustering> {
         let _span =
             tracing::debug_span!("dbscan", rows = data.nrows(), cols = data.ncols()).entered();
         check_data("data", data)?;
@@ -114,10 +148,13 @@ impl Dbscan {
         let eps = self.params.eps;
         let r2 = eps * eps;
         let min = self.params.min_samples;
+        // The known flags by tree position.
+        let known: Option<Vec<bool>> =
+            known_core.map(|k| (0..tree.len()).map(|t| k[tree.row_of(t)]).collect());
         // Core flags by tree position; each test is independent of the others.
         let flags = {
             let _span = tracing::debug_span!("core points").entered();
-            tree.core_flags(r2, min)
+            tree.core_flags(r2, min, known.as_deref())
         };
         let (label_at, n_clusters) = {
             let _span = tracing::debug_span!("clusters").entered();

@@ -469,7 +469,6 @@ impl KdTree {
     }
 
     /// The input row at tree position `t`.
-    #[cfg(test)]
     pub(crate) fn row_of(&self, t: usize) -> usize {
         self.row_of[t]
     }
@@ -654,6 +653,19 @@ pub(crate) struct CoreFlags {
     pub(crate) groups: Vec<usize>,
 }
 
+/// Points known to be core, by tree position, with the number flagged before each position.
+struct Known<'a> {
+    flags: &'a [bool],
+    before: Vec<usize>,
+}
+
+impl Known<'_> {
+    /// Whether every point at tree positions `start..end` is flagged.
+    fn all(&self, start: usize, end: usize) -> bool {
+        self.before[end] - self.before[start] == end - start
+    }
+}
+
 impl KdTree {
     /// The squared diameter bound of a node's box, `Σ fl(hiₖ − loₖ)²`: no two of its points
     /// are farther apart in the per-point arithmetic (rounding is monotone).
@@ -677,7 +689,12 @@ impl KdTree {
     /// ([`box_box_distances`]), so the flags are exactly the per-point ones; a reference
     /// counted once for a large query node is not looked at again for any of its points, which
     /// in dense data (an ε-ball holding many times `min`) decides most points in a few tests.
-    pub(crate) fn core_flags(&self, r2: f64, min: usize) -> CoreFlags {
+    ///
+    /// `known`, by tree position, flags points already known to be core (core in a DBSCAN of a
+    /// subset of these points with the same ε and `min`: a neighbourhood only grows with the
+    /// points around it). Their tests are skipped, and a query node of known points only is
+    /// decided at once.
+    pub(crate) fn core_flags(&self, r2: f64, min: usize, known: Option<&[bool]>) -> CoreFlags {
         let n = self.len();
         if min == 0 || min > n {
             return CoreFlags {
@@ -691,7 +708,15 @@ impl KdTree {
             need: min,
             spare: n - min,
         };
-        let (core, groups) = self.core_under(0, vec![0], start, r2);
+        let known = known.map(|flags| {
+            let mut before = Vec::with_capacity(n + 1);
+            before.push(0);
+            for &k in flags {
+                before.push(before[before.len() - 1] + usize::from(k));
+            }
+            Known { flags, before }
+        });
+        let (core, groups) = self.core_under(0, vec![0], start, r2, known.as_ref());
         CoreFlags { core, groups }
     }
 
@@ -704,8 +729,14 @@ impl KdTree {
         refs: Vec<usize>,
         mut tally: Tally,
         r2: f64,
+        known: Option<&Known<'_>>,
     ) -> (Vec<bool>, Vec<usize>) {
         let n = self.nodes[node];
+        if known.is_some_and(|k| k.all(n.start, n.end)) {
+            let mut groups = Vec::new();
+            self.groups_under(node, r2, &mut groups);
+            return (vec![true; n.len()], groups);
+        }
         let q = self.node_box(node);
         let mut open = Vec::with_capacity(refs.len());
         let mut pending = refs;
@@ -756,6 +787,9 @@ impl KdTree {
             let open: Vec<usize> = keyed.into_iter().map(|(_, r)| r).collect();
             let core = (n.start..n.end)
                 .map(|t| {
+                    if known.is_some_and(|k| k.flags[t]) {
+                        return true;
+                    }
                     let p = self.point(t);
                     let mut own = tally;
                     for &r in &open {
@@ -770,8 +804,8 @@ impl KdTree {
         }
         let right_refs = open.clone();
         let ((mut core, mut groups), (right_core, right_groups)) = rayon::join(
-            || self.core_under(n.left, open, tally, r2),
-            || self.core_under(n.right, right_refs, tally, r2),
+            || self.core_under(n.left, open, tally, r2, known),
+            || self.core_under(n.right, right_refs, tally, r2, known),
         );
         core.extend(right_core);
         groups.extend(right_groups);
@@ -1144,7 +1178,7 @@ mod tests {
         for eps in [0.1, 0.3, 0.8] {
             let r2: f64 = eps * eps;
             for min in [1, 20, 300, 599, 1500, 2400, 2401] {
-                let flags = tree.core_flags(r2, min);
+                let flags = tree.core_flags(r2, min, None);
                 let want: Vec<bool> = (0..tree.len())
                     .map(|t| tree.count(tree.point(t), r2, usize::MAX) >= min)
                     .collect();
@@ -1161,7 +1195,7 @@ mod tests {
             "the group test decided only {grouped} points"
         );
         // The group search finds what the searches from each of its points find.
-        let flags = tree.core_flags(0.09, 20);
+        let flags = tree.core_flags(0.09, 20, None);
         let mut open = Unlabelled::new(&tree);
         for t in (0..tree.len()).step_by(5) {
             open.close(t);

@@ -256,31 +256,43 @@ impl OptionPartitioner {
     /// are applied in order; when one splits the new cluster, the rest of its batch is
     /// discarded and compared again with what is left of it. The result is that of the
     /// sequential order whatever the thread count.
-    fn split(&self, data: &SkillData, clusters: Vec<EffectCluster>) -> Result<Vec<EffectCluster>> {
+    ///
+    /// Returns the clusters with their start states' DBSCAN alone, for [`Self::merge`].
+    fn split(
+        &self,
+        data: &SkillData,
+        clusters: Vec<EffectCluster>,
+    ) -> Result<Vec<(EffectCluster, Clustering)>> {
         let batch = rayon::current_num_threads().max(1);
-        // Each kept cluster with the bounding box of its start states, made anew when it is
-        // divided.
-        let boxed = |c: EffectCluster| {
+        // Each kept cluster with the bounding box of its start states and their DBSCAN alone,
+        // made anew when it is divided: the points core alone are core in any union
+        // ([`Dbscan::fit_known_core`]), and merging reads the clustering again.
+        let boxed = |c: EffectCluster| -> Result<Kept> {
             let b = StartBox::of(data, &c.samples);
-            (c, b)
+            let alone = self.start_clusters(data, &c.samples, &[])?;
+            Ok((c, b, alone))
         };
-        let mut kept: Vec<(EffectCluster, Option<StartBox>)> = Vec::new();
+        let mut kept: Vec<Kept> = Vec::new();
         for cluster in clusters {
-            let (mut cluster, mut cluster_box) = boxed(cluster);
+            let (mut cluster, mut cluster_box, mut cluster_alone) = boxed(cluster)?;
             let mut new_clusters = Vec::new();
             let mut next = 0;
             while next < kept.len() {
                 let end = (next + batch).min(kept.len());
                 let tests: Vec<Option<(Vec<bool>, Vec<bool>)>> = kept[next..end]
                     .par_iter()
-                    .map(|(existing, existing_box)| {
+                    .map(|(existing, existing_box, existing_alone)| {
                         // Start states farther than ε apart share no DBSCAN cluster, and
                         // neither side is split.
                         if self.apart(existing_box, &cluster_box) {
                             return Ok(None);
                         }
-                        self.shared_starts(data, &existing.samples, &cluster.samples)
-                            .map(Some)
+                        self.shared_starts(
+                            data,
+                            (&existing.samples, existing_alone),
+                            (&cluster.samples, &cluster_alone),
+                        )
+                        .map(Some)
                     })
                     .collect::<Result<_>>()?;
                 let mut resume = end;
@@ -290,37 +302,40 @@ impl OptionPartitioner {
                     };
                     if is_mixed(&existing_shared) {
                         let (shared, rest) = divide(&kept[k].0, &existing_shared);
-                        kept[k] = boxed(rest);
+                        kept[k] = boxed(rest)?;
                         new_clusters.push(shared);
                     }
                     if is_mixed(&new_shared) {
                         let (shared, rest) = divide(&cluster, &new_shared);
                         new_clusters.push(shared);
-                        (cluster, cluster_box) = boxed(rest);
+                        (cluster, cluster_box, cluster_alone) = boxed(rest)?;
                         resume = k + 1;
                         break;
                     }
                 }
                 next = resume;
             }
-            new_clusters.push(cluster);
-            kept.extend(new_clusters.into_iter().map(boxed));
+            // The pieces split off, then what is left of the new cluster.
+            for c in new_clusters {
+                kept.push(boxed(c)?);
+            }
+            kept.push((cluster, cluster_box, cluster_alone));
         }
-        Ok(kept.into_iter().map(|(c, _)| c).collect())
+        Ok(kept.into_iter().map(|(c, _, alone)| (c, alone)).collect())
     }
 
     /// Which start states of `a` and of `b` fall in a DBSCAN cluster of their union that both
     /// share. As in `partition.py`, one side's noise counts as shared when all of that side's
     /// labels (noise included) also occur on the other side.
+    /// Each side comes with its start states' DBSCAN alone.
     fn shared_starts(
         &self,
         data: &SkillData,
-        a: &[usize],
-        b: &[usize],
+        (a, a_alone): (&[usize], &Clustering),
+        (b, b_alone): (&[usize], &Clustering),
     ) -> Result<(Vec<bool>, Vec<bool>)> {
         let labels = self
-            .start
-            .fit(stack_starts(data, a, b).view())?
+            .union_clusters(data, (a, a_alone), (b, b_alone))?
             .sklearn_labels();
         let (la, lb) = labels.split_at(a.len());
         let set_a: std::collections::BTreeSet<i64> = la.iter().copied().collect();
@@ -349,17 +364,15 @@ impl OptionPartitioner {
 
     /// Step 4: union-find over pairs whose start states overlap; groups come out in the order of
     /// their first cluster.
+    ///
+    /// Each cluster comes with its start states' DBSCAN alone; every pair's together is an
+    /// independent DBSCAN fit, run in parallel, and the unions below follow the pairs' order.
     fn merge(
         &self,
         data: &SkillData,
-        clusters: Vec<EffectCluster>,
+        clusters: Vec<(EffectCluster, Clustering)>,
     ) -> Result<Vec<SubgoalPartition>> {
-        // Each cluster's start states alone, and every pair's together, are independent DBSCAN
-        // fits: they run in parallel, and the unions below follow the pairs' order.
-        let alone: Vec<Clustering> = clusters
-            .par_iter()
-            .map(|c| self.start_clusters(data, &c.samples, &[]))
-            .collect::<Result<_>>()?;
+        let (clusters, alone): (Vec<EffectCluster>, Vec<Clustering>) = clusters.into_iter().unzip();
         let boxes: Vec<Option<StartBox>> = clusters
             .iter()
             .map(|c| StartBox::of(data, &c.samples))
@@ -378,7 +391,11 @@ impl OptionPartitioner {
                     return Ok(false);
                 }
                 let together = self
-                    .start_clusters(data, &clusters[i].samples, &clusters[j].samples)?
+                    .union_clusters(
+                        data,
+                        (&clusters[i].samples, &alone[i]),
+                        (&clusters[j].samples, &alone[j]),
+                    )?
                     .n_clusters();
                 Ok(together <= count(i).max(count(j)))
             })
@@ -404,8 +421,11 @@ impl OptionPartitioner {
                 let taken_in = if self.apart(&boxes[i], &boxes[j]) {
                     alone[j].labels().iter().any(Option::is_none)
                 } else {
-                    let (shared, _) =
-                        self.shared_starts(data, &clusters[i].samples, &clusters[j].samples)?;
+                    let (shared, _) = self.shared_starts(
+                        data,
+                        (&clusters[i].samples, &alone[i]),
+                        (&clusters[j].samples, &alone[j]),
+                    )?;
                     shared.iter().all(|&s| s)
                 };
                 if taken_in {
@@ -430,6 +450,27 @@ impl OptionPartitioner {
 
     fn start_clusters(&self, data: &SkillData, a: &[usize], b: &[usize]) -> Result<Clustering> {
         self.start.fit(stack_starts(data, a, b).view())
+    }
+
+    /// The DBSCAN of the start states of `a` then `b`, given each side's alone: a start state
+    /// core in its own side's clustering is core in the union, and is not tested again
+    /// ([`Dbscan::fit_known_core`]; the result is the plain fit's). Most start states of two
+    /// effect clusters of one θ range are core on their own side, so this saves most of the
+    /// union's core tests, the bulk of option partitioning at 10⁶ samples.
+    fn union_clusters(
+        &self,
+        data: &SkillData,
+        (a, a_alone): (&[usize], &Clustering),
+        (b, b_alone): (&[usize], &Clustering),
+    ) -> Result<Clustering> {
+        let known: Vec<bool> = a_alone
+            .core()
+            .iter()
+            .chain(b_alone.core())
+            .copied()
+            .collect();
+        self.start
+            .fit_known_core(stack_starts(data, a, b).view(), &known)
     }
 
     /// Whether every start state of one set lies farther than the start clustering's ε from
@@ -490,6 +531,10 @@ impl StartBox {
 }
 
 /// `near(small, mask, big)`: the samples of `big` near those of `small` on `mask`.
+/// A cluster kept by [`OptionPartitioner::split`]: the cluster, the bounding box of its start
+/// states and their DBSCAN alone.
+type Kept = (EffectCluster, Option<StartBox>, Clustering);
+
 type Near<'a> = dyn Fn(&[usize], &[usize], &[usize]) -> Vec<usize> + 'a;
 
 /// A mask group too small to be a cluster (fewer than `min_samples` samples) whose mask is a

@@ -61,10 +61,19 @@ proptest! {
         let mut r = pamdp_core::rng::rng(seed);
         // Points on a coarse grid, so that ties at distance exactly ε and duplicates occur.
         let data = Array2::from_shape_fn((n, d), |_| (r.random_range(0..12) as f64) * 0.1);
-        let c = DbscanParams { eps, min_samples: min }.check().unwrap().fit(data.view()).unwrap();
+        let dbscan = DbscanParams { eps, min_samples: min }.check().unwrap();
+        let c = dbscan.fit(data.view()).unwrap();
         let (labels, core) = brute_force(&data, eps, min);
         prop_assert_eq!(c.sklearn_labels(), labels);
         prop_assert_eq!(c.core(), core.as_slice());
+        // Told that the points core in either half alone are core, the fit is the same.
+        let half = n / 2;
+        if half > 0 {
+            let a = dbscan.fit(data.slice(ndarray::s![..half, ..])).unwrap();
+            let b = dbscan.fit(data.slice(ndarray::s![half.., ..])).unwrap();
+            let known: Vec<bool> = a.core().iter().chain(b.core()).copied().collect();
+            prop_assert_eq!(dbscan.fit_known_core(data.view(), &known).unwrap(), c);
+        }
     }
 }
 
@@ -153,5 +162,31 @@ fn dense_data_decided_in_groups_equals_brute_force() {
         let (labels, core) = brute_force(&data, eps, min);
         assert_eq!(one.sklearn_labels(), labels, "eps {eps} min {min}");
         assert_eq!(one.core(), core.as_slice(), "eps {eps} min {min}");
+        // The blobs and the line alone, then the noise: what is core in either is core in
+        // all, and the fit told so is the same.
+        let a = dbscan.fit(data.slice(ndarray::s![..3200, ..])).unwrap();
+        let b = dbscan.fit(data.slice(ndarray::s![3200.., ..])).unwrap();
+        let known: Vec<bool> = a.core().iter().chain(b.core()).copied().collect();
+        assert_eq!(dbscan.fit_known_core(data.view(), &known).unwrap(), one);
     }
+}
+
+#[test]
+fn known_core_flags_of_the_wrong_length_are_refused() {
+    let data = Array2::from_shape_fn((5, 2), |(i, j)| (i + j) as f64);
+    let dbscan = DbscanParams {
+        eps: 1.5,
+        min_samples: 2,
+    }
+    .check()
+    .unwrap();
+    let err = dbscan.fit_known_core(data.view(), &[true; 4]).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            partition::PartitionError::DimensionMismatch { ref what, expected: 5, got: 4 }
+                if what == "known_core"
+        ),
+        "{err}"
+    );
 }
