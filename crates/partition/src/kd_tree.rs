@@ -564,9 +564,9 @@ struct Scratch {
     rows: Vec<usize>,
 }
 
-/// A running count for [`KdTree::reaches`] and [`KdTree::core_flags`]: the points found within the radius and outside it,
-/// against the number needed and the number that may lie outside before `need` is out of
-/// reach.
+/// A running count for [`KdTree::reaches`] and [`KdTree::core_flags`]: the points found within
+/// the radius and outside it, against the number needed and the number that may lie outside
+/// before `need` is out of reach.
 #[derive(Clone, Copy, Debug)]
 struct Tally {
     inside: usize,

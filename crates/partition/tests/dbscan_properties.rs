@@ -1,6 +1,8 @@
 //! DBSCAN against a brute-force transcription of scikit-learn's algorithm on random data.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
 use ndarray::Array2;
 use partition::DbscanParams;
 use proptest::prelude::*;
@@ -99,13 +101,7 @@ fn blobs_equal_brute_force_on_1_and_2_threads() {
     }
     .check()
     .unwrap();
-    let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| dbscan.fit(data.view()).unwrap())
-    };
+    let run = |threads: usize| common::on_threads(threads, || dbscan.fit(data.view()).unwrap());
     let (one, two) = (run(1), run(2));
     assert_eq!(one, two);
     let (labels, core) = brute_force(&data, 0.2, 40);
@@ -150,13 +146,7 @@ fn dense_data_decided_in_groups_equals_brute_force() {
         }
         .check()
         .unwrap();
-        let run = |threads: usize| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| dbscan.fit(data.view()).unwrap())
-        };
+        let run = |threads: usize| common::on_threads(threads, || dbscan.fit(data.view()).unwrap());
         let (one, two) = (run(1), run(2));
         assert_eq!(one, two, "eps {eps} min {min}");
         let (labels, core) = brute_force(&data, eps, min);

@@ -2,6 +2,8 @@
 //! were written by `fixtures/partition/gen_dbscan.py` (versions recorded in the file).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
 use std::collections::HashMap;
 
 use ndarray::Array2;
@@ -119,12 +121,6 @@ fn result_does_not_depend_on_the_thread_count() {
     }
     .check()
     .unwrap();
-    let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| dbscan.fit(data.view()).unwrap())
-    };
+    let run = |threads: usize| common::on_threads(threads, || dbscan.fit(data.view()).unwrap());
     assert_eq!(run(1), run(2));
 }

@@ -24,3 +24,12 @@ pub fn skill_data(theta: Array2<f64>, before: Array2<f64>, after: Array2<f64>) -
 pub fn matrix(rows: &[Vec<f64>], width: usize) -> Array2<f64> {
     Array2::from_shape_vec((rows.len(), width), rows.concat()).unwrap()
 }
+
+/// `job` run on a rayon pool of `threads` threads.
+pub fn on_threads<T: Send>(threads: usize, job: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(job)
+}
