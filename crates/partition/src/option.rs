@@ -326,8 +326,8 @@ impl OptionPartitioner {
 
     /// Which start states of `a` and of `b` fall in a DBSCAN cluster of their union that both
     /// share. As in `partition.py`, one side's noise counts as shared when all of that side's
-    /// labels (noise included) also occur on the other side.
-    /// Each side comes with its start states' DBSCAN alone.
+    /// labels (noise included) also occur on the other side. Each side comes with its start
+    /// states' DBSCAN alone.
     fn shared_starts(
         &self,
         data: &SkillData,
@@ -454,9 +454,9 @@ impl OptionPartitioner {
 
     /// The DBSCAN of the start states of `a` then `b`, given each side's alone: a start state
     /// core in its own side's clustering is core in the union, and is not tested again
-    /// ([`Dbscan::fit_known_core`]; the result is the plain fit's). Most start states of two
-    /// effect clusters of one θ range are core on their own side, so this saves most of the
-    /// union's core tests, the bulk of option partitioning at 10⁶ samples.
+    /// ([`Dbscan::fit_known_core`]; the result is the plain fit's). These union fits are the
+    /// bulk of option partitioning on large data; a side smaller than `min_samples` has no
+    /// core point alone, and saves nothing.
     fn union_clusters(
         &self,
         data: &SkillData,
@@ -530,11 +530,11 @@ impl StartBox {
     }
 }
 
-/// `near(small, mask, big)`: the samples of `big` near those of `small` on `mask`.
 /// A cluster kept by [`OptionPartitioner::split`]: the cluster, the bounding box of its start
 /// states and their DBSCAN alone.
 type Kept = (EffectCluster, Option<StartBox>, Clustering);
 
+/// `near(small, mask, big)`: the samples of `big` near those of `small` on `mask`.
 type Near<'a> = dyn Fn(&[usize], &[usize], &[usize]) -> Vec<usize> + 'a;
 
 /// A mask group too small to be a cluster (fewer than `min_samples` samples) whose mask is a
