@@ -515,43 +515,15 @@ impl KdTree {
     /// The number of points within `r2` (squared) of `q`, or `cap` once there are at least
     /// `cap`.
     pub(crate) fn count(&self, q: &[f64], r2: f64, cap: usize) -> usize {
-        let mut count = 0;
-        self.count_under(0, q, r2, cap, &mut count);
-        count.min(cap)
-    }
-
-    /// Adds to `count` the points within `r2` of `q` under `node`, nearer child first; returns
-    /// `true` once `count` has reached `cap`.
-    fn count_under(&self, node: usize, q: &[f64], r2: f64, cap: usize, count: &mut usize) -> bool {
-        if *count >= cap {
-            return true;
-        }
-        let n = self.nodes[node];
-        let (lo, hi) = self.node_box(node);
-        let Some((_, far)) = box_distances(q, lo, hi, r2) else {
-            return false;
+        // The core test's walk, with no stop for points out.
+        let mut tally = Tally {
+            inside: 0,
+            outside: 0,
+            need: cap,
+            spare: usize::MAX,
         };
-        if far <= r2 {
-            *count += n.len();
-        } else if n.is_leaf() {
-            for t in n.start..n.end {
-                if within_r2(q, self.point(t), r2) {
-                    *count += 1;
-                    if *count >= cap {
-                        return true;
-                    }
-                }
-            }
-        } else {
-            let (near, other) = if q[n.split_dim] < n.split_value {
-                (n.left, n.right)
-            } else {
-                (n.right, n.left)
-            };
-            return self.count_under(near, q, r2, cap, count)
-                || self.count_under(other, q, r2, cap, count);
-        }
-        *count >= cap
+        self.tally_under(0, q, r2, &mut tally);
+        tally.inside.min(cap)
     }
 }
 
@@ -564,9 +536,9 @@ struct Scratch {
     rows: Vec<usize>,
 }
 
-/// A running count for [`KdTree::reaches`] and [`KdTree::core_flags`]: the points found within
-/// the radius and outside it, against the number needed and the number that may lie outside
-/// before `need` is out of reach.
+/// A running count for [`KdTree::count`], [`KdTree::reaches`] and [`KdTree::core_flags`]: the
+/// points found within the radius and outside it, against the number needed and the number that
+/// may lie outside before `need` is out of reach.
 #[derive(Clone, Copy, Debug)]
 struct Tally {
     inside: usize,
