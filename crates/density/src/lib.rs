@@ -84,6 +84,7 @@ mod kde;
 pub mod kernel;
 mod ks;
 mod merge;
+pub mod narrow;
 pub mod operators;
 mod params;
 pub mod sets;

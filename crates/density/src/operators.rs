@@ -50,6 +50,16 @@ pub struct OperatorParams {
     /// `prior_tries`: a Platt probability stays below 1 even where the skill never failed, so
     /// as a prior it is worth less than as a guard against a few contradicting tries.
     pub outcome_prior_tries: f64,
+    /// Narrow each operator's θ range to where the data's tries in its situation had one of
+    /// the partition's outcomes ([`crate::narrow`]; default `true`): a run of tries at an edge
+    /// of the partition's range that did something else is left out of the range the plan
+    /// draws θ from, and the outcomes' probabilities are counted over the narrowed range.
+    #[serde(default = "narrow_by_default")]
+    pub narrow_theta: bool,
+}
+
+fn narrow_by_default() -> bool {
+    true
 }
 
 impl Default for OperatorParams {
@@ -61,6 +71,7 @@ impl Default for OperatorParams {
             merge_tolerance: 0.02,
             prior_tries: 5.0,
             outcome_prior_tries: 1.0,
+            narrow_theta: true,
         }
     }
 }
@@ -215,6 +226,7 @@ pub fn partition_tries(
                 start: j,
                 outcome: outcome_of[j],
                 in_range,
+                ran: data.executed[j],
             })
         })
         .collect()
@@ -526,8 +538,13 @@ fn operator_of(
     params: &OperatorParams,
 ) -> Option<Operator> {
     let q = a.q.iter().sum::<f64>() / a.q.len() as f64;
-    let (probabilities, tries) =
-        outcome_probabilities(p, &g.relevant, &a.pick, &g.only_seen, q, params);
+    let holds = |t: &Try| combination_holds(p, &g.relevant, &a.pick, &g.only_seen, t);
+    let theta_range = if params.narrow_theta {
+        narrowed_range(p, &holds).unwrap_or_else(|| p.theta_range.clone())
+    } else {
+        p.theta_range.clone()
+    };
+    let (probabilities, tries) = outcome_probabilities(p, &theta_range, &holds, q, params);
     let outcomes = p
         .outcomes
         .iter()
@@ -552,7 +569,7 @@ fn operator_of(
     Some(Operator {
         name: format!("p{}-c{}", p.index, a.first),
         skill: p.skill,
-        theta_range: p.theta_range.clone(),
+        theta_range,
         precondition: a
             .pick
             .iter()
@@ -567,7 +584,8 @@ fn operator_of(
 }
 
 /// The probability of each of the partition's outcomes when the operator runs as a plan runs
-/// it: in a state its precondition accepts, θ drawn from its range.
+/// it: in a state its precondition accepts (`holds`), θ drawn from its range `range` (the
+/// partition's, or narrower: [`OperatorParams::narrow_theta`]).
 ///
 /// The data's tries in those states with θ in the range (and the tries there where the skill
 /// could not run) are counted per outcome, and the classifier's estimate, q times the
@@ -582,9 +600,8 @@ fn operator_of(
 /// Returns the probabilities and n.
 fn outcome_probabilities(
     p: &PartitionInput<'_>,
-    relevant: &[usize],
-    pick: &[Option<usize>],
-    only_seen: &[usize],
+    range: &ThetaRange,
+    holds: &dyn Fn(&Try) -> bool,
     q: f64,
     params: &OperatorParams,
 ) -> (Vec<f64>, usize) {
@@ -593,17 +610,11 @@ fn outcome_probabilities(
     if p.tries.is_empty() || !w.is_finite() {
         return (prior, 0);
     }
-    let holds = |t: &Try| {
-        let symbols = &p.tried_symbols[t.start];
-        relevant
-            .iter()
-            .zip(pick)
-            .all(|(&f, s)| s.is_none_or(|s| symbols[f] == s))
-            && only_seen.iter().all(|&s| symbols.contains(&s))
-    };
+    let within =
+        |t: &Try| t.in_range && (range == &p.theta_range || !t.ran || theta_in(p, t, range));
     let mut counts = vec![0usize; p.outcomes.len()];
     let mut n = 0usize;
-    for t in p.tries.iter().filter(|t| t.in_range && holds(t)) {
+    for t in p.tries.iter().filter(|t| within(t) && holds(t)) {
         n += 1;
         if let Some(k) = t.outcome
             && let Some(c) = counts.get_mut(k)
@@ -617,6 +628,47 @@ fn outcome_probabilities(
         .map(|(&c, &pk)| (c as f64 + w * pk) / (n as f64 + w))
         .collect();
     (probabilities, n)
+}
+
+/// Whether a try started in the operator's situation: the combination's symbol on each
+/// relevant factor it names, and the symbols the partition was only seen to start in.
+fn combination_holds(
+    p: &PartitionInput<'_>,
+    relevant: &[usize],
+    pick: &[Option<usize>],
+    only_seen: &[usize],
+    t: &Try,
+) -> bool {
+    let symbols = &p.tried_symbols[t.start];
+    relevant
+        .iter()
+        .zip(pick)
+        .all(|(&f, s)| s.is_none_or(|s| symbols[f] == s))
+        && only_seen.iter().all(|&s| symbols.contains(&s))
+}
+
+/// Whether the try's θ lies in `range` (false when its θ is not known).
+fn theta_in(p: &PartitionInput<'_>, t: &Try, range: &ThetaRange) -> bool {
+    t.start < p.thetas.nrows()
+        && p.thetas.ncols() == range.dim()
+        && range.contains(&p.thetas.row(t.start).to_vec())
+}
+
+/// The partition's θ range narrowed to where the tries in the operator's situation (θ in the
+/// range, the skill ran) had one of the partition's outcomes ([`crate::narrow`]); `None` when
+/// nothing moves or θ is not known.
+fn narrowed_range(p: &PartitionInput<'_>, holds: &dyn Fn(&Try) -> bool) -> Option<ThetaRange> {
+    let d = p.theta_range.dim();
+    if d == 0 || p.thetas.ncols() != d || p.thetas.nrows() == 0 {
+        return None;
+    }
+    let tries: Vec<(Vec<f64>, bool)> = p
+        .tries
+        .iter()
+        .filter(|t| t.ran && t.in_range && t.start < p.thetas.nrows() && holds(t))
+        .map(|t| (p.thetas.row(t.start).to_vec(), t.own()))
+        .collect();
+    crate::narrow::narrow_to_tries(&p.theta_range, &tries)
 }
 
 /// An accepted precondition: one symbol per relevant factor, or `None` where every symbol of
@@ -772,6 +824,7 @@ mod tests {
             start,
             outcome: own.then_some(0),
             in_range: true,
+            ran: true,
         }
     }
 
@@ -797,6 +850,7 @@ mod tests {
             start_states,
             tried_symbols,
             tries,
+            thetas: ArrayView2::from_shape((0, 0), &[]).unwrap(),
         }
     }
 
@@ -859,6 +913,7 @@ mod tests {
             start_states: array![[0.05, 0.0], [0.1, 0.0]],
             tried_symbols: &[],
             tries: vec![],
+            thetas: ArrayView2::from_shape((0, 0), &[]).unwrap(),
             // With probability 0.75 x becomes ≈2 and y ≈5; otherwise nothing changes.
             outcomes: vec![
                 OutcomeSymbols {
@@ -886,6 +941,44 @@ mod tests {
         assert_eq!(op.outcomes[0].add, vec![SymbolId(1), SymbolId(3)]);
         assert_eq!(op.outcomes[0].delete, vec![SymbolId(0), SymbolId(2)]);
         assert_eq!(op.partitions, vec![3]);
+    }
+
+    /// The catapult's case at 10⁶ shots: from the operator's situation the effect starts a
+    /// little inside the partition's range. The tries there that did something else are cut
+    /// off the operator's range and no longer count against it; `narrow_theta: false` keeps
+    /// the partition's range and its failures.
+    #[test]
+    fn an_operator_range_leaves_out_a_failing_edge_of_its_tries() {
+        let (factors, symbols) = two_factors();
+        let pre = Always(&[0]);
+        let tried: Vec<Vec<usize>> = vec![vec![0, 2]; 200];
+        // θ = 0.5 + i/400 for try i; the first 8 did something else.
+        let theta: Vec<f64> = (0..200).map(|i| 0.5 + i as f64 / 400.0).collect();
+        let thetas = ArrayView2::from_shape((200, 1), &theta).unwrap();
+        let tries: Vec<Try> = (0..200).map(|i| try_at(i, i >= 8)).collect();
+        let mut input = tried_partition(&pre, array![[0.05, 0.0]], &tried, tries);
+        input.theta_range = ThetaRange::interval(0.5, 1.0).unwrap();
+        input.thetas = thetas;
+        let build = |narrow_theta| {
+            let params = OperatorParams {
+                narrow_theta,
+                ..Default::default()
+            };
+            build_operators(std::slice::from_ref(&input), &factors, &symbols, &params, 1)
+                .unwrap()
+                .operators
+        };
+        let narrowed = build(true);
+        assert_eq!(narrowed.len(), 1);
+        assert_eq!(narrowed[0].theta_range.lower(), &[0.52]);
+        assert_eq!(narrowed[0].theta_range.upper(), &[1.0]);
+        assert_eq!(narrowed[0].tries, 192);
+        // (192 + 1·q) / (192 + 1) with q = 1.
+        assert_eq!(narrowed[0].outcomes[0].probability.get(), 1.0);
+        let whole = build(false);
+        assert_eq!(whole[0].theta_range, input.theta_range);
+        assert_eq!(whole[0].tries, 200);
+        assert!((whole[0].outcomes[0].probability.get() - 193.0 / 201.0).abs() < 1e-12);
     }
 
     #[test]
@@ -968,6 +1061,7 @@ mod tests {
             start,
             outcome: own.then_some(0),
             in_range,
+            ran: true,
         };
         // At x≈0: 10 tries in range with the outcome, 2 in range without (the skill did
         // something else, or could not run), and 5 with the outcome but θ outside the range,
@@ -1036,6 +1130,7 @@ mod tests {
             start_states: array![[0.0, 0.0]],
             tried_symbols: &[],
             tries: vec![],
+            thetas: ArrayView2::from_shape((0, 0), &[]).unwrap(),
         };
         let ops = build_operators(&[input], &factors, &symbols, &OperatorParams::default(), 1)
             .unwrap()

@@ -369,6 +369,10 @@ pub struct PartitionInput<'a> {
     /// with θ in the operator's range, and the tries where the skill could not run. Empty when
     /// not known; then the classifier alone decides, and gives the outcomes' probabilities.
     pub tries: Vec<Try>,
+    /// θ of the skill's tries, one row per try start ([`Try::start`] indexes it), so that an
+    /// operator's range can be narrowed to where its tries had the partition's outcomes
+    /// ([`Try::ran`]). Zero rows when not known: then the range stays as given.
+    pub thetas: ArrayView2<'a, f64>,
 }
 
 /// One try of a skill in the data, as operator building reads it.
@@ -383,6 +387,8 @@ pub struct Try {
     /// Whether θ lay in the operator's range, or the skill did not run (where θ does not
     /// matter): the tries that say what the operator, run as the plan runs it, does.
     pub in_range: bool,
+    /// Whether the skill ran (its θ then says something about the outcome).
+    pub ran: bool,
 }
 
 impl Try {

@@ -94,6 +94,7 @@ pub(super) fn operators(
                 tries: partition_tries(&sp.data, part, &searched[i].range, |j| {
                     !held_out || intersect::cuts::judges(j)
                 }),
+                thetas: sp.data.theta.view(),
                 outcomes: part
                     .outcomes
                     .iter()
