@@ -35,7 +35,7 @@
 //! `intersect::Intersection::new(&image, &next, &z).estimate(θ, n, seed)` is then
 //! Inter(o_i, θ, o_j, Z) of Definition 3.
 
-use pamdp_core::{Dataset, Literal, Plan, SkillId, State, SymbolicModel};
+use pamdp_core::{Dataset, Literal, Plan, SkillId, State, SymbolicModel, ThetaRange};
 use rand::RngExt;
 use rand_distr::StandardNormal;
 use rayon::prelude::*;
@@ -51,6 +51,12 @@ pub const MAX_TRIES_PER_KIND: usize = 4_000;
 
 /// The most episode start states kept.
 pub const MAX_START_STATES: usize = 1_000;
+
+/// Tries kept per operator θ range ([`Images::from_dataset_for`]) beside the uniform
+/// subsample, so that a narrow range of a big dataset still has tries to draw from: at 10⁶
+/// catapult shots a range 0.0025 wide holds about 6 of a uniform 4,000 (of which none may start
+/// where the step does), and at least this many (or all it holds) with its own stratum.
+pub const TRIES_PER_RANGE: usize = 256;
 
 /// The data's tries, kept for predicting a plan's open-loop success (see the module docs).
 /// Values are stored in single precision: they are compared for nearness and copied, never
@@ -83,27 +89,52 @@ struct SkillTries {
     executed: Vec<bool>,
     /// How many of the data's tries each kept try stands for: executed, not executed.
     weight: [f64; 2],
+    /// Per kept try, how many of the data's tries it stands for, when the executed tries were
+    /// kept by range as well as uniformly (the inverse of its chance of being kept, so the
+    /// weights of each kind still sum to about its count); empty when [`SkillTries::weight`]
+    /// says it.
+    #[serde(default)]
+    weights: Vec<f64>,
 }
 
 impl SkillTries {
     /// The kept tries of skill `k` of `data`: at most [`MAX_TRIES_PER_KIND`] of each kind
-    /// (executed, not executed), subsampled with `r`, in data order; each try's changes are
-    /// those beyond `floor` (per variable).
-    fn keep(data: &Dataset, k: usize, floor: &[f64], r: &mut pamdp_core::rng::SeedRng) -> Self {
+    /// (executed, not executed), subsampled with `r`, and of the executed ones also at most
+    /// [`TRIES_PER_RANGE`] with θ in each of `ranges` (the skill's operators'; see
+    /// [`Images::from_dataset_for`]), in data order; each try's changes are those beyond
+    /// `floor` (per variable).
+    fn keep(
+        data: &Dataset,
+        k: usize,
+        floor: &[f64],
+        ranges: &[&ThetaRange],
+        r: &mut pamdp_core::rng::SeedRng,
+    ) -> Self {
         let (before, theta) = (data.before(), data.theta());
+        let theta_dim = data.skills()[k].parameters.dim();
         let of_skill = |ran: bool| -> Vec<usize> {
             (0..data.len())
                 .filter(|&i| data.skill_ids()[i].index() == k && data.executed()[i] == ran)
                 .collect()
         };
-        let (ran, w_ran) = subsample(of_skill(true), MAX_TRIES_PER_KIND, r);
+        let all_ran = of_skill(true);
+        let (ran, w_ran, ran_weights) = keep_ran(&all_ran, theta, theta_dim, ranges, r);
         let (not, w_not) = subsample(of_skill(false), MAX_TRIES_PER_KIND, r);
-        let mut rows: Vec<usize> = ran.into_iter().chain(not).collect();
-        rows.sort_unstable();
+        let mut rows: Vec<(usize, f64)> = ran
+            .into_iter()
+            .zip(ran_weights.iter().copied().chain(std::iter::repeat(w_ran)))
+            .chain(not.into_iter().map(|i| (i, w_not)))
+            .collect();
+        rows.sort_unstable_by_key(|&(i, _)| i);
+        let weights = if ran_weights.is_empty() {
+            Vec::new()
+        } else {
+            rows.iter().map(|&(_, w)| w).collect()
+        };
+        let rows: Vec<usize> = rows.into_iter().map(|(i, _)| i).collect();
         let executed: Vec<bool> = rows.iter().map(|&i| data.executed()[i]).collect();
         let changes: Vec<Vec<(u32, f32)>> =
             rows.iter().map(|&i| try_changes(data, i, floor)).collect();
-        let theta_dim = data.skills()[k].parameters.dim();
         SkillTries {
             theta_dim,
             before: flat_rows(before, &rows),
@@ -121,6 +152,7 @@ impl SkillTries {
                 .collect(),
             executed,
             weight: [w_ran, w_not],
+            weights,
         }
     }
 
@@ -130,12 +162,15 @@ impl SkillTries {
 
     /// How many of the data's tries try `i` stands for.
     fn weight_of(&self, i: usize) -> f64 {
-        self.weight[usize::from(!self.executed[i])]
+        match self.weights.get(i) {
+            Some(&w) => w,
+            None => self.weight[usize::from(!self.executed[i])],
+        }
     }
 
     /// The tries with θ in `range` (every try when the range has no dimensions, or not as
     /// many as the skill's θ).
-    fn in_range(&self, range: &pamdp_core::ThetaRange) -> Vec<usize> {
+    fn in_range(&self, range: &ThetaRange) -> Vec<usize> {
         let d = self.theta_dim;
         (0..self.len())
             .filter(|&i| {
@@ -246,6 +281,20 @@ impl Images {
     /// episodes' start states (at most [`MAX_START_STATES`]), subsampled with `seed`.
     /// `resolution` is the clustering scale of each variable when chosen from the data.
     pub fn from_dataset(data: &Dataset, resolution: Option<&[f64]>, seed: u64) -> Self {
+        Self::from_dataset_for(data, resolution, &[], seed)
+    }
+
+    /// [`Images::from_dataset`] that also keeps, per θ range of `ranges` (a skill and the
+    /// range of one of its operators), at most [`TRIES_PER_RANGE`] of the skill's executed
+    /// tries with θ in it, each weighted by the inverse of its chance to be kept: the images
+    /// then hold tries for every step a plan over those operators can take, however narrow its
+    /// range and however big the data.
+    pub fn from_dataset_for(
+        data: &Dataset,
+        resolution: Option<&[f64]>,
+        ranges: &[(SkillId, ThetaRange)],
+        seed: u64,
+    ) -> Self {
         let before = data.before();
         let variables = before.ncols();
         let scale = distance_scale(before, resolution);
@@ -258,7 +307,15 @@ impl Images {
             .collect();
         let mut r = pamdp_core::rng::task_rng(seed, 0x1_4a6e);
         let skills = (0..data.skills().len())
-            .map(|k| SkillTries::keep(data, k, &floor, &mut r))
+            .map(|k| {
+                let mut of_skill: Vec<&ThetaRange> = ranges
+                    .iter()
+                    .filter(|(s, _)| s.index() == k)
+                    .map(|(_, g)| g)
+                    .collect();
+                of_skill.dedup();
+                SkillTries::keep(data, k, &floor, &of_skill, &mut r)
+            })
             .collect();
         let first: Vec<usize> = (0..data.len()).filter(|&i| data.steps()[i] == 0).collect();
         let (first, _) = subsample(first, MAX_START_STATES, &mut r);
@@ -332,6 +389,12 @@ impl Images {
             }
             if t.weight.iter().any(|&w| !(w.is_finite() && w > 0.0)) {
                 return Err(at(&format!("weights {:?}", t.weight)));
+            }
+            if !t.weights.is_empty() && t.weights.len() != n {
+                return Err(at(&format!("{} weight(s) for {n} tries", t.weights.len())));
+            }
+            if let Some(w) = t.weights.iter().find(|&&w| !(w.is_finite() && w > 0.0)) {
+                return Err(at(&format!("a try's weight {w}")));
             }
         }
         if variables > 0 && (!self.starts.len().is_multiple_of(variables) || !finite(&self.starts))
@@ -840,6 +903,69 @@ fn distance_scale(before: ndarray::ArrayView2<'_, f64>, resolution: Option<&[f64
 
 /// At most `max` of `rows`, drawn with `r` and kept in data order, and how many of `rows`
 /// each kept one stands for (1 when all are kept).
+/// The executed tries `rows` (data indices, ascending) to keep: a uniform subsample of at most
+/// [`MAX_TRIES_PER_KIND`], and at most [`TRIES_PER_RANGE`] drawn uniformly among those with θ
+/// in each of `ranges` (skipped when all are kept anyway). Returns the kept rows, the uniform
+/// weight (n / kept), and, when ranges added tries, each kept row's weight: the inverse of its
+/// chance to be kept, 1 − (1 − p₀)·Π (1 − K_R/N_R) over the ranges R that hold its θ, with p₀ the
+/// uniform share and K_R of the N_R tries in R drawn (the Horvitz–Thompson weight).
+fn keep_ran(
+    rows: &[usize],
+    theta: ndarray::ArrayView2<'_, f64>,
+    theta_dim: usize,
+    ranges: &[&ThetaRange],
+    r: &mut pamdp_core::rng::SeedRng,
+) -> (Vec<usize>, f64, Vec<f64>) {
+    let n = rows.len();
+    let ranges: Vec<&ThetaRange> = ranges
+        .iter()
+        .copied()
+        .filter(|g| theta_dim > 0 && g.dim() == theta_dim)
+        .collect();
+    if n <= MAX_TRIES_PER_KIND || ranges.is_empty() {
+        let (kept, w) = subsample(rows.to_vec(), MAX_TRIES_PER_KIND, r);
+        return (kept, w, Vec::new());
+    }
+    let (uniform, w) = subsample((0..n).collect(), MAX_TRIES_PER_KIND, r);
+    let mut kept = vec![false; n];
+    for &p in &uniform {
+        kept[p] = true;
+    }
+    let flat: Vec<f64> = rows
+        .iter()
+        .flat_map(|&i| {
+            theta
+                .row(i)
+                .iter()
+                .take(theta_dim)
+                .copied()
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let mut missed = vec![1.0 - 1.0 / w; n];
+    for range in ranges {
+        let inside: Vec<usize> = (0..n)
+            .into_par_iter()
+            .filter(|&p| range.contains(&flat[p * theta_dim..(p + 1) * theta_dim]))
+            .collect();
+        if inside.is_empty() {
+            continue;
+        }
+        let m = inside.len();
+        let (drawn, _) = subsample(inside.clone(), TRIES_PER_RANGE, r);
+        for &p in &drawn {
+            kept[p] = true;
+        }
+        let stays_out = 1.0 - drawn.len() as f64 / m as f64;
+        for &p in &inside {
+            missed[p] *= stays_out;
+        }
+    }
+    let positions: Vec<usize> = (0..n).filter(|&p| kept[p]).collect();
+    let weights = positions.iter().map(|&p| 1.0 / (1.0 - missed[p])).collect();
+    (positions.iter().map(|&p| rows[p]).collect(), w, weights)
+}
+
 fn subsample(
     mut rows: Vec<usize>,
     max: usize,
@@ -913,6 +1039,7 @@ static EMPTY: SkillTries = SkillTries {
     theta: Vec::new(),
     executed: Vec::new(),
     weight: [1.0, 1.0],
+    weights: Vec::new(),
 };
 
 /// One plan step's candidates: the kept tries of its skill with θ in its range.
@@ -1026,7 +1153,7 @@ impl<'a> Step<'a> {
 struct Kernels {
     /// Where θ is drawn from, uniformly: the step's range, or the candidates' θ hull when the
     /// range does not have the skill's dimensions.
-    theta_box: pamdp_core::ThetaRange,
+    theta_box: ThetaRange,
     by_situation: std::collections::BTreeMap<Vec<usize>, SituationKernel>,
     all: Option<SituationKernel>,
 }
@@ -1037,7 +1164,7 @@ impl Kernels {
     /// subsamples drawn from `task_seed(seed, n)`.
     fn fit(
         step: &Step<'_>,
-        range: &pamdp_core::ThetaRange,
+        range: &ThetaRange,
         variables: usize,
         seed: u64,
         n: usize,
@@ -1058,7 +1185,7 @@ impl Kernels {
                     hi[k] = hi[k].max(t);
                 }
             }
-            pamdp_core::ThetaRange::new(lo, hi).ok()?
+            ThetaRange::new(lo, hi).ok()?
         };
         let seed = pamdp_core::rng::task_seed(seed, 0x6b_6465 + n as u64);
         let by_situation = step
@@ -1150,7 +1277,7 @@ impl SituationKernel {
         &self,
         tries: &SkillTries,
         rows: &[usize],
-        theta_box: &pamdp_core::ThetaRange,
+        theta_box: &ThetaRange,
         r: &mut pamdp_core::rng::SeedRng,
     ) -> usize {
         let theta = theta_box.sample(r);
@@ -1751,6 +1878,68 @@ mod tests {
             images.check(3, &[0, 0]).unwrap_err(),
             "they keep states of 2 variable(s), the model's state has 3"
         );
+    }
+
+    /// 20,000 throws with θ uniform in [0, 1]: a uniform 4,000 hold about 200 of the 1,000 in
+    /// [0.4, 0.45]; kept by range as well they hold at least 256 there, the weights are the
+    /// inverse inclusion chances (a try outside the range stands for 5, one inside for fewer),
+    /// and the weights still sum to about the count. A range of fewer than 256 tries keeps
+    /// them all.
+    #[test]
+    fn a_narrow_operator_range_keeps_its_own_tries() {
+        let mut r = pamdp_core::rng::rng(5);
+        let ts: Vec<Transition> = (0..20_000u64)
+            .map(|episode| {
+                let theta: f64 = r.random();
+                Transition {
+                    episode,
+                    step: 0,
+                    skill: SkillId(0),
+                    theta: vec![theta],
+                    before: vec![0.0],
+                    after: vec![theta],
+                    reward: -1.0,
+                    executed: true,
+                }
+            })
+            .collect();
+        let skills =
+            vec![Skill::new("throw", ParameterSpace::new([("theta", 0.0, 1.0)]).unwrap()).unwrap()];
+        let data = Dataset::from_transitions(StateSpace::new(["x"]).unwrap(), skills, &ts).unwrap();
+        let narrow = ThetaRange::interval(0.4, 0.45).unwrap();
+        let in_narrow = |images: &Images| images.skills[0].in_range(&narrow).len();
+        let uniform = Images::from_dataset(&data, None, 1);
+        assert_eq!(uniform.skills[0].len(), MAX_TRIES_PER_KIND);
+        assert!(in_narrow(&uniform) < 300, "{}", in_narrow(&uniform));
+        let ranges = [(SkillId(0), narrow.clone())];
+        let images = Images::from_dataset_for(&data, None, &ranges, 1);
+        let t = &images.skills[0];
+        assert!(in_narrow(&images) >= TRIES_PER_RANGE);
+        assert_eq!(t.weights.len(), t.len());
+        let inside_all = ts.iter().filter(|x| narrow.contains(&x.theta)).count() as f64;
+        let p0 = MAX_TRIES_PER_KIND as f64 / 20_000.0;
+        let p_in = 1.0 - (1.0 - p0) * (1.0 - TRIES_PER_RANGE as f64 / inside_all);
+        for i in 0..t.len() {
+            let want = if narrow.contains(&t.theta[i..=i]) {
+                1.0 / p_in
+            } else {
+                1.0 / p0
+            };
+            assert!(
+                (t.weight_of(i) - want).abs() < 1e-9,
+                "try {i}: {}",
+                t.weight_of(i)
+            );
+        }
+        let total: f64 = (0..t.len()).map(|i| t.weight_of(i)).sum();
+        assert!((total - 20_000.0).abs() < 600.0, "{total}");
+        assert!(images.check(1, &[1]).is_ok());
+        // The same seed keeps the same tries.
+        assert_eq!(images, Images::from_dataset_for(&data, None, &ranges, 1));
+        let tiny = ThetaRange::interval(0.4, 0.402).unwrap();
+        let all_tiny = ts.iter().filter(|x| tiny.contains(&x.theta)).count();
+        let images = Images::from_dataset_for(&data, None, &[(SkillId(0), tiny.clone())], 1);
+        assert_eq!(images.skills[0].in_range(&tiny).len(), all_tiny);
     }
 
     #[test]

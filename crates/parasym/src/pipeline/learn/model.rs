@@ -406,6 +406,12 @@ pub(super) fn assemble(
         operators,
         warnings: unbuilt,
     } = operators;
+    // The images keep tries in every operator's range, however narrow
+    // (`density::images::TRIES_PER_RANGE`).
+    let operator_ranges: Vec<_> = operators
+        .iter()
+        .map(|o| (o.skill, o.theta_range.clone()))
+        .collect();
     let data = setup.data();
     let start_situations = start_situations(data, &effects);
     let Effects {
@@ -453,9 +459,10 @@ pub(super) fn assemble(
         start_symbols,
         start_situations,
         warnings: cut.parts.warnings.iter().cloned().chain(unbuilt).collect(),
-        images: Some(crate::pipeline::images::Images::from_dataset(
+        images: Some(crate::pipeline::images::Images::from_dataset_for(
             setup.original,
             setup.resolution(),
+            &operator_ranges,
             pipe.seed,
         )),
         resolution: setup.auto.map(|a| a.resolution().to_vec()),
