@@ -105,7 +105,13 @@ pub fn fit_partition(
     let negatives: Vec<usize> = (0..data.len())
         .filter(|&i| {
             group[i] != 2 + p
-                && (!data.executed[i] || part.theta_range.contains(&data.theta.row(i).to_vec()))
+                && (!data.executed[i] || {
+                    let theta = data.theta.row(i);
+                    match theta.as_slice() {
+                        Some(t) => part.theta_range.contains(t),
+                        None => part.theta_range.contains(&theta.to_vec()),
+                    }
+                })
         })
         .collect();
     let budget = learner.max_rows_per_class();
@@ -142,8 +148,13 @@ pub fn fit_partition(
             .collect()
     };
     let pos = data.before.select(Axis(0), &part.samples);
-    let all_neg: Array2<f64> = data.before.select(Axis(0), &negatives);
-    let check_neg: Array2<f64> = all_neg.select(Axis(0), &check);
+    // The negatives' start states, copied only for the rows a fit or the check reads (a skill
+    // of 10⁶ tries has about as many negatives per partition).
+    let neg_rows_of = |of: &[usize]| -> Array2<f64> {
+        let rows: Vec<usize> = of.iter().map(|&k| negatives[k]).collect();
+        data.before.select(Axis(0), &rows)
+    };
+    let check_neg: Array2<f64> = neg_rows_of(&check);
     let (pos_rows, neg_rows) = (
         DistinctRows::new(pos.view()),
         DistinctRows::new(check_neg.view()),
@@ -151,7 +162,7 @@ pub fn fit_partition(
     // `exactly`: the variables are `keep` and nothing else (a refit on an earlier fit's rows,
     // whose selection would only repeat that fit's).
     let fit = |keep: Vec<usize>, chosen: Vec<usize>, exactly: bool| {
-        let neg = all_neg.select(Axis(0), &chosen);
+        let neg = neg_rows_of(&chosen);
         let model = if exactly {
             learner.learn_on(pos.view(), neg.view(), &keep, seed)
         } else if keep.is_empty() {
