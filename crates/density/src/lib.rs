@@ -31,7 +31,9 @@
 //! [`PreconditionModel`](pamdp_core::PreconditionModel), on every combination of the symbols of
 //! the factors it reads, keeps the combinations likely enough, and gives each an operator whose
 //! outcomes add their symbols and delete the other symbols of the factors they change (its
-//! errors are [`OperatorError`]).
+//! errors are [`OperatorError`]). Each operator's θ range is its partition's, narrowed where
+//! the data's tries in its symbols did something else significantly more often at an edge
+//! ([`narrow`]).
 //!
 //! The learner predicts from the data's own tries rather than from a kernel density ([`images`]):
 //! [`images::Images`] keeps each skill's tries, and a state and θ give the next state of one of
