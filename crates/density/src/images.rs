@@ -308,12 +308,12 @@ impl Images {
         let mut r = pamdp_core::rng::task_rng(seed, 0x1_4a6e);
         let skills = (0..data.skills().len())
             .map(|k| {
-                let mut of_skill: Vec<&ThetaRange> = ranges
-                    .iter()
-                    .filter(|(s, _)| s.index() == k)
-                    .map(|(_, g)| g)
-                    .collect();
-                of_skill.dedup();
+                let mut of_skill: Vec<&ThetaRange> = Vec::new();
+                for (_, g) in ranges.iter().filter(|(s, _)| s.index() == k) {
+                    if !of_skill.contains(&g) {
+                        of_skill.push(g);
+                    }
+                }
                 SkillTries::keep(data, k, &floor, &of_skill, &mut r)
             })
             .collect();
