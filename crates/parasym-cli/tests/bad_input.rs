@@ -9,30 +9,11 @@
 #[path = "../../parasym/tests/common/mod.rs"]
 mod common;
 
+mod cli_common;
+use cli_common::{Out, inputs, learn_args, model, parasym, s, workdir};
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::sync::OnceLock;
-
-struct Out {
-    code: Option<i32>,
-    stdout: String,
-    stderr: String,
-}
-
-fn parasym(args: &[&str]) -> Out {
-    let out = Command::new(env!("CARGO_BIN_EXE_parasym"))
-        .args(args)
-        .env_remove("RUST_BACKTRACE")
-        .env_remove("RUST_LOG")
-        .stdin(Stdio::null())
-        .output()
-        .unwrap();
-    Out {
-        code: out.status.code(),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
-}
 
 /// Exit 1 with exactly `message` as the one `error:` line.
 fn refused(out: &Out, message: &str) {
@@ -46,58 +27,6 @@ fn refused(out: &Out, message: &str) {
 
 fn ok(out: &Out) {
     assert_eq!(out.code, Some(0), "{}", out.stderr);
-}
-
-fn workdir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("parasym-bad-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn inputs() -> &'static (PathBuf, PathBuf) {
-    static INPUTS: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
-    INPUTS.get_or_init(|| {
-        let dir = workdir("inputs");
-        let data = common::dataset(600, 3);
-        let csv = dir.join("cannon.csv");
-        let manifest = dir.join("cannon.json");
-        pamdp_core::io::write_csv(&data, &csv).unwrap();
-        pamdp_core::io::Manifest::new(data.state_space(), data.skills())
-            .write(&manifest)
-            .unwrap();
-        (csv, manifest)
-    })
-}
-
-fn learn<'a>(data: &'a Path, manifest: &'a Path, out: &'a Path) -> Vec<&'a str> {
-    vec![
-        "learn",
-        s(data),
-        "--manifest",
-        s(manifest),
-        "--out",
-        s(out),
-        "--eps",
-        "0.3",
-        "--min-samples",
-        "10",
-        "--fast",
-    ]
-}
-
-fn model() -> &'static PathBuf {
-    static MODEL: OnceLock<PathBuf> = OnceLock::new();
-    MODEL.get_or_init(|| {
-        let (csv, manifest) = inputs();
-        let out = workdir("model").join("model");
-        ok(&parasym(&learn(csv, manifest, &out)));
-        out.join("model.msgpack")
-    })
 }
 
 fn plan_to(problem: &Path) -> Out {
@@ -250,7 +179,7 @@ fn out_folders_holding_anything_else_at_any_depth_are_refused() {
     let (csv, manifest) = inputs();
     let dir = workdir("out");
     let out = dir.join("m");
-    ok(&parasym(&learn(csv, manifest, &out)));
+    ok(&parasym(&learn_args(csv, manifest, &out)));
     assert_eq!(
         names(&out),
         [
@@ -266,7 +195,7 @@ fn out_folders_holding_anything_else_at_any_depth_are_refused() {
     std::fs::create_dir(out.join("model.txt")).unwrap();
     std::fs::write(out.join("model.txt").join("notes"), "mine").unwrap();
     refused(
-        &parasym(&learn(csv, manifest, &out)),
+        &parasym(&learn_args(csv, manifest, &out)),
         &format!(
             "--out {} holds `model.txt`, a folder (with `model.txt/notes` in it), which `parasym \
              learn` does not write; the folder is replaced whole, so choose another --out or move \
@@ -285,7 +214,7 @@ fn out_folders_holding_anything_else_at_any_depth_are_refused() {
     std::fs::create_dir(&plain).unwrap();
     std::fs::write(plain.join("model.txt"), "my notes").unwrap();
     refused(
-        &parasym(&learn(csv, manifest, &plain)),
+        &parasym(&learn_args(csv, manifest, &plain)),
         &format!(
             "--out {} holds files but not the marker `.parasym-model` that `parasym learn` \
              writes, so it is not replaced; choose another --out, or empty it",
@@ -295,7 +224,7 @@ fn out_folders_holding_anything_else_at_any_depth_are_refused() {
     assert_eq!(std::fs::read(plain.join("model.txt")).unwrap(), b"my notes");
     // The dataset's own folder.
     refused(
-        &parasym(&learn(csv, manifest, csv.parent().unwrap())),
+        &parasym(&learn_args(csv, manifest, csv.parent().unwrap())),
         &format!(
             "--out {} holds {}, which this command reads; the folder is replaced whole, so \
              choose another --out",
@@ -305,11 +234,11 @@ fn out_folders_holding_anything_else_at_any_depth_are_refused() {
     );
     // `m/.` is `m`; `..` names no folder of its own.
     let dotted = format!("{}/.", out.display());
-    ok(&parasym(&learn(csv, manifest, Path::new(&dotted))));
+    ok(&parasym(&learn_args(csv, manifest, Path::new(&dotted))));
     assert_eq!(names(&dir), ["m", "plain"]);
     let up = format!("{}/..", out.display());
     refused(
-        &parasym(&learn(csv, manifest, Path::new(&up))),
+        &parasym(&learn_args(csv, manifest, Path::new(&up))),
         &format!("--out {up}: name the folder itself (not `.`, `..` or `/`)"),
     );
 }
@@ -320,11 +249,11 @@ fn a_read_only_out_folder_stays_as_it_is() {
     let (csv, manifest) = inputs();
     let dir = workdir("readonly");
     let out = dir.join("m");
-    ok(&parasym(&learn(csv, manifest, &out)));
+    ok(&parasym(&learn_args(csv, manifest, &out)));
     let before = snapshot(&out);
     std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o555)).unwrap();
     refused(
-        &parasym(&learn(csv, manifest, &out)),
+        &parasym(&learn_args(csv, manifest, &out)),
         &format!(
             "--out {} is read-only, so it is left as it is",
             out.display()
@@ -339,7 +268,7 @@ fn a_read_only_out_folder_stays_as_it_is() {
     let file = out.join("domain.pddl");
     std::fs::set_permissions(&file, std::fs::Permissions::from_mode(0o444)).unwrap();
     refused(
-        &parasym(&learn(csv, manifest, &out)),
+        &parasym(&learn_args(csv, manifest, &out)),
         &format!(
             "--out {}: `domain.pddl` is read-only, so the folder is left as it is",
             out.display()
@@ -353,7 +282,7 @@ fn leftovers_of_stopped_runs_are_recovered_or_removed_and_said() {
     let (csv, manifest) = inputs();
     let dir = workdir("leftover");
     let out = dir.join("m");
-    ok(&parasym(&learn(csv, manifest, &out)));
+    ok(&parasym(&learn_args(csv, manifest, &out)));
     let before = snapshot(&out);
     // Stopped between moving the old folder aside and the new one in (an older build), and
     // another stopped while writing: process ids that run no process.
@@ -378,7 +307,7 @@ fn leftovers_of_stopped_runs_are_recovered_or_removed_and_said() {
     assert_eq!(names(&dir), ["m"]);
     // learn cleans up before learning.
     std::fs::create_dir(dir.join(".m.new-4000002-0")).unwrap();
-    let r = parasym(&learn(csv, manifest, &out));
+    let r = parasym(&learn_args(csv, manifest, &out));
     ok(&r);
     assert_eq!(
         r.stderr,
@@ -425,7 +354,7 @@ fn special_and_utf16_inputs_are_refused_before_they_are_read() {
     let zero = dir.join("zero.csv");
     std::os::unix::fs::symlink("/dev/zero", &zero).unwrap();
     refused(
-        &parasym(&learn(&zero, manifest, &out)),
+        &parasym(&learn_args(&zero, manifest, &out)),
         &format!(
             "{}: is a character device, not a regular file; give a file to read",
             zero.display()
@@ -434,14 +363,14 @@ fn special_and_utf16_inputs_are_refused_before_they_are_read() {
     let random = dir.join("random.msgpack");
     std::os::unix::fs::symlink("/dev/urandom", &random).unwrap();
     refused(
-        &parasym(&learn(&random, manifest, &out)),
+        &parasym(&learn_args(&random, manifest, &out)),
         &format!(
             "{}: is a character device, not a regular file; give a file to read",
             random.display()
         ),
     );
     refused(
-        &parasym(&learn(csv, Path::new("/dev/zero"), &out)),
+        &parasym(&learn_args(csv, Path::new("/dev/zero"), &out)),
         "/dev/zero: is a character device, not a regular file; give a file to read",
     );
     let fifo = dir.join("fifo.csv");
@@ -453,7 +382,7 @@ fn special_and_utf16_inputs_are_refused_before_they_are_read() {
             .success()
     );
     refused(
-        &parasym(&learn(&fifo, manifest, &out)),
+        &parasym(&learn_args(&fifo, manifest, &out)),
         &format!(
             "{}: is a FIFO (named pipe), not a regular file; give a file to read",
             fifo.display()
@@ -481,7 +410,7 @@ fn special_and_utf16_inputs_are_refused_before_they_are_read() {
     let with_bom = dir.join("bom.csv");
     std::fs::write(&with_bom, [&[0xFF, 0xFE][..], &utf16].concat()).unwrap();
     refused(
-        &parasym(&learn(&with_bom, manifest, &out)),
+        &parasym(&learn_args(&with_bom, manifest, &out)),
         &format!(
             "{}: not a dataset CSV file: it is UTF-16 text; save it as UTF-8",
             with_bom.display()
@@ -490,7 +419,7 @@ fn special_and_utf16_inputs_are_refused_before_they_are_read() {
     let bare = dir.join("bare.csv");
     std::fs::write(&bare, &utf16).unwrap();
     refused(
-        &parasym(&learn(&bare, manifest, &out)),
+        &parasym(&learn_args(&bare, manifest, &out)),
         &format!(
             "{}: not a dataset CSV file: it looks like UTF-16 text without a byte-order mark (a \
              NUL byte at offset 1); save it as UTF-8",
@@ -502,7 +431,7 @@ fn special_and_utf16_inputs_are_refused_before_they_are_read() {
     let m16: Vec<u8> = m.encode_utf16().flat_map(u16::to_le_bytes).collect();
     std::fs::write(&json16, [&[0xFF, 0xFE][..], &m16].concat()).unwrap();
     refused(
-        &parasym(&learn(csv, &json16, &out)),
+        &parasym(&learn_args(csv, &json16, &out)),
         &format!("{}: it is UTF-16 text; save it as UTF-8", json16.display()),
     );
     assert!(!out.exists());
@@ -542,7 +471,7 @@ fn an_outlier_is_named_and_left_out_and_the_skill_stays() {
         set_field(&mut l[row], 6, "1000000");
     });
     let out = data.parent().unwrap().join("m");
-    let r = parasym(&learn(&data, manifest, &out));
+    let r = parasym(&learn_args(&data, manifest, &out));
     ok(&r);
     let warning = r.stderr.lines().next().unwrap();
     assert!(
@@ -563,7 +492,7 @@ fn an_outlier_is_named_and_left_out_and_the_skill_stays() {
     ok(&p);
     assert!(p.stdout.contains("fire("), "{}", p.stdout);
     // Kept when asked.
-    let mut args = learn(&data, manifest, &out);
+    let mut args = learn_args(&data, manifest, &out);
     args.push("--keep-outliers");
     let r = parasym(&args);
     ok(&r);
@@ -575,7 +504,11 @@ fn an_outlier_is_named_and_left_out_and_the_skill_stays() {
 fn repeated_steps_conflicting_starts_and_broken_chains_are_warned_about() {
     let (_, manifest) = inputs();
     let run = |data: &Path| {
-        let r = parasym(&learn(data, manifest, &data.parent().unwrap().join("m")));
+        let r = parasym(&learn_args(
+            data,
+            manifest,
+            &data.parent().unwrap().join("m"),
+        ));
         ok(&r);
         r.stderr
     };
@@ -799,7 +732,7 @@ fn variable_names_goals_cannot_write_are_refused() {
             ),
         );
         refused(
-            &parasym(&learn(csv, &m, &dir.join("m"))),
+            &parasym(&learn_args(csv, &m, &dir.join("m"))),
             &format!(
                 "manifest {}: invalid parameter `state variable 2` = `{name}`: {why}",
                 m.display()

@@ -7,36 +7,14 @@
 #[path = "../../parasym/tests/common/mod.rs"]
 mod common;
 
-use std::path::{Path, PathBuf};
+mod cli_common;
+use cli_common::{Out, inputs, learn_args, model, parasym, run, s, workdir};
+
+use std::path::Path;
 use std::process::Command;
-use std::sync::OnceLock;
 
 use pamdp_core::{Literal, SkillId, StateSpace, SymbolId};
 use parasym::pipeline::Learned;
-
-struct Out {
-    code: Option<i32>,
-    stdout: String,
-    stderr: String,
-}
-
-fn run(args: &[&str], envs: &[(&str, &str)]) -> Out {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_parasym"));
-    cmd.args(args).env_remove("RUST_BACKTRACE");
-    for (k, v) in envs {
-        cmd.env(k, v);
-    }
-    let out = cmd.output().unwrap();
-    Out {
-        code: out.status.code(),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
-}
-
-fn parasym(args: &[&str]) -> Out {
-    run(args, &[])
-}
 
 /// A user error: exit code 1, one `error:` line naming `needle`, no panic.
 fn refused(out: &Out, needle: &str) {
@@ -54,61 +32,6 @@ fn refused(out: &Out, needle: &str) {
         "`{needle}` not in: {}",
         out.stderr
     );
-}
-
-fn workdir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("parasym-robust-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-/// The cannon dataset as CSV with its manifest, written once.
-fn inputs() -> &'static (PathBuf, PathBuf) {
-    static INPUTS: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
-    INPUTS.get_or_init(|| {
-        let dir = workdir("inputs");
-        let data = common::dataset(600, 3);
-        let csv = dir.join("cannon.csv");
-        let manifest = dir.join("cannon.json");
-        pamdp_core::io::write_csv(&data, &csv).unwrap();
-        pamdp_core::io::Manifest::new(data.state_space(), data.skills())
-            .write(&manifest)
-            .unwrap();
-        (csv, manifest)
-    })
-}
-
-fn learn_args<'a>(data: &'a Path, manifest: &'a Path, out: &'a Path) -> Vec<&'a str> {
-    vec![
-        "learn",
-        s(data),
-        "--manifest",
-        s(manifest),
-        "--out",
-        s(out),
-        "--eps",
-        "0.3",
-        "--min-samples",
-        "10",
-        "--fast",
-    ]
-}
-
-/// A model learned once from the cannon data.
-fn model() -> &'static PathBuf {
-    static MODEL: OnceLock<PathBuf> = OnceLock::new();
-    MODEL.get_or_init(|| {
-        let (csv, manifest) = inputs();
-        let out = workdir("model").join("model");
-        let r = parasym(&learn_args(csv, manifest, &out));
-        assert_eq!(r.code, Some(0), "{}", r.stderr);
-        out.join("model.msgpack")
-    })
 }
 
 fn learned() -> Learned {
