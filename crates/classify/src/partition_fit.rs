@@ -105,13 +105,7 @@ pub fn fit_partition(
     let negatives: Vec<usize> = (0..data.len())
         .filter(|&i| {
             group[i] != 2 + p
-                && (!data.executed[i] || {
-                    let theta = data.theta.row(i);
-                    match theta.as_slice() {
-                        Some(t) => part.theta_range.contains(t),
-                        None => part.theta_range.contains(&theta.to_vec()),
-                    }
-                })
+                && (!data.executed[i] || part.theta_range.contains_row(data.theta.row(i)))
         })
         .collect();
     let budget = learner.max_rows_per_class();

@@ -221,7 +221,7 @@ pub fn partition_tries(
     (0..data.len())
         .filter(|&j| keep(j))
         .filter_map(|j| {
-            let in_range = !data.executed[j] || range.contains(&data.theta.row(j).to_vec());
+            let in_range = !data.executed[j] || range.contains_row(data.theta.row(j));
             (in_range || outcome_of[j].is_some()).then_some(Try {
                 start: j,
                 outcome: outcome_of[j],
@@ -649,9 +649,7 @@ fn combination_holds(
 
 /// Whether the try's θ lies in `range` (false when its θ is not known).
 fn theta_in(p: &PartitionInput<'_>, t: &Try, range: &ThetaRange) -> bool {
-    t.start < p.thetas.nrows()
-        && p.thetas.ncols() == range.dim()
-        && range.contains(&p.thetas.row(t.start).to_vec())
+    t.start < p.thetas.nrows() && range.contains_row(p.thetas.row(t.start))
 }
 
 /// The partition's θ range narrowed to where the tries in the operator's situation (θ in the

@@ -270,6 +270,12 @@ impl ThetaRange {
 
     /// Whether θ lies in the box.
     pub fn contains(&self, theta: &[f64]) -> bool {
+        self.contains_row(ndarray::ArrayView1::from(theta))
+    }
+
+    /// [`ThetaRange::contains`] for a row of a θ matrix (`SkillData::theta.row(i)`), read in
+    /// place whatever its layout.
+    pub fn contains_row(&self, theta: ndarray::ArrayView1<'_, f64>) -> bool {
         theta.len() == self.dim()
             && theta
                 .iter()

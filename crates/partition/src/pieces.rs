@@ -107,7 +107,7 @@ pub fn cut_pieces(
 /// with their shares recomputed, the box as its range. `None` when no sample lies inside.
 pub fn box_piece(data: &SkillData, part: &Partition, theta_box: &ThetaRange) -> Option<Partition> {
     restrict(part, theta_box.clone(), |r| {
-        theta_box.contains(&data.theta.row(r).to_vec())
+        theta_box.contains_row(data.theta.row(r))
     })
 }
 
