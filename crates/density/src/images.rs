@@ -931,22 +931,17 @@ fn keep_ran(
     for &p in &uniform {
         kept[p] = true;
     }
-    let flat: Vec<f64> = rows
-        .iter()
-        .flat_map(|&i| {
-            theta
-                .row(i)
-                .iter()
-                .take(theta_dim)
-                .copied()
-                .collect::<Vec<_>>()
-        })
-        .collect();
     let mut missed = vec![1.0 - 1.0 / w; n];
     for range in ranges {
         let inside: Vec<usize> = (0..n)
             .into_par_iter()
-            .filter(|&p| range.contains(&flat[p * theta_dim..(p + 1) * theta_dim]))
+            .filter(|&p| {
+                range.contains_row(
+                    theta
+                        .row(rows[p])
+                        .slice(ndarray::s![..theta_dim.min(theta.ncols())]),
+                )
+            })
             .collect();
         if inside.is_empty() {
             continue;
@@ -1645,22 +1640,26 @@ mod tests {
         assert!((below(0.1) - 0.5).abs() < 0.1, "{}", below(0.1));
     }
 
-    /// A throw lands at x′ = θ (plus 0.01 noise): the kernel image of a range draws θ in it and
-    /// the tries thrown near that θ, so a range beyond ½ lands beyond ½ and one below lands
-    /// below, with the kernel's noise no wider than the data's spread allows.
-    #[test]
-    fn the_kernel_image_follows_theta() {
-        let mut r = pamdp_core::rng::rng(9);
-        let ts: Vec<Transition> = (0..400u64)
+    /// `n` one-step episodes of a skill `throw` with θ uniform in [0, 1] (a generator seeded
+    /// with `seed`) that moves x from 0 to θ, plus uniform noise of width `noise` when it is
+    /// not 0: the transitions and their dataset.
+    fn throws(n: u64, seed: u64, noise: f64) -> (Vec<Transition>, Dataset) {
+        let mut r = pamdp_core::rng::rng(seed);
+        let ts: Vec<Transition> = (0..n)
             .map(|episode| {
                 let theta: f64 = r.random();
+                let landed = if noise == 0.0 {
+                    theta
+                } else {
+                    theta + noise * (r.random::<f64>() - 0.5)
+                };
                 Transition {
                     episode,
                     step: 0,
                     skill: SkillId(0),
                     theta: vec![theta],
                     before: vec![0.0],
-                    after: vec![theta + 0.01 * (r.random::<f64>() - 0.5)],
+                    after: vec![landed],
                     reward: -1.0,
                     executed: true,
                 }
@@ -1669,6 +1668,15 @@ mod tests {
         let skills =
             vec![Skill::new("throw", ParameterSpace::new([("theta", 0.0, 1.0)]).unwrap()).unwrap()];
         let data = Dataset::from_transitions(StateSpace::new(["x"]).unwrap(), skills, &ts).unwrap();
+        (ts, data)
+    }
+
+    /// A throw lands at x′ = θ (plus 0.01 noise): the kernel image of a range draws θ in it and
+    /// the tries thrown near that θ, so a range beyond ½ lands beyond ½ and one below lands
+    /// below, with the kernel's noise no wider than the data's spread allows.
+    #[test]
+    fn the_kernel_image_follows_theta() {
+        let (_, data) = throws(400, 9, 0.01);
         let images = Images::from_dataset(&data, None, 1);
         let model = SymbolicModel {
             name: "throw".into(),
@@ -1887,25 +1895,7 @@ mod tests {
     /// them all.
     #[test]
     fn a_narrow_operator_range_keeps_its_own_tries() {
-        let mut r = pamdp_core::rng::rng(5);
-        let ts: Vec<Transition> = (0..20_000u64)
-            .map(|episode| {
-                let theta: f64 = r.random();
-                Transition {
-                    episode,
-                    step: 0,
-                    skill: SkillId(0),
-                    theta: vec![theta],
-                    before: vec![0.0],
-                    after: vec![theta],
-                    reward: -1.0,
-                    executed: true,
-                }
-            })
-            .collect();
-        let skills =
-            vec![Skill::new("throw", ParameterSpace::new([("theta", 0.0, 1.0)]).unwrap()).unwrap()];
-        let data = Dataset::from_transitions(StateSpace::new(["x"]).unwrap(), skills, &ts).unwrap();
+        let (ts, data) = throws(20_000, 5, 0.0);
         let narrow = ThetaRange::interval(0.4, 0.45).unwrap();
         let in_narrow = |images: &Images| images.skills[0].in_range(&narrow).len();
         let uniform = Images::from_dataset(&data, None, 1);
